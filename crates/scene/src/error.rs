@@ -1,0 +1,156 @@
+//! The typed error of reading a scene file.
+//!
+//! Every [`SceneError`] displays as ONE line that names the file and the field path exactly as
+//! `meshes/scenes/SCHEMA.md` writes it (`solid.holes[1].radius`, `loads[0].depths[2]`), the
+//! offending value where there is one, and the rule it breaks:
+//!
+//! ```text
+//! meshes/scenes/bad.toml: material.poisson = 0.5: must lie in the open interval (-1, 0.5)
+//! ```
+
+use std::path::PathBuf;
+
+/// The pseudo field path of a TOML syntax error (the file is not TOML at all).
+pub const SYNTAX_FIELD: &str = "toml";
+
+/// The pseudo field path of a file that cannot be read.
+pub const FILE_FIELD: &str = "file";
+
+/// Why a scene file was refused. Each variant names the file and the field path; fix the field
+/// that the message names and read the file again.
+#[derive(Debug, thiserror::Error)]
+pub enum SceneError {
+    /// The file could not be read (missing, unreadable, not UTF-8).
+    #[error("{}: cannot read the scene file: {}", file.display(), one_line(message))]
+    Io {
+        /// The scene file.
+        file: PathBuf,
+        /// What the operating system (or the UTF-8 decoder) said.
+        message: String,
+    },
+    /// The file is not valid TOML; `line` and `column` are 1-based.
+    #[error("{}: toml (line {line}, column {column}): {}", file.display(), one_line(message))]
+    Syntax {
+        /// The scene file.
+        file: PathBuf,
+        /// 1-based line of the error.
+        line: usize,
+        /// 1-based column (in characters) of the error.
+        column: usize,
+        /// The parser's description.
+        message: String,
+    },
+    /// A key that the schema does not know (including a `radius` on a square hole, a `side` on a
+    /// round hole, `depths` on a `force` load and `force` on an `indent` load).
+    #[error("{}: {field}: unknown key{}", file.display(), hint.as_deref().map(|h| format!(" ({h})")).unwrap_or_default())]
+    UnknownKey {
+        /// The scene file.
+        file: PathBuf,
+        /// The full path of the unknown key, e.g. `solid.holes[0].radius`.
+        field: String,
+        /// What the key should probably have been, if known.
+        hint: Option<String>,
+    },
+    /// A value of the wrong TOML type or shape (a string for a float, two entries for three).
+    #[error("{}: {field}{}: {}", file.display(), location(*line, *column), one_line(message))]
+    Type {
+        /// The scene file.
+        file: PathBuf,
+        /// The field path.
+        field: String,
+        /// 1-based line of the value, 0 if unknown.
+        line: usize,
+        /// 1-based column of the value, 0 if unknown.
+        column: usize,
+        /// What was expected.
+        message: String,
+    },
+    /// A required field or table is absent.
+    #[error("{}: {field}: missing; it is required", file.display())]
+    Missing {
+        /// The scene file.
+        file: PathBuf,
+        /// The field path of the missing field.
+        field: String,
+    },
+    /// A value that breaks one of the schema's rules.
+    #[error("{}: {field} = {value}: {rule}", file.display())]
+    Invalid {
+        /// The scene file.
+        file: PathBuf,
+        /// The field path, e.g. `material.poisson`.
+        field: String,
+        /// The offending value as written in messages (`0.5`, `nan`, `"top"`).
+        value: String,
+        /// The rule the value breaks.
+        rule: String,
+    },
+}
+
+impl SceneError {
+    /// The field path the error is about, as SCHEMA.md writes it (`toml` for a syntax error,
+    /// `file` for an unreadable file).
+    pub fn field(&self) -> &str {
+        match self {
+            SceneError::Io { .. } => FILE_FIELD,
+            SceneError::Syntax { .. } => SYNTAX_FIELD,
+            SceneError::UnknownKey { field, .. }
+            | SceneError::Type { field, .. }
+            | SceneError::Missing { field, .. }
+            | SceneError::Invalid { field, .. } => field,
+        }
+    }
+
+    /// The scene file the error is about.
+    pub fn file(&self) -> &std::path::Path {
+        match self {
+            SceneError::Io { file, .. }
+            | SceneError::Syntax { file, .. }
+            | SceneError::UnknownKey { file, .. }
+            | SceneError::Type { file, .. }
+            | SceneError::Missing { file, .. }
+            | SceneError::Invalid { file, .. } => file,
+        }
+    }
+}
+
+fn location(line: usize, column: usize) -> String {
+    if line == 0 {
+        String::new()
+    } else {
+        format!(" (line {line}, column {column})")
+    }
+}
+
+/// Collapses any whitespace run containing a line break into one space, so that messages taken
+/// from parsers stay on one line.
+pub(crate) fn one_line(text: &str) -> String {
+    text.split_whitespace().collect::<Vec<_>>().join(" ")
+}
+
+/// Formats a float the way scene-file messages show values: `nan`, `inf`, `-inf`, or the
+/// shortest representation that reads back to the same number (`0.5`, `1e-7`, `3000000.0`).
+pub fn format_float(x: f64) -> String {
+    if x.is_nan() {
+        "nan".to_owned()
+    } else if x.is_infinite() {
+        if x > 0.0 { "inf".to_owned() } else { "-inf".to_owned() }
+    } else {
+        format!("{x:?}")
+    }
+}
+
+/// Formats a string value as messages show it: in double quotes.
+pub(crate) fn format_str(s: &str) -> String {
+    format!("\"{}\"", one_line(s))
+}
+
+/// Formats a computed (not user-written) float rounded to 9 significant digits, so that
+/// messages show `0.02` rather than `0.019999999999999997`.
+pub fn format_derived(x: f64) -> String {
+    if !x.is_finite() {
+        return format_float(x);
+    }
+    let rounded: f64 = format!("{x:.8e}").parse().unwrap_or(x);
+    format_float(rounded)
+}

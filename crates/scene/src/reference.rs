@@ -1,0 +1,448 @@
+//! A reference result `meshes/NAME/reference/LOAD.json` (format `skelbench-reference`,
+//! version 1, documented in `fem_reference/RESULTS.md`): the finite-element displacement at
+//! every render vertex and the probe force, per load step, with an estimate of its own error
+//! and its provenance.
+//!
+//! A reference is only usable with the scene file and render mesh it was computed from: a
+//! result whose recorded SHA-256 of either differs from the current file is refused as
+//! [`ReferenceError::Stale`], naming the command that regenerates it.
+
+use std::path::{Path, PathBuf};
+
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+
+use crate::layout::SceneFiles;
+use crate::render_mesh::{json_error, RenderMesh};
+use crate::scene::{LoadKind, Scene};
+
+/// The `format` string of a reference result.
+pub const REFERENCE_FORMAT: &str = "skelbench-reference";
+/// The only reference `version` this crate reads.
+pub const REFERENCE_VERSION: u64 = 1;
+/// Dimensionless tolerance of consistency checks between recorded figures (depths against the
+/// scene's, `peak_displacement` against the displacements): JSON floats carry 9 or more
+/// significant digits.
+pub const RECORD_TOLERANCE: f64 = 1e-6;
+
+/// Which input of a reference changed since it was computed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StaleInput {
+    /// The scene file.
+    Scene,
+    /// The render mesh.
+    RenderMesh,
+}
+
+impl std::fmt::Display for StaleInput {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            StaleInput::Scene => "scene.sha256",
+            StaleInput::RenderMesh => "render_mesh.sha256",
+        })
+    }
+}
+
+/// Why a reference result was refused.
+#[derive(Debug, thiserror::Error)]
+pub enum ReferenceError {
+    /// No result where the load case's is expected.
+    #[error("{}: reference missing; compute it with `{command}`", file.display())]
+    Missing {
+        /// The expected file.
+        file: PathBuf,
+        /// The command that writes it.
+        command: String,
+    },
+    /// Unreadable file.
+    #[error("{}: cannot read the reference: {message}", file.display())]
+    Io {
+        /// The file.
+        file: PathBuf,
+        /// What the operating system said.
+        message: String,
+    },
+    /// Not JSON of the documented shape.
+    #[error("{}: line {line}, column {column}: {message}", file.display())]
+    Json {
+        /// The file.
+        file: PathBuf,
+        /// 1-based line.
+        line: usize,
+        /// 1-based column.
+        column: usize,
+        /// What serde_json said.
+        message: String,
+    },
+    /// A `format` this crate does not read.
+    #[error("{}: format = {found:?}: unknown; expected \"{REFERENCE_FORMAT}\"", file.display())]
+    Format {
+        /// The file.
+        file: PathBuf,
+        /// Its `format`.
+        found: String,
+    },
+    /// A `version` this crate does not read.
+    #[error("{}: version = {found}: unknown; this reader knows version {REFERENCE_VERSION}", file.display())]
+    Version {
+        /// The file.
+        file: PathBuf,
+        /// Its `version`.
+        found: u64,
+    },
+    /// Computed from another version of the scene file or render mesh.
+    #[error("{}: stale: {what} = {recorded} differs from the current {current}; regenerate with `{command}`", file.display())]
+    Stale {
+        /// The reference file.
+        file: PathBuf,
+        /// Which input changed.
+        what: StaleInput,
+        /// The SHA-256 recorded in the result.
+        recorded: String,
+        /// The SHA-256 of the input now.
+        current: String,
+        /// The command that regenerates it.
+        command: String,
+    },
+    /// Content that breaks a rule or disagrees with the scene or mesh, by field path
+    /// (`steps[1].displacement`, `load.depths[2]`).
+    #[error("{}: {field}: {message}", file.display())]
+    Invalid {
+        /// The file.
+        file: PathBuf,
+        /// The field path.
+        field: String,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+impl ReferenceError {
+    /// Whether the result is missing or stale, i.e. regenerating it fixes the error.
+    pub fn needs_regeneration(&self) -> bool {
+        matches!(self, ReferenceError::Missing { .. } | ReferenceError::Stale { .. })
+    }
+}
+
+/// What a result records about the scene file it was computed from.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SceneStamp {
+    /// Scene name.
+    pub name: String,
+    /// Scene file, relative to the repository root.
+    #[serde(default)]
+    pub file: Option<String>,
+    /// SHA-256 of the scene file's bytes.
+    pub sha256: String,
+}
+
+/// What a result records about the render mesh.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MeshStamp {
+    /// The render mesh file, relative to the scene's mesh folder.
+    pub file: String,
+    /// SHA-256 of its bytes.
+    pub sha256: String,
+    /// Its vertex count.
+    pub vertices: usize,
+}
+
+/// The load case as the result records it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LoadStamp {
+    /// Load name.
+    pub name: String,
+    /// `force` or `indent`.
+    pub kind: String,
+    /// Contact point `(x, y)` (m).
+    pub point: [f64; 2],
+    /// Total force (N) of a `force` load.
+    #[serde(default)]
+    pub force: Option<[f64; 3]>,
+    /// Depths (m) of an `indent` load.
+    #[serde(default)]
+    pub depths: Option<Vec<f64>>,
+}
+
+/// One load step of the reference.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Step {
+    /// Indentation depth (m); `None` for a `force` load.
+    pub depth: Option<f64>,
+    /// `force` load: the applied total force (N); `indent`: the force the body exerts on the
+    /// probe (N), positive z for a probe pressed down.
+    pub force: Vector3<f64>,
+    /// Displacement (m) of every render vertex, in render-mesh order.
+    pub displacement: Vec<Vector3<f64>>,
+    /// `max_v |u(v)|` (m).
+    pub peak_displacement: f64,
+    /// Number of finite-element nodes in contact (indent only).
+    #[serde(default)]
+    pub contact_nodes: Option<u64>,
+}
+
+/// One refinement level of the error study.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Level {
+    /// Element size relative to the finest level.
+    pub h_scale: f64,
+    /// Nodes.
+    pub nodes: u64,
+    /// Degrees of freedom.
+    pub dofs: u64,
+    /// Elements.
+    pub elements: u64,
+}
+
+/// The estimated error of one step of the committed (finest) solution.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StepError {
+    /// Estimated max-norm error of the displacement over the render vertices (m).
+    pub displacement_max: f64,
+    /// The same divided by the step's `peak_displacement`.
+    pub displacement_rel: f64,
+    /// Estimated relative error of the force magnitude (indent only).
+    #[serde(default)]
+    pub force_rel: Option<f64>,
+    /// Observed convergence order of the refinement study.
+    #[serde(default)]
+    pub observed_order: Option<f64>,
+}
+
+/// The reference's estimate of its own error.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ErrorEstimate {
+    /// How it was obtained (`richardson`).
+    pub method: String,
+    /// The refinement levels, finest last.
+    #[serde(default)]
+    pub levels: Vec<Level>,
+    /// One per step.
+    pub steps: Vec<StepError>,
+}
+
+/// What made the result. Unlisted keys are kept in `other`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Provenance {
+    /// Element description.
+    #[serde(default)]
+    pub element: Option<String>,
+    /// Polynomial order.
+    #[serde(default)]
+    pub element_order: Option<u32>,
+    /// Nodes of the finest level.
+    #[serde(default)]
+    pub nodes: Option<u64>,
+    /// Elements of the finest level.
+    #[serde(default)]
+    pub elements: Option<u64>,
+    /// Degrees of freedom of the finest level.
+    #[serde(default)]
+    pub dofs: Option<u64>,
+    /// Solve time (s).
+    #[serde(default)]
+    pub solve_seconds: Option<f64>,
+    /// The command that wrote the file.
+    #[serde(default)]
+    pub command: Option<String>,
+    /// When (ISO 8601, UTC).
+    #[serde(default)]
+    pub created: Option<String>,
+    /// Tool versions, solver settings and anything else recorded.
+    #[serde(flatten)]
+    pub other: serde_json::Map<String, serde_json::Value>,
+}
+
+/// A validated reference result of one load case.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Reference {
+    /// The file it was read from.
+    pub path: PathBuf,
+    /// The scene file it was computed from.
+    pub scene: SceneStamp,
+    /// The render mesh its displacements belong to.
+    pub render_mesh: MeshStamp,
+    /// The load case.
+    pub load: LoadStamp,
+    /// One step for `force`, one per depth for `indent`.
+    pub steps: Vec<Step>,
+    /// Its own error estimate.
+    pub error_estimate: ErrorEstimate,
+    /// What made it.
+    pub provenance: Provenance,
+}
+
+#[derive(Deserialize)]
+struct Header {
+    format: String,
+    version: u64,
+}
+
+#[derive(Deserialize)]
+struct ReferenceFile {
+    scene: SceneStamp,
+    render_mesh: MeshStamp,
+    load: LoadStamp,
+    steps: Vec<Step>,
+    error_estimate: ErrorEstimate,
+    provenance: Provenance,
+}
+
+impl Reference {
+    /// Reads the reference of load case `load` of `scene` from its documented place
+    /// ([`SceneFiles::reference`]) and validates it against the scene and `mesh`; a missing
+    /// file is [`ReferenceError::Missing`] with the command that computes it.
+    pub fn read_for(
+        scene: &Scene,
+        files: &SceneFiles,
+        load: &str,
+        mesh: &RenderMesh,
+    ) -> Result<Reference, ReferenceError> {
+        let path = files.reference(load);
+        if !path.exists() {
+            return Err(ReferenceError::Missing { file: path, command: files.regenerate_command() });
+        }
+        Reference::read(&path, scene, files, mesh)
+    }
+
+    /// Reads the reference at `path` and validates it: known format and version, not stale
+    /// against `scene` and `mesh`, a load case of the scene with matching kind and depths, one
+    /// step per depth, a displacement per render vertex, finite values throughout.
+    pub fn read(
+        path: impl AsRef<Path>,
+        scene: &Scene,
+        files: &SceneFiles,
+        mesh: &RenderMesh,
+    ) -> Result<Reference, ReferenceError> {
+        let path = path.as_ref();
+        let bytes = std::fs::read(path)
+            .map_err(|e| ReferenceError::Io { file: path.to_owned(), message: e.to_string() })?;
+        let reference = Reference::from_json_bytes(&bytes, path)?;
+        reference.check(scene, files, mesh)?;
+        Ok(reference)
+    }
+
+    /// Parses reference JSON bytes as if read from `path`, checking format and version only.
+    pub fn from_json_bytes(bytes: &[u8], path: impl AsRef<Path>) -> Result<Reference, ReferenceError> {
+        let file = path.as_ref();
+        let json = |e: serde_json::Error| {
+            let (line, column, message) = json_error(&e);
+            ReferenceError::Json { file: file.to_owned(), line, column, message }
+        };
+        let header: Header = serde_json::from_slice(bytes).map_err(json)?;
+        if header.format != REFERENCE_FORMAT {
+            return Err(ReferenceError::Format { file: file.to_owned(), found: header.format });
+        }
+        if header.version != REFERENCE_VERSION {
+            return Err(ReferenceError::Version { file: file.to_owned(), found: header.version });
+        }
+        let raw: ReferenceFile = serde_json::from_slice(bytes).map_err(json)?;
+        Ok(Reference {
+            path: file.to_owned(),
+            scene: raw.scene,
+            render_mesh: raw.render_mesh,
+            load: raw.load,
+            steps: raw.steps,
+            error_estimate: raw.error_estimate,
+            provenance: raw.provenance,
+        })
+    }
+
+    /// Validates the result against the current `scene` and `mesh` (staleness first).
+    pub fn check(&self, scene: &Scene, files: &SceneFiles, mesh: &RenderMesh) -> Result<(), ReferenceError> {
+        let stale = |what, recorded: &str, current: &str| ReferenceError::Stale {
+            file: self.path.clone(),
+            what,
+            recorded: recorded.to_owned(),
+            current: current.to_owned(),
+            command: files.regenerate_command(),
+        };
+        if self.scene.sha256 != scene.sha256 {
+            return Err(stale(StaleInput::Scene, &self.scene.sha256, &scene.sha256));
+        }
+        if self.render_mesh.sha256 != mesh.sha256 {
+            return Err(stale(StaleInput::RenderMesh, &self.render_mesh.sha256, &mesh.sha256));
+        }
+        let invalid = |field: String, message: String| ReferenceError::Invalid { file: self.path.clone(), field, message };
+        if self.scene.name != scene.name {
+            return Err(invalid("scene.name".into(), format!("{:?} is not the scene's name {:?}", self.scene.name, scene.name)));
+        }
+        let n = mesh.vertices.len();
+        if self.render_mesh.vertices != n {
+            return Err(invalid(
+                "render_mesh.vertices".into(),
+                format!("{} vertices recorded; the render mesh has {n}", self.render_mesh.vertices),
+            ));
+        }
+        let load = scene.load(&self.load.name).ok_or_else(|| {
+            invalid("load.name".into(), format!("{:?} is not a load case of scene {}", self.load.name, scene.name))
+        })?;
+        if self.load.kind != load.kind.name() {
+            return Err(invalid(
+                "load.kind".into(),
+                format!("{:?}, but the scene's load {} is {:?}", self.load.kind, load.name, load.kind.name()),
+            ));
+        }
+        let expected_steps = load.kind.steps();
+        if self.steps.len() != expected_steps {
+            return Err(invalid(
+                "steps".into(),
+                format!("{} steps; load {} needs {expected_steps}", self.steps.len(), load.name),
+            ));
+        }
+        let close = |a: f64, b: f64| (a - b).abs() <= RECORD_TOLERANCE * a.abs().max(b.abs());
+        for (s, step) in self.steps.iter().enumerate() {
+            let at = |key: &str| format!("steps[{s}].{key}");
+            match (&load.kind, step.depth) {
+                (LoadKind::Indent { depths }, Some(d)) if close(d, depths[s]) => {}
+                (LoadKind::Indent { depths }, d) => {
+                    return Err(invalid(at("depth"), format!("{d:?}, but the scene's depth {s} is {}", depths[s])));
+                }
+                (LoadKind::Force { .. }, None) => {}
+                (LoadKind::Force { .. }, Some(d)) => {
+                    return Err(invalid(at("depth"), format!("{d}, but a force load has no depth (null)")));
+                }
+            }
+            if !step.force.iter().all(|x| x.is_finite()) {
+                return Err(invalid(at("force"), "must be finite".into()));
+            }
+            if step.displacement.len() != n {
+                return Err(invalid(
+                    at("displacement"),
+                    format!("{} displacements for {n} render vertices", step.displacement.len()),
+                ));
+            }
+            if let Some(v) = step.displacement.iter().position(|u| !u.iter().all(|x| x.is_finite())) {
+                return Err(invalid(format!("steps[{s}].displacement[{v}]"), "must be finite".into()));
+            }
+            let peak = step.displacement.iter().map(|u| u.norm()).fold(0.0, f64::max);
+            if !step.peak_displacement.is_finite() || !(close(peak, step.peak_displacement) || peak == step.peak_displacement) {
+                return Err(invalid(
+                    at("peak_displacement"),
+                    format!("{} m, but the largest displacement is {peak} m", step.peak_displacement),
+                ));
+            }
+        }
+        if self.error_estimate.steps.len() != self.steps.len() {
+            return Err(invalid(
+                "error_estimate.steps".into(),
+                format!("{} entries for {} steps", self.error_estimate.steps.len(), self.steps.len()),
+            ));
+        }
+        for (s, e) in self.error_estimate.steps.iter().enumerate() {
+            let finite = e.displacement_max.is_finite()
+                && e.displacement_rel.is_finite()
+                && e.force_rel.is_none_or(f64::is_finite)
+                && e.observed_order.is_none_or(f64::is_finite);
+            if !finite || e.displacement_max < 0.0 || e.displacement_rel < 0.0 {
+                return Err(invalid(format!("error_estimate.steps[{s}]"), "must be finite and >= 0".into()));
+            }
+        }
+        Ok(())
+    }
+
+    /// The last step (the deepest indentation, or the only step of a force load).
+    pub fn last_step(&self) -> &Step {
+        self.steps.last().expect("a validated reference has at least one step")
+    }
+}

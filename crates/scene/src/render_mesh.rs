@@ -1,0 +1,328 @@
+//! The render mesh `meshes/NAME/render_mesh.json` (format `skelbench-render-mesh`, version 1,
+//! documented in `fem_reference/RESULTS.md`): the surface triangulation of the scene's CAD
+//! solid whose vertices every method must displace.
+
+use std::path::{Path, PathBuf};
+
+use nalgebra::Point3;
+use serde::Deserialize;
+
+use crate::digest::sha256_hex;
+use crate::feature::FeatureKind;
+use crate::layout::SceneFiles;
+use crate::scene::Scene;
+use crate::surface;
+
+/// The `format` string of a render mesh file.
+pub const RENDER_MESH_FORMAT: &str = "skelbench-render-mesh";
+/// The only render mesh `version` this crate reads.
+pub const RENDER_MESH_VERSION: u64 = 1;
+/// Dimensionless tolerance of feature positions: a feature may lie `FEATURE_TOLERANCE * d` (m)
+/// from its vertex and from the scene's feature point, with `d` the larger of the mesh's
+/// bounding-box diagonal and the scene's largest side. JSON floats carry 9 or more significant
+/// digits, so this leaves room for rounding and nothing else.
+pub const FEATURE_TOLERANCE: f64 = 1e-7;
+
+/// A validated render mesh.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RenderMesh {
+    /// The file it was read from.
+    pub path: PathBuf,
+    /// SHA-256 (hex) of the file's bytes, which reference results record.
+    pub sha256: String,
+    /// The scene it was made for.
+    pub scene_name: String,
+    /// SHA-256 of the scene file it was made from.
+    pub scene_sha256: String,
+    /// Vertex positions (m).
+    pub vertices: Vec<Point3<f64>>,
+    /// Zero-based vertex indices, counter-clockwise seen from outside the material.
+    pub triangles: Vec<[usize; 3]>,
+    /// For each triangle, its index into [`RenderMesh::surfaces`].
+    pub triangle_surface: Vec<usize>,
+    /// CAD surface groups (`box.bottom`, ..., `hole0.wall`, `hole1.x0`, ...).
+    pub surfaces: Vec<String>,
+    /// Feature points, each an exact mesh vertex, in the order of [`Scene::feature_points`].
+    pub features: Vec<MeshFeature>,
+    /// The vertex count the scene asked for.
+    pub target_vertices: Option<u64>,
+    /// The mesher's element size (m).
+    pub mesh_size: Option<f64>,
+}
+
+/// A feature point of the render mesh.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MeshFeature {
+    /// The mesh vertex it is.
+    pub vertex: usize,
+    /// What it is.
+    pub kind: FeatureKind,
+    /// Its hole, `None` for a box corner.
+    pub hole: Option<usize>,
+    /// Its position (m).
+    pub position: Point3<f64>,
+}
+
+/// Why a render mesh was refused. Fix by regenerating it with the command the message names,
+/// or by fixing the writer.
+#[derive(Debug, thiserror::Error)]
+pub enum RenderMeshError {
+    /// No render mesh where the scene's is expected.
+    #[error("{}: render mesh missing; generate it with `{command}`", file.display())]
+    Missing {
+        /// The expected file.
+        file: PathBuf,
+        /// The command that writes it.
+        command: String,
+    },
+    /// Unreadable file.
+    #[error("{}: cannot read the render mesh: {message}", file.display())]
+    Io {
+        /// The file.
+        file: PathBuf,
+        /// What the operating system said.
+        message: String,
+    },
+    /// Not JSON of the documented shape.
+    #[error("{}: line {line}, column {column}: {message}", file.display())]
+    Json {
+        /// The file.
+        file: PathBuf,
+        /// 1-based line.
+        line: usize,
+        /// 1-based column.
+        column: usize,
+        /// What serde_json said.
+        message: String,
+    },
+    /// A `format` this crate does not read.
+    #[error("{}: format = {found:?}: unknown; expected \"{RENDER_MESH_FORMAT}\"", file.display())]
+    Format {
+        /// The file.
+        file: PathBuf,
+        /// Its `format`.
+        found: String,
+    },
+    /// A `version` this crate does not read.
+    #[error("{}: version = {found}: unknown; this reader knows version {RENDER_MESH_VERSION}", file.display())]
+    Version {
+        /// The file.
+        file: PathBuf,
+        /// Its `version`.
+        found: u64,
+    },
+    /// Made from another version of the scene file.
+    #[error("{}: stale: made from a scene file with SHA-256 {recorded}, but {scene} now has {current}; regenerate with `{command}`", file.display(), scene = scene.display())]
+    Stale {
+        /// The render mesh.
+        file: PathBuf,
+        /// The scene file.
+        scene: PathBuf,
+        /// `scene.sha256` in the render mesh.
+        recorded: String,
+        /// SHA-256 of the scene file now.
+        current: String,
+        /// The command that regenerates it.
+        command: String,
+    },
+    /// Content that breaks a rule, by field path (`triangles[5]`, `features[3].vertex`).
+    #[error("{}: {field}: {message}", file.display())]
+    Invalid {
+        /// The file.
+        file: PathBuf,
+        /// The field path.
+        field: String,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+#[derive(Deserialize)]
+struct Header {
+    format: String,
+    version: u64,
+}
+
+#[derive(Deserialize)]
+struct SceneStampFile {
+    name: String,
+    sha256: String,
+}
+
+#[derive(Deserialize)]
+struct FeatureFile {
+    vertex: usize,
+    kind: String,
+    hole: Option<usize>,
+    position: [f64; 3],
+}
+
+#[derive(Deserialize)]
+struct RenderMeshFile {
+    scene: SceneStampFile,
+    vertices: Vec<[f64; 3]>,
+    triangles: Vec<[usize; 3]>,
+    triangle_surface: Vec<usize>,
+    surfaces: Vec<String>,
+    features: Vec<FeatureFile>,
+    #[serde(default)]
+    target_vertices: Option<u64>,
+    #[serde(default)]
+    mesh_size: Option<f64>,
+}
+
+pub(crate) fn json_error(e: &serde_json::Error) -> (usize, usize, String) {
+    (e.line(), e.column(), crate::error::one_line(&e.to_string()))
+}
+
+impl RenderMesh {
+    /// Reads and validates the render mesh at `path` (format, version, finite coordinates,
+    /// indices in range, non-degenerate triangles, surface labels, features at vertices).
+    pub fn read(path: impl AsRef<Path>) -> Result<RenderMesh, RenderMeshError> {
+        let path = path.as_ref();
+        let bytes = std::fs::read(path)
+            .map_err(|e| RenderMeshError::Io { file: path.to_owned(), message: e.to_string() })?;
+        RenderMesh::from_json_bytes(&bytes, path)
+    }
+
+    /// Reads the render mesh of `scene` from its documented place ([`SceneFiles::render_mesh`])
+    /// and checks it against the scene ([`RenderMesh::check_scene`]); a missing file is
+    /// [`RenderMeshError::Missing`] with the command that writes it.
+    pub fn read_for(scene: &Scene, files: &SceneFiles) -> Result<RenderMesh, RenderMeshError> {
+        let path = files.render_mesh();
+        if !path.exists() {
+            return Err(RenderMeshError::Missing { file: path, command: files.regenerate_command() });
+        }
+        let mesh = RenderMesh::read(&path)?;
+        mesh.check_scene(scene, files)?;
+        Ok(mesh)
+    }
+
+    /// Validates render-mesh JSON bytes as if read from `path`.
+    pub fn from_json_bytes(bytes: &[u8], path: impl AsRef<Path>) -> Result<RenderMesh, RenderMeshError> {
+        let file = path.as_ref();
+        let json = |e: serde_json::Error| {
+            let (line, column, message) = json_error(&e);
+            RenderMeshError::Json { file: file.to_owned(), line, column, message }
+        };
+        let header: Header = serde_json::from_slice(bytes).map_err(json)?;
+        if header.format != RENDER_MESH_FORMAT {
+            return Err(RenderMeshError::Format { file: file.to_owned(), found: header.format });
+        }
+        if header.version != RENDER_MESH_VERSION {
+            return Err(RenderMeshError::Version { file: file.to_owned(), found: header.version });
+        }
+        let raw: RenderMeshFile = serde_json::from_slice(bytes).map_err(json)?;
+        let invalid = |field: String, message: String| RenderMeshError::Invalid { file: file.to_owned(), field, message };
+        let vertices: Vec<Point3<f64>> = raw.vertices.iter().map(|v| Point3::new(v[0], v[1], v[2])).collect();
+        if vertices.is_empty() || raw.triangles.is_empty() {
+            return Err(invalid("vertices".into(), "a render mesh needs vertices and triangles".into()));
+        }
+        surface::check(&vertices, &raw.triangles).map_err(|d| {
+            let (field, message) = d.describe(vertices.len());
+            invalid(field, message)
+        })?;
+        if raw.triangle_surface.len() != raw.triangles.len() {
+            return Err(invalid(
+                "triangle_surface".into(),
+                format!("has {} entries for {} triangles", raw.triangle_surface.len(), raw.triangles.len()),
+            ));
+        }
+        if let Some(t) = raw.triangle_surface.iter().position(|&s| s >= raw.surfaces.len()) {
+            return Err(invalid(
+                format!("triangle_surface[{t}]"),
+                format!("surface index {} is out of range ({} surfaces)", raw.triangle_surface[t], raw.surfaces.len()),
+            ));
+        }
+        let tol = FEATURE_TOLERANCE * surface::diagonal(&vertices);
+        let mut features = Vec::with_capacity(raw.features.len());
+        for (f, feat) in raw.features.iter().enumerate() {
+            let kind = FeatureKind::from_name(&feat.kind).ok_or_else(|| {
+                invalid(
+                    format!("features[{f}].kind"),
+                    format!("{:?} is not box_corner, square_hole_corner or round_hole_rim", feat.kind),
+                )
+            })?;
+            let position = Point3::new(feat.position[0], feat.position[1], feat.position[2]);
+            if !position.iter().all(|x| x.is_finite()) {
+                return Err(invalid(format!("features[{f}].position"), "coordinates must be finite".into()));
+            }
+            let vertex = vertices.get(feat.vertex).ok_or_else(|| {
+                invalid(
+                    format!("features[{f}].vertex"),
+                    format!("vertex index {} is out of range ({} vertices)", feat.vertex, vertices.len()),
+                )
+            })?;
+            let distance = (vertex - position).norm();
+            if distance > tol {
+                return Err(invalid(
+                    format!("features[{f}].position"),
+                    format!("lies {distance:e} m from its vertex {}; a feature must be a mesh vertex", feat.vertex),
+                ));
+            }
+            features.push(MeshFeature { vertex: feat.vertex, kind, hole: feat.hole, position });
+        }
+        Ok(RenderMesh {
+            path: file.to_owned(),
+            sha256: sha256_hex(bytes),
+            scene_name: raw.scene.name,
+            scene_sha256: raw.scene.sha256,
+            vertices,
+            triangles: raw.triangles,
+            triangle_surface: raw.triangle_surface,
+            surfaces: raw.surfaces,
+            features,
+            target_vertices: raw.target_vertices,
+            mesh_size: raw.mesh_size,
+        })
+    }
+
+    /// Checks that the mesh was made from the current `scene` file: the same SHA-256 (else
+    /// [`RenderMeshError::Stale`]), the same name, and the scene's feature points in order.
+    pub fn check_scene(&self, scene: &Scene, files: &SceneFiles) -> Result<(), RenderMeshError> {
+        if self.scene_sha256 != scene.sha256 {
+            return Err(RenderMeshError::Stale {
+                file: self.path.clone(),
+                scene: scene.path.clone(),
+                recorded: self.scene_sha256.clone(),
+                current: scene.sha256.clone(),
+                command: files.regenerate_command(),
+            });
+        }
+        let invalid = |field: String, message: String| RenderMeshError::Invalid { file: self.path.clone(), field, message };
+        if self.scene_name != scene.name {
+            return Err(invalid("scene.name".into(), format!("{:?} is not the scene's name {:?}", self.scene_name, scene.name)));
+        }
+        let expected = scene.feature_points();
+        if self.features.len() != expected.len() {
+            return Err(invalid(
+                "features".into(),
+                format!("has {} features; the scene has {}", self.features.len(), expected.len()),
+            ));
+        }
+        let tol = FEATURE_TOLERANCE * surface::diagonal(&self.vertices).max(scene.solid.size.max());
+        for (f, (got, want)) in self.features.iter().zip(&expected).enumerate() {
+            let distance = (got.position - want.position).norm();
+            if got.kind != want.kind || got.hole != want.hole || distance > tol {
+                return Err(invalid(
+                    format!("features[{f}]"),
+                    format!(
+                        "{} of hole {:?} at {:?} does not match the scene's {} of hole {:?} at {:?}",
+                        got.kind.name(),
+                        got.hole,
+                        got.position.coords.as_slice(),
+                        want.kind.name(),
+                        want.hole,
+                        want.position.coords.as_slice()
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// The surface group of triangle `t`.
+    pub fn surface_of(&self, t: usize) -> &str {
+        &self.surfaces[self.triangle_surface[t]]
+    }
+}

@@ -1,0 +1,531 @@
+//! From TOML text to a [`Scene`]: every rule of `meshes/scenes/SCHEMA.md`, in a fixed order.
+//!
+//! The order (which the Python reader `fem_reference/scene.py` follows step for step, so that
+//! both report the same field for the same file):
+//! 1. TOML syntax (field `toml`);
+//! 2. `schema` (missing, or not the integer `1`), before anything else, so that a file of a
+//!    newer schema is refused for its version and not for its new keys;
+//! 3. structure, in document order: unknown keys and values of the wrong type or shape;
+//! 4. values, table by table in the order of SCHEMA.md's field table (`name`, `solid`,
+//!    `material`, `support`, `probe`, `render`, `reference`, `loads`), each hole and load
+//!    in file order; a hole's geometry (box, then earlier holes) right after its own fields.
+
+use std::path::Path;
+
+use nalgebra::{Point2, Vector3};
+
+use crate::digest::sha256_hex;
+use crate::error::{format_derived, format_float, format_str, one_line, SceneError};
+use crate::face::Face;
+use crate::scene::{
+    Hole, HoleShape, Load, LoadKind, Material, Probe, ReferenceMeshing, Render, Scene, Solid,
+    Support, SCHEMA_VERSION,
+};
+use crate::spec::{HoleSpec, LoadSpec, SceneFile};
+
+/// Default `solid.min_wall` (m).
+pub const DEFAULT_MIN_WALL: f64 = 0.001;
+/// Default `material.density` (kg/m^3).
+pub const DEFAULT_DENSITY: f64 = 1100.0;
+/// Default `probe.mass` (kg).
+pub const DEFAULT_PROBE_MASS: f64 = 1.0;
+/// At most this many holes, loads, and depths per load.
+pub const MAX_ITEMS: usize = 64;
+/// Smallest allowed `render.vertices`.
+pub const MIN_RENDER_VERTICES: i64 = 100;
+/// Largest allowed `render.vertices`.
+pub const MAX_RENDER_VERTICES: i64 = 1_000_000;
+
+struct Ctx<'a> {
+    file: &'a Path,
+}
+
+impl Ctx<'_> {
+    fn missing(&self, field: impl Into<String>) -> SceneError {
+        SceneError::Missing { file: self.file.to_owned(), field: field.into() }
+    }
+
+    fn invalid(&self, field: impl Into<String>, value: String, rule: impl Into<String>) -> SceneError {
+        SceneError::Invalid { file: self.file.to_owned(), field: field.into(), value, rule: rule.into() }
+    }
+
+    fn unknown(&self, field: impl Into<String>, hint: &str) -> SceneError {
+        SceneError::UnknownKey { file: self.file.to_owned(), field: field.into(), hint: Some(hint.to_owned()) }
+    }
+
+    /// A float that must be finite and > 0.
+    fn positive(&self, field: impl Into<String>, x: f64) -> Result<f64, SceneError> {
+        if !x.is_finite() {
+            Err(self.invalid(field, format_float(x), "must be finite"))
+        } else if x <= 0.0 {
+            Err(self.invalid(field, format_float(x), "must be > 0"))
+        } else {
+            Ok(x)
+        }
+    }
+
+    fn finite(&self, field: impl Into<String>, x: f64) -> Result<f64, SceneError> {
+        if x.is_finite() { Ok(x) } else { Err(self.invalid(field, format_float(x), "must be finite")) }
+    }
+
+    fn name(&self, field: impl Into<String>, name: &str) -> Result<(), SceneError> {
+        let ok = !name.is_empty()
+            && name.bytes().all(|b| b.is_ascii_lowercase() || b.is_ascii_digit() || b == b'_');
+        if ok { Ok(()) } else { Err(self.invalid(field, format_str(name), "must match [a-z0-9_]+")) }
+    }
+}
+
+/// 1-based (line, column) of byte `offset` in `text`; the column counts characters.
+fn line_column(text: &str, offset: usize) -> (usize, usize) {
+    let mut end = offset.min(text.len());
+    while !text.is_char_boundary(end) {
+        end -= 1;
+    }
+    let before = &text[..end];
+    let line = before.matches('\n').count() + 1;
+    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    (line, column)
+}
+
+pub(crate) fn parse_scene(text: &str, file: &Path) -> Result<Scene, SceneError> {
+    let ctx = Ctx { file };
+    // 1. syntax
+    let table: toml::Table = toml::from_str(text).map_err(|e| {
+        let (line, column) = e.span().map_or((0, 0), |s| line_column(text, s.start));
+        SceneError::Syntax { file: file.to_owned(), line, column, message: one_line(e.message()) }
+    })?;
+    // 2. schema version
+    match table.get("schema") {
+        None => return Err(ctx.missing("schema")),
+        Some(toml::Value::Integer(SCHEMA_VERSION)) => {}
+        Some(other) => {
+            return Err(ctx.invalid(
+                "schema",
+                toml_value_text(other),
+                format!("unknown schema version; this reader knows schema = {SCHEMA_VERSION}"),
+            ))
+        }
+    }
+    // 3. structure
+    let spec = structure(text, file)?;
+    // 4. values
+    resolve(&ctx, spec, text)
+}
+
+fn toml_value_text(v: &toml::Value) -> String {
+    match v {
+        toml::Value::Float(x) => format_float(*x),
+        toml::Value::String(s) => format_str(s),
+        other => one_line(&other.to_string()),
+    }
+}
+
+fn structure(text: &str, file: &Path) -> Result<SceneFile, SceneError> {
+    let de = toml::Deserializer::parse(text).map_err(|e| SceneError::Syntax {
+        file: file.to_owned(),
+        line: 0,
+        column: 0,
+        message: one_line(e.message()),
+    })?;
+    serde_path_to_error::deserialize::<_, SceneFile>(de).map_err(|e| {
+        let field = e.path().to_string();
+        let inner = e.inner();
+        let message = one_line(inner.message());
+        if message.starts_with("unknown field") {
+            let hint = message.split_once(", expected ").map(|(_, expected)| format!("expected {expected}"));
+            SceneError::UnknownKey { file: file.to_owned(), field, hint }
+        } else {
+            let (line, column) = inner.span().map_or((0, 0), |s| line_column(text, s.start));
+            SceneError::Type { file: file.to_owned(), field, line, column, message }
+        }
+    })
+}
+
+fn resolve(ctx: &Ctx<'_>, spec: SceneFile, text: &str) -> Result<Scene, SceneError> {
+    // name and description
+    let name = match spec.name {
+        Some(name) => {
+            ctx.name("name", &name)?;
+            name
+        }
+        None => {
+            let stem = ctx.file.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+            let ok = !stem.is_empty()
+                && stem.bytes().all(|b| b.is_ascii_lowercase() || b.is_ascii_digit() || b == b'_');
+            if !ok {
+                return Err(ctx.invalid(
+                    "name",
+                    format_str(&stem),
+                    "the default name (the file stem) must match [a-z0-9_]+; rename the file or set `name`",
+                ));
+            }
+            stem
+        }
+    };
+    let description = spec.description.unwrap_or_default();
+
+    // solid
+    let solid_spec = spec.solid.ok_or_else(|| ctx.missing("solid"))?;
+    let size = solid_spec.size.ok_or_else(|| ctx.missing("solid.size"))?;
+    for (k, &x) in size.iter().enumerate() {
+        ctx.positive(format!("solid.size[{k}]"), x)?;
+    }
+    let size = Vector3::new(size[0], size[1], size[2]);
+    let min_wall = ctx.positive("solid.min_wall", solid_spec.min_wall.unwrap_or(DEFAULT_MIN_WALL))?;
+    let hole_specs = solid_spec.holes.unwrap_or_default();
+    if hole_specs.len() > MAX_ITEMS {
+        return Err(ctx.invalid(
+            "solid.holes",
+            format!("{} holes", hole_specs.len()),
+            format!("at most {MAX_ITEMS} holes"),
+        ));
+    }
+    let mut holes: Vec<Hole> = Vec::with_capacity(hole_specs.len());
+    for (i, h) in hole_specs.iter().enumerate() {
+        let hole = hole(ctx, i, h)?;
+        hole_geometry(ctx, i, &hole, &holes, &size, min_wall)?;
+        holes.push(hole);
+    }
+    let solid = Solid { size, min_wall, holes };
+
+    // material
+    let m = spec.material.ok_or_else(|| ctx.missing("material"))?;
+    let young = ctx.positive("material.young", m.young.ok_or_else(|| ctx.missing("material.young"))?)?;
+    let poisson = ctx.finite("material.poisson", m.poisson.ok_or_else(|| ctx.missing("material.poisson"))?)?;
+    if !(poisson > -1.0 && poisson < 0.5) {
+        return Err(ctx.invalid(
+            "material.poisson",
+            format_float(poisson),
+            "must lie in the open interval (-1, 0.5)",
+        ));
+    }
+    let density = ctx.positive("material.density", m.density.unwrap_or(DEFAULT_DENSITY))?;
+    let material = Material { young, poisson, density };
+
+    // support
+    let names = spec.support.and_then(|s| s.clamped).unwrap_or_else(|| vec!["bottom".to_owned()]);
+    if names.is_empty() {
+        return Err(ctx.invalid("support.clamped", "[]".to_owned(), "must name at least one face"));
+    }
+    let mut clamped: Vec<Face> = Vec::with_capacity(names.len());
+    for (i, n) in names.iter().enumerate() {
+        let field = format!("support.clamped[{i}]");
+        let face = Face::from_name(n).ok_or_else(|| {
+            ctx.invalid(&field, format_str(n), "must be one of bottom, top, x0, x1, y0, y1 (and not top)")
+        })?;
+        if face == Face::Top {
+            return Err(ctx.invalid(&field, format_str(n), "the top face carries the probe and cannot be clamped"));
+        }
+        if let Some(j) = clamped.iter().position(|&f| f == face) {
+            return Err(ctx.invalid(&field, format_str(n), format!("repeats support.clamped[{j}]")));
+        }
+        clamped.push(face);
+    }
+    let support = Support { clamped };
+
+    // probe
+    let p = spec.probe.ok_or_else(|| ctx.missing("probe"))?;
+    let radius = ctx.positive("probe.radius", p.radius.ok_or_else(|| ctx.missing("probe.radius"))?)?;
+    let face_min = size.x.min(size.y);
+    if 2.0 * radius > face_min {
+        return Err(ctx.invalid(
+            "probe.radius",
+            format_float(radius),
+            format!(
+                "the footprint disc (diameter {}) must fit on the top face: 2 r <= min(Lx, Ly) = {}",
+                format_derived(2.0 * radius),
+                format_derived(face_min)
+            ),
+        ));
+    }
+    let mass = ctx.positive("probe.mass", p.mass.unwrap_or(DEFAULT_PROBE_MASS))?;
+    let probe = Probe { radius, mass };
+
+    // render
+    let r = spec.render.ok_or_else(|| ctx.missing("render"))?;
+    let vertices = r.vertices.ok_or_else(|| ctx.missing("render.vertices"))?;
+    if !(MIN_RENDER_VERTICES..=MAX_RENDER_VERTICES).contains(&vertices) {
+        return Err(ctx.invalid(
+            "render.vertices",
+            vertices.to_string(),
+            format!("must lie in {MIN_RENDER_VERTICES} to {MAX_RENDER_VERTICES}"),
+        ));
+    }
+    let render = Render { vertices: vertices as u32 };
+
+    // reference
+    let rs = spec.reference.unwrap_or_default();
+    let h_probe = ctx.positive("reference.h_probe", rs.h_probe.unwrap_or(radius / 8.0))?;
+    let h_wall = ctx.positive("reference.h_wall", rs.h_wall.unwrap_or(min_wall / 3.0))?;
+    let h_max = ctx.positive("reference.h_max", rs.h_max.unwrap_or(size.min() / 6.0))?;
+    let reference = ReferenceMeshing { h_probe, h_wall, h_max };
+
+    // loads
+    let load_specs = spec.loads.ok_or_else(|| ctx.missing("loads"))?;
+    if load_specs.is_empty() {
+        return Err(ctx.invalid("loads", "[]".to_owned(), "must hold at least one load case"));
+    }
+    if load_specs.len() > MAX_ITEMS {
+        return Err(ctx.invalid(
+            "loads",
+            format!("{} load cases", load_specs.len()),
+            format!("at most {MAX_ITEMS} load cases"),
+        ));
+    }
+    let mut loads: Vec<Load> = Vec::with_capacity(load_specs.len());
+    for (i, l) in load_specs.iter().enumerate() {
+        let load = load(ctx, i, l, &loads, &size, radius)?;
+        loads.push(load);
+    }
+
+    Ok(Scene {
+        name,
+        description,
+        solid,
+        material,
+        support,
+        probe,
+        render,
+        reference,
+        loads,
+        path: ctx.file.to_owned(),
+        sha256: sha256_hex(text.as_bytes()),
+    })
+}
+
+fn hole(ctx: &Ctx<'_>, i: usize, h: &HoleSpec) -> Result<Hole, SceneError> {
+    let at = |key: &str| format!("solid.holes[{i}].{key}");
+    let shape = h.shape.as_deref().ok_or_else(|| ctx.missing(at("shape")))?;
+    let shape_is_square = match shape {
+        "square" => true,
+        "round" => false,
+        other => return Err(ctx.invalid(at("shape"), format_str(other), "must be \"square\" or \"round\"")),
+    };
+    if shape_is_square && h.radius.is_some() {
+        return Err(ctx.unknown(at("radius"), "a square hole takes `side`, not `radius`"));
+    }
+    if !shape_is_square && h.side.is_some() {
+        return Err(ctx.unknown(at("side"), "a round hole takes `radius`, not `side`"));
+    }
+    let center = h.center.ok_or_else(|| ctx.missing(at("center")))?;
+    for (k, &x) in center.iter().enumerate() {
+        ctx.finite(format!("solid.holes[{i}].center[{k}]"), x)?;
+    }
+    let shape = if shape_is_square {
+        HoleShape::Square { side: ctx.positive(at("side"), h.side.ok_or_else(|| ctx.missing(at("side")))?)? }
+    } else {
+        HoleShape::Round { radius: ctx.positive(at("radius"), h.radius.ok_or_else(|| ctx.missing(at("radius")))?)? }
+    };
+    Ok(Hole { shape, center: Point2::new(center[0], center[1]) })
+}
+
+fn describe_hole(h: &Hole) -> String {
+    match h.shape {
+        HoleShape::Square { side } => format!(
+            "square of side {} at (x, z) = ({}, {})",
+            format_float(side),
+            format_float(h.center.x),
+            format_float(h.center.y)
+        ),
+        HoleShape::Round { radius } => format!(
+            "round of radius {} at (x, z) = ({}, {})",
+            format_float(radius),
+            format_float(h.center.x),
+            format_float(h.center.y)
+        ),
+    }
+}
+
+fn hole_geometry(
+    ctx: &Ctx<'_>,
+    i: usize,
+    hole: &Hole,
+    earlier: &[Hole],
+    size: &Vector3<f64>,
+    min_wall: f64,
+) -> Result<(), SceneError> {
+    let field = format!("solid.holes[{i}]");
+    let e = hole.extent();
+    let (lx, lz) = (size.x, size.z);
+    let extent = format!(
+        "extent x [{}, {}], z [{}, {}]",
+        format_derived(e.x[0]),
+        format_derived(e.x[1]),
+        format_derived(e.z[0]),
+        format_derived(e.z[1])
+    );
+    if e.x[1] <= 0.0 || e.x[0] >= lx || e.z[1] <= 0.0 || e.z[0] >= lz {
+        return Err(ctx.invalid(
+            field,
+            describe_hole(hole),
+            format!(
+                "lies outside the box: its {extent} misses the cross-section (0, {}) x (0, {})",
+                format_float(lx),
+                format_float(lz)
+            ),
+        ));
+    }
+    for (face, gap) in hole.face_gaps(size) {
+        if gap <= 0.0 {
+            return Err(ctx.invalid(
+                field,
+                describe_hole(hole),
+                format!("cuts the surface: its {extent} crosses the box face {}", face.name()),
+            ));
+        }
+    }
+    for (face, gap) in hole.face_gaps(size) {
+        if gap < min_wall {
+            return Err(ctx.invalid(
+                field,
+                describe_hole(hole),
+                format!(
+                    "thin wall: {} m to the box face {} is less than solid.min_wall = {}",
+                    format_derived(gap),
+                    face.name(),
+                    format_float(min_wall)
+                ),
+            ));
+        }
+    }
+    for (k, other) in earlier.iter().enumerate() {
+        let gap = hole.gap_to(other);
+        if gap <= 0.0 {
+            return Err(ctx.invalid(
+                field,
+                describe_hole(hole),
+                format!("overlaps solid.holes[{k}] (gap {} m)", format_derived(gap)),
+            ));
+        }
+        if gap < min_wall {
+            return Err(ctx.invalid(
+                field,
+                describe_hole(hole),
+                format!(
+                    "thin wall: the gap {} m to solid.holes[{k}] is less than solid.min_wall = {}",
+                    format_derived(gap),
+                    format_float(min_wall)
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+fn load(
+    ctx: &Ctx<'_>,
+    i: usize,
+    l: &LoadSpec,
+    earlier: &[Load],
+    size: &Vector3<f64>,
+    radius: f64,
+) -> Result<Load, SceneError> {
+    let at = |key: &str| format!("loads[{i}].{key}");
+    let name = l.name.as_deref().ok_or_else(|| ctx.missing(at("name")))?;
+    ctx.name(at("name"), name)?;
+    if let Some(j) = earlier.iter().position(|e| e.name == name) {
+        return Err(ctx.invalid(at("name"), format_str(name), format!("repeats loads[{j}].name; load names must be unique")));
+    }
+    let kind = l.kind.as_deref().ok_or_else(|| ctx.missing(at("kind")))?;
+    let is_force = match kind {
+        "force" => true,
+        "indent" => false,
+        other => return Err(ctx.invalid(at("kind"), format_str(other), "must be \"force\" or \"indent\"")),
+    };
+    if is_force && l.depths.is_some() {
+        return Err(ctx.unknown(at("depths"), "a force load takes `force`, not `depths`"));
+    }
+    if !is_force && l.force.is_some() {
+        return Err(ctx.unknown(at("force"), "an indent load takes `depths`, not `force`"));
+    }
+    let point = l.point.ok_or_else(|| ctx.missing(at("point")))?;
+    for (k, &x) in point.iter().enumerate() {
+        ctx.finite(format!("loads[{i}].point[{k}]"), x)?;
+    }
+    for (k, (axis, length)) in [("x", size.x), ("y", size.y)].into_iter().enumerate() {
+        let x = point[k];
+        let field = format!("loads[{i}].point[{k}]");
+        if !(0.0..=length).contains(&x) {
+            return Err(ctx.invalid(
+                field,
+                format_float(x),
+                format!("lies off the top face: need 0 <= {axis} <= L{axis} = {}", format_float(length)),
+            ));
+        }
+        if x < radius || x > length - radius {
+            return Err(ctx.invalid(
+                field,
+                format_float(x),
+                format!(
+                    "the footprint disc of radius probe.radius = {} must lie on the top face: need {} <= {axis} <= {}",
+                    format_float(radius),
+                    format_float(radius),
+                    format_derived(length - radius)
+                ),
+            ));
+        }
+    }
+    let kind = if is_force {
+        let force = l.force.ok_or_else(|| ctx.missing(at("force")))?;
+        for (k, &f) in force.iter().enumerate() {
+            ctx.finite(format!("loads[{i}].force[{k}]"), f)?;
+        }
+        LoadKind::Force { force: Vector3::new(force[0], force[1], force[2]) }
+    } else {
+        let depths = l.depths.as_ref().ok_or_else(|| ctx.missing(at("depths")))?;
+        if depths.is_empty() {
+            return Err(ctx.invalid(at("depths"), "[]".to_owned(), "must hold at least one depth"));
+        }
+        if depths.len() > MAX_ITEMS {
+            return Err(ctx.invalid(
+                at("depths"),
+                format!("{} depths", depths.len()),
+                format!("at most {MAX_ITEMS} depths"),
+            ));
+        }
+        for (j, &d) in depths.iter().enumerate() {
+            let field = format!("loads[{i}].depths[{j}]");
+            ctx.positive(&field, d)?;
+            if j > 0 && d <= depths[j - 1] {
+                return Err(ctx.invalid(
+                    field,
+                    format_float(d),
+                    format!(
+                        "depths must be strictly increasing: loads[{i}].depths[{}] = {}",
+                        j - 1,
+                        format_float(depths[j - 1])
+                    ),
+                ));
+            }
+            if d > radius {
+                return Err(ctx.invalid(
+                    field,
+                    format_float(d),
+                    format!("must be <= probe.radius = {}", format_float(radius)),
+                ));
+            }
+            if d >= size.z {
+                return Err(ctx.invalid(
+                    field,
+                    format_float(d),
+                    format!("must be < Lz = {}", format_float(size.z)),
+                ));
+            }
+        }
+        LoadKind::Indent { depths: depths.clone() }
+    };
+    Ok(Load { name: name.to_owned(), point: Point2::new(point[0], point[1]), kind })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn line_column_is_one_based() {
+        let text = "a = 1\nbb = é2\n";
+        assert_eq!(line_column(text, 0), (1, 1));
+        assert_eq!(line_column(text, 6), (2, 1));
+        assert_eq!(line_column(text, 11), (2, 6));
+    }
+}
