@@ -1,0 +1,71 @@
+//! `skelbench check`: validate scene files and, where they exist, their render meshes and
+//! references.
+
+use std::path::PathBuf;
+
+use skelbench_scene::{Reference, ReferenceError, RenderMesh, RenderMeshError, Scene, SceneFiles};
+
+use crate::outcome::Outcome;
+
+/// Checks every file; prints `ok NAME (N holes, M loads)` per valid scene and each error as one
+/// line on stderr.
+pub fn check(paths: &[PathBuf]) -> Outcome {
+    let mut worst = Outcome::Ok;
+    for path in paths {
+        worst = worst.max(check_one(path));
+    }
+    worst
+}
+
+fn check_one(path: &PathBuf) -> Outcome {
+    let scene = match Scene::from_path(path) {
+        Ok(scene) => scene,
+        Err(e) => {
+            eprintln!("{e}");
+            return Outcome::BadInput;
+        }
+    };
+    let files = SceneFiles::new(path, &scene.name);
+    let mut outcome = Outcome::Ok;
+    let mut notes = Vec::new();
+    if files.render_mesh().exists() {
+        match RenderMesh::read_for(&scene, &files) {
+            Ok(mesh) => {
+                let mut fresh = 0;
+                for load in &scene.loads {
+                    if !files.reference(&load.name).exists() {
+                        continue;
+                    }
+                    match Reference::read_for(&scene, &files, &load.name, &mesh) {
+                        Ok(_) => fresh += 1,
+                        Err(e) => {
+                            eprintln!("{e}");
+                            outcome = outcome.max(severity_of_reference(&e));
+                        }
+                    }
+                }
+                notes.push(format!(
+                    "render mesh {} vertices, {fresh} of {} references fresh",
+                    mesh.vertices.len(),
+                    scene.loads.len()
+                ));
+            }
+            Err(e) => {
+                eprintln!("{e}");
+                outcome = outcome.max(match e {
+                    RenderMeshError::Missing { .. } | RenderMeshError::Stale { .. } => Outcome::NeedsRegeneration,
+                    _ => Outcome::BadInput,
+                });
+            }
+        }
+    }
+    if outcome == Outcome::Ok {
+        let extra = if notes.is_empty() { String::new() } else { format!("; {}", notes.join("; ")) };
+        println!("ok {} ({} holes, {} loads){extra}", scene.name, scene.solid.holes.len(), scene.loads.len());
+    }
+    outcome
+}
+
+pub fn severity_of_reference(e: &ReferenceError) -> Outcome {
+    if e.needs_regeneration() { Outcome::NeedsRegeneration } else { Outcome::BadInput }
+}
