@@ -212,7 +212,8 @@ fn inconsistent_references_are_refused_naming_the_field() {
     let files = suite.files();
     let mesh = RenderMesh::read(files.render_mesh()).unwrap();
     let good = reference(&scene, &mesh, "poke");
-    let cases: Vec<(&str, Box<dyn Fn(&mut Value)>)> = vec![
+    type Mutation = Box<dyn Fn(&mut Value)>;
+    let cases: Vec<(&str, Mutation)> = vec![
         ("version = 2", Box::new(|v| v["version"] = json!(2))),
         ("format = \"other\"", Box::new(|v| v["format"] = json!("other"))),
         ("render_mesh.vertices", Box::new(|v| v["render_mesh"]["vertices"] = json!(9))),
