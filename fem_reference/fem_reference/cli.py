@@ -1,0 +1,242 @@
+"""``python -m fem_reference``: generate, check and report the reference results.
+
+Exit status: 0 success; 1 a job failed or a result is stale/missing (``status``); 2 bad input
+(a scene file that does not validate, an unknown option).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import multiprocessing
+import sys
+import time
+import traceback
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from pathlib import Path
+
+from .scene import SceneError, load_scene
+
+
+def _root_of(scene_path: Path, override: str | None) -> Path:
+    if override:
+        return Path(override).resolve()
+    p = scene_path.resolve()
+    if p.parent.name == "scenes" and p.parent.parent.name == "meshes":
+        return p.parent.parent.parent
+    return Path.cwd().resolve()
+
+
+def _default_scenes(root: Path) -> list[Path]:
+    return sorted((root / "meshes" / "scenes").glob("*.toml"))
+
+
+def _load_all(paths: list[str]):
+    scenes = []
+    for p in paths:
+        try:
+            scenes.append(load_scene(p))
+        except SceneError as e:
+            print(f"error: {e}", file=sys.stderr)
+            raise SystemExit(2)
+        except OSError as e:
+            print(f"error: {p}: {e.strerror}", file=sys.stderr)
+            raise SystemExit(2)
+    return scenes
+
+
+# -- worker entry points (module-level so that they pickle) --------------------------------------
+
+def _render_worker(scene_path: str, root: str) -> str:
+    from .pipeline import write_render_mesh
+
+    return str(write_render_mesh(load_scene(scene_path), Path(root)))
+
+
+def _solve_worker(scene_path: str, load_name: str, h_scale: float, root: str, vtu: bool) -> str:
+    from .pipeline import solve_job
+
+    scene = load_scene(scene_path)
+    load = next(l for l in scene.loads if l.name == load_name)
+    return str(solve_job(scene, load, h_scale, Path(root), vtu=vtu))
+
+
+class _Progress:
+    """One line per finished job on stderr, with elapsed time and a rough ETA."""
+
+    def __init__(self, total: int):
+        self.total, self.done, self.t0 = total, 0, time.perf_counter()
+        self.tty = sys.stderr.isatty()
+
+    def step(self, what: str, ok: bool = True):
+        self.done += 1
+        el = time.perf_counter() - self.t0
+        eta = el / self.done * (self.total - self.done)
+        bar = ""
+        if self.tty:
+            n = int(30 * self.done / self.total)
+            bar = "[" + "#" * n + "." * (30 - n) + "] "
+        status = "done" if ok else "FAILED"
+        print(f"{bar}{self.done}/{self.total} {what} {status} ({el:.0f} s elapsed, ~{eta:.0f} s left)",
+              file=sys.stderr, flush=True)
+
+
+def cmd_run(args) -> int:
+    from .pipeline import LEVELS, cache_path, combine, paths_of, read_render_mesh
+
+    paths = args.scenes or None
+    root_hint = Path(args.root).resolve() if args.root else Path.cwd()
+    if paths is None:
+        paths = [str(p) for p in _default_scenes(root_hint)]
+        if not paths:
+            print(f"error: no scene files in {root_hint / 'meshes' / 'scenes'}", file=sys.stderr)
+            return 2
+    scenes = _load_all(paths)
+    roots = {s.name: _root_of(s.path, args.root) for s in scenes}
+    only = set(args.load or [])
+    levels = LEVELS
+    jobs = args.jobs or max(1, multiprocessing.cpu_count())
+
+    failures = []
+    ctx = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx) as pool:
+        # 1. render meshes (every job probes at their vertices)
+        need = []
+        for s in scenes:
+            rp = paths_of(s, roots[s.name])["render"]
+            fresh = False
+            if rp.exists() and not args.force:
+                try:
+                    fresh = read_render_mesh(rp)["scene"]["sha256"] == s.sha256
+                except (ValueError, KeyError, json.JSONDecodeError):
+                    fresh = False
+            if not fresh:
+                need.append(s)
+        plan = []
+        for s in scenes:
+            for load in s.loads:
+                if only and load.name not in only:
+                    continue
+                for h in levels:
+                    plan.append((s, load, h))
+        todo = [(s, l, h) for (s, l, h) in plan
+                if args.force or not cache_path(s, l, h, roots[s.name]).exists()]
+        progress = _Progress(len(need) + len(todo))
+        futs = {pool.submit(_render_worker, str(s.path), str(roots[s.name])): s for s in need}
+        bad_scenes = set()
+        for f in as_completed(futs):
+            s = futs[f]
+            try:
+                f.result()
+                progress.step(f"{s.name} render mesh")
+            except Exception as e:  # noqa: BLE001 - reported, the run goes on
+                bad_scenes.add(s.name)
+                failures.append(f"{s.name}: render mesh: {e}")
+                progress.step(f"{s.name} render mesh", ok=False)
+        if args.force:
+            for (s, l, h) in todo:
+                cache_path(s, l, h, roots[s.name]).unlink(missing_ok=True)
+        # 2. solves, finest (slowest) first for load balance
+        todo = [t for t in todo if t[0].name not in bad_scenes]
+        todo.sort(key=lambda t: t[2])
+        futs = {pool.submit(_solve_worker, str(s.path), l.name, h, str(roots[s.name]),
+                            (h == levels[-1]) and not args.no_vtu): (s, l, h)
+                for (s, l, h) in todo}
+        for f in as_completed(futs):
+            s, l, h = futs[f]
+            try:
+                f.result()
+                progress.step(f"{s.name}/{l.name} h_scale={h:.3g}")
+            except Exception as e:  # noqa: BLE001
+                failures.append(f"{s.name}/{l.name} h_scale={h:.3g}: {type(e).__name__}: {e}")
+                if args.verbose:
+                    traceback.print_exception(e)
+                progress.step(f"{s.name}/{l.name} h_scale={h:.3g}", ok=False)
+
+    # 3. combine the levels of every complete load case
+    for s in scenes:
+        if s.name in bad_scenes:
+            continue
+        for load in s.loads:
+            if only and load.name not in only:
+                continue
+            files = [cache_path(s, load, h, roots[s.name]) for h in levels]
+            if all(p.exists() for p in files):
+                out = combine(s, load, files, roots[s.name])
+                doc = json.loads(out.read_text())
+                last = doc["steps"][-1]
+                est = doc["error_estimate"]["steps"][-1]
+                force = f", force {last['force'][2]:.4g} N (est. {100 * est['force_rel']:.2f}%)" \
+                    if est["force_rel"] is not None else ""
+                print(f"{s.name}/{load.name}: {doc['provenance']['dofs']} DOFs, "
+                      f"{doc['provenance']['solve_seconds']:.1f} s, peak "
+                      f"{1e3 * last['peak_displacement']:.4g} mm (est. error "
+                      f"{100 * est['displacement_rel']:.2f}% of peak){force}")
+    for msg in failures:
+        print(f"error: {msg}", file=sys.stderr)
+    return 1 if failures else 0
+
+
+def cmd_check(args) -> int:
+    scenes = _load_all(args.scenes)
+    for s in scenes:
+        print(f"ok {s.name} ({len(s.solid.holes)} holes, {len(s.loads)} loads)")
+    return 0
+
+
+def cmd_status(args) -> int:
+    from .pipeline import paths_of, regenerate_command
+
+    root_hint = Path(args.root).resolve() if args.root else Path.cwd()
+    paths = args.scenes or [str(p) for p in _default_scenes(root_hint)]
+    scenes = _load_all(paths)
+    bad = 0
+    for s in scenes:
+        root = _root_of(s.path, args.root)
+        for load in s.loads:
+            p = paths_of(s, root)["reference"] / f"{load.name}.json"
+            if not p.exists():
+                state = "missing"
+            else:
+                doc = json.loads(p.read_text())
+                state = "fresh" if doc["scene"]["sha256"] == s.sha256 else "stale"
+            if state != "fresh":
+                bad += 1
+                state += f" (regenerate: {regenerate_command(s, root)})"
+            print(f"{s.name}/{load.name}: {state}")
+    return 1 if bad else 0
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(
+        prog="python -m fem_reference",
+        description="Finite-element reference results for skelbench scenes (gmsh + scikit-fem).",
+        epilog="Exit status: 0 success; 1 a job failed, or a result is stale or missing; 2 bad input.")
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    r = sub.add_parser("run", help="mesh and solve scenes; write render meshes and reference results")
+    r.add_argument("scenes", nargs="*", help="scene files (default: meshes/scenes/*.toml)")
+    r.add_argument("--jobs", type=int, default=0, help="parallel jobs (default: number of cores)")
+    r.add_argument("--load", action="append", help="only this load case (repeatable)")
+    r.add_argument("--root", help="repository root (default: from the scene path)")
+    r.add_argument("--force", action="store_true", help="recompute even where cached results exist")
+    r.add_argument("--no-vtu", action="store_true", help="do not write the volume solution files")
+    r.add_argument("-v", "--verbose", action="store_true", help="print tracebacks of failed jobs")
+    r.set_defaults(func=cmd_run)
+    c = sub.add_parser("check", help="validate scene files")
+    c.add_argument("scenes", nargs="+")
+    c.set_defaults(func=cmd_check)
+    s = sub.add_parser("status", help="report fresh, stale and missing reference results")
+    s.add_argument("scenes", nargs="*")
+    s.add_argument("--root")
+    s.set_defaults(func=cmd_status)
+    try:
+        args = ap.parse_args(argv)
+    except SystemExit as e:
+        return 2 if e.code else 0
+    try:
+        return args.func(args)
+    except SystemExit as e:
+        return int(e.code or 0)
+    except KeyboardInterrupt:
+        print("interrupted; finished jobs are cached and a rerun resumes from them", file=sys.stderr)
+        return 130

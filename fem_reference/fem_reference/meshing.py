@@ -1,0 +1,227 @@
+"""Meshing a scene with gmsh: graded quadratic volume meshes and the render surface mesh.
+
+Volume mesh sizes (m), all multiplied by the refinement level's ``h_scale``:
+
+- ``h_contact = h_probe / 2`` inside a ball of radius ``0.6 r`` around the contact point (the
+  contact radius ``sqrt(r d)`` of the deepest default indentation is below ``0.45 r``);
+- ``h_probe`` on the footprint disc, growing linearly with the distance from it to ``h_max``
+  over ``2 r``;
+- ``h_wall`` on hole walls, growing to ``h_max`` over ``2 min_wall``;
+- ``h_max`` elsewhere.
+
+The mesh is optimised (gmsh's own tetrahedral optimiser) while still linear and only then raised
+to order 2: ``optimize("Netgen")`` after ``setOrder(2)`` silently turns it back into 4-node
+tetrahedra (FEM_NOTES pitfall 3).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+import contextlib
+
+import numpy as np
+
+from .geometry import SolidGeometry, build_solid, surface_groups
+from .mesh import TetMesh, mesh_from_gmsh
+
+
+@contextlib.contextmanager
+def gmsh_session(threads: int = 1):
+    """Initialise gmsh quietly for the duration of a block and finalise it afterwards."""
+    import gmsh
+
+    gmsh.initialize(readConfigFiles=False)
+    try:
+        gmsh.option.setNumber("General.Terminal", 0)
+        gmsh.option.setNumber("General.Verbosity", 1)
+        gmsh.option.setNumber("General.NumThreads", threads)
+        gmsh.model.add("scene")
+        yield gmsh
+    finally:
+        gmsh.finalize()
+
+
+@dataclass(frozen=True)
+class MeshSizes:
+    """Element sizes (m) of the finest reference level; see the module docstring."""
+
+    h_probe: float
+    h_wall: float
+    h_max: float
+    grading: float = 0.15
+
+    def scaled(self, s: float) -> "MeshSizes":
+        return MeshSizes(self.h_probe * s, self.h_wall * s, self.h_max * s, self.grading)
+
+
+def volume_mesh(solid: SolidGeometry, point: tuple[float, float], radius: float,
+                sizes: MeshSizes, min_wall: float, half: bool = False, threads: int = 1) -> TetMesh:
+    """Quadratic tetrahedral mesh of ``solid`` refined at the footprint of a probe of radius
+    ``radius`` (m) centred at ``point = (x, y)`` (m) on the top face; only the half
+    ``y <= Ly/2`` if ``half``."""
+    x0, y0 = point
+    Lz = solid.size[2]
+    with gmsh_session(threads) as gmsh:
+        _, disc = build_solid(gmsh, solid, footprint=(x0, y0, radius), half=half)
+        groups = surface_groups(gmsh, solid)
+        f = gmsh.model.mesh.field
+        fields = []
+
+        ball = f.add("Ball")
+        f.setNumber(ball, "Radius", 0.6 * radius)
+        f.setNumber(ball, "Thickness", 0.3 * radius)
+        f.setNumber(ball, "VIn", 0.5 * sizes.h_probe)
+        f.setNumber(ball, "VOut", sizes.h_max)
+        f.setNumber(ball, "XCenter", x0)
+        f.setNumber(ball, "YCenter", y0)
+        f.setNumber(ball, "ZCenter", Lz)
+        fields.append(ball)
+
+        dist = f.add("Distance")
+        f.setNumbers(dist, "SurfacesList", [disc])
+        f.setNumber(dist, "Sampling", 60)
+        thr = f.add("Threshold")
+        f.setNumber(thr, "InField", dist)
+        f.setNumber(thr, "SizeMin", sizes.h_probe)
+        f.setNumber(thr, "SizeMax", sizes.h_max)
+        f.setNumber(thr, "DistMin", 0.0)
+        f.setNumber(thr, "DistMax", (sizes.h_max - sizes.h_probe) / sizes.grading)
+        fields.append(thr)
+
+        walls = [s for s, name in groups.items() if name.startswith("hole")]
+        # (the Threshold below grows linearly from the disc: h = h_probe + grading * distance)
+        if walls:
+            dw = f.add("Distance")
+            f.setNumbers(dw, "SurfacesList", walls)
+            f.setNumber(dw, "Sampling", 40)
+            tw = f.add("Threshold")
+            f.setNumber(tw, "InField", dw)
+            f.setNumber(tw, "SizeMin", sizes.h_wall)
+            f.setNumber(tw, "SizeMax", sizes.h_max)
+            f.setNumber(tw, "DistMin", 0.0)
+            f.setNumber(tw, "DistMax", 2.0 * min_wall)
+            fields.append(tw)
+
+        fmin = f.add("Min")
+        f.setNumbers(fmin, "FieldsList", fields)
+        f.setAsBackgroundMesh(fmin)
+        gmsh.option.setNumber("Mesh.MeshSizeExtendFromBoundary", 0)
+        gmsh.option.setNumber("Mesh.MeshSizeFromPoints", 0)
+        gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", 0)
+        gmsh.option.setNumber("Mesh.MeshSizeMax", sizes.h_max)
+        gmsh.option.setNumber("Mesh.Algorithm", 6)
+        gmsh.option.setNumber("Mesh.Algorithm3D", 1)
+        gmsh.option.setNumber("Mesh.Optimize", 1)
+        gmsh.option.setNumber("Mesh.HighOrderOptimize", 0)
+        gmsh.model.mesh.generate(3)
+        gmsh.model.mesh.setOrder(2)
+        return mesh_from_gmsh(gmsh)
+
+
+@dataclass
+class RenderMesh:
+    """The render mesh as written to ``render_mesh.json`` (see RESULTS.md)."""
+
+    vertices: np.ndarray  # (n, 3) m
+    triangles: np.ndarray  # (t, 3), outward counter-clockwise
+    triangle_surface: np.ndarray  # (t,)
+    surfaces: list[str]
+    features: list[dict]
+    mesh_size: float
+
+
+def _surface_mesh(solid: SolidGeometry, h: float):
+    with gmsh_session() as gmsh:
+        build_solid(gmsh, solid)
+        groups = surface_groups(gmsh, solid)
+        gmsh.option.setNumber("Mesh.MeshSizeMin", h)
+        gmsh.option.setNumber("Mesh.MeshSizeMax", h)
+        gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", 0)
+        gmsh.option.setNumber("Mesh.MeshSizeFromPoints", 0)
+        gmsh.option.setNumber("Mesh.Algorithm", 6)
+        gmsh.model.mesh.generate(2)
+        tags, coords, _ = gmsh.model.mesh.getNodes()
+        coords = coords.reshape(-1, 3)
+        index = np.full(int(tags.max()) + 1, -1, dtype=np.int64)
+        index[tags.astype(np.int64)] = np.arange(tags.size)
+        names = solid.surface_names()
+        tris, labels = [], []
+        for (_, s) in gmsh.model.getEntities(2):
+            types, _, ntags = gmsh.model.mesh.getElements(2, s)
+            for et, nt in zip(types, ntags):
+                if et != 2:
+                    raise RuntimeError(f"surface mesh holds element type {et}, expected triangles")
+                t = index[nt.astype(np.int64)].reshape(-1, 3)
+                tris.append(t)
+                labels.append(np.full(len(t), names.index(groups[s])))
+        corner_nodes = {}
+        for (_, pt) in gmsh.model.getEntities(0):
+            nt, nc, _ = gmsh.model.mesh.getNodes(0, pt)
+            if nt.size:
+                corner_nodes[int(index[int(nt[0])])] = nc[:3]
+    tris = np.vstack(tris)
+    labels = np.concatenate(labels)
+    # keep the vertices the triangles use
+    used = np.unique(tris)
+    remap = np.full(coords.shape[0], -1, dtype=np.int64)
+    remap[used] = np.arange(used.size)
+    return coords[used], remap[tris], labels, {int(remap[k]): v for k, v in corner_nodes.items()}
+
+
+def render_mesh(solid: SolidGeometry, target_vertices: int, rtol: float = 0.01,
+                max_tries: int = 8) -> RenderMesh:
+    """Surface triangulation of ``solid`` with about ``target_vertices`` vertices.
+
+    The uniform element size is adjusted by the square root of the vertex-count ratio until the
+    count is within ``rtol`` of the target (or ``max_tries`` meshes were made; the closest wins).
+    CAD vertices (box and square-hole corners, round-hole rim points) are mesh vertices.
+    """
+    Lx, Ly, Lz = solid.size
+    area = 2 * (Lx * Ly + Ly * Lz + Lx * Lz)
+    for h in solid.holes:
+        if h.shape == "square":
+            area += 4 * 2 * h.half * Ly - 2 * (2 * h.half) ** 2
+        else:
+            area += 2 * np.pi * h.half * Ly - 2 * np.pi * h.half ** 2
+    h = float(np.sqrt(area / (0.866 * target_vertices)))
+    best = None
+    for _ in range(max_tries):
+        v, t, lab, corners = _surface_mesh(solid, h)
+        err = abs(len(v) - target_vertices) / target_vertices
+        if best is None or err < best[0]:
+            best = (err, h, v, t, lab, corners)
+        if err <= rtol:
+            break
+        h *= float(np.sqrt(len(v) / target_vertices))
+    _, h, v, t, lab, corners = best
+    names = solid.surface_names()
+
+    # orient every triangle outward
+    a, b, c = v[t[:, 0]], v[t[:, 1]], v[t[:, 2]]
+    normal = np.cross(b - a, c - a)
+    centre = (a + b + c) / 3.0
+    out = np.zeros_like(normal)
+    for k, name in enumerate(names):
+        sel = lab == k
+        if np.any(sel):
+            out[sel] = solid.outward_normal(name, centre[sel])
+    flip = np.einsum("ij,ij->i", normal, out) < 0
+    t = t.copy()
+    t[flip] = t[flip][:, [0, 2, 1]]
+
+    # features: each expected anchor must be a CAD vertex, hence a mesh vertex
+    tol = 1e-7 * solid.scale
+    corner_ids = np.array(sorted(corners))
+    corner_pos = v[corner_ids]
+    features = []
+    for kind, hole, pos in solid.feature_points():
+        d = np.linalg.norm(corner_pos - np.asarray(pos), axis=1)
+        j = int(np.argmin(d))
+        if d[j] > tol:
+            raise RuntimeError(f"feature point {kind} at {pos} is not a CAD vertex (nearest {d[j]:.3g} m)")
+        vid = int(corner_ids[j])
+        v[vid] = pos  # snap to the exact position (OCC vertices agree to ~1e-16 m)
+        features.append({"vertex": vid, "kind": kind, "hole": hole,
+                         "position": [float(p) for p in pos]})
+    return RenderMesh(vertices=v, triangles=t, triangle_surface=lab, surfaces=names,
+                      features=features, mesh_size=h)

@@ -1,0 +1,373 @@
+"""The reference pipeline: scene file -> render mesh -> per-level FEM solves -> result files.
+
+Every (scene, load case, refinement level) is an independent job (:func:`solve_job`); its result
+is cached as an ``.npz`` file keyed by the scene file's hash, written atomically, so that a run
+killed midway resumes with the jobs it had finished. :func:`combine` turns the levels of one load
+case into the committed result (finest level) with a Richardson error estimate, see
+``fem_reference/README.md``.
+
+Loads whose point lies on the mid-plane ``y = Ly/2`` (with no force component along y and a
+support symmetric about that plane) are solved on the half ``y <= Ly/2`` with ``u_y = 0`` on the
+cut; holes always run along y, so the solid itself is always symmetric about that plane. The
+displacement of a render vertex at ``(x, y, z)`` with ``y > Ly/2`` is that at
+``(x, Ly - y, z)`` with ``u_y`` negated.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+import platform
+import sys
+import time
+from dataclasses import dataclass
+from datetime import datetime, timezone
+from pathlib import Path
+
+import numpy as np
+
+from .atomic import atomic_write_bytes, atomic_write_json, atomic_savez
+from .elasticity import (RTOL, DirichletSolver, assemble_stiffness, clamped_dofs,
+                         rigid_body_modes, vector_p2_basis)
+from .geometry import HoleGeometry, SolidGeometry
+from .loads import disc_facets, indent, traction_load
+from .meshing import MeshSizes, render_mesh, volume_mesh
+from .probe import PointLocator
+
+#: Refinement levels: element-size multipliers, coarsest first, finest (committed) last.
+LEVELS = (2.0, math.sqrt(2.0), 1.0)
+#: Version of the result files (fem_reference/RESULTS.md).
+FORMAT_VERSION = 1
+#: Version of the cached per-level files; bump when the solve changes.
+CACHE_VERSION = 1
+
+
+def solid_of(scene) -> SolidGeometry:
+    """The CAD description of a parsed scene."""
+    holes = []
+    for h in scene.solid.holes:
+        half = h.side / 2.0 if h.shape == "square" else h.radius
+        holes.append(HoleGeometry(h.shape, (float(h.center[0]), float(h.center[1])), float(half)))
+    return SolidGeometry(tuple(float(v) for v in scene.solid.size), tuple(holes))
+
+
+def sizes_of(scene) -> MeshSizes:
+    """Element sizes of the finest level (m)."""
+    ref = scene.reference
+    return MeshSizes(ref.h_probe, ref.h_wall, ref.h_max, getattr(ref, "grading", 0.2))
+
+
+def paths_of(scene, root: Path) -> dict:
+    """Where the files of ``scene`` live (see RESULTS.md)."""
+    base = root / "meshes" / scene.name
+    return {"dir": base, "render": base / "render_mesh.json", "reference": base / "reference",
+            "cache": root / ".cache" / "reference" / scene.name}
+
+
+def regenerate_command(scene, root: Path) -> str:
+    rel = os.path.relpath(scene.path, root)
+    return f"python -m fem_reference run {rel}"
+
+
+def is_symmetric(scene, load) -> bool:
+    """Whether ``load`` on ``scene`` is mirror-symmetric about the plane ``y = Ly/2``."""
+    Ly = scene.solid.size[1]
+    if abs(load.point[1] - 0.5 * Ly) > 1e-9 * Ly:
+        return False
+    if load.kind == "force" and load.force[1] != 0.0:
+        return False
+    clamped = set(scene.support.clamped)
+    return ("y0" in clamped) == ("y1" in clamped)
+
+
+# ---------------------------------------------------------------------------------------------
+# render mesh
+
+
+def write_render_mesh(scene, root: Path) -> Path:
+    """Generate and atomically write ``render_mesh.json``; return its path."""
+    solid = solid_of(scene)
+    rm = render_mesh(solid, scene.render.vertices)
+    doc = {
+        "format": "skelbench-render-mesh",
+        "version": FORMAT_VERSION,
+        "scene": {"name": scene.name, "sha256": scene.sha256},
+        "vertices": rm.vertices.tolist(),
+        "triangles": rm.triangles.tolist(),
+        "triangle_surface": rm.triangle_surface.tolist(),
+        "surfaces": rm.surfaces,
+        "features": rm.features,
+        "target_vertices": int(scene.render.vertices),
+        "mesh_size": rm.mesh_size,
+    }
+    path = paths_of(scene, root)["render"]
+    atomic_write_json(path, doc)
+    return path
+
+
+def read_render_mesh(path: Path) -> dict:
+    with open(path, "rb") as f:
+        raw = f.read()
+    doc = json.loads(raw)
+    if doc.get("format") != "skelbench-render-mesh" or doc.get("version") != FORMAT_VERSION:
+        raise ValueError(f"{path}: not a version-{FORMAT_VERSION} skelbench render mesh")
+    doc["_sha256"] = hashlib.sha256(raw).hexdigest()
+    return doc
+
+
+# ---------------------------------------------------------------------------------------------
+# one job
+
+
+def cache_path(scene, load, h_scale: float, root: Path) -> Path:
+    return (paths_of(scene, root)["cache"]
+            / f"{scene.sha256[:16]}.{load.name}.h{h_scale:.4f}.v{CACHE_VERSION}.npz")
+
+
+def solve_job(scene, load, h_scale: float, root: Path, vtu: bool = False) -> Path:
+    """Solve one load case at one refinement level and cache the result; return its path.
+
+    A cached result for the same scene hash, load, level and cache version is reused.
+    """
+    out = cache_path(scene, load, h_scale, root)
+    if out.exists():
+        return out
+    t_start = time.perf_counter()
+    solid = solid_of(scene)
+    Lx, Ly, Lz = solid.size
+    r = scene.probe.radius
+    half = is_symmetric(scene, load)
+    tol = 1e-7 * solid.scale
+
+    t0 = time.perf_counter()
+    tm = volume_mesh(solid, tuple(load.point), r, sizes_of(scene).scaled(h_scale),
+                     scene.solid.min_wall, half=half)
+    t_mesh = time.perf_counter() - t0
+    m = tm.mesh
+    vb = vector_p2_basis(m)
+    t0 = time.perf_counter()
+    K = assemble_stiffness(m, scene.material.young, scene.material.poisson)
+    t_asm = time.perf_counter() - t0
+    B = rigid_body_modes(vb)
+    fixed = clamped_dofs(vb, list(scene.support.clamped), solid.size, tol)
+    if half:
+        on_plane = np.abs(vb.doflocs[1] - 0.5 * Ly) <= tol
+        ydofs = np.concatenate([vb.nodal_dofs[1], vb.edge_dofs[1]])
+        fixed = np.union1d(fixed, ydofs[on_plane[ydofs]])
+    share = 2.0 if half else 1.0  # the modelled domain carries 1/share of the load
+
+    rm = read_render_mesh(paths_of(scene, root)["render"])
+    V = np.asarray(rm["vertices"])
+    mirrored = half & (V[:, 1] > 0.5 * Ly)
+    Q = V.copy()
+    Q[mirrored, 1] = Ly - Q[mirrored, 1]
+    loc = PointLocator(m, Q.T)
+    bad = loc.outside > 1e-6
+    if np.any(bad):
+        raise RuntimeError(f"{int(bad.sum())} render vertices lie outside the volume mesh "
+                           f"(worst {loc.outside.max():.2e} in reference coordinates)")
+
+    def at_vertices(u):
+        w = loc.evaluate(vb, u)
+        w[mirrored, 1] *= -1.0
+        return w
+
+    forces, disps, contact_nodes, solver_log = [], [], [], []
+    t0 = time.perf_counter()
+    if load.kind == "force":
+        fac = disc_facets(m, load.point, r, Lz, tol)
+        F = np.asarray(load.force, dtype=float)
+        f, area = traction_load(vb, fac, F / share)
+        solver = DirichletSolver(K, B, fixed)
+        u, info = solver.solve(f)
+        solver_log.append({"iterations": info.iterations, "residual": info.residual,
+                           "setup_seconds": info.setup_seconds, "solve_seconds": info.solve_seconds})
+        forces.append(F)
+        disps.append(at_vertices(u))
+        contact_nodes.append(0)
+        fields = [u]
+        extra = {"disc_area": area * share, "disc_area_exact": math.pi * r * r}
+    else:
+        zd = np.concatenate([vb.nodal_dofs[2], vb.edge_dofs[2]])
+        x = vb.doflocs[:, zd]
+        rho = np.hypot(x[0] - load.point[0], x[1] - load.point[1])
+        cand = (np.abs(x[2] - Lz) <= tol) & (rho < 0.98 * r)
+        zdofs, rho = zd[cand], rho[cand]
+        u = None
+        prev = None
+        fields = []
+        for d in load.depths:
+            u0 = None if u is None else u * (d / prev)
+            res = indent(K, B, fixed, zdofs, rho, r, d, u0=u0)
+            u, prev = res.u, d
+            solver_log.append({"depth": d, "active_set_iterations": res.iterations,
+                               "cg_iterations": [s.iterations for s in res.solves],
+                               "seconds": sum(s.setup_seconds + s.solve_seconds for s in res.solves)})
+            forces.append(np.array([0.0, 0.0, share * res.force_z]))
+            disps.append(at_vertices(u))
+            # count contact nodes on the whole (mirrored) footprint
+            on_plane = np.abs(vb.doflocs[1, zdofs[res.active]] - 0.5 * Ly) <= tol
+            contact_nodes.append(int(res.active.size * share - (on_plane.sum() if half else 0)))
+            fields.append(u)
+        extra = {}
+    t_solve = time.perf_counter() - t0
+
+    if vtu:
+        write_vtu(scene, load, vb, fields, root, half)
+
+    meta = {
+        "h_scale": h_scale, "nodes": tm.nodes, "elements": tm.elements, "dofs": int(vb.N),
+        "half_model": bool(half), "mesh_seconds": t_mesh, "assembly_seconds": t_asm,
+        "solve_seconds": t_solve, "total_seconds": time.perf_counter() - t_start,
+        "solver": solver_log, "locate_max_residual": float(loc.residual.max()), **extra,
+    }
+    atomic_savez(out, forces=np.array(forces), displacements=np.array(disps),
+                 contact_nodes=np.array(contact_nodes), meta=json.dumps(meta))
+    return out
+
+
+def write_vtu(scene, load, vb, fields, root: Path, half: bool) -> Path:
+    """Write the volume solution (10-node tetrahedra, one displacement field per step)."""
+    import meshio
+
+    import skfem
+
+    sb = skfem.Basis(vb.mesh, skfem.ElementTetP2(), intorder=1)
+    points = sb.doflocs.T
+    cells = [("tetra10", sb.element_dofs.T.astype(np.int64))]
+    data = {}
+    for k, u in enumerate(fields):
+        comp = [np.concatenate([u[vb.nodal_dofs[c]], u[vb.edge_dofs[c]]]) for c in range(3)]
+        data[f"displacement_{k}"] = np.stack(comp, axis=1)
+    mesh = meshio.Mesh(points, cells, point_data=data,
+                       field_data={"half_model_y_max": np.array([0.5 * scene.solid.size[1] if half else -1.0])})
+    path = paths_of(scene, root)["reference"] / f"{load.name}.vtu"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp.vtu")
+    meshio.write(tmp, mesh, binary=True, compression="zlib")
+    os.replace(tmp, path)
+    return path
+
+
+# ---------------------------------------------------------------------------------------------
+# combining levels
+
+
+def richardson(coarse: np.ndarray, mid: np.ndarray, fine: np.ndarray, ratio: float) -> dict:
+    """Richardson error estimate of ``fine`` from three levels with element-size ratio ``ratio``.
+
+    With ``e1 = max|mid - coarse|`` and ``e0 = max|fine - mid|`` (max over the render vertices of
+    the Euclidean norm, or absolute values for scalars), the observed order is
+    ``p = ln(e1 / e0) / ln(ratio)``; the estimate of the fine level's error is
+    ``e0 / (ratio^q - 1)`` with ``q = clip(p, 0.5, 2)``: never credited with more than second
+    order, even where the observed order is higher, and with the same half order as the worst
+    case where the levels do not converge yet.
+    """
+    def dist(a, b):
+        d = np.asarray(a) - np.asarray(b)
+        return float(np.max(np.linalg.norm(d, axis=-1))) if d.ndim > 1 else float(np.max(np.abs(d)))
+
+    e1, e0 = dist(mid, coarse), dist(fine, mid)
+    if e0 == 0.0:
+        return {"estimate": 0.0, "observed_order": None, "difference_fine": 0.0, "difference_coarse": e1}
+    p = math.log(e1 / e0) / math.log(ratio) if e1 > 0 else 0.0
+    q = min(max(p, 0.5), 2.0)
+    return {"estimate": e0 / (ratio ** q - 1.0), "observed_order": p,
+            "difference_fine": e0, "difference_coarse": e1}
+
+
+def combine(scene, load, level_files: list[Path], root: Path) -> Path:
+    """Write ``reference/LOAD.json`` from the cached levels (coarsest first, finest last)."""
+    import gmsh
+    import meshio
+    import pyamg
+    import scipy
+    import skfem
+
+    levels = [np.load(p, allow_pickle=False) for p in level_files]
+    metas = [json.loads(str(lv["meta"])) for lv in levels]
+    fine, fmeta = levels[-1], metas[-1]
+    rpath = paths_of(scene, root)["render"]
+    rm = read_render_mesh(rpath)
+    ratio = LEVELS[0] / LEVELS[1]
+
+    steps, est_steps = [], []
+    for s in range(fine["forces"].shape[0]):
+        u = fine["displacements"][s]
+        peak = float(np.max(np.linalg.norm(u, axis=1)))
+        est = richardson(*(lv["displacements"][s] for lv in levels), ratio)
+        entry = {"displacement_max": est["estimate"],
+                 "displacement_rel": est["estimate"] / peak if peak > 0 else None,
+                 "observed_order": est["observed_order"],
+                 "level_differences": [est["difference_coarse"], est["difference_fine"]],
+                 "force_rel": None, "force_observed_order": None}
+        if load.kind == "indent":
+            fz = [float(lv["forces"][s][2]) for lv in levels]
+            fe = richardson(*fz, ratio)
+            entry["force_rel"] = fe["estimate"] / abs(fz[-1])
+            entry["force_observed_order"] = fe["observed_order"]
+            entry["level_forces"] = fz
+        est_steps.append(entry)
+        steps.append({
+            "depth": None if load.kind == "force" else float(load.depths[s]),
+            "force": [float(v) for v in fine["forces"][s]],
+            "displacement": [[float(f"{c:.10g}") for c in row] for row in u],
+            "peak_displacement": peak,
+            "contact_nodes": int(fine["contact_nodes"][s]),
+        })
+
+    load_doc = {"name": load.name, "kind": load.kind, "point": [float(v) for v in load.point]}
+    if load.kind == "force":
+        load_doc["force"] = [float(v) for v in load.force]
+    else:
+        load_doc["depths"] = [float(v) for v in load.depths]
+    doc = {
+        "format": "skelbench-reference",
+        "version": FORMAT_VERSION,
+        "scene": {"name": scene.name, "file": os.path.relpath(scene.path, root).replace(os.sep, "/"),
+                  "sha256": scene.sha256},
+        "render_mesh": {"file": "render_mesh.json", "sha256": rm["_sha256"],
+                        "vertices": len(rm["vertices"])},
+        "load": load_doc,
+        "steps": steps,
+        "error_estimate": {
+            "method": "richardson",
+            "levels": [{"h_scale": m["h_scale"], "nodes": m["nodes"], "dofs": m["dofs"],
+                        "elements": m["elements"], "seconds": m["total_seconds"]} for m in metas],
+            "steps": est_steps,
+        },
+        "provenance": {
+            "element": "P2 tetrahedron, isoparametric (10 nodes)",
+            "element_order": 2,
+            "quadrature_order": 2,
+            "nodes": fmeta["nodes"], "elements": fmeta["elements"], "dofs": fmeta["dofs"],
+            "half_model": fmeta["half_model"],
+            "solve_seconds": fmeta["total_seconds"],
+            "timings": {k: fmeta[k] for k in ("mesh_seconds", "assembly_seconds", "solve_seconds")},
+            "mesh_sizes": {"h_probe": scene.reference.h_probe, "h_wall": scene.reference.h_wall,
+                           "h_max": scene.reference.h_max, "grading": sizes_of(scene).grading},
+            "solver": {"method": "CG + smoothed-aggregation AMG (pyamg), rigid-body near-null space",
+                       "rtol": RTOL, "log": fmeta["solver"]},
+            "material": {"young": scene.material.young, "poisson": scene.material.poisson},
+            "gmsh": gmsh.__version__, "scikit_fem": _version("scikit-fem"),
+            "meshio": meshio.__version__, "numpy": np.__version__, "scipy": scipy.__version__,
+            "pyamg": pyamg.__version__, "python": platform.python_version(),
+            "machine": f"{platform.machine()} {os.cpu_count()} cores",
+            "created": datetime.now(timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
+            "command": regenerate_command(scene, root),
+        },
+    }
+    if "disc_area" in fmeta:
+        doc["provenance"]["disc_area"] = {"discrete": fmeta["disc_area"],
+                                          "exact": fmeta["disc_area_exact"]}
+    path = paths_of(scene, root)["reference"] / f"{load.name}.json"
+    atomic_write_json(path, doc)
+    return path
+
+
+def _version(dist: str) -> str:
+    from importlib.metadata import version
+
+    return version(dist)
