@@ -4,8 +4,10 @@ Volume mesh sizes (m), all multiplied by the refinement level's ``h_scale``:
 
 - ``h_contact = h_probe / 2`` inside a ball of radius ``0.6 r`` around the contact point (the
   contact radius ``sqrt(r d)`` of the deepest default indentation is below ``0.45 r``);
-- ``h_probe`` on the footprint disc, growing linearly with the distance from it to ``h_max``
-  over ``2 r``;
+- ``h_probe`` on the footprint disc, growing linearly with the distance from it,
+  ``h = h_probe + grading * distance``, up to ``h_max``;
+- ``h_probe / 4`` at the disc's rim, where the uniform traction of a ``force`` load jumps and
+  the displacement gradient is logarithmically singular, growing at 0.5 m/m;
 - ``h_wall`` on hole walls, growing to ``h_max`` over ``2 min_wall``;
 - ``h_max`` elsewhere.
 
@@ -23,6 +25,12 @@ import numpy as np
 
 from .geometry import SolidGeometry, build_solid, surface_groups
 from .mesh import TetMesh, mesh_from_gmsh
+
+
+#: Element size at the footprint disc's rim, relative to ``h_probe``.
+RIM_FACTOR = 0.25
+#: Growth of the element size away from the rim (m per m).
+RIM_GRADING = 0.5
 
 
 @contextlib.contextmanager
@@ -87,6 +95,26 @@ def volume_mesh(solid: SolidGeometry, point: tuple[float, float], radius: float,
         f.setNumber(thr, "DistMin", 0.0)
         f.setNumber(thr, "DistMax", (sizes.h_max - sizes.h_probe) / sizes.grading)
         fields.append(thr)
+
+        # the traction jumps at the disc's rim: refine a thin torus around it
+        Ly = solid.size[1]
+        tol = 1e-5 * solid.scale
+        rim = []
+        for (_, c) in gmsh.model.getBoundary([(2, disc)], oriented=False):
+            bb = gmsh.model.getBoundingBox(1, c)
+            if not (half and abs(bb[1] - 0.5 * Ly) <= tol and abs(bb[4] - 0.5 * Ly) <= tol):
+                rim.append(c)
+        dr = f.add("Distance")
+        f.setNumbers(dr, "CurvesList", rim)
+        f.setNumber(dr, "Sampling", 400)
+        tr = f.add("Threshold")
+        h_rim = RIM_FACTOR * sizes.h_probe
+        f.setNumber(tr, "InField", dr)
+        f.setNumber(tr, "SizeMin", h_rim)
+        f.setNumber(tr, "SizeMax", sizes.h_max)
+        f.setNumber(tr, "DistMin", 0.0)
+        f.setNumber(tr, "DistMax", (sizes.h_max - h_rim) / RIM_GRADING)
+        fields.append(tr)
 
         walls = [s for s, name in groups.items() if name.startswith("hole")]
         # (the Threshold below grows linearly from the disc: h = h_probe + grading * distance)

@@ -41,7 +41,7 @@ LEVELS = (2.0, math.sqrt(2.0), 1.0)
 #: Version of the result files (fem_reference/RESULTS.md).
 FORMAT_VERSION = 1
 #: Version of the cached per-level files; bump when the solve changes.
-CACHE_VERSION = 1
+CACHE_VERSION = 2
 
 
 def solid_of(scene) -> SolidGeometry:
@@ -56,7 +56,7 @@ def solid_of(scene) -> SolidGeometry:
 def sizes_of(scene) -> MeshSizes:
     """Element sizes of the finest level (m)."""
     ref = scene.reference
-    return MeshSizes(ref.h_probe, ref.h_wall, ref.h_max, getattr(ref, "grading", 0.2))
+    return MeshSizes(ref.h_probe, ref.h_wall, ref.h_max, ref.grading)
 
 
 def paths_of(scene, root: Path) -> dict:
@@ -255,27 +255,39 @@ def write_vtu(scene, load, vb, fields, root: Path, half: bool) -> Path:
 # combining levels
 
 
-def richardson(coarse: np.ndarray, mid: np.ndarray, fine: np.ndarray, ratio: float) -> dict:
-    """Richardson error estimate of ``fine`` from three levels with element-size ratio ``ratio``.
+#: Safety factor of the grid convergence index for three levels (Roache 1994).
+SAFETY = 1.25
+#: The observed order is clipped to [ORDER_MIN, ORDER_MAX] (P2: at most 2 is credited).
+ORDER_MIN, ORDER_MAX = 0.5, 2.0
 
-    With ``e1 = max|mid - coarse|`` and ``e0 = max|fine - mid|`` (max over the render vertices of
-    the Euclidean norm, or absolute values for scalars), the observed order is
-    ``p = ln(e1 / e0) / ln(ratio)``; the estimate of the fine level's error is
-    ``e0 / (ratio^q - 1)`` with ``q = clip(p, 0.5, 2)``: never credited with more than second
-    order, even where the observed order is higher, and with the same half order as the worst
-    case where the levels do not converge yet.
+
+def _vdist(a, b, norm: str) -> float:
+    d = np.asarray(a, dtype=float) - np.asarray(b, dtype=float)
+    if d.ndim == 0:
+        return float(abs(d))
+    n = np.linalg.norm(d, axis=-1)
+    return float(np.max(n)) if norm == "max" else float(np.sqrt(np.mean(n ** 2)))
+
+
+def observed_order(coarse, mid, fine, ratio: float, norm: str = "rms") -> float | None:
+    """``p = ln(e1 / e0) / ln(ratio)`` with ``e1 = |mid - coarse|``, ``e0 = |fine - mid|``."""
+    e1, e0 = _vdist(mid, coarse, norm), _vdist(fine, mid, norm)
+    if e0 == 0.0 or e1 == 0.0:
+        return None
+    return math.log(e1 / e0) / math.log(ratio)
+
+
+def grid_convergence_index(mid, fine, ratio: float, order: float | None, norm: str) -> float:
+    """Estimated error of ``fine`` in the given norm: ``Fs e0 / (ratio^q - 1)``.
+
+    This is Roache's grid convergence index (P. J. Roache, "Perspective: a method for uniform
+    reporting of grid refinement studies", J. Fluids Eng. 116 (1994) 405-413) with safety
+    factor ``Fs = 1.25`` for three levels and ``q`` the observed order clipped to
+    ``[0.5, 2]``: never credited with more than P2's second order, and never with less than
+    half an order where the levels are not yet in the asymptotic range (``None`` -> 0.5).
     """
-    def dist(a, b):
-        d = np.asarray(a) - np.asarray(b)
-        return float(np.max(np.linalg.norm(d, axis=-1))) if d.ndim > 1 else float(np.max(np.abs(d)))
-
-    e1, e0 = dist(mid, coarse), dist(fine, mid)
-    if e0 == 0.0:
-        return {"estimate": 0.0, "observed_order": None, "difference_fine": 0.0, "difference_coarse": e1}
-    p = math.log(e1 / e0) / math.log(ratio) if e1 > 0 else 0.0
-    q = min(max(p, 0.5), 2.0)
-    return {"estimate": e0 / (ratio ** q - 1.0), "observed_order": p,
-            "difference_fine": e0, "difference_coarse": e1}
+    q = ORDER_MIN if order is None else min(max(order, ORDER_MIN), ORDER_MAX)
+    return SAFETY * _vdist(fine, mid, norm) / (ratio ** q - 1.0)
 
 
 def combine(scene, load, level_files: list[Path], root: Path) -> Path:
@@ -297,17 +309,25 @@ def combine(scene, load, level_files: list[Path], root: Path) -> Path:
     for s in range(fine["forces"].shape[0]):
         u = fine["displacements"][s]
         peak = float(np.max(np.linalg.norm(u, axis=1)))
-        est = richardson(*(lv["displacements"][s] for lv in levels), ratio)
-        entry = {"displacement_max": est["estimate"],
-                 "displacement_rel": est["estimate"] / peak if peak > 0 else None,
-                 "observed_order": est["observed_order"],
-                 "level_differences": [est["difference_coarse"], est["difference_fine"]],
+        lv = [l["displacements"][s] for l in levels]
+        # the order is observed in the RMS norm over the render vertices, which the pointwise
+        # scatter of non-nested unstructured meshes disturbs least, and used for both norms
+        p = observed_order(*lv, ratio, norm="rms")
+        e_max = grid_convergence_index(lv[1], lv[2], ratio, p, "max")
+        e_rms = grid_convergence_index(lv[1], lv[2], ratio, p, "rms")
+        entry = {"displacement_max": e_max,
+                 "displacement_rel": e_max / peak if peak > 0 else None,
+                 "displacement_rms": e_rms,
+                 "displacement_rms_rel": e_rms / peak if peak > 0 else None,
+                 "observed_order": p,
+                 "level_differences_max": [_vdist(lv[1], lv[0], "max"), _vdist(lv[2], lv[1], "max")],
+                 "level_differences_rms": [_vdist(lv[1], lv[0], "rms"), _vdist(lv[2], lv[1], "rms")],
                  "force_rel": None, "force_observed_order": None}
         if load.kind == "indent":
-            fz = [float(lv["forces"][s][2]) for lv in levels]
-            fe = richardson(*fz, ratio)
-            entry["force_rel"] = fe["estimate"] / abs(fz[-1])
-            entry["force_observed_order"] = fe["observed_order"]
+            fz = [float(l["forces"][s][2]) for l in levels]
+            pf = observed_order(*fz, ratio)
+            entry["force_rel"] = grid_convergence_index(fz[1], fz[2], ratio, pf, "max") / abs(fz[-1])
+            entry["force_observed_order"] = pf
             entry["level_forces"] = fz
         est_steps.append(entry)
         steps.append({
@@ -333,7 +353,8 @@ def combine(scene, load, level_files: list[Path], root: Path) -> Path:
         "load": load_doc,
         "steps": steps,
         "error_estimate": {
-            "method": "richardson",
+            "method": "grid convergence index (Roache 1994), three levels",
+            "safety_factor": SAFETY, "ratio": ratio,
             "levels": [{"h_scale": m["h_scale"], "nodes": m["nodes"], "dofs": m["dofs"],
                         "elements": m["elements"], "seconds": m["total_seconds"]} for m in metas],
             "steps": est_steps,

@@ -195,6 +195,7 @@ class ReferenceMeshing:
     h_probe: float
     h_wall: float
     h_max: float
+    grading: float  # growth of the element size with distance from the footprint (m/m)
 
 
 @dataclass(frozen=True)
@@ -366,7 +367,7 @@ _SCENE_KEYS = {
     "support": {"clamped": ("strs",)},
     "probe": {"radius": "float", "mass": "float"},
     "render": {"vertices": "int"},
-    "reference": {"h_probe": "float", "h_wall": "float", "h_max": "float"},
+    "reference": {"h_probe": "float", "h_wall": "float", "h_max": "float", "grading": "float"},
     "loads": [_LOAD_KEYS],
 }
 
@@ -539,8 +540,11 @@ class _Validator:
 
         rs = doc.get("reference", {})
         h_probe = self.positive("reference.h_probe", rs.get("h_probe", radius / 8.0))
-        h_wall = self.positive("reference.h_wall", rs.get("h_wall", min_wall / 3.0))
-        h_max = self.positive("reference.h_max", rs.get("h_max", min(size) / 6.0))
+        h_wall = self.positive("reference.h_wall", rs.get("h_wall", min_wall / 4.0))
+        h_max = self.positive("reference.h_max", rs.get("h_max", min(size) / 10.0))
+        grading = self.positive("reference.grading", rs.get("grading", 0.2))
+        if grading > 1.0:
+            self.invalid("reference.grading", format_float(grading), "must be at most 1")
 
         load_specs = self.required(doc, "loads", "loads")
         if not load_specs:
@@ -559,7 +563,7 @@ class _Validator:
             support=Support(clamped=tuple(clamped)),
             probe=Probe(radius=radius, mass=mass),
             render=Render(vertices=vertices),
-            reference=ReferenceMeshing(h_probe=h_probe, h_wall=h_wall, h_max=h_max),
+            reference=ReferenceMeshing(h_probe=h_probe, h_wall=h_wall, h_max=h_max, grading=grading),
             loads=tuple(loads),
             path=self.path,
             sha256=sha256,

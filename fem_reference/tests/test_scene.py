@@ -66,8 +66,9 @@ def test_default_suite_resolves_documented_defaults():
         assert s.material.density == 1100.0 and s.probe.mass == 1.0
         assert s.support.clamped == ("bottom",)
         assert s.reference.h_probe == s.probe.radius / 8
-        assert s.reference.h_wall == s.solid.min_wall / 3
-        assert s.reference.h_max == min(s.solid.size) / 6
+        assert s.reference.h_wall == s.solid.min_wall / 4
+        assert s.reference.grading == 0.2
+        assert s.reference.h_max == min(s.solid.size) / 10
         assert s.description
 
 
@@ -75,7 +76,8 @@ def test_minimal_scene_defaults():
     s = load_scene(REPO / "tests/fixtures/good_scenes/minimal.toml")
     assert s.name == "minimal" and s.description == ""
     assert s.solid.min_wall == 0.001 and s.solid.holes == ()
-    assert s.reference.h_max == pytest.approx(0.03 / 6)
+    assert s.reference.h_max == pytest.approx(0.03 / 10)
+    assert s.reference.grading == 0.2
     assert s.loads[0].force == (0.0, 0.0, -1.0) and s.loads[0].steps == 1
 
 

@@ -147,10 +147,13 @@ pub struct Render {
 pub struct ReferenceMeshing {
     /// At the probe footprint (m); default `probe.radius / 8`.
     pub h_probe: f64,
-    /// Along hole walls (m); default `min_wall / 3`.
+    /// Along hole walls (m); default `min_wall / 4`.
     pub h_wall: f64,
-    /// Largest element (m); default `min(Lx, Ly, Lz) / 6`.
+    /// Largest element (m); default `min(Lx, Ly, Lz) / 10`.
     pub h_max: f64,
+    /// Growth of the element size with the distance from the footprint (dimensionless, m per
+    /// m); default `0.2`, at most `1`.
+    pub grading: f64,
 }
 
 /// One load case.
@@ -306,6 +309,7 @@ impl Scene {
                 h_probe: Some(self.reference.h_probe),
                 h_wall: Some(self.reference.h_wall),
                 h_max: Some(self.reference.h_max),
+                grading: Some(self.reference.grading),
             }),
             loads: Some(
                 self.loads

@@ -137,6 +137,9 @@ pub struct ReferenceSpec {
     /// Largest element size (m).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub h_max: Option<f64>,
+    /// Growth of the element size with the distance from the footprint (m per m).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub grading: Option<f64>,
 }
 
 /// `[[loads]]`: `kind` decides which of `force` and `depths` is allowed.

@@ -256,9 +256,13 @@ fn resolve(ctx: &Ctx<'_>, spec: SceneFile, text: &str) -> Result<Scene, SceneErr
     // reference
     let rs = spec.reference.unwrap_or_default();
     let h_probe = ctx.positive("reference.h_probe", rs.h_probe.unwrap_or(radius / 8.0))?;
-    let h_wall = ctx.positive("reference.h_wall", rs.h_wall.unwrap_or(min_wall / 3.0))?;
-    let h_max = ctx.positive("reference.h_max", rs.h_max.unwrap_or(size.min() / 6.0))?;
-    let reference = ReferenceMeshing { h_probe, h_wall, h_max };
+    let h_wall = ctx.positive("reference.h_wall", rs.h_wall.unwrap_or(min_wall / 4.0))?;
+    let h_max = ctx.positive("reference.h_max", rs.h_max.unwrap_or(size.min() / 10.0))?;
+    let grading = ctx.positive("reference.grading", rs.grading.unwrap_or(0.2))?;
+    if grading > 1.0 {
+        return Err(ctx.invalid("reference.grading", format_float(grading), "must be at most 1"));
+    }
+    let reference = ReferenceMeshing { h_probe, h_wall, h_max, grading };
 
     // loads
     let load_specs = spec.loads.ok_or_else(|| ctx.missing("loads"))?;

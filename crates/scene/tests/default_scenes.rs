@@ -33,8 +33,9 @@ fn every_default_scene_parses_with_its_defaults() {
         assert_eq!(s.probe.mass, 1.0);
         assert_eq!(s.clamped_faces(), &[Face::Bottom]);
         assert_relative_eq!(s.reference.h_probe, s.probe.radius / 8.0);
-        assert_relative_eq!(s.reference.h_wall, s.solid.min_wall / 3.0);
-        assert_relative_eq!(s.reference.h_max, 0.06 / 6.0);
+        assert_relative_eq!(s.reference.h_wall, s.solid.min_wall / 4.0);
+        assert_relative_eq!(s.reference.grading, 0.2);
+        assert_relative_eq!(s.reference.h_max, 0.06 / 10.0);
         assert_eq!(s.sha256, sha256_hex(&std::fs::read(&s.path).unwrap()));
     }
 }

@@ -1,0 +1,186 @@
+"""Unit tests of the reference solver's parts: mesh reading, assembly, solver, probing, contact,
+the error estimator and atomic writes. Each states its bound; tolerances scale with the size of
+the quantity they bound."""
+
+from __future__ import annotations
+
+import math
+import os
+
+import numpy as np
+import pytest
+import skfem
+
+from fem_reference import atomic
+from fem_reference.elasticity import (RTOL, DirichletSolver, assemble_stiffness,
+                                      assemble_stiffness_skfem, clamped_dofs, rigid_body_modes,
+                                      vector_p2_basis)
+from fem_reference.geometry import HoleGeometry, SolidGeometry, build_solid
+from fem_reference.loads import disc_facets, indent, traction_load
+from fem_reference.meshing import MeshSizes, gmsh_session, render_mesh, volume_mesh
+from fem_reference.mesh import mesh_from_gmsh
+from fem_reference.pipeline import grid_convergence_index, observed_order
+from fem_reference.probe import PointLocator
+
+E, NU = 3.0e6, 0.47
+SOLID = SolidGeometry((0.04, 0.02, 0.03), (HoleGeometry("round", (0.02, 0.013), 0.006),))
+BOX = SolidGeometry((0.02, 0.02, 0.02), ())
+
+
+@pytest.fixture(scope="module")
+def holed_mesh():
+    sizes = MeshSizes(h_probe=0.002, h_wall=0.002, h_max=0.004, grading=0.5)
+    return volume_mesh(SOLID, (0.02, 0.01), 0.004, sizes, min_wall=0.005)
+
+
+def test_curved_mesh_volume_matches_the_cad(holed_mesh):
+    """Isoparametric P2 geometry: the meshed volume equals box minus cylinder to 1e-5."""
+    Lx, Ly, Lz = SOLID.size
+    exact = Lx * Ly * Lz - math.pi * 0.006 ** 2 * Ly
+    err = abs(holed_mesh.volume() / exact - 1.0)
+    print(f"volume relative error {err:.2e} (bound 1e-5)")
+    assert err < 1e-5
+
+
+def test_fast_assembly_equals_scikit_fem(holed_mesh):
+    """The batched element products equal skfem.asm of the weak form to 1e-12 relative."""
+    A = assemble_stiffness(holed_mesh.mesh, E, NU, chunk=700)
+    B = assemble_stiffness_skfem(holed_mesh.mesh, E, NU)
+    err = abs(A - B).max() / abs(B).max()
+    print(f"assembly difference {err:.2e} (bound 1e-12)")
+    assert err < 1e-12
+
+
+def test_rigid_body_modes_are_the_kernel(holed_mesh):
+    """K B = 0 for the six rigid-body modes, relative to ||K|| ||B||, to 1e-12."""
+    K = assemble_stiffness(holed_mesh.mesh, E, NU)
+    B = rigid_body_modes(vector_p2_basis(holed_mesh.mesh))
+    rel = np.abs(K @ B).max() / (abs(K).max() * np.abs(B).max())
+    assert rel < 1e-12, rel
+
+
+def test_uniaxial_patch_is_exact():
+    """Uniform tension on a box with rollers: P2 holds the linear exact field; the error is that
+    of the CG stop, bounded by 1e3 * RTOL relative."""
+    sigma = 1.0e4
+    Lx, Ly, Lz = BOX.size
+    with gmsh_session() as gmsh:
+        build_solid(gmsh, BOX)
+        gmsh.option.setNumber("Mesh.MeshSizeMax", 0.006)
+        gmsh.model.mesh.generate(3)
+        gmsh.model.mesh.setOrder(2)
+        tm = mesh_from_gmsh(gmsh)
+    m = tm.mesh
+    vb = vector_p2_basis(m)
+    K = assemble_stiffness(m, E, NU)
+    x = vb.doflocs
+    comp = np.empty(vb.N, dtype=int)
+    for c in range(3):
+        comp[vb.nodal_dofs[c]] = c
+        comp[vb.edge_dofs[c]] = c
+    tol = 1e-9
+    fixed = np.flatnonzero(((comp == 0) & (np.abs(x[0]) < tol)) | ((comp == 1) & (np.abs(x[1]) < tol))
+                           | ((comp == 2) & (np.abs(x[2]) < tol)))
+    top = m.facets_satisfying(lambda p: np.abs(p[2] - Lz) < tol, boundaries_only=True)
+    f, area = traction_load(vb, top, [0.0, 0.0, sigma * Lx * Ly])
+    assert area == pytest.approx(Lx * Ly, rel=1e-12)
+    u, info = DirichletSolver(K, rigid_body_modes(vb), fixed).solve(f)
+    own = x[comp, np.arange(vb.N)]  # the coordinate along each DOF's own direction
+    exact = np.where(comp == 2, sigma * own / E, -NU * sigma * own / E)
+    err = np.abs(u - exact).max() / (sigma * Lz / E)
+    print(f"patch test error {err:.2e} after {info.iterations} CG iterations (bound {1e3 * RTOL:.0e})")
+    assert err < 1e3 * RTOL
+
+
+def test_locator_reproduces_linear_fields_on_curved_boundaries(holed_mesh):
+    """Isoparametric P2 reproduces linear fields exactly; render vertices on the curved hole
+    wall are found inside their cells and the field is recovered to 1e-12 relative."""
+    rm = render_mesh(SOLID, 400)
+    m = holed_mesh.mesh
+    vb = vector_p2_basis(m)
+    x = vb.doflocs
+    comp = np.empty(vb.N, dtype=int)
+    for c in range(3):
+        comp[vb.nodal_dofs[c]] = c
+        comp[vb.edge_dofs[c]] = c
+    G = np.array([[1.0, 2.0, -1.0], [0.5, -3.0, 2.0], [4.0, 1.0, 0.25]])
+    u = np.einsum("ij,jn->in", G, x)[comp, np.arange(vb.N)] + 0.1 * comp
+    loc = PointLocator(m, rm.vertices.T)
+    assert loc.outside.max() < 1e-9
+    assert loc.residual.max() < 1e-12 * SOLID.scale
+    got = loc.evaluate(vb, u)
+    want = rm.vertices @ G.T + 0.1 * np.arange(3)
+    err = np.abs(got - want).max() / np.abs(want).max()
+    print(f"locator error {err:.2e} over {len(rm.vertices)} render vertices (bound 1e-12)")
+    assert err < 1e-12
+
+
+def test_render_mesh_hits_the_vertex_count_and_features():
+    """Vertex count within 3% of the target, every feature a vertex, outward orientation,
+    closed 2-manifold (every edge shared by exactly two triangles)."""
+    rm = render_mesh(SOLID, 900)
+    assert abs(len(rm.vertices) - 900) / 900 < 0.03
+    assert len(rm.features) == 8 + 8
+    for f in rm.features:
+        assert np.allclose(rm.vertices[f["vertex"]], f["position"], atol=1e-12)
+    t = rm.triangles
+    edges = np.sort(np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]]), axis=1)
+    _, counts = np.unique(edges, axis=0, return_counts=True)
+    assert np.all(counts == 2)
+    a, b, c = (rm.vertices[t[:, i]] for i in range(3))
+    # divergence theorem: the outward-oriented surface encloses the solid's volume
+    vol = np.einsum("ij,ij->i", a, np.cross(b, c)).sum() / 6.0
+    Lx, Ly, Lz = SOLID.size
+    exact = Lx * Ly * Lz - math.pi * 0.006 ** 2 * Ly
+    assert vol == pytest.approx(exact, rel=0.01)  # faceted circle: chord error ~ (h/r)^2
+
+
+def test_contact_solution_is_complementary(holed_mesh):
+    """At the returned active set no active node pulls and no free node penetrates."""
+    m = holed_mesh.mesh
+    vb = vector_p2_basis(m)
+    K = assemble_stiffness(m, E, NU)
+    B = rigid_body_modes(vb)
+    fixed = clamped_dofs(vb, ["bottom"], SOLID.size, 1e-9)
+    zd = np.concatenate([vb.nodal_dofs[2], vb.edge_dofs[2]])
+    x = vb.doflocs[:, zd]
+    rho = np.hypot(x[0] - 0.02, x[1] - 0.01)
+    cand = (np.abs(x[2] - SOLID.size[2]) < 1e-9) & (rho < 0.98 * 0.004)
+    R, d = 0.004, 0.0003
+    res = indent(K, B, fixed, zd[cand], rho[cand], R, d)
+    r = (K @ res.u)[zd[cand]]
+    active = np.zeros(cand.sum(), dtype=bool)
+    active[res.active] = True
+    g = R - np.sqrt(R ** 2 - rho[cand] ** 2)
+    uz = res.u[zd[cand]]
+    assert res.force_z > 0
+    assert np.all(r[active] <= 1e-6 * np.abs(r[active]).max())
+    assert np.all(uz[~active] <= g[~active] - d + 1e-6 * d)
+    assert np.allclose(uz[active], g[active] - d, atol=1e-12)
+
+
+def test_grid_convergence_index_bounds_a_known_error():
+    """On f(h) = f0 + C h^p the observed order is p and the GCI bounds the true error."""
+    f0, C, p = 1.0, 0.3, 1.5
+    r = math.sqrt(2.0)
+    hs = [2.0, r, 1.0]
+    vals = [np.array([[f0 + C * h ** p, 0.0, 0.0]]) for h in hs]
+    q = observed_order(*vals, r, norm="rms")
+    assert q == pytest.approx(p, rel=1e-12)
+    est = grid_convergence_index(vals[1], vals[2], r, q, "max")
+    true = C * 1.0 ** p
+    assert true <= est <= 1.25 * true * (1 + 1e-12)
+
+
+def test_atomic_write_leaves_the_old_file_on_failure(tmp_path, monkeypatch):
+    path = tmp_path / "result.json"
+    atomic.atomic_write_json(path, {"a": 1})
+
+    def boom(*args):
+        raise OSError("disk full")
+
+    monkeypatch.setattr(os, "replace", boom)
+    with pytest.raises(OSError):
+        atomic.atomic_write_json(path, {"a": 2})
+    assert path.read_text().strip() == '{"a":1}'
+    assert [p.name for p in tmp_path.iterdir()] == ["result.json"]
