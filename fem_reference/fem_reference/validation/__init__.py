@@ -1,0 +1,84 @@
+"""Validations of the reference solver against closed-form solutions of linear elasticity.
+
+One module per case; each builds its own gmsh OpenCASCADE geometry, meshes it with quadratic
+tetrahedra, solves with :mod:`fem_reference.elasticity` (and :mod:`fem_reference.loads` for the
+contact case) and returns a dict with the measured value, the analytic value and the relative
+error. ``tests/test_validation.py`` asserts the bound stated in each module's docstring.
+
+========================  ======================================================  =========
+module                    quantity                                                bound
+========================  ======================================================  =========
+``lame``                  radial displacement of a pressurised thick cylinder     0.5 %
+``cantilever``            tip deflection of a tip-loaded cantilever (Timoshenko)  1 %
+``hertz``                 reaction force of a rigid sphere indenting a block      3 %
+``curved_bar``            end deflection of a curved bar (Timoshenko-Goodier)     1 %
+========================  ======================================================  =========
+
+The helpers below are shared by the cases: meshing the current gmsh model to second order and
+selecting DOFs by component and position.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import skfem
+
+from ..mesh import TetMesh, mesh_from_gmsh
+
+
+def second_order_mesh(gmsh) -> TetMesh:
+    """Mesh the current gmsh model: linear tetrahedra, optimised, then raised to order 2.
+
+    The optimisation happens while the mesh is linear (``Mesh.Optimize``); ``optimize("Netgen")``
+    after ``setOrder(2)`` would turn it back into 4-node tetrahedra (FEM_NOTES pitfall 3).
+    """
+    gmsh.option.setNumber("Mesh.MeshSizeExtendFromBoundary", 0)
+    gmsh.option.setNumber("Mesh.MeshSizeFromPoints", 0)
+    gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", 0)
+    gmsh.option.setNumber("Mesh.Algorithm", 6)
+    gmsh.option.setNumber("Mesh.Algorithm3D", 1)
+    gmsh.option.setNumber("Mesh.Optimize", 1)
+    gmsh.option.setNumber("Mesh.HighOrderOptimize", 0)
+    gmsh.model.mesh.generate(3)
+    gmsh.model.mesh.setOrder(2)
+    return mesh_from_gmsh(gmsh)
+
+
+def dof_components(vbasis: skfem.Basis) -> np.ndarray:
+    """The displacement component (0, 1, 2) of every DOF of a vector P2 basis, shape (N,)."""
+    comp = np.empty(vbasis.N, dtype=np.int64)
+    for c in range(3):
+        comp[vbasis.nodal_dofs[c]] = c
+        comp[vbasis.edge_dofs[c]] = c
+    return comp
+
+
+def component_dofs(vbasis: skfem.Basis, c: int) -> np.ndarray:
+    """All DOFs of component ``c`` (vertex DOFs, then edge DOFs)."""
+    return np.concatenate([vbasis.nodal_dofs[c], vbasis.edge_dofs[c]])
+
+
+def dofs_where(vbasis: skfem.Basis, c: int, mask) -> np.ndarray:
+    """DOFs of component ``c`` whose location ``x`` (3, n) satisfies ``mask(x)``."""
+    d = component_dofs(vbasis, c)
+    return d[mask(vbasis.doflocs[:, d])]
+
+
+def boundary_facets_on(mesh: skfem.MeshTet2, on_surface) -> np.ndarray:
+    """Boundary facets whose three corner vertices all satisfy ``on_surface(x)`` (x of shape
+    (3, n)).
+
+    Corner vertices lie exactly on the CAD surface, so this selects the facets of a curved face
+    without the bias of a straight-facet midpoint test.
+    """
+    bf = mesh.boundary_facets()
+    corners = mesh.facets[:, bf]  # (3, nbf)
+    ok = np.ones(bf.size, dtype=bool)
+    for k in range(3):
+        ok &= on_surface(mesh.p[:, corners[k]])
+    return bf[ok]
+
+
+def relative_error(measured: float, exact: float) -> float:
+    """``|measured - exact| / |exact|``."""
+    return abs(measured - exact) / abs(exact)

@@ -1,0 +1,37 @@
+"""Validation of the reference solver against closed-form solutions (``fem_reference.validation``).
+
+Each test runs one case, prints what it measured (visible with ``pytest -s`` or ``-rA``) and
+asserts the bound stated in the case's module docstring. Run from ``fem_reference/``:
+``python -m pytest tests/test_validation.py -s``.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from fem_reference.validation import lame
+
+
+def report(name: str, result: dict, keys) -> str:
+    text = f"{name}: " + ", ".join(
+        f"{k}={result[k]:.4g}" if isinstance(result[k], float) else f"{k}={result[k]}" for k in keys)
+    print(text)
+    return text
+
+
+@pytest.mark.parametrize("poisson", [0.3, 0.47])
+def test_lame_cylinder_radial_displacement(poisson):
+    r = lame.run(poisson)
+    msg = report(f"lame nu={poisson}", r, ["ur_inner", "ur_inner_exact", "err_inner", "ur_outer",
+                                          "ur_outer_exact", "err_outer", "nodes", "dofs", "seconds"])
+    assert r["err_inner"] < lame.BOUND, msg
+    assert r["err_outer"] < lame.BOUND, msg
+
+
+def test_lame_cylinder_converges_at_p2_rate():
+    c = lame.convergence()
+    msg = f"lame L2 errors {c['l2_errors']} on {c['nodes']} nodes: order {c['order']:.3f}"
+    print(msg)
+    assert abs(c["order"] - lame.ORDER) <= lame.ORDER_TOL, msg
+    errors = c["l2_errors"]
+    assert all(e1 < e0 for e0, e1 in zip(errors, errors[1:])), msg
