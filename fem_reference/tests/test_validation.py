@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import pytest
 
-from fem_reference.validation import lame
+from fem_reference.validation import curved_bar, lame
 
 
 def report(name: str, result: dict, keys) -> str:
@@ -35,3 +35,14 @@ def test_lame_cylinder_converges_at_p2_rate():
     assert abs(c["order"] - lame.ORDER) <= lame.ORDER_TOL, msg
     errors = c["l2_errors"]
     assert all(e1 < e0 for e0, e1 in zip(errors, errors[1:])), msg
+
+
+@pytest.mark.parametrize("poisson", [0.3, 0.47])
+def test_curved_bar_end_deflection(poisson):
+    r = curved_bar.run(poisson)
+    msg = report(f"curved bar nu={poisson}", r, ["deflection", "exact", "error", "spread",
+                                                "hoop_inner", "hoop_inner_exact", "hoop_outer",
+                                                "hoop_outer_exact", "hoop_error", "nodes", "dofs",
+                                                "seconds"])
+    assert r["applied_force"] == pytest.approx(r["expected_force"], rel=1e-9), msg
+    assert r["error"] < curved_bar.BOUND, msg
