@@ -1,0 +1,412 @@
+//! `FrameSkeleton`: the paper's model built once per (scene, render mesh, options), rebuilt when
+//! the contact moves, and updated per haptic step without allocating.
+
+use nalgebra::{Matrix3, Point2, Point3, Vector3};
+use skelbench_scene::{Face, RenderMesh, Scene};
+
+use crate::anchor::{scene_anchors, Anchor};
+use crate::curvature::vertex_curvature;
+use crate::duffing::{Duffing, TABLE1_B, TABLE1_W0_SQUARED};
+use crate::error::FrameError;
+use crate::fixed_end::{fixed_end_displacement, strain_length};
+use crate::interpolation::Interpolation;
+use crate::options::{Combine, DuffingCoefficients, FixedEnd, Options, Supports};
+use crate::probe::{ProbeLoad, ProbeState, Response};
+use crate::section::Section;
+use crate::skeleton::{AnchorGraph, Skeleton};
+use crate::stiffness::whole_frame_compliance;
+use crate::topology::Topology;
+use crate::watershed::{watershed, Regions};
+
+/// One `(node, frame)` pair of the unit-load solution: node displacement `c * share`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Entry {
+    node: u32,
+    frame: u32,
+    c: Matrix3<f64>,
+}
+
+/// A frame's fixed end: its node and the bar to its parent.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct FixedEndInfo {
+    node: usize,
+}
+
+/// The frame-skeleton model of one scene and render mesh.
+#[derive(Debug, Clone)]
+pub struct FrameSkeleton {
+    scene: Scene,
+    options: Options,
+    section: Section,
+    anchors: Vec<Anchor>,
+    graph: AnchorGraph,
+    vertices: Vec<Point3<f64>>,
+    curvature: Vec<f64>,
+    regions: Regions,
+    interpolation: Interpolation,
+    key_positions: Vec<Point3<f64>>,
+    top_vertices: Vec<usize>,
+    // Per contact.
+    contact: Option<Point2<f64>>,
+    skeleton: Option<Skeleton>,
+    entries: Vec<Entry>,
+    fixed_ends: Vec<FixedEndInfo>,
+    whole: Vec<Matrix3<f64>>,
+    footprint: Vec<(usize, f64)>,
+    duffing: Duffing,
+    touched: Vec<bool>,
+    // Buffers of the update.
+    node_disp: Vec<Vector3<f64>>,
+    node_count: Vec<f64>,
+    key_values: Vec<Vector3<f64>>,
+    displacements: Vec<Vector3<f64>>,
+}
+
+impl FrameSkeleton {
+    /// Builds the model from a scene and its render mesh (see [`FrameSkeleton::new`]).
+    pub fn from_render_mesh(scene: &Scene, mesh: &RenderMesh, options: Options) -> Result<FrameSkeleton, FrameError> {
+        FrameSkeleton::new(scene, &mesh.vertices, &mesh.triangles, options)
+    }
+
+    /// Precomputes everything that does not depend on the probe: anchors (the scene's
+    /// feature points, matched to render vertices), the candidate bars between anchors, the bar
+    /// section (square of side = the thinnest wall, or the declared `min_wall` without holes),
+    /// vertex curvature, watershed regions, key points and interpolation weights.
+    pub fn new(scene: &Scene, vertices: &[Point3<f64>], triangles: &[[usize; 3]], options: Options) -> Result<FrameSkeleton, FrameError> {
+        options.check()?;
+        let side = scene.thinnest_wall().map_or(scene.solid.min_wall, |w| w.thickness);
+        let section = Section::new(&scene.material, side, &options);
+        let anchors = scene_anchors(scene, vertices)?;
+        let graph = AnchorGraph::new(scene, &anchors, &section, options.arc_offset)?;
+        let topo = Topology::new(vertices, triangles);
+        let curvature = vertex_curvature(vertices, &topo);
+        let anchor_kappa = anchors.iter().map(|a| curvature[a.vertex]).fold(f64::INFINITY, f64::min);
+        let regions = watershed(&topo, &curvature, options.segmentation.depth_fraction * anchor_kappa);
+        // Key points of each region: the anchors whose vertex belongs to it (in or on its border).
+        let mut region_keys: Vec<Vec<usize>> = vec![Vec::new(); regions.count];
+        for (k, a) in anchors.iter().enumerate() {
+            for &r in regions.of(a.vertex) {
+                region_keys[r].push(k);
+            }
+        }
+        let tol = scene.length_tolerance();
+        let lz = scene.solid.size.z;
+        let top_vertices: Vec<usize> = (0..vertices.len()).filter(|&v| (vertices[v].z - lz).abs() <= tol).collect();
+        let mut top_region = vec![false; regions.count];
+        for &v in &top_vertices {
+            if !regions.ridge[v] {
+                top_region[regions.label[v]] = true;
+            }
+        }
+        let clamped: Vec<bool> = vertices.iter().map(|p| scene.on_clamped_face(p)).collect();
+        let mut vertex_keys = Vec::with_capacity(vertices.len());
+        let mut may_touch = Vec::with_capacity(vertices.len());
+        for v in 0..vertices.len() {
+            if clamped[v] {
+                vertex_keys.push(Vec::new());
+                may_touch.push(false);
+                continue;
+            }
+            let mut keys: Vec<usize> = regions.of(v).iter().flat_map(|&r| region_keys[r].iter().copied()).collect();
+            keys.sort_unstable();
+            keys.dedup();
+            let touch = options.contact_key_point && regions.of(v).iter().any(|&r| top_region[r]);
+            if keys.is_empty() && !touch {
+                let r = regions.label[v];
+                return Err(FrameError::EmptyRegion { region: r, vertices: regions.label.iter().filter(|&&l| l == r).count() });
+            }
+            vertex_keys.push(keys);
+            may_touch.push(touch);
+        }
+        let key_positions: Vec<Point3<f64>> = anchors.iter().map(|a| a.position).collect();
+        let scale = scene.solid.size.norm();
+        let interpolation = Interpolation::new(vertices, &key_positions, &vertex_keys, &may_touch, options.weights, scale);
+        let n_nodes = anchors.len() + 1;
+        Ok(FrameSkeleton {
+            scene: scene.clone(),
+            options,
+            section,
+            graph,
+            vertices: vertices.to_vec(),
+            curvature,
+            regions,
+            interpolation,
+            top_vertices,
+            contact: None,
+            skeleton: None,
+            entries: Vec::new(),
+            fixed_ends: Vec::new(),
+            whole: vec![Matrix3::zeros(); n_nodes],
+            footprint: Vec::new(),
+            duffing: Duffing { mass: scene.probe.mass, w0_squared: TABLE1_W0_SQUARED, b: TABLE1_B },
+            touched: vec![false; vertices.len()],
+            node_disp: vec![Vector3::zeros(); n_nodes],
+            node_count: vec![0.0; n_nodes],
+            key_values: vec![Vector3::zeros(); anchors.len() + 1],
+            displacements: vec![Vector3::zeros(); vertices.len()],
+            key_positions,
+            anchors,
+        })
+    }
+
+    /// Builds the frames for the contact point `point` `(x, y)` (m) on the top face: skeleton,
+    /// unit-load compliances per frame (or the whole-frame solve), the Duffing law, the probe
+    /// footprint, and the interpolation rows that hold the contact key. [`FrameSkeleton::update`]
+    /// calls it when the contact moves.
+    pub fn rebuild(&mut self, point: Point2<f64>) -> Result<(), FrameError> {
+        let size = self.scene.solid.size;
+        let tol = self.scene.length_tolerance();
+        if !(point.x >= -tol && point.x <= size.x + tol && point.y >= -tol && point.y <= size.y + tol) {
+            return Err(FrameError::ContactOffTopFace { x: point.x, y: point.y });
+        }
+        let a = Point3::new(point.x, point.y, size.z);
+        let skeleton = Skeleton::build(&self.scene, &self.anchors, &self.graph, &a, &self.section)?;
+        self.entries.clear();
+        self.fixed_ends.clear();
+        for (f, path) in skeleton.frames.iter().enumerate() {
+            for i in 0..path.len() {
+                self.entries.push(Entry { node: path[i] as u32, frame: f as u32, c: skeleton.frame_compliance(f, i) });
+            }
+            self.fixed_ends.push(FixedEndInfo { node: *path.last().expect("a frame has nodes") });
+        }
+        if let Combine::WholeFrame(supports) = self.options.combine {
+            let mut clamped: Vec<bool> = std::iter::once(false).chain(self.anchors.iter().map(|an| an.clamped)).collect();
+            if supports == Supports::FixedEnds {
+                clamped.iter_mut().for_each(|c| *c = false);
+                for fe in &self.fixed_ends {
+                    clamped[fe.node] = true;
+                }
+            }
+            self.whole = whole_frame_compliance(&skeleton, &clamped)?;
+        }
+        self.skeleton = Some(skeleton);
+        self.contact = Some(point);
+        // Footprint: top-face vertices within the probe radius of the contact (horizontal).
+        let r = self.scene.probe.radius;
+        self.footprint.clear();
+        for &v in &self.top_vertices {
+            let p = self.vertices[v];
+            let rho = ((p.x - a.x).powi(2) + (p.y - a.y).powi(2)).sqrt();
+            if rho < r {
+                self.footprint.push((v, rho));
+            }
+        }
+        // The Duffing law.
+        self.duffing = match self.options.duffing {
+            DuffingCoefficients::Literal => Duffing { mass: self.scene.probe.mass, w0_squared: TABLE1_W0_SQUARED, b: TABLE1_B },
+            DuffingCoefficients::Given { w0_squared, b } => Duffing { mass: self.scene.probe.mass, w0_squared, b },
+            DuffingCoefficients::FrameStiffness => {
+                self.solve_nodes(&Vector3::new(0.0, 0.0, -1.0));
+                let compliance = -self.node_disp[0].z;
+                if !(compliance > 0.0 && compliance.is_finite()) {
+                    return Err(FrameError::NonPositiveStiffness { compliance });
+                }
+                Duffing { mass: self.scene.probe.mass, w0_squared: 1.0 / (compliance * self.scene.probe.mass), b: 0.0 }
+            }
+        };
+        // Interpolation rows holding the contact key.
+        if self.options.contact_key_point {
+            let mut contact_regions: Vec<usize> = self
+                .footprint
+                .iter()
+                .filter(|(v, _)| !self.regions.ridge[*v])
+                .map(|(v, _)| self.regions.label[*v])
+                .collect();
+            if contact_regions.is_empty() {
+                let nearest = self
+                    .top_vertices
+                    .iter()
+                    .copied()
+                    .min_by(|&u, &w| (self.vertices[u] - a).norm().total_cmp(&(self.vertices[w] - a).norm()));
+                contact_regions.extend(nearest.map(|v| self.regions.label[v]));
+            }
+            contact_regions.sort_unstable();
+            contact_regions.dedup();
+            for v in 0..self.vertices.len() {
+                self.touched[v] = self.regions.of(v).iter().any(|r| contact_regions.binary_search(r).is_ok());
+            }
+            self.interpolation.set_contact(&self.vertices, &self.key_positions, &a, &self.touched);
+        }
+        Ok(())
+    }
+
+    /// Node displacements (m) under the force `force` (N) on the body at `A`, into `node_disp`.
+    fn solve_nodes(&mut self, force: &Vector3<f64>) {
+        let skeleton = self.skeleton.as_ref().expect("rebuilt");
+        match self.options.combine {
+            Combine::WholeFrame(_) => {
+                for (d, g) in self.node_disp.iter_mut().zip(&self.whole) {
+                    *d = g * force;
+                }
+            }
+            Combine::SumOfFrames | Combine::MeanOfFrames => {
+                self.node_disp.iter_mut().for_each(|d| *d = Vector3::zeros());
+                self.node_count.iter_mut().for_each(|c| *c = 0.0);
+                let share = force / self.fixed_ends.len() as f64;
+                let mut current = u32::MAX;
+                let mut shift = Vector3::zeros();
+                for e in &self.entries {
+                    if e.frame != current {
+                        current = e.frame;
+                        shift = match self.options.fixed_end {
+                            FixedEnd::Clamped => Vector3::zeros(),
+                            FixedEnd::Paper(fibre) => {
+                                let node = self.fixed_ends[current as usize].node;
+                                let p = skeleton.positions[node];
+                                let bar = skeleton.bars[node].as_ref().expect("fixed bar");
+                                let length = strain_length(&self.scene, &p, &share);
+                                fixed_end_displacement(bar, &p, &share, &self.section, fibre, length)
+                            }
+                        };
+                    }
+                    let n = e.node as usize;
+                    self.node_disp[n] += e.c * share + shift;
+                    self.node_count[n] += 1.0;
+                }
+                if self.options.combine == Combine::MeanOfFrames {
+                    for (d, &c) in self.node_disp.iter_mut().zip(&self.node_count) {
+                        if c > 0.0 {
+                            *d /= c;
+                        }
+                    }
+                }
+            }
+        }
+        // An anchor on a clamped face does not move (METHOD.md).
+        for (k, a) in self.anchors.iter().enumerate() {
+            if a.clamped {
+                self.node_disp[k + 1] = Vector3::zeros();
+            }
+        }
+    }
+
+    /// One haptic update: the contact force and every render vertex's displacement.
+    ///
+    /// Rebuilds the frames if the contact point moved; otherwise allocates nothing: the force
+    /// (eq. 1 or its inverse), the frame solve (a 3x3 product per node and frame, plus eqs.
+    /// 4-9 per fixed end), one sparse weighted sum over the vertices, and the probe's surface
+    /// under the footprint (local deformation, paper section 2.3).
+    pub fn update(&mut self, probe: &ProbeState) -> Result<Response<'_>, FrameError> {
+        if !(probe.point.x.is_finite() && probe.point.y.is_finite()) {
+            return Err(FrameError::BadProbe { field: "point", value: f64::NAN, rule: "must be finite" });
+        }
+        if self.contact != Some(probe.point) {
+            self.rebuild(probe.point)?;
+        }
+        let normal = Vector3::z();
+        let (force_on_body, reported, depth) = match probe.load {
+            ProbeLoad::Depth(d) => {
+                if !(d.is_finite() && d >= 0.0) {
+                    return Err(FrameError::BadProbe { field: "depth", value: d, rule: "must be finite and >= 0" });
+                }
+                let f = self.duffing.force(d);
+                (-normal * f, normal * f, d)
+            }
+            ProbeLoad::Force(f) => {
+                if !f.iter().all(|x| x.is_finite()) {
+                    return Err(FrameError::BadProbe { field: "force", value: f.norm(), rule: "must be finite" });
+                }
+                let pressing = (-f.dot(&normal)).max(0.0);
+                (f, f, self.duffing.depth(pressing).unwrap_or(0.0))
+            }
+        };
+        self.solve_nodes(&force_on_body);
+        let na = self.anchors.len();
+        self.key_values[..na].copy_from_slice(&self.node_disp[1..]);
+        self.key_values[na] = self.node_disp[0];
+        self.interpolation.apply(&self.key_values, &mut self.displacements);
+        if self.options.local_deformation && depth > 0.0 {
+            let r = self.scene.probe.radius;
+            let dd = depth.min(r);
+            let contact_radius2 = dd * (2.0 * r - dd);
+            for &(v, rho) in &self.footprint {
+                if rho * rho < contact_radius2 {
+                    // Sphere surface below the vertex: z = Lz - D + r - sqrt(r^2 - rho^2).
+                    self.displacements[v].z = -depth + r - (r * r - rho * rho).sqrt();
+                }
+            }
+        }
+        Ok(Response { force: reported, depth, displacements: &self.displacements })
+    }
+
+    /// The anchors, in `Scene::feature_points` order.
+    pub fn anchors(&self) -> &[Anchor] {
+        &self.anchors
+    }
+
+    /// The bar section.
+    pub fn section(&self) -> &Section {
+        &self.section
+    }
+
+    /// The options.
+    pub fn options(&self) -> &Options {
+        &self.options
+    }
+
+    /// The skeleton of the current contact, if any.
+    pub fn skeleton(&self) -> Option<&Skeleton> {
+        self.skeleton.as_ref()
+    }
+
+    /// The segmentation.
+    pub fn regions(&self) -> &Regions {
+        &self.regions
+    }
+
+    /// Per-vertex curvature (1/m).
+    pub fn curvature(&self) -> &[f64] {
+        &self.curvature
+    }
+
+    /// The interpolation weights.
+    pub fn interpolation(&self) -> &Interpolation {
+        &self.interpolation
+    }
+
+    /// The Duffing law in force for the current contact.
+    pub fn duffing(&self) -> &Duffing {
+        &self.duffing
+    }
+
+    /// The displacements of the skeleton's nodes from the last update (m): node 0 is the
+    /// contact point, node `k + 1` anchor `k`.
+    pub fn node_displacements(&self) -> &[Vector3<f64>] {
+        &self.node_disp
+    }
+
+    /// The render-mesh vertices (m).
+    pub fn vertices(&self) -> &[Point3<f64>] {
+        &self.vertices
+    }
+
+    /// The scene.
+    pub fn scene(&self) -> &Scene {
+        &self.scene
+    }
+
+    /// Bytes read and written by one update (the roofline of the update): the interpolation
+    /// structure and key values read, the displacements written, the frame entries read.
+    pub fn update_bytes(&self) -> usize {
+        self.interpolation.bytes()
+            + self.displacements.len() * 24
+            + self.key_values.len() * 24
+            + self.entries.len() * std::mem::size_of::<Entry>()
+            + self.footprint.len() * 16
+    }
+
+    /// Bytes held by the model (memory, linear in the vertex count).
+    pub fn memory_bytes(&self) -> usize {
+        self.update_bytes() + self.vertices.len() * (24 + 8 + 8 + 1) + self.regions.sets.len() * 8
+    }
+
+    /// Whether vertex `v` lies on a clamped face.
+    pub fn on_clamped_face(&self, v: usize) -> bool {
+        self.scene.on_clamped_face(&self.vertices[v])
+    }
+
+    /// The box face names a vertex lies on, for diagnostics.
+    pub fn faces_at(&self, v: usize) -> Vec<Face> {
+        self.scene.faces_at(&self.vertices[v])
+    }
+}

@@ -1,0 +1,227 @@
+//! `Options`: one field per ambiguity of the paper as listed in `shared/METHOD.md`, and the
+//! named presets [`Options::paper`] (the literal text), [`Options::corrected`] (METHOD.md's
+//! defaults) and [`Options::stiffness`] (the whole skeleton as one statically indeterminate frame).
+
+/// Where a material or section constant comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Source {
+    /// The paper's Table 1 value, read literally.
+    Literal,
+    /// Derived from the scene (`E`, `nu`) and the bar section (square of side = smallest wall).
+    Derived,
+}
+
+/// The radius of a curved bar around a round hole of radius `R`, with `t` half the bar
+/// section (paper section 1, Fig. 2: `R_L = max(R_Gamma) - t`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ArcOffset {
+    /// `R_L = R + t`: the centreline offset by `t` into the material (METHOD.md default).
+    IntoMaterial,
+    /// `R_L = R - t`: the paper's formula, which puts the bar in the void of a hole.
+    Literal,
+}
+
+/// Which nodes the whole-frame (direct stiffness) variant clamps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Supports {
+    /// Every anchor that lies on a clamped face of the scene (issue 3, item 5).
+    ClampedFaceAnchors,
+    /// Every fixed end of the skeleton (an anchor with no further anchor joined to it).
+    FixedEnds,
+}
+
+/// How the frames that share bars (and nodes) make one displacement per node (METHOD.md,
+/// "Shared bars").
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Combine {
+    /// Each frame is a separate chain carrying its equal share; a node's displacement is the
+    /// sum over the frames through it (METHOD.md default).
+    SumOfFrames,
+    /// As `SumOfFrames`, but the mean over the frames through the node.
+    MeanOfFrames,
+    /// The whole skeleton as one statically indeterminate 3D frame of 12-dof beam elements,
+    /// solved by the direct stiffness method (no sharing rule needed).
+    WholeFrame(Supports),
+}
+
+/// Which fibre of the fixed bar's end section the paper's fixed-end stress (eqs. 4-6) is
+/// evaluated at.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Fibre {
+    /// Outer fibre: `y = h/2` in eq. 4 (the paper's `delta_y`), `r = b` in eqs. 5-6.
+    Outer,
+    /// Centroid: `y = 0` in eq. 4, `r = R_L` (the centreline) in eqs. 5-6.
+    Centroid,
+}
+
+/// The displacement of a fixed end (paper section 2.2, eqs. 4-9: "there is no true fixed end").
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FixedEnd {
+    /// Eqs. 4-9: end stress from beam theory (straight bar) or Golovin's curved-bar solution,
+    /// strain by Hooke's law, integrated over the distance from the fixed end to the clamped
+    /// boundary along the load direction (METHOD.md default), rotated to world axes. The whole
+    /// frame translates with its fixed end.
+    Paper(Fibre),
+    /// Fixed ends do not move (an ordinary cantilever support).
+    Clamped,
+}
+
+/// The weights of the "distance-function linear interpolation" (paper section 2.3) of
+/// key-point displacements to every vertex of a region.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Weights {
+    /// Normalised inverse-distance (Shepard) weights `w_k = d_k^-p / sum_j d_j^-p`.
+    InverseDistance {
+        /// The power `p` (dimensionless, > 0).
+        power: f64,
+    },
+    /// Polyharmonic-spline cardinal weights (kernel `r^3` plus an affine polynomial in the
+    /// region's own principal axes): exact at key points, reproduce constant and affine fields,
+    /// smooth (no flat spots at the key points, unlike Shepard weights).
+    Polyharmonic,
+}
+
+/// The coefficients of the Duffing contact law (paper eq. 1).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum DuffingCoefficients {
+    /// Table 1 read literally: `w0 = 0.2` (so `w0^2 = 0.04` 1/s^2) and `b = beta0^2 eps = 0.4`
+    /// (1/(m^2 s^2)), taken as SI although the paper gives no units.
+    Literal,
+    /// Given coefficients, e.g. fitted to a reference force-depth curve with
+    /// [`crate::Duffing::fit`].
+    Given {
+        /// `w0^2` (1/s^2).
+        w0_squared: f64,
+        /// `b = beta0^2 eps` (1/(m^2 s^2)).
+        b: f64,
+    },
+    /// Linear law with the skeleton's own stiffness at the contact point: `m w0^2 = k_A`,
+    /// `b = 0`, so that force and frame deflection agree; used until a fit is given.
+    FrameStiffness,
+}
+
+/// The watershed segmentation's merge depth (Mangan and Whitaker 1999, section 3).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Segmentation {
+    /// Basins shallower than `depth_fraction * min_k kappa(anchor_k)` are merged
+    /// (dimensionless; the paper sets the threshold from the anchors' curvature).
+    pub depth_fraction: f64,
+}
+
+/// Every reading of the paper that the text leaves open, one field each.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Options {
+    /// Shear modulus `G`: Table 1's 0.0006 GPa, or `E / (2 (1 + nu))`.
+    pub shear_modulus: Source,
+    /// Second moments `I` and torsion constant `J`: Table 1's "100 kg/cm^3" read as 100 cm^4
+    /// (`J = 2 I`), or those of the square bar section.
+    pub inertia: Source,
+    /// Shear coefficient `mu` of eq. 2: Table 1's 0.47, or 1.2 (square section, form factor 6/5).
+    pub shear_coefficient: Source,
+    /// Include the torsion term `T t / (G J)` in eq. 2 (absent from the paper's text).
+    pub torsion: bool,
+    /// Curved-bar radius around round holes.
+    pub arc_offset: ArcOffset,
+    /// How frames that share bars combine, or the whole-frame solve.
+    pub combine: Combine,
+    /// Fixed-end displacement.
+    pub fixed_end: FixedEnd,
+    /// The contact point is a key point of the regions the probe touches.
+    pub contact_key_point: bool,
+    /// Interpolation weights.
+    pub weights: Weights,
+    /// Duffing coefficients of eq. 1.
+    pub duffing: DuffingCoefficients,
+    /// Vertices under the probe follow its surface (paper section 2.3, "local deformation").
+    pub local_deformation: bool,
+    /// Watershed merge depth.
+    pub segmentation: Segmentation,
+}
+
+impl Options {
+    /// The paper's text read literally: Table 1 values, no torsion, `R_L = R - t`, frames
+    /// summed, fixed ends by eqs. 4-9 at the outer fibre, key points are anchors only,
+    /// inverse-distance weights of power 1 ("linear"), Table 1's Duffing values.
+    pub fn paper() -> Options {
+        Options {
+            shear_modulus: Source::Literal,
+            inertia: Source::Literal,
+            shear_coefficient: Source::Literal,
+            torsion: false,
+            arc_offset: ArcOffset::Literal,
+            combine: Combine::SumOfFrames,
+            fixed_end: FixedEnd::Paper(Fibre::Outer),
+            contact_key_point: false,
+            weights: Weights::InverseDistance { power: 1.0 },
+            duffing: DuffingCoefficients::Literal,
+            local_deformation: true,
+            segmentation: Segmentation { depth_fraction: 0.5 },
+        }
+    }
+
+    /// METHOD.md's default readings: derived `G`, `I`, `J`, `mu = 1.2`, torsion included,
+    /// `R_L = R + t`, frames summed, fixed ends by eqs. 4-9, the contact point a key point,
+    /// Shepard weights of power 2, and the linear Duffing law with the skeleton's own stiffness
+    /// until coefficients fitted to a reference are given.
+    pub fn corrected() -> Options {
+        Options {
+            shear_modulus: Source::Derived,
+            inertia: Source::Derived,
+            shear_coefficient: Source::Derived,
+            torsion: true,
+            arc_offset: ArcOffset::IntoMaterial,
+            combine: Combine::SumOfFrames,
+            fixed_end: FixedEnd::Paper(Fibre::Outer),
+            contact_key_point: true,
+            weights: Weights::InverseDistance { power: 2.0 },
+            duffing: DuffingCoefficients::FrameStiffness,
+            local_deformation: true,
+            segmentation: Segmentation { depth_fraction: 0.5 },
+        }
+    }
+
+    /// [`Options::corrected`] with the whole skeleton solved as one frame by the direct
+    /// stiffness method, anchors on clamped faces clamped (fixed-end motion does not apply).
+    pub fn stiffness() -> Options {
+        Options { combine: Combine::WholeFrame(Supports::ClampedFaceAnchors), ..Options::corrected() }
+    }
+
+    /// The same options with the given Duffing coefficients.
+    pub fn with_duffing(self, duffing: DuffingCoefficients) -> Options {
+        Options { duffing, ..self }
+    }
+
+    /// Checks that the options are consistent: the whole-frame solve needs torsion (a bar
+    /// without torsional compliance has no finite stiffness), powers and fractions positive.
+    pub fn check(&self) -> Result<(), crate::FrameError> {
+        use crate::FrameError::InvalidOption;
+        if matches!(self.combine, Combine::WholeFrame(_)) && !self.torsion {
+            return Err(InvalidOption {
+                field: "torsion",
+                message: "the whole-frame (stiffness) solve needs torsion on: a bar rigid in torsion has no finite 12x12 stiffness".into(),
+            });
+        }
+        if let Weights::InverseDistance { power } = self.weights {
+            if !(power.is_finite() && power > 0.0) {
+                return Err(InvalidOption { field: "weights.power", message: format!("{power} must be finite and > 0") });
+            }
+        }
+        let f = self.segmentation.depth_fraction;
+        if !(f.is_finite() && f > 0.0) {
+            return Err(InvalidOption { field: "segmentation.depth_fraction", message: format!("{f} must be finite and > 0") });
+        }
+        if let DuffingCoefficients::Given { w0_squared, b } = self.duffing {
+            if !(w0_squared.is_finite() && b.is_finite()) {
+                return Err(InvalidOption { field: "duffing", message: "coefficients must be finite".into() });
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Default for Options {
+    /// [`Options::corrected`].
+    fn default() -> Options {
+        Options::corrected()
+    }
+}

@@ -1,0 +1,241 @@
+//! `Skeleton`: the frames of the paper's section 1 for one contact point, as a tree rooted at
+//! the contact point `A`: anchors that see `A` through material get a one-bar frame; the others
+//! are joined nearest-first, along the hole wall, to an anchor already joined; an anchor with
+//! no anchor joined to it is a fixed end, and each path from `A` to a fixed end is a frame.
+
+use nalgebra::{Matrix3, Matrix6, Point3, Unit, Vector3};
+use skelbench_scene::{FeatureKind, HoleShape, Scene};
+
+use crate::anchor::Anchor;
+use crate::bar::{force_transfer, Bar};
+use crate::error::FrameError;
+use crate::options::ArcOffset;
+use crate::section::Section;
+
+/// A candidate bar between two anchors, precomputed per scene (it does not depend on the probe).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Link {
+    /// The bar, from the first anchor (start) to the second (end).
+    pub bar: Bar,
+    /// Its flexibility about its end (see [`Bar::flexibility`]).
+    pub flexibility: Matrix6<f64>,
+    /// Whether it runs along a hole wall (between neighbouring anchors of one hole).
+    pub wall: bool,
+}
+
+/// Every candidate bar between two anchors, both orientations: along a hole wall between
+/// neighbouring anchors of one hole (straight on a flat wall or along the hole, a circular arc
+/// of radius `R_L` around a round hole's end), else straight where the segment lies in material.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AnchorGraph {
+    n: usize,
+    links: Vec<Option<Link>>,
+}
+
+/// The arc radius `R_L` (m) around a round hole of radius `radius`, paper section 1
+/// (`R_L = max(R_Gamma) - t`, Fig. 2), with `t` half the bar section: `R + t` or `R - t`.
+pub fn arc_radius(radius: f64, half_side: f64, offset: ArcOffset) -> f64 {
+    match offset {
+        ArcOffset::IntoMaterial => radius + half_side,
+        ArcOffset::Literal => radius - half_side,
+    }
+}
+
+impl AnchorGraph {
+    /// The candidate bars of `anchors` in `scene` with bars of `section`.
+    ///
+    /// Refuses a round hole that breaks the paper's simple-hole condition (radius not above
+    /// half the section, `R <= t`).
+    pub fn new(scene: &Scene, anchors: &[Anchor], section: &Section, offset: ArcOffset) -> Result<AnchorGraph, FrameError> {
+        let t = section.half_side();
+        for (i, hole) in scene.solid.holes.iter().enumerate() {
+            if let HoleShape::Round { radius } = hole.shape {
+                if radius <= t {
+                    return Err(FrameError::NotSimpleHole { hole: i, radius, half_thickness: t });
+                }
+            }
+        }
+        let n = anchors.len();
+        let mut links = vec![None; n * n];
+        for i in 0..n {
+            for j in 0..n {
+                if i == j {
+                    continue;
+                }
+                let (a, b) = (&anchors[i], &anchors[j]);
+                let neighbours = a.hole.is_some() && a.hole == b.hole && {
+                    let same_end_adjacent = a.end == b.end && (a.slot + 4 - b.slot) % 4 != 0 && (a.slot + 4 - b.slot) % 2 == 1;
+                    let along = a.slot == b.slot && a.end != b.end;
+                    same_end_adjacent || along
+                };
+                let bar = if neighbours && a.end == b.end && a.kind == FeatureKind::RoundHoleRim {
+                    let hole = &scene.solid.holes[a.hole.expect("hole anchor")];
+                    let HoleShape::Round { radius } = hole.shape else { unreachable!() };
+                    let centre = Point3::new(hole.center.x, a.position.y, hole.center.y);
+                    Some(Bar::arc(centre, Vector3::y_axis(), arc_radius(radius, t, offset), a.position - centre, b.position - centre))
+                } else if neighbours || scene.segment_in_material(&a.position, &b.position) {
+                    Some(Bar::straight(a.position, b.position))
+                } else {
+                    None
+                };
+                links[i * n + j] = bar.map(|bar| Link { bar, flexibility: bar.flexibility(section), wall: neighbours });
+            }
+        }
+        Ok(AnchorGraph { n, links })
+    }
+
+    /// The candidate bar from anchor `i` to anchor `j`.
+    pub fn link(&self, i: usize, j: usize) -> Option<&Link> {
+        self.links[i * self.n + j].as_ref()
+    }
+}
+
+/// The skeleton for one contact point: node 0 is the contact point `A`, node `k + 1` is anchor
+/// `k`; every node but `A` has a parent and the bar to it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Skeleton {
+    /// Node positions (m).
+    pub positions: Vec<Point3<f64>>,
+    /// Parent of every node (`usize::MAX` for `A`).
+    pub parent: Vec<usize>,
+    /// The bar from every node to its parent (start at the node's side), `None` for `A`.
+    pub bars: Vec<Option<Bar>>,
+    /// Its flexibility about its end, zero for `A`.
+    pub flexibility: Vec<Matrix6<f64>>,
+    /// The frames: node paths from `A` (first) to a fixed end (last).
+    pub frames: Vec<Vec<usize>>,
+}
+
+impl Skeleton {
+    /// A skeleton from explicit parents and bars (node 0 is the loaded node `A`), with its
+    /// frames (paths from `A` to every leaf).
+    pub fn from_parts(positions: Vec<Point3<f64>>, parent: Vec<usize>, bars: Vec<Option<Bar>>, section: &Section) -> Skeleton {
+        let flexibility = bars.iter().map(|b| b.map_or_else(Matrix6::zeros, |b| b.flexibility(section))).collect();
+        Skeleton::with_flexibility(positions, parent, bars, flexibility)
+    }
+
+    fn with_flexibility(positions: Vec<Point3<f64>>, parent: Vec<usize>, bars: Vec<Option<Bar>>, flexibility: Vec<Matrix6<f64>>) -> Skeleton {
+        let n = positions.len();
+        let mut has_child = vec![false; n];
+        for &p in &parent[1..] {
+            has_child[p] = true;
+        }
+        let frames = (1..n)
+            .filter(|&v| !has_child[v])
+            .map(|leaf| {
+                let mut path = vec![leaf];
+                let mut v = leaf;
+                while parent[v] != usize::MAX {
+                    v = parent[v];
+                    path.push(v);
+                }
+                path.reverse();
+                path
+            })
+            .collect();
+        Skeleton { positions, parent, bars, flexibility, frames }
+    }
+
+    /// Builds the skeleton of `anchors` for the contact point `contact` (m) on the top face.
+    ///
+    /// 1. One-bar frames: every anchor whose segment to `A` lies in material.
+    /// 2. Nearest-first joins (Prim's order): repeatedly the shortest candidate bar from an
+    ///    unjoined anchor to a joined one; a hole anchor joins along its hole's wall, a box
+    ///    corner by a straight bar in material. If no such bar is left, hole anchors may join by
+    ///    straight bars in material too; if still none, the anchor is unreachable (an error).
+    pub fn build(scene: &Scene, anchors: &[Anchor], graph: &AnchorGraph, contact: &Point3<f64>, section: &Section) -> Result<Skeleton, FrameError> {
+        let n = anchors.len();
+        let mut parent = vec![usize::MAX; n + 1];
+        let mut bars: Vec<Option<Bar>> = vec![None; n + 1];
+        let mut flexibility = vec![Matrix6::zeros(); n + 1];
+        let mut joined = vec![false; n];
+        for (k, a) in anchors.iter().enumerate() {
+            if scene.segment_in_material(contact, &a.position) && (a.position - contact).norm() > 0.0 {
+                let bar = Bar::straight(a.position, *contact);
+                parent[k + 1] = 0;
+                flexibility[k + 1] = bar.flexibility(section);
+                bars[k + 1] = Some(bar);
+                joined[k] = true;
+            }
+        }
+        let allowed = |u: usize, link: &Link, relaxed: bool| anchors[u].hole.is_none() || link.wall || relaxed;
+        let mut relaxed = false;
+        loop {
+            let mut best: Option<(f64, usize, usize)> = None;
+            for u in (0..n).filter(|&u| !joined[u]) {
+                for j in (0..n).filter(|&j| joined[j]) {
+                    if let Some(link) = graph.link(u, j) {
+                        if allowed(u, link, relaxed) {
+                            let len = link.bar.length();
+                            if best.is_none_or(|b| len < b.0) {
+                                best = Some((len, u, j));
+                            }
+                        }
+                    }
+                }
+            }
+            match best {
+                Some((_, u, j)) => {
+                    let link = graph.link(u, j).expect("candidate");
+                    parent[u + 1] = j + 1;
+                    bars[u + 1] = Some(link.bar);
+                    flexibility[u + 1] = link.flexibility;
+                    joined[u] = true;
+                    relaxed = false;
+                }
+                None if joined.iter().all(|&j| j) => break,
+                None if !relaxed => relaxed = true,
+                None => {
+                    let u = joined.iter().position(|&j| !j).expect("an unjoined anchor");
+                    let p = anchors[u].position;
+                    return Err(FrameError::UnreachableAnchor {
+                        anchor: u,
+                        position: [p.x, p.y, p.z],
+                        contact: [contact.x, contact.y, contact.z],
+                    });
+                }
+            }
+        }
+        let positions = std::iter::once(*contact).chain(anchors.iter().map(|a| a.position)).collect();
+        Ok(Skeleton::with_flexibility(positions, parent, bars, flexibility))
+    }
+}
+
+/// The unit-load displacement (paper eqs. 2-3) of the point `k` (m) under a force at the point
+/// `a` (m) carried by a chain clamped beyond its last bar, where `bars` are the chain's bars
+/// between `k` and the clamp with their flexibilities about their ends:
+///
+/// `Delta^K = sum_bars int (m M / EI + n N / EA + mu q Q / GA [+ t T / GJ]) dx
+///          = sum_bars T(k - p)^T F_bar T(a - p)`  (m/N, 3x3, world axes),
+///
+/// with `T(r) = [I; [r]_x]` the force transfer to the bar's end `p` and `F_bar` the bar's
+/// flexibility ([`Bar::flexibility`]). The sum runs over the bars that both the real load at
+/// `a` and the unit load at `k` stress, as eq. 3 says.
+pub fn chain_compliance<'a>(a: &Point3<f64>, k: &Point3<f64>, bars: impl Iterator<Item = (&'a Bar, &'a Matrix6<f64>)>) -> Matrix3<f64> {
+    let mut c = Matrix3::zeros();
+    for (bar, f) in bars {
+        let p = bar.end();
+        c += force_transfer(&(k - p)).transpose() * f * force_transfer(&(a - p));
+    }
+    c
+}
+
+impl Skeleton {
+    /// The unit-load compliance (m/N) of node `node` in frame `frame` under a force at `A`:
+    /// [`chain_compliance`] over the frame's bars from `node` to its fixed end.
+    pub fn frame_compliance(&self, frame: usize, node_in_frame: usize) -> Matrix3<f64> {
+        let path = &self.frames[frame];
+        let a = self.positions[0];
+        let k = self.positions[path[node_in_frame]];
+        chain_compliance(
+            &a,
+            &k,
+            path[node_in_frame + 1..].iter().map(|&v| (self.bars[v].as_ref().expect("bar"), &self.flexibility[v])),
+        )
+    }
+
+    /// Unit vector along `axis`, for callers building test skeletons.
+    pub fn unit(axis: Vector3<f64>) -> Unit<Vector3<f64>> {
+        Unit::new_normalize(axis)
+    }
+}
