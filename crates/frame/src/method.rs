@@ -32,6 +32,30 @@ struct FixedEndInfo {
     node: usize,
 }
 
+/// The curvature scale (1/m) of the watershed's merge depth: the smallest turning angle of the
+/// surface normal across a sharp edge at an anchor (rad; the anchors' "curvature change",
+/// paper section 2.3) over the mean edge length of the mesh (m), the curvature a vertex on
+/// such an edge has at that mesh size. Sharp edges are those above [`crate::CREASE_ANGLE`].
+pub fn merge_scale(vertices: &[Point3<f64>], topo: &Topology, anchors: &[Anchor]) -> f64 {
+    let mut is_anchor = vec![false; vertices.len()];
+    for a in anchors {
+        is_anchor[a.vertex] = true;
+    }
+    let mut beta = f64::INFINITY;
+    let mut total = 0.0;
+    for e in &topo.edges {
+        total += (vertices[e.vertices[1]] - vertices[e.vertices[0]]).norm();
+        let d = topo.dihedral(e);
+        if d > crate::CREASE_ANGLE && (is_anchor[e.vertices[0]] || is_anchor[e.vertices[1]]) {
+            beta = beta.min(d);
+        }
+    }
+    if !beta.is_finite() {
+        beta = std::f64::consts::FRAC_PI_2;
+    }
+    beta / (total / topo.edges.len().max(1) as f64)
+}
+
 /// The frame-skeleton model of one scene and render mesh.
 #[derive(Debug, Clone)]
 pub struct FrameSkeleton {
@@ -80,8 +104,8 @@ impl FrameSkeleton {
         let graph = AnchorGraph::new(scene, &anchors, &section, options.arc_offset)?;
         let topo = Topology::new(vertices, triangles);
         let curvature = vertex_curvature(vertices, &topo);
-        let anchor_kappa = anchors.iter().map(|a| curvature[a.vertex]).fold(f64::INFINITY, f64::min);
-        let regions = watershed(&topo, &curvature, options.segmentation.depth_fraction * anchor_kappa);
+        let depth = options.segmentation.depth_fraction * merge_scale(vertices, &topo, &anchors);
+        let regions = watershed(&topo, &curvature, depth);
         // Key points of each region: the anchors whose vertex belongs to it (in or on its border).
         let mut region_keys: Vec<Vec<usize>> = vec![Vec::new(); regions.count];
         for (k, a) in anchors.iter().enumerate() {

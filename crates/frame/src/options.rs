@@ -103,8 +103,10 @@ pub enum DuffingCoefficients {
 /// The watershed segmentation's merge depth (Mangan and Whitaker 1999, section 3).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Segmentation {
-    /// Basins shallower than `depth_fraction * min_k kappa(anchor_k)` are merged
-    /// (dimensionless; the paper sets the threshold from the anchors' curvature).
+    /// Basins shallower than `depth_fraction * beta_min / l` (1/m) are merged, with `beta_min`
+    /// the smallest turning angle of the normal across a sharp edge at an anchor (rad) and `l`
+    /// the mean edge length (m): the paper sets the threshold from the anchors' curvature
+    /// change (dimensionless fraction).
     pub depth_fraction: f64,
 }
 
