@@ -207,6 +207,39 @@ def cmd_status(args) -> int:
     return 1 if bad else 0
 
 
+def cmd_report(args) -> int:
+    """Markdown table of the committed references: size, cost, peak and error estimate."""
+    root_hint = Path(args.root).resolve() if args.root else Path.cwd()
+    paths = args.scenes or [str(p) for p in _default_scenes(root_hint)]
+    scenes = _load_all(paths)
+    print("| scene | load | nodes | DOFs | model | solve (s) | step | peak (mm) | force (N) "
+          "| est. error, max (% of peak) | est. error, RMS (%) | est. force error (%) | observed order |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    missing = 0
+    for s in scenes:
+        root = _root_of(s.path, args.root)
+        for load in s.loads:
+            p = root / "meshes" / s.name / "reference" / f"{load.name}.json"
+            if not p.exists():
+                missing += 1
+                continue
+            doc = json.loads(p.read_text())
+            prov = doc["provenance"]
+            for k, (step, est) in enumerate(zip(doc["steps"], doc["error_estimate"]["steps"])):
+                what = "force" if step["depth"] is None else f"d = {1e3 * step['depth']:g} mm"
+                fe = "" if est["force_rel"] is None else f"{100 * est['force_rel']:.2f}"
+                order = "-" if est["observed_order"] is None else f"{est['observed_order']:.2f}"
+                head = (f"| {s.name} | {load.name} | {prov['nodes']} | {prov['dofs']} | "
+                        f"{'half' if prov['half_model'] else 'full'} | {prov['solve_seconds']:.1f} |"
+                        if k == 0 else "| | | | | | |")
+                print(f"{head} {what} | {1e3 * step['peak_displacement']:.4f} | "
+                      f"{step['force'][2]:.4g} | {100 * est['displacement_rel']:.2f} | "
+                      f"{100 * est['displacement_rms_rel']:.3f} | {fe} | {order} |")
+    if missing:
+        print(f"({missing} load cases have no reference yet)", file=sys.stderr)
+    return 1 if missing else 0
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(
         prog="python -m fem_reference",
@@ -229,6 +262,10 @@ def main(argv=None) -> int:
     s.add_argument("scenes", nargs="*")
     s.add_argument("--root")
     s.set_defaults(func=cmd_status)
+    rp = sub.add_parser("report", help="Markdown table of the committed reference results")
+    rp.add_argument("scenes", nargs="*")
+    rp.add_argument("--root")
+    rp.set_defaults(func=cmd_report)
     try:
         args = ap.parse_args(argv)
     except SystemExit as e:

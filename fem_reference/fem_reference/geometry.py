@@ -52,27 +52,6 @@ class SolidGeometry:
                 names.append(f"hole{k}.wall")
         return names
 
-    def feature_points(self) -> list[tuple[str, int | None, tuple[float, float, float]]]:
-        """The anchor candidates ``(kind, hole, position)`` in the order of RESULTS.md."""
-        Lx, Ly, Lz = self.size
-        out = []
-        for z in (0.0, Lz):
-            for y in (0.0, Ly):
-                for x in (0.0, Lx):
-                    out.append(("box_corner", None, (x, y, z)))
-        for k, h in enumerate(self.holes):
-            cx, cz = h.center
-            w = h.half
-            if h.shape == "square":
-                for y in (0.0, Ly):
-                    for (x, z) in ((cx - w, cz - w), (cx + w, cz - w), (cx + w, cz + w), (cx - w, cz + w)):
-                        out.append(("square_hole_corner", k, (x, y, z)))
-            else:
-                for y in (0.0, Ly):
-                    for (dx, dz) in ((1, 0), (0, 1), (-1, 0), (0, -1)):
-                        out.append(("round_hole_rim", k, (cx + w * dx, y, cz + w * dz)))
-        return out
-
     def classify_surface(self, bbox, tol: float) -> str:
         """Name of the surface group of a CAD face with bounding box
         ``(xmin, ymin, zmin, xmax, ymax, zmax)``."""

@@ -196,9 +196,13 @@ def _surface_mesh(solid: SolidGeometry, h: float):
     return coords[used], remap[tris], labels, {int(remap[k]): v for k, v in corner_nodes.items()}
 
 
-def render_mesh(solid: SolidGeometry, target_vertices: int, rtol: float = 0.01,
+def render_mesh(solid: SolidGeometry, target_vertices: int, features, rtol: float = 0.01,
                 max_tries: int = 8) -> RenderMesh:
     """Surface triangulation of ``solid`` with about ``target_vertices`` vertices.
+
+    ``features`` are the scene's feature points (``Scene.feature_points()``: objects with
+    ``kind``, ``hole`` and ``position``); each must be a CAD vertex and is recorded with its
+    mesh vertex.
 
     The uniform element size is adjusted by the square root of the vertex-count ratio until the
     count is within ``rtol`` of the target (or ``max_tries`` meshes were made; the closest wins).
@@ -242,7 +246,8 @@ def render_mesh(solid: SolidGeometry, target_vertices: int, rtol: float = 0.01,
     corner_ids = np.array(sorted(corners))
     corner_pos = v[corner_ids]
     features = []
-    for kind, hole, pos in solid.feature_points():
+    for feat in features:
+        kind, hole, pos = feat.kind, feat.hole, feat.position
         d = np.linalg.norm(corner_pos - np.asarray(pos), axis=1)
         j = int(np.argmin(d))
         if d[j] > tol:

@@ -89,7 +89,7 @@ def is_symmetric(scene, load) -> bool:
 def write_render_mesh(scene, root: Path) -> Path:
     """Generate and atomically write ``render_mesh.json``; return its path."""
     solid = solid_of(scene)
-    rm = render_mesh(solid, scene.render.vertices)
+    rm = render_mesh(solid, scene.render.vertices, scene.feature_points())
     doc = {
         "format": "skelbench-render-mesh",
         "version": FORMAT_VERSION,

@@ -19,11 +19,33 @@ from fem_reference.geometry import HoleGeometry, SolidGeometry, build_solid
 from fem_reference.loads import disc_facets, indent, traction_load
 from fem_reference.meshing import MeshSizes, gmsh_session, render_mesh, volume_mesh
 from fem_reference.mesh import mesh_from_gmsh
-from fem_reference.pipeline import grid_convergence_index, observed_order
+from fem_reference.pipeline import grid_convergence_index, observed_order, solid_of
+from fem_reference.scene import parse_scene
 from fem_reference.probe import PointLocator
 
 E, NU = 3.0e6, 0.47
-SOLID = SolidGeometry((0.04, 0.02, 0.03), (HoleGeometry("round", (0.02, 0.013), 0.006),))
+SCENE = parse_scene(b"""schema = 1
+[solid]
+size = [0.04, 0.02, 0.03]
+min_wall = 0.005
+[[solid.holes]]
+shape = "round"
+center = [0.02, 0.013]
+radius = 0.006
+[material]
+young = 3.0e6
+poisson = 0.47
+[probe]
+radius = 0.004
+[render]
+vertices = 400
+[[loads]]
+name = "press"
+kind = "force"
+point = [0.02, 0.01]
+force = [0.0, 0.0, -0.5]
+""", "core.toml")
+SOLID = solid_of(SCENE)
 BOX = SolidGeometry((0.02, 0.02, 0.02), ())
 
 
@@ -95,7 +117,7 @@ def test_uniaxial_patch_is_exact():
 def test_locator_reproduces_linear_fields_on_curved_boundaries(holed_mesh):
     """Isoparametric P2 reproduces linear fields exactly; render vertices on the curved hole
     wall are found inside their cells and the field is recovered to 1e-12 relative."""
-    rm = render_mesh(SOLID, 400)
+    rm = render_mesh(SOLID, 400, SCENE.feature_points())
     m = holed_mesh.mesh
     vb = vector_p2_basis(m)
     x = vb.doflocs
@@ -118,7 +140,7 @@ def test_locator_reproduces_linear_fields_on_curved_boundaries(holed_mesh):
 def test_render_mesh_hits_the_vertex_count_and_features():
     """Vertex count within 3% of the target, every feature a vertex, outward orientation,
     closed 2-manifold (every edge shared by exactly two triangles)."""
-    rm = render_mesh(SOLID, 900)
+    rm = render_mesh(SOLID, 900, SCENE.feature_points())
     assert abs(len(rm.vertices) - 900) / 900 < 0.03
     assert len(rm.features) == 8 + 8
     for f in rm.features:

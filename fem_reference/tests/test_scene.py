@@ -161,7 +161,9 @@ def _binary() -> Path | None:
     return shutil.which("skelbench") and Path(shutil.which("skelbench"))
 
 
-@pytest.mark.skipif(_binary() is None, reason="the skelbench binary is not built (cargo build -p skelbench)")
+# Skipped only outside CI: scripts/test.sh builds the binary (cargo test) before pytest runs.
+@pytest.mark.skipif(_binary() is None and not os.environ.get("CI"),
+                    reason="the skelbench binary is not built (cargo build -p skelbench)")
 def test_same_messages_as_the_rust_reader():
     """Both readers give the same message for every fixture, except the position that only the
     Rust reader knows for a wrong type (' (line L, column C)' after the field) and the wording of

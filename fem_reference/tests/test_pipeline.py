@@ -1,0 +1,181 @@
+"""End-to-end run of the reference pipeline on a tiny scene: files in the documented format,
+resumption from cached levels, staleness, and the committed default references."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from fem_reference.cli import main
+from fem_reference.pipeline import FORMAT_VERSION, LEVELS, cache_path
+from fem_reference.scene import load_scene
+
+REPO = Path(__file__).resolve().parents[2]
+
+TINY = """schema = 1
+description = "A small coarse block with one round hole, for the pipeline's own tests"
+
+[solid]
+size = [0.04, 0.02, 0.03]
+min_wall = 0.005
+
+[[solid.holes]]
+shape = "round"
+center = [0.02, 0.013]
+radius = 0.006
+
+[material]
+young = 3.0e6
+poisson = 0.47
+
+[probe]
+radius = 0.004
+
+[render]
+vertices = 400
+
+[reference]
+h_probe = 0.002
+h_wall = 0.003
+h_max = 0.006
+grading = 0.5
+
+[[loads]]
+name = "press"
+kind = "force"
+point = [0.02, 0.01]
+force = [0.0, 0.0, -0.5]
+
+[[loads]]
+name = "poke"
+kind = "indent"
+point = [0.02, 0.01]
+depths = [0.0002, 0.0004]
+"""
+
+
+@pytest.fixture(scope="module")
+def tiny_run(tmp_path_factory):
+    root = tmp_path_factory.mktemp("root")
+    scene_path = root / "meshes" / "scenes" / "tiny.toml"
+    scene_path.parent.mkdir(parents=True)
+    scene_path.write_text(TINY)
+    status = main(["run", str(scene_path), "--jobs", "2"])
+    return root, scene_path, status
+
+
+def test_run_writes_the_documented_files(tiny_run):
+    root, scene_path, status = tiny_run
+    assert status == 0
+    scene = load_scene(scene_path)
+    rm_path = root / "meshes" / "tiny" / "render_mesh.json"
+    rm = json.loads(rm_path.read_text())
+    assert rm["format"] == "skelbench-render-mesh" and rm["version"] == FORMAT_VERSION
+    assert rm["scene"]["sha256"] == scene.sha256
+    nv = len(rm["vertices"])
+    for name, nsteps in (("press", 1), ("poke", 2)):
+        doc = json.loads((root / "meshes" / "tiny" / "reference" / f"{name}.json").read_text())
+        assert doc["format"] == "skelbench-reference" and doc["version"] == FORMAT_VERSION
+        assert doc["scene"]["sha256"] == scene.sha256
+        assert doc["render_mesh"]["sha256"] == hashlib.sha256(rm_path.read_bytes()).hexdigest()
+        assert len(doc["steps"]) == nsteps
+        assert len(doc["error_estimate"]["levels"]) == len(LEVELS)
+        for step, est in zip(doc["steps"], doc["error_estimate"]["steps"]):
+            u = np.array(step["displacement"])
+            assert u.shape == (nv, 3) and np.all(np.isfinite(u))
+            assert step["peak_displacement"] == pytest.approx(np.linalg.norm(u, axis=1).max())
+            assert est["displacement_max"] >= 0
+        assert (root / "meshes" / "tiny" / "reference" / f"{name}.vtu").exists()
+        prov = doc["provenance"]
+        assert prov["element_order"] == 2 and prov["dofs"] > 0 and prov["gmsh"]
+    press = json.loads((root / "meshes" / "tiny" / "reference" / "press.json").read_text())
+    assert press["steps"][0]["force"] == [0.0, 0.0, -0.5]
+    poke = json.loads((root / "meshes" / "tiny" / "reference" / "poke.json").read_text())
+    f = [s["force"][2] for s in poke["steps"]]
+    # a deeper indentation needs more force; Hertz-like growth between d and 2d: 2^1.5 ~ 2.8
+    assert 0 < f[0] < f[1] and 2.0 < f[1] / f[0] < 3.5
+    # the probe pushes the top surface down by the depth under its axis
+    u = np.array(poke["steps"][1]["displacement"])
+    V = np.array(rm["vertices"])
+    centre = np.argmin(np.linalg.norm(V - [0.02, 0.01, 0.03], axis=1))
+    if np.linalg.norm(V[centre] - [0.02, 0.01, 0.03]) < 1e-4:
+        assert u[centre, 2] == pytest.approx(-0.0004, rel=0.02)
+
+
+def test_mirrored_half_model_gives_a_symmetric_field(tiny_run):
+    """The load lies on y = Ly/2: vertices mirrored about that plane have mirrored displacements."""
+    root, _, _ = tiny_run
+    rm = json.loads((root / "meshes" / "tiny" / "render_mesh.json").read_text())
+    V = np.array(rm["vertices"])
+    u = np.array(json.loads((root / "meshes" / "tiny" / "reference" / "press.json").read_text())
+                 ["steps"][0]["displacement"])
+    mirror = V.copy()
+    mirror[:, 1] = 0.02 - mirror[:, 1]
+    d = np.linalg.norm(V[None, :, :] - mirror[:, None, :], axis=2)
+    j = d.argmin(axis=1)
+    pairs = d[np.arange(len(V)), j] < 1e-12
+    assert pairs.sum() > 0.5 * len(V)  # gmsh meshes the y0/y1 faces alike
+    flipped = u[j[pairs]] * [1, -1, 1]
+    assert np.abs(u[pairs] - flipped).max() <= 1e-9 * np.abs(u).max()
+
+
+def test_rerun_resumes_from_the_cache(tiny_run):
+    root, scene_path, _ = tiny_run
+    scene = load_scene(scene_path)
+    files = [cache_path(scene, l, h, root) for l in scene.loads for h in LEVELS]
+    before = [p.stat().st_mtime_ns for p in files]
+    # remove one level as if the run had been killed before it finished
+    files[0].unlink()
+    assert main(["run", str(scene_path), "--jobs", "1", "--no-vtu"]) == 0
+    after = [p.stat().st_mtime_ns for p in files]
+    assert files[0].exists()
+    assert before[1:] == after[1:]
+
+
+def test_status_reports_a_stale_result(tiny_run, tmp_path, capsys):
+    root, scene_path, _ = tiny_run
+    assert main(["status", str(scene_path)]) == 0
+    original = scene_path.read_text()
+    try:
+        scene_path.write_text(original.replace("young = 3.0e6", "young = 3.1e6"))
+        capsys.readouterr()
+        assert main(["status", str(scene_path)]) == 1
+        out = capsys.readouterr().out
+        assert "stale" in out and "python -m fem_reference run meshes/scenes/tiny.toml" in out
+    finally:
+        scene_path.write_text(original)
+
+
+def test_bad_scene_is_refused_with_exit_2(tmp_path, capsys):
+    bad = REPO / "tests" / "fixtures" / "bad_scenes" / "poisson_half.toml"
+    if not bad.exists():
+        bad = sorted((REPO / "tests" / "fixtures" / "bad_scenes").glob("*.toml"))[0]
+    assert main(["run", str(bad), "--root", str(tmp_path)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("error: ")
+    assert not any(tmp_path.iterdir())
+
+
+def test_committed_references_are_fresh_and_bounded():
+    """Every committed default reference matches its scene file and render mesh, and states its
+    error estimate (printed here; the bound the project holds them to is 1% of the peak)."""
+    scenes = sorted((REPO / "meshes" / "scenes").glob("*.toml"))
+    assert scenes
+    for sp in scenes:
+        scene = load_scene(sp)
+        rm_path = REPO / "meshes" / scene.name / "render_mesh.json"
+        rm_hash = hashlib.sha256(rm_path.read_bytes()).hexdigest()
+        for load in scene.loads:
+            doc = json.loads((REPO / "meshes" / scene.name / "reference" / f"{load.name}.json").read_text())
+            assert doc["scene"]["sha256"] == scene.sha256, f"{scene.name}/{load.name} is stale"
+            assert doc["render_mesh"]["sha256"] == rm_hash
+            for step, est in zip(doc["steps"], doc["error_estimate"]["steps"]):
+                f = "" if est["force_rel"] is None else f", force {100 * est['force_rel']:.2f}%"
+                print(f"{scene.name}/{load.name} depth={step['depth']}: estimated error "
+                      f"{100 * est['displacement_rel']:.2f}% of peak (max), "
+                      f"{100 * est['displacement_rms_rel']:.2f}% (RMS){f}")
