@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import pytest
 
-from fem_reference.validation import curved_bar, lame
+from fem_reference.validation import cantilever, curved_bar, lame
 
 
 def report(name: str, result: dict, keys) -> str:
@@ -46,3 +46,13 @@ def test_curved_bar_end_deflection(poisson):
                                                 "seconds"])
     assert r["applied_force"] == pytest.approx(r["expected_force"], rel=1e-9), msg
     assert r["error"] < curved_bar.BOUND, msg
+
+
+@pytest.mark.parametrize("poisson", [0.3, 0.47])
+def test_cantilever_tip_deflection(poisson):
+    r = cantilever.run(poisson)
+    msg = report(f"cantilever nu={poisson}", r, ["relative_deflection", "relative_exact", "error",
+                                                "tip_centroid", "tip_exact", "raw_error", "nodes",
+                                                "dofs", "seconds"])
+    assert r["section_area_error"] < 1e-9, msg
+    assert r["error"] < cantilever.BOUND, msg

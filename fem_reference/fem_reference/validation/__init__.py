@@ -82,3 +82,22 @@ def boundary_facets_on(mesh: skfem.MeshTet2, on_surface) -> np.ndarray:
 def relative_error(measured: float, exact: float) -> float:
     """``|measured - exact| / |exact|``."""
     return abs(measured - exact) / abs(exact)
+
+
+def direct_solve(K, fixed: np.ndarray, f: np.ndarray) -> np.ndarray:
+    """Solve ``K u = f`` with ``u = 0`` on ``fixed`` by sparse LU (SuperLU), for small systems.
+
+    Used where :class:`fem_reference.elasticity.DirichletSolver`'s AMG-CG does not converge: on
+    the slender cantilever (L/h = 10, 20k DOFs) at nu = 0.47 it stagnates near 1e-6 relative
+    residual and ends at 2e16 after its 2000 iterations (two-level hierarchy, 660 coarse
+    unknowns), while LU takes about a second there.
+    """
+    import scipy.sparse.linalg as sla
+
+    n = K.shape[0]
+    mask = np.ones(n, dtype=bool)
+    mask[np.asarray(fixed, dtype=np.int64)] = False
+    free = np.flatnonzero(mask)
+    u = np.zeros(n)
+    u[free] = sla.spsolve(K[free][:, free].tocsc(), f[free])
+    return u
