@@ -71,15 +71,25 @@ pub fn strain_length(scene: &Scene, point: &Point3<f64>, force: &Vector3<f64>) -
 ///    (the solution is per unit thickness), as `sigma_x = sigma_theta` along the tangent and
 ///    `sigma_y = sigma_r` along the radius.
 /// 2. Strain by Hooke's law (eq. 8): `eps = (1/E) [[1, -nu, -nu], [-nu, 1, -nu], [-nu, -nu, 1]] sigma`.
-/// 3. Displacement `Delta u = eps * length` per local axis, rotated to world axes (eq. 9).
-pub fn fixed_end_displacement(bar: &Bar, fixed: &Point3<f64>, force: &Vector3<f64>, section: &Section, fibre: Fibre, length: f64) -> Vector3<f64> {
+/// 3. Displacement `Delta u = eps * length` per local axis, rotated to world axes (eq. 9);
+///    the component along `Z` only if `out_of_plane` (see [`crate::FixedEnd::Paper`]). A force
+///    along a straight fixed bar defines no `Y` (eq. 4's plane): then only the axial component.
+pub fn fixed_end_displacement(
+    bar: &Bar,
+    fixed: &Point3<f64>,
+    force: &Vector3<f64>,
+    section: &Section,
+    fibre: Fibre,
+    out_of_plane: bool,
+    length: f64,
+) -> Vector3<f64> {
     if length == 0.0 || force.norm_squared() == 0.0 {
         return Vector3::zeros();
     }
     let h = section.side;
     // Which end of the bar is fixed.
     let fixed_at_start = (bar.start() - fixed).norm() <= (bar.end() - fixed).norm();
-    let (stress, frame) = match bar.shape {
+    let (stress, frame, aligned) = match bar.shape {
         BarShape::Straight { start, end } => {
             let x = if fixed_at_start { end - start } else { start - end };
             let l = x.norm();
@@ -87,14 +97,15 @@ pub fn fixed_end_displacement(bar: &Bar, fixed: &Point3<f64>, force: &Vector3<f6
             let fx = force.dot(&x);
             let perp = force - x * fx;
             let fy = perp.norm();
-            let y = if fy > 1e-14 * force.norm() { perp / fy } else { any_orthogonal(&x) };
+            let aligned = fy <= 1e-12 * force.norm();
+            let y = if aligned { any_orthogonal(&x) } else { perp / fy };
             let z = x.cross(&y);
             let fibre_y = match fibre {
                 Fibre::Outer => 0.5 * h,
                 Fibre::Centroid => 0.0,
             };
             let sx = fx / section.area + fy * l * fibre_y / section.inertia;
-            (Vector3::new(sx, 0.0, 0.0), Matrix3::from_columns(&[x, y, z]))
+            (Vector3::new(sx, 0.0, 0.0), Matrix3::from_columns(&[x, y, z]), aligned)
         }
         BarShape::Arc { center, axis, radius, sweep, .. } => {
             let span = sweep.abs();
@@ -117,12 +128,20 @@ pub fn fixed_end_displacement(bar: &Bar, fixed: &Point3<f64>, force: &Vector3<f6
             let y = (p_fixed - center).normalize();
             let z = x.cross(&y);
             let _ = axis;
-            (Vector3::new(st, sr, 0.0), Matrix3::from_columns(&[x, y, z]))
+            (Vector3::new(st, sr, 0.0), Matrix3::from_columns(&[x, y, z]), false)
         }
     };
     let nu = section.poisson;
     let hooke = Matrix3::new(1.0, -nu, -nu, -nu, 1.0, -nu, -nu, -nu, 1.0) / section.young;
-    frame * (hooke * stress * length)
+    let mut local = hooke * stress * length;
+    if !out_of_plane || aligned {
+        local.z = 0.0;
+    }
+    if aligned {
+        // A force along the bar defines no `Y`: the lateral strains have no direction.
+        local.y = 0.0;
+    }
+    frame * local
 }
 
 fn any_orthogonal(x: &Vector3<f64>) -> Vector3<f64> {

@@ -274,12 +274,12 @@ impl FrameSkeleton {
                         current = e.frame;
                         shift = match self.options.fixed_end {
                             FixedEnd::Clamped => Vector3::zeros(),
-                            FixedEnd::Paper(fibre) => {
+                            FixedEnd::Paper { fibre, out_of_plane } => {
                                 let node = self.fixed_ends[current as usize].node;
                                 let p = skeleton.positions[node];
                                 let bar = skeleton.bars[node].as_ref().expect("fixed bar");
                                 let length = strain_length(&self.scene, &p, &share);
-                                fixed_end_displacement(bar, &p, &share, &self.section, fibre, length)
+                                fixed_end_displacement(bar, &p, &share, &self.section, fibre, out_of_plane, length)
                             }
                         };
                     }

@@ -61,7 +61,15 @@ pub enum FixedEnd {
     /// strain by Hooke's law, integrated over the distance from the fixed end to the clamped
     /// boundary along the load direction (METHOD.md default), rotated to world axes. The whole
     /// frame translates with its fixed end.
-    Paper(Fibre),
+    Paper {
+        /// Where in the end section the stress is taken.
+        fibre: Fibre,
+        /// Keep eq. 8's strain along the local `Z = X x Y` (the paper's right-hand rule):
+        /// literal, but `Z` has a handedness, so a mirror-symmetric load gives a field that is
+        /// not mirror-symmetric; without it only the components along `X` (the bar) and `Y`
+        /// (toward the load) remain.
+        out_of_plane: bool,
+    },
     /// Fixed ends do not move (an ordinary cantilever support).
     Clamped,
 }
@@ -142,7 +150,7 @@ pub struct Options {
 
 impl Options {
     /// The paper's text read literally: Table 1 values, no torsion, `R_L = R - t`, frames
-    /// summed, fixed ends by eqs. 4-9 at the outer fibre, key points are anchors only,
+    /// summed, fixed ends by eqs. 4-9 at the outer fibre (all three strains), key points are anchors only,
     /// inverse-distance weights of power 1 ("linear"), Table 1's Duffing values.
     pub fn paper() -> Options {
         Options {
@@ -152,7 +160,7 @@ impl Options {
             torsion: false,
             arc_offset: ArcOffset::Literal,
             combine: Combine::SumOfFrames,
-            fixed_end: FixedEnd::Paper(Fibre::Outer),
+            fixed_end: FixedEnd::Paper { fibre: Fibre::Outer, out_of_plane: true },
             contact_key_point: false,
             weights: Weights::InverseDistance { power: 1.0 },
             duffing: DuffingCoefficients::Literal,
@@ -162,7 +170,8 @@ impl Options {
     }
 
     /// METHOD.md's default readings: derived `G`, `I`, `J`, `mu = 1.2`, torsion included,
-    /// `R_L = R + t`, frames summed, fixed ends by eqs. 4-9, the contact point a key point,
+    /// `R_L = R + t`, frames summed, fixed ends by eqs. 4-9 without the chiral strain along
+    /// `Z = X x Y`, the contact point a key point,
     /// Shepard weights of power 2, and the linear Duffing law with the skeleton's own stiffness
     /// until coefficients fitted to a reference are given.
     pub fn corrected() -> Options {
@@ -173,7 +182,7 @@ impl Options {
             torsion: true,
             arc_offset: ArcOffset::IntoMaterial,
             combine: Combine::SumOfFrames,
-            fixed_end: FixedEnd::Paper(Fibre::Outer),
+            fixed_end: FixedEnd::Paper { fibre: Fibre::Outer, out_of_plane: false },
             contact_key_point: true,
             weights: Weights::InverseDistance { power: 2.0 },
             duffing: DuffingCoefficients::FrameStiffness,

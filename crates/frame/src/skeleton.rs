@@ -139,7 +139,8 @@ impl Skeleton {
     /// Builds the skeleton of `anchors` for the contact point `contact` (m) on the top face.
     ///
     /// 1. One-bar frames: every anchor whose segment to `A` lies in material.
-    /// 2. Nearest-first joins (Prim's order): repeatedly the shortest candidate bar from an
+    /// 2. Nearest-first joins (Prim's order; an equal length goes to the joined anchor nearer
+    ///    `A`): repeatedly the shortest candidate bar from an
     ///    unjoined anchor to a joined one; a hole anchor joins along its hole's wall, a box
     ///    corner by a straight bar in material. If no such bar is left, hole anchors may join by
     ///    straight bars in material too; if still none, the anchor is unreachable (an error).
@@ -159,23 +160,31 @@ impl Skeleton {
             }
         }
         let allowed = |u: usize, link: &Link, relaxed: bool| anchors[u].hole.is_none() || link.wall || relaxed;
+        // Ties in length (to TIE relative) go to the joined anchor nearer the contact, so that a
+        // mirror-symmetric scene and contact give a mirror-symmetric skeleton; then by index.
+        const TIE: f64 = 1e-9;
+        let to_contact: Vec<f64> = anchors.iter().map(|a| (a.position - contact).norm()).collect();
         let mut relaxed = false;
         loop {
-            let mut best: Option<(f64, usize, usize)> = None;
+            let mut best: Option<(f64, f64, usize, usize)> = None;
             for u in (0..n).filter(|&u| !joined[u]) {
                 for j in (0..n).filter(|&j| joined[j]) {
                     if let Some(link) = graph.link(u, j) {
                         if allowed(u, link, relaxed) {
                             let len = link.bar.length();
-                            if best.is_none_or(|b| len < b.0) {
-                                best = Some((len, u, j));
+                            let better = match best {
+                                None => true,
+                                Some((bl, bd, _, _)) => len < bl * (1.0 - TIE) || (len <= bl * (1.0 + TIE) && to_contact[j] < bd * (1.0 - TIE)),
+                            };
+                            if better {
+                                best = Some((len, to_contact[j], u, j));
                             }
                         }
                     }
                 }
             }
             match best {
-                Some((_, u, j)) => {
+                Some((_, _, u, j)) => {
                     let link = graph.link(u, j).expect("candidate");
                     parent[u + 1] = j + 1;
                     bars[u + 1] = Some(link.bar);
