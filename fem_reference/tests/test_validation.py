@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import pytest
 
-from fem_reference.validation import cantilever, curved_bar, lame
+from fem_reference.validation import cantilever, curved_bar, hertz, lame
 
 
 def report(name: str, result: dict, keys) -> str:
@@ -56,3 +56,27 @@ def test_cantilever_tip_deflection(poisson):
                                                 "dofs", "seconds"])
     assert r["section_area_error"] < 1e-9, msg
     assert r["error"] < cantilever.BOUND, msg
+
+
+HERTZ_KEYS = ["force", "force_exact", "error", "contact_radius", "contact_radius_exact",
+              "contact_radius_error", "active_nodes", "active_set_iterations", "nodes", "dofs",
+              "seconds"]
+
+
+def test_hertz_force_and_block_size_effect():
+    """nu = 0.3 on the default 100a block and on a 50a block (the finite-size effect)."""
+    s = hertz.finite_block(0.3)
+    msg = report("hertz nu=0.3 block 100a", s["large"], HERTZ_KEYS)
+    msg += "; " + report("hertz nu=0.3 block 50a", s["small"], HERTZ_KEYS)
+    msg += "; " + report("hertz nu=0.3 extrapolated", s, ["force_infinite", "error_infinite",
+                                                         "size_effect"])
+    assert s["large"]["error"] < hertz.BOUND, msg
+    # a bonded layer is stiffer than the half-space, the more so the thinner it is
+    assert s["small"]["force"] > s["large"]["force"] > s["large"]["force_exact"], msg
+    assert s["error_infinite"] < hertz.BOUND, msg
+
+
+def test_hertz_force_rubber():
+    r = hertz.run(0.47)
+    msg = report("hertz nu=0.47", r, HERTZ_KEYS)
+    assert r["error"] < hertz.BOUND, msg
