@@ -1,1 +1,146 @@
-fn main(){}
+//! Benchmarks of the frame-skeleton model on the paper's largest scene (two_square_holes,
+//! 4,200 render vertices): one update, a rebuild when the contact moves, precompute, and a
+//! plain stream over the bytes the update reads and writes, with the update's ratio to it.
+//!
+//! Run: `cargo bench -p skelbench-frame` (see the crate's README).
+
+use std::hint::black_box;
+use std::path::PathBuf;
+use std::time::Instant;
+
+use criterion::{BenchmarkId, Criterion};
+use nalgebra::{Point2, Vector3};
+use skelbench_frame::{FrameSkeleton, Options, ProbeLoad, ProbeState};
+use skelbench_scene::{RenderMesh, Scene, SceneFiles};
+
+const SCENE: &str = "two_square_holes";
+
+fn load() -> (Scene, RenderMesh) {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../meshes/scenes").join(format!("{SCENE}.toml"));
+    let scene = Scene::from_path(&path).expect("scene");
+    let files = SceneFiles::new(&path, &scene.name);
+    let mesh = RenderMesh::read_for(&scene, &files).expect("render mesh");
+    (scene, mesh)
+}
+
+fn presets() -> [(&'static str, Options); 3] {
+    [("paper", Options::paper()), ("corrected", Options::corrected()), ("stiffness", Options::stiffness())]
+}
+
+const CONTACT: Point2<f64> = Point2::new(0.05, 0.03);
+
+fn bench_update(c: &mut Criterion, scene: &Scene, mesh: &RenderMesh) {
+    let mut group = c.benchmark_group("update");
+    for (name, options) in presets() {
+        let mut model = FrameSkeleton::from_render_mesh(scene, mesh, options).unwrap();
+        model.rebuild(CONTACT).unwrap();
+        let mut i = 0u32;
+        group.bench_function(BenchmarkId::new(name, mesh.vertices.len()), |b| {
+            b.iter(|| {
+                i = i.wrapping_add(1);
+                let depth = 1e-4 + 1e-7 * f64::from(i % 64);
+                let r = model.update(black_box(&ProbeState { point: CONTACT, load: ProbeLoad::Depth(depth) })).unwrap();
+                black_box(r.displacements[0].z + r.force.z)
+            })
+        });
+    }
+    group.finish();
+}
+
+fn bench_rebuild(c: &mut Criterion, scene: &Scene, mesh: &RenderMesh) {
+    let mut group = c.benchmark_group("rebuild");
+    let points = [Point2::new(0.05, 0.03), Point2::new(0.038, 0.03), Point2::new(0.061, 0.022), Point2::new(0.045, 0.037)];
+    for (name, options) in presets() {
+        let mut model = FrameSkeleton::from_render_mesh(scene, mesh, options).unwrap();
+        let mut i = 0usize;
+        group.bench_function(BenchmarkId::new(name, mesh.vertices.len()), |b| {
+            b.iter(|| {
+                i += 1;
+                model.rebuild(black_box(points[i % points.len()])).unwrap();
+            })
+        });
+    }
+    group.finish();
+}
+
+fn bench_precompute(c: &mut Criterion, scene: &Scene, mesh: &RenderMesh) {
+    let mut group = c.benchmark_group("precompute");
+    group.sample_size(10);
+    for (name, options) in presets() {
+        group.bench_function(BenchmarkId::new(name, mesh.vertices.len()), |b| {
+            b.iter(|| black_box(FrameSkeleton::from_render_mesh(scene, mesh, options).unwrap()))
+        });
+    }
+    group.finish();
+}
+
+/// A plain stream over as many bytes as the update reads (`read` f64 values) and writes
+/// (`written` Vector3 values): one summing pass over the input, one writing pass over the output.
+fn stream(input: &[f64], output: &mut [Vector3<f64>]) -> f64 {
+    // Eight independent sums, so that the read is bandwidth-bound, not latency-bound.
+    let mut acc = [0.0f64; 8];
+    let chunks = input.chunks_exact(8);
+    let tail: f64 = chunks.remainder().iter().sum();
+    for c in chunks {
+        for i in 0..8 {
+            acc[i] += c[i];
+        }
+    }
+    let s = acc.iter().sum::<f64>() + tail;
+    let v = Vector3::new(s, s, s);
+    output.iter_mut().for_each(|o| *o = v);
+    s
+}
+
+fn bench_stream(c: &mut Criterion, model: &FrameSkeleton) -> (Vec<f64>, Vec<Vector3<f64>>) {
+    let written = model.vertices().len();
+    let read = (model.update_bytes() - written * 24).div_ceil(8);
+    let input: Vec<f64> = (0..read).map(|i| i as f64 * 1e-9).collect();
+    let mut output = vec![Vector3::zeros(); written];
+    let mut group = c.benchmark_group("stream");
+    group.bench_function(BenchmarkId::new("same_bytes", model.update_bytes()), |b| b.iter(|| black_box(stream(black_box(&input), &mut output))));
+    group.finish();
+    (input, output)
+}
+
+fn median_ns(mut f: impl FnMut(), reps: usize) -> f64 {
+    let mut t = Vec::with_capacity(reps);
+    for _ in 0..reps {
+        let start = Instant::now();
+        f();
+        t.push(start.elapsed().as_nanos() as f64);
+    }
+    t.sort_by(f64::total_cmp);
+    t[reps / 2]
+}
+
+fn main() {
+    let (scene, mesh) = load();
+    let mut c = Criterion::default().configure_from_args();
+    bench_update(&mut c, &scene, &mesh);
+    bench_rebuild(&mut c, &scene, &mesh);
+    bench_precompute(&mut c, &scene, &mesh);
+    let mut model = FrameSkeleton::from_render_mesh(&scene, &mesh, Options::corrected()).unwrap();
+    model.rebuild(CONTACT).unwrap();
+    let (input, mut output) = bench_stream(&mut c, &model);
+    c.final_summary();
+    // The roofline ratio, interleaved in one loop so that both see the same machine load.
+    let state = ProbeState { point: CONTACT, load: ProbeLoad::Depth(2e-4) };
+    let (mut tu, mut ts) = (Vec::new(), Vec::new());
+    for _ in 0..50 {
+        tu.push(median_ns(|| { black_box(model.update(black_box(&state)).unwrap().displacements[0]); }, 100));
+        ts.push(median_ns(|| { black_box(stream(black_box(&input), &mut output)); }, 100));
+    }
+    tu.sort_by(f64::total_cmp);
+    ts.sort_by(f64::total_cmp);
+    let (u, s) = (tu[25], ts[25]);
+    println!(
+        "roofline: update (corrected) median {:.2} us, stream over the same {} bytes median {:.2} us, ratio {:.2}; model memory {} bytes for {} vertices",
+        u / 1e3,
+        model.update_bytes(),
+        s / 1e3,
+        u / s,
+        model.memory_bytes(),
+        mesh.vertices.len()
+    );
+}

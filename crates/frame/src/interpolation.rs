@@ -39,6 +39,10 @@ pub struct Interpolation {
     groups: Vec<Group>,
     row_group: Vec<usize>,
     scale: f64,
+    /// For inverse-distance rows that may hold the contact: the unnormalised static weights
+    /// `d_k^-p` (same layout as `values`), and whether the vertex is itself a key point.
+    raw: Vec<f64>,
+    exact: Vec<bool>,
 }
 
 impl Interpolation {
@@ -79,10 +83,31 @@ impl Interpolation {
             offsets.push(keys.len() as u32);
         }
         let values = vec![0.0; keys.len()];
-        let mut me = Interpolation { weights, offsets, keys, values, contact_key: anchors.len(), groups, row_group, scale };
+        let raw = vec![0.0; keys.len()];
+        let exact = vec![false; vertices.len()];
+        let mut me = Interpolation { weights, offsets, keys, values, contact_key: anchors.len(), groups, row_group, scale, raw, exact };
         for g in 0..me.groups.len() {
             if !me.groups[g].dynamic {
                 me.fill_group(g, vertices, anchors, None);
+            } else if let Weights::InverseDistance { power } = weights {
+                // Static part of the rows that may hold the contact: d_k^-p, or exactness.
+                let tol = COINCIDENT * scale;
+                for &v in &me.groups[g].rows {
+                    let start = me.offsets[v] as usize;
+                    let keys = &me.groups[g].keys;
+                    let x = vertices[v];
+                    match keys.iter().position(|&k| (anchors[k] - x).norm() <= tol) {
+                        Some(i) => {
+                            me.exact[v] = true;
+                            me.raw[start + i] = 1.0;
+                        }
+                        None => {
+                            for (i, &k) in keys.iter().enumerate() {
+                                me.raw[start + i] = inverse_power((anchors[k] - x).norm_squared(), power);
+                            }
+                        }
+                    }
+                }
             }
         }
         me
@@ -91,6 +116,42 @@ impl Interpolation {
     /// Recomputes the rows that may hold the contact: with the contact key at `contact` (m)
     /// for rows whose vertex is in `touched` (by vertex), without it (weight 0) elsewhere.
     pub fn set_contact(&mut self, vertices: &[Point3<f64>], anchors: &[Point3<f64>], contact: &Point3<f64>, touched: &[bool]) {
+        if let Weights::InverseDistance { power } = self.weights {
+            // Fast path: only the contact's term d_A^-p is new; normalise with the static terms.
+            let tol2 = (COINCIDENT * self.scale).powi(2);
+            for g in &self.groups {
+                if !g.dynamic {
+                    continue;
+                }
+                let n = g.keys.len();
+                for &v in &g.rows {
+                    let start = self.offsets[v] as usize;
+                    let raw = &self.raw[start..start + n];
+                    let values = &mut self.values[start..start + n + 1];
+                    if !touched[v] || self.exact[v] {
+                        let sum: f64 = raw.iter().sum();
+                        for i in 0..n {
+                            values[i] = raw[i] / sum;
+                        }
+                        values[n] = 0.0;
+                        continue;
+                    }
+                    let d2 = (contact - vertices[v]).norm_squared();
+                    if d2 <= tol2 {
+                        values.iter_mut().for_each(|x| *x = 0.0);
+                        values[n] = 1.0;
+                        continue;
+                    }
+                    let sa = inverse_power(d2, power);
+                    let sum = raw.iter().sum::<f64>() + sa;
+                    for i in 0..n {
+                        values[i] = raw[i] / sum;
+                    }
+                    values[n] = sa / sum;
+                }
+            }
+            return;
+        }
         for g in 0..self.groups.len() {
             if !self.groups[g].dynamic {
                 continue;
@@ -156,16 +217,30 @@ impl Interpolation {
     }
 
     /// `out[v] = sum_k w_vk key_values[k]` (m): the one sparse weighted sum of the update.
+    ///
+    /// Panics if `out` has fewer entries than rows or a key is out of `key_values`.
     #[inline]
     pub fn apply(&self, key_values: &[Vector3<f64>], out: &mut [Vector3<f64>]) {
-        let offsets = &self.offsets;
-        for (v, o) in out.iter_mut().enumerate() {
-            let (a, b) = (offsets[v] as usize, offsets[v + 1] as usize);
-            let mut s = Vector3::zeros();
-            for (&k, &w) in self.keys[a..b].iter().zip(&self.values[a..b]) {
-                s += key_values[k as usize] * w;
+        let rows = self.offsets.len() - 1;
+        assert!(out.len() >= rows);
+        // Every key is at most `contact_key` by construction.
+        assert!(key_values.len() > self.contact_key);
+        let (keys, values) = (&self.keys[..], &self.values[..]);
+        let mut a = 0usize;
+        for v in 0..rows {
+            let b = self.offsets[v + 1] as usize;
+            let (mut x, mut y, mut z) = (0.0, 0.0, 0.0);
+            for e in a..b {
+                // SAFETY: e < keys.len() = values.len() by construction of the CSR rows, and
+                // every key is at most contact_key < key_values.len() (checked above).
+                let (k, w) = unsafe { (*keys.get_unchecked(e) as usize, *values.get_unchecked(e)) };
+                let u = unsafe { key_values.get_unchecked(k) };
+                x += w * u.x;
+                y += w * u.y;
+                z += w * u.z;
             }
-            *o = s;
+            out[v] = Vector3::new(x, y, z);
+            a = b;
         }
     }
 
@@ -174,9 +249,22 @@ impl Interpolation {
         self.offsets.len() * 4 + self.keys.len() * 4 + self.values.len() * 8
     }
 
-    /// The group index of each row (diagnostics).
+    /// The number of distinct key sets (row groups).
     pub fn groups(&self) -> usize {
-        self.groups.len() + 0 * self.row_group.len()
+        debug_assert_eq!(self.row_group.len(), self.offsets.len() - 1);
+        self.groups.len()
+    }
+}
+
+/// `d^-p` from the squared distance `d2` (m^2), without a square root for `p = 2`.
+#[inline]
+fn inverse_power(d2: f64, power: f64) -> f64 {
+    if power == 2.0 {
+        1.0 / d2
+    } else if power == 1.0 {
+        1.0 / d2.sqrt()
+    } else {
+        d2.powf(-0.5 * power)
     }
 }
 
@@ -184,8 +272,7 @@ impl Interpolation {
 fn inverse_distance(points: &[Point3<f64>], x: &Point3<f64>, power: f64, w: &mut [f64]) {
     let mut sum = 0.0;
     for (wk, p) in w.iter_mut().zip(points) {
-        let d = (p - x).norm();
-        *wk = if power == 2.0 { 1.0 / (d * d) } else if power == 1.0 { 1.0 / d } else { d.powf(-power) };
+        *wk = inverse_power((p - x).norm_squared(), power);
         sum += *wk;
     }
     w.iter_mut().for_each(|e| *e /= sum);
