@@ -80,7 +80,7 @@ def _mesh(a: float, b: float, height: float, h: float):
 
 
 def run(poisson: float = 0.47, h: float | None = None, a: float = INNER, b: float = OUTER,
-        young: float = YOUNG, p: float = PRESSURE) -> dict:
+        young: float = YOUNG, p: float = PRESSURE, l2: bool = False) -> dict:
     """Solve the quarter cylinder and compare :math:`u_r` at both radii with Lamé's solution.
 
     Parameters
@@ -89,13 +89,15 @@ def run(poisson: float = 0.47, h: float | None = None, a: float = INNER, b: floa
         Poisson's ratio.
     h : float or None
         Element size (m); by default ``(b - a) / 8``.
+    l2 : bool
+        Also compute the relative L2 error of the whole field (a higher-order quadrature pass).
 
     Returns
     -------
     dict
         ``ur_inner``/``ur_outer`` (m, mean over the face nodes) with their exact values,
         ``err_inner``/``err_outer`` (largest relative nodal deviation), ``error`` (the larger
-        of the two), ``l2_error`` (relative L2 error of the displacement field), ``nodes``,
+        of the two), ``l2_error`` (relative L2 error of the displacement field, if ``l2``), ``nodes``,
         ``dofs``, ``seconds``.
     """
     t0 = time.perf_counter()
@@ -140,7 +142,8 @@ def run(poisson: float = 0.47, h: float | None = None, a: float = INNER, b: floa
         out[f"err_{name}"] = float(np.max(np.abs(ur[on] - exact)) / abs(exact))
         out[f"nodes_{name}"] = int(on.sum())
     out["error"] = max(out["err_inner"], out["err_outer"])
-    out["l2_error"] = _l2_error(vb, u, a, b, p, young, poisson)
+    if l2:
+        out["l2_error"] = _l2_error(vb, u, a, b, p, young, poisson)
     out.update(nodes=tm.nodes, dofs=int(vb.N), cg_iterations=info.iterations,
                seconds=time.perf_counter() - t0)
     return out
@@ -165,7 +168,7 @@ def convergence(poisson: float = 0.3, divisions=(6, 8, 10)) -> dict:
     order: the least-squares slope of ``log e`` against ``log h_eff``, where
     ``h_eff = nodes^(-1/3)`` is the mesh size the mesher actually delivered (3 for P2, 2 for P1).
     """
-    runs = [run(poisson, h=(OUTER - INNER) / k) for k in divisions]
+    runs = [run(poisson, h=(OUTER - INNER) / k, l2=True) for k in divisions]
     e = np.array([r["l2_error"] for r in runs])
     n = np.array([r["nodes"] for r in runs], dtype=float)
     order = float(np.polyfit(np.log(n ** (-1.0 / 3.0)), np.log(e), 1)[0])
