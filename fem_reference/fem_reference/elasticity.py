@@ -101,14 +101,25 @@ def assemble_stiffness_skfem(mesh: skfem.MeshTet2, young: float, poisson: float)
     return form.assemble(vector_p2_basis(mesh)).tocsr()
 
 
+def dof_components(vbasis: skfem.Basis) -> np.ndarray:
+    """The displacement component (0, 1, 2) of every DOF of a vector P2 basis, shape (N,)."""
+    comp = np.empty(vbasis.N, dtype=np.int64)
+    for c in range(3):
+        comp[vbasis.nodal_dofs[c]] = c
+        comp[vbasis.edge_dofs[c]] = c
+    return comp
+
+
+def component_dofs(vbasis: skfem.Basis, c: int) -> np.ndarray:
+    """All DOFs of component ``c``: vertex DOFs, then edge DOFs (the scalar P2 numbering)."""
+    return np.concatenate([vbasis.nodal_dofs[c], vbasis.edge_dofs[c]])
+
+
 def rigid_body_modes(basis: skfem.Basis) -> np.ndarray:
     """The six rigid-body modes (3 translations, 3 rotations) as columns, shape (N, 6)."""
     x = basis.doflocs  # (3, N): location of every DOF
     n = basis.N
-    comp = np.empty(n, dtype=np.int64)
-    for c in range(3):
-        comp[basis.nodal_dofs[c]] = c
-        comp[basis.edge_dofs[c]] = c
+    comp = dof_components(basis)
     B = np.zeros((n, 6))
     for c in range(3):
         B[comp == c, c] = 1.0

@@ -49,6 +49,25 @@ def gmsh_session(threads: int = 1):
         gmsh.finalize()
 
 
+def second_order_mesh(gmsh) -> TetMesh:
+    """Mesh the current gmsh model: linear tetrahedra, optimised, then raised to order 2.
+
+    Sizes come only from the size fields and ``Mesh.MeshSize*`` options the caller set. The
+    optimisation happens while the mesh is linear (``Mesh.Optimize``); ``optimize("Netgen")``
+    after ``setOrder(2)`` would turn it back into 4-node tetrahedra (FEM_NOTES pitfall 3).
+    """
+    gmsh.option.setNumber("Mesh.MeshSizeExtendFromBoundary", 0)
+    gmsh.option.setNumber("Mesh.MeshSizeFromPoints", 0)
+    gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", 0)
+    gmsh.option.setNumber("Mesh.Algorithm", 6)
+    gmsh.option.setNumber("Mesh.Algorithm3D", 1)
+    gmsh.option.setNumber("Mesh.Optimize", 1)
+    gmsh.option.setNumber("Mesh.HighOrderOptimize", 0)
+    gmsh.model.mesh.generate(3)
+    gmsh.model.mesh.setOrder(2)
+    return mesh_from_gmsh(gmsh)
+
+
 @dataclass(frozen=True)
 class MeshSizes:
     """Element sizes (m) of the finest reference level; see the module docstring."""
@@ -133,17 +152,8 @@ def volume_mesh(solid: SolidGeometry, point: tuple[float, float], radius: float,
         fmin = f.add("Min")
         f.setNumbers(fmin, "FieldsList", fields)
         f.setAsBackgroundMesh(fmin)
-        gmsh.option.setNumber("Mesh.MeshSizeExtendFromBoundary", 0)
-        gmsh.option.setNumber("Mesh.MeshSizeFromPoints", 0)
-        gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", 0)
         gmsh.option.setNumber("Mesh.MeshSizeMax", sizes.h_max)
-        gmsh.option.setNumber("Mesh.Algorithm", 6)
-        gmsh.option.setNumber("Mesh.Algorithm3D", 1)
-        gmsh.option.setNumber("Mesh.Optimize", 1)
-        gmsh.option.setNumber("Mesh.HighOrderOptimize", 0)
-        gmsh.model.mesh.generate(3)
-        gmsh.model.mesh.setOrder(2)
-        return mesh_from_gmsh(gmsh)
+        return second_order_mesh(gmsh)
 
 
 @dataclass

@@ -30,7 +30,7 @@ import numpy as np
 
 from .atomic import atomic_write_bytes, atomic_write_json, atomic_savez
 from .elasticity import (RTOL, DirichletSolver, assemble_stiffness, clamped_dofs,
-                         rigid_body_modes, vector_p2_basis)
+                         component_dofs, rigid_body_modes, vector_p2_basis)
 from .geometry import HoleGeometry, SolidGeometry
 from .loads import disc_facets, indent, traction_load
 from .meshing import MeshSizes, render_mesh, volume_mesh
@@ -154,7 +154,7 @@ def solve_job(scene, load, h_scale: float, root: Path, vtu: bool = False) -> Pat
     fixed = clamped_dofs(vb, list(scene.support.clamped), solid.size, tol)
     if half:
         on_plane = np.abs(vb.doflocs[1] - 0.5 * Ly) <= tol
-        ydofs = np.concatenate([vb.nodal_dofs[1], vb.edge_dofs[1]])
+        ydofs = component_dofs(vb, 1)
         fixed = np.union1d(fixed, ydofs[on_plane[ydofs]])
     share = 2.0 if half else 1.0  # the modelled domain carries 1/share of the load
 
@@ -190,7 +190,7 @@ def solve_job(scene, load, h_scale: float, root: Path, vtu: bool = False) -> Pat
         fields = [u]
         extra = {"disc_area": area * share, "disc_area_exact": math.pi * r * r}
     else:
-        zd = np.concatenate([vb.nodal_dofs[2], vb.edge_dofs[2]])
+        zd = component_dofs(vb, 2)
         x = vb.doflocs[:, zd]
         rho = np.hypot(x[0] - load.point[0], x[1] - load.point[1])
         cand = (np.abs(x[2] - Lz) <= tol) & (rho < 0.98 * r)
@@ -239,7 +239,7 @@ def write_vtu(scene, load, vb, fields, root: Path, half: bool) -> Path:
     cells = [("tetra10", sb.element_dofs.T.astype(np.int64))]
     data = {}
     for k, u in enumerate(fields):
-        comp = [np.concatenate([u[vb.nodal_dofs[c]], u[vb.edge_dofs[c]]]) for c in range(3)]
+        comp = [u[component_dofs(vb, c)] for c in range(3)]
         data[f"displacement_{k}"] = np.stack(comp, axis=1)
     mesh = meshio.Mesh(points, cells, point_data=data,
                        field_data={"half_model_y_max": np.array([0.5 * scene.solid.size[1] if half else -1.0])})

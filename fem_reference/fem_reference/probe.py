@@ -15,6 +15,8 @@ import numpy as np
 import skfem
 from scipy.spatial import cKDTree
 
+from .elasticity import component_dofs
+
 
 def _p2_shape(X: np.ndarray):
     """P2 shape functions and their gradients at reference points X (3, n).
@@ -105,7 +107,7 @@ class PointLocator:
         nv = self.sbasis.mesh.nvertices
         out = np.empty((edofs.shape[1], 3))
         for c in range(3):
-            scalar = np.concatenate([u[vbasis.nodal_dofs[c]], u[vbasis.edge_dofs[c]]])
+            scalar = u[component_dofs(vbasis, c)]
             if scalar.size != self.sbasis.N or vbasis.nodal_dofs.shape[1] != nv:
                 raise ValueError("vector basis does not match the located mesh")
             out[:, c] = np.sum(self._N * scalar[edofs], axis=0)

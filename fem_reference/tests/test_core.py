@@ -13,9 +13,9 @@ import skfem
 
 from fem_reference import atomic
 from fem_reference.elasticity import (RTOL, DirichletSolver, assemble_stiffness,
-                                      assemble_stiffness_skfem, clamped_dofs, rigid_body_modes,
-                                      vector_p2_basis)
-from fem_reference.geometry import HoleGeometry, SolidGeometry, build_solid
+                                      assemble_stiffness_skfem, clamped_dofs, component_dofs,
+                                      dof_components, rigid_body_modes, vector_p2_basis)
+from fem_reference.geometry import SolidGeometry, build_solid
 from fem_reference.loads import disc_facets, indent, traction_load
 from fem_reference.meshing import MeshSizes, gmsh_session, render_mesh, volume_mesh
 from fem_reference.mesh import mesh_from_gmsh
@@ -96,10 +96,7 @@ def test_uniaxial_patch_is_exact():
     vb = vector_p2_basis(m)
     K = assemble_stiffness(m, E, NU)
     x = vb.doflocs
-    comp = np.empty(vb.N, dtype=int)
-    for c in range(3):
-        comp[vb.nodal_dofs[c]] = c
-        comp[vb.edge_dofs[c]] = c
+    comp = dof_components(vb)
     tol = 1e-9
     fixed = np.flatnonzero(((comp == 0) & (np.abs(x[0]) < tol)) | ((comp == 1) & (np.abs(x[1]) < tol))
                            | ((comp == 2) & (np.abs(x[2]) < tol)))
@@ -121,10 +118,7 @@ def test_locator_reproduces_linear_fields_on_curved_boundaries(holed_mesh):
     m = holed_mesh.mesh
     vb = vector_p2_basis(m)
     x = vb.doflocs
-    comp = np.empty(vb.N, dtype=int)
-    for c in range(3):
-        comp[vb.nodal_dofs[c]] = c
-        comp[vb.edge_dofs[c]] = c
+    comp = dof_components(vb)
     G = np.array([[1.0, 2.0, -1.0], [0.5, -3.0, 2.0], [4.0, 1.0, 0.25]])
     u = np.einsum("ij,jn->in", G, x)[comp, np.arange(vb.N)] + 0.1 * comp
     loc = PointLocator(m, rm.vertices.T)
@@ -164,7 +158,7 @@ def test_contact_solution_is_complementary(holed_mesh):
     K = assemble_stiffness(m, E, NU)
     B = rigid_body_modes(vb)
     fixed = clamped_dofs(vb, ["bottom"], SOLID.size, 1e-9)
-    zd = np.concatenate([vb.nodal_dofs[2], vb.edge_dofs[2]])
+    zd = component_dofs(vb, 2)
     x = vb.doflocs[:, zd]
     rho = np.hypot(x[0] - 0.02, x[1] - 0.01)
     cand = (np.abs(x[2] - SOLID.size[2]) < 1e-9) & (rho < 0.98 * 0.004)

@@ -23,39 +23,8 @@ from __future__ import annotations
 import numpy as np
 import skfem
 
-from ..mesh import TetMesh, mesh_from_gmsh
-
-
-def second_order_mesh(gmsh) -> TetMesh:
-    """Mesh the current gmsh model: linear tetrahedra, optimised, then raised to order 2.
-
-    The optimisation happens while the mesh is linear (``Mesh.Optimize``); ``optimize("Netgen")``
-    after ``setOrder(2)`` would turn it back into 4-node tetrahedra (FEM_NOTES pitfall 3).
-    """
-    gmsh.option.setNumber("Mesh.MeshSizeExtendFromBoundary", 0)
-    gmsh.option.setNumber("Mesh.MeshSizeFromPoints", 0)
-    gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", 0)
-    gmsh.option.setNumber("Mesh.Algorithm", 6)
-    gmsh.option.setNumber("Mesh.Algorithm3D", 1)
-    gmsh.option.setNumber("Mesh.Optimize", 1)
-    gmsh.option.setNumber("Mesh.HighOrderOptimize", 0)
-    gmsh.model.mesh.generate(3)
-    gmsh.model.mesh.setOrder(2)
-    return mesh_from_gmsh(gmsh)
-
-
-def dof_components(vbasis: skfem.Basis) -> np.ndarray:
-    """The displacement component (0, 1, 2) of every DOF of a vector P2 basis, shape (N,)."""
-    comp = np.empty(vbasis.N, dtype=np.int64)
-    for c in range(3):
-        comp[vbasis.nodal_dofs[c]] = c
-        comp[vbasis.edge_dofs[c]] = c
-    return comp
-
-
-def component_dofs(vbasis: skfem.Basis, c: int) -> np.ndarray:
-    """All DOFs of component ``c`` (vertex DOFs, then edge DOFs)."""
-    return np.concatenate([vbasis.nodal_dofs[c], vbasis.edge_dofs[c]])
+from ..elasticity import component_dofs, dof_components  # noqa: F401 (re-exported)
+from ..meshing import second_order_mesh  # noqa: F401 (re-exported)
 
 
 def dofs_where(vbasis: skfem.Basis, c: int, mask) -> np.ndarray:
