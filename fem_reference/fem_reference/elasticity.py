@@ -205,6 +205,58 @@ class DirichletSolver:
         u[self.free] = uf
         return u, info
 
+    def solve_with(self, f: np.ndarray, extra: np.ndarray, extra_values: np.ndarray,
+                   x0=None) -> tuple[np.ndarray, SolveInfo]:
+        r"""Solve with the DOFs ``extra`` (a subset of the free DOFs) also prescribed, reusing
+        this solver's AMG hierarchy (the fixed DOFs are held at zero).
+
+        With :math:`D` the diagonal 0/1 mask of the DOFs that stay free and :math:`e` the
+        prescribed values, CG solves :math:`(D K D + I - D) z = D (f - K e)` preconditioned by
+        :math:`D M D + I - D` (:math:`M` the AMG V-cycle of the free block), and
+        :math:`u = z + e`. Both operators are symmetric positive definite, and no matrix is
+        sliced or set up again: this is what makes the contact active set cheap to iterate.
+        """
+        from scipy.sparse.linalg import LinearOperator, cg
+
+        t0 = time.perf_counter()
+        pos = np.searchsorted(self.free, extra)
+        if np.any(pos >= self.free.size) or np.any(self.free[np.minimum(pos, self.free.size - 1)] != extra):
+            raise ValueError("extra DOFs must be free DOFs of this solver")
+        keep = np.ones(self.free.size)
+        keep[pos] = 0.0
+        e = np.zeros(self.free.size)
+        e[pos] = extra_values
+        rhs = keep * (f[self.free] - self.Kff @ e)
+        n = self.free.size
+        A = LinearOperator((n, n), matvec=lambda z: keep * (self.Kff @ (keep * z)) + (1.0 - keep) * z,
+                           dtype=float)
+        P = self.ml.aspreconditioner(cycle="V")
+        M = LinearOperator((n, n), matvec=lambda r: keep * P.matvec(keep * r) + (1.0 - keep) * r,
+                           dtype=float)
+        z0 = None if x0 is None else keep * (x0[self.free])
+        count = [0]
+
+        def tick(_):
+            count[0] += 1
+
+        bnorm = np.linalg.norm(rhs)
+        info = SolveInfo(setup_seconds=0.0)
+        u = np.zeros(self.n)
+        if bnorm == 0.0:
+            u[self.free] = e
+            info.solve_seconds = time.perf_counter() - t0
+            return u, info
+        z, flag = cg(A, rhs, x0=z0, rtol=RTOL, atol=0.0, maxiter=2000, M=M, callback=tick)
+        res = float(np.linalg.norm(rhs - A.matvec(z)) / bnorm)
+        info.iterations = count[0]
+        info.residual = res
+        info.solve_seconds = time.perf_counter() - t0
+        if not np.isfinite(res) or res > 1e3 * RTOL:
+            raise SolverError(f"CG with the reused AMG stopped at relative residual {res:.2e} "
+                              f"after {info.iterations} iterations")
+        u[self.free] = z + e
+        return u, info
+
 
 def clamped_dofs(basis: skfem.Basis, faces: list[str], size, tol: float) -> np.ndarray:
     """All DOFs (every component) at nodes on the named box faces.

@@ -69,7 +69,7 @@ class ContactResult:
     solves: list = field(default_factory=list)
 
 
-def indent(K, near_null, fixed: np.ndarray, zdofs: np.ndarray, rho: np.ndarray,
+def indent(solver: DirichletSolver, zdofs: np.ndarray, rho: np.ndarray,
            radius: float, depth: float, active0: np.ndarray | None = None,
            u0: np.ndarray | None = None, max_iter: int = 40, gap_tol: float = 1e-6,
            force_tol: float = 1e-6) -> ContactResult:
@@ -77,12 +77,9 @@ def indent(K, near_null, fixed: np.ndarray, zdofs: np.ndarray, rho: np.ndarray,
 
     Parameters
     ----------
-    K : sparse matrix
-        Stiffness (N/m) of the modelled domain.
-    near_null : array (N, 6)
-        Rigid-body modes for the AMG preconditioner.
-    fixed : array of int
-        DOFs held at zero (clamped faces, symmetry planes).
+    solver : DirichletSolver
+        The stiffness (N/m) of the modelled domain with its DOFs held at zero (clamped faces,
+        symmetry planes); its AMG hierarchy is reused for every active set.
     zdofs : array of int
         The z DOFs of the candidate top-face nodes.
     rho : array
@@ -110,13 +107,9 @@ def indent(K, near_null, fixed: np.ndarray, zdofs: np.ndarray, rho: np.ndarray,
             raise ContactError(f"active set cycles at depth {depth:g} m after {it - 1} iterations")
         seen.add(key)
         cons = zdofs[active]
-        solver = DirichletSolver(K, near_null, np.concatenate([fixed, cons]))
-        values = np.zeros(solver.fixed.size)
-        pos = np.searchsorted(solver.fixed, cons)
-        values[pos] = target[active]
-        u, info = solver.solve(np.zeros(K.shape[0]), fixed_values=values, x0=u)
+        u, info = solver.solve_with(np.zeros(solver.n), cons, target[active], x0=u)
         solves.append(info)
-        r = K @ u
+        r = solver.K @ u
         ra = r[cons]
         push = max(float(-ra.min()), 0.0)
         pulls = ra > force_tol * push

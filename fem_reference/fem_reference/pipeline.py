@@ -40,7 +40,8 @@ from .probe import PointLocator
 LEVELS = (2.0, math.sqrt(2.0), 1.0)
 #: Version of the result files (fem_reference/RESULTS.md).
 FORMAT_VERSION = 1
-#: Version of the cached per-level files; bump when the solve changes.
+#: Version of the cached per-level files; bump when the solution changes (not for changes of
+#: the solver that leave it the same to the solver tolerance).
 CACHE_VERSION = 2
 
 
@@ -195,16 +196,17 @@ def solve_job(scene, load, h_scale: float, root: Path, vtu: bool = False) -> Pat
         rho = np.hypot(x[0] - load.point[0], x[1] - load.point[1])
         cand = (np.abs(x[2] - Lz) <= tol) & (rho < 0.98 * r)
         zdofs, rho = zd[cand], rho[cand]
+        solver = DirichletSolver(K, B, fixed)
         u = None
         prev = None
         fields = []
         for d in load.depths:
             u0 = None if u is None else u * (d / prev)
-            res = indent(K, B, fixed, zdofs, rho, r, d, u0=u0)
+            res = indent(solver, zdofs, rho, r, d, u0=u0)
             u, prev = res.u, d
             solver_log.append({"depth": d, "active_set_iterations": res.iterations,
                                "cg_iterations": [s.iterations for s in res.solves],
-                               "seconds": sum(s.setup_seconds + s.solve_seconds for s in res.solves)})
+                               "seconds": sum(s.solve_seconds for s in res.solves)})
             forces.append(np.array([0.0, 0.0, share * res.force_z]))
             disps.append(at_vertices(u))
             # count contact nodes on the whole (mirrored) footprint

@@ -163,7 +163,7 @@ def test_contact_solution_is_complementary(holed_mesh):
     rho = np.hypot(x[0] - 0.02, x[1] - 0.01)
     cand = (np.abs(x[2] - SOLID.size[2]) < 1e-9) & (rho < 0.98 * 0.004)
     R, d = 0.004, 0.0003
-    res = indent(K, B, fixed, zd[cand], rho[cand], R, d)
+    res = indent(DirichletSolver(K, B, fixed), zd[cand], rho[cand], R, d)
     r = (K @ res.u)[zd[cand]]
     active = np.zeros(cand.sum(), dtype=bool)
     active[res.active] = True

@@ -50,7 +50,7 @@ import time
 
 import numpy as np
 
-from ..elasticity import assemble_stiffness, rigid_body_modes, vector_p2_basis
+from ..elasticity import DirichletSolver, assemble_stiffness, rigid_body_modes, vector_p2_basis
 from ..loads import indent
 from ..meshing import gmsh_session
 from . import component_dofs, dofs_where, relative_error, second_order_mesh
@@ -126,7 +126,7 @@ def run(poisson: float = 0.3, size: float = 100.0, ratio: float = 0.1, h0: float
     cand = (np.abs(x[2] - H) <= tol) & (rho < 2.0 * a)
     zdofs, rho = zd[cand], rho[cand]
 
-    res = indent(K, rigid_body_modes(vb), fixed, zdofs, rho, radius, depth)
+    res = indent(DirichletSolver(K, rigid_body_modes(vb), fixed), zdofs, rho, radius, depth)
     force = 4.0 * res.force_z
     exact = hertz_force(radius, depth, young, poisson)
 
