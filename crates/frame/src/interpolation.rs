@@ -43,23 +43,6 @@ pub struct Interpolation {
     /// `d_k^-p` (same layout as `values`), and whether the vertex is itself a key point.
     raw: Vec<f64>,
     exact: Vec<bool>,
-    /// The update's layout: per group, its weights key by key (column-major over the group's
-    /// rows), so that the sum vectorises across rows.
-    dense: Vec<f64>,
-    dense_offset: Vec<usize>,
-    /// Per group, its key indices including the contact column.
-    dense_keys: Vec<Vec<u32>>,
-    /// Per group, its rows as u32.
-    dense_rows: Vec<Vec<u32>>,
-    largest_group: usize,
-}
-
-/// Scratch space of [`Interpolation::apply_packed`] (three coordinates of the largest group).
-#[derive(Debug, Clone, PartialEq)]
-pub struct Scratch {
-    x: Vec<f64>,
-    y: Vec<f64>,
-    z: Vec<f64>,
 }
 
 impl Interpolation {
@@ -102,38 +85,7 @@ impl Interpolation {
         let values = vec![0.0; keys.len()];
         let raw = vec![0.0; keys.len()];
         let exact = vec![false; vertices.len()];
-        let mut dense_offset = Vec::with_capacity(groups.len());
-        let mut total = 0;
-        let mut dense_keys = Vec::with_capacity(groups.len());
-        let mut dense_rows = Vec::with_capacity(groups.len());
-        for g in &groups {
-            dense_offset.push(total);
-            let mut k: Vec<u32> = g.keys.iter().map(|&k| k as u32).collect();
-            if g.dynamic {
-                k.push(anchors.len() as u32);
-            }
-            total += k.len() * g.rows.len();
-            dense_keys.push(k);
-            dense_rows.push(g.rows.iter().map(|&r| r as u32).collect());
-        }
-        let largest_group = groups.iter().map(|g| g.rows.len()).max().unwrap_or(0);
-        let mut me = Interpolation {
-            weights,
-            offsets,
-            keys,
-            values,
-            contact_key: anchors.len(),
-            groups,
-            row_group,
-            scale,
-            raw,
-            exact,
-            dense: vec![0.0; total],
-            dense_offset,
-            dense_keys,
-            dense_rows,
-            largest_group,
-        };
+        let mut me = Interpolation { weights, offsets, keys, values, contact_key: anchors.len(), groups, row_group, scale, raw, exact };
         for g in 0..me.groups.len() {
             if !me.groups[g].dynamic {
                 me.fill_group(g, vertices, anchors, None);
@@ -158,55 +110,7 @@ impl Interpolation {
                 }
             }
         }
-        for g in 0..me.groups.len() {
-            me.pack(g);
-        }
         me
-    }
-
-    /// Copies group `g`'s rows from the CSR weights into the update's column-major layout.
-    fn pack(&mut self, g: usize) {
-        let n = self.dense_rows[g].len();
-        let base = self.dense_offset[g];
-        for (r, &v) in self.dense_rows[g].iter().enumerate() {
-            let start = self.offsets[v as usize] as usize;
-            for j in 0..self.dense_keys[g].len() {
-                self.dense[base + j * n + r] = self.values[start + j];
-            }
-        }
-    }
-
-    /// Scratch space for [`Interpolation::apply_packed`].
-    pub fn scratch(&self) -> Scratch {
-        let n = self.largest_group;
-        Scratch { x: vec![0.0; n], y: vec![0.0; n], z: vec![0.0; n] }
-    }
-
-    /// The same sum as [`Interpolation::apply`] in the update's layout: per group of rows that
-    /// share a key set, one pass per key over the group's rows (independent across rows, so it
-    /// vectorises), then one scatter of the group's rows. Allocates nothing.
-    pub fn apply_packed(&self, key_values: &[Vector3<f64>], out: &mut [Vector3<f64>], scratch: &mut Scratch) {
-        for g in 0..self.dense_rows.len() {
-            let rows = &self.dense_rows[g];
-            let n = rows.len();
-            let (x, y, z) = (&mut scratch.x[..n], &mut scratch.y[..n], &mut scratch.z[..n]);
-            x.fill(0.0);
-            y.fill(0.0);
-            z.fill(0.0);
-            let base = self.dense_offset[g];
-            for (j, &k) in self.dense_keys[g].iter().enumerate() {
-                let u = key_values[k as usize];
-                let w = &self.dense[base + j * n..base + (j + 1) * n];
-                for r in 0..n {
-                    x[r] += w[r] * u.x;
-                    y[r] += w[r] * u.y;
-                    z[r] += w[r] * u.z;
-                }
-            }
-            for (r, &v) in rows.iter().enumerate() {
-                out[v as usize] = Vector3::new(x[r], y[r], z[r]);
-            }
-        }
     }
 
     /// Recomputes the rows that may hold the contact: with the contact key at `contact` (m)
@@ -246,7 +150,6 @@ impl Interpolation {
                     values[n] = sa / sum;
                 }
             }
-            self.pack_dynamic();
             return;
         }
         for g in 0..self.groups.len() {
@@ -260,15 +163,6 @@ impl Interpolation {
             self.fill_rows(g, &with, vertices, anchors, Some(contact));
             self.fill_rows(g, &without, vertices, anchors, None);
             self.groups[g].rows = rows;
-        }
-        self.pack_dynamic();
-    }
-
-    fn pack_dynamic(&mut self) {
-        for g in 0..self.groups.len() {
-            if self.groups[g].dynamic {
-                self.pack(g);
-            }
         }
     }
 
@@ -350,9 +244,9 @@ impl Interpolation {
         }
     }
 
-    /// Bytes the update reads from the weight structure (the packed layout: weights, rows, keys).
+    /// Bytes the update reads from the weight structure (offsets, keys, values).
     pub fn bytes(&self) -> usize {
-        self.dense.len() * 8 + self.dense_rows.iter().map(|r| r.len() * 4).sum::<usize>() + self.dense_keys.iter().map(|k| k.len() * 4).sum::<usize>()
+        self.offsets.len() * 4 + self.keys.len() * 4 + self.values.len() * 8
     }
 
     /// The number of distinct key sets (row groups).

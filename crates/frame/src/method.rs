@@ -9,7 +9,7 @@ use crate::curvature::vertex_curvature;
 use crate::duffing::{Duffing, TABLE1_B, TABLE1_W0_SQUARED};
 use crate::error::FrameError;
 use crate::fixed_end::{fixed_end_displacement, strain_length};
-use crate::interpolation::{Interpolation, Scratch};
+use crate::interpolation::Interpolation;
 use crate::options::{Combine, DuffingCoefficients, FixedEnd, Options, Supports};
 use crate::probe::{ProbeLoad, ProbeState, Response};
 use crate::section::Section;
@@ -84,7 +84,6 @@ pub struct FrameSkeleton {
     node_count: Vec<f64>,
     key_values: Vec<Vector3<f64>>,
     displacements: Vec<Vector3<f64>>,
-    scratch: Scratch,
 }
 
 impl FrameSkeleton {
@@ -147,7 +146,6 @@ impl FrameSkeleton {
         let scale = scene.solid.size.norm();
         let interpolation = Interpolation::new(vertices, &key_positions, &vertex_keys, &may_touch, options.weights, scale);
         let n_nodes = anchors.len() + 1;
-        let scratch = interpolation.scratch();
         Ok(FrameSkeleton {
             scene: scene.clone(),
             options,
@@ -170,7 +168,6 @@ impl FrameSkeleton {
             node_count: vec![0.0; n_nodes],
             key_values: vec![Vector3::zeros(); anchors.len() + 1],
             displacements: vec![Vector3::zeros(); vertices.len()],
-            scratch,
             key_positions,
             anchors,
         })
@@ -341,7 +338,7 @@ impl FrameSkeleton {
         let na = self.anchors.len();
         self.key_values[..na].copy_from_slice(&self.node_disp[1..]);
         self.key_values[na] = self.node_disp[0];
-        self.interpolation.apply_packed(&self.key_values, &mut self.displacements, &mut self.scratch);
+        self.interpolation.apply(&self.key_values, &mut self.displacements);
         if self.options.local_deformation && depth > 0.0 {
             let r = self.scene.probe.radius;
             let dd = depth.min(r);
@@ -424,12 +421,7 @@ impl FrameSkeleton {
 
     /// Bytes held by the model (memory, linear in the vertex count).
     pub fn memory_bytes(&self) -> usize {
-        self.update_bytes()
-            + self.interpolation.offsets.len() * 4
-            + self.interpolation.keys.len() * 4
-            + self.interpolation.values.len() * 16
-            + self.vertices.len() * (24 + 8 + 8 + 1)
-            + self.regions.sets.len() * 8
+        self.update_bytes() + self.vertices.len() * (24 + 8 + 8 + 1) + self.regions.sets.len() * 8
     }
 
     /// Whether vertex `v` lies on a clamped face.

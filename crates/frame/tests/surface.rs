@@ -62,8 +62,7 @@ fn detector_agrees_with_scene_anchors() {
 
 /// Bound: the interpolation reproduces key-point values at key points and constant fields at
 /// every vertex to 1e-14 relative (rows sum to one); the polyharmonic weights also reproduce
-/// affine fields to 1e-12 relative. Vertices on clamped faces have empty rows. The update's
-/// packed layout gives bitwise the CSR sum.
+/// affine fields to 1e-12 relative. Vertices on clamped faces have empty rows.
 #[test]
 fn interpolation_reproduces_key_values_and_constant_fields() {
     for weights in [Weights::InverseDistance { power: 2.0 }, Weights::InverseDistance { power: 1.0 }, Weights::Polyharmonic] {
@@ -81,10 +80,6 @@ fn interpolation_reproduces_key_values_and_constant_fields() {
             // Distinct values at key points.
             let values: Vec<Vector3<f64>> = (0..nk).map(|k| Vector3::new(k as f64 + 1.0, -(k as f64), 0.5 * k as f64)).collect();
             interp.apply(&values, &mut out);
-            // The update's packed layout sums in the same order: bitwise the same result.
-            let mut packed = vec![Vector3::zeros(); mesh.vertices.len()];
-            interp.apply_packed(&values, &mut packed, &mut interp.scratch());
-            assert_eq!(packed, out, "{name}: packed and CSR sums differ");
             let mut worst_key: f64 = 0.0;
             for (k, an) in model.anchors().iter().enumerate() {
                 if !model.on_clamped_face(an.vertex) {
