@@ -21,7 +21,14 @@ pub struct Link {
     pub flexibility: Matrix6<f64>,
     /// Whether it runs along a hole wall (between neighbouring anchors of one hole).
     pub wall: bool,
+    /// Its 12x12 stiffness blocks between the two anchors (see
+    /// [`crate::stiffness::element_blocks`]), `None` where the flexibility is singular
+    /// (no torsion).
+    pub blocks: Option<Blocks>,
 }
+
+/// The blocks `(K_cc, K_cp, K_pp)` of a 12x12 element stiffness.
+pub type Blocks = (Matrix6<f64>, Matrix6<f64>, Matrix6<f64>);
 
 /// Every candidate bar between two anchors, both orientations: along a hole wall between
 /// neighbouring anchors of one hole (straight on a flat wall or along the hole, a circular arc
@@ -78,7 +85,11 @@ impl AnchorGraph {
                 } else {
                     None
                 };
-                links[i * n + j] = bar.map(|bar| Link { bar, flexibility: bar.flexibility(section), wall: neighbours });
+                links[i * n + j] = bar.map(|bar| {
+                    let flexibility = bar.flexibility(section);
+                    let blocks = crate::stiffness::element_blocks(&bar, &flexibility, &a.position, &b.position);
+                    Link { bar, flexibility, wall: neighbours, blocks }
+                });
             }
         }
         Ok(AnchorGraph { n, links })
@@ -102,6 +113,8 @@ pub struct Skeleton {
     pub bars: Vec<Option<Bar>>,
     /// Its flexibility about its end, zero for `A`.
     pub flexibility: Vec<Matrix6<f64>>,
+    /// Precomputed element stiffness blocks of the bar to the parent, where known.
+    pub blocks: Vec<Option<Blocks>>,
     /// The frames: node paths from `A` (first) to a fixed end (last).
     pub frames: Vec<Vec<usize>>,
 }
@@ -133,7 +146,8 @@ impl Skeleton {
                 path
             })
             .collect();
-        Skeleton { positions, parent, bars, flexibility, frames }
+        let blocks = vec![None; n];
+        Skeleton { positions, parent, bars, flexibility, frames, blocks }
     }
 
     /// Builds the skeleton of `anchors` for the contact point `contact` (m) on the top face.
@@ -149,6 +163,7 @@ impl Skeleton {
         let mut parent = vec![usize::MAX; n + 1];
         let mut bars: Vec<Option<Bar>> = vec![None; n + 1];
         let mut flexibility = vec![Matrix6::zeros(); n + 1];
+        let mut blocks: Vec<Option<Blocks>> = vec![None; n + 1];
         let mut joined = vec![false; n];
         for (k, a) in anchors.iter().enumerate() {
             if scene.segment_in_material(contact, &a.position) && (a.position - contact).norm() > 0.0 {
@@ -189,6 +204,7 @@ impl Skeleton {
                     parent[u + 1] = j + 1;
                     bars[u + 1] = Some(link.bar);
                     flexibility[u + 1] = link.flexibility;
+                    blocks[u + 1] = link.blocks;
                     joined[u] = true;
                     relaxed = false;
                 }
@@ -206,7 +222,9 @@ impl Skeleton {
             }
         }
         let positions = std::iter::once(*contact).chain(anchors.iter().map(|a| a.position)).collect();
-        Ok(Skeleton::with_flexibility(positions, parent, bars, flexibility))
+        let mut skeleton = Skeleton::with_flexibility(positions, parent, bars, flexibility);
+        skeleton.blocks = blocks;
+        Ok(skeleton)
     }
 }
 

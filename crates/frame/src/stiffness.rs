@@ -73,8 +73,11 @@ pub fn whole_frame_compliance(skeleton: &Skeleton, clamped: &[bool]) -> Result<V
     for &c in &order {
         let p = skeleton.parent[c];
         let bar = skeleton.bars[c].as_ref().expect("every non-root node has a bar");
-        let (kcc, kcp, kpp) = element_blocks(bar, &skeleton.flexibility[c], &skeleton.positions[c], &skeleton.positions[p])
-            .ok_or(FrameError::Singular { node: c })?;
+        let (kcc, kcp, kpp) = match skeleton.blocks[c] {
+            Some(b) => b,
+            None => element_blocks(bar, &skeleton.flexibility[c], &skeleton.positions[c], &skeleton.positions[p])
+                .ok_or(FrameError::Singular { node: c })?,
+        };
         if clamped[c] {
             schur[p] += kpp;
             continue;
