@@ -3,7 +3,7 @@
 //! are joined nearest-first, along the hole wall, to an anchor already joined; an anchor with
 //! no anchor joined to it is a fixed end, and each path from `A` to a fixed end is a frame.
 
-use nalgebra::{Matrix3, Matrix6, Point3, Unit, Vector3};
+use nalgebra::{Matrix3, Matrix6, Point3, Vector3};
 use skelbench_scene::{FeatureKind, HoleShape, Scene};
 
 use crate::anchor::Anchor;
@@ -261,8 +261,4 @@ impl Skeleton {
         )
     }
 
-    /// Unit vector along `axis`, for callers building test skeletons.
-    pub fn unit(axis: Vector3<f64>) -> Unit<Vector3<f64>> {
-        Unit::new_normalize(axis)
-    }
 }

@@ -138,7 +138,7 @@ fn golovin_stresses_match_the_closed_form() {
     let rule = gauss_legendre(40);
     let mut worst: f64 = 0.0;
     for (f1, f2, theta) in [(1.0, 0.0, 0.3), (0.0, 1.0, 1.1), (2.0, -0.5, FRAC_PI_2), (-1.0, 3.0, 2.5)] {
-        let scale = (f1 as f64).hypot(f2) / (b - a);
+        let scale = f1.hypot(f2) / (b - a);
         let (sa, _, _) = golovin(a, b, f1, f2, theta, a);
         let (sb, _, _) = golovin(a, b, f1, f2, theta, b);
         worst = worst.max(sa.abs() / scale).max(sb.abs() / scale);
@@ -151,7 +151,7 @@ fn golovin_stresses_match_the_closed_form() {
             shear += tau * ds;
             moment += st * r * ds;
         }
-        let force = (f1 as f64).hypot(f2);
+        let force = f1.hypot(f2);
         worst = worst
             .max((normal + (f1 * theta.sin() - f2 * theta.cos())).abs() / force)
             .max((shear - (f1 * theta.cos() + f2 * theta.sin())).abs() / force)
