@@ -137,7 +137,7 @@ fn golovin_stresses_match_the_closed_form() {
     let (a, b) = (0.012, 0.022);
     let rule = gauss_legendre(40);
     let mut worst: f64 = 0.0;
-    for (f1, f2, theta) in [(1.0, 0.0, 0.3), (0.0, 1.0, 1.1), (2.0, -0.5, FRAC_PI_2), (-1.0, 3.0, 2.5)] {
+    for (f1, f2, theta) in [(1.0f64, 0.0f64, 0.3f64), (0.0, 1.0, 1.1), (2.0, -0.5, FRAC_PI_2), (-1.0, 3.0, 2.5)] {
         let scale = f1.hypot(f2) / (b - a);
         let (sa, _, _) = golovin(a, b, f1, f2, theta, a);
         let (sb, _, _) = golovin(a, b, f1, f2, theta, b);
