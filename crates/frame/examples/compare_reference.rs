@@ -39,7 +39,13 @@ fn main() {
                 continue;
             };
             for (preset, options) in &presets {
-                let mut model = FrameSkeleton::from_render_mesh(&scene, &mesh, *options).expect("model");
+                let mut model = match FrameSkeleton::from_render_mesh(&scene, &mesh, *options) {
+                    Ok(m) => m,
+                    Err(e) => {
+                        println!("{name} {} {preset}: refused: {e}", load.name);
+                        continue;
+                    }
+                };
                 for step in &reference.steps {
                     let state = match (&load.kind, step.depth) {
                         (LoadKind::Indent { .. }, Some(d)) => ProbeState { point: load.point, load: ProbeLoad::Depth(d) },

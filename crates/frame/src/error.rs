@@ -6,13 +6,13 @@
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum FrameError {
     /// The paper's simple-hole condition (section 1, after Fig. 2): the largest radius of
-    /// curvature along a bar must exceed half the smallest section thickness. Fix: a thinner
-    /// bar section (a scene with a thinner `min_wall`) or a larger hole.
-    #[error("solid.holes[{hole}]: radius {radius} m does not exceed half the bar section {half_thickness} m; the paper's simple-hole condition fails")]
+    /// curvature along a bar must exceed half the smallest section thickness. Fix: a larger
+    /// hole, thinner walls, or `ArcOffset::IntoMaterial` (`R_L = R + t`, for which it holds).
+    #[error("solid.holes[{hole}]: curved-bar radius {radius} m does not exceed half the bar section {half_thickness} m; the paper's simple-hole condition fails")]
     NotSimpleHole {
         /// Hole index in scene order.
         hole: usize,
-        /// Hole radius (m).
+        /// The curved bar's centreline radius `R_L` (m).
         radius: f64,
         /// Half the bar section side `t` (m).
         half_thickness: f64,

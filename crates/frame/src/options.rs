@@ -152,6 +152,10 @@ impl Options {
     /// The paper's text read literally: Table 1 values, no torsion, `R_L = R - t`, frames
     /// summed, fixed ends by eqs. 4-9 at the outer fibre (all three strains), key points are anchors only,
     /// inverse-distance weights of power 1 ("linear"), Table 1's Duffing values.
+    ///
+    /// With `R_L = R - t` the paper's own simple-hole condition `R_L > t` fails on round holes
+    /// whose walls are thick against their radius (the default suite's two round-hole scenes):
+    /// building then gives [`crate::FrameError::NotSimpleHole`].
     pub fn paper() -> Options {
         Options {
             shear_modulus: Source::Literal,

@@ -51,14 +51,18 @@ pub fn arc_radius(radius: f64, half_side: f64, offset: ArcOffset) -> f64 {
 impl AnchorGraph {
     /// The candidate bars of `anchors` in `scene` with bars of `section`.
     ///
-    /// Refuses a round hole that breaks the paper's simple-hole condition (radius not above
-    /// half the section, `R <= t`).
+    /// Refuses a round hole that breaks the paper's simple-hole condition (section 1, after
+    /// Fig. 2: "the largest radius of curvature of the curve the bar lies on exceeds half the
+    /// smallest section thickness"), `R_L <= t` for the bar's radius `R_L` (with the literal
+    /// `R_L = R - t` this is `R <= 2 t`; with `R + t` it always holds). Below it the curved bar's
+    /// inner radius `R_L - t` is not positive and Golovin's solution (eqs. 5-6) does not exist.
     pub fn new(scene: &Scene, anchors: &[Anchor], section: &Section, offset: ArcOffset) -> Result<AnchorGraph, FrameError> {
         let t = section.half_side();
         for (i, hole) in scene.solid.holes.iter().enumerate() {
             if let HoleShape::Round { radius } = hole.shape {
-                if radius <= t {
-                    return Err(FrameError::NotSimpleHole { hole: i, radius, half_thickness: t });
+                let bar_radius = arc_radius(radius, t, offset);
+                if bar_radius <= t {
+                    return Err(FrameError::NotSimpleHole { hole: i, radius: bar_radius, half_thickness: t });
                 }
             }
         }

@@ -26,22 +26,32 @@ fn states(scene: &Scene) -> Vec<(String, ProbeState)> {
     out
 }
 
-/// Bound: `paper`, `corrected` and `stiffness` give a finite force and finite displacements of
-/// every vertex for every load case (every depth) of every default scene, and vertices on a
-/// clamped face have exactly zero displacement.
+/// Bound: `paper`, `corrected` and `stiffness` give a finite force and finite displacements
+/// (every component of every vertex) for every load case (every depth) of every default scene,
+/// and vertices on a clamped face have exactly zero displacement. Exception, asserted: the
+/// literal `paper` reading (`R_L = R - t`) breaks the paper's own simple-hole condition
+/// (`R_L > t`) on the round-hole scenes, whose walls make `t` large, and is refused there.
 #[test]
 fn every_preset_deforms_every_scene_finitely_and_clamped_faces_stay() {
     for name in common::SUITE {
         let (scene, mesh) = common::load(name);
         for (preset, options) in presets() {
-            let mut model = FrameSkeleton::from_render_mesh(&scene, &mesh, options).unwrap();
+            let built = FrameSkeleton::from_render_mesh(&scene, &mesh, options);
+            if preset == "paper" && name.contains("round") {
+                let err = built.unwrap_err();
+                assert!(matches!(err, FrameError::NotSimpleHole { .. }), "{name}: {err}");
+                println!("{name} paper: refused: {err}");
+                continue;
+            }
+            let mut model = built.unwrap();
             let clamped: Vec<bool> = (0..mesh.vertices.len()).map(|v| model.on_clamped_face(v)).collect();
             assert!(clamped.iter().any(|&c| c), "{name}: no vertex on the clamped face");
             for (load, state) in states(&scene) {
                 let r = model.update(&state).unwrap_or_else(|e| panic!("{name} {preset} {load}: {e}"));
                 assert!(r.force.iter().all(|f| f.is_finite()), "{name} {preset} {load}: force {:?}", r.force);
+                assert!(r.displacements.iter().all(|u| u.iter().all(|x| x.is_finite())), "{name} {preset} {load}: a non-finite displacement");
                 let peak = r.displacements.iter().map(|u| u.norm()).fold(0.0, f64::max);
-                assert!(peak.is_finite() && peak > 0.0, "{name} {preset} {load}: peak {peak}");
+                assert!(peak > 0.0, "{name} {preset} {load}: peak {peak}");
                 for (v, u) in r.displacements.iter().enumerate() {
                     if clamped[v] {
                         assert_eq!(*u, Vector3::zeros(), "{name} {preset} {load}: clamped vertex {v} moved");
@@ -55,7 +65,7 @@ fn every_preset_deforms_every_scene_finitely_and_clamped_faces_stay() {
 /// Bound: zero force and zero depth give exactly zero displacement everywhere.
 #[test]
 fn zero_load_gives_zero_displacement() {
-    let (scene, mesh) = common::load("one_round_hole");
+    let (scene, mesh) = common::load("one_square_hole");
     for (preset, options) in presets() {
         let mut model = FrameSkeleton::from_render_mesh(&scene, &mesh, options).unwrap();
         for load in [ProbeLoad::Force(Vector3::zeros()), ProbeLoad::Depth(0.0)] {
@@ -143,25 +153,30 @@ fn asymmetry(name: &str, options: Options) -> f64 {
 /// mirror planes, see [`asymmetry`]) to 1e-9 of the peak displacement for `corrected`,
 /// `stiffness`, and `paper` without eq. 8's strain along the handed axis `Z = X x Y`. The
 /// literal `paper` keeps that strain and is measurably chiral (asymmetry above 1e-9): the
-/// right-hand rule of section 2.2 picks a side.
+/// right-hand rule of section 2.2 picks a side. (On round holes the `paper` variants use
+/// `R + t`: the literal `R - t` is refused there.)
 #[test]
 fn centred_contact_gives_a_mirror_symmetric_field() {
     const BOUND: f64 = 1e-9;
     let achiral_paper = Options { fixed_end: FixedEnd::Paper { fibre: Fibre::Outer, out_of_plane: false }, ..Options::paper() };
     for name in ["box", "one_square_hole", "two_round_holes"] {
+        // The literal arc offset is refused on the round-hole scenes (simple-hole condition).
+        let offset = if name.contains("round") { ArcOffset::IntoMaterial } else { ArcOffset::Literal };
+        let achiral_paper = Options { arc_offset: offset, ..achiral_paper };
         for (preset, options) in [("paper without Z strain", achiral_paper), ("corrected", Options::corrected()), ("stiffness", Options::stiffness())] {
             let worst = asymmetry(name, options);
             println!("{name} {preset}: asymmetry {worst:.1e} of the peak (bound {BOUND:.0e})");
             assert!(worst <= BOUND, "{name} {preset}: {worst}");
         }
-        let literal = asymmetry(name, Options::paper());
+        let literal = asymmetry(name, Options { arc_offset: offset, ..Options::paper() });
         println!("{name} paper (literal, chiral): asymmetry {literal:.1e} of the peak");
         assert!(literal > BOUND, "{name}: the literal reading's chirality vanished ({literal})");
     }
 }
 
-/// Bound: a round hole whose radius does not exceed half the bar section breaks the paper's
-/// simple-hole condition and gets `FrameError::NotSimpleHole`, not a silent answer.
+/// Bound: a round hole whose curved bar (literal `R_L = R - t`) has a radius not above half the
+/// bar section breaks the paper's simple-hole condition and gets `FrameError::NotSimpleHole`,
+/// not a silent answer.
 #[test]
 fn thin_round_hole_is_refused() {
     let text = r#"
@@ -189,7 +204,8 @@ force = [0.0, 0.0, -2.0]
     let scene = Scene::from_toml_str(text, "thin.toml").unwrap();
     // The feature points alone stand in for a render mesh: the check comes before any surface work.
     let vertices: Vec<Point3<f64>> = scene.feature_points().iter().map(|f| f.position).collect();
-    let err = FrameSkeleton::new(&scene, &vertices, &[], Options::corrected()).unwrap_err();
+    let literal = Options { arc_offset: ArcOffset::Literal, ..Options::corrected() };
+    let err = FrameSkeleton::new(&scene, &vertices, &[], literal).unwrap_err();
     assert!(matches!(err, FrameError::NotSimpleHole { hole: 0, .. }), "{err}");
     println!("{err}");
 }
