@@ -2,12 +2,14 @@
 
 Volume mesh sizes (m), all multiplied by the refinement level's ``h_scale``:
 
-- ``h_contact = h_probe / 2`` inside a ball of radius ``0.6 r`` around the contact point (the
+- ``h_probe / 2`` inside a ball of radius ``0.6 r`` around the contact point (the
   contact radius ``sqrt(r d)`` of the deepest default indentation is below ``0.45 r``);
 - ``h_probe`` on the footprint disc, growing linearly with the distance from it,
   ``h = h_probe + grading * distance``, up to ``h_max``;
 - ``h_probe / 4`` at the disc's rim, where the uniform traction of a ``force`` load jumps and
   the displacement gradient is logarithmically singular, growing at 0.5 m/m;
+- ``0.6 h_wall`` along the edges where a clamped face meets a free one and along the re-entrant
+  corner edges of square holes (singular stresses), growing at 0.5 m/m;
 - ``h_wall`` on hole walls, growing to ``h_max`` over ``2 min_wall``;
 - ``h_max`` elsewhere.
 
@@ -27,10 +29,15 @@ from .geometry import SolidGeometry, build_solid, surface_groups
 from .mesh import TetMesh, mesh_from_gmsh
 
 
+#: Element size in the contact ball, relative to ``h_probe``.
+CONTACT_FACTOR = 0.5
 #: Element size at the footprint disc's rim, relative to ``h_probe``.
 RIM_FACTOR = 0.25
-#: Growth of the element size away from the rim (m per m).
-RIM_GRADING = 0.5
+#: Element size along singular edges (clamped-to-free edges, square-hole corners), relative to
+#: ``h_wall``.
+EDGE_FACTOR = 0.6
+#: Growth of the element size away from refined edges (m per m).
+EDGE_GRADING = 0.5
 
 
 @contextlib.contextmanager
@@ -81,11 +88,27 @@ class MeshSizes:
         return MeshSizes(self.h_probe * s, self.h_wall * s, self.h_max * s, self.grading)
 
 
+def _line_refinement(f, curves, h_min: float, h_max: float, growth: float) -> int:
+    """A size field ``h_min`` on ``curves`` growing at ``growth`` (m/m) up to ``h_max``."""
+    d = f.add("Distance")
+    f.setNumbers(d, "CurvesList", curves)
+    f.setNumber(d, "Sampling", 400)
+    t = f.add("Threshold")
+    f.setNumber(t, "InField", d)
+    f.setNumber(t, "SizeMin", h_min)
+    f.setNumber(t, "SizeMax", h_max)
+    f.setNumber(t, "DistMin", 0.0)
+    f.setNumber(t, "DistMax", (h_max - h_min) / growth)
+    return t
+
+
 def volume_mesh(solid: SolidGeometry, point: tuple[float, float], radius: float,
-                sizes: MeshSizes, min_wall: float, half: bool = False, threads: int = 1) -> TetMesh:
+                sizes: MeshSizes, min_wall: float, half: bool = False, threads: int = 1,
+                clamped: tuple[str, ...] = ("bottom",)) -> TetMesh:
     """Quadratic tetrahedral mesh of ``solid`` refined at the footprint of a probe of radius
     ``radius`` (m) centred at ``point = (x, y)`` (m) on the top face; only the half
-    ``y <= Ly/2`` if ``half``."""
+    ``y <= Ly/2`` if ``half``. ``clamped`` names the clamped faces, whose edges (where the
+    clamped face meets a free one, and the stress is singular) are refined."""
     x0, y0 = point
     Lz = solid.size[2]
     with gmsh_session(threads) as gmsh:
@@ -97,7 +120,7 @@ def volume_mesh(solid: SolidGeometry, point: tuple[float, float], radius: float,
         ball = f.add("Ball")
         f.setNumber(ball, "Radius", 0.6 * radius)
         f.setNumber(ball, "Thickness", 0.3 * radius)
-        f.setNumber(ball, "VIn", 0.5 * sizes.h_probe)
+        f.setNumber(ball, "VIn", CONTACT_FACTOR * sizes.h_probe)
         f.setNumber(ball, "VOut", sizes.h_max)
         f.setNumber(ball, "XCenter", x0)
         f.setNumber(ball, "YCenter", y0)
@@ -118,22 +141,35 @@ def volume_mesh(solid: SolidGeometry, point: tuple[float, float], radius: float,
         # the traction jumps at the disc's rim: refine a thin torus around it
         Ly = solid.size[1]
         tol = 1e-5 * solid.scale
-        rim = []
-        for (_, c) in gmsh.model.getBoundary([(2, disc)], oriented=False):
+
+        def on_cut(c):
             bb = gmsh.model.getBoundingBox(1, c)
-            if not (half and abs(bb[1] - 0.5 * Ly) <= tol and abs(bb[4] - 0.5 * Ly) <= tol):
-                rim.append(c)
-        dr = f.add("Distance")
-        f.setNumbers(dr, "CurvesList", rim)
-        f.setNumber(dr, "Sampling", 400)
-        tr = f.add("Threshold")
-        h_rim = RIM_FACTOR * sizes.h_probe
-        f.setNumber(tr, "InField", dr)
-        f.setNumber(tr, "SizeMin", h_rim)
-        f.setNumber(tr, "SizeMax", sizes.h_max)
-        f.setNumber(tr, "DistMin", 0.0)
-        f.setNumber(tr, "DistMax", (sizes.h_max - h_rim) / RIM_GRADING)
-        fields.append(tr)
+            return half and abs(bb[1] - 0.5 * Ly) <= tol and abs(bb[4] - 0.5 * Ly) <= tol
+
+        def edges_of(surfaces):
+            out = gmsh.model.getBoundary([(2, s) for s in surfaces], combined=False,
+                                         oriented=False)
+            return sorted({c for (_, c) in out if not on_cut(c)})
+
+        rim = edges_of([disc])
+        fields.append(_line_refinement(f, rim, RIM_FACTOR * sizes.h_probe, sizes.h_max,
+                                       EDGE_GRADING))
+        # where a clamped face meets a free one the stress is singular: refine along those edges
+        held = [s for s, name in groups.items() if name in {f"box.{c}" for c in clamped}]
+        if held:
+            fields.append(_line_refinement(f, edges_of(held), EDGE_FACTOR * sizes.h_wall,
+                                           sizes.h_max, EDGE_GRADING))
+        # the corners of square holes are re-entrant edges: refine along them
+        corners = []
+        for s, name in groups.items():
+            if name.startswith("hole") and not name.endswith(".wall"):
+                for c in edges_of([s]):
+                    bb = gmsh.model.getBoundingBox(1, c)
+                    if abs(bb[3] - bb[0]) <= tol and abs(bb[5] - bb[2]) <= tol:
+                        corners.append(c)
+        if corners:
+            fields.append(_line_refinement(f, sorted(set(corners)), EDGE_FACTOR * sizes.h_wall,
+                                           sizes.h_max, EDGE_GRADING))
 
         walls = [s for s, name in groups.items() if name.startswith("hole")]
         # (the Threshold below grows linearly from the disc: h = h_probe + grading * distance)
@@ -255,8 +291,8 @@ def render_mesh(solid: SolidGeometry, target_vertices: int, features, rtol: floa
     tol = 1e-7 * solid.scale
     corner_ids = np.array(sorted(corners))
     corner_pos = v[corner_ids]
-    features = []
-    for feat in features:
+    found = []
+    for feat in features:  # the scene's feature points, in its order
         kind, hole, pos = feat.kind, feat.hole, feat.position
         d = np.linalg.norm(corner_pos - np.asarray(pos), axis=1)
         j = int(np.argmin(d))
@@ -264,7 +300,7 @@ def render_mesh(solid: SolidGeometry, target_vertices: int, features, rtol: floa
             raise RuntimeError(f"feature point {kind} at {pos} is not a CAD vertex (nearest {d[j]:.3g} m)")
         vid = int(corner_ids[j])
         v[vid] = pos  # snap to the exact position (OCC vertices agree to ~1e-16 m)
-        features.append({"vertex": vid, "kind": kind, "hole": hole,
-                         "position": [float(p) for p in pos]})
+        found.append({"vertex": vid, "kind": kind, "hole": hole,
+                      "position": [float(p) for p in pos]})
     return RenderMesh(vertices=v, triangles=t, triangle_surface=lab, surfaces=names,
-                      features=features, mesh_size=h)
+                      features=found, mesh_size=h)

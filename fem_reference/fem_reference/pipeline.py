@@ -42,7 +42,7 @@ LEVELS = (2.0, math.sqrt(2.0), 1.0)
 FORMAT_VERSION = 1
 #: Version of the cached per-level files; bump when the solution changes (not for changes of
 #: the solver that leave it the same to the solver tolerance).
-CACHE_VERSION = 2
+CACHE_VERSION = 3
 
 
 def solid_of(scene) -> SolidGeometry:
@@ -144,7 +144,7 @@ def solve_job(scene, load, h_scale: float, root: Path, vtu: bool = False) -> Pat
 
     t0 = time.perf_counter()
     tm = volume_mesh(solid, tuple(load.point), r, sizes_of(scene).scaled(h_scale),
-                     scene.solid.min_wall, half=half)
+                     scene.solid.min_wall, half=half, clamped=tuple(scene.support.clamped))
     t_mesh = time.perf_counter() - t0
     m = tm.mesh
     vb = vector_p2_basis(m)

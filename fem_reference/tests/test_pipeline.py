@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 import os
 from pathlib import Path
 
@@ -162,8 +163,10 @@ def test_bad_scene_is_refused_with_exit_2(tmp_path, capsys):
 
 
 def test_committed_references_are_fresh_and_bounded():
-    """Every committed default reference matches its scene file and render mesh, and states its
-    error estimate (printed here; the bound the project holds them to is 1% of the peak)."""
+    """Every committed default reference matches its scene file and render mesh, and its
+    estimated error in the RMS norm over the render vertices is below 1% of its peak
+    displacement. The max-norm and force estimates are printed (the project's target for them
+    is also 1%; fem_reference/README.md and the top-level README list which cases meet it)."""
     scenes = sorted((REPO / "meshes" / "scenes").glob("*.toml"))
     assert scenes
     for sp in scenes:
@@ -178,4 +181,6 @@ def test_committed_references_are_fresh_and_bounded():
                 f = "" if est["force_rel"] is None else f", force {100 * est['force_rel']:.2f}%"
                 print(f"{scene.name}/{load.name} depth={step['depth']}: estimated error "
                       f"{100 * est['displacement_rel']:.2f}% of peak (max), "
-                      f"{100 * est['displacement_rms_rel']:.2f}% (RMS){f}")
+                      f"{100 * est['displacement_rms_rel']:.3f}% (RMS){f}")
+                assert 0.0 <= est["displacement_rms_rel"] < 0.01
+                assert 0.0 <= est["displacement_rel"] and math.isfinite(est["displacement_rel"])
