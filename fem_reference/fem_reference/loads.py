@@ -42,20 +42,26 @@ def disc_facets(mesh: skfem.MeshTet2, center, radius: float, top: float, tol: fl
     return mesh.facets_satisfying(inside, boundaries_only=True)
 
 
-def traction_load(vbasis: skfem.Basis, facets: np.ndarray, force) -> tuple[np.ndarray, float]:
+def traction_load(vbasis: skfem.Basis, facets: np.ndarray, force,
+                  chunk: int = 400) -> tuple[np.ndarray, float]:
     """Load vector (N) of the total force ``force`` (N) spread uniformly over ``facets``.
 
-    Returns the load vector and the discrete area (m^2).
+    Returns the load vector and the discrete area (m^2). The facet bases are built ``chunk``
+    facets at a time: scikit-fem's inverse isoparametric map stops on the 1-norm of the Newton
+    step summed over all facets (absolute tolerance 1e-12), which rounding alone exceeds once
+    there are a few thousand facets.
     """
-    fb = skfem.FacetBasis(vbasis.mesh, vbasis.elem, facets=facets, intorder=4)
-    area = float(np.sum(fb.dx))
+    facets = np.asarray(facets)
+    parts = [skfem.FacetBasis(vbasis.mesh, vbasis.elem, facets=facets[i:i + chunk], intorder=4)
+             for i in range(0, facets.size, chunk)]
+    area = float(sum(np.sum(fb.dx) for fb in parts))
     t = np.asarray(force, dtype=float) / area
 
     @skfem.LinearForm
     def form(v, w):
         return t[0] * v[0] + t[1] * v[1] + t[2] * v[2]
 
-    return form.assemble(fb), area
+    return sum(form.assemble(fb) for fb in parts), area
 
 
 @dataclass
