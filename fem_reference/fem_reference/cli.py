@@ -94,6 +94,11 @@ def cmd_run(args) -> int:
     scenes = _load_all(paths)
     roots = {s.name: _root_of(s.path, args.root) for s in scenes}
     only = set(args.load or [])
+    unknown = only - {l.name for s in scenes for l in s.loads}
+    if unknown:
+        print(f"error: --load {', '.join(sorted(unknown))}: no such load case in the given scenes",
+              file=sys.stderr)
+        return 2
     levels = LEVELS
     jobs = args.jobs or max(1, multiprocessing.cpu_count())
 

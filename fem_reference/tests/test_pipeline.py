@@ -152,6 +152,14 @@ def test_status_reports_a_stale_result(tiny_run, tmp_path, capsys):
         scene_path.write_text(original)
 
 
+def test_unknown_load_name_is_refused(tiny_run, capsys):
+    _, scene_path, _ = tiny_run
+    capsys.readouterr()
+    assert main(["run", str(scene_path), "--load", "nope"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--load nope" in err[0]
+
+
 def test_bad_scene_is_refused_with_exit_2(tmp_path, capsys):
     bad = REPO / "tests" / "fixtures" / "bad_scenes" / "poisson_half.toml"
     if not bad.exists():
