@@ -32,7 +32,7 @@ pub struct Interpolation {
     pub offsets: Vec<u32>,
     /// Key index of every entry (`contact_key` for the contact point).
     pub keys: Vec<u32>,
-    /// Weight of every entry (dimensionless).
+    /// Weight of every entry (dimensionless, `f64`; the update reads an `f32` copy).
     pub values: Vec<f64>,
     /// The key index of the contact point (= number of anchors).
     pub contact_key: usize,
@@ -43,6 +43,25 @@ pub struct Interpolation {
     /// `d_k^-p` (same layout as `values`), and whether the vertex is itself a key point.
     raw: Vec<f64>,
     exact: Vec<bool>,
+    /// The update's compact copy of `values` (see [`Interpolation::apply`]).
+    packed: Packed,
+}
+
+/// Rows per block of the packed layout.
+const BLOCK: usize = 8;
+
+/// The update's layout of the weights: per row group (rows sharing a key set), its keys once,
+/// and its rows in blocks of [`BLOCK`], each block holding its weights as `f32`, key by key
+/// (`BLOCK` weights per key, contiguous). The sum runs over the blocks in storage order, so it
+/// streams the weights once; accumulation is in `f64`.
+#[derive(Debug, Clone, Default, PartialEq)]
+struct Packed {
+    /// Per group: (first key in `keys`, number of keys, first row in `rows`, number of rows,
+    /// first weight in `weights`).
+    groups: Vec<[u32; 5]>,
+    keys: Vec<u32>,
+    rows: Vec<u32>,
+    weights: Vec<f32>,
 }
 
 impl Interpolation {
@@ -85,7 +104,19 @@ impl Interpolation {
         let values = vec![0.0; keys.len()];
         let raw = vec![0.0; keys.len()];
         let exact = vec![false; vertices.len()];
-        let mut me = Interpolation { weights, offsets, keys, values, contact_key: anchors.len(), groups, row_group, scale, raw, exact };
+        let mut me = Interpolation {
+            weights,
+            offsets,
+            keys,
+            values,
+            contact_key: anchors.len(),
+            groups,
+            row_group,
+            scale,
+            raw,
+            exact,
+            packed: Packed::default(),
+        };
         for g in 0..me.groups.len() {
             if !me.groups[g].dynamic {
                 me.fill_group(g, vertices, anchors, None);
@@ -110,7 +141,59 @@ impl Interpolation {
                 }
             }
         }
+        me.layout();
         me
+    }
+
+    /// Lays out the packed copy (group order, block structure) and fills it.
+    fn layout(&mut self) {
+        let mut p = Packed::default();
+        for grp in &self.groups {
+            let k = grp.keys.len() + usize::from(grp.dynamic);
+            let blocks = grp.rows.len().div_ceil(BLOCK);
+            p.groups.push([p.keys.len() as u32, k as u32, p.rows.len() as u32, grp.rows.len() as u32, p.weights.len() as u32]);
+            p.keys.extend(grp.keys.iter().map(|&x| x as u32));
+            if grp.dynamic {
+                p.keys.push(self.contact_key as u32);
+            }
+            p.rows.extend(grp.rows.iter().map(|&v| v as u32));
+            p.weights.resize(p.weights.len() + blocks * BLOCK * k, 0.0);
+        }
+        self.packed = p;
+        for g in 0..self.groups.len() {
+            self.pack_group(g);
+        }
+    }
+
+    /// Copies group `g`'s weights from the CSR rows into the packed `f32` blocks. Each row's
+    /// `f32` weights are corrected so that their sum is the nearest to the `f64` row's sum
+    /// (one for every non-empty row): the residual of rounding goes to the row's largest weight.
+    fn pack_group(&mut self, g: usize) {
+        let [_, k, rs, n, ws] = self.packed.groups[g];
+        let (k, rs, n, ws) = (k as usize, rs as usize, n as usize, ws as usize);
+        for i in 0..n {
+            let v = self.packed.rows[rs + i] as usize;
+            let start = self.offsets[v] as usize;
+            debug_assert_eq!(self.offsets[v + 1] as usize - start, k);
+            let row = &self.values[start..start + k];
+            let base = ws + (i / BLOCK) * BLOCK * k + i % BLOCK;
+            let mut sum32 = 0.0f64;
+            let mut largest = 0;
+            for (j, &w) in row.iter().enumerate() {
+                let w32 = w as f32;
+                self.packed.weights[base + j * BLOCK] = w32;
+                sum32 += f64::from(w32);
+                if w.abs() > row[largest].abs() {
+                    largest = j;
+                }
+            }
+            if k > 0 {
+                let target: f64 = row.iter().sum();
+                let slot = base + largest * BLOCK;
+                let fixed = (f64::from(self.packed.weights[slot]) + (target - sum32)) as f32;
+                self.packed.weights[slot] = fixed;
+            }
+        }
     }
 
     /// Recomputes the rows that may hold the contact: with the contact key at `contact` (m)
@@ -150,6 +233,7 @@ impl Interpolation {
                     values[n] = sa / sum;
                 }
             }
+            self.pack_dynamic();
             return;
         }
         for g in 0..self.groups.len() {
@@ -163,6 +247,15 @@ impl Interpolation {
             self.fill_rows(g, &with, vertices, anchors, Some(contact));
             self.fill_rows(g, &without, vertices, anchors, None);
             self.groups[g].rows = rows;
+        }
+        self.pack_dynamic();
+    }
+
+    fn pack_dynamic(&mut self) {
+        for g in 0..self.groups.len() {
+            if self.groups[g].dynamic {
+                self.pack_group(g);
+            }
         }
     }
 
@@ -218,41 +311,195 @@ impl Interpolation {
 
     /// `out[v] = sum_k w_vk key_values[k]` (m): the one sparse weighted sum of the update.
     ///
-    /// Panics if `out` has fewer entries than rows or a key is out of `key_values`.
+    /// It runs over the packed copy of the weights: per row group its keys once, then its rows
+    /// in blocks of 8 with `f32` weights stored key by key. Where the CPU has AVX2 and FMA
+    /// (detected at run time) the sum is in `f32` (key displacements rounded to `f32`, 8 rows
+    /// per vector, widened to `f64` on output); elsewhere it is in `f64` over the same `f32`
+    /// weights.
+    ///
+    /// Accuracy: zero and one are exact in `f32`, so a vertex at a key point takes its key's
+    /// value exactly. Each other weight carries a relative rounding of at most 2^-24 = 6e-8
+    /// (each row's `f32` weights are corrected to sum to one within one rounding of its largest
+    /// weight), and the `f32` sum of up to 16 terms adds a few 1e-8 more: a constant field is
+    /// reproduced to about 2e-7 relative, and the field is linear in `key_values` to the same
+    /// order (tests bound both at 1e-6). The `f64` weights behind it (`values`) are exact to
+    /// 1e-14.
+    ///
+    /// Panics if `out` has fewer entries than rows or `key_values` fewer than `contact_key + 1`.
     #[inline]
     pub fn apply(&self, key_values: &[Vector3<f64>], out: &mut [Vector3<f64>]) {
         let rows = self.offsets.len() - 1;
         assert!(out.len() >= rows);
         // Every key is at most `contact_key` by construction.
         assert!(key_values.len() > self.contact_key);
-        let (keys, values) = (&self.keys[..], &self.values[..]);
-        let mut a = 0usize;
-        for v in 0..rows {
-            let b = self.offsets[v + 1] as usize;
-            let (mut x, mut y, mut z) = (0.0, 0.0, 0.0);
-            for e in a..b {
-                // SAFETY: e < keys.len() = values.len() by construction of the CSR rows, and
-                // every key is at most contact_key < key_values.len() (checked above).
-                let (k, w) = unsafe { (*keys.get_unchecked(e) as usize, *values.get_unchecked(e)) };
-                let u = unsafe { key_values.get_unchecked(k) };
-                x += w * u.x;
-                y += w * u.y;
-                z += w * u.z;
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+                // SAFETY: the CPU has the features the function is compiled for (checked above).
+                unsafe { apply_avx2_fma(&self.packed, key_values, out) };
+                return;
             }
-            out[v] = Vector3::new(x, y, z);
-            a = b;
         }
+        apply_packed::<false>(&self.packed, key_values, out);
     }
 
-    /// Bytes the update reads from the weight structure (offsets, keys, values).
+    /// Bytes the update reads from the weight structure (the packed copy: group table, keys,
+    /// row indices, `f32` weights with their block padding).
     pub fn bytes(&self) -> usize {
-        self.offsets.len() * 4 + self.keys.len() * 4 + self.values.len() * 8
+        let p = &self.packed;
+        p.groups.len() * 20 + p.keys.len() * 4 + p.rows.len() * 4 + p.weights.len() * 4
     }
 
     /// The number of distinct key sets (row groups).
     pub fn groups(&self) -> usize {
         debug_assert_eq!(self.row_group.len(), self.offsets.len() - 1);
         self.groups.len()
+    }
+}
+
+/// [`apply_packed`] with AVX2 and FMA intrinsics, in `f32`: per block of 8 rows three
+/// `f32x8` accumulators (x, y, z); four blocks at a time so that twelve independent
+/// multiply-add chains hide the FMA latency. Key displacements are rounded to `f32` once per
+/// group and key; the sums are widened to `f64` on output.
+///
+/// # Safety
+/// The CPU must support AVX2 and FMA.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn apply_avx2_fma(p: &Packed, key_values: &[Vector3<f64>], out: &mut [Vector3<f64>]) {
+    use std::arch::x86_64::*;
+    const MAX_KEYS: usize = 64;
+    let wp = p.weights.as_ptr();
+    let mut u32s = [[0.0f32; 3]; MAX_KEYS];
+    let out_ptr = out.as_mut_ptr() as *mut f64;
+    for &[ks, k, rs, n, ws] in &p.groups {
+        let (ks, k, rs, n, ws) = (ks as usize, k as usize, rs as usize, n as usize, ws as usize);
+        let keys = &p.keys[ks..ks + k];
+        let rows = &p.rows[rs..rs + n];
+        if k == 0 {
+            for &v in rows {
+                out[v as usize] = Vector3::zeros();
+            }
+            continue;
+        }
+        if k > MAX_KEYS {
+            apply_group::<true>(p, [ks as u32, k as u32, rs as u32, n as u32, ws as u32], key_values, out);
+            continue;
+        }
+        for (j, &key) in keys.iter().enumerate() {
+            let u = key_values[key as usize];
+            u32s[j] = [u.x as f32, u.y as f32, u.z as f32];
+        }
+        let blocks = n.div_ceil(BLOCK);
+        assert!(ws + blocks * BLOCK * k <= p.weights.len());
+        let mut b = 0;
+        while b < blocks {
+            let m = (blocks - b).min(4);
+            let mut acc = [[_mm256_setzero_ps(); 3]; 4];
+            // SAFETY: weights of blocks b..b+m are in bounds (asserted above).
+            let w = wp.add(ws + b * BLOCK * k);
+            if m == 4 {
+                for j in 0..k {
+                    let u = u32s.get_unchecked(j);
+                    let (ux, uy, uz) = (_mm256_set1_ps(u[0]), _mm256_set1_ps(u[1]), _mm256_set1_ps(u[2]));
+                    for q in 0..4 {
+                        let wq = _mm256_loadu_ps(w.add(q * BLOCK * k + j * BLOCK));
+                        acc[q][0] = _mm256_fmadd_ps(wq, ux, acc[q][0]);
+                        acc[q][1] = _mm256_fmadd_ps(wq, uy, acc[q][1]);
+                        acc[q][2] = _mm256_fmadd_ps(wq, uz, acc[q][2]);
+                    }
+                }
+            } else {
+                for q in 0..m {
+                    // Even and odd keys in separate chains.
+                    let mut odd = [_mm256_setzero_ps(); 3];
+                    for j in 0..k {
+                        let u = u32s.get_unchecked(j);
+                        let wq = _mm256_loadu_ps(w.add(q * BLOCK * k + j * BLOCK));
+                        let a = if j % 2 == 0 { &mut acc[q] } else { &mut odd };
+                        a[0] = _mm256_fmadd_ps(wq, _mm256_set1_ps(u[0]), a[0]);
+                        a[1] = _mm256_fmadd_ps(wq, _mm256_set1_ps(u[1]), a[1]);
+                        a[2] = _mm256_fmadd_ps(wq, _mm256_set1_ps(u[2]), a[2]);
+                    }
+                    for c in 0..3 {
+                        acc[q][c] = _mm256_add_ps(acc[q][c], odd[c]);
+                    }
+                }
+            }
+            for q in 0..m {
+                // Transpose x, y, z of 8 rows to (x, y, z, 0) per row in registers: rows l and
+                // l + 4 share the 128-bit halves of r[l].
+                let [x, y, z] = acc[q];
+                let zero = _mm256_setzero_ps();
+                let (t0, t1) = (_mm256_unpacklo_ps(x, y), _mm256_unpackhi_ps(x, y));
+                let (t2, t3) = (_mm256_unpacklo_ps(z, zero), _mm256_unpackhi_ps(z, zero));
+                let r = [
+                    _mm256_shuffle_ps::<0x44>(t0, t2),
+                    _mm256_shuffle_ps::<0xEE>(t0, t2),
+                    _mm256_shuffle_ps::<0x44>(t1, t3),
+                    _mm256_shuffle_ps::<0xEE>(t1, t3),
+                ];
+                let first = (b + q) * BLOCK;
+                let count = (n - first).min(BLOCK);
+                let block_rows = rows.as_ptr().add(first);
+                for l in 0..count {
+                    let half = if l < 4 { _mm256_castps256_ps128(r[l]) } else { _mm256_extractf128_ps::<1>(r[l - 4]) };
+                    let d = _mm256_cvtps_pd(half);
+                    // SAFETY: every row index is below out.len() (checked by `apply`).
+                    let o = out_ptr.add(3 * *block_rows.add(l) as usize);
+                    _mm_storeu_pd(o, _mm256_castpd256_pd128(d));
+                    _mm_store_sd(o.add(2), _mm256_extractf128_pd::<1>(d));
+                }
+            }
+            b += m;
+        }
+    }
+}
+
+/// The packed sum (see [`Interpolation::apply`]) in `f64`; `FUSED` uses `mul_add` (only
+/// where FMA is available: elsewhere it is a library call).
+#[inline(always)]
+fn apply_packed<const FUSED: bool>(p: &Packed, key_values: &[Vector3<f64>], out: &mut [Vector3<f64>]) {
+    for &g in &p.groups {
+        apply_group::<FUSED>(p, g, key_values, out);
+    }
+}
+
+#[inline(always)]
+fn apply_group<const FUSED: bool>(p: &Packed, [ks, k, rs, n, ws]: [u32; 5], key_values: &[Vector3<f64>], out: &mut [Vector3<f64>]) {
+    let (ks, k, rs, n, ws) = (ks as usize, k as usize, rs as usize, n as usize, ws as usize);
+    let keys = &p.keys[ks..ks + k];
+    let rows = &p.rows[rs..rs + n];
+    if k == 0 {
+        // Rows without keys (clamped faces): zero displacement.
+        for &v in rows {
+            out[v as usize] = Vector3::zeros();
+        }
+        return;
+    }
+    let weights = &p.weights[ws..ws + n.div_ceil(BLOCK) * BLOCK * k];
+    for (b, block) in weights.chunks_exact(BLOCK * k).enumerate() {
+        let (mut x, mut y, mut z) = ([0.0f64; BLOCK], [0.0f64; BLOCK], [0.0f64; BLOCK]);
+        for (&key, w) in keys.iter().zip(block.chunks_exact(BLOCK)) {
+            let u = key_values[key as usize];
+            let w: &[f32; BLOCK] = w.try_into().expect("block");
+            for l in 0..BLOCK {
+                let wl = f64::from(w[l]);
+                if FUSED {
+                    x[l] = wl.mul_add(u.x, x[l]);
+                    y[l] = wl.mul_add(u.y, y[l]);
+                    z[l] = wl.mul_add(u.z, z[l]);
+                } else {
+                    x[l] += wl * u.x;
+                    y[l] += wl * u.y;
+                    z[l] += wl * u.z;
+                }
+            }
+        }
+        let first = b * BLOCK;
+        for (l, &v) in rows[first..(first + BLOCK).min(n)].iter().enumerate() {
+            out[v as usize] = Vector3::new(x[l], y[l], z[l]);
+        }
     }
 }
 
@@ -338,3 +585,4 @@ impl Polyharmonic {
         w.copy_from_slice(&sol.as_slice()[..k]);
     }
 }
+

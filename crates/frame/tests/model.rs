@@ -82,13 +82,15 @@ fn max_rel(a: &[Vector3<f64>], b: &[Vector3<f64>]) -> f64 {
 }
 
 /// Bound: where the reading is linear (fixed ends clamped, no probe-surface replacement) the
-/// field is linear in the force, `u(F1 + F2) = u(F1) + u(F2)` and `u(a F) = a u(F)`, to 1e-12
+/// field is linear in the force, `u(F1 + F2) = u(F1) + u(F2)` and `u(a F) = a u(F)`, to 1e-6
 /// relative, for summed, averaged and whole-frame skeletons; with the paper's fixed ends
 /// (eqs. 4-9, whose local axes follow the force) it is positively homogeneous,
-/// `u(a F) = a u(F)` for `a > 0`, to the same bound.
+/// `u(a F) = a u(F)` for `a > 0`, to the same bound. The frame solve is linear to `f64`
+/// rounding; the bound is the interpolation's `f32` sum (key values rounded to `f32`, relative
+/// 6e-8, sums of up to 16 terms; see `Interpolation::apply`).
 #[test]
 fn field_is_linear_in_the_force_where_the_reading_is_linear() {
-    const BOUND: f64 = 1e-12;
+    const BOUND: f64 = 1e-6;
     let (scene, mesh) = common::load("two_square_holes");
     let (f1, f2) = (Vector3::new(0.3, -0.2, -1.5), Vector3::new(-0.4, 0.5, -0.7));
     let point = Point2::new(0.046, 0.025);
@@ -126,8 +128,9 @@ fn mirrored(vertices: &[Point3<f64>], triangles: &[[usize; 3]], axis: usize, len
 
 /// The largest asymmetry (relative to the peak displacement) of the field of a centred
 /// contact over both mirror planes: the model built on the mirrored render mesh against the
-/// mirror image of the model on the original mesh.
-fn asymmetry(name: &str, options: Options) -> f64 {
+/// mirror image of the model on the original mesh. Returns (render-vertex field, skeleton
+/// nodes): the nodes are matched by position, before the interpolation.
+fn asymmetry(name: &str, options: Options) -> (f64, f64) {
     let (scene, mesh) = common::load(name);
     let size = scene.solid.size;
     let centre = Point2::new(0.5 * size.x, 0.5 * size.y);
@@ -135,7 +138,10 @@ fn asymmetry(name: &str, options: Options) -> f64 {
     let load = ProbeLoad::Depth(5e-4);
     let u = model.update(&ProbeState { point: centre, load }).unwrap().displacements.to_vec();
     let peak = u.iter().map(|x| x.norm()).fold(0.0, f64::max);
-    let mut worst: f64 = 0.0;
+    let nodes = model.node_displacements().to_vec();
+    let positions = model.skeleton().unwrap().positions.clone();
+    let node_peak = nodes.iter().map(|x| x.norm()).fold(0.0, f64::max);
+    let (mut worst, mut worst_node): (f64, f64) = (0.0, 0.0);
     for axis in [0, 1] {
         let (mv, mt) = mirrored(&mesh.vertices, &mesh.triangles, axis, size[axis]);
         let mut mirror = FrameSkeleton::new(&scene, &mv, &mt, options).unwrap();
@@ -145,32 +151,45 @@ fn asymmetry(name: &str, options: Options) -> f64 {
             m[axis] = -m[axis];
             worst = worst.max((m - b).norm() / peak);
         }
+        let mpos = &mirror.skeleton().unwrap().positions;
+        for (p, d) in positions.iter().zip(&nodes) {
+            let mut q = *p;
+            q[axis] = size[axis] - q[axis];
+            let j = (0..mpos.len()).min_by(|&i, &k| (mpos[i] - q).norm().total_cmp(&(mpos[k] - q).norm())).unwrap();
+            let mut m = *d;
+            m[axis] = -m[axis];
+            worst_node = worst_node.max((m - mirror.node_displacements()[j]).norm() / node_peak);
+        }
     }
-    worst
+    (worst, worst_node)
 }
 
 /// Bound: a centred contact on a mirror-symmetric scene gives a mirror-symmetric field (both
-/// mirror planes, see [`asymmetry`]) to 1e-9 of the peak displacement for `corrected`,
-/// `stiffness`, and `paper` without eq. 8's strain along the handed axis `Z = X x Y`. The
-/// literal `paper` keeps that strain and is measurably chiral (asymmetry above 1e-9): the
-/// right-hand rule of section 2.2 picks a side. (On round holes the `paper` variants use
-/// `R + t`: the literal `R - t` is refused there.)
+/// mirror planes, see [`asymmetry`]) for `corrected`, `stiffness`, and `paper` without eq. 8's
+/// strain along the handed axis `Z = X x Y`: the skeleton's node displacements to 1e-9 of
+/// their peak, the render-vertex field to 1e-6 of its peak. (The interpolation sums in `f32`,
+/// see `Interpolation::apply`: mirror vertices' weights, equal to `f64` rounding, can round to
+/// neighbouring `f32` values 6e-8 apart relative.) The literal `paper` keeps that strain and
+/// its nodes are measurably chiral (asymmetry above 1e-9): the right-hand rule of section 2.2
+/// picks a side. (On round holes the `paper` variants use `R + t`: the literal `R - t` is
+/// refused there.)
 #[test]
 fn centred_contact_gives_a_mirror_symmetric_field() {
-    const BOUND: f64 = 1e-9;
+    const NODES: f64 = 1e-9;
+    const FIELD: f64 = 1e-6;
     let achiral_paper = Options { fixed_end: FixedEnd::Paper { fibre: Fibre::Outer, out_of_plane: false }, ..Options::paper() };
     for name in ["box", "one_square_hole", "two_round_holes"] {
         // The literal arc offset is refused on the round-hole scenes (simple-hole condition).
         let offset = if name.contains("round") { ArcOffset::IntoMaterial } else { ArcOffset::Literal };
         let achiral_paper = Options { arc_offset: offset, ..achiral_paper };
         for (preset, options) in [("paper without Z strain", achiral_paper), ("corrected", Options::corrected()), ("stiffness", Options::stiffness())] {
-            let worst = asymmetry(name, options);
-            println!("{name} {preset}: asymmetry {worst:.1e} of the peak (bound {BOUND:.0e})");
-            assert!(worst <= BOUND, "{name} {preset}: {worst}");
+            let (field, nodes) = asymmetry(name, options);
+            println!("{name} {preset}: asymmetry {nodes:.1e} of the node peak (bound {NODES:.0e}), {field:.1e} of the field peak (bound {FIELD:.0e})");
+            assert!(nodes <= NODES && field <= FIELD, "{name} {preset}: {nodes} {field}");
         }
-        let literal = asymmetry(name, Options { arc_offset: offset, ..Options::paper() });
-        println!("{name} paper (literal, chiral): asymmetry {literal:.1e} of the peak");
-        assert!(literal > BOUND, "{name}: the literal reading's chirality vanished ({literal})");
+        let (_, literal) = asymmetry(name, Options { arc_offset: offset, ..Options::paper() });
+        println!("{name} paper (literal, chiral): node asymmetry {literal:.1e} of the peak");
+        assert!(literal > NODES, "{name}: the literal reading's chirality vanished ({literal})");
     }
 }
 

@@ -62,7 +62,8 @@ proptest! {
 
     /// On the box, for any contact on the top face (footprint inside it) and any force: the
     /// field is finite, clamped vertices do not move, and (fixed ends clamped, no
-    /// probe-surface replacement) the field scales linearly with the force, to 1e-12.
+    /// probe-surface replacement) the field scales linearly with the force, to 1e-6 of the peak
+    /// (the interpolation sums in `f32`, see `Interpolation::apply`).
     #[test]
     fn any_contact_gives_a_finite_linear_field(
         x in 0.006..0.094f64, y in 0.006..0.054f64,
@@ -88,7 +89,7 @@ proptest! {
                 if m.on_clamped_face(v) {
                     prop_assert_eq!(u1[v], Vector3::zeros());
                 }
-                prop_assert!((u2[v] - u1[v] * scale).norm() <= 1e-12 * peak * scale);
+                prop_assert!((u2[v] - u1[v] * scale).norm() <= 1e-6 * peak * scale);
             }
             Ok(())
         })?;

@@ -60,9 +60,13 @@ fn detector_agrees_with_scene_anchors() {
     }
 }
 
-/// Bound: the interpolation reproduces key-point values at key points and constant fields at
-/// every vertex to 1e-14 relative (rows sum to one); the polyharmonic weights also reproduce
-/// affine fields to 1e-12 relative. Vertices on clamped faces have empty rows.
+/// Bound: the interpolation reproduces key-point values at key points to 1e-14 relative (the
+/// one-hot rows of key points are exact in `f32`), and constant fields at every vertex to 1e-6
+/// relative; the polyharmonic weights also reproduce affine fields to 1e-6 relative. The
+/// update's weights are `f32` (see `Interpolation::apply`): each carries a relative rounding
+/// of at most 6e-8 and each row's sum is corrected to one within one rounding of its largest
+/// weight, so about 1e-7 is expected; the `f64` weights behind them are exact to 1e-14.
+/// Vertices on clamped faces have empty rows.
 #[test]
 fn interpolation_reproduces_key_values_and_constant_fields() {
     for weights in [Weights::InverseDistance { power: 2.0 }, Weights::InverseDistance { power: 1.0 }, Weights::Polyharmonic] {
@@ -97,8 +101,8 @@ fn interpolation_reproduces_key_values_and_constant_fields() {
                     worst_const = worst_const.max((out[v] - c).norm() / c.norm());
                 }
             }
-            println!("{name} {weights:?}: key-point error {worst_key:.1e}, constant-field error {worst_const:.1e} (bound 1e-14)");
-            assert!(worst_key <= 1e-14 && worst_const <= 1e-14, "{name} {weights:?}");
+            println!("{name} {weights:?}: key-point error {worst_key:.1e}, constant-field error {worst_const:.1e} (bounds 1e-14, 1e-6)");
+            assert!(worst_key <= 1e-14 && worst_const <= 1e-6, "{name} {weights:?}");
             if weights == Weights::Polyharmonic {
                 let g = nalgebra::Matrix3::new(0.3, -0.1, 0.2, 0.05, 0.4, -0.2, 0.1, 0.0, 0.25);
                 let field = |p: &nalgebra::Point3<f64>| g * p.coords + c;
@@ -109,8 +113,8 @@ fn interpolation_reproduces_key_values_and_constant_fields() {
                     .filter(|&v| !model.on_clamped_face(v))
                     .map(|v| (out[v] - field(&mesh.vertices[v])).norm() / scale)
                     .fold(0.0, f64::max);
-                println!("{name} polyharmonic: affine-field error {worst:.1e} (bound 1e-12)");
-                assert!(worst <= 1e-12, "{name}: {worst}");
+                println!("{name} polyharmonic: affine-field error {worst:.1e} (bound 1e-6)");
+                assert!(worst <= 1e-6, "{name}: {worst}");
             }
         }
     }
