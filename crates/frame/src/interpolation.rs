@@ -395,34 +395,35 @@ unsafe fn apply_avx2_fma(p: &Packed, key_values: &[Vector3<f64>], out: &mut [Vec
         let mut b = 0;
         while b < blocks {
             let m = (blocks - b).min(4);
-            let mut acc = [[_mm256_setzero_ps(); 3]; 4];
             // SAFETY: weights of blocks b..b+m are in bounds (asserted above).
             let w = wp.add(ws + b * BLOCK * k);
-            if m == 4 {
-                for j in 0..k {
-                    let u = u32s.get_unchecked(j);
-                    let (ux, uy, uz) = (_mm256_set1_ps(u[0]), _mm256_set1_ps(u[1]), _mm256_set1_ps(u[2]));
-                    for q in 0..4 {
-                        let wq = _mm256_loadu_ps(w.add(q * BLOCK * k + j * BLOCK));
-                        acc[q][0] = _mm256_fmadd_ps(wq, ux, acc[q][0]);
-                        acc[q][1] = _mm256_fmadd_ps(wq, uy, acc[q][1]);
-                        acc[q][2] = _mm256_fmadd_ps(wq, uz, acc[q][2]);
+            let mut acc = [[_mm256_setzero_ps(); 3]; 4];
+            match m {
+                4 => blocks_fma::<4>(w, k, &u32s, &mut acc),
+                3 => blocks_fma::<3>(w, k, &u32s, &mut acc),
+                2 => blocks_fma::<2>(w, k, &u32s, &mut acc),
+                _ => {
+                    // One block: even and odd keys in separate chains.
+                    let (mut e, mut o) = ([_mm256_setzero_ps(); 3], [_mm256_setzero_ps(); 3]);
+                    let mut j = 0;
+                    while j + 1 < k {
+                        let (u, v) = (u32s.get_unchecked(j), u32s.get_unchecked(j + 1));
+                        let (w0, w1) = (_mm256_loadu_ps(w.add(j * BLOCK)), _mm256_loadu_ps(w.add((j + 1) * BLOCK)));
+                        for c in 0..3 {
+                            e[c] = _mm256_fmadd_ps(w0, _mm256_set1_ps(u[c]), e[c]);
+                            o[c] = _mm256_fmadd_ps(w1, _mm256_set1_ps(v[c]), o[c]);
+                        }
+                        j += 2;
                     }
-                }
-            } else {
-                for q in 0..m {
-                    // Even and odd keys in separate chains.
-                    let mut odd = [_mm256_setzero_ps(); 3];
-                    for j in 0..k {
+                    if j < k {
                         let u = u32s.get_unchecked(j);
-                        let wq = _mm256_loadu_ps(w.add(q * BLOCK * k + j * BLOCK));
-                        let a = if j % 2 == 0 { &mut acc[q] } else { &mut odd };
-                        a[0] = _mm256_fmadd_ps(wq, _mm256_set1_ps(u[0]), a[0]);
-                        a[1] = _mm256_fmadd_ps(wq, _mm256_set1_ps(u[1]), a[1]);
-                        a[2] = _mm256_fmadd_ps(wq, _mm256_set1_ps(u[2]), a[2]);
+                        let w0 = _mm256_loadu_ps(w.add(j * BLOCK));
+                        for c in 0..3 {
+                            e[c] = _mm256_fmadd_ps(w0, _mm256_set1_ps(u[c]), e[c]);
+                        }
                     }
                     for c in 0..3 {
-                        acc[q][c] = _mm256_add_ps(acc[q][c], odd[c]);
+                        acc[0][c] = _mm256_add_ps(e[c], o[c]);
                     }
                 }
             }
@@ -442,6 +443,29 @@ unsafe fn apply_avx2_fma(p: &Packed, key_values: &[Vector3<f64>], out: &mut [Vec
                 let first = (b + q) * BLOCK;
                 let count = (n - first).min(BLOCK);
                 let block_rows = rows.as_ptr().add(first);
+                // Rows ascend within a group: 8 rows spanning 8 indices are consecutive
+                // vertices, written as 6 contiguous f64x4 stores (x0 y0 z0 x1 | y1 z1 x2 y2 | ...).
+                if count == BLOCK && *block_rows.add(BLOCK - 1) - *block_rows == (BLOCK - 1) as u32 {
+                    // SAFETY: the 8 rows are below out.len() (checked by `apply`).
+                    let o = out_ptr.add(3 * *block_rows as usize);
+                    for h in 0..2 {
+                        let (xa, ya, za) = if h == 0 {
+                            (_mm256_castps256_ps128(x), _mm256_castps256_ps128(y), _mm256_castps256_ps128(z))
+                        } else {
+                            (_mm256_extractf128_ps::<1>(x), _mm256_extractf128_ps::<1>(y), _mm256_extractf128_ps::<1>(z))
+                        };
+                        let (a, bb, c) = (_mm256_cvtps_pd(xa), _mm256_cvtps_pd(ya), _mm256_cvtps_pd(za));
+                        let t0 = _mm256_unpacklo_pd(a, bb); // x0 y0 | x2 y2
+                        let t1 = _mm256_unpackhi_pd(a, bb); // x1 y1 | x3 y3
+                        let u = _mm256_unpacklo_pd(c, t1); // z0 x1 | z2 x3
+                        let w = _mm256_unpackhi_pd(t1, c); // y1 z1 | y3 z3
+                        let oh = o.add(12 * h);
+                        _mm256_storeu_pd(oh, _mm256_permute2f128_pd::<0x20>(t0, u));
+                        _mm256_storeu_pd(oh.add(4), _mm256_permute2f128_pd::<0x30>(w, t0));
+                        _mm256_storeu_pd(oh.add(8), _mm256_permute2f128_pd::<0x31>(u, w));
+                    }
+                    continue;
+                }
                 for l in 0..count {
                     let half = if l < 4 { _mm256_castps256_ps128(r[l]) } else { _mm256_extractf128_ps::<1>(r[l - 4]) };
                     let d = _mm256_cvtps_pd(half);
@@ -454,6 +478,30 @@ unsafe fn apply_avx2_fma(p: &Packed, key_values: &[Vector3<f64>], out: &mut [Vec
             b += m;
         }
     }
+}
+
+/// `M` consecutive blocks of 8 rows and `k` keys from the weights at `w`: `3 M` independent
+/// multiply-add chains.
+///
+/// # Safety
+/// AVX2 and FMA; `M * BLOCK * k` weights readable at `w`; `u` holds `k` keys.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+#[inline]
+unsafe fn blocks_fma<const M: usize>(w: *const f32, k: usize, u: &[[f32; 3]], acc: &mut [[std::arch::x86_64::__m256; 3]; 4]) {
+    use std::arch::x86_64::*;
+    let mut a = [[_mm256_setzero_ps(); 3]; M];
+    for j in 0..k {
+        let uj = u.get_unchecked(j);
+        let (ux, uy, uz) = (_mm256_set1_ps(uj[0]), _mm256_set1_ps(uj[1]), _mm256_set1_ps(uj[2]));
+        for q in 0..M {
+            let wq = _mm256_loadu_ps(w.add(q * BLOCK * k + j * BLOCK));
+            a[q][0] = _mm256_fmadd_ps(wq, ux, a[q][0]);
+            a[q][1] = _mm256_fmadd_ps(wq, uy, a[q][1]);
+            a[q][2] = _mm256_fmadd_ps(wq, uz, a[q][2]);
+        }
+    }
+    acc[..M].copy_from_slice(&a);
 }
 
 /// The packed sum (see [`Interpolation::apply`]) in `f64`; `FUSED` uses `mul_add` (only
@@ -586,3 +634,35 @@ impl Polyharmonic {
     }
 }
 
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Bound: the packed sum, on the run-time-selected path and on the portable `f64` path,
+    /// agrees with the `f64` CSR sum to 1e-6 relative (the `f32` weights, see
+    /// [`Interpolation::apply`]); groups of 1 to 5 blocks, a partial block, an empty row.
+    #[test]
+    fn packed_paths_match_the_csr_sum() {
+        let anchors: Vec<Point3<f64>> = (0..7).map(|i| Point3::new(i as f64 * 0.013, (i * i) as f64 * 0.002, 0.01 * (i % 3) as f64)).collect();
+        let n = 83;
+        let vertices: Vec<Point3<f64>> = (0..n).map(|v| Point3::new((v as f64 * 0.37).sin() * 0.05, (v as f64 * 0.11).cos() * 0.04, v as f64 * 1e-4)).collect();
+        let vertex_keys: Vec<Vec<usize>> = (0..n).map(|v| if v == 5 { vec![] } else if v < 40 { vec![0, 1, 2, 3, 4, 5, 6] } else { vec![1, 3, 5] }).collect();
+        let interp = Interpolation::new(&vertices, &anchors, &vertex_keys, &vec![false; n], Weights::InverseDistance { power: 2.0 }, 0.1);
+        let values: Vec<Vector3<f64>> = (0..8).map(|k| Vector3::new(1.0 + k as f64, -0.5 * k as f64, 0.25 + (k * k) as f64)).collect();
+        let mut fast = vec![Vector3::repeat(9.0); n];
+        let mut portable = vec![Vector3::repeat(9.0); n];
+        interp.apply(&values, &mut fast);
+        apply_packed::<false>(&interp.packed, &values, &mut portable);
+        let scale = values.iter().map(|u| u.norm()).fold(0.0, f64::max);
+        let mut worst: f64 = 0.0;
+        for v in 0..n {
+            let (keys, w) = interp.row(v);
+            let exact = keys.iter().zip(w).fold(Vector3::zeros(), |s, (&k, &w)| s + values[k as usize] * w);
+            worst = worst.max((fast[v] - exact).norm() / scale).max((portable[v] - exact).norm() / scale);
+        }
+        assert_eq!(fast[5], Vector3::zeros());
+        println!("packed vs CSR: {worst:.1e} (bound 1e-6)");
+        assert!(worst <= 1e-6, "{worst}");
+    }
+}
