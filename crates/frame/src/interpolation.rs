@@ -62,6 +62,9 @@ struct Packed {
     keys: Vec<u32>,
     rows: Vec<u32>,
     weights: Vec<f32>,
+    /// Per vertex, the index in `weights` of its first weight (the others follow every
+    /// `BLOCK` entries).
+    base: Vec<u32>,
 }
 
 impl Interpolation {
@@ -157,6 +160,11 @@ impl Interpolation {
                 p.keys.push(self.contact_key as u32);
             }
             p.rows.extend(grp.rows.iter().map(|&v| v as u32));
+            let ws = p.weights.len();
+            p.base.resize(self.row_group.len(), 0);
+            for (i, &v) in grp.rows.iter().enumerate() {
+                p.base[v] = (ws + (i / BLOCK) * BLOCK * k + i % BLOCK) as u32;
+            }
             p.weights.resize(p.weights.len() + blocks * BLOCK * k, 0.0);
         }
         self.packed = p;
@@ -169,30 +177,13 @@ impl Interpolation {
     /// `f32` weights are corrected so that their sum is the nearest to the `f64` row's sum
     /// (one for every non-empty row): the residual of rounding goes to the row's largest weight.
     fn pack_group(&mut self, g: usize) {
-        let [_, k, rs, n, ws] = self.packed.groups[g];
-        let (k, rs, n, ws) = (k as usize, rs as usize, n as usize, ws as usize);
+        let [_, k, rs, n, _] = self.packed.groups[g];
+        let (k, rs, n) = (k as usize, rs as usize, n as usize);
         for i in 0..n {
             let v = self.packed.rows[rs + i] as usize;
             let start = self.offsets[v] as usize;
             debug_assert_eq!(self.offsets[v + 1] as usize - start, k);
-            let row = &self.values[start..start + k];
-            let base = ws + (i / BLOCK) * BLOCK * k + i % BLOCK;
-            let mut sum32 = 0.0f64;
-            let mut largest = 0;
-            for (j, &w) in row.iter().enumerate() {
-                let w32 = w as f32;
-                self.packed.weights[base + j * BLOCK] = w32;
-                sum32 += f64::from(w32);
-                if w.abs() > row[largest].abs() {
-                    largest = j;
-                }
-            }
-            if k > 0 {
-                let target: f64 = row.iter().sum();
-                let slot = base + largest * BLOCK;
-                let fixed = (f64::from(self.packed.weights[slot]) + (target - sum32)) as f32;
-                self.packed.weights[slot] = fixed;
-            }
+            store_row(&mut self.packed.weights, self.packed.base[v] as usize, &self.values[start..start + k]);
         }
     }
 
@@ -212,28 +203,30 @@ impl Interpolation {
                     let raw = &self.raw[start..start + n];
                     let values = &mut self.values[start..start + n + 1];
                     if !touched[v] || self.exact[v] {
-                        let sum: f64 = raw.iter().sum();
+                        let inv = 1.0 / raw.iter().sum::<f64>();
                         for i in 0..n {
-                            values[i] = raw[i] / sum;
+                            values[i] = raw[i] * inv;
                         }
                         values[n] = 0.0;
+                        store_row(&mut self.packed.weights, self.packed.base[v] as usize, values);
                         continue;
                     }
                     let d2 = (contact - vertices[v]).norm_squared();
                     if d2 <= tol2 {
                         values.iter_mut().for_each(|x| *x = 0.0);
                         values[n] = 1.0;
+                        store_row(&mut self.packed.weights, self.packed.base[v] as usize, values);
                         continue;
                     }
                     let sa = inverse_power(d2, power);
-                    let sum = raw.iter().sum::<f64>() + sa;
+                    let inv = 1.0 / (raw.iter().sum::<f64>() + sa);
                     for i in 0..n {
-                        values[i] = raw[i] / sum;
+                        values[i] = raw[i] * inv;
                     }
-                    values[n] = sa / sum;
+                    values[n] = sa * inv;
+                    store_row(&mut self.packed.weights, self.packed.base[v] as usize, values);
                 }
             }
-            self.pack_dynamic();
             return;
         }
         for g in 0..self.groups.len() {
@@ -549,6 +542,30 @@ fn apply_group<const FUSED: bool>(p: &Packed, [ks, k, rs, n, ws]: [u32; 5], key_
             out[v as usize] = Vector3::new(x[l], y[l], z[l]);
         }
     }
+}
+
+/// Stores the `f64` weights `row` as `f32` at `base`, `base + BLOCK`, ...; the `f32` weights
+/// are corrected so that their sum is the nearest to the `f64` row's sum (one for every
+/// non-empty row): the residual of rounding goes to the row's largest weight.
+#[inline]
+fn store_row(weights: &mut [f32], base: usize, row: &[f64]) {
+    if row.is_empty() {
+        return;
+    }
+    let slots = &mut weights[base..base + (row.len() - 1) * BLOCK + 1];
+    let (mut sum32, mut target, mut largest, mut big) = (0.0f64, 0.0f64, 0, -1.0f64);
+    for (j, &w) in row.iter().enumerate() {
+        let w32 = w as f32;
+        slots[j * BLOCK] = w32;
+        sum32 += f64::from(w32);
+        target += w;
+        if w.abs() > big {
+            big = w.abs();
+            largest = j;
+        }
+    }
+    let slot = largest * BLOCK;
+    slots[slot] = (f64::from(slots[slot]) + (target - sum32)) as f32;
 }
 
 /// `d^-p` from the squared distance `d2` (m^2), without a square root for `p = 2`.
