@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import math
 import os
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -20,31 +21,11 @@ from fem_reference.loads import disc_facets, indent, traction_load
 from fem_reference.meshing import MeshSizes, gmsh_session, render_mesh, volume_mesh
 from fem_reference.mesh import mesh_from_gmsh
 from fem_reference.pipeline import grid_convergence_index, observed_order, solid_of
-from fem_reference.scene import parse_scene
+from fem_reference.scene import load_scene
 from fem_reference.probe import PointLocator
 
 E, NU = 3.0e6, 0.47
-SCENE = parse_scene(b"""schema = 1
-[solid]
-size = [0.04, 0.02, 0.03]
-min_wall = 0.005
-[[solid.holes]]
-shape = "round"
-center = [0.02, 0.013]
-radius = 0.006
-[material]
-young = 3.0e6
-poisson = 0.47
-[probe]
-radius = 0.004
-[render]
-vertices = 400
-[[loads]]
-name = "press"
-kind = "force"
-point = [0.02, 0.01]
-force = [0.0, 0.0, -0.5]
-""", "core.toml")
+SCENE = load_scene(Path(__file__).resolve().parents[2] / "tests" / "fixtures" / "good_scenes" / "tiny.toml")
 SOLID = solid_of(SCENE)
 BOX = SolidGeometry((0.02, 0.02, 0.02), ())
 

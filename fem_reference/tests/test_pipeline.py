@@ -18,46 +18,8 @@ from fem_reference.scene import load_scene
 
 REPO = Path(__file__).resolve().parents[2]
 
-TINY = """schema = 1
-description = "A small coarse block with one round hole, for the pipeline's own tests"
-
-[solid]
-size = [0.04, 0.02, 0.03]
-min_wall = 0.005
-
-[[solid.holes]]
-shape = "round"
-center = [0.02, 0.013]
-radius = 0.006
-
-[material]
-young = 3.0e6
-poisson = 0.47
-
-[probe]
-radius = 0.004
-
-[render]
-vertices = 400
-
-[reference]
-h_probe = 0.002
-h_wall = 0.003
-h_max = 0.006
-grading = 0.5
-
-[[loads]]
-name = "press"
-kind = "force"
-point = [0.02, 0.01]
-force = [0.0, 0.0, -0.5]
-
-[[loads]]
-name = "poke"
-kind = "indent"
-point = [0.02, 0.01]
-depths = [0.0002, 0.0004]
-"""
+#: A small coarse block with one round hole, shared with test_core.py.
+TINY = (REPO / "tests" / "fixtures" / "good_scenes" / "tiny.toml").read_text()
 
 
 @pytest.fixture(scope="module")
