@@ -88,18 +88,25 @@ class MeshSizes:
         return MeshSizes(self.h_probe * s, self.h_wall * s, self.h_max * s, self.grading)
 
 
-def _line_refinement(f, curves, h_min: float, h_max: float, growth: float) -> int:
-    """A size field ``h_min`` on ``curves`` growing at ``growth`` (m/m) up to ``h_max``."""
+def _refinement(f, what: str, entities, h_min: float, h_max: float, dist_max: float,
+                sampling: int) -> int:
+    """A size field ``h_min`` (m) on the ``what`` (``"CurvesList"`` or ``"SurfacesList"``)
+    ``entities``, growing linearly with the distance to ``h_max`` at ``dist_max`` (m)."""
     d = f.add("Distance")
-    f.setNumbers(d, "CurvesList", curves)
-    f.setNumber(d, "Sampling", 400)
+    f.setNumbers(d, what, entities)
+    f.setNumber(d, "Sampling", sampling)
     t = f.add("Threshold")
     f.setNumber(t, "InField", d)
     f.setNumber(t, "SizeMin", h_min)
     f.setNumber(t, "SizeMax", h_max)
     f.setNumber(t, "DistMin", 0.0)
-    f.setNumber(t, "DistMax", (h_max - h_min) / growth)
+    f.setNumber(t, "DistMax", dist_max)
     return t
+
+
+def _line_refinement(f, curves, h_min: float, h_max: float, growth: float) -> int:
+    """A size field ``h_min`` on ``curves`` growing at ``growth`` (m/m) up to ``h_max``."""
+    return _refinement(f, "CurvesList", curves, h_min, h_max, (h_max - h_min) / growth, 400)
 
 
 def volume_mesh(solid: SolidGeometry, point: tuple[float, float], radius: float,
@@ -127,16 +134,9 @@ def volume_mesh(solid: SolidGeometry, point: tuple[float, float], radius: float,
         f.setNumber(ball, "ZCenter", Lz)
         fields.append(ball)
 
-        dist = f.add("Distance")
-        f.setNumbers(dist, "SurfacesList", [disc])
-        f.setNumber(dist, "Sampling", 60)
-        thr = f.add("Threshold")
-        f.setNumber(thr, "InField", dist)
-        f.setNumber(thr, "SizeMin", sizes.h_probe)
-        f.setNumber(thr, "SizeMax", sizes.h_max)
-        f.setNumber(thr, "DistMin", 0.0)
-        f.setNumber(thr, "DistMax", (sizes.h_max - sizes.h_probe) / sizes.grading)
-        fields.append(thr)
+        # h = h_probe + grading * distance from the disc
+        fields.append(_refinement(f, "SurfacesList", [disc], sizes.h_probe, sizes.h_max,
+                                  (sizes.h_max - sizes.h_probe) / sizes.grading, 60))
 
         # the traction jumps at the disc's rim: refine a thin torus around it
         Ly = solid.size[1]
@@ -172,18 +172,9 @@ def volume_mesh(solid: SolidGeometry, point: tuple[float, float], radius: float,
                                            sizes.h_max, EDGE_GRADING))
 
         walls = [s for s, name in groups.items() if name.startswith("hole")]
-        # (the Threshold below grows linearly from the disc: h = h_probe + grading * distance)
         if walls:
-            dw = f.add("Distance")
-            f.setNumbers(dw, "SurfacesList", walls)
-            f.setNumber(dw, "Sampling", 40)
-            tw = f.add("Threshold")
-            f.setNumber(tw, "InField", dw)
-            f.setNumber(tw, "SizeMin", sizes.h_wall)
-            f.setNumber(tw, "SizeMax", sizes.h_max)
-            f.setNumber(tw, "DistMin", 0.0)
-            f.setNumber(tw, "DistMax", 2.0 * min_wall)
-            fields.append(tw)
+            fields.append(_refinement(f, "SurfacesList", walls, sizes.h_wall, sizes.h_max,
+                                      2.0 * min_wall, 40))
 
         fmin = f.add("Min")
         f.setNumbers(fmin, "FieldsList", fields)
