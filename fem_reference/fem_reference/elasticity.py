@@ -413,6 +413,116 @@ class CholeskySolver:
         self._pardiso.free_memory(everything=True)
 
 
+class CondensedCholesky:
+    r"""A sparse Cholesky factorisation of :math:`K_{ff}` that also condenses it onto a few
+    free DOFs :math:`c` (MKL PARDISO's Schur-complement mode, ``iparm[35] = 2``).
+
+    With the remaining free DOFs :math:`i`, PARDISO eliminates :math:`i` first and returns the
+    dense Schur complement
+
+    .. math:: S = K_{cc} - K_{ci} K_{ii}^{-1} K_{ic} \quad (\mathrm{N/m}),
+
+    the stiffness seen at the DOFs :math:`c` when the others carry no load. Its partial factor
+    then solves the full system for any :math:`u_c`: :meth:`expand` returns
+    :math:`u_i = K_{ii}^{-1}(f_i - K_{ic} u_c)` by PARDISO's forward (331), diagonal (332) and
+    backward (333) substitution phases with :math:`u_c` put in between. A contact problem on
+    the DOFs :math:`c` is thereby a dense problem of their size, solved for every active set
+    and depth with one factorisation, where :class:`CholeskySolver` refactors per active set.
+    """
+
+    method = ("sparse Cholesky (MKL PARDISO via pypardiso), nested-dissection ordering, "
+              "Schur complement on the contact candidates")
+
+    def __init__(self, K: sp.csr_matrix, fixed: np.ndarray, condensed: np.ndarray):
+        import ctypes
+
+        import pypardiso
+
+        t0 = time.perf_counter()
+        self.n = K.shape[0]
+        self.K = K
+        self.fixed, self.free, self.Kff, self.Kfc = _free_blocks(K, fixed)
+        condensed = np.asarray(condensed, dtype=np.int64)
+        pos = _positions_in(self.free, condensed)
+        if np.unique(pos).size != pos.size:
+            raise ValueError("condensed DOFs must be distinct")
+        order = np.argsort(pos)
+        #: The condensed DOFs in the order of :attr:`S` (ascending DOF number).
+        self.dofs = condensed[order]
+        self._pos = pos[order]
+        upper = sp.triu(self.Kff, format="csr")
+        upper.sort_indices()
+        self._upper = upper
+        self._ia = upper.indptr.astype(np.int32) + 1  # PARDISO's default one-based indexing
+        self._ja = upper.indices.astype(np.int32) + 1
+        nf = upper.shape[0]
+        self._perm = np.zeros(nf, dtype=np.int32)
+        self._perm[self._pos] = 1  # the rows of the Schur complement
+        self._ct = ctypes
+        self._lib = pypardiso.PyPardisoSolver(mtype=2)  # finds and loads mkl_rt
+        self._pt = np.zeros(64, dtype=np.int64)
+        self._iparm = np.zeros(64, dtype=np.int32)
+        self._lib.libmkl.pardisoinit(self._pt.ctypes.data_as(ctypes.c_void_p),
+                                     ctypes.byref(ctypes.c_int32(2)),
+                                     self._iparm.ctypes.data_as(ctypes.c_void_p))
+        self._iparm[35] = 2  # Schur complement and partial factorisation
+        ns = self._pos.size
+        S = np.zeros(max(ns * ns, 1))
+        self._call(11, np.zeros(nf), S)
+        self._call(22, np.zeros(nf), S)
+        #: The Schur complement (N/m), dense, rows and columns in the order of :attr:`dofs`.
+        self.S = S[:ns * ns].reshape(ns, ns)
+        self.factorisations = 1
+        self.setup_seconds = time.perf_counter() - t0
+
+    def _call(self, phase: int, b: np.ndarray, x: np.ndarray) -> None:
+        ct = self._ct
+        P = ct.POINTER
+        err = ct.c_int32(0)
+        self._lib._mkl_pardiso(
+            self._pt.ctypes.data_as(P(ct.c_int64)), ct.byref(ct.c_int32(1)), ct.byref(ct.c_int32(1)),
+            ct.byref(ct.c_int32(2)), ct.byref(ct.c_int32(phase)), ct.byref(ct.c_int32(self._upper.shape[0])),
+            self._upper.data.ctypes.data_as(P(ct.c_double)), self._ia.ctypes.data_as(P(ct.c_int32)),
+            self._ja.ctypes.data_as(P(ct.c_int32)), self._perm.ctypes.data_as(P(ct.c_int32)),
+            ct.byref(ct.c_int32(1)), self._iparm.ctypes.data_as(P(ct.c_int32)), ct.byref(ct.c_int32(0)),
+            b.ctypes.data_as(P(ct.c_double)), x.ctypes.data_as(P(ct.c_double)), ct.byref(err))
+        if err.value != 0:
+            raise SolverError(f"PARDISO phase {phase} failed with error {err.value}")
+
+    def expand(self, u_c: np.ndarray, f: np.ndarray | None = None) -> tuple[np.ndarray, SolveInfo]:
+        """The full solution ``u`` (m) with ``u[dofs] = u_c``, the fixed DOFs at zero and the
+        load ``f`` (N, full length; default none) on the other free DOFs, and its cost.
+
+        The residual checked is that of the rows of the non-condensed free DOFs; the rows of
+        :attr:`dofs` carry the reaction ``(K u)[dofs]``."""
+        t0 = time.perf_counter()
+        nf = self.free.size
+        b = np.zeros(nf) if f is None else np.ascontiguousarray(f[self.free], dtype=float)
+        y = np.zeros(nf)
+        self._call(331, b.copy(), y)
+        z = np.zeros(nf)
+        self._call(332, y, z)
+        z[self._pos] = u_c
+        x = np.zeros(nf)
+        self._call(333, z, x)
+        x[self._pos] = u_c  # exact by construction; set against round-off in the last phase
+        keep = np.ones(nf, dtype=bool)
+        keep[self._pos] = False
+        r = (b - self.Kff @ x)[keep]
+        scale = np.linalg.norm((self.Kff[:, self._pos] @ u_c)[keep]) + np.linalg.norm(b[keep])
+        res = float(np.linalg.norm(r) / scale) if scale > 0 else 0.0
+        info = SolveInfo(setup_seconds=0.0, residual=res, solve_seconds=time.perf_counter() - t0)
+        if not np.isfinite(res) or res > 1e-8:
+            raise SolverError(f"condensed Cholesky expansion left relative residual {res:.2e}")
+        u = np.zeros(self.n)
+        u[self.free] = x
+        return u, info
+
+    def release(self):
+        """Free PARDISO's factor memory."""
+        self._call(-1, np.zeros(1), np.zeros(1))
+
+
 def direct_solver_available() -> bool:
     """Whether MKL PARDISO can be loaded (``pypardiso`` and the ``mkl`` runtime)."""
     try:
@@ -428,12 +538,29 @@ def direct_solver_available() -> bool:
 SOLVERS = ("cholesky", "amg")
 
 
+def solver_kind(kind: str | None = None) -> str:
+    """``kind`` if given, else ``$SKELBENCH_SOLVER``, else ``"cholesky"`` where MKL is available
+    and ``"amg"`` otherwise."""
+    return kind or os.environ.get("SKELBENCH_SOLVER") or ("cholesky" if direct_solver_available() else "amg")
+
+
 def make_solver(K: sp.csr_matrix, near_null: np.ndarray, fixed: np.ndarray, kind: str | None = None):
     """The constrained solver of ``kind`` (``"cholesky"`` or ``"amg"``); by default
     ``$SKELBENCH_SOLVER``, else ``"cholesky"`` where MKL is available and ``"amg"`` otherwise."""
-    kind = kind or os.environ.get("SKELBENCH_SOLVER") or ("cholesky" if direct_solver_available() else "amg")
+    kind = solver_kind(kind)
     if kind == "cholesky":
         return CholeskySolver(K, near_null, fixed)
     if kind == "amg":
         return DirichletSolver(K, near_null, fixed)
     raise ValueError(f"unknown solver {kind!r} (one of {', '.join(SOLVERS)})")
+
+
+def make_contact_solver(K: sp.csr_matrix, near_null: np.ndarray, fixed: np.ndarray,
+                        candidates: np.ndarray, kind: str | None = None):
+    """The solver of a contact problem whose candidate DOFs are ``candidates``: a
+    :class:`CondensedCholesky` condensed on them where the solver kind (see
+    :func:`make_solver`) is ``"cholesky"``, else the AMG :class:`DirichletSolver`."""
+    kind = solver_kind(kind)
+    if kind == "cholesky":
+        return CondensedCholesky(K, fixed, candidates)
+    return make_solver(K, near_null, fixed, kind)

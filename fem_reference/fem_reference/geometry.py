@@ -101,7 +101,7 @@ class SolidGeometry:
 
 
 def build_solid(gmsh, solid: SolidGeometry, footprint: tuple[float, float, float] | None = None,
-                half: bool = False):
+                half: bool = False, centre_vertex: bool = False):
     """Create the solid in the current gmsh model with OpenCASCADE and synchronise.
 
     Parameters
@@ -110,6 +110,9 @@ def build_solid(gmsh, solid: SolidGeometry, footprint: tuple[float, float, float
         Centre (m) and radius (m) of a disc to imprint on the top face.
     half : bool
         Keep only the half ``y <= Ly/2`` (for loads symmetric about the plane ``y = Ly/2``).
+    centre_vertex : bool
+        Make the footprint's centre a geometric vertex (so that the mesh has a node there; in
+        a half model the centre lies on the cut edge, which it splits).
 
     Returns
     -------
@@ -148,6 +151,9 @@ def build_solid(gmsh, solid: SolidGeometry, footprint: tuple[float, float, float
     if half:
         keep = occ.addBox(-ext, -ext, -ext, Lx + 2 * ext, 0.5 * Ly + ext, Lz + 2 * ext)
         body, _ = occ.intersect(body, [(3, keep)])
+    if footprint is not None and centre_vertex:
+        x0, y0, _ = footprint
+        body, _ = occ.fragment(body, [(0, occ.addPoint(x0, y0, Lz))])
     occ.synchronize()
     vols = [t for (dim, t) in gmsh.model.getEntities(3)]
     if len(vols) != 1:

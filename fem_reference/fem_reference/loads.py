@@ -174,9 +174,13 @@ def indent(solver, surface: ContactSurface, radius: float, depth: float,
 
     Parameters
     ----------
-    solver : CholeskySolver or DirichletSolver
+    solver : CondensedCholesky, CholeskySolver or DirichletSolver
         The stiffness (N/m) of the modelled domain with its DOFs held at zero (clamped faces,
-        symmetry planes); ``solve_with`` prescribes the active DOFs.
+        symmetry planes). A :class:`~fem_reference.elasticity.CondensedCholesky` condensed on
+        (at least) the candidates' z DOFs solves every active set on its dense Schur
+        complement and expands only the final one to the whole mesh; the others prescribe the
+        active DOFs with ``solve_with`` on the whole mesh for every active set. Both give the
+        same solution.
     surface : ContactSurface
         The candidate nodes (from :func:`contact_surface`; all ``rho < radius``).
     radius, depth : float
@@ -196,7 +200,6 @@ def indent(solver, surface: ContactSurface, radius: float, depth: float,
     elif rule != "p1":
         raise ValueError(f"unknown contact rule {rule!r} (p1 or nodal)")
     nc = surface.n_corners
-    zc, ze = surface.zdofs[:nc], surface.zdofs[nc:]
     g = radius - np.sqrt(radius ** 2 - surface.rho ** 2)
     target = g - depth
     tc, te = target[:nc], target[nc:]
@@ -205,35 +208,95 @@ def indent(solver, surface: ContactSurface, radius: float, depth: float,
     if not np.any(active):
         active[np.argmin(rc)] = True
     a0, a1 = surface.ends[:, 0], surface.ends[:, 1]
+    state = _CondensedState(solver, surface) if hasattr(solver, "S") else _FullState(solver, surface, u0)
     seen = set()
-    u = u0
-    solves = []
     for it in range(1, max_iter + 1):
         key = active.tobytes()
         if key in seen:
             raise ContactError(f"active set cycles at depth {depth:g} m after {it - 1} iterations")
         seen.add(key)
         on_edge = active[a0] & active[a1]
-        cons = np.concatenate([zc[active], ze[on_edge]])
-        vals = np.concatenate([tc[active], te[on_edge]])
-        u, info = solver.solve_with(np.zeros(solver.n), cons, vals, x0=u)
-        solves.append(info)
-        r = solver.K @ u
-        lumped = np.where(active, r[zc], 0.0)
-        re = np.where(on_edge, r[ze], 0.0)
+        cons = np.concatenate([np.flatnonzero(active), nc + np.flatnonzero(on_edge)])
+        uz, r = state.solve(cons, target[cons])
+        lumped = np.where(active, r[:nc], 0.0)
+        re = np.where(on_edge, r[nc:], 0.0)
         lumped += 0.5 * (np.bincount(a0, re, minlength=nc) + np.bincount(a1, re, minlength=nc))
         ra = lumped[active]
         push = max(float(-ra.min()), 0.0)
         pulls = ra > force_tol * push
-        penetrates = (~active) & (u[zc] > tc + gap_tol * depth)
+        penetrates = (~active) & (uz[:nc] > tc + gap_tol * depth)
         if not np.any(pulls) and not np.any(penetrates):
             free_e = ~on_edge
-            pen = float(np.max(u[ze][free_e] - te[free_e], initial=0.0))
+            pen = float(np.max(uz[nc:][free_e] - te[free_e], initial=0.0))
+            u = state.field()
             return ContactResult(u=u, force_z=float(-ra.sum()), active=np.flatnonzero(active),
-                                 iterations=it, solves=solves, edge_penetration=max(pen, 0.0))
+                                 iterations=it, solves=state.solves, edge_penetration=max(pen, 0.0))
         idx = np.flatnonzero(active)
         active[idx[pulls]] = False
         active |= penetrates
         if not np.any(active):
             raise ContactError(f"contact lost at depth {depth:g} m")
     raise ContactError(f"active set did not settle in {max_iter} iterations at depth {depth:g} m")
+
+
+class _FullState:
+    """Each active set solved on the whole mesh (:meth:`solve_with` of a constrained solver)."""
+
+    def __init__(self, solver, surface: ContactSurface, u0):
+        self.solver, self.zdofs, self.u, self.solves = solver, surface.zdofs, u0, []
+
+    def solve(self, cons: np.ndarray, vals: np.ndarray):
+        """``u_z`` and the reaction ``(K u)_z`` (N) of every candidate node with the candidates
+        ``cons`` held at ``vals`` (m)."""
+        s = self.solver
+        self.u, info = s.solve_with(np.zeros(s.n), self.zdofs[cons], vals, x0=self.u)
+        self.solves.append(info)
+        return self.u[self.zdofs], (s.K @ self.u)[self.zdofs]
+
+    def field(self) -> np.ndarray:
+        return self.u
+
+
+class _CondensedState:
+    """Each active set solved on the Schur complement :math:`S` of a
+    :class:`~fem_reference.elasticity.CondensedCholesky` whose condensed DOFs include the
+    candidates' z DOFs: with the held candidates :math:`h` at :math:`v` and the others
+    :math:`o` (candidates and any other condensed DOFs) unloaded,
+    :math:`S_{oo} u_o = -S_{oh} v`, reactions :math:`S u`; only the final state is expanded to
+    the whole mesh."""
+
+    def __init__(self, cond, surface: ContactSurface):
+        from scipy.linalg import cho_factor, cho_solve
+
+        self.cond, self._cho, self._solve = cond, cho_factor, cho_solve
+        idx = np.searchsorted(cond.dofs, surface.zdofs)
+        if np.any(idx >= cond.dofs.size) or np.any(cond.dofs[np.minimum(idx, cond.dofs.size - 1)] != surface.zdofs):
+            raise ValueError("the condensed DOFs must include every candidate's z DOF")
+        self.idx = idx
+        self.uc = None
+        self.solves = []
+
+    def solve(self, cons: np.ndarray, vals: np.ndarray):
+        from .elasticity import SolveInfo
+
+        t0 = time.perf_counter()
+        S = self.cond.S
+        held = self.idx[cons]
+        other = np.ones(S.shape[0], dtype=bool)
+        other[held] = False
+        other = np.flatnonzero(other)
+        uc = np.zeros(S.shape[0])
+        uc[held] = vals
+        if other.size:
+            c = self._cho(S[np.ix_(other, other)], lower=False, check_finite=True)
+            uc[other] = self._solve(c, -S[np.ix_(other, held)] @ vals)
+        r = S @ uc
+        res = float(np.linalg.norm(r[other]) / (np.linalg.norm(r[held]) or 1.0))
+        self.solves.append(SolveInfo(residual=res, solve_seconds=time.perf_counter() - t0))
+        self.uc = uc
+        return uc[self.idx], r[self.idx]
+
+    def field(self) -> np.ndarray:
+        u, info = self.cond.expand(self.uc)
+        self.solves.append(info)
+        return u

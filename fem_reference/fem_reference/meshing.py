@@ -126,7 +126,8 @@ def volume_mesh(solid: SolidGeometry, point: tuple[float, float], radius: float,
     x0, y0 = point
     Lz = solid.size[2]
     with gmsh_session(threads) as gmsh:
-        _, disc = build_solid(gmsh, solid, footprint=(x0, y0, radius), half=half)
+        _, disc = build_solid(gmsh, solid, footprint=(x0, y0, radius), half=half,
+                              centre_vertex=True)
         groups = surface_groups(gmsh, solid)
         f = gmsh.model.mesh.field
         fields = []

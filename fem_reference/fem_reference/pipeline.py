@@ -29,10 +29,10 @@ from pathlib import Path
 import numpy as np
 
 from .atomic import atomic_write_bytes, atomic_write_json, atomic_savez
-from .elasticity import (RTOL, make_solver, assemble_stiffness, clamped_dofs,
+from .elasticity import (RTOL, make_contact_solver, make_solver, assemble_stiffness, clamped_dofs,
                          component_dofs, rigid_body_modes, vector_p2_basis)
 from .geometry import HoleGeometry, SolidGeometry
-from .loads import DEFAULT_RULE, ContactSurface, contact_surface, disc_facets, indent, traction_load
+from .loads import DEFAULT_RULE, ContactError, ContactSurface, contact_surface, disc_facets, indent, traction_load
 from .meshing import MeshSizes, render_mesh, volume_mesh
 from .probe import PointLocator
 
@@ -44,9 +44,13 @@ FORMAT_VERSION = 1
 #: node, the default) or ``"p1"`` (active set on the corner nodes, lumped reactions);
 #: ``SKELBENCH_CONTACT_RULE`` chooses. A non-default rule has cache files of its own.
 CONTACT_RULE = os.environ.get("SKELBENCH_CONTACT_RULE", DEFAULT_RULE)
+#: Contact candidates of an ``indent`` load: the top-face nodes within this multiple of Hertz's
+#: contact radius ``sqrt(r d)`` of the deepest step (capped at the probe radius); nodes beyond
+#: it are checked for penetration after each step.
+CANDIDATE_FACTOR = 1.3
 #: Version of the cached per-level files; bump when the solution or the cached metadata changes
 #: (not for changes of the solver that leave the solution the same to its tolerance).
-CACHE_VERSION = 4
+CACHE_VERSION = 5
 
 
 def solid_of(scene) -> SolidGeometry:
@@ -202,10 +206,17 @@ def solve_job(scene, load, h_scale: float, root: Path, vtu: bool = False) -> Pat
         fields = [u]
         extra = {"disc_area": area * share, "disc_area_exact": math.pi * r * r}
     else:
-        surface = contact_surface(vb, load.point, 0.98 * r, Lz, tol)
+        # every top-face node under the probe is watched for penetration; the candidates of
+        # the active set are those within CANDIDATE_FACTOR times Hertz's contact radius of the
+        # deepest step, and the solver is condensed on them
+        watched = contact_surface(vb, load.point, 0.98 * r, Lz, tol)
+        reach = min(0.98 * r, CANDIDATE_FACTOR * math.sqrt(r * max(load.depths)))
+        surface = contact_surface(vb, load.point, reach, Lz, tol)
         if CONTACT_RULE == "nodal":
             surface = ContactSurface.nodal(surface.zdofs, surface.rho)
-        solver = make_solver(K, B, fixed)
+        outside = ~np.isin(watched.zdofs, surface.zdofs)
+        g_out = r - np.sqrt(r ** 2 - watched.rho[outside] ** 2)
+        solver = make_contact_solver(K, B, fixed, surface.zdofs)
         u = None
         prev = None
         fields = []
@@ -217,6 +228,11 @@ def solve_job(scene, load, h_scale: float, root: Path, vtu: bool = False) -> Pat
                 # predict the contact radius from the last depth's by Hertz's a ~ sqrt(d)
                 active = rc <= rc[active].max() * math.sqrt(d / prev)
             res = indent(solver, surface, r, d, u0=u0, active0=active, rule=CONTACT_RULE)
+            over = res.u[watched.zdofs[outside]] - (g_out - d)
+            if over.size and over.max() > 1e-6 * d:
+                raise ContactError(f"{load.name}: at depth {d:g} m a top-face node beyond the "
+                                   f"contact candidates (rho >= {reach:g} m) penetrates the probe by "
+                                   f"{over.max():.3g} m; raise CANDIDATE_FACTOR")
             # (with the nodal rule every candidate node is a "corner" of ``surface``)
             active = np.zeros(surface.n_corners, dtype=bool)
             active[res.active] = True
@@ -234,6 +250,9 @@ def solve_job(scene, load, h_scale: float, root: Path, vtu: bool = False) -> Pat
             fields.append(u)
         extra = {"contact_rule": CONTACT_RULE}
     t_solve = time.perf_counter() - t0
+    factorisations = getattr(solver, "factorisations", None)
+    if hasattr(solver, "release"):
+        solver.release()  # the worker process runs further jobs
 
     if vtu:
         write_vtu(scene, load, vb, fields, root, half)
@@ -243,7 +262,7 @@ def solve_job(scene, load, h_scale: float, root: Path, vtu: bool = False) -> Pat
         "half_model": bool(half), "mesh_seconds": t_mesh, "assembly_seconds": t_asm,
         "solve_seconds": t_solve, "total_seconds": time.perf_counter() - t_start,
         "solver": solver_log, "solver_method": solver.method,
-        "factorisations": getattr(solver, "factorisations", None), "locate_max_residual": float(loc.residual.max()), **extra,
+        "factorisations": factorisations, "locate_max_residual": float(loc.residual.max()), **extra,
     }
     atomic_savez(out, forces=np.array(forces), displacements=np.array(disps),
                  contact_nodes=np.array(contact_nodes), meta=json.dumps(meta))

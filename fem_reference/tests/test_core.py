@@ -13,8 +13,9 @@ import pytest
 import skfem
 
 from fem_reference import atomic
-from fem_reference.elasticity import (RTOL, CholeskySolver, DirichletSolver, assemble_stiffness,
-                                      direct_solver_available, make_solver,
+from fem_reference.elasticity import (RTOL, CholeskySolver, CondensedCholesky, DirichletSolver,
+                                      assemble_stiffness, direct_solver_available,
+                                      make_contact_solver, make_solver,
                                       assemble_stiffness_skfem, clamped_dofs, component_dofs,
                                       dof_components, rigid_body_modes, vector_p2_basis)
 from fem_reference.geometry import SolidGeometry, build_solid
@@ -181,12 +182,14 @@ def test_make_solver_honours_the_choice(holed_mesh, monkeypatch):
         make_solver(K, B, fixed, "lu")
 
 
-@pytest.mark.parametrize("kind", ["amg", pytest.param("cholesky", marks=needs_mkl)])
+@pytest.mark.parametrize("kind", ["amg", pytest.param("cholesky", marks=needs_mkl),
+                                  pytest.param("condensed", marks=needs_mkl)])
 @pytest.mark.parametrize("rule", ["p1", "nodal"])
 def test_contact_solution_is_complementary(holed_mesh, kind, rule):
     """At the returned active set no active corner pulls (lumped reaction, P1 rule; node-wise,
     nodal rule), no free corner penetrates, the prescribed nodes sit on the sphere, and the force
-    is the sum of the reactions; both solvers give the same force to 1e-6."""
+    is the sum of the reactions; the AMG solver gives the Cholesky solver's force to 1e-6, the
+    condensed (Schur complement) solver its displacement field to 1e-9."""
     m = holed_mesh.mesh
     vb = vector_p2_basis(m)
     K = assemble_stiffness(m, E, NU)
@@ -195,7 +198,12 @@ def test_contact_solution_is_complementary(holed_mesh, kind, rule):
     R, d = 0.004, 0.0003
     surface = contact_surface(vb, (0.02, 0.01), 0.98 * R, SOLID.size[2], 1e-9)
     assert surface.n_corners > 10 and len(surface.ends) > 10
-    res = indent(make_solver(K, B, fixed, kind), surface, R, d, rule=rule)
+    if kind == "condensed":
+        solver = make_contact_solver(K, B, fixed, surface.zdofs, "cholesky")
+        assert isinstance(solver, CondensedCholesky)
+    else:
+        solver = make_solver(K, B, fixed, kind)
+    res = indent(solver, surface, R, d, rule=rule)
     print(f"{kind}/{rule}: force {res.force_z:.6g} N, {res.active.size} active corners, "
           f"{res.iterations} iterations, free edge nodes penetrate by {res.edge_penetration:.2e} m")
     s = surface if rule == "p1" else ContactSurface.nodal(surface.zdofs, surface.rho)
@@ -217,13 +225,52 @@ def test_contact_solution_is_complementary(holed_mesh, kind, rule):
     assert np.all(uz[free] <= g[free] - d + 1e-6 * d)
     held = np.concatenate([active, on_edge])
     assert np.allclose(uz[held], g[held] - d, rtol=0, atol=1e-12)
-    CONTACT_FORCES.setdefault(rule, {})[kind] = res.force_z
-    if len(CONTACT_FORCES[rule]) == 2:
-        f = CONTACT_FORCES[rule]
-        assert f["amg"] == pytest.approx(f["cholesky"], rel=1e-6)
+    CONTACT_FORCES.setdefault(rule, {})[kind] = (res.force_z, res.u)
+    f = CONTACT_FORCES[rule]
+    if "cholesky" in f and "amg" in f:
+        assert f["amg"][0] == pytest.approx(f["cholesky"][0], rel=1e-6)
+    if "cholesky" in f and "condensed" in f:
+        uc, ud = f["cholesky"][1], f["condensed"][1]
+        err = np.abs(ud - uc).max() / np.abs(uc).max()
+        print(f"condensed against refactored Cholesky: displacement {err:.1e}, force "
+              f"{abs(f['condensed'][0] / f['cholesky'][0] - 1):.1e} (bounds 1e-9, 1e-9)")
+        assert err <= 1e-9
+        assert f["condensed"][0] == pytest.approx(f["cholesky"][0], rel=1e-9)
 
 
 CONTACT_FORCES: dict = {}
+
+
+@needs_mkl
+def test_condensed_solver_is_the_schur_complement(holed_mesh):
+    """``CondensedCholesky.S`` is the stiffness condensed onto its DOFs (``S u_c`` is the
+    reaction ``(K u)_c`` of the expanded field) and ``expand`` with a load solves the same
+    system as prescribing ``u_c`` with the refactoring Cholesky solver."""
+    m = holed_mesh.mesh
+    vb = vector_p2_basis(m)
+    K = assemble_stiffness(m, E, NU)
+    B = rigid_body_modes(vb)
+    fixed = clamped_dofs(vb, ["bottom"], SOLID.size, 1e-9)
+    surface = contact_surface(vb, (0.02, 0.01), 0.004, SOLID.size[2], 1e-9)
+    cond = CondensedCholesky(K, fixed, surface.zdofs[::-1])  # any order in, sorted inside
+    assert np.all(np.diff(cond.dofs) > 0) and cond.S.shape == (surface.zdofs.size,) * 2
+    rng = np.random.default_rng(3)
+    uc = -1e-4 * rng.random(cond.dofs.size)
+    f = np.zeros(K.shape[0])
+    f[component_dofs(vb, 0)[:50]] = 0.1  # some load away from the condensed DOFs
+    f[cond.dofs] = 0.0
+    u, info = cond.expand(uc, f)
+    ref, _ = make_solver(K, B, fixed, "cholesky").solve_with(f, cond.dofs, uc)
+    err = np.abs(u - ref).max() / np.abs(ref).max()
+    u0, _ = cond.expand(uc)
+    reac = (K @ u0)[cond.dofs]
+    rerr = np.abs(cond.S @ uc - reac).max() / np.abs(reac).max()
+    print(f"expand against solve_with {err:.1e}, S u_c against (K u)_c {rerr:.1e} "
+          f"(bounds 1e-9); expansion residual {info.residual:.1e}")
+    assert np.allclose(u[cond.dofs], uc, rtol=0, atol=0)
+    assert err <= 1e-9 and rerr <= 1e-9
+    np.testing.assert_allclose(cond.S, cond.S.T, rtol=0, atol=1e-12 * np.abs(cond.S).max())
+    cond.release()
 
 
 def test_grid_convergence_index_bounds_a_known_error():
