@@ -87,12 +87,13 @@ pub fn render<F: Figure>(figure: &F, dir: &Path, stem: &str) -> Res {
     Ok(())
 }
 
-fn font(size: f64, s: f64) -> TextStyle<'static> {
+/// The charts' text style at `size` points times the scale `s`.
+pub fn font(size: f64, s: f64) -> TextStyle<'static> {
     (FONT, size * s).into_font().into()
 }
 
 /// `10^k` bounds around positive values, with a margin.
-fn log_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
+pub fn log_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     let (lo, hi) = values.filter(|v| *v > 0.0 && v.is_finite()).fold((f64::INFINITY, 0.0f64), |(a, b), v| (a.min(v), b.max(v)));
     if !lo.is_finite() {
         return (1e-3, 1.0);
@@ -102,7 +103,8 @@ fn log_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo, if hi > lo { hi } else { lo * 10.0 })
 }
 
-fn sci(x: f64) -> String {
+/// A tick label: `0.01`, `1e-5`, `3e-4`.
+pub fn sci(x: f64) -> String {
     if x <= 0.0 {
         return "0".into();
     }
@@ -157,7 +159,7 @@ pub fn pareto_front(points: &[(f64, f64)]) -> Vec<usize> {
 }
 
 /// The marker of a family: circles, triangles, squares, in the order families first appear.
-fn marker_kind(label: &str, labels: &[String]) -> usize {
+pub fn marker_kind(label: &str, labels: &[String]) -> usize {
     let family = |l: &str| l.split('/').next().unwrap_or("").to_string();
     let mut families: Vec<String> = Vec::new();
     for l in labels {
@@ -169,7 +171,8 @@ fn marker_kind(label: &str, labels: &[String]) -> usize {
     families.iter().position(|f| *f == family(label)).unwrap_or(0) % 3
 }
 
-fn draw_marker<DB: DrawingBackend, CT: plotters::coord::CoordTranslate>(
+/// Draws the marker `kind` of [`marker_kind`] at `at`.
+pub fn draw_marker<DB: DrawingBackend, CT: plotters::coord::CoordTranslate>(
     area: &DrawingArea<DB, CT>,
     at: CT::From,
     kind: usize,

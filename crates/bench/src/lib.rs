@@ -9,9 +9,12 @@
 //! - [`metrics`]: the metrics as plain functions; [`timing`]: trajectory, latency, allocator.
 //! - [`calibrate`]: Duffing and effective-stiffness fits, the `frame-cal` family.
 //! - [`vtu`]: per-vertex displacements as VTU for ParaView.
+//! - [`compare`]: two reports compared metric by metric (accuracy tolerance, measured timing
+//!   noise band); [`trend`]: the headline metrics across a folder of reports.
 
 pub mod calibrate;
 pub mod charts;
+pub mod compare;
 pub mod floor;
 pub mod machine;
 pub mod metrics;
@@ -19,6 +22,7 @@ pub mod registry;
 pub mod report;
 pub mod suite;
 pub mod timing;
+pub mod trend;
 pub mod vtu;
 
 pub use registry::{Entry, Registry};

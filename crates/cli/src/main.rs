@@ -7,12 +7,14 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 mod check;
+mod compare;
 mod deform;
 mod outcome;
 mod reference;
 mod root;
 mod run;
 mod table;
+mod trend;
 
 use outcome::Outcome;
 
@@ -27,7 +29,10 @@ Exit codes:
   1  a render mesh or reference is missing or stale; the message names the command that
      regenerates it: python -m fem_reference run meshes/scenes/NAME.toml
      (`reference`: the Python pipeline or the set-up of its environment failed)
-  2  bad input: an invalid scene file, render mesh or reference, or a bad command line";
+  2  bad input: an invalid scene file, render mesh or reference, or a bad command line
+     (`compare`, `trend`: a folder that is not a report)
+  3  `compare`, `run --baseline`: a regression (an accuracy metric worse beyond the
+     tolerance, a timing metric slower beyond the measured noise band, a value or row lost)";
 
 /// Accuracy and cost of real-time deformation models of holed soft solids, measured against a
 /// finite-element reference.
@@ -68,6 +73,17 @@ enum Command {
     /// installing fem_reference/requirements.txt and fem_reference first if .venv is missing.
     #[command(after_help = EXIT_CODES)]
     Reference(reference::ReferenceArgs),
+    /// Compare two report folders: every accuracy metric (per scene, load case, step and
+    /// method configuration) that moved beyond the tolerance, every timing metric (median and
+    /// p99 update, precompute) beyond the noise band measured on reruns, rows missing or new.
+    /// Prints the summary and writes compare.json and compare.md into the new report.
+    #[command(after_help = EXIT_CODES)]
+    Compare(compare::CompareArgs),
+    /// Write the trend page of a folder of reports: per scene, the vertex RMS error, force
+    /// error and median update of every method configuration across the reports, ordered by
+    /// their start time (index.html and SVG/PNG charts).
+    #[command(after_help = EXIT_CODES)]
+    Trend(trend::TrendArgs),
 }
 
 fn main() -> ExitCode {
@@ -84,6 +100,8 @@ fn main() -> ExitCode {
         Command::Run(args) => run::run(args),
         Command::Deform(args) => deform::deform(args),
         Command::Reference(args) => reference::reference(args),
+        Command::Compare(args) => compare::compare(args),
+        Command::Trend(args) => trend::trend(args),
     };
     match result {
         Ok(outcome) => outcome.exit_code(),

@@ -7,6 +7,9 @@ use std::process::ExitCode;
 pub enum Outcome {
     /// Everything valid and fresh: exit 0.
     Ok,
+    /// `compare` (or `run --baseline`) found a regression: exit 3. Below the input problems,
+    /// which make a comparison moot.
+    Regression,
     /// A render mesh or reference missing or stale: exit 1.
     NeedsRegeneration,
     /// Invalid input: exit 2.
@@ -20,6 +23,7 @@ impl Outcome {
             Outcome::Ok => 0,
             Outcome::NeedsRegeneration => 1,
             Outcome::BadInput => 2,
+            Outcome::Regression => 3,
         })
     }
 }

@@ -80,6 +80,13 @@ pub struct RunArgs {
     /// No progress bar (it is shown only on a terminal anyway).
     #[arg(long, short)]
     quiet: bool,
+    /// A report folder to compare the new report with (as `skelbench compare BASELINE OUT`):
+    /// prints the regressions and improvements, writes compare.json and compare.md into the
+    /// report, and exits 3 on a regression.
+    #[arg(long, value_name = "DIR")]
+    baseline: Option<PathBuf>,
+    #[command(flatten)]
+    judge: crate::compare::JudgeArgs,
 }
 
 const HEADER: [&str; 8] = [
@@ -136,6 +143,11 @@ pub fn run(args: RunArgs) -> Result<Outcome> {
         None => root.clone().expect("found above").join(SCENES_DIR),
     };
     let paths = scene_paths(&dir, &args.scene)?;
+    // The baseline is read before the run, so that a bad one fails at once.
+    let baseline = match &args.baseline {
+        Some(b) => Some((skelbench_bench::compare::ReportData::read(b).context("--baseline")?, args.judge.options()?)),
+        None => None,
+    };
     let registry = registry();
     let entries = suite::select(&registry, &args.method, &args.reading)?;
 
@@ -245,6 +257,11 @@ pub fn run(args: RunArgs) -> Result<Outcome> {
     }
     let failures = result.failures().len();
     println!("{failures} failures recorded; report: {}", out.join("index.html").display());
+    if let Some((old, options)) = &baseline {
+        println!();
+        let new = skelbench_bench::compare::ReportData::read(&out)?;
+        worst = worst.max(crate::compare::compare_and_write(old, &new, options, &out)?);
+    }
     Ok(worst)
 }
 

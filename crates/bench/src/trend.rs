@@ -1,0 +1,350 @@
+//! The trend page: each headline metric of every scene across a folder of past reports.
+//!
+//! Every sub-folder of the folder that holds a report (`run.json` and `summary.csv`) is one
+//! point in time, ordered by the start time its `run.json` records. Per scene, one chart with
+//! three panels, one line per method configuration: the vertex RMS error (mean over the load
+//! steps, `summary.csv` `vertex_rms_mean`), the force error (mean over the indentation depths,
+//! `force_error_mean`) and the median update time (`median_update_s`), all log scale. The
+//! page, `index.html`, lists the reports (with the verdict of their `compare.json` where there
+//! is one) and, per scene, the chart and the latest values beside the previous report's.
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use anyhow::{bail, Context, Result};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use crate::charts::{self, color_of, draw_marker, font, log_range, marker_kind, sci, Figure};
+use crate::compare::RunMeta;
+use crate::report::{pct, time, Table};
+
+/// The headline metrics of the trend: `(summary.csv column, axis title)`.
+pub const HEADLINE_METRICS: [(&str, &str); 3] =
+    [("vertex_rms_mean", "vertex RMS error / peak"), ("force_error_mean", "force error (indent)"), ("median_update_s", "median update (s)")];
+
+/// One past report.
+#[derive(Debug, Clone)]
+pub struct TrendPoint {
+    /// Its folder.
+    pub dir: PathBuf,
+    /// Its `run.json`.
+    pub run: RunMeta,
+    /// `(scene, method) -> column -> value` from `summary.csv`.
+    pub values: BTreeMap<(String, String), BTreeMap<String, Option<f64>>>,
+    /// The `(scene, method)` rows in file order (the run's order).
+    pub order: Vec<(String, String)>,
+    /// The verdict of its `compare.json`, if any: `Some(true)` for a regression.
+    pub regression: Option<bool>,
+}
+
+type Rows = (BTreeMap<(String, String), BTreeMap<String, Option<f64>>>, Vec<(String, String)>);
+
+fn read_summary(path: &Path) -> Result<Rows> {
+    let mut r = csv::Reader::from_path(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let header = r.headers().with_context(|| format!("{}: no header line", path.display()))?.clone();
+    let col = |name: &str| header.iter().position(|h| h == name).with_context(|| format!("{}: no column {name}", path.display()));
+    let (scene, method) = (col("scene")?, col("method")?);
+    let cols: Vec<(&str, usize)> = HEADLINE_METRICS.iter().map(|(c, _)| Ok((*c, col(c)?))).collect::<Result<_>>()?;
+    let mut out = BTreeMap::new();
+    let mut order = Vec::new();
+    for (n, rec) in r.records().enumerate() {
+        let rec = rec.with_context(|| format!("{}: line {}: not CSV", path.display(), n + 2))?;
+        let mut row = BTreeMap::new();
+        for (c, i) in &cols {
+            let cell = rec.get(*i).unwrap_or("").trim();
+            let v = if cell.is_empty() {
+                None
+            } else {
+                Some(cell.parse::<f64>().with_context(|| format!("{}: line {}: column {c}: {cell:?} is not a number", path.display(), n + 2))?)
+            };
+            row.insert(c.to_string(), v);
+        }
+        let key = (rec.get(scene).unwrap_or("").to_string(), rec.get(method).unwrap_or("").to_string());
+        order.push(key.clone());
+        out.insert(key, row);
+    }
+    Ok((out, order))
+}
+
+impl TrendPoint {
+    /// Reads the report in `dir`; `Ok(None)` if the folder is not a report.
+    pub fn read(dir: &Path) -> Result<Option<TrendPoint>> {
+        let (run_path, summary) = (dir.join("run.json"), dir.join("summary.csv"));
+        if !run_path.is_file() || !summary.is_file() {
+            return Ok(None);
+        }
+        let run: RunMeta = serde_json::from_slice(&std::fs::read(&run_path).with_context(|| format!("cannot read {}", run_path.display()))?)
+            .with_context(|| format!("{}: not a skelbench run.json", run_path.display()))?;
+        let regression = std::fs::read(dir.join("compare.json"))
+            .ok()
+            .and_then(|b| serde_json::from_slice::<crate::compare::Comparison>(&b).ok())
+            .map(|c| c.is_regression());
+        let (values, order) = read_summary(&summary)?;
+        Ok(Some(TrendPoint { dir: dir.to_path_buf(), run, values, order, regression }))
+    }
+}
+
+/// The reports among the sub-folders of `dir`, oldest first (by `run.json` start time, then
+/// folder name); the folders skipped (not reports) are returned second.
+pub fn collect(dir: &Path) -> Result<(Vec<TrendPoint>, Vec<PathBuf>)> {
+    if !dir.is_dir() {
+        bail!("{}: no such folder of reports", dir.display());
+    }
+    let mut subdirs: Vec<PathBuf> = std::fs::read_dir(dir)
+        .with_context(|| format!("cannot list {}", dir.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.is_dir())
+        .collect();
+    subdirs.sort();
+    let mut points = Vec::new();
+    let mut skipped = Vec::new();
+    for d in subdirs {
+        match TrendPoint::read(&d)? {
+            Some(p) => points.push(p),
+            None => skipped.push(d),
+        }
+    }
+    points.sort_by(|a, b| (&a.run.started, &a.dir).cmp(&(&b.run.started, &b.dir)));
+    Ok((points, skipped))
+}
+
+/// One panel of a [`TrendChart`]: one metric, one line per method.
+pub struct TrendPanel {
+    /// Axis title.
+    pub y_desc: String,
+    /// `(method, value per report)`.
+    pub series: Vec<(String, Vec<Option<f64>>)>,
+}
+
+/// A metric against the reports, oldest left; log scale.
+pub struct TrendChart {
+    /// Caption.
+    pub title: String,
+    /// Tick label of each report (`#1`, `#2`, ...: the page's table gives their times).
+    pub runs: Vec<String>,
+    /// Panels.
+    pub panels: Vec<TrendPanel>,
+    /// Every method label (colours and markers as in the report's charts).
+    pub labels: Vec<String>,
+}
+
+fn usable(v: Option<f64>) -> Option<f64> {
+    v.filter(|x| x.is_finite() && *x > 0.0)
+}
+
+impl Figure for TrendChart {
+    fn size(&self) -> (u32, u32) {
+        (380 * self.panels.len().max(1) as u32 + 210, 440)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, s: f64) -> Res
+    where
+        DB::ErrorType: 'static,
+    {
+        let titled = root.margin((10.0 * s) as u32, 0, 0, 0).titled(&self.title, font(19.0, s))?;
+        let (w, _) = titled.dim_in_pixel();
+        let (plots, legend) = titled.split_horizontally(w - (210.0 * s) as u32);
+        let areas = plots.split_evenly((1, self.panels.len().max(1)));
+        let n = self.runs.len().max(1);
+        let runs = self.runs.clone();
+        let tick = move |x: &f64| -> String {
+            let k = x.round();
+            if (x - k).abs() < 1e-6 && k >= 0.0 && (k as usize) < runs.len() {
+                runs[k as usize].clone()
+            } else {
+                String::new()
+            }
+        };
+        for (panel, area) in self.panels.iter().zip(&areas) {
+            let (y0, y1) = log_range(panel.series.iter().flat_map(|(_, v)| v.iter().filter_map(|x| usable(*x))));
+            let mut chart = ChartBuilder::on(area)
+                .margin((10.0 * s) as i32)
+                .x_label_area_size((40.0 * s) as i32)
+                .y_label_area_size((62.0 * s) as i32)
+                .build_cartesian_2d(-0.5f64..n as f64 - 0.5, (y0..y1).log_scale())?;
+            chart
+                .configure_mesh()
+                .y_desc(panel.y_desc.as_str())
+                .x_desc("report # (oldest first, table above)")
+                .x_labels(n.min(6) + 1)
+                .label_style(font(12.0, s))
+                .axis_desc_style(font(14.0, s))
+                .x_label_formatter(&tick)
+                .y_label_formatter(&|y| sci(*y))
+                .light_line_style(RGBColor(235, 235, 235))
+                .draw()?;
+            let r = (4.0 * s) as i32;
+            for (label, values) in &panel.series {
+                let c = color_of(label, &self.labels);
+                // A line through consecutive reports that have the value; a gap where one lacks it.
+                let mut segment: Vec<(f64, f64)> = Vec::new();
+                let mut segments = Vec::new();
+                for (k, v) in values.iter().enumerate() {
+                    match usable(*v) {
+                        Some(y) => segment.push((k as f64, y)),
+                        None => segments.push(std::mem::take(&mut segment)),
+                    }
+                }
+                segments.push(segment);
+                for seg in segments.into_iter().filter(|s| !s.is_empty()) {
+                    for &p in &seg {
+                        draw_marker(chart.plotting_area(), p, marker_kind(label, &self.labels), r, c)?;
+                    }
+                    chart.draw_series(LineSeries::new(seg, c.stroke_width((1.5 * s) as u32)))?;
+                }
+            }
+        }
+        let line_h = (20.0 * s) as i32;
+        let (x, mut y) = ((8.0 * s) as i32, (40.0 * s) as i32);
+        let r = (5.0 * s) as i32;
+        let shown: BTreeSet<&str> = self.panels.iter().flat_map(|p| p.series.iter().map(|(l, _)| l.as_str())).collect();
+        for label in self.labels.iter().filter(|l| shown.contains(l.as_str())) {
+            draw_marker(&legend, (x + (10.0 * s) as i32, y), marker_kind(label, &self.labels), r, color_of(label, &self.labels))?;
+            legend.draw(&Text::new(label.clone(), (x + (26.0 * s) as i32, y - (7.0 * s) as i32), font(12.0, s)))?;
+            y += line_h;
+        }
+        Ok(())
+    }
+}
+
+type Res = Result<(), Box<dyn std::error::Error>>;
+
+/// What [`write`] wrote.
+#[derive(Debug, Clone)]
+pub struct TrendPage {
+    /// The reports, oldest first.
+    pub reports: Vec<PathBuf>,
+    /// Folders skipped (not reports).
+    pub skipped: Vec<PathBuf>,
+    /// The scenes charted.
+    pub scenes: Vec<String>,
+    /// The page.
+    pub index: PathBuf,
+}
+
+fn html_escape(s: &str) -> String {
+    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
+}
+
+fn fmt(column: &str, v: Option<f64>) -> String {
+    if column == "median_update_s" {
+        time(v)
+    } else {
+        pct(v)
+    }
+}
+
+/// Reads every report under `reports_dir` and writes the trend page into `out`: `index.html`
+/// and `trend_SCENE.svg` / `.png` per scene. The folder `out` itself is skipped if it is under
+/// `reports_dir`.
+pub fn write(reports_dir: &Path, out: &Path) -> Result<TrendPage> {
+    let (points, mut skipped) = collect(reports_dir)?;
+    let out_abs = std::fs::canonicalize(out).ok();
+    skipped.retain(|d| std::fs::canonicalize(d).ok() != out_abs || out_abs.is_none());
+    if points.is_empty() {
+        bail!("{}: no report folders in it (a report folder holds run.json and summary.csv)", reports_dir.display());
+    }
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    // Scenes and methods in first-seen order, oldest report first.
+    let mut scenes: Vec<String> = Vec::new();
+    let mut labels: Vec<String> = Vec::new();
+    for p in &points {
+        for (scene, method) in &p.order {
+            if !scenes.contains(scene) {
+                scenes.push(scene.clone());
+            }
+            if !labels.contains(method) {
+                labels.push(method.clone());
+            }
+        }
+    }
+    let latest = points.last().expect("non-empty");
+    let runs: Vec<String> = (1..=points.len()).map(|k| format!("#{k}")).collect();
+    let mut html = String::from(HEAD);
+    let _ = writeln!(html, "<h1>skelbench trend</h1>\n<p>{} reports in <code>{}</code>, oldest first, ordered by the start time in their <code>run.json</code>. Per scene: the mean vertex RMS error over the load steps (of the reference peak), the mean force error over the indentation depths, and the median update time of every method configuration, log scale; a gap where a report lacks the value (a failed build or a method not run).</p>", points.len(), html_escape(&reports_dir.display().to_string()));
+    let mut t = Table { header: ["#", "started (UTC)", "report", "git revision", "compare"].iter().map(|s| s.to_string()).collect(), rows: Vec::new() };
+    for (k, p) in points.iter().enumerate() {
+        t.rows.push(vec![
+            (k + 1).to_string(),
+            p.run.started.clone(),
+            p.dir.file_name().map_or_else(|| p.dir.display().to_string(), |n| n.to_string_lossy().into_owned()),
+            format!("{}{}", &p.run.git_revision[..p.run.git_revision.len().min(10)], if p.run.git_dirty == Some(true) { " (dirty)" } else { "" }),
+            match p.regression {
+                None => "-".into(),
+                Some(true) => "regression".into(),
+                Some(false) => "no regression".into(),
+            },
+        ]);
+    }
+    html += &t.html();
+    for scene in &scenes {
+        let methods: Vec<&String> = labels.iter().filter(|m| points.iter().any(|p| p.values.contains_key(&(scene.clone(), (*m).clone())))).collect();
+        let panels: Vec<TrendPanel> = HEADLINE_METRICS
+            .iter()
+            .map(|(column, desc)| TrendPanel {
+                y_desc: desc.to_string(),
+                series: methods
+                    .iter()
+                    .map(|m| {
+                        let key = (scene.clone(), (*m).clone());
+                        ((*m).clone(), points.iter().map(|p| p.values.get(&key).and_then(|r| r.get(*column).copied().flatten())).collect())
+                    })
+                    .collect(),
+            })
+            .collect();
+        let fig = TrendChart { title: format!("{scene}: headline metrics across the reports"), runs: runs.clone(), panels, labels: labels.clone() };
+        let stem = format!("trend_{scene}");
+        charts::render(&fig, out, &stem).map_err(|e| anyhow::anyhow!("chart {stem}: {e}"))?;
+        let _ = writeln!(html, "<h2>{}</h2>\n<figure><img src=\"{stem}.svg\" alt=\"{stem}\"><figcaption>{}: vertex RMS error, force error and median update per method configuration across the reports (PNG: <a href=\"{stem}.png\">{stem}.png</a>).</figcaption></figure>", html_escape(scene), html_escape(scene));
+        let prev = (points.len() > 1).then(|| &points[points.len() - 2]);
+        let mut header = vec!["method".to_string()];
+        for (_, desc) in HEADLINE_METRICS {
+            header.push(format!("{desc}: latest"));
+            header.push("previous".into());
+        }
+        let mut t = Table { header, rows: Vec::new() };
+        for m in &methods {
+            let key = (scene.clone(), (*m).clone());
+            let mut row = vec![(*m).clone()];
+            for (column, _) in HEADLINE_METRICS {
+                let get = |p: &TrendPoint| p.values.get(&key).and_then(|r| r.get(column).copied().flatten());
+                row.push(fmt(column, get(latest)));
+                row.push(prev.map_or("-".into(), |p| fmt(column, get(p))));
+            }
+            t.rows.push(row);
+        }
+        html += &t.html();
+    }
+    if !skipped.is_empty() {
+        let _ = writeln!(
+            html,
+            "<p>Not reports (no run.json or summary.csv), skipped: {}</p>",
+            skipped.iter().map(|d| html_escape(&d.display().to_string())).collect::<Vec<_>>().join(", ")
+        );
+    }
+    html += "</body>\n</html>\n";
+    let index = out.join("index.html");
+    std::fs::write(&index, html).with_context(|| format!("cannot write {}", index.display()))?;
+    Ok(TrendPage { reports: points.iter().map(|p| p.dir.clone()).collect(), skipped, scenes, index })
+}
+
+const HEAD: &str = r#"<!DOCTYPE html>
+<html lang="en">
+<head>
+<meta charset="utf-8">
+<title>skelbench trend</title>
+<style>
+body { font-family: sans-serif; margin: 2em auto; max-width: 1400px; color: #222; }
+table { border-collapse: collapse; font-size: 13px; margin: 0.5em 0 1.5em; }
+th, td { border: 1px solid #ccc; padding: 3px 7px; text-align: left; }
+th { background: #f0f0f0; }
+figure { margin: 1.5em 0; }
+figure img { max-width: 100%; border: 1px solid #ddd; }
+figcaption { font-size: 13px; color: #444; }
+code { background: #f4f4f4; }
+</style>
+</head>
+<body>
+"#;

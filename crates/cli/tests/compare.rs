@@ -1,0 +1,278 @@
+//! `skelbench compare`, `run --baseline` and `trend` on report folders written by real (small)
+//! runs of `skelbench run`: an unchanged rerun passes, an injected accuracy regression is
+//! flagged with exit code 3 naming its row, a timing change inside the measured band passes
+//! and one outside it is flagged, missing rows are reported, a folder that is not a report is
+//! bad input.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::sync::OnceLock;
+
+use serde_json::Value;
+
+fn repo() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..").canonicalize().unwrap()
+}
+
+fn skelbench(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_skelbench")).args(args).current_dir(repo()).output().unwrap()
+}
+
+fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("skelbench-compare-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+/// A small real run: one scene, two methods, the shortest trajectory.
+fn small_run(out: &Path, extra: &[&str]) -> Output {
+    let root = repo();
+    let mut args = vec!["run", "--root", root.to_str().unwrap(), "--scene", "box", "--method", "zero", "--method", "frame/stiffness"];
+    args.extend(["--updates", "1000", "--warmup", "10", "--budget", "0.05", "--no-charts", "--no-vertices", "--quiet"]);
+    args.extend(["--out", out.to_str().unwrap()]);
+    args.extend(extra);
+    skelbench(&args)
+}
+
+/// Two reruns of the same small suite, made once for every test.
+fn reruns() -> &'static (PathBuf, PathBuf) {
+    static RUNS: OnceLock<(PathBuf, PathBuf)> = OnceLock::new();
+    RUNS.get_or_init(|| {
+        let (a, b) = (scratch("run-a"), scratch("run-b"));
+        for d in [&a, &b] {
+            let o = small_run(d, &[]);
+            assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+        }
+        (a, b)
+    })
+}
+
+fn copy_dir(from: &Path, to: &Path) {
+    let _ = std::fs::remove_dir_all(to);
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(from).unwrap() {
+        let p = e.unwrap().path();
+        if p.is_file() {
+            std::fs::copy(&p, to.join(p.file_name().unwrap())).unwrap();
+        }
+    }
+}
+
+/// Multiplies `column` of the rows of `file` in `dir` matching every `(column, value)` of
+/// `select` by `factor`; returns the rows changed.
+fn scale(dir: &Path, file: &str, select: &[(&str, &str)], column: &str, factor: f64) -> usize {
+    let path = dir.join(file);
+    let mut r = csv::Reader::from_path(&path).unwrap();
+    let header = r.headers().unwrap().clone();
+    let col = |n: &str| header.iter().position(|h| h == n).unwrap_or_else(|| panic!("no column {n}"));
+    let target = col(column);
+    let mut rows: Vec<Vec<String>> = Vec::new();
+    let mut changed = 0;
+    for rec in r.records() {
+        let rec = rec.unwrap();
+        let mut row: Vec<String> = rec.iter().map(str::to_owned).collect();
+        if select.iter().all(|(c, v)| row[col(c)] == *v) {
+            let x: f64 = row[target].parse().unwrap();
+            row[target] = format!("{:e}", x * factor);
+            changed += 1;
+        }
+        rows.push(row);
+    }
+    let mut w = csv::Writer::from_path(&path).unwrap();
+    w.write_record(&header).unwrap();
+    for row in rows {
+        w.write_record(&row).unwrap();
+    }
+    w.flush().unwrap();
+    changed
+}
+
+fn read_json(path: &Path) -> Value {
+    serde_json::from_slice(&std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))).unwrap()
+}
+
+fn changes(dir: &Path) -> Vec<Value> {
+    read_json(&dir.join("compare.json"))["changes"].as_array().unwrap().clone()
+}
+
+/// The committed band factor of a timing metric.
+fn band(metric: &str) -> f64 {
+    read_json(&repo().join("crates/bench/timing_band.json"))["metrics"][metric]["factor"].as_f64().unwrap()
+}
+
+const ROW: [(&str, &str); 4] = [("scene", "box"), ("load", "force_center"), ("step", "0"), ("method", "frame/stiffness")];
+
+#[test]
+fn an_unchanged_rerun_passes() {
+    let (a, b) = reruns();
+    // Two real runs: the accuracy figures must agree to the formatting tolerance (the timing of
+    // a debug build over 0.05 s is not what this checks, hence the wide band).
+    let o = skelbench(&["compare", a.to_str().unwrap(), b.to_str().unwrap(), "--timing-band", "1000"]);
+    let stdout = text(&o.stdout);
+    assert_eq!(o.status.code(), Some(0), "{stdout}{}", text(&o.stderr));
+    assert!(stdout.contains("0 regressions"), "{stdout}");
+    let c = read_json(&b.join("compare.json"));
+    assert!(c["changes"].as_array().unwrap().is_empty(), "{}", c["changes"]);
+    assert!(c["unchanged"]["accuracy"].as_u64().unwrap() > 20, "{}", c["unchanged"]);
+    assert!(c["missing_rows"].as_array().unwrap().is_empty() && c["new_rows"].as_array().unwrap().is_empty());
+    assert!(b.join("compare.md").is_file());
+
+    // The same files under the committed band: nothing moved at all.
+    let same = scratch("same");
+    copy_dir(a, &same);
+    let o = skelbench(&["compare", a.to_str().unwrap(), same.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stdout));
+    assert!(changes(&same).is_empty());
+}
+
+#[test]
+fn an_injected_accuracy_regression_is_flagged_and_an_improvement_is_not() {
+    let (a, _) = reruns();
+    let worse = scratch("worse");
+    copy_dir(a, &worse);
+    assert_eq!(scale(&worse, "metrics.csv", &ROW, "vertex_rms", 1.10), 1);
+    let o = skelbench(&["compare", a.to_str().unwrap(), worse.to_str().unwrap()]);
+    let stdout = text(&o.stdout);
+    assert_eq!(o.status.code(), Some(3), "{stdout}{}", text(&o.stderr));
+    let line = stdout.lines().find(|l| l.contains("vertex_rms")).unwrap_or_else(|| panic!("no vertex_rms line in {stdout}"));
+    for word in ["box", "force_center", "frame/stiffness", "+10.000%"] {
+        assert!(line.contains(word), "{line} lacks {word}");
+    }
+    assert!(stdout.contains("1 regressions") && stdout.contains("REGRESSION"), "{stdout}");
+    let c = changes(&worse);
+    assert_eq!(c.len(), 1, "{c:?}");
+    assert_eq!((c[0]["metric"].as_str(), c[0]["verdict"].as_str(), c[0]["load"].as_str()), (Some("vertex_rms"), Some("regression"), Some("force_center")));
+
+    // A change of one part in 10^7 is beyond float formatting: flagged too.
+    let slight = scratch("slight");
+    copy_dir(a, &slight);
+    scale(&slight, "metrics.csv", &ROW, "anchor_error", 1.0 + 1e-7);
+    assert_eq!(skelbench(&["compare", a.to_str().unwrap(), slight.to_str().unwrap()]).status.code(), Some(3));
+
+    let better = scratch("better");
+    copy_dir(a, &better);
+    scale(&better, "metrics.csv", &ROW, "vertex_rms", 0.9);
+    let o = skelbench(&["compare", a.to_str().unwrap(), better.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stdout));
+    assert!(text(&o.stdout).contains("1 improvements"), "{}", text(&o.stdout));
+}
+
+#[test]
+fn timing_inside_the_band_passes_and_outside_is_flagged() {
+    let (a, _) = reruns();
+    let f = band("median_s");
+    assert!(f > 1.0);
+    let method = [("scene", "box"), ("method", "frame/stiffness")];
+    let inside = scratch("inside");
+    copy_dir(a, &inside);
+    assert_eq!(scale(&inside, "cost.csv", &method, "median_s", f.sqrt()), 1);
+    let o = skelbench(&["compare", a.to_str().unwrap(), inside.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stdout));
+    assert!(changes(&inside).is_empty());
+
+    let outside = scratch("outside");
+    copy_dir(a, &outside);
+    scale(&outside, "cost.csv", &method, "median_s", 1.2 * f);
+    let o = skelbench(&["compare", a.to_str().unwrap(), outside.to_str().unwrap()]);
+    let stdout = text(&o.stdout);
+    assert_eq!(o.status.code(), Some(3), "{stdout}");
+    assert!(stdout.lines().any(|l| l.contains("median_s") && l.contains("frame/stiffness")), "{stdout}");
+    // A narrower band given on the command line flags the change inside the committed one.
+    let narrow = format!("median_s={}", f.sqrt().sqrt());
+    let o = skelbench(&["compare", a.to_str().unwrap(), inside.to_str().unwrap(), "--timing-band", &narrow]);
+    assert_eq!(o.status.code(), Some(3), "{}", text(&o.stdout));
+    // Faster beyond the band is an improvement, not a regression.
+    let faster = scratch("faster");
+    copy_dir(a, &faster);
+    scale(&faster, "cost.csv", &method, "p99_s", 1.0 / (1.2 * band("p99_s")));
+    let o = skelbench(&["compare", a.to_str().unwrap(), faster.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stdout));
+    assert_eq!(changes(&faster).len(), 1);
+}
+
+#[test]
+fn missing_rows_are_reported_and_a_folder_that_is_not_a_report_is_bad_input() {
+    let (a, _) = reruns();
+    let fewer = scratch("fewer");
+    copy_dir(a, &fewer);
+    let metrics = std::fs::read_to_string(fewer.join("metrics.csv")).unwrap();
+    let kept: Vec<&str> = metrics.lines().filter(|l| !(l.starts_with("box,indent_edge,indent,2,") && l.contains(",zero/field,"))).collect();
+    assert_eq!(kept.len() + 1, metrics.lines().count());
+    std::fs::write(fewer.join("metrics.csv"), kept.join("\n") + "\n").unwrap();
+    let o = skelbench(&["compare", a.to_str().unwrap(), fewer.to_str().unwrap()]);
+    let stdout = text(&o.stdout);
+    assert_eq!(o.status.code(), Some(3), "{stdout}");
+    assert!(stdout.contains("1 rows missing from the new report") && stdout.contains("box indent_edge step 2 zero/field"), "{stdout}");
+    let o = skelbench(&["compare", a.to_str().unwrap(), fewer.to_str().unwrap(), "--allow-missing"]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stdout));
+    // Reversed, the row is new: reported, not a regression.
+    let out = scratch("reversed");
+    let o = skelbench(&["compare", fewer.to_str().unwrap(), a.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stdout));
+    assert_eq!(read_json(&out.join("compare.json"))["new_rows"].as_array().unwrap().len(), 1);
+
+    let empty = scratch("empty");
+    std::fs::create_dir_all(&empty).unwrap();
+    for args in [vec!["compare", a.to_str().unwrap(), empty.to_str().unwrap()], vec!["compare", a.to_str().unwrap()], vec!["trend", empty.to_str().unwrap()]] {
+        let o = skelbench(&args);
+        let err = text(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
+    }
+    let o = skelbench(&["compare", a.to_str().unwrap(), empty.to_str().unwrap()]);
+    assert!(text(&o.stderr).contains("not a skelbench report folder (no run.json)"), "{}", text(&o.stderr));
+}
+
+#[test]
+fn run_with_a_baseline_compares_and_exits_3_on_a_regression() {
+    let (a, _) = reruns();
+    // A baseline whose error is smaller than what the code gives: the new run is worse.
+    let baseline = scratch("baseline");
+    copy_dir(a, &baseline);
+    scale(&baseline, "metrics.csv", &ROW, "vertex_max", 0.5);
+    let out = scratch("with-baseline");
+    let o = small_run(&out, &["--baseline", baseline.to_str().unwrap(), "--timing-band", "1000"]);
+    let stdout = text(&o.stdout);
+    assert_eq!(o.status.code(), Some(3), "{stdout}{}", text(&o.stderr));
+    let c = changes(&out);
+    assert_eq!(c.len(), 1, "{c:?}");
+    assert_eq!(c[0]["metric"].as_str(), Some("vertex_max"));
+    // A baseline that is not a report fails before the run.
+    let o = small_run(&scratch("never"), &["--baseline", "/nonexistent-report"]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o.stderr));
+}
+
+#[test]
+fn trend_orders_the_reports_by_start_time_and_charts_every_scene() {
+    let (a, b) = reruns();
+    let dir = scratch("trend");
+    // Folder names in the opposite order of the start times.
+    let (older, newer) = (dir.join("b-older"), dir.join("a-newer"));
+    copy_dir(a, &older);
+    copy_dir(b, &newer);
+    for (d, started) in [(&older, "2020-01-01T00:00:00Z"), (&newer, "2030-01-01T00:00:00Z")] {
+        let mut run = read_json(&d.join("run.json"));
+        run["started"] = Value::String(started.into());
+        std::fs::write(d.join("run.json"), serde_json::to_vec_pretty(&run).unwrap()).unwrap();
+    }
+    std::fs::create_dir_all(dir.join("not-a-report")).unwrap();
+    let out = dir.join("page");
+    let o = skelbench(&["trend", dir.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    assert!(text(&o.stdout).contains("trend of 2 reports (1 scenes)"), "{}", text(&o.stdout));
+    assert!(text(&o.stderr).contains("not-a-report"));
+    let html = std::fs::read_to_string(out.join("index.html")).unwrap();
+    let (i, j) = (html.find("b-older").unwrap(), html.find("a-newer").unwrap());
+    assert!(i < j, "the older report must come first");
+    assert!(html.contains("2020-01-01T00:00:00Z") && html.contains("2030-01-01T00:00:00Z"));
+    assert!(html.contains("trend_box.svg"));
+    let svg = std::fs::read_to_string(out.join("trend_box.svg")).unwrap();
+    for label in ["frame/stiffness", "zero/field", "#1", "#2"] {
+        assert!(svg.contains(label), "trend_box.svg lacks {label}");
+    }
+    assert!(out.join("trend_box.png").is_file());
+}
