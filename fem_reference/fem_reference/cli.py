@@ -13,9 +13,9 @@ import os
 import sys
 import time
 import traceback
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
+from .executor import open_executor
 from .scene import SceneError, load_scene
 
 
@@ -109,8 +109,13 @@ def cmd_run(args) -> int:
         os.environ.setdefault(var, share)
 
     failures = []
-    ctx = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx) as pool:
+    try:
+        executor = open_executor(jobs, args.scheduler, timeout=args.scheduler_timeout)
+    except (OSError, TimeoutError) as e:
+        print(f"error: --scheduler {args.scheduler}: cannot reach the Dask scheduler "
+              f"({type(e).__name__}: {e})", file=sys.stderr)
+        return 2
+    with executor as pool:
         # 1. render meshes (every job probes at their vertices)
         need = []
         for s in scenes:
@@ -133,9 +138,12 @@ def cmd_run(args) -> int:
         todo = [(s, l, h) for (s, l, h) in plan
                 if args.force or not cache_path(s, l, h, roots[s.name]).exists()]
         progress = _Progress(len(need) + len(todo))
-        futs = {pool.submit(_render_worker, str(s.path), str(roots[s.name])): s for s in need}
+        if args.scheduler:
+            print(f"{len(need) + len(todo)} jobs on the Dask scheduler {args.scheduler}",
+                  file=sys.stderr)
+        futs = {pool.render(str(s.path), str(roots[s.name])): s for s in need}
         bad_scenes = set()
-        for f in as_completed(futs):
+        for f in pool.as_completed(futs):
             s = futs[f]
             try:
                 f.result()
@@ -150,10 +158,10 @@ def cmd_run(args) -> int:
         # 2. solves, finest (slowest) first for load balance
         todo = [t for t in todo if t[0].name not in bad_scenes]
         todo.sort(key=lambda t: t[2])
-        futs = {pool.submit(_solve_worker, str(s.path), l.name, h, str(roots[s.name]),
-                            (h == levels[-1]) and not args.no_vtu): (s, l, h)
+        futs = {pool.solve(str(s.path), l.name, h, str(roots[s.name]),
+                           (h == levels[-1]) and not args.no_vtu): (s, l, h)
                 for (s, l, h) in todo}
-        for f in as_completed(futs):
+        for f in pool.as_completed(futs):
             s, l, h = futs[f]
             try:
                 f.result()
@@ -288,6 +296,11 @@ def main(argv=None) -> int:
     r.add_argument("--force", action="store_true", help="recompute even where cached results exist")
     r.add_argument("--no-vtu", action="store_true", help="do not write the volume solution files")
     r.add_argument("-v", "--verbose", action="store_true", help="print tracebacks of failed jobs")
+    r.add_argument("--scheduler", metavar="tcp://HOST:PORT",
+                   help="run the jobs on this Dask scheduler instead of a local process pool "
+                        "(results land locally, as from the pool; see fem_reference/README.md)")
+    r.add_argument("--scheduler-timeout", type=float, default=30.0, metavar="SECONDS",
+                   help="how long to wait for the Dask scheduler (default: 30)")
     r.set_defaults(func=cmd_run)
     c = sub.add_parser("check", help="validate scene files")
     c.add_argument("scenes", nargs="+")

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 import contextlib
+import threading
 
 import numpy as np
 
@@ -31,6 +32,17 @@ from .mesh import TetMesh, gmsh_nodes, mesh_from_gmsh
 
 #: Element size in the contact ball, relative to ``h_probe``.
 CONTACT_FACTOR = 0.5
+#: Contact zone of an indentation (``volume_mesh(contact=(a0, a1))``, the smallest and largest
+#: contact radius): at distance ``rho`` from the contact point the element size is
+#: ``h_scale * max(a0, rho) / CONTACT_ELEMENTS`` up to ``rho = CONTACT_BALL * a1``, beyond which
+#: it grows at ``CONTACT_GROWTH`` (m/m).
+#: Chosen on the hardest default case, ``two_square_holes/indent_edge``, by
+#: ``scripts/contact_elements_study.py`` (largest estimated force error over its depths;
+#: finest-level DOFs): 8 elements per radius 1.05 % (about 160k DOFs; the levels' forces do not
+#: converge monotonically), 9: 0.96 % (176k), 10: 0.21 % (198k), 11: 0.15 % (226k).
+CONTACT_ELEMENTS = 10.0
+CONTACT_BALL = 1.2
+CONTACT_GROWTH = 1.0
 #: Element size at the footprint disc's rim, relative to ``h_probe``.
 RIM_FACTOR = 0.25
 #: Element size along singular edges (clamped-to-free edges, square-hole corners), relative to
@@ -40,20 +52,29 @@ EDGE_FACTOR = 0.6
 EDGE_GRADING = 0.5
 
 
+#: gmsh keeps one model per process: sessions in threads (a Dask worker running several jobs)
+#: take turns.
+_GMSH_LOCK = threading.Lock()
+
+
 @contextlib.contextmanager
 def gmsh_session(threads: int = 1):
-    """Initialise gmsh quietly for the duration of a block and finalise it afterwards."""
+    """Initialise gmsh quietly for the duration of a block and finalise it afterwards. Off the
+    main thread (a Dask worker's task) gmsh does not install its SIGINT handler, which only the
+    main thread may."""
     import gmsh
 
-    gmsh.initialize(readConfigFiles=False)
-    try:
-        gmsh.option.setNumber("General.Terminal", 0)
-        gmsh.option.setNumber("General.Verbosity", 1)
-        gmsh.option.setNumber("General.NumThreads", threads)
-        gmsh.model.add("scene")
-        yield gmsh
-    finally:
-        gmsh.finalize()
+    with _GMSH_LOCK:
+        main = threading.current_thread() is threading.main_thread()
+        gmsh.initialize(readConfigFiles=False, interruptible=main)
+        try:
+            gmsh.option.setNumber("General.Terminal", 0)
+            gmsh.option.setNumber("General.Verbosity", 1)
+            gmsh.option.setNumber("General.NumThreads", threads)
+            gmsh.model.add("scene")
+            yield gmsh
+        finally:
+            gmsh.finalize()
 
 
 def second_order_mesh(gmsh) -> TetMesh:
@@ -118,11 +139,15 @@ def _line_refinement(f, curves, h_min: float, h_max: float, growth: float) -> in
 
 def volume_mesh(solid: SolidGeometry, point: tuple[float, float], radius: float,
                 sizes: MeshSizes, min_wall: float, half: bool = False, threads: int = 1,
-                clamped: tuple[str, ...] = ("bottom",)) -> TetMesh:
+                clamped: tuple[str, ...] = ("bottom",), contact: tuple[float, float] | None = None,
+                h_scale: float = 1.0) -> TetMesh:
     """Quadratic tetrahedral mesh of ``solid`` refined at the footprint of a probe of radius
     ``radius`` (m) centred at ``point = (x, y)`` (m) on the top face; only the half
     ``y <= Ly/2`` if ``half``. ``clamped`` names the clamped faces, whose edges (where the
-    clamped face meets a free one, and the stress is singular) are refined."""
+    clamped face meets a free one, and the stress is singular) are refined. ``contact`` (m), for
+    an indentation, is the range ``(a0, a1)`` of contact radii to resolve, each with
+    ``CONTACT_ELEMENTS`` elements across it (see ``CONTACT_ELEMENTS``; ``sizes`` are already
+    scaled by ``h_scale``, the contact zone is scaled here)."""
     x0, y0 = point
     Lz = solid.size[2]
     with gmsh_session(threads) as gmsh:
@@ -141,6 +166,18 @@ def volume_mesh(solid: SolidGeometry, point: tuple[float, float], radius: float,
         f.setNumber(ball, "YCenter", y0)
         f.setNumber(ball, "ZCenter", Lz)
         fields.append(ball)
+        if contact is not None:
+            a0, a1 = contact
+            dist = f"sqrt((x-{x0!r})^2+(y-{y0!r})^2+(z-{Lz!r})^2)"
+            parts = []
+            for expr in (f"{h_scale * a0 / CONTACT_ELEMENTS!r}",
+                         f"{h_scale / CONTACT_ELEMENTS!r}*{dist}",
+                         f"{CONTACT_GROWTH!r}*({dist}-{CONTACT_BALL * a1!r})"):
+                parts.append(f.add("MathEval"))
+                f.setString(parts[-1], "F", expr)
+            cone = f.add("Max")
+            f.setNumbers(cone, "FieldsList", parts)
+            fields.append(cone)
 
         # h = h_probe + grading * distance from the disc
         fields.append(_refinement(f, "SurfacesList", [disc], sizes.h_probe, sizes.h_max,

@@ -33,6 +33,7 @@ from .elasticity import (RTOL, make_contact_solver, make_solver, assemble_stiffn
                          component_dofs, rigid_body_modes, vector_p2_basis)
 from .geometry import HoleGeometry, SolidGeometry
 from .loads import DEFAULT_RULE, ContactError, ContactSurface, contact_surface, disc_facets, indent, traction_load
+from . import meshing
 from .meshing import MeshSizes, render_mesh, volume_mesh
 from .probe import PointLocator
 
@@ -48,9 +49,12 @@ CONTACT_RULE = os.environ.get("SKELBENCH_CONTACT_RULE", DEFAULT_RULE)
 #: contact radius ``sqrt(r d)`` of the deepest step (capped at the probe radius); nodes beyond
 #: it are checked for penetration after each step.
 CANDIDATE_FACTOR = 1.3
+#: Whether ``indent`` meshes resolve the smallest depth's Hertz contact radius
+#: ``sqrt(r d_min)`` (``meshing.CONTACT_ELEMENTS`` elements across it).
+CONTACT_ZONE = os.environ.get("SKELBENCH_CONTACT_ZONE", "1") != "0"
 #: Version of the cached per-level files; bump when the solution or the cached metadata changes
 #: (not for changes of the solver that leave the solution the same to its tolerance).
-CACHE_VERSION = 5
+CACHE_VERSION = 6
 
 
 def solid_of(scene) -> SolidGeometry:
@@ -137,7 +141,9 @@ def read_render_mesh(path: Path) -> dict:
 
 
 def cache_path(scene, load, h_scale: float, root: Path) -> Path:
-    rule = f".{CONTACT_RULE}" if load.kind == "indent" and CONTACT_RULE != DEFAULT_RULE else ""
+    rule = ""
+    if load.kind == "indent":
+        rule = (f".{CONTACT_RULE}" if CONTACT_RULE != DEFAULT_RULE else "") + ("" if CONTACT_ZONE else ".nozone")
     return (paths_of(scene, root)["cache"]
             / f"{scene.sha256[:16]}.{load.name}{rule}.h{h_scale:.4f}.v{CACHE_VERSION}.npz")
 
@@ -158,8 +164,12 @@ def solve_job(scene, load, h_scale: float, root: Path, vtu: bool = False) -> Pat
     tol = 1e-7 * solid.scale
 
     t0 = time.perf_counter()
+    contact = None
+    if load.kind == "indent" and CONTACT_ZONE:
+        contact = (math.sqrt(r * min(load.depths)), math.sqrt(r * max(load.depths)))
     tm = volume_mesh(solid, tuple(load.point), r, sizes_of(scene).scaled(h_scale),
-                     scene.solid.min_wall, half=half, clamped=tuple(scene.support.clamped))
+                     scene.solid.min_wall, half=half, clamped=tuple(scene.support.clamped),
+                     contact=contact, h_scale=h_scale)
     t_mesh = time.perf_counter() - t0
     m = tm.mesh
     vb = vector_p2_basis(m)
@@ -248,7 +258,11 @@ def solve_job(scene, load, h_scale: float, root: Path, vtu: bool = False) -> Pat
             on_plane = np.abs(vb.doflocs[1, surface.zdofs[res.active]] - 0.5 * Ly) <= tol
             contact_nodes.append(int(res.active.size * share - (on_plane.sum() if half else 0)))
             fields.append(u)
-        extra = {"contact_rule": CONTACT_RULE}
+        zone = None if contact is None else {
+            "radii": list(contact), "elements_per_radius": meshing.CONTACT_ELEMENTS,
+            "ball": meshing.CONTACT_BALL, "growth": meshing.CONTACT_GROWTH}
+        extra = {"contact_rule": CONTACT_RULE, "contact_zone": zone,
+                 "contact_candidates": int(surface.zdofs.size)}
     t_solve = time.perf_counter() - t0
     factorisations = getattr(solver, "factorisations", None)
     if hasattr(solver, "release"):
@@ -414,6 +428,8 @@ def combine(scene, load, level_files: list[Path], root: Path) -> Path:
                        "rtol": RTOL if "AMG" in fmeta["solver_method"] else None,
                        "factorisations": fmeta["factorisations"], "log": fmeta["solver"]},
             "contact_rule": fmeta.get("contact_rule"),
+            "contact_zone": fmeta.get("contact_zone"),
+            "contact_candidates": fmeta.get("contact_candidates"),
             "material": {"young": scene.material.young, "poisson": scene.material.poisson},
             "gmsh": gmsh.__version__, "scikit_fem": _version("scikit-fem"),
             "meshio": meshio.__version__, "numpy": np.__version__, "scipy": scipy.__version__,
