@@ -37,7 +37,11 @@ r"""The two load cases on a meshed solid: a uniform traction disc and a rigid fr
     1.0-1.3 % node-wise) but worse at 0.25 mm (2.6-6.1 % against 0.3-0.7 %), where the contact
     radius (1.1 mm) spans only about four corner spacings; on Hertz's problem (``validation/
     hertz.py``) its force is 0.4 % softer than the node-wise one, whose error is nearly all the
-    block's finite size. A finer contact zone, not the rule, is what the small depths need.
+    block's finite size. A finer contact zone, not the rule, is what the small depths needed:
+    with the references' contact zone (``meshing.CONTACT_ELEMENTS`` elements per Hertz radius
+    of the smallest depth) the node-wise rule's estimates fall below 1 % at every depth, and the
+    P1 rule on such meshes (8 elements per radius) was worse, above 1 % on two of the ten indent
+    cases.
     Reproduce on a copy of the repository (the run rewrites ``meshes/NAME/reference``):
     ``SKELBENCH_CONTACT_RULE=p1 python -m fem_reference run meshes/scenes/box.toml
     meshes/scenes/two_round_holes.toml --load indent_center --load indent_edge --no-vtu``, then
@@ -79,11 +83,13 @@ def traction_load(vbasis: skfem.Basis, facets: np.ndarray, force,
     Returns the load vector and the discrete area (m^2). The facet bases are built ``chunk``
     facets at a time: scikit-fem's inverse isoparametric map stops on the 1-norm of the Newton
     step summed over all facets (absolute tolerance 1e-12), which rounding alone exceeds once
-    there are a few thousand facets.
+    there are a few thousand facets, and now and then with a few hundred; a chunk whose map
+    does not converge is split in halves until it does.
     """
     facets = np.asarray(facets)
-    parts = [skfem.FacetBasis(vbasis.mesh, vbasis.elem, facets=facets[i:i + chunk], intorder=4)
-             for i in range(0, facets.size, chunk)]
+    parts = []
+    for i in range(0, facets.size, chunk):
+        parts.extend(_facet_bases(vbasis, facets[i:i + chunk]))
     area = float(sum(np.sum(fb.dx) for fb in parts))
     t = np.asarray(force, dtype=float) / area
 
@@ -92,6 +98,18 @@ def traction_load(vbasis: skfem.Basis, facets: np.ndarray, force,
         return t[0] * v[0] + t[1] * v[1] + t[2] * v[2]
 
     return sum(form.assemble(fb) for fb in parts), area
+
+
+def _facet_bases(vbasis: skfem.Basis, facets: np.ndarray) -> list:
+    """Facet bases of ``facets``: one, or (where scikit-fem's inverse map stops on its summed
+    Newton step, see :func:`traction_load`) those of the two halves, recursively."""
+    try:
+        return [skfem.FacetBasis(vbasis.mesh, vbasis.elem, facets=facets, intorder=4)]
+    except Exception as e:  # skfem raises a bare Exception
+        if "Newton iteration didn't converge" not in str(e) or facets.size == 1:
+            raise
+        half = facets.size // 2
+        return _facet_bases(vbasis, facets[:half]) + _facet_bases(vbasis, facets[half:])
 
 
 @dataclass(frozen=True)

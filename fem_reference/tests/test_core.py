@@ -139,6 +139,34 @@ needs_mkl = pytest.mark.skipif(not direct_solver_available(),
 
 
 @needs_mkl
+def test_traction_load_splits_a_chunk_whose_inverse_map_fails(holed_mesh, monkeypatch):
+    """Where scikit-fem's inverse isoparametric map gives up on a chunk of facets (its Newton
+    stop is summed over the chunk), the chunk is split and the load is unchanged: the same
+    vector and area as without a failure, to 1e-11 relative (the inverse map's points are
+    converged to 1e-12 in reference coordinates, differently in differently grouped chunks)."""
+    from fem_reference import loads
+
+    m = holed_mesh.mesh
+    vb = vector_p2_basis(m)
+    top = m.facets_satisfying(lambda p: np.abs(p[2] - SOLID.size[2]) < 1e-9, boundaries_only=True)
+    f0, a0 = traction_load(vb, top, [0.3, -0.2, -1.0])
+    real, calls = skfem.FacetBasis, []
+
+    def flaky(mesh, elem, facets, intorder):
+        calls.append(facets.size)
+        if facets.size > 16:
+            raise Exception("Newton iteration didn't converge up to TOL=1e-12")
+        return real(mesh, elem, facets=facets, intorder=intorder)
+
+    monkeypatch.setattr(loads.skfem, "FacetBasis", flaky)
+    f1, a1 = traction_load(vb, top, [0.3, -0.2, -1.0])
+    err = np.abs(f1 - f0).max() / np.abs(f0).max()
+    print(f"{top.size} facets, {len(calls)} basis attempts: load vector difference {err:.1e} "
+          f"(bound 1e-11), area {abs(a1 - a0) / a0:.1e}")
+    assert top.size > 16 and len(calls) > 2
+    assert err < 1e-11 and abs(a1 - a0) <= 1e-11 * a0
+
+
 def test_cholesky_and_amg_solvers_agree(holed_mesh):
     """The sparse Cholesky and the AMG-CG solver give the same displacement, with and without
     extra prescribed DOFs (the contact path), to 1e3 * RTOL relative (the CG stop); the Cholesky
