@@ -100,7 +100,7 @@ def cmd_run(args) -> int:
         print(f"error: --load {', '.join(sorted(unknown))}: no such load case in the given scenes",
               file=sys.stderr)
         return 2
-    levels = LEVELS
+    levels = LEVELS[len(LEVELS) - args.levels:]
     jobs = args.jobs or max(1, multiprocessing.cpu_count())
 
     # each worker's MKL (the Cholesky solver) and OpenMP get an equal share of the cores
@@ -159,7 +159,7 @@ def cmd_run(args) -> int:
         todo = [t for t in todo if t[0].name not in bad_scenes]
         todo.sort(key=lambda t: t[2])
         futs = {pool.solve(str(s.path), l.name, h, str(roots[s.name]),
-                           (h == levels[-1]) and not args.no_vtu): (s, l, h)
+                           (h == LEVELS[-1]) and not args.no_vtu): (s, l, h)
                 for (s, l, h) in todo}
         for f in pool.as_completed(futs):
             s, l, h = futs[f]
@@ -179,7 +179,7 @@ def cmd_run(args) -> int:
         for load in s.loads:
             if only and load.name not in only:
                 continue
-            files = [cache_path(s, load, h, roots[s.name]) for h in levels]
+            files = [cache_path(s, load, h, roots[s.name]) for h in LEVELS]
             if all(p.exists() for p in files):
                 out = combine(s, load, files, roots[s.name])
                 doc = json.loads(out.read_text())
@@ -191,6 +191,10 @@ def cmd_run(args) -> int:
                       f"{doc['provenance']['solve_seconds']:.1f} s, peak "
                       f"{1e3 * last['peak_displacement']:.4g} mm (est. error "
                       f"{100 * est['displacement_rel']:.2f}% of peak){force}")
+            else:
+                have = sum(p.exists() for p in files)
+                print(f"{s.name}/{load.name}: {have} of {len(files)} levels cached, no result "
+                      f"written (a run without --levels computes the others)", file=sys.stderr)
     for msg in failures:
         print(f"error: {msg}", file=sys.stderr)
     return 1 if failures else 0
@@ -296,6 +300,10 @@ def main(argv=None) -> int:
     r.add_argument("--force", action="store_true", help="recompute even where cached results exist")
     r.add_argument("--no-vtu", action="store_true", help="do not write the volume solution files")
     r.add_argument("-v", "--verbose", action="store_true", help="print tracebacks of failed jobs")
+    r.add_argument("--levels", type=int, choices=range(1, 4), default=3, metavar="N",
+                   help="solve only the N finest refinement levels (default 3, all; 1: the "
+                        "committed resolution alone, e.g. to time it); a load case's result is "
+                        "written once all three levels are cached")
     r.add_argument("--scheduler", metavar="tcp://HOST:PORT",
                    help="run the jobs on this Dask scheduler instead of a local process pool "
                         "(results land locally, as from the pool; see fem_reference/README.md)")
