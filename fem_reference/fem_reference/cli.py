@@ -213,7 +213,7 @@ def cmd_status(args) -> int:
     root_hint = Path(args.root).resolve() if args.root else Path.cwd()
     paths = args.scenes or [str(p) for p in _default_scenes(root_hint)]
     scenes = _load_all(paths)
-    bad = 0
+    bad = unreadable = 0
     for s in scenes:
         root = _root_of(s.path, args.root)
         for load in s.loads:
@@ -221,13 +221,22 @@ def cmd_status(args) -> int:
             if not p.exists():
                 state = "missing"
             else:
-                doc = json.loads(p.read_text())
-                state = "fresh" if doc["scene"]["sha256"] == s.sha256 else "stale"
+                try:
+                    doc = json.loads(p.read_bytes())
+                    if not isinstance(doc, dict) or not isinstance(doc.get("scene"), dict):
+                        raise ValueError("not a JSON object with a 'scene' object")
+                    state = "fresh" if doc["scene"]["sha256"] == s.sha256 else "stale"
+                except (ValueError, KeyError, TypeError, OSError) as e:
+                    what = f"no {e}" if isinstance(e, KeyError) else str(e).splitlines()[0][:200]
+                    print(f"error: {os.path.relpath(p)}: not a readable reference result "
+                          f"({type(e).__name__}: {what})", file=sys.stderr)
+                    unreadable += 1
+                    state = "unreadable"
             if state != "fresh":
                 bad += 1
                 state += f" (regenerate: {regenerate_command(s, root)})"
             print(f"{s.name}/{load.name}: {state}")
-    return 1 if bad else 0
+    return 2 if unreadable else 1 if bad else 0
 
 
 def cmd_report(args) -> int:
