@@ -51,6 +51,19 @@ MAX_RENDER_VERTICES = 1_000_000
 FACES = ("bottom", "top", "x0", "x1", "y0", "y1")
 SYNTAX_FIELD = "toml"
 FILE_FIELD = "file"
+# The largest scene file read (bytes, 1 MiB); Rust: MAX_SCENE_BYTES. The largest scene the
+# schema allows takes about 150 kB, so a larger file (a million holes, /dev/zero) is refused
+# before it is parsed.
+MAX_SCENE_BYTES = 1 << 20
+# Magnitudes of floats (SI units); Rust: MAX_MAGNITUDE, MIN_MAGNITUDE.
+MAX_MAGNITUDE = 1e12
+MIN_MAGNITUDE = 1e-12
+# Values shown in messages are cut to this many characters; Rust: MAX_SHOWN_CHARS.
+MAX_SHOWN_CHARS = 60
+# TOML nesting (arrays, inline tables, dotted keys) deeper than this is a syntax error, as in the
+# Rust reader's TOML parser.
+MAX_NESTING = 80
+_I64 = (-(2**63), 2**63 - 1)
 
 _NAME = re.compile(r"[a-z0-9_]+")
 
@@ -86,8 +99,19 @@ def format_derived(x: float) -> str:
     return format_float(float(f"{x:.8e}"))
 
 
+def shorten(text: str, limit: int) -> str:
+    """``text`` if it has at most ``limit`` characters, else its start, ``...`` and its length."""
+    if len(text) <= limit:
+        return text
+    return f"{text[:limit]}... ({len(text)} characters)"
+
+
 def format_str(s: str) -> str:
-    return '"' + " ".join(s.split()) + '"'
+    """A string value as messages show it: in double quotes, cut to ``MAX_SHOWN_CHARS``."""
+    s = " ".join(s.split())
+    if len(s) <= MAX_SHOWN_CHARS:
+        return f'"{s}"'
+    return f'"{s[:MAX_SHOWN_CHARS]}..." ({len(s)} characters)'
 
 
 # ---------------------------------------------------------------------------------------------
@@ -278,29 +302,112 @@ def load_scene(path: str | Path) -> Scene:
     """Read and validate the scene file at ``path``; raises :class:`SceneError`."""
     path = Path(path)
     try:
-        data = path.read_bytes()
+        with open(path, "rb") as f:
+            data = f.read(MAX_SCENE_BYTES + 1)
     except OSError as e:
         raise SceneError(path, FILE_FIELD, f"cannot read the scene file: {e}") from None
+    if len(data) > MAX_SCENE_BYTES:
+        size = path.stat().st_size if path.is_file() else None
+        _too_large(path, size)
     return parse_scene(data, path)
+
+
+def _too_large(path: Path, size: int | None):
+    shown = f" ({size} bytes)" if size else ""
+    raise SceneError(path, FILE_FIELD,
+                     f"file: more than {MAX_SCENE_BYTES} bytes{shown}: a scene file holds at most 1 MiB")
+
+
+class _FloatOverflow(Exception):
+    def __init__(self, literal: str):
+        self.literal = literal
+
+
+def _parse_float(literal: str) -> float:
+    """TOML floats as the Rust reader reads them: a finite literal beyond the double range is a
+    syntax error (Python would make it ``inf``)."""
+    x = float(literal)
+    if math.isinf(x) and "inf" not in literal:
+        raise _FloatOverflow(literal)
+    return x
+
+
+def _line_column(text: str, offset: int) -> tuple[int, int]:
+    before = text[:offset]
+    return before.count("\n") + 1, offset - (before.rfind("\n") + 1) + 1
+
+
+_INT_LITERAL = re.compile(r"(?<![\w.+-])[+-]?(?:0x[0-9A-Fa-f_]+|0o[0-7_]+|0b[01_]+|\d[\d_]*)(?![\w.:-])")
+
+
+def _syntax(path: Path, text: str, message: str, literal: str | None = None, offset: int | None = None):
+    """A syntax error at the first occurrence of ``literal`` in ``text`` (or at ``offset``)."""
+    if literal is not None and offset is None:
+        i = text.find(literal)
+        offset = i if i >= 0 else None
+    where = " (line {}, column {})".format(*_line_column(text, offset)) if offset is not None else ""
+    raise SceneError(path, SYNTAX_FIELD, f"{SYNTAX_FIELD}{where}: {message}")
+
+
+def _check_parsed(path: Path, text: str, doc: dict) -> None:
+    """What the Rust reader's TOML parser refuses and ``tomllib`` accepts: integers beyond 64
+    bits, and nesting deeper than ``MAX_NESTING``."""
+    stack: list[tuple[Any, int]] = [(doc, 0)]
+    deep = False
+    big = False
+    while stack:
+        value, depth = stack.pop()
+        if isinstance(value, dict):
+            children = value.values()
+        elif isinstance(value, list):
+            children = value
+        else:
+            if _is_int(value) and not (_I64[0] <= value <= _I64[1]):
+                big = True
+            continue
+        if depth > MAX_NESTING:
+            deep = True
+            continue
+        stack.extend((c, depth + 1) for c in children)
+    if big:
+        for m in _INT_LITERAL.finditer(text):
+            try:
+                v = int(m.group(0).replace("_", ""), 0)
+            except ValueError:
+                continue
+            if not (_I64[0] <= v <= _I64[1]):
+                _syntax(path, text, "integer out of range: TOML integers are 64-bit", offset=m.start())
+        _syntax(path, text, "integer out of range: TOML integers are 64-bit")
+    if deep:
+        _syntax(path, text, f"nesting deeper than {MAX_NESTING} levels (max recursion depth met)")
 
 
 def parse_scene(data: bytes, path: str | Path) -> Scene:
     """Validate scene-file bytes as if read from ``path`` (for messages and the default name)."""
     path = Path(path)
     v = _Validator(path)
+    if len(data) > MAX_SCENE_BYTES:
+        _too_large(path, len(data))
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError as e:
         raise SceneError(path, FILE_FIELD, f"cannot read the scene file: not UTF-8: {e}") from None
+    # a leading byte-order mark is not part of the document (the Rust TOML parser skips it too)
+    text = text.removeprefix("\ufeff")
     # 1. syntax
     try:
-        doc = tomllib.loads(text)
+        doc = tomllib.loads(text, parse_float=_parse_float)
+    except _FloatOverflow as e:
+        _syntax(path, text, "float out of range: beyond the largest double (1.8e308)", literal=e.literal)
+    except RecursionError:
+        _syntax(path, text, f"nesting deeper than {MAX_NESTING} levels (max recursion depth met)")
     except tomllib.TOMLDecodeError as e:
         msg = str(e)
         m = re.search(r"\(at line (\d+), column (\d+)\)", msg)
         where = f" (line {m.group(1)}, column {m.group(2)})" if m else ""
         msg = re.sub(r"\s*\(at (line \d+, column \d+|end of document)\)", "", msg)
         raise SceneError(path, SYNTAX_FIELD, f"{SYNTAX_FIELD}{where}: {msg}") from None
+    _check_parsed(path, text, doc)
     # 2. schema version
     if "schema" not in doc:
         v.missing("schema")
@@ -344,7 +451,7 @@ def _describe(x: Any) -> str:
     if isinstance(x, float):
         return f"floating point `{format_float(x)}`"
     if isinstance(x, str):
-        return f'string "{x}"'
+        return f'string "{shorten(x, 4 * MAX_SHOWN_CHARS)}"'
     if isinstance(x, dict):
         return "map"
     if isinstance(x, list):
@@ -440,10 +547,10 @@ class _Validator:
         self.raise_(field, f"{field} = {value}: {rule}")
 
     def unknown(self, field: str, hint: str):
-        self.raise_(field, f"{field}: unknown key ({hint})")
+        self.raise_(field, f"{shorten(field, 4 * MAX_SHOWN_CHARS)}: unknown key ({hint})")
 
     def type_error(self, field: str, value: Any, expected: str):
-        self.raise_(field, f"{field}: invalid type: {_describe(value)}, expected {expected}")
+        self.raise_(field, f"{shorten(field, 4 * MAX_SHOWN_CHARS)}: invalid type: {_describe(value)}, expected {expected}")
 
     def positive(self, field: str, x: float) -> float:
         x = float(x)
@@ -451,12 +558,20 @@ class _Validator:
             self.invalid(field, format_float(x), "must be finite")
         if x <= 0.0:
             self.invalid(field, format_float(x), "must be > 0")
+        if x > MAX_MAGNITUDE:
+            self.invalid(field, format_float(x), "must be at most 1e12 (SI units)")
+        if x < MIN_MAGNITUDE:
+            self.invalid(field, format_float(x), "must be at least 1e-12 (SI units)")
         return x
 
     def finite(self, field: str, x: float) -> float:
         x = float(x)
         if not math.isfinite(x):
             self.invalid(field, format_float(x), "must be finite")
+        if abs(x) > MAX_MAGNITUDE:
+            self.invalid(field, format_float(x), "must be at most 1e12 in magnitude (SI units)")
+        if x != 0.0 and abs(x) < MIN_MAGNITUDE:
+            self.invalid(field, format_float(x), "must be 0 or at least 1e-12 in magnitude (SI units)")
         return x
 
     def name(self, field: str, name: str) -> None:

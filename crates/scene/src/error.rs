@@ -16,6 +16,14 @@ pub const SYNTAX_FIELD: &str = "toml";
 /// The pseudo field path of a file that cannot be read.
 pub const FILE_FIELD: &str = "file";
 
+/// The largest scene file read (bytes, 1 MiB). The largest scene the schema allows (64 holes,
+/// 64 loads of 64 depths each) takes about 150 kB; a larger file is refused before it is parsed,
+/// so that a hostile file (a million holes, `/dev/zero`) costs neither minutes nor gigabytes.
+pub const MAX_SCENE_BYTES: usize = 1 << 20;
+
+/// Values shown in messages are cut to this many characters (a 100 kB string stays readable).
+pub const MAX_SHOWN_CHARS: usize = 60;
+
 /// Why a scene file was refused. Each variant names the file and the field path; fix the field
 /// that the message names and read the file again.
 #[derive(Debug, thiserror::Error)]
@@ -27,6 +35,14 @@ pub enum SceneError {
         file: PathBuf,
         /// What the operating system (or the UTF-8 decoder) said.
         message: String,
+    },
+    /// The file is larger than [`MAX_SCENE_BYTES`].
+    #[error("{}: file: more than {MAX_SCENE_BYTES} bytes{}: a scene file holds at most 1 MiB", file.display(), size.map(|n| format!(" ({n} bytes)")).unwrap_or_default())]
+    TooLarge {
+        /// The scene file.
+        file: PathBuf,
+        /// Its size (bytes) where the operating system tells it.
+        size: Option<u64>,
     },
     /// The file is not valid TOML; `line` and `column` are 1-based.
     #[error("{}: toml (line {line}, column {column}): {}", file.display(), one_line(message))]
@@ -42,7 +58,7 @@ pub enum SceneError {
     },
     /// A key that the schema does not know (including a `radius` on a square hole, a `side` on a
     /// round hole, `depths` on a `force` load and `force` on an `indent` load).
-    #[error("{}: {field}: unknown key{}", file.display(), hint.as_deref().map(|h| format!(" ({h})")).unwrap_or_default())]
+    #[error("{}: {}: unknown key{}", file.display(), shorten(field, 4 * MAX_SHOWN_CHARS), hint.as_deref().map(|h| format!(" ({h})")).unwrap_or_default())]
     UnknownKey {
         /// The scene file.
         file: PathBuf,
@@ -52,7 +68,7 @@ pub enum SceneError {
         hint: Option<String>,
     },
     /// A value of the wrong TOML type or shape (a string for a float, two entries for three).
-    #[error("{}: {field}{}: {}", file.display(), location(*line, *column), one_line(message))]
+    #[error("{}: {}{}: {}", file.display(), shorten(field, 4 * MAX_SHOWN_CHARS), location(*line, *column), one_line(message))]
     Type {
         /// The scene file.
         file: PathBuf,
@@ -92,7 +108,7 @@ impl SceneError {
     /// `file` for an unreadable file).
     pub fn field(&self) -> &str {
         match self {
-            SceneError::Io { .. } => FILE_FIELD,
+            SceneError::Io { .. } | SceneError::TooLarge { .. } => FILE_FIELD,
             SceneError::Syntax { .. } => SYNTAX_FIELD,
             SceneError::UnknownKey { field, .. }
             | SceneError::Type { field, .. }
@@ -105,6 +121,7 @@ impl SceneError {
     pub fn file(&self) -> &std::path::Path {
         match self {
             SceneError::Io { file, .. }
+            | SceneError::TooLarge { file, .. }
             | SceneError::Syntax { file, .. }
             | SceneError::UnknownKey { file, .. }
             | SceneError::Type { file, .. }
@@ -122,10 +139,22 @@ fn location(line: usize, column: usize) -> String {
     }
 }
 
-/// Collapses any whitespace run containing a line break into one space, so that messages taken
-/// from parsers stay on one line.
+/// Collapses every whitespace run into one space, so that messages taken from parsers stay on
+/// one line, and cuts a text longer than `4 * MAX_SHOWN_CHARS` characters (a parser's message
+/// that quotes a huge value) to its start and its length.
 pub(crate) fn one_line(text: &str) -> String {
-    text.split_whitespace().collect::<Vec<_>>().join(" ")
+    shorten(&text.split_whitespace().collect::<Vec<_>>().join(" "), 4 * MAX_SHOWN_CHARS)
+}
+
+/// `text` if it has at most `max` characters, else its first `max` characters, `...` and its
+/// length: `AAAA... (200000 characters)`.
+pub fn shorten(text: &str, max: usize) -> String {
+    let n = text.chars().count();
+    if n <= max {
+        return text.to_owned();
+    }
+    let head: String = text.chars().take(max).collect();
+    format!("{head}... ({n} characters)")
 }
 
 /// Formats a float the way scene-file messages show values: `nan`, `inf`, `-inf`, or the
@@ -140,9 +169,17 @@ pub fn format_float(x: f64) -> String {
     }
 }
 
-/// Formats a string value as messages show it: in double quotes.
+/// Formats a string value as messages show it: in double quotes, cut to [`MAX_SHOWN_CHARS`]
+/// characters (`"AAAA..." (200000 characters)`).
 pub(crate) fn format_str(s: &str) -> String {
-    format!("\"{}\"", one_line(s))
+    let s = s.split_whitespace().collect::<Vec<_>>().join(" ");
+    let n = s.chars().count();
+    if n <= MAX_SHOWN_CHARS {
+        format!("\"{s}\"")
+    } else {
+        let head: String = s.chars().take(MAX_SHOWN_CHARS).collect();
+        format!("\"{head}...\" ({n} characters)")
+    }
 }
 
 /// Formats a computed (not user-written) float rounded to 9 significant digits, so that

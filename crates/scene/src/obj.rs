@@ -128,10 +128,12 @@ impl SurfaceMesh {
         if let Err(defect) = surface::check(&vertices, &triangles) {
             let (_, message) = defect.describe(vertices.len());
             let line = match defect {
-                surface::Defect::IndexOutOfRange { triangle, .. } | surface::Defect::Degenerate { triangle } => {
-                    triangle_line[triangle]
-                }
-                surface::Defect::NotFinite { .. } => 0,
+                surface::Defect::IndexOutOfRange { triangle, .. }
+                | surface::Defect::Degenerate { triangle }
+                | surface::Defect::OpenEdge { triangle, .. }
+                | surface::Defect::NonManifoldEdge { triangle, .. }
+                | surface::Defect::Inverted { triangle, .. } => triangle_line[triangle],
+                surface::Defect::NotFinite { .. } | surface::Defect::InsideOut { .. } => 0,
             };
             return Err(err(line, message));
         }

@@ -13,8 +13,9 @@ use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
 use crate::layout::SceneFiles;
-use crate::render_mesh::{json_error, RenderMesh};
+use crate::render_mesh::{field_prefix, from_json, JsonProblem, RenderMesh};
 use crate::scene::{LoadKind, Scene};
+use crate::validate::MAX_MAGNITUDE;
 
 /// The `format` string of a reference result.
 pub const REFERENCE_FORMAT: &str = "skelbench-reference";
@@ -62,11 +63,14 @@ pub enum ReferenceError {
         /// What the operating system said.
         message: String,
     },
-    /// Not JSON of the documented shape.
-    #[error("{}: line {line}, column {column}: {message}", file.display())]
+    /// Not JSON of the documented shape: `field` is the path of the offending value
+    /// (`steps[0].displacement[3]`), empty for the document itself.
+    #[error("{}: {}line {line}, column {column}: {message}", file.display(), field_prefix(field))]
     Json {
         /// The file.
         file: PathBuf,
+        /// The path of the offending value, empty for the whole document.
+        field: String,
         /// 1-based line.
         line: usize,
         /// 1-based column.
@@ -325,18 +329,21 @@ impl Reference {
     /// Parses reference JSON bytes as if read from `path`, checking format and version only.
     pub fn from_json_bytes(bytes: &[u8], path: impl AsRef<Path>) -> Result<Reference, ReferenceError> {
         let file = path.as_ref();
-        let json = |e: serde_json::Error| {
-            let (line, column, message) = json_error(&e);
-            ReferenceError::Json { file: file.to_owned(), line, column, message }
+        let json = |p: JsonProblem| ReferenceError::Json {
+            file: file.to_owned(),
+            field: p.field,
+            line: p.line,
+            column: p.column,
+            message: p.message,
         };
-        let header: Header = serde_json::from_slice(bytes).map_err(json)?;
+        let header: Header = from_json(bytes).map_err(json)?;
         if header.format != REFERENCE_FORMAT {
             return Err(ReferenceError::Format { file: file.to_owned(), found: header.format });
         }
         if header.version != REFERENCE_VERSION {
             return Err(ReferenceError::Version { file: file.to_owned(), found: header.version });
         }
-        let raw: ReferenceFile = serde_json::from_slice(bytes).map_err(json)?;
+        let raw: ReferenceFile = from_json(bytes).map_err(json)?;
         Ok(Reference {
             path: file.to_owned(),
             scene: raw.scene,
@@ -403,8 +410,8 @@ impl Reference {
                     return Err(invalid(at("depth"), format!("{d}, but a force load has no depth (null)")));
                 }
             }
-            if !step.force.iter().all(|x| x.is_finite()) {
-                return Err(invalid(at("force"), "must be finite".into()));
+            if !step.force.iter().all(|x| x.abs() <= MAX_MAGNITUDE) {
+                return Err(invalid(at("force"), "must be finite and at most 1e12 N in magnitude".into()));
             }
             if step.displacement.len() != n {
                 return Err(invalid(
@@ -412,8 +419,11 @@ impl Reference {
                     format!("{} displacements for {n} render vertices", step.displacement.len()),
                 ));
             }
-            if let Some(v) = step.displacement.iter().position(|u| !u.iter().all(|x| x.is_finite())) {
-                return Err(invalid(format!("steps[{s}].displacement[{v}]"), "must be finite".into()));
+            if let Some(v) = step.displacement.iter().position(|u| !u.iter().all(|x| x.abs() <= MAX_MAGNITUDE)) {
+                return Err(invalid(
+                    format!("steps[{s}].displacement[{v}]"),
+                    "must be finite and at most 1e12 m in magnitude".into(),
+                ));
             }
             let peak = step.displacement.iter().map(|u| u.norm()).fold(0.0, f64::max);
             if !step.peak_displacement.is_finite() || !(close(peak, step.peak_displacement) || peak == step.peak_displacement) {

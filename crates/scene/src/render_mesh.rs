@@ -98,11 +98,14 @@ pub enum RenderMeshError {
         /// What the operating system said.
         message: String,
     },
-    /// Not JSON of the documented shape.
-    #[error("{}: line {line}, column {column}: {message}", file.display())]
+    /// Not JSON of the documented shape: `field` is the path of the offending value
+    /// (`vertices[3][0]`), empty for the document itself.
+    #[error("{}: {}line {line}, column {column}: {message}", file.display(), field_prefix(field))]
     Json {
         /// The file.
         file: PathBuf,
+        /// The path of the offending value, empty for the whole document.
+        field: String,
         /// 1-based line.
         line: usize,
         /// 1-based column.
@@ -195,8 +198,147 @@ struct RenderMeshFile {
     load_points: Vec<LoadPointFile>,
 }
 
-pub(crate) fn json_error(e: &serde_json::Error) -> (usize, usize, String) {
-    (e.line(), e.column(), crate::error::one_line(&e.to_string()))
+/// `FIELD: ` for a field path, nothing for the whole document.
+pub(crate) fn field_prefix(field: &str) -> String {
+    if field.is_empty() { String::new() } else { format!("{field}: ") }
+}
+
+/// What a JSON reader error is about: the path of the offending value (empty for the document),
+/// line, column, and a message that names the problem where serde_json's does not (an empty or
+/// cut-off file, NaN or Infinity, which JSON does not have).
+pub(crate) struct JsonProblem {
+    pub field: String,
+    pub line: usize,
+    pub column: usize,
+    pub message: String,
+}
+
+/// Deserializes `T` from JSON bytes, naming the path of the value where it fails.
+pub(crate) fn from_json<T: serde::de::DeserializeOwned>(bytes: &[u8]) -> Result<T, JsonProblem> {
+    // a JSON value that is not an object (serde would read an array as a struct's fields)
+    if let Some(start) = bytes.iter().position(|b| !b.is_ascii_whitespace()) {
+        let first = bytes[start];
+        if first != b'{' && (first == b'[' || first == b'"' || first == b'-' || first.is_ascii_digit() || b"tfn".contains(&first)) {
+            let line = bytes[..start].iter().filter(|&&b| b == b'\n').count() + 1;
+            let column = start - bytes[..start].iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1) + 1;
+            return Err(JsonProblem {
+                field: String::new(),
+                line,
+                column,
+                message: "not a JSON object: the file must be one JSON object".to_owned(),
+            });
+        }
+    }
+    let mut de = serde_json::Deserializer::from_slice(bytes);
+    let value = serde_path_to_error::deserialize(&mut de).map_err(|e| json_problem(bytes, &e))?;
+    de.end().map_err(|e| json_problem_at(bytes, String::new(), &e))?;
+    Ok(value)
+}
+
+fn json_problem(bytes: &[u8], e: &serde_path_to_error::Error<serde_json::Error>) -> JsonProblem {
+    let path = e.path().to_string();
+    json_problem_at(bytes, if path == "." { String::new() } else { path }, e.inner())
+}
+
+fn json_problem_at(bytes: &[u8], field: String, inner: &serde_json::Error) -> JsonProblem {
+    let (line, column) = (inner.line(), inner.column());
+    // the byte where serde_json stopped (its column is 1-based, in bytes)
+    let offset = bytes
+        .split(|&b| b == b'\n')
+        .take(line.saturating_sub(1))
+        .map(|l| l.len() + 1)
+        .sum::<usize>()
+        + column.saturating_sub(1);
+    let offset = offset.min(bytes.len());
+    let at = &bytes[offset..];
+    let word = ["NaN", "-Infinity", "Infinity"].into_iter().find(|w| at.starts_with(w.as_bytes()));
+    let negative = offset > 0 && bytes[offset - 1] == b'-';
+    // a syntax error happens between values, where serde's path stops at the enclosing array:
+    // name the value at the error's byte instead
+    let field = if inner.classify() == serde_json::error::Category::Syntax {
+        let scanned = json_path_at(bytes, offset);
+        if scanned.len() > field.len() { scanned } else { field }
+    } else {
+        field
+    };
+    let message = if let Some(w) = word {
+        let w = if negative && w == "Infinity" { "-Infinity" } else { w };
+        format!("{w} is not a JSON number; values must be finite")
+    } else if inner.is_eof() {
+        if bytes.iter().all(u8::is_ascii_whitespace) {
+            "empty file: not JSON".to_owned()
+        } else {
+            "the file ends early (truncated)".to_owned()
+        }
+    } else {
+        let text = inner.to_string();
+        let text = text.rsplit_once(" at line ").map_or(text.as_str(), |(m, _)| m);
+        if text == "trailing characters" && field.ends_with(']') {
+            "one entry too many: the array is longer than the format allows".to_owned()
+        } else {
+            crate::error::one_line(text)
+        }
+    };
+    // a mangled file can make a key of anything: keep the message on one line
+    let field = crate::error::one_line(&field);
+    JsonProblem { field, line, column, message }
+}
+
+/// The path (`vertices[3][1]`, `steps[0].force`) of the value at byte `offset` of a JSON text
+/// that is well-formed up to there: object keys and array indices of the containers open at
+/// `offset`.
+fn json_path_at(bytes: &[u8], offset: usize) -> String {
+    enum Frame {
+        Object { key: Option<String>, expecting_key: bool },
+        Array { index: usize },
+    }
+    let mut stack: Vec<Frame> = Vec::new();
+    let mut i = 0;
+    while i < offset.min(bytes.len()) {
+        match bytes[i] {
+            b'{' => stack.push(Frame::Object { key: None, expecting_key: true }),
+            b'[' => stack.push(Frame::Array { index: 0 }),
+            b'}' | b']' => {
+                stack.pop();
+            }
+            b',' => match stack.last_mut() {
+                Some(Frame::Array { index }) => *index += 1,
+                Some(Frame::Object { expecting_key, .. }) => *expecting_key = true,
+                None => {}
+            },
+            b':' => {
+                if let Some(Frame::Object { expecting_key, .. }) = stack.last_mut() {
+                    *expecting_key = false;
+                }
+            }
+            b'"' => {
+                let start = i + 1;
+                i += 1;
+                while i < bytes.len() && bytes[i] != b'"' {
+                    i += if bytes[i] == b'\\' { 2 } else { 1 };
+                }
+                if let Some(Frame::Object { key, expecting_key: true }) = stack.last_mut() {
+                    *key = Some(String::from_utf8_lossy(&bytes[start..i.min(bytes.len())]).into_owned());
+                }
+            }
+            _ => {}
+        }
+        i += 1;
+    }
+    let mut path = String::new();
+    for frame in &stack {
+        match frame {
+            Frame::Object { key: Some(key), .. } => {
+                if !path.is_empty() {
+                    path.push('.');
+                }
+                path.push_str(key);
+            }
+            Frame::Object { key: None, .. } => {}
+            Frame::Array { index } => path.push_str(&format!("[{index}]")),
+        }
+    }
+    path
 }
 
 impl RenderMesh {
@@ -225,27 +367,32 @@ impl RenderMesh {
     /// Validates render-mesh JSON bytes as if read from `path`.
     pub fn from_json_bytes(bytes: &[u8], path: impl AsRef<Path>) -> Result<RenderMesh, RenderMeshError> {
         let file = path.as_ref();
-        let json = |e: serde_json::Error| {
-            let (line, column, message) = json_error(&e);
-            RenderMeshError::Json { file: file.to_owned(), line, column, message }
+        let json = |p: JsonProblem| RenderMeshError::Json {
+            file: file.to_owned(),
+            field: p.field,
+            line: p.line,
+            column: p.column,
+            message: p.message,
         };
-        let header: Header = serde_json::from_slice(bytes).map_err(json)?;
+        let header: Header = from_json(bytes).map_err(json)?;
         if header.format != RENDER_MESH_FORMAT {
             return Err(RenderMeshError::Format { file: file.to_owned(), found: header.format });
         }
         if header.version != RENDER_MESH_VERSION {
             return Err(RenderMeshError::Version { file: file.to_owned(), found: header.version });
         }
-        let raw: RenderMeshFile = serde_json::from_slice(bytes).map_err(json)?;
+        let raw: RenderMeshFile = from_json(bytes).map_err(json)?;
         let invalid = |field: String, message: String| RenderMeshError::Invalid { file: file.to_owned(), field, message };
         let vertices: Vec<Point3<f64>> = raw.vertices.iter().map(|v| Point3::new(v[0], v[1], v[2])).collect();
         if vertices.is_empty() || raw.triangles.is_empty() {
             return Err(invalid("vertices".into(), "a render mesh needs vertices and triangles".into()));
         }
-        surface::check(&vertices, &raw.triangles).map_err(|d| {
-            let (field, message) = d.describe(vertices.len());
-            invalid(field, message)
-        })?;
+        surface::check(&vertices, &raw.triangles)
+            .and_then(|()| surface::check_closed(&vertices, &raw.triangles))
+            .map_err(|d| {
+                let (field, message) = d.describe(vertices.len());
+                invalid(field, message)
+            })?;
         if raw.triangle_surface.len() != raw.triangles.len() {
             return Err(invalid(
                 "triangle_surface".into(),

@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use nalgebra::{Point2, Vector3};
 use serde::Serialize;
 
-use crate::error::SceneError;
+use crate::error::{SceneError, MAX_SCENE_BYTES};
 use crate::face::Face;
 use crate::spec::{
     HoleSpec, LoadSpec, MaterialSpec, ProbeSpec, ReferenceSpec, RenderSpec, SceneFile, SolidSpec,
@@ -207,16 +207,30 @@ impl Scene {
     /// Reads and validates the scene file at `path`.
     ///
     /// The name defaults to the file stem; [`Scene::sha256`] is the SHA-256 of the bytes read.
+    ///
+    /// At most [`MAX_SCENE_BYTES`] are read: a larger file (or an endless one such as
+    /// `/dev/zero`) is [`SceneError::TooLarge`] without reading the rest.
     pub fn from_path(path: impl AsRef<Path>) -> Result<Scene, SceneError> {
+        use std::io::Read;
         let path = path.as_ref();
-        let bytes = std::fs::read(path)
-            .map_err(|e| SceneError::Io { file: path.to_owned(), message: e.to_string() })?;
+        let io = |e: std::io::Error| SceneError::Io { file: path.to_owned(), message: e.to_string() };
+        let file = std::fs::File::open(path).map_err(io)?;
+        let mut bytes = Vec::new();
+        file.take(MAX_SCENE_BYTES as u64 + 1).read_to_end(&mut bytes).map_err(io)?;
+        if bytes.len() > MAX_SCENE_BYTES {
+            let size = std::fs::metadata(path).ok().filter(|m| m.is_file()).map(|m| m.len());
+            return Err(SceneError::TooLarge { file: path.to_owned(), size });
+        }
         Scene::from_bytes(&bytes, path)
     }
 
     /// Validates scene-file bytes as if read from `path` (used for messages and the default name).
+    /// Bytes beyond [`MAX_SCENE_BYTES`] are [`SceneError::TooLarge`].
     pub fn from_bytes(bytes: &[u8], path: impl AsRef<Path>) -> Result<Scene, SceneError> {
         let path = path.as_ref();
+        if bytes.len() > MAX_SCENE_BYTES {
+            return Err(SceneError::TooLarge { file: path.to_owned(), size: Some(bytes.len() as u64) });
+        }
         let text = std::str::from_utf8(bytes).map_err(|e| SceneError::Io {
             file: path.to_owned(),
             message: format!("not UTF-8: {e}"),

@@ -51,7 +51,7 @@ pub struct SceneFile {
 #[serde(deny_unknown_fields)]
 pub struct SolidSpec {
     /// `[Lx, Ly, Lz]` (m).
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none", deserialize_with = "fixed::deserialize")]
     pub size: Option<[f64; 3]>,
     /// Declared smallest wall thickness (m).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -69,7 +69,7 @@ pub struct HoleSpec {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub shape: Option<String>,
     /// `(x, z)` of the hole axis (m).
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none", deserialize_with = "fixed::deserialize")]
     pub center: Option<[f64; 2]>,
     /// Side length of a square hole (m).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -153,12 +153,47 @@ pub struct LoadSpec {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub kind: Option<String>,
     /// `(x, y)` of the contact point on the top face (m).
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none", deserialize_with = "fixed::deserialize")]
     pub point: Option<[f64; 2]>,
     /// Total force (N) of a `force` load.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none", deserialize_with = "fixed::deserialize")]
     pub force: Option<[f64; 3]>,
     /// Penetration depths (m) of an `indent` load.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub depths: Option<Vec<f64>>,
+}
+
+/// Fixed-length float arrays (`solid.size`, `solid.holes[i].center`, `loads[i].point`,
+/// `loads[i].force`) that refuse extra entries as well as missing ones: serde's own arrays stop
+/// reading after `N` elements, so `size = [0.1, 0.06, 0.05, 0.01]` would pass as a 3-vector.
+mod fixed {
+    use std::fmt;
+
+    use serde::de::{Deserializer, Error, SeqAccess, Visitor};
+
+    struct Fixed<const N: usize>;
+
+    impl<'de, const N: usize> Visitor<'de> for Fixed<N> {
+        type Value = [f64; N];
+
+        fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+            write!(f, "an array of length {N}")
+        }
+
+        fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<[f64; N], A::Error> {
+            let mut out = [0.0; N];
+            let mut n = 0;
+            while let Some(x) = seq.next_element::<f64>()? {
+                if n < N {
+                    out[n] = x;
+                }
+                n += 1;
+            }
+            if n == N { Ok(out) } else { Err(A::Error::invalid_length(n, &self)) }
+        }
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>, const N: usize>(d: D) -> Result<Option<[f64; N]>, D::Error> {
+        d.deserialize_seq(Fixed::<N>).map(Some)
+    }
 }

@@ -35,6 +35,12 @@ pub const MAX_ITEMS: usize = 64;
 pub const MIN_RENDER_VERTICES: i64 = 100;
 /// Largest allowed `render.vertices`.
 pub const MAX_RENDER_VERTICES: i64 = 1_000_000;
+/// Largest magnitude of any float of a scene file (SI units): products of up to four values
+/// (areas, second moments of area, stiffnesses) then stay far inside double precision.
+pub const MAX_MAGNITUDE: f64 = 1e12;
+/// Smallest magnitude of a non-zero float of a scene file (SI units); smaller values (`1e-300`,
+/// subnormals) are refused for the same reason.
+pub const MIN_MAGNITUDE: f64 = 1e-12;
 
 struct Ctx<'a> {
     file: &'a Path,
@@ -53,19 +59,33 @@ impl Ctx<'_> {
         SceneError::UnknownKey { file: self.file.to_owned(), field: field.into(), hint: Some(hint.to_owned()) }
     }
 
-    /// A float that must be finite and > 0.
+    /// A float that must be finite, > 0 and within [`MIN_MAGNITUDE`, `MAX_MAGNITUDE`].
     fn positive(&self, field: impl Into<String>, x: f64) -> Result<f64, SceneError> {
         if !x.is_finite() {
             Err(self.invalid(field, format_float(x), "must be finite"))
         } else if x <= 0.0 {
             Err(self.invalid(field, format_float(x), "must be > 0"))
+        } else if x > MAX_MAGNITUDE {
+            Err(self.invalid(field, format_float(x), "must be at most 1e12 (SI units)"))
+        } else if x < MIN_MAGNITUDE {
+            Err(self.invalid(field, format_float(x), "must be at least 1e-12 (SI units)"))
         } else {
             Ok(x)
         }
     }
 
+    /// A float that must be finite, and 0 or of magnitude within [`MIN_MAGNITUDE`,
+    /// `MAX_MAGNITUDE`].
     fn finite(&self, field: impl Into<String>, x: f64) -> Result<f64, SceneError> {
-        if x.is_finite() { Ok(x) } else { Err(self.invalid(field, format_float(x), "must be finite")) }
+        if !x.is_finite() {
+            Err(self.invalid(field, format_float(x), "must be finite"))
+        } else if x.abs() > MAX_MAGNITUDE {
+            Err(self.invalid(field, format_float(x), "must be at most 1e12 in magnitude (SI units)"))
+        } else if x != 0.0 && x.abs() < MIN_MAGNITUDE {
+            Err(self.invalid(field, format_float(x), "must be 0 or at least 1e-12 in magnitude (SI units)"))
+        } else {
+            Ok(x)
+        }
     }
 
     fn name(&self, field: impl Into<String>, name: &str) -> Result<(), SceneError> {
@@ -92,7 +112,7 @@ pub(crate) fn parse_scene(text: &str, file: &Path) -> Result<Scene, SceneError> 
     // 1. syntax
     let table: toml::Table = toml::from_str(text).map_err(|e| {
         let (line, column) = e.span().map_or((0, 0), |s| line_column(text, s.start));
-        SceneError::Syntax { file: file.to_owned(), line, column, message: one_line(e.message()) }
+        SceneError::Syntax { file: file.to_owned(), line, column, message: syntax_message(e.message()) }
     })?;
     // 2. schema version
     match table.get("schema") {
@@ -112,6 +132,21 @@ pub(crate) fn parse_scene(text: &str, file: &Path) -> Result<Scene, SceneError> 
     resolve(&ctx, spec, text)
 }
 
+/// The TOML parser's message, in the wording both readers share where the parser's own is
+/// cryptic (an integer beyond 64 bits is reported as a failed `i128` conversion).
+fn syntax_message(message: &str) -> String {
+    let message = one_line(message);
+    if message.contains("as i128") || message.contains("integer number overflowed") {
+        "integer out of range: TOML integers are 64-bit".to_owned()
+    } else if message.contains("max recursion depth met") {
+        "nesting deeper than 80 levels (max recursion depth met)".to_owned()
+    } else if message.contains("floating-point number overflowed") {
+        "float out of range: beyond the largest double (1.8e308)".to_owned()
+    } else {
+        message
+    }
+}
+
 fn toml_value_text(v: &toml::Value) -> String {
     match v {
         toml::Value::Float(x) => format_float(*x),
@@ -125,7 +160,7 @@ fn structure(text: &str, file: &Path) -> Result<SceneFile, SceneError> {
         file: file.to_owned(),
         line: 0,
         column: 0,
-        message: one_line(e.message()),
+        message: syntax_message(e.message()),
     })?;
     serde_path_to_error::deserialize::<_, SceneFile>(de).map_err(|e| {
         let field = e.path().to_string();
@@ -135,7 +170,14 @@ fn structure(text: &str, file: &Path) -> Result<SceneFile, SceneError> {
             let hint = message.split_once(", expected ").map(|(_, expected)| format!("expected {expected}"));
             SceneError::UnknownKey { file: file.to_owned(), field, hint }
         } else {
-            let (line, column) = inner.span().map_or((0, 0), |s| line_column(text, s.start));
+            let span = inner.span();
+            let (line, column) = span.clone().map_or((0, 0), |s| line_column(text, s.start));
+            // serde sees a TOML datetime as a map; say what the file holds
+            let is_datetime = span.is_some_and(|s| text.get(s.start..).is_some_and(|t| t.starts_with(|c: char| c.is_ascii_digit())));
+            let message = match message.strip_prefix("invalid type: map,") {
+                Some(rest) if is_datetime => format!("invalid type: datetime,{rest}"),
+                _ => message,
+            };
             SceneError::Type { file: file.to_owned(), field, line, column, message }
         }
     })
