@@ -118,7 +118,8 @@ impl MassSpring {
         let lame = Lame::from(scene.material);
         let clamped = clamped_nodes(scene, volume)?;
         let dofs = DofMap::new(volume.nodes.len(), &clamped);
-        let mut edge_k: std::collections::HashMap<(usize, usize), f64> = std::collections::HashMap::new();
+        // ordered by edge, so that the assembly (and every output bit) is the same from run to run
+        let mut edge_k: std::collections::BTreeMap<(usize, usize), f64> = std::collections::BTreeMap::new();
         let (mut res, mut norm) = (0.0, 0.0);
         for (t, tet) in volume.tetrahedra.iter().enumerate() {
             let x = tet.map(|n| volume.nodes[n]);
