@@ -10,12 +10,12 @@
 //!   tolerance, [`Tolerance::DEFAULT`], `|new - old| <= 1e-12 + 1e-9 max(|old|, |new|)`,
 //!   covers float formatting only: the report writes shortest round-trip decimals, and the
 //!   tolerance also lets a table rounded to ten significant digits compare equal; the
-//!   absolute part is for values at zero. Reruns of the suite confirm bit-for-bit equal
-//!   figures for every family but one: the mass-spring network's figures differ between
-//!   processes in the last bits (its springs are assembled in hash-map order, so sums are
-//!   added in a different order each run, and a conjugate-gradient solve cut at an iteration
-//!   budget amplifies that). For a family whose reruns differ, the relative tolerance is the
-//!   measured spread rounded up to the next power of ten ([`AccuracySpread`], in
+//!   absolute part is for values at zero. Every family's figures are bit-for-bit equal
+//!   between processes (`crates/cli/tests/determinism.rs` runs the suite twice and demands
+//!   equal bytes; the mass-spring network, whose springs were once assembled in hash-map
+//!   order, assembles them in edge order), so no family has a tolerance of its own. Should a
+//!   measurement of reruns ever find a family whose figures differ, its relative tolerance is
+//!   the measured spread rounded up to the next power of ten ([`AccuracySpread`], in
 //!   `timing_band.json`). A larger error is a regression, a smaller one an improvement.
 //! - **Timing** (`median_s`, `p99_s` per-update latency, `precompute_s`): a change counts when
 //!   the ratio `new / old` leaves the noise band `[1 / f, f]`, where `f` per metric and method
