@@ -124,7 +124,7 @@ def cmd_run(args) -> int:
             if rp.exists() and not args.force:
                 try:
                     fresh = read_render_mesh(rp)["scene"]["sha256"] == s.sha256
-                except (ValueError, KeyError, json.JSONDecodeError):
+                except (ValueError, KeyError, TypeError, RecursionError, OSError):
                     fresh = False
             if not fresh:
                 need.append(s)
@@ -226,7 +226,7 @@ def cmd_status(args) -> int:
                     if not isinstance(doc, dict) or not isinstance(doc.get("scene"), dict):
                         raise ValueError("not a JSON object with a 'scene' object")
                     state = "fresh" if doc["scene"]["sha256"] == s.sha256 else "stale"
-                except (ValueError, KeyError, TypeError, OSError) as e:
+                except (ValueError, KeyError, TypeError, OSError, RecursionError) as e:
                     what = f"no {e}" if isinstance(e, KeyError) else str(e).splitlines()[0][:200]
                     print(f"error: {os.path.relpath(p)}: not a readable reference result "
                           f"({type(e).__name__}: {what})", file=sys.stderr)
@@ -247,7 +247,7 @@ def cmd_report(args) -> int:
     print("| scene | load | nodes | DOFs | model | solve (s) | step | peak (mm) | force (N) "
           "| est. error, max (% of peak) | est. error, RMS (%) | est. force error (%) | observed order |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
-    missing = 0
+    missing = unreadable = 0
     for s in scenes:
         root = _root_of(s.path, args.root)
         for load in s.loads:
@@ -255,21 +255,34 @@ def cmd_report(args) -> int:
             if not p.exists():
                 missing += 1
                 continue
-            doc = json.loads(p.read_text())
-            prov = doc["provenance"]
-            for k, (step, est) in enumerate(zip(doc["steps"], doc["error_estimate"]["steps"])):
-                what = "force" if step["depth"] is None else f"d = {1e3 * step['depth']:g} mm"
-                fe = "" if est["force_rel"] is None else f"{100 * est['force_rel']:.2f}"
-                order = "-" if est["observed_order"] is None else f"{est['observed_order']:.2f}"
-                head = (f"| {s.name} | {load.name} | {prov['nodes']} | {prov['dofs']} | "
-                        f"{'half' if prov['half_model'] else 'full'} | {prov['solve_seconds']:.1f} |"
-                        if k == 0 else "| | | | | | |")
-                print(f"{head} {what} | {1e3 * step['peak_displacement']:.4f} | "
-                      f"{step['force'][2]:.4g} | {100 * est['displacement_rel']:.2f} | "
-                      f"{100 * est['displacement_rms_rel']:.3f} | {fe} | {order} |")
+            try:
+                rows = _report_rows(s.name, load.name, json.loads(p.read_bytes()))
+            except (ValueError, KeyError, TypeError, IndexError, OSError, RecursionError) as e:
+                what = f"no {e}" if isinstance(e, KeyError) else str(e).splitlines()[0][:200]
+                print(f"error: {os.path.relpath(p)}: not a readable reference result "
+                      f"({type(e).__name__}: {what})", file=sys.stderr)
+                unreadable += 1
+                continue
+            print("\n".join(rows))
     if missing:
         print(f"({missing} load cases have no reference yet)", file=sys.stderr)
-    return 1 if missing else 0
+    return 2 if unreadable else 1 if missing else 0
+
+
+def _report_rows(scene: str, load: str, doc) -> list[str]:
+    prov = doc["provenance"]
+    rows = []
+    for k, (step, est) in enumerate(zip(doc["steps"], doc["error_estimate"]["steps"])):
+        what = "force" if step["depth"] is None else f"d = {1e3 * step['depth']:g} mm"
+        fe = "" if est["force_rel"] is None else f"{100 * est['force_rel']:.2f}"
+        order = "-" if est["observed_order"] is None else f"{est['observed_order']:.2f}"
+        head = (f"| {scene} | {load} | {prov['nodes']} | {prov['dofs']} | "
+                f"{'half' if prov['half_model'] else 'full'} | {prov['solve_seconds']:.1f} |"
+                if k == 0 else "| | | | | | |")
+        rows.append(f"{head} {what} | {1e3 * step['peak_displacement']:.4f} | "
+                    f"{step['force'][2]:.4g} | {100 * est['displacement_rel']:.2f} | "
+                    f"{100 * est['displacement_rms_rel']:.3f} | {fe} | {order} |")
+    return rows
 
 
 def cmd_volume(args) -> int:

@@ -118,12 +118,6 @@ def test_reader_names_the_field(case, generated):
         assert shorten(field.removesuffix("..."), 240) in str(e)
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "python -m fem_reference status reads reference files with a bare json.loads "
-    "(fem_reference/cli.py, cmd_status; pipeline.read_render_mesh likewise for render meshes), "
-    "so a truncated or empty result file ends in a JSONDecodeError traceback; cli.py and "
-    "pipeline.py are being edited elsewhere: when they name the file in one line with exit "
-    "status 2, this test passes and its xfail marker must go"))
 def test_status_on_hostile_references_gives_no_traceback(tmp_path):
     """The Python side of the [[reference]] cases: ``status`` only compares scene hashes, so it
     cannot refuse a well-formed reference that is wrong inside; it must still not crash on one
