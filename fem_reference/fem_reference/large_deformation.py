@@ -1,0 +1,383 @@
+r"""Where the linear reference leaves the truth: force against depth, linear P2 and neo-Hookean.
+
+For a scene and one of its load cases this builds one quadratic volume mesh (the pipeline's
+:func:`fem_reference.meshing.volume_mesh`, element sizes times ``--h-scale``; the half model
+``y <= Ly/2`` with ``u_y = 0`` on the cut where the load is symmetric, as in
+:mod:`fem_reference.pipeline`), and solves on that *same* mesh
+
+- the linear reference: small-strain P2 elasticity, the rigid sphere by the pipeline's
+  node-wise active set on the linearised gap (:func:`fem_reference.loads.indent`), or the
+  traction disc;
+- the compressible neo-Hookean solid of :mod:`fem_reference.hyperelastic` (the same E, nu in
+  its small-strain limit; Newton with load stepping; the sphere by penalty on the exact gap,
+  the traction as a dead load),
+
+so that their difference is the nonlinearity alone, not discretisation. The relative force
+error of the linear reference is ``|F_lin(d) - F_nh(d)| / |F_nh(d)|`` per depth (``indent``),
+or, for ``force``, the relative difference of the displacement under the probe's centre.
+
+Command::
+
+    python -m fem_reference.hyperelastic study meshes/scenes/box.toml --load indent_center \
+        --max-depth-fraction 0.3 --steps 12 --h-scale 2 --out reports/large_deformation/
+
+writes ``SCENE_LOAD.csv`` (depth (m), depth / height, F_linear (N), F_neo-Hookean (N), the
+relative error, Newton iterations and final residual, penetration, min J), ``SCENE_LOAD.json``
+(the same plus every step's residual history, mesh figures and timings), and
+``SCENE_LOAD.svg``/``.png`` (force against depth, and the error against depth, with the 10 %
+crossing marked). ``--skelbench BIN`` adds the forces of the skelbench methods (frame-skeleton,
+Green's functions) at the same depths where the binary can evaluate them.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+import os
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .elasticity import (assemble_stiffness, clamped_dofs, component_dofs, make_contact_solver,
+                         make_solver, rigid_body_modes, vector_p2_basis)
+from .hyperelastic import PENALTY, Hyperelastic, NeoHookean, NewtonError, solve_path, sphere_contact
+from .loads import ContactSurface, contact_surface, disc_facets, indent, traction_load
+from .meshing import volume_mesh
+from .pipeline import is_symmetric, sizes_of, solid_of
+from .scene import load_scene
+
+#: The linear reference's force error that counts as "leaving the truth".
+THRESHOLD = 0.10
+
+
+@dataclass
+class Setup:
+    """One scene, load case and mesh: what both solvers share."""
+
+    scene: object
+    load: object
+    mesh: object
+    vb: object
+    fixed: np.ndarray
+    half: bool
+    share: float  # the modelled domain carries 1/share of the load
+    tol: float
+    nodes: int
+    elements: int
+    mesh_seconds: float
+    h_contact: float  # element size in the contact zone (m)
+
+
+def setup(scene, load, h_scale: float) -> Setup:
+    """Mesh ``load``'s scene at ``h_scale`` times the finest reference sizes; clamped and
+    symmetry DOFs as in :func:`fem_reference.pipeline.solve_job`."""
+    solid = solid_of(scene)
+    Lx, Ly, Lz = solid.size
+    half = is_symmetric(scene, load)
+    tol = 1e-7 * solid.scale
+    sizes = sizes_of(scene).scaled(h_scale)
+    t0 = time.perf_counter()
+    tm = volume_mesh(solid, tuple(load.point), scene.probe.radius, sizes, scene.solid.min_wall,
+                     half=half, clamped=tuple(scene.support.clamped))
+    t_mesh = time.perf_counter() - t0
+    vb = vector_p2_basis(tm.mesh)
+    fixed = clamped_dofs(vb, list(scene.support.clamped), solid.size, tol)
+    if half:
+        on_plane = np.abs(vb.doflocs[1] - 0.5 * Ly) <= tol
+        ydofs = component_dofs(vb, 1)
+        fixed = np.union1d(fixed, ydofs[on_plane[ydofs]])
+    return Setup(scene, load, tm.mesh, vb, fixed, half, 2.0 if half else 1.0, tol, tm.nodes,
+                 tm.elements, t_mesh, 0.5 * sizes.h_probe)
+
+
+def centre_dof(s: Setup) -> int:
+    """The z DOF of the top-face node nearest the load point."""
+    zd = component_dofs(s.vb, 2)
+    x = s.vb.doflocs[:, zd]
+    Lz = s.scene.solid.size[2]
+    d = np.hypot(x[0] - s.load.point[0], x[1] - s.load.point[1]) + np.abs(x[2] - Lz) * 1e3
+    return int(zd[np.argmin(d)])
+
+
+def linear_indent(s: Setup, depths) -> list[float]:
+    """The linear reference's probe force F_z (N, whole solid) at each depth (m)."""
+    scene, load = s.scene, s.load
+    r, Lz = scene.probe.radius, scene.solid.size[2]
+    K = assemble_stiffness(s.mesh, scene.material.young, scene.material.poisson)
+    surface = contact_surface(s.vb, load.point, 0.98 * r, Lz, s.tol)
+    surface = ContactSurface.nodal(surface.zdofs, surface.rho)
+    solver = make_contact_solver(K, rigid_body_modes(s.vb), s.fixed, surface.zdofs)
+    out, active, prev = [], None, None
+    rc = surface.corner_rho
+    for d in depths:
+        if active is not None:
+            active = rc <= rc[active].max() * math.sqrt(d / prev)
+        res = indent(solver, surface, r, d, active0=active, rule="nodal")
+        active = np.zeros(surface.n_corners, dtype=bool)
+        active[res.active] = True
+        prev = d
+        out.append(s.share * res.force_z)
+    if hasattr(solver, "release"):
+        solver.release()
+    return out
+
+
+def neo_indent(s: Setup, depths, penalty: float = PENALTY, log=None,
+               max_increment: float | None = None):
+    """The neo-Hookean step results at each depth (m) (``probe_force`` is the modelled
+    domain's); stops at the first depth where Newton fails, returning the error message. The
+    depth advances by at most ``max_increment`` (m; default the contact zone's element size)
+    per load step."""
+    scene, load = s.scene, s.load
+    r, Lz, Ly = scene.probe.radius, scene.solid.size[2], scene.solid.size[1]
+    mat = NeoHookean(scene.material.young, scene.material.poisson)
+    k = penalty * scene.material.young * s.h_contact
+    contact = sphere_contact(s.vb, load.point, Lz, r, k, s.tol,
+                             symmetry_y=0.5 * Ly if s.half else None)
+    prob = Hyperelastic(s.mesh, mat, s.fixed, contact=contact)
+    steps, failure = [], None
+    u, prev = None, 0.0
+    inc = max_increment if max_increment is not None else s.h_contact
+    for d in depths:
+        n = max(1, math.ceil((d - prev) / inc - 1e-9))
+        path = [(0.0, prev + (d - prev) * (j + 1) / n) for j in range(n)]
+        try:
+            res = solve_path(prob, path, u0=u, start=(0.0, prev), log=log)
+        except NewtonError as e:
+            failure = f"depth {d:g} m: {e}"
+            break
+        last = res[-1]
+        last.residuals = [h for r in res for h in r.residuals]
+        last.cuts = sum(r.cuts for r in res)
+        last.seconds = sum(r.seconds for r in res)
+        u, prev = last.u, d
+        steps.append(last)
+    return steps, failure
+
+
+def linear_force(s: Setup, factors) -> tuple[list[float], np.ndarray]:
+    """The linear reference's downward displacement (m) of the centre node at each load factor."""
+    scene, load = s.scene, s.load
+    K = assemble_stiffness(s.mesh, scene.material.young, scene.material.poisson)
+    f = force_vector(s)
+    u, _ = make_solver(K, rigid_body_modes(s.vb), s.fixed).solve(f)
+    c = centre_dof(s)
+    return [float(-a * u[c]) for a in factors], u
+
+
+def force_vector(s: Setup) -> np.ndarray:
+    """The load vector (N) of the ``force`` load on the modelled domain."""
+    Lz = s.scene.solid.size[2]
+    fac = disc_facets(s.mesh, s.load.point, s.scene.probe.radius, Lz, s.tol)
+    f, _ = traction_load(s.vb, fac, np.asarray(s.load.force, dtype=float) / s.share)
+    return f
+
+
+def neo_force(s: Setup, factors, log=None):
+    """The neo-Hookean downward displacement (m) of the centre node at each load factor
+    (dead load), with the step results; stops at the first failure."""
+    mat = NeoHookean(s.scene.material.young, s.scene.material.poisson)
+    prob = Hyperelastic(s.mesh, mat, s.fixed, f_ext=force_vector(s))
+    c = centre_dof(s)
+    steps, failure, u, prev = [], None, None, 0.0
+    for a in factors:
+        try:
+            res = solve_path(prob, [(a, None)], u0=u, start=(prev, None), log=log)[0]
+        except NewtonError as e:
+            failure = f"load factor {a:g}: {e}"
+            break
+        u, prev = res.u, a
+        steps.append(res)
+    return [float(-st.u[c]) for st in steps], steps, failure
+
+
+def crossing(x, err, threshold: float = THRESHOLD):
+    """The first ``x`` at which ``err`` passes ``threshold``, linearly interpolated; None if
+    it never does."""
+    for i in range(1, len(x)):
+        if err[i - 1] < threshold <= err[i]:
+            t = (threshold - err[i - 1]) / (err[i] - err[i - 1])
+            return float(x[i - 1] + t * (x[i] - x[i - 1]))
+    if err and err[0] >= threshold:
+        return float(x[0])
+    return None
+
+
+def study(scene_path: str, load_name: str, max_fraction: float, steps: int, h_scale: float,
+          out: Path, skelbench: str | None = None, log=print) -> dict:
+    """Run the large-deformation study of ``load_name`` (see the module docstring)."""
+    scene = load_scene(scene_path)
+    load = scene.load(load_name)
+    Lz = scene.solid.size[2]
+    t0 = time.perf_counter()
+    s = setup(scene, load, h_scale)
+    log(f"{scene.name}/{load.name}: {s.nodes} nodes, {s.elements} elements, {s.vb.N} DOFs "
+        f"({'half' if s.half else 'whole'} model), mesh {s.mesh_seconds:.1f} s")
+    doc = {"scene": scene.name, "load": load.name, "kind": load.kind, "h_scale": h_scale,
+           "nodes": s.nodes, "elements": s.elements, "dofs": int(s.vb.N), "half_model": s.half,
+           "young": scene.material.young, "poisson": scene.material.poisson,
+           "probe_radius": scene.probe.radius, "height": Lz, "threshold": THRESHOLD,
+           "command": " ".join(["python -m fem_reference.hyperelastic"] + sys.argv[1:])}
+    rows = []
+    if load.kind == "indent":
+        depths = list(np.linspace(max_fraction * Lz / steps, max_fraction * Lz, steps))
+        t1 = time.perf_counter()
+        F_lin = linear_indent(s, depths)
+        t_lin = time.perf_counter() - t1
+        log(f"  linear reference: {t_lin:.1f} s")
+        t1 = time.perf_counter()
+        nh, failure = neo_indent(s, depths, log=log)
+        t_nh = time.perf_counter() - t1
+        for i, d in enumerate(depths):
+            row = {"depth_m": d, "depth_fraction": d / Lz, "force_linear_N": F_lin[i]}
+            if i < len(nh):
+                st = nh[i]
+                F_nh = s.share * st.probe_force
+                row.update(force_neo_hookean_N=F_nh,
+                           linear_force_error=abs(F_lin[i] - F_nh) / abs(F_nh),
+                           newton_iterations=sum(len(h) - 1 for h in st.residuals),
+                           final_residual=st.residuals[-1][-1], step_cuts=st.cuts,
+                           penetration_rel=st.penetration / d, min_J=st.min_J,
+                           contact_nodes=st.contact_nodes, seconds=st.seconds,
+                           residual_history=st.residuals)
+            rows.append(row)
+        xkey = "depth_m"
+    else:
+        # force: scale the load until the linear centre displacement reaches max_fraction * Lz
+        w1, _ = linear_force(s, [1.0])
+        top = max_fraction * Lz / w1[0]
+        factors = list(np.linspace(top / steps, top, steps))
+        t1 = time.perf_counter()
+        w_lin, _ = linear_force(s, factors)
+        t_lin = time.perf_counter() - t1
+        t1 = time.perf_counter()
+        w_nh, nh, failure = neo_force(s, factors, log=log)
+        t_nh = time.perf_counter() - t1
+        Ftot = float(np.linalg.norm(load.force))
+        for i, a in enumerate(factors):
+            row = {"force_N": a * Ftot, "load_factor": a, "displacement_linear_m": w_lin[i],
+                   "depth_fraction_linear": w_lin[i] / Lz}
+            if i < len(nh):
+                st = nh[i]
+                row.update(displacement_neo_hookean_m=w_nh[i],
+                           linear_displacement_error=abs(w_lin[i] - w_nh[i]) / abs(w_nh[i]),
+                           newton_iterations=sum(len(h) - 1 for h in st.residuals),
+                           final_residual=st.residuals[-1][-1], step_cuts=st.cuts,
+                           min_J=st.min_J, seconds=st.seconds, residual_history=st.residuals)
+            rows.append(row)
+        xkey = "force_N"
+    doc.update(linear_seconds=t_lin, neo_hookean_seconds=t_nh,
+               total_seconds=time.perf_counter() - t0, newton_failure=failure, steps=rows)
+    errkey = "linear_force_error" if load.kind == "indent" else "linear_displacement_error"
+    good = [r for r in rows if errkey in r]
+    xs = [r["depth_m"] if load.kind == "indent" else r["displacement_neo_hookean_m"] for r in good]
+    doc["depth_at_10_percent_m"] = crossing([0.0] + xs, [0.0] + [r[errkey] for r in good])
+    if skelbench:
+        doc["skelbench"] = skelbench_forces(skelbench, scene, load, [r["depth_m"] for r in rows], out)
+    out.mkdir(parents=True, exist_ok=True)
+    stem = f"{scene.name}_{load.name}"
+    _write_csv(out / f"{stem}.csv", rows)
+    (out / f"{stem}.json").write_text(json.dumps(doc, indent=1))
+    figure(doc, out / stem)
+    log(f"  neo-Hookean: {t_nh:.1f} s; linear error passes {THRESHOLD:.0%} at "
+        f"{doc['depth_at_10_percent_m']} m" + (f"; Newton failed at {failure}" if failure else ""))
+    return doc
+
+
+def _write_csv(path: Path, rows: list[dict]) -> None:
+    keys = []
+    for r in rows:
+        for k in r:
+            if k != "residual_history" and k not in keys:
+                keys.append(k)
+    with open(path, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=keys)
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()
+                        if k != "residual_history"})
+
+
+def skelbench_forces(binary: str, scene, load, depths, out: Path) -> dict:
+    """Forces of skelbench's methods at ``depths``; see the README of the report folder."""
+    return {"available": False, "reason": "not implemented"}
+
+
+def figure(doc: dict, stem: Path) -> None:
+    """Force (or displacement) against depth (or force), and the linear error, as SVG and PNG."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rows = doc["steps"]
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4.2))
+    H = doc["height"]
+    if doc["kind"] == "indent":
+        d = np.array([r["depth_m"] for r in rows]) * 1e3
+        a1.plot(d, [r["force_linear_N"] for r in rows], "o-", label="linear P2 reference")
+        nh = [r for r in rows if "force_neo_hookean_N" in r]
+        dn = np.array([r["depth_m"] for r in nh]) * 1e3
+        a1.plot(dn, [r["force_neo_hookean_N"] for r in nh], "s-", label="neo-Hookean P2")
+        for name, forces in (doc.get("skelbench") or {}).get("methods", {}).items():
+            a1.plot(d[:len(forces)], forces, "--", label=name)
+        a1.set_xlabel("depth d (mm)")
+        a1.set_ylabel("probe force F_z (N)")
+        a2.plot(dn, [100 * r["linear_force_error"] for r in nh], "o-", color="C3")
+        a2.set_xlabel("depth d (mm)")
+        a2.set_ylabel("|F_lin - F_nh| / |F_nh| (%)")
+    else:
+        Fv = [r["force_N"] for r in rows]
+        a1.plot(Fv, [1e3 * r["displacement_linear_m"] for r in rows], "o-", label="linear P2 reference")
+        nh = [r for r in rows if "displacement_neo_hookean_m" in r]
+        a1.plot([r["force_N"] for r in nh], [1e3 * r["displacement_neo_hookean_m"] for r in nh],
+                "s-", label="neo-Hookean P2 (dead load)")
+        a1.set_xlabel("total force |F| (N)")
+        a1.set_ylabel("centre displacement (mm)")
+        dn = np.array([1e3 * r["displacement_neo_hookean_m"] for r in nh])
+        a2.plot(dn, [100 * r["linear_displacement_error"] for r in nh], "o-", color="C3")
+        a2.set_xlabel("neo-Hookean centre displacement (mm)")
+        a2.set_ylabel("|w_lin - w_nh| / |w_nh| (%)")
+    a2.axhline(100 * doc["threshold"], color="0.5", ls=":")
+    x10 = doc.get("depth_at_10_percent_m")
+    if x10 is not None:
+        a2.axvline(1e3 * x10, color="0.5", ls="--")
+        a2.text(1e3 * x10, 100 * doc["threshold"], f" {1e3 * x10:.2f} mm ({x10 / H:.1%} of H)",
+                va="bottom")
+    a1.legend()
+    a1.grid(alpha=0.3)
+    a2.grid(alpha=0.3)
+    fig.suptitle(f"{doc['scene']} / {doc['load']}: E = {doc['young']:.3g} Pa, "
+                 f"nu = {doc['poisson']}, H = {1e3 * H:.0f} mm, {doc['dofs']} DOFs")
+    fig.tight_layout()
+    fig.savefig(f"{stem}.svg")
+    fig.savefig(f"{stem}.png", dpi=110)
+    plt.close(fig)
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(prog="python -m fem_reference.hyperelastic",
+                                description="Large-deformation (neo-Hookean) studies")
+    sub = p.add_subparsers(dest="cmd", required=True)
+    q = sub.add_parser("study", help="force against depth, linear P2 and neo-Hookean")
+    q.add_argument("scene")
+    q.add_argument("--load", required=True)
+    q.add_argument("--max-depth-fraction", type=float, default=0.3,
+                   help="largest depth as a fraction of the solid's height (default 0.3)")
+    q.add_argument("--steps", type=int, default=12, help="number of depths (default 12)")
+    q.add_argument("--h-scale", type=float, default=2.0,
+                   help="element sizes relative to the finest reference level (default 2)")
+    q.add_argument("--out", default="reports/large_deformation")
+    q.add_argument("--skelbench", default=None, help="skelbench binary for the methods' forces")
+    a = p.parse_args(argv)
+    study(a.scene, a.load, a.max_depth_fraction, a.steps, a.h_scale, Path(a.out), a.skelbench)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,181 @@
+r"""Volumetric locking: linear (P1) against quadratic (P2) tetrahedra as nu approaches 1/2.
+
+Problem
+    Lamé's thick cylinder under internal pressure in exact plane strain
+    (:mod:`fem_reference.validation.lame`: inner radius a = 10 mm, outer b = 20 mm, E = 2 MPa,
+    p = 10 kPa, a quarter ring with symmetry conditions and u_z = 0 on both end faces). The
+    closed form :math:`u_r = (1+\nu)/E\,[(1-2\nu) A r + B/r]` stays finite as
+    :math:`\nu \to 1/2` (the field becomes divergence-free, :math:`u_r = B (1+\nu)/(E r)`), so
+    any growth of the error with :math:`\nu` is the element's, not the problem's.
+
+Measured
+    The signed relative error of the mean radial displacement over the inner face's nodes,
+    :math:`(\bar u_r(a) - u_r(a))/u_r(a)` (negative: too stiff), for
+
+    - P2: the reference's isoparametric quadratic tetrahedra on gmsh's mesh of size h
+      (:func:`fem_reference.validation.lame.run`);
+    - P1 on the same mesh's vertices (straight-sided linear tetrahedra, far fewer DOFs);
+    - P1 on a mesh of size h/2, about as many DOFs as P2 on h.
+
+Command::
+
+    python -m fem_reference.locking --out reports/locking/
+
+writes ``lame_locking.csv``, ``lame_locking.json`` and ``lame_locking.svg``/``.png``
+(|error| against nu on a log scale).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import skfem
+from skfem.helpers import dot
+from skfem.models.elasticity import lame_parameters, linear_elasticity
+
+from .validation import boundary_facets_on
+from .validation import lame
+
+#: Poisson's ratios of the study.
+NUS = (0.3, 0.4, 0.45, 0.47, 0.49, 0.495, 0.499)
+
+
+def _solve(K, f, fixed):
+    n = K.shape[0]
+    mask = np.ones(n, dtype=bool)
+    mask[fixed] = False
+    free = np.flatnonzero(mask)
+    A = K[free][:, free].tocsr()
+    try:
+        import pypardiso
+
+        x = pypardiso.spsolve(A, f[free])
+    except ImportError:
+        import scipy.sparse.linalg as sla
+
+        x = sla.spsolve(A.tocsc(), f[free])
+    u = np.zeros(n)
+    u[free] = x
+    return u
+
+
+def p1_lame(poisson: float, h: float, a: float = lame.INNER, b: float = lame.OUTER,
+            young: float = lame.YOUNG, p: float = lame.PRESSURE) -> dict:
+    """Lamé's cylinder on straight-sided P1 tetrahedra: the vertices of gmsh's mesh of size
+    ``h`` (m). Returns the signed relative error of the mean inner u_r, nodes and DOFs."""
+    t0 = time.perf_counter()
+    height = 0.5 * (b - a)
+    tm = lame._mesh(a, b, height, h)
+    m2 = tm.mesh
+    m = skfem.MeshTet(np.ascontiguousarray(m2.p[:, :m2.nvertices]), m2.t)
+    vb = skfem.Basis(m, skfem.ElementVector(skfem.ElementTetP1()), intorder=2)
+    K = skfem.asm(linear_elasticity(*lame_parameters(young, poisson)), vb)
+    tol = 1e-7 * b
+    x = vb.doflocs
+    comp = np.arange(vb.N) % 3  # ElementVector(P1): x, y, z of each vertex interleaved
+    fixed = np.flatnonzero(((comp == 0) & (np.abs(x[0]) <= tol)) | ((comp == 1) & (np.abs(x[1]) <= tol))
+                           | ((comp == 2) & ((np.abs(x[2]) <= tol) | (np.abs(x[2] - height) <= tol))))
+    inner = boundary_facets_on(m, lambda y: np.abs(np.hypot(y[0], y[1]) - a) <= tol)
+    fb = skfem.FacetBasis(m, vb.elem, facets=inner, intorder=2)
+
+    @skfem.LinearForm
+    def pressure(v, w):
+        return -p * dot(w.n, v)
+
+    u = _solve(K, pressure.assemble(fb), fixed)
+    P = m.p
+    r = np.hypot(P[0], P[1])
+    ur = (P[0] * u[0::3] + P[1] * u[1::3]) / r
+    on = np.abs(r - a) <= tol
+    exact = float(lame.exact_ur(a, a, b, p, young, poisson))
+    return {"error": float((ur[on].mean() - exact) / exact), "nodes": int(m.nvertices),
+            "dofs": int(vb.N), "seconds": time.perf_counter() - t0}
+
+
+def p2_lame(poisson: float, h: float) -> dict:
+    """The reference's P2 solve (:func:`fem_reference.validation.lame.run`), signed error of the
+    mean inner u_r."""
+    r = lame.run(poisson=poisson, h=h)
+    return {"error": (r["ur_inner"] - r["ur_inner_exact"]) / r["ur_inner_exact"],
+            "max_error": r["err_inner"], "nodes": r["nodes"], "dofs": r["dofs"],
+            "seconds": r["seconds"]}
+
+
+def study(nus=NUS, h: float | None = None, log=print) -> dict:
+    """P1 (h and h/2) and P2 (h) errors for every nu; ``h`` (m) defaults to (b - a)/8."""
+    h = (lame.OUTER - lame.INNER) / 8.0 if h is None else h
+    rows = []
+    for nu in nus:
+        p2 = p2_lame(nu, h)
+        p1 = p1_lame(nu, h)
+        p1f = p1_lame(nu, h / 2)
+        rows.append({"poisson": nu, "p2_error": p2["error"], "p2_max_nodal_error": p2["max_error"],
+                     "p2_dofs": p2["dofs"], "p1_error": p1["error"], "p1_dofs": p1["dofs"],
+                     "p1_fine_error": p1f["error"], "p1_fine_dofs": p1f["dofs"]})
+        log(f"nu = {nu}: P2 {p2['error']:+.3%} ({p2['dofs']} DOFs), P1 {p1['error']:+.2%} "
+            f"({p1['dofs']} DOFs), P1 h/2 {p1f['error']:+.2%} ({p1f['dofs']} DOFs)")
+    return {"problem": "Lamé cylinder, plane strain (fem_reference.validation.lame)",
+            "inner": lame.INNER, "outer": lame.OUTER, "young": lame.YOUNG,
+            "pressure": lame.PRESSURE, "h": h, "rows": rows}
+
+
+def figure(doc: dict, stem: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rows = doc["rows"]
+    x = [0.5 - r["poisson"] for r in rows]
+    fig, ax = plt.subplots(figsize=(6.5, 4.5))
+    for key, label, mk in (("p1_error", f"P1, h ({rows[0]['p1_dofs']} DOFs)", "v-"),
+                           ("p1_fine_error", f"P1, h/2 ({rows[0]['p1_fine_dofs']} DOFs)", "^-"),
+                           ("p2_error", f"P2 (reference), h ({rows[0]['p2_dofs']} DOFs)", "o-")):
+        ax.loglog(x, [abs(r[key]) for r in rows], mk, label=label)
+    ax.invert_xaxis()
+    ax.set_xticks(x)
+    ax.set_xticklabels([str(r["poisson"]) for r in rows], rotation=45)
+    ax.set_xlabel("Poisson's ratio nu (axis: 0.5 - nu, log)")
+    ax.set_ylabel("|relative error of u_r(a)|")
+    ax.set_title("Locking: Lamé cylinder (plane strain), mean inner u_r")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(f"{stem}.svg")
+    fig.savefig(f"{stem}.png", dpi=110)
+    plt.close(fig)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m fem_reference.locking",
+                                 description="P1 against P2 tetrahedra as nu -> 1/2 (Lamé cylinder)")
+    ap.add_argument("--out", default="reports/locking")
+    ap.add_argument("--h", type=float, default=None, help="element size (m), default (b - a)/8")
+    a = ap.parse_args(argv)
+    t0 = time.perf_counter()
+    doc = study(h=a.h)
+    doc["seconds"] = time.perf_counter() - t0
+    doc["command"] = " ".join(["python -m fem_reference.locking"] + sys.argv[1:])
+    out = Path(a.out)
+    out.mkdir(parents=True, exist_ok=True)
+    with open(out / "lame_locking.csv", "w", newline="") as f:
+        keys = list(doc["rows"][0])
+        w = csv.DictWriter(f, fieldnames=keys)
+        w.writeheader()
+        for r in doc["rows"]:
+            w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
+    (out / "lame_locking.json").write_text(json.dumps(doc, indent=1))
+    figure(doc, out / "lame_locking")
+    print(f"{doc['seconds']:.0f} s; wrote {out}/lame_locking.{{csv,json,svg,png}}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

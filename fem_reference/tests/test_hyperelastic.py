@@ -1,0 +1,217 @@
+"""Validation of the neo-Hookean solver (``fem_reference/hyperelastic.py``).
+
+Each test prints what it measured and asserts a stated bound. Run from the repository root:
+``PYTHONPATH=fem_reference python -m pytest fem_reference/tests/test_hyperelastic.py -s``.
+Coarse meshes (element sizes 3x the finest reference level): about 40 s on 2 cores.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+import scipy.optimize
+import skfem
+
+from fem_reference.elasticity import component_dofs
+from fem_reference.hyperelastic import (Hyperelastic, NeoHookean, NewtonError, newton_step,
+                                        solve_path)
+from fem_reference import large_deformation as ld
+from fem_reference.scene import load_scene
+
+ROOT = Path(__file__).resolve().parents[2]
+BOX = ROOT / "meshes" / "scenes" / "box.toml"
+#: Element sizes of the scene tests relative to the finest reference level.
+H_SCALE = 3.0
+RUBBER = NeoHookean(3.0e6, 0.47)
+
+#: Homogeneous stretch: the exact solution lies in the P2 space; force and lateral stretch to
+#: this relative tolerance (a few hundred round-offs of the assembled sums).
+EXACT_TOL = 1e-9
+#: Small load: the neo-Hookean displacement differs from the linear one by O(load); at 1 % of
+#: the scene's force the relative difference must be below this.
+SMALL_LOAD_BOUND = 2e-4
+#: Small indentation (d = R/100): force difference to the linear reference's active set. The
+#: linear reference linearises the gap (vertical approach, small slope) and ignores the sliding
+#: of the surface along the sphere; these effects are O(sqrt(d/R)) times (1 - 2 nu)-small terms.
+SMALL_DEPTH_BOUND = 1.5e-2
+#: Penalty penetration relative to the depth.
+PENETRATION_BOUND = 1e-3
+
+
+def _history(h) -> str:
+    return ", ".join(f"{r:.2e}" for r in h)
+
+
+def _quadratic(h, floor: float = 1e-12) -> list[float]:
+    """Observed orders log r_{k+1} / log r_k over the pairs in the asymptotic range
+    (r_k <= 1e-2, r_{k+1} above the round-off floor)."""
+    return [math.log(b) / math.log(a) for a, b in zip(h, h[1:]) if a <= 1e-2 and b > floor]
+
+
+def test_material_derivatives():
+    """P = dpsi/dF and A = dP/dF by central differences at random deformations."""
+    rng = np.random.default_rng(0)
+    F = np.eye(3)[:, :, None] + 0.3 * rng.standard_normal((3, 3, 20))
+    F = F[:, :, np.linalg.det(np.moveaxis(F, 2, 0)) > 0.2]
+    P, A, _ = RUBBER.tangent(F)
+    eps = 1e-6
+    errP = errA = 0.0
+    for k in range(3):
+        for L in range(3):
+            dF = np.zeros_like(F)
+            dF[k, L] = eps
+            dpsi = (RUBBER.energy(F + dF) - RUBBER.energy(F - dF)) / (2 * eps)
+            errP = max(errP, float(np.abs(dpsi - P[k, L]).max() / np.abs(P).max()))
+            dP = (RUBBER.stress(F + dF)[0] - RUBBER.stress(F - dF)[0]) / (2 * eps)
+            errA = max(errA, float(np.abs(dP - A[:, :, k, L]).max() / np.abs(A).max()))
+    print(f"\nmaterial: |dpsi/dF - P| / |P| = {errP:.1e}, |dP/dF - A| / |A| = {errA:.1e}")
+    assert errP < 1e-7 and errA < 1e-7
+    # small-strain limit: A(I) is Hooke's tensor
+    lam, mu = RUBBER.lame
+    _, A0, _ = RUBBER.tangent(np.eye(3)[:, :, None])
+    d = np.eye(3)
+    hooke = (lam * np.einsum("ij,kl->ijkl", d, d) + mu * (np.einsum("ik,jl->ijkl", d, d)
+                                                          + np.einsum("il,jk->ijkl", d, d)))
+    assert np.abs(A0[..., 0] - hooke).max() < 1e-9 * lam
+
+
+def _cube(n: int = 3):
+    x = np.linspace(0.0, 0.01, n + 1)
+    return skfem.MeshTet2.from_mesh(skfem.MeshTet.init_tensor(x, x, x))
+
+
+def test_tangent_is_the_derivative_of_the_residual():
+    m = _cube()
+    vb = skfem.Basis(m, skfem.ElementVector(skfem.ElementTetP2()), intorder=2)
+    fixed = np.flatnonzero(vb.doflocs[2] < 1e-12)
+    prob = Hyperelastic(m, RUBBER, fixed)
+    rng = np.random.default_rng(1)
+    u = 5e-5 * rng.standard_normal(prob.N)
+    u[fixed] = 0.0
+    K = prob.residual(u, 0.0).K
+    du = 1e-9 * rng.standard_normal(prob.N)
+    fd = (prob.residual(u + du, 0.0, tangent=False).R - prob.residual(u - du, 0.0, tangent=False).R) / 2
+    err = float(np.abs(fd - K @ du).max() / np.abs(K @ du).max())
+    print(f"\ntangent against central differences of the residual: {err:.1e}")
+    assert err < 1e-6
+
+
+def _lateral_stretch(l1: float, mat: NeoHookean) -> float:
+    """lambda_2 with P_22 = 0 under the axial stretch l1 (the homogeneous uniaxial state)."""
+    lam, mu = mat.lame
+    return scipy.optimize.brentq(lambda l2: mu * (l2 - 1 / l2) + lam * math.log(l1 * l2 * l2) / l2,
+                                 0.2, 5.0, xtol=1e-15)
+
+
+@pytest.mark.parametrize("stretch", [1.3, 0.75])
+def test_uniaxial_stretch_is_exact(stretch):
+    r"""A cube [0, L]^3 with roller supports on x=0, y=0, z=0 and u_x = (lambda_1 - 1) L on
+    x = L: the exact state is F = diag(l1, l2, l2) with P_22 = 0, in the P2 space. Checks the
+    axial force P_11 L^2 (N) and the lateral stretch, and Newton's quadratic convergence."""
+    L = 0.01
+    m = _cube()
+    vb = skfem.Basis(m, skfem.ElementVector(skfem.ElementTetP2()), intorder=2)
+    x = vb.doflocs
+    tol = 1e-9
+    dx, dy, dz = (component_dofs(vb, c) for c in range(3))
+    fixed = np.concatenate([dx[np.abs(x[0, dx]) < tol], dy[np.abs(x[1, dy]) < tol],
+                            dz[np.abs(x[2, dz]) < tol], dx[np.abs(x[0, dx] - L) < tol]])
+    pull = dx[np.abs(x[0, dx] - L) < tol]
+    values = np.zeros(fixed.size)
+    values[-pull.size:] = (stretch - 1.0) * L
+    prob = Hyperelastic(m, RUBBER, fixed, fixed_values=values)
+    steps = solve_path(prob, [(a, None) for a in (1 / 3, 2 / 3, 1.0)])
+    u = steps[-1].u
+    f_int = prob.residual(u, 1.0).R  # no external load: R = f_int
+    force = float(f_int[pull].sum())
+    lam, mu = RUBBER.lame
+    l2 = _lateral_stretch(stretch, RUBBER)
+    J = stretch * l2 * l2
+    exact = (mu * (stretch - 1 / stretch) + lam * math.log(J) / stretch) * L * L
+    far = (np.abs(x[0, dy] - L) < tol) & (np.abs(x[1, dy] - L) < tol) & (np.abs(x[2, dy] - L) < tol)
+    l2_fe = 1.0 + float(u[dy[far]][0]) / L  # the y displacement of the far corner
+    err_f = abs(force - exact) / abs(exact)
+    err_l = abs(l2_fe - l2) / l2
+    print(f"\nuniaxial stretch {stretch}: force {force:.10g} N (exact {exact:.10g}, error {err_f:.1e}), "
+          f"lateral stretch {l2_fe:.10f} (exact {l2:.10f}, error {err_l:.1e}), J = {J:.4f}")
+    for k, s in enumerate(steps):
+        print(f"  step {k + 1}: Newton residuals {_history(s.residuals[0])}")
+    assert err_f < EXACT_TOL and err_l < EXACT_TOL
+    orders = [o for s in steps for h in s.residuals for o in _quadratic(h)]
+    print(f"  observed orders {', '.join(f'{o:.2f}' for o in orders)}")
+    assert orders and min(orders) > 1.7
+
+
+@pytest.fixture(scope="module")
+def box_force():
+    scene = load_scene(BOX)
+    return ld.setup(scene, scene.load("force_center"), H_SCALE)
+
+
+@pytest.fixture(scope="module")
+def box_indent():
+    scene = load_scene(BOX)
+    return ld.setup(scene, scene.load("indent_center"), H_SCALE)
+
+
+def test_small_load_matches_linear_and_newton_is_quadratic(box_force):
+    """Dead traction disc on the box: at 1 % and 10 % of the scene's 2 N, the neo-Hookean
+    displacement field against the linear P2 reference on the same mesh; the difference must
+    be below SMALL_LOAD_BOUND at 1 % and grow linearly with the load (ratio 10 +- 30 %)."""
+    s = box_force
+    _, u_lin = ld.linear_force(s, [1.0])
+    prob = Hyperelastic(s.mesh, RUBBER, s.fixed, f_ext=ld.force_vector(s))
+    diffs = {}
+    for a in (0.01, 0.1, 1.0):
+        st = solve_path(prob, [(a, None)])[0]
+        ref = a * u_lin
+        diffs[a] = float(np.abs(st.u - ref).max() / np.abs(ref).max())
+        print(f"\nforce x {a:g} ({2 * a:g} N): max|u_nh - u_lin| / max|u_lin| = {diffs[a]:.2e}, "
+              f"peak |u_lin| = {np.abs(ref).max():.3e} m; Newton residuals {_history(st.residuals[0])}")
+        orders = _quadratic(st.residuals[0])
+        print(f"  observed orders {', '.join(f'{o:.2f}' for o in orders)}")
+        assert len(st.residuals) == 1, "a step cut at a small load"
+        assert orders and min(orders) > 1.7, "Newton is not quadratic"
+    print(f"  ratio of the differences at 10 % and 1 %: {diffs[0.1] / diffs[0.01]:.2f}")
+    assert diffs[0.01] < SMALL_LOAD_BOUND
+    assert 7.0 < diffs[0.1] / diffs[0.01] < 13.0
+
+
+def test_small_indentation_matches_linear(box_indent):
+    """Rigid sphere at d = R / 100 on the box: neo-Hookean (penalty, exact gap) against the
+    linear reference's active set on the same mesh."""
+    s = box_indent
+    R = s.scene.probe.radius
+    d = R / 100
+    F_lin = ld.linear_indent(s, [d])[0]
+    steps, failure = ld.neo_indent(s, [d])
+    assert failure is None, failure
+    st = steps[0]
+    F_nh = s.share * st.probe_force
+    err = abs(F_nh - F_lin) / F_lin
+    print(f"\nindent d = {d:g} m: F_nh = {F_nh:.5g} N, F_lin = {F_lin:.5g} N, difference {err:.2%}; "
+          f"penetration / d = {st.penetration / d:.1e}; {st.contact_nodes} nodes in contact; "
+          f"Newton residuals {' | '.join(_history(h) for h in st.residuals)}")
+    assert err < SMALL_DEPTH_BOUND
+    assert st.penetration / d < PENETRATION_BOUND
+
+
+def test_newton_failure_is_an_error():
+    """A pull that Newton solves in a few iterations must raise NewtonError, naming the
+    residuals, when only one iteration is allowed (and converge when more are)."""
+    m = _cube(2)
+    vb = skfem.Basis(m, skfem.ElementVector(skfem.ElementTetP2()), intorder=2)
+    fixed = np.flatnonzero(vb.doflocs[2] < 1e-12)
+    top = component_dofs(vb, 2)
+    top = top[np.abs(vb.doflocs[2, top] - 0.01) < 1e-12]
+    prob = Hyperelastic(m, RUBBER, np.concatenate([fixed, top]),
+                        fixed_values=np.concatenate([np.zeros(fixed.size), np.full(top.size, 0.002)]))
+    with pytest.raises(NewtonError, match="no convergence in 1 iterations") as e:
+        newton_step(prob, np.zeros(prob.N), 1.0, max_iter=1)
+    print(f"\nNewtonError: {e.value}")
+    _, h, _ = newton_step(prob, np.zeros(prob.N), 1.0)
+    print(f"  with {len(h) - 1} iterations: {_history(h)}")
+    assert h[-1] <= 1e-9
