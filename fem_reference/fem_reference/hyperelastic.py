@@ -149,36 +149,65 @@ class NeoHookean:
         E, nu = self.young, self.poisson
         return E * nu / ((1.0 + nu) * (1.0 - 2.0 * nu)), E / (2.0 * (1.0 + nu))
 
-    def energy(self, F: np.ndarray) -> np.ndarray:
-        """Stored energy density psi (J/m^3) of deformation gradients ``F`` (3, 3, ...)."""
-        lam, mu = self.lame
-        J = _det(F)
-        lnJ = np.log(J)
-        return 0.5 * mu * (np.einsum("ij...,ij...->...", F, F) - 3.0) - mu * lnJ + 0.5 * lam * lnJ ** 2
+    # Every function takes the displacement gradient H = F - I, not F: at small strain the
+    # stress is a difference of O(1) terms (F - F^-T, ln J), and forming F first would leave
+    # a round-off floor of about (lambda + mu) eps / |H| in the residual (1e-7 relative at
+    # 0.01 % of the scenes' loads). With H, F - F^-T = H + H^T F^-T,
+    # J - 1 = tr H + ((tr H)^2 - tr H^2) / 2 + det H and ln J = log1p(J - 1) are accurate.
 
-    def stress(self, F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """First Piola-Kirchhoff stress P (Pa) of ``F`` (3, 3, ...), and J."""
+    def energy(self, H: np.ndarray) -> np.ndarray:
+        """Stored energy density psi (J/m^3) at displacement gradients ``H`` (3, 3, ...)."""
         lam, mu = self.lame
-        J = _det(F)
+        trH, q, dH = _invariants(H)
+        jm1 = trH + q + dH
+        lnJ = np.log1p(jm1)
+        # psi = mu (tr H + H:H / 2 - ln J) + lam/2 ln^2 J, with
+        # tr H - ln J = -(q + det H) + (x - log1p(x)), x = J - 1
+        x_minus_log = np.where(np.abs(jm1) < 1e-3,
+                               jm1 ** 2 / 2 - jm1 ** 3 / 3 + jm1 ** 4 / 4 - jm1 ** 5 / 5,
+                               jm1 - lnJ)
+        HH = np.einsum("ij...,ij...->...", H, H)
+        return mu * (0.5 * HH - q - dH + x_minus_log) + 0.5 * lam * lnJ ** 2
+
+    def stress(self, H: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """First Piola-Kirchhoff stress P (Pa) at displacement gradients ``H`` (3, 3, ...),
+        and J; raises ``_Inverted`` where J <= 0."""
+        lam, mu = self.lame
+        P, J, _ = self._stress(H)
+        return P, J
+
+    def _stress(self, H):
+        lam, mu = self.lame
+        trH, q, dH = _invariants(H)
+        jm1 = trH + q + dH
+        J = 1.0 + jm1
         if np.any(~(J > 0.0)):
             raise _Inverted(float(np.nanmin(J)))
+        F = H + np.eye(3).reshape((3, 3) + (1,) * (H.ndim - 2))
         Finv = _inv(F)
         FinvT = np.swapaxes(Finv, 0, 1)
-        lnJ = np.log(J)
-        return mu * (F - FinvT) + lam * lnJ * FinvT, J
+        lnJ = np.log1p(jm1)
+        HtFinvT = np.einsum("ki...,kj...->ij...", H, FinvT)  # H^T F^-T
+        return mu * (H + HtFinvT) + lam * lnJ * FinvT, J, (Finv, lnJ)
 
-    def tangent(self, F: np.ndarray):
-        """P (Pa), the tangent A_iJkL (Pa), shape (3, 3, 3, 3, ...), and J."""
+    def tangent(self, H: np.ndarray):
+        """P (Pa), the tangent A_iJkL (Pa), shape (3, 3, 3, 3, ...), and J, at displacement
+        gradients ``H`` (3, 3, ...)."""
         lam, mu = self.lame
-        P, J = self.stress(F)
-        Finv = _inv(F)
-        lnJ = np.log(J)
+        P, J, (Finv, lnJ) = self._stress(H)
         d = np.eye(3)
-        extra = (1,) * (F.ndim - 2)
+        extra = (1,) * (H.ndim - 2)
         A = (mu * np.einsum("ik,JL->iJkL", d, d).reshape((3, 3, 3, 3) + extra)
              + (mu - lam * lnJ) * np.einsum("Li...,Jk...->iJkL...", Finv, Finv)
              + lam * np.einsum("Ji...,Lk...->iJkL...", Finv, Finv))
         return P, A, J
+
+
+def _invariants(H):
+    """tr H, ((tr H)^2 - tr(H^2)) / 2 and det H of ``H`` (3, 3, ...): J = 1 + their sum."""
+    trH = H[0, 0] + H[1, 1] + H[2, 2]
+    trH2 = np.einsum("ij...,ji...->...", H, H)
+    return trH, 0.5 * (trH * trH - trH2), _det(H)
 
 
 class _Inverted(ArithmeticError):
@@ -394,16 +423,13 @@ class Hyperelastic:
         jmin = np.inf
         energy = 0.0
         for dofs, dN, dx, groups in self._chunks:
-            F = self._grad_u(u, dofs, dN, groups)
-            F[0, 0] += 1.0
-            F[1, 1] += 1.0
-            F[2, 2] += 1.0
+            Hu = self._grad_u(u, dofs, dN, groups)  # displacement gradient H = F - I
             if tangent:
-                P, A, J = self.material.tangent(F)
+                P, A, J = self.material.tangent(Hu)
             else:
-                P, J = self.material.stress(F)
+                P, J = self.material.stress(Hu)
             jmin = min(jmin, float(J.min()))
-            energy += float(np.sum(self.material.energy(F) * dx))
+            energy += float(np.sum(self.material.energy(Hu) * dx))
             nl, ne = dofs.shape
             re = np.empty((nl, ne))
             for c in range(3):

@@ -25,8 +25,10 @@ writes ``SCENE_LOAD.csv`` (depth (m), depth / height, F_linear (N), F_neo-Hookea
 relative error, Newton iterations and final residual, penetration, min J), ``SCENE_LOAD.json``
 (the same plus every step's residual history, mesh figures and timings), and
 ``SCENE_LOAD.svg``/``.png`` (force against depth, and the error against depth, with the 10 %
-crossing marked). ``--skelbench BIN`` adds the forces of the skelbench methods (frame-skeleton,
-Green's functions) at the same depths where the binary can evaluate them.
+crossing marked). ``--skelbench BIN`` (or afterwards ``python -m fem_reference.hyperelastic
+methods reports/large_deformation/SCENE_LOAD.json --skelbench BIN``) adds the forces of
+skelbench's methods (:data:`SKELBENCH_METHODS`) at the depths a scene file accepts, at most the
+probe radius, to the figure and to ``SCENE_LOAD_methods.csv``.
 """
 
 from __future__ import annotations
@@ -128,7 +130,7 @@ def linear_indent(s: Setup, depths) -> list[float]:
 
 
 def neo_indent(s: Setup, depths, penalty: float = PENALTY, log=None,
-               max_increment: float | None = None):
+               max_increment: float | None = None, on_step=None):
     """The neo-Hookean step results at each depth (m) (``probe_force`` is the modelled
     domain's); stops at the first depth where Newton fails, returning the error message. The
     depth advances by at most ``max_increment`` (m; default the contact zone's element size)
@@ -157,6 +159,8 @@ def neo_indent(s: Setup, depths, penalty: float = PENALTY, log=None,
         last.seconds = sum(r.seconds for r in res)
         u, prev = last.u, d
         steps.append(last)
+        if on_step:
+            on_step(steps)
     return steps, failure
 
 
@@ -231,21 +235,32 @@ def study(scene_path: str, load_name: str, max_fraction: float, steps: int, h_sc
         t_lin = time.perf_counter() - t1
         log(f"  linear reference: {t_lin:.1f} s")
         t1 = time.perf_counter()
-        nh, failure = neo_indent(s, depths, log=log)
+
+        def indent_rows(nh):
+            rows = []
+            for i, d in enumerate(depths):
+                row = {"depth_m": d, "depth_fraction": d / Lz, "force_linear_N": F_lin[i]}
+                if i < len(nh):
+                    st = nh[i]
+                    F_nh = s.share * st.probe_force
+                    row.update(force_neo_hookean_N=F_nh,
+                               linear_force_error=abs(F_lin[i] - F_nh) / abs(F_nh),
+                               newton_iterations=sum(len(h) - 1 for h in st.residuals),
+                               final_residual=st.residuals[-1][-1], step_cuts=st.cuts,
+                               penetration_rel=st.penetration / d, min_J=st.min_J,
+                               contact_nodes=st.contact_nodes, seconds=st.seconds,
+                               residual_history=st.residuals)
+                rows.append(row)
+            return rows
+
+        def partial(nh):  # write what is done so far: a long study killed midway keeps it
+            doc.update(linear_seconds=t_lin, neo_hookean_seconds=time.perf_counter() - t1,
+                       newton_failure="(unfinished)")
+            _write(doc, indent_rows(nh), load, out, skelbench=None)
+
+        nh, failure = neo_indent(s, depths, log=log, on_step=partial)
         t_nh = time.perf_counter() - t1
-        for i, d in enumerate(depths):
-            row = {"depth_m": d, "depth_fraction": d / Lz, "force_linear_N": F_lin[i]}
-            if i < len(nh):
-                st = nh[i]
-                F_nh = s.share * st.probe_force
-                row.update(force_neo_hookean_N=F_nh,
-                           linear_force_error=abs(F_lin[i] - F_nh) / abs(F_nh),
-                           newton_iterations=sum(len(h) - 1 for h in st.residuals),
-                           final_residual=st.residuals[-1][-1], step_cuts=st.cuts,
-                           penetration_rel=st.penetration / d, min_J=st.min_J,
-                           contact_nodes=st.contact_nodes, seconds=st.seconds,
-                           residual_history=st.residuals)
-            rows.append(row)
+        rows = indent_rows(nh)
         xkey = "depth_m"
     else:
         # force: scale the load until the linear centre displacement reaches max_fraction * Lz
@@ -272,21 +287,25 @@ def study(scene_path: str, load_name: str, max_fraction: float, steps: int, h_sc
             rows.append(row)
         xkey = "force_N"
     doc.update(linear_seconds=t_lin, neo_hookean_seconds=t_nh,
-               total_seconds=time.perf_counter() - t0, newton_failure=failure, steps=rows)
+               total_seconds=time.perf_counter() - t0, newton_failure=failure)
+    _write(doc, rows, load, out, skelbench)
+    log(f"  neo-Hookean: {t_nh:.1f} s; linear error passes {THRESHOLD:.0%} at "
+        f"{doc['depth_at_10_percent_m']} m" + (f"; Newton failed at {failure}" if failure else ""))
+    return doc
+
+
+def _write(doc: dict, rows: list, load, out: Path, skelbench=None) -> None:
+    """Fill in the 10 % crossing and write the CSV, JSON and figures."""
+    doc["steps"] = rows
     errkey = "linear_force_error" if load.kind == "indent" else "linear_displacement_error"
     good = [r for r in rows if errkey in r]
     xs = [r["depth_m"] if load.kind == "indent" else r["displacement_neo_hookean_m"] for r in good]
     doc["depth_at_10_percent_m"] = crossing([0.0] + xs, [0.0] + [r[errkey] for r in good])
-    if skelbench:
-        doc["skelbench"] = skelbench_forces(skelbench, scene, load, [r["depth_m"] for r in rows], out)
     out.mkdir(parents=True, exist_ok=True)
-    stem = f"{scene.name}_{load.name}"
+    stem = f"{doc['scene']}_{doc['load']}"
     _write_csv(out / f"{stem}.csv", rows)
     (out / f"{stem}.json").write_text(json.dumps(doc, indent=1))
     figure(doc, out / stem)
-    log(f"  neo-Hookean: {t_nh:.1f} s; linear error passes {THRESHOLD:.0%} at "
-        f"{doc['depth_at_10_percent_m']} m" + (f"; Newton failed at {failure}" if failure else ""))
-    return doc
 
 
 def _write_csv(path: Path, rows: list[dict]) -> None:
@@ -303,9 +322,88 @@ def _write_csv(path: Path, rows: list[dict]) -> None:
                         if k != "residual_history"})
 
 
-def skelbench_forces(binary: str, scene, load, depths, out: Path) -> dict:
-    """Forces of skelbench's methods at ``depths``; see the README of the report folder."""
-    return {"available": False, "reason": "not implemented"}
+#: The skelbench method configurations whose forces the figure shows.
+SKELBENCH_METHODS = ("frame/corrected", "frame/paper", "green")
+
+
+def skelbench_forces(binary: str, scene_path: str, load_name: str, depths, root: Path,
+                     methods=SKELBENCH_METHODS, log=print) -> dict:
+    """The probe force F_z (N) of skelbench's methods at the ``depths`` (m) that a scene file
+    accepts (below the probe radius r: the scene schema rejects deeper ones and the methods
+    reject d >= r; evaluated up to 0.99 r), by ``skelbench deform`` on a copy of the scene whose ``load_name`` has those
+    depths.
+
+    The copy lives in a temporary repository root with the scene's committed render mesh and
+    volume meshes, their ``scene.sha256`` set to the copy's hash (the methods' inputs are
+    the same; only the load's depths differ); no reference is copied, so the methods run
+    without one (``frame-cal``, which trains on references, is not evaluated)."""
+    import hashlib
+    import re
+    import shutil
+    import subprocess
+    import tempfile
+
+    scene = load_scene(scene_path)
+    R = scene.probe.radius
+    cap = 0.99 * R
+    ok = sorted(set([float(d) for d in depths if d <= cap] + [cap]))
+    out = {"depths_m": ok, "methods": {}, "limit": f"the scene schema rejects depths above the "
+           f"probe radius r = {R:g} m and the methods depths of r or more; evaluated up to 0.99 r"}
+    text = Path(scene_path).read_text()
+    pat = re.compile(r'(name\s*=\s*"' + re.escape(load_name) + r'"(?:(?!\[\[).)*?depths\s*=\s*)\[[^\]]*\]', re.S)
+    new_text, n = pat.subn(lambda m: m.group(1) + "[" + ", ".join(f"{d:.9g}" for d in ok) + "]", text, count=1)
+    if n != 1:
+        raise ValueError(f"{scene_path}: cannot find the depths of load {load_name!r}")
+    sha = hashlib.sha256(new_text.encode()).hexdigest()
+    src = root / "meshes" / scene.name
+    with tempfile.TemporaryDirectory() as tmp:
+        t = Path(tmp)
+        (t / "Cargo.toml").write_text("")
+        (t / "meshes" / "scenes").mkdir(parents=True)
+        (t / "meshes" / "scenes" / f"{scene.name}.toml").write_text(new_text)
+        dst = t / "meshes" / scene.name
+        (dst / "volume").mkdir(parents=True)
+        files = [src / "render_mesh.json"] + sorted((src / "volume").glob("*.json"))
+        for f in files:
+            doc = json.loads(f.read_text())
+            doc["scene"]["sha256"] = sha
+            rel = f.relative_to(src)
+            (dst / rel).write_text(json.dumps(doc))
+        for m in methods:
+            r = subprocess.run([binary, "deform", scene.name, "--load", load_name, "--method", m,
+                                "--root", str(t), "--out", str(t / "out")],
+                               capture_output=True, text=True)
+            got = sorted((t / "out").glob(f"{scene.name}-{load_name}-*.json")) if (t / "out").exists() else []
+            if r.returncode != 0 or not got:
+                out["methods"][m] = {"error": (r.stderr.strip().splitlines() or ["no output"])[-1]}
+                log(f"  skelbench {m}: {out['methods'][m]['error']}")
+                continue
+            doc = json.loads(got[-1].read_text())
+            out["methods"][doc["method"]] = {"depths_m": [s["depth"] for s in doc["steps"]],
+                                             "force_N": [s["force"][2] for s in doc["steps"]]}
+            forces = ', '.join(f"{st['force'][2]:.4g}" for st in doc['steps'])
+            log(f"  skelbench {doc['method']}: F_z {forces} N")
+            for g in got:
+                g.unlink()
+    return out
+
+
+def add_methods(json_path: Path, binary: str, root: Path, log=print) -> dict:
+    """Add skelbench's method forces to a finished study (its JSON) and redraw its figure."""
+    doc = json.loads(Path(json_path).read_text())
+    scene_path = root / "meshes" / "scenes" / f"{doc['scene']}.toml"
+    depths = [r["depth_m"] for r in doc["steps"]]
+    doc["skelbench"] = skelbench_forces(binary, str(scene_path), doc["load"], depths, root, log=log)
+    Path(json_path).write_text(json.dumps(doc, indent=1))
+    stem = Path(json_path).with_suffix("")
+    figure(doc, stem)
+    with open(f"{stem}_methods.csv", "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["method", "depth_m", "force_N"])
+        for name, m in doc["skelbench"]["methods"].items():
+            for d, F in zip(m.get("depths_m", []), m.get("force_N", [])):
+                w.writerow([name, f"{d:.6g}", f"{F:.6g}"])
+    return doc
 
 
 def figure(doc: dict, stem: Path) -> None:
@@ -324,10 +422,13 @@ def figure(doc: dict, stem: Path) -> None:
         nh = [r for r in rows if "force_neo_hookean_N" in r]
         dn = np.array([r["depth_m"] for r in nh]) * 1e3
         a1.plot(dn, [r["force_neo_hookean_N"] for r in nh], "s-", label="neo-Hookean P2")
-        for name, forces in (doc.get("skelbench") or {}).get("methods", {}).items():
-            a1.plot(d[:len(forces)], forces, "--", label=name)
+        for name, m in (doc.get("skelbench") or {}).get("methods", {}).items():
+            if "force_N" in m:
+                a1.plot(1e3 * np.array(m["depths_m"]), m["force_N"], "x--", label=f"skelbench {name}")
         a1.set_xlabel("depth d (mm)")
         a1.set_ylabel("probe force F_z (N)")
+        if doc.get("skelbench"):
+            a1.set_yscale("log")  # the frame-skeleton's forces are orders of magnitude lower
         a2.plot(dn, [100 * r["linear_force_error"] for r in nh], "o-", color="C3")
         a2.set_xlabel("depth d (mm)")
         a2.set_ylabel("|F_lin - F_nh| / |F_nh| (%)")
@@ -344,6 +445,8 @@ def figure(doc: dict, stem: Path) -> None:
         a2.set_xlabel("neo-Hookean centre displacement (mm)")
         a2.set_ylabel("|w_lin - w_nh| / |w_nh| (%)")
     a2.axhline(100 * doc["threshold"], color="0.5", ls=":")
+    a2.set_ylim(bottom=0.0)
+    a2.set_xlim(a1.get_xlim())
     x10 = doc.get("depth_at_10_percent_m")
     if x10 is not None:
         a2.axvline(1e3 * x10, color="0.5", ls="--")
@@ -373,9 +476,19 @@ def main(argv=None) -> int:
     q.add_argument("--h-scale", type=float, default=2.0,
                    help="element sizes relative to the finest reference level (default 2)")
     q.add_argument("--out", default="reports/large_deformation")
-    q.add_argument("--skelbench", default=None, help="skelbench binary for the methods' forces")
+    q.add_argument("--skelbench", default=None, help="skelbench binary: add its methods' forces")
+    q2 = sub.add_parser("methods", help="add skelbench's method forces to a finished study")
+    q2.add_argument("study_json")
+    q2.add_argument("--skelbench", required=True, help="the skelbench binary")
+    q2.add_argument("--root", default=".", help="repository root (default .)")
     a = p.parse_args(argv)
-    study(a.scene, a.load, a.max_depth_fraction, a.steps, a.h_scale, Path(a.out), a.skelbench)
+    if a.cmd == "methods":
+        add_methods(Path(a.study_json), a.skelbench, Path(a.root))
+        return 0
+    doc = study(a.scene, a.load, a.max_depth_fraction, a.steps, a.h_scale, Path(a.out))
+    if a.skelbench:
+        stem = Path(a.out) / f"{doc['scene']}_{doc['load']}.json"
+        add_methods(stem, a.skelbench, Path("."))
     return 0
 
 

@@ -56,26 +56,36 @@ def test_material_derivatives():
     rng = np.random.default_rng(0)
     F = np.eye(3)[:, :, None] + 0.3 * rng.standard_normal((3, 3, 20))
     F = F[:, :, np.linalg.det(np.moveaxis(F, 2, 0)) > 0.2]
-    P, A, _ = RUBBER.tangent(F)
+    H = F - np.eye(3)[:, :, None]  # the material functions take H = F - I
+    P, A, _ = RUBBER.tangent(H)
     eps = 1e-6
     errP = errA = 0.0
     for k in range(3):
         for L in range(3):
             dF = np.zeros_like(F)
             dF[k, L] = eps
-            dpsi = (RUBBER.energy(F + dF) - RUBBER.energy(F - dF)) / (2 * eps)
+            dpsi = (RUBBER.energy(H + dF) - RUBBER.energy(H - dF)) / (2 * eps)
             errP = max(errP, float(np.abs(dpsi - P[k, L]).max() / np.abs(P).max()))
-            dP = (RUBBER.stress(F + dF)[0] - RUBBER.stress(F - dF)[0]) / (2 * eps)
+            dP = (RUBBER.stress(H + dF)[0] - RUBBER.stress(H - dF)[0]) / (2 * eps)
             errA = max(errA, float(np.abs(dP - A[:, :, k, L]).max() / np.abs(A).max()))
     print(f"\nmaterial: |dpsi/dF - P| / |P| = {errP:.1e}, |dP/dF - A| / |A| = {errA:.1e}")
     assert errP < 1e-7 and errA < 1e-7
     # small-strain limit: A(I) is Hooke's tensor
     lam, mu = RUBBER.lame
-    _, A0, _ = RUBBER.tangent(np.eye(3)[:, :, None])
+    _, A0, _ = RUBBER.tangent(np.zeros((3, 3, 1)))
     d = np.eye(3)
     hooke = (lam * np.einsum("ij,kl->ijkl", d, d) + mu * (np.einsum("ik,jl->ijkl", d, d)
                                                           + np.einsum("il,jk->ijkl", d, d)))
     assert np.abs(A0[..., 0] - hooke).max() < 1e-9 * lam
+    # at small strain the stress is Hooke's to O(|H|^2) with no round-off floor
+    for size in (1e-4, 1e-7, 1e-10):
+        Hs = size * rng.standard_normal((3, 3, 4))
+        eps_s = 0.5 * (Hs + np.swapaxes(Hs, 0, 1))
+        tr = np.trace(eps_s)
+        lin = lam * tr * np.eye(3)[:, :, None] + 2 * mu * eps_s
+        rel = float(np.abs(RUBBER.stress(Hs)[0] - lin).max() / np.abs(lin).max())
+        print(f"  |H| ~ {size:g}: |P - sigma_lin| / |sigma_lin| = {rel:.1e}")
+        assert rel < 100 * size + 1e-12
 
 
 def _cube(n: int = 3):
