@@ -133,8 +133,9 @@ def neo_indent(s: Setup, depths, penalty: float = PENALTY, log=None,
                max_increment: float | None = None, on_step=None):
     """The neo-Hookean step results at each depth (m) (``probe_force`` is the modelled
     domain's); stops at the first depth where Newton fails, returning the error message. The
-    depth advances by at most ``max_increment`` (m; default the contact zone's element size)
-    per load step."""
+    depth advances by at most ``max_increment`` (m; default the contact zone's element size
+    h_c) per load step, and by at most the depth reached so far once past h_c / 8 (0, h_c/8,
+    h_c/4, h_c/2, h_c, 2 h_c, 3 h_c, ...)."""
     scene, load = s.scene, s.load
     r, Lz, Ly = scene.probe.radius, scene.solid.size[2], scene.solid.size[1]
     mat = NeoHookean(scene.material.young, scene.material.poisson)
@@ -146,8 +147,12 @@ def neo_indent(s: Setup, depths, penalty: float = PENALTY, log=None,
     u, prev = None, 0.0
     inc = max_increment if max_increment is not None else s.h_contact
     for d in depths:
-        n = max(1, math.ceil((d - prev) / inc - 1e-9))
-        path = [(0.0, prev + (d - prev) * (j + 1) / n) for j in range(n)]
+        # sub-steps of at most ``inc``, and from a small depth on at most doubling it (the
+        # contact radius grows fastest at the start, sqrt(r d))
+        path, cur = [], prev
+        while cur < d * (1 - 1e-12):
+            cur = min(d, cur + min(inc, max(cur, inc / 8)))
+            path.append((0.0, cur))
         try:
             res = solve_path(prob, path, u0=u, start=(0.0, prev), log=log)
         except NewtonError as e:
@@ -213,7 +218,8 @@ def crossing(x, err, threshold: float = THRESHOLD):
 
 
 def study(scene_path: str, load_name: str, max_fraction: float, steps: int, h_scale: float,
-          out: Path, skelbench: str | None = None, log=print) -> dict:
+          out: Path, skelbench: str | None = None, log=print, penalty: float = PENALTY,
+          increment: float = 1.0) -> dict:
     """Run the large-deformation study of ``load_name`` (see the module docstring)."""
     scene = load_scene(scene_path)
     load = scene.load(load_name)
@@ -226,6 +232,7 @@ def study(scene_path: str, load_name: str, max_fraction: float, steps: int, h_sc
            "nodes": s.nodes, "elements": s.elements, "dofs": int(s.vb.N), "half_model": s.half,
            "young": scene.material.young, "poisson": scene.material.poisson,
            "probe_radius": scene.probe.radius, "height": Lz, "threshold": THRESHOLD,
+           "penalty_factor": penalty, "max_increment_m": increment * s.h_contact,
            "command": " ".join(["python -m fem_reference.hyperelastic"] + sys.argv[1:])}
     rows = []
     if load.kind == "indent":
@@ -258,7 +265,8 @@ def study(scene_path: str, load_name: str, max_fraction: float, steps: int, h_sc
                        newton_failure="(unfinished)")
             _write(doc, indent_rows(nh), load, out, skelbench=None)
 
-        nh, failure = neo_indent(s, depths, log=log, on_step=partial)
+        nh, failure = neo_indent(s, depths, log=log, on_step=partial, penalty=penalty,
+                                 max_increment=increment * s.h_contact)
         t_nh = time.perf_counter() - t1
         rows = indent_rows(nh)
         xkey = "depth_m"
@@ -346,7 +354,7 @@ def skelbench_forces(binary: str, scene_path: str, load_name: str, depths, root:
     scene = load_scene(scene_path)
     R = scene.probe.radius
     cap = 0.99 * R
-    ok = sorted(set([float(d) for d in depths if d <= cap] + [cap]))
+    ok = sorted([float(d) for d in depths if d < cap * (1 - 1e-9)] + [cap])
     out = {"depths_m": ok, "methods": {}, "limit": f"the scene schema rejects depths above the "
            f"probe radius r = {R:g} m and the methods depths of r or more; evaluated up to 0.99 r"}
     text = Path(scene_path).read_text()
@@ -476,7 +484,12 @@ def main(argv=None) -> int:
     q.add_argument("--h-scale", type=float, default=2.0,
                    help="element sizes relative to the finest reference level (default 2)")
     q.add_argument("--out", default="reports/large_deformation")
+    q.add_argument("--penalty", type=float, default=PENALTY,
+                   help=f"dimensionless contact penalty kappa (k = kappa E h_c; default {PENALTY:g})")
     q.add_argument("--skelbench", default=None, help="skelbench binary: add its methods' forces")
+    q.add_argument("--increment", type=float, default=1.0,
+                   help="largest depth increment per load step, in contact-zone element sizes "
+                        "(default 1)")
     q2 = sub.add_parser("methods", help="add skelbench's method forces to a finished study")
     q2.add_argument("study_json")
     q2.add_argument("--skelbench", required=True, help="the skelbench binary")
@@ -485,7 +498,8 @@ def main(argv=None) -> int:
     if a.cmd == "methods":
         add_methods(Path(a.study_json), a.skelbench, Path(a.root))
         return 0
-    doc = study(a.scene, a.load, a.max_depth_fraction, a.steps, a.h_scale, Path(a.out))
+    doc = study(a.scene, a.load, a.max_depth_fraction, a.steps, a.h_scale, Path(a.out),
+                penalty=a.penalty, increment=a.increment)
     if a.skelbench:
         stem = Path(a.out) / f"{doc['scene']}_{doc['load']}.json"
         add_methods(stem, a.skelbench, Path("."))

@@ -2,7 +2,8 @@
 
 Each test prints what it measured and asserts a stated bound. Run from the repository root:
 ``PYTHONPATH=fem_reference python -m pytest fem_reference/tests/test_hyperelastic.py -s``.
-Coarse meshes (element sizes 3x the finest reference level): about 40 s on 2 cores.
+Coarse meshes (element sizes 3x the finest reference level): 19 s with test_locking.py on
+the 2-core machine here (measured 2026-12-14, other jobs running).
 """
 
 from __future__ import annotations
