@@ -1,0 +1,510 @@
+r"""Where the linear reference leaves the truth: force against depth, linear P2 and neo-Hookean.
+
+For a scene and one of its load cases this builds one quadratic volume mesh (the pipeline's
+:func:`fem_reference.meshing.volume_mesh`, element sizes times ``--h-scale``; the half model
+``y <= Ly/2`` with ``u_y = 0`` on the cut where the load is symmetric, as in
+:mod:`fem_reference.pipeline`), and solves on that *same* mesh
+
+- the linear reference: small-strain P2 elasticity, the rigid sphere by the pipeline's
+  node-wise active set on the linearised gap (:func:`fem_reference.loads.indent`), or the
+  traction disc;
+- the compressible neo-Hookean solid of :mod:`fem_reference.hyperelastic` (the same E, nu in
+  its small-strain limit; Newton with load stepping; the sphere by penalty on the exact gap,
+  the traction as a dead load),
+
+so that their difference is the nonlinearity alone, not discretisation. The relative force
+error of the linear reference is ``|F_lin(d) - F_nh(d)| / |F_nh(d)|`` per depth (``indent``),
+or, for ``force``, the relative difference of the displacement under the probe's centre.
+
+Command::
+
+    python -m fem_reference.hyperelastic study meshes/scenes/box.toml --load indent_center \
+        --max-depth-fraction 0.3 --steps 12 --h-scale 2 --out reports/large_deformation/
+
+writes ``SCENE_LOAD.csv`` (depth (m), depth / height, F_linear (N), F_neo-Hookean (N), the
+relative error, Newton iterations and final residual, penetration, min J), ``SCENE_LOAD.json``
+(the same plus every step's residual history, mesh figures and timings), and
+``SCENE_LOAD.svg``/``.png`` (force against depth, and the error against depth, with the 10 %
+crossing marked). ``--skelbench BIN`` (or afterwards ``python -m fem_reference.hyperelastic
+methods reports/large_deformation/SCENE_LOAD.json --skelbench BIN``) adds the forces of
+skelbench's methods (:data:`SKELBENCH_METHODS`) at the depths a scene file accepts, at most the
+probe radius, to the figure and to ``SCENE_LOAD_methods.csv``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+import os
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .elasticity import (assemble_stiffness, clamped_dofs, component_dofs, make_contact_solver,
+                         make_solver, rigid_body_modes, vector_p2_basis)
+from .hyperelastic import PENALTY, Hyperelastic, NeoHookean, NewtonError, solve_path, sphere_contact
+from .loads import ContactSurface, contact_surface, disc_facets, indent, traction_load
+from .meshing import volume_mesh
+from .pipeline import is_symmetric, sizes_of, solid_of
+from .scene import load_scene
+
+#: The linear reference's force error that counts as "leaving the truth".
+THRESHOLD = 0.10
+
+
+@dataclass
+class Setup:
+    """One scene, load case and mesh: what both solvers share."""
+
+    scene: object
+    load: object
+    mesh: object
+    vb: object
+    fixed: np.ndarray
+    half: bool
+    share: float  # the modelled domain carries 1/share of the load
+    tol: float
+    nodes: int
+    elements: int
+    mesh_seconds: float
+    h_contact: float  # element size in the contact zone (m)
+
+
+def setup(scene, load, h_scale: float) -> Setup:
+    """Mesh ``load``'s scene at ``h_scale`` times the finest reference sizes; clamped and
+    symmetry DOFs as in :func:`fem_reference.pipeline.solve_job`."""
+    solid = solid_of(scene)
+    Lx, Ly, Lz = solid.size
+    half = is_symmetric(scene, load)
+    tol = 1e-7 * solid.scale
+    sizes = sizes_of(scene).scaled(h_scale)
+    t0 = time.perf_counter()
+    tm = volume_mesh(solid, tuple(load.point), scene.probe.radius, sizes, scene.solid.min_wall,
+                     half=half, clamped=tuple(scene.support.clamped))
+    t_mesh = time.perf_counter() - t0
+    vb = vector_p2_basis(tm.mesh)
+    fixed = clamped_dofs(vb, list(scene.support.clamped), solid.size, tol)
+    if half:
+        on_plane = np.abs(vb.doflocs[1] - 0.5 * Ly) <= tol
+        ydofs = component_dofs(vb, 1)
+        fixed = np.union1d(fixed, ydofs[on_plane[ydofs]])
+    return Setup(scene, load, tm.mesh, vb, fixed, half, 2.0 if half else 1.0, tol, tm.nodes,
+                 tm.elements, t_mesh, 0.5 * sizes.h_probe)
+
+
+def centre_dof(s: Setup) -> int:
+    """The z DOF of the top-face node nearest the load point."""
+    zd = component_dofs(s.vb, 2)
+    x = s.vb.doflocs[:, zd]
+    Lz = s.scene.solid.size[2]
+    d = np.hypot(x[0] - s.load.point[0], x[1] - s.load.point[1]) + np.abs(x[2] - Lz) * 1e3
+    return int(zd[np.argmin(d)])
+
+
+def linear_indent(s: Setup, depths) -> list[float]:
+    """The linear reference's probe force F_z (N, whole solid) at each depth (m)."""
+    scene, load = s.scene, s.load
+    r, Lz = scene.probe.radius, scene.solid.size[2]
+    K = assemble_stiffness(s.mesh, scene.material.young, scene.material.poisson)
+    surface = contact_surface(s.vb, load.point, 0.98 * r, Lz, s.tol)
+    surface = ContactSurface.nodal(surface.zdofs, surface.rho)
+    solver = make_contact_solver(K, rigid_body_modes(s.vb), s.fixed, surface.zdofs)
+    out, active, prev = [], None, None
+    rc = surface.corner_rho
+    for d in depths:
+        if active is not None:
+            active = rc <= rc[active].max() * math.sqrt(d / prev)
+        res = indent(solver, surface, r, d, active0=active, rule="nodal")
+        active = np.zeros(surface.n_corners, dtype=bool)
+        active[res.active] = True
+        prev = d
+        out.append(s.share * res.force_z)
+    if hasattr(solver, "release"):
+        solver.release()
+    return out
+
+
+def neo_indent(s: Setup, depths, penalty: float = PENALTY, log=None,
+               max_increment: float | None = None, on_step=None):
+    """The neo-Hookean step results at each depth (m) (``probe_force`` is the modelled
+    domain's); stops at the first depth where Newton fails, returning the error message. The
+    depth advances by at most ``max_increment`` (m; default the contact zone's element size
+    h_c) per load step, and by at most the depth reached so far once past h_c / 8 (0, h_c/8,
+    h_c/4, h_c/2, h_c, 2 h_c, 3 h_c, ...)."""
+    scene, load = s.scene, s.load
+    r, Lz, Ly = scene.probe.radius, scene.solid.size[2], scene.solid.size[1]
+    mat = NeoHookean(scene.material.young, scene.material.poisson)
+    k = penalty * scene.material.young * s.h_contact
+    contact = sphere_contact(s.vb, load.point, Lz, r, k, s.tol,
+                             symmetry_y=0.5 * Ly if s.half else None)
+    prob = Hyperelastic(s.mesh, mat, s.fixed, contact=contact)
+    steps, failure = [], None
+    u, prev = None, 0.0
+    inc = max_increment if max_increment is not None else s.h_contact
+    for d in depths:
+        # sub-steps of at most ``inc``, and from a small depth on at most doubling it (the
+        # contact radius grows fastest at the start, sqrt(r d))
+        path, cur = [], prev
+        while cur < d * (1 - 1e-12):
+            cur = min(d, cur + min(inc, max(cur, inc / 8)))
+            path.append((0.0, cur))
+        try:
+            res = solve_path(prob, path, u0=u, start=(0.0, prev), log=log)
+        except NewtonError as e:
+            failure = f"depth {d:g} m: {e}"
+            break
+        last = res[-1]
+        last.residuals = [h for r in res for h in r.residuals]
+        last.cuts = sum(r.cuts for r in res)
+        last.seconds = sum(r.seconds for r in res)
+        u, prev = last.u, d
+        steps.append(last)
+        if on_step:
+            on_step(steps)
+    return steps, failure
+
+
+def linear_force(s: Setup, factors) -> tuple[list[float], np.ndarray]:
+    """The linear reference's downward displacement (m) of the centre node at each load factor."""
+    scene, load = s.scene, s.load
+    K = assemble_stiffness(s.mesh, scene.material.young, scene.material.poisson)
+    f = force_vector(s)
+    u, _ = make_solver(K, rigid_body_modes(s.vb), s.fixed).solve(f)
+    c = centre_dof(s)
+    return [float(-a * u[c]) for a in factors], u
+
+
+def force_vector(s: Setup) -> np.ndarray:
+    """The load vector (N) of the ``force`` load on the modelled domain."""
+    Lz = s.scene.solid.size[2]
+    fac = disc_facets(s.mesh, s.load.point, s.scene.probe.radius, Lz, s.tol)
+    f, _ = traction_load(s.vb, fac, np.asarray(s.load.force, dtype=float) / s.share)
+    return f
+
+
+def neo_force(s: Setup, factors, log=None):
+    """The neo-Hookean downward displacement (m) of the centre node at each load factor
+    (dead load), with the step results; stops at the first failure."""
+    mat = NeoHookean(s.scene.material.young, s.scene.material.poisson)
+    prob = Hyperelastic(s.mesh, mat, s.fixed, f_ext=force_vector(s))
+    c = centre_dof(s)
+    steps, failure, u, prev = [], None, None, 0.0
+    for a in factors:
+        try:
+            res = solve_path(prob, [(a, None)], u0=u, start=(prev, None), log=log)[0]
+        except NewtonError as e:
+            failure = f"load factor {a:g}: {e}"
+            break
+        u, prev = res.u, a
+        steps.append(res)
+    return [float(-st.u[c]) for st in steps], steps, failure
+
+
+def crossing(x, err, threshold: float = THRESHOLD):
+    """The first ``x`` at which ``err`` passes ``threshold``, linearly interpolated; None if
+    it never does."""
+    for i in range(1, len(x)):
+        if err[i - 1] < threshold <= err[i]:
+            t = (threshold - err[i - 1]) / (err[i] - err[i - 1])
+            return float(x[i - 1] + t * (x[i] - x[i - 1]))
+    if err and err[0] >= threshold:
+        return float(x[0])
+    return None
+
+
+def study(scene_path: str, load_name: str, max_fraction: float, steps: int, h_scale: float,
+          out: Path, skelbench: str | None = None, log=print, penalty: float = PENALTY,
+          increment: float = 1.0) -> dict:
+    """Run the large-deformation study of ``load_name`` (see the module docstring)."""
+    scene = load_scene(scene_path)
+    load = scene.load(load_name)
+    Lz = scene.solid.size[2]
+    t0 = time.perf_counter()
+    s = setup(scene, load, h_scale)
+    log(f"{scene.name}/{load.name}: {s.nodes} nodes, {s.elements} elements, {s.vb.N} DOFs "
+        f"({'half' if s.half else 'whole'} model), mesh {s.mesh_seconds:.1f} s")
+    doc = {"scene": scene.name, "load": load.name, "kind": load.kind, "h_scale": h_scale,
+           "nodes": s.nodes, "elements": s.elements, "dofs": int(s.vb.N), "half_model": s.half,
+           "young": scene.material.young, "poisson": scene.material.poisson,
+           "probe_radius": scene.probe.radius, "height": Lz, "threshold": THRESHOLD,
+           "penalty_factor": penalty, "max_increment_m": increment * s.h_contact,
+           "command": " ".join(["python -m fem_reference.hyperelastic"] + sys.argv[1:])}
+    rows = []
+    if load.kind == "indent":
+        depths = list(np.linspace(max_fraction * Lz / steps, max_fraction * Lz, steps))
+        t1 = time.perf_counter()
+        F_lin = linear_indent(s, depths)
+        t_lin = time.perf_counter() - t1
+        log(f"  linear reference: {t_lin:.1f} s")
+        t1 = time.perf_counter()
+
+        def indent_rows(nh):
+            rows = []
+            for i, d in enumerate(depths):
+                row = {"depth_m": d, "depth_fraction": d / Lz, "force_linear_N": F_lin[i]}
+                if i < len(nh):
+                    st = nh[i]
+                    F_nh = s.share * st.probe_force
+                    row.update(force_neo_hookean_N=F_nh,
+                               linear_force_error=abs(F_lin[i] - F_nh) / abs(F_nh),
+                               newton_iterations=sum(len(h) - 1 for h in st.residuals),
+                               final_residual=st.residuals[-1][-1], step_cuts=st.cuts,
+                               penetration_rel=st.penetration / d, min_J=st.min_J,
+                               contact_nodes=st.contact_nodes, seconds=st.seconds,
+                               residual_history=st.residuals)
+                rows.append(row)
+            return rows
+
+        def partial(nh):  # write what is done so far: a long study killed midway keeps it
+            doc.update(linear_seconds=t_lin, neo_hookean_seconds=time.perf_counter() - t1,
+                       newton_failure="(unfinished)")
+            _write(doc, indent_rows(nh), load, out, skelbench=None)
+
+        nh, failure = neo_indent(s, depths, log=log, on_step=partial, penalty=penalty,
+                                 max_increment=increment * s.h_contact)
+        t_nh = time.perf_counter() - t1
+        rows = indent_rows(nh)
+        xkey = "depth_m"
+    else:
+        # force: scale the load until the linear centre displacement reaches max_fraction * Lz
+        w1, _ = linear_force(s, [1.0])
+        top = max_fraction * Lz / w1[0]
+        factors = list(np.linspace(top / steps, top, steps))
+        t1 = time.perf_counter()
+        w_lin, _ = linear_force(s, factors)
+        t_lin = time.perf_counter() - t1
+        t1 = time.perf_counter()
+        w_nh, nh, failure = neo_force(s, factors, log=log)
+        t_nh = time.perf_counter() - t1
+        Ftot = float(np.linalg.norm(load.force))
+        for i, a in enumerate(factors):
+            row = {"force_N": a * Ftot, "load_factor": a, "displacement_linear_m": w_lin[i],
+                   "depth_fraction_linear": w_lin[i] / Lz}
+            if i < len(nh):
+                st = nh[i]
+                row.update(displacement_neo_hookean_m=w_nh[i],
+                           linear_displacement_error=abs(w_lin[i] - w_nh[i]) / abs(w_nh[i]),
+                           newton_iterations=sum(len(h) - 1 for h in st.residuals),
+                           final_residual=st.residuals[-1][-1], step_cuts=st.cuts,
+                           min_J=st.min_J, seconds=st.seconds, residual_history=st.residuals)
+            rows.append(row)
+        xkey = "force_N"
+    doc.update(linear_seconds=t_lin, neo_hookean_seconds=t_nh,
+               total_seconds=time.perf_counter() - t0, newton_failure=failure)
+    _write(doc, rows, load, out, skelbench)
+    log(f"  neo-Hookean: {t_nh:.1f} s; linear error passes {THRESHOLD:.0%} at "
+        f"{doc['depth_at_10_percent_m']} m" + (f"; Newton failed at {failure}" if failure else ""))
+    return doc
+
+
+def _write(doc: dict, rows: list, load, out: Path, skelbench=None) -> None:
+    """Fill in the 10 % crossing and write the CSV, JSON and figures."""
+    doc["steps"] = rows
+    errkey = "linear_force_error" if load.kind == "indent" else "linear_displacement_error"
+    good = [r for r in rows if errkey in r]
+    xs = [r["depth_m"] if load.kind == "indent" else r["displacement_neo_hookean_m"] for r in good]
+    doc["depth_at_10_percent_m"] = crossing([0.0] + xs, [0.0] + [r[errkey] for r in good])
+    out.mkdir(parents=True, exist_ok=True)
+    stem = f"{doc['scene']}_{doc['load']}"
+    _write_csv(out / f"{stem}.csv", rows)
+    (out / f"{stem}.json").write_text(json.dumps(doc, indent=1))
+    figure(doc, out / stem)
+
+
+def _write_csv(path: Path, rows: list[dict]) -> None:
+    keys = []
+    for r in rows:
+        for k in r:
+            if k != "residual_history" and k not in keys:
+                keys.append(k)
+    with open(path, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=keys)
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()
+                        if k != "residual_history"})
+
+
+#: The skelbench method configurations whose forces the figure shows.
+SKELBENCH_METHODS = ("frame/corrected", "frame/paper", "green")
+
+
+def skelbench_forces(binary: str, scene_path: str, load_name: str, depths, root: Path,
+                     methods=SKELBENCH_METHODS, log=print) -> dict:
+    """The probe force F_z (N) of skelbench's methods at the ``depths`` (m) that a scene file
+    accepts (below the probe radius r: the scene schema rejects deeper ones and the methods
+    reject d >= r; evaluated up to 0.99 r), by ``skelbench deform`` on a copy of the scene whose ``load_name`` has those
+    depths.
+
+    The copy lives in a temporary repository root with the scene's committed render mesh and
+    volume meshes, their ``scene.sha256`` set to the copy's hash (the methods' inputs are
+    the same; only the load's depths differ); no reference is copied, so the methods run
+    without one (``frame-cal``, which trains on references, is not evaluated)."""
+    import hashlib
+    import re
+    import shutil
+    import subprocess
+    import tempfile
+
+    scene = load_scene(scene_path)
+    R = scene.probe.radius
+    cap = 0.99 * R
+    ok = sorted([float(d) for d in depths if d < cap * (1 - 1e-9)] + [cap])
+    out = {"depths_m": ok, "methods": {}, "limit": f"the scene schema rejects depths above the "
+           f"probe radius r = {R:g} m and the methods depths of r or more; evaluated up to 0.99 r"}
+    text = Path(scene_path).read_text()
+    pat = re.compile(r'(name\s*=\s*"' + re.escape(load_name) + r'"(?:(?!\[\[).)*?depths\s*=\s*)\[[^\]]*\]', re.S)
+    new_text, n = pat.subn(lambda m: m.group(1) + "[" + ", ".join(f"{d:.9g}" for d in ok) + "]", text, count=1)
+    if n != 1:
+        raise ValueError(f"{scene_path}: cannot find the depths of load {load_name!r}")
+    sha = hashlib.sha256(new_text.encode()).hexdigest()
+    src = root / "meshes" / scene.name
+    with tempfile.TemporaryDirectory() as tmp:
+        t = Path(tmp)
+        (t / "Cargo.toml").write_text("")
+        (t / "meshes" / "scenes").mkdir(parents=True)
+        (t / "meshes" / "scenes" / f"{scene.name}.toml").write_text(new_text)
+        dst = t / "meshes" / scene.name
+        (dst / "volume").mkdir(parents=True)
+        files = [src / "render_mesh.json"] + sorted((src / "volume").glob("*.json"))
+        for f in files:
+            doc = json.loads(f.read_text())
+            doc["scene"]["sha256"] = sha
+            rel = f.relative_to(src)
+            (dst / rel).write_text(json.dumps(doc))
+        for m in methods:
+            r = subprocess.run([binary, "deform", scene.name, "--load", load_name, "--method", m,
+                                "--root", str(t), "--out", str(t / "out")],
+                               capture_output=True, text=True)
+            got = sorted((t / "out").glob(f"{scene.name}-{load_name}-*.json")) if (t / "out").exists() else []
+            if r.returncode != 0 or not got:
+                out["methods"][m] = {"error": (r.stderr.strip().splitlines() or ["no output"])[-1]}
+                log(f"  skelbench {m}: {out['methods'][m]['error']}")
+                continue
+            doc = json.loads(got[-1].read_text())
+            out["methods"][doc["method"]] = {"depths_m": [s["depth"] for s in doc["steps"]],
+                                             "force_N": [s["force"][2] for s in doc["steps"]]}
+            forces = ', '.join(f"{st['force'][2]:.4g}" for st in doc['steps'])
+            log(f"  skelbench {doc['method']}: F_z {forces} N")
+            for g in got:
+                g.unlink()
+    return out
+
+
+def add_methods(json_path: Path, binary: str, root: Path, log=print) -> dict:
+    """Add skelbench's method forces to a finished study (its JSON) and redraw its figure."""
+    doc = json.loads(Path(json_path).read_text())
+    scene_path = root / "meshes" / "scenes" / f"{doc['scene']}.toml"
+    depths = [r["depth_m"] for r in doc["steps"]]
+    doc["skelbench"] = skelbench_forces(binary, str(scene_path), doc["load"], depths, root, log=log)
+    Path(json_path).write_text(json.dumps(doc, indent=1))
+    stem = Path(json_path).with_suffix("")
+    figure(doc, stem)
+    with open(f"{stem}_methods.csv", "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["method", "depth_m", "force_N"])
+        for name, m in doc["skelbench"]["methods"].items():
+            for d, F in zip(m.get("depths_m", []), m.get("force_N", [])):
+                w.writerow([name, f"{d:.6g}", f"{F:.6g}"])
+    return doc
+
+
+def figure(doc: dict, stem: Path) -> None:
+    """Force (or displacement) against depth (or force), and the linear error, as SVG and PNG."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rows = doc["steps"]
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4.2))
+    H = doc["height"]
+    if doc["kind"] == "indent":
+        d = np.array([r["depth_m"] for r in rows]) * 1e3
+        a1.plot(d, [r["force_linear_N"] for r in rows], "o-", label="linear P2 reference")
+        nh = [r for r in rows if "force_neo_hookean_N" in r]
+        dn = np.array([r["depth_m"] for r in nh]) * 1e3
+        a1.plot(dn, [r["force_neo_hookean_N"] for r in nh], "s-", label="neo-Hookean P2")
+        for name, m in (doc.get("skelbench") or {}).get("methods", {}).items():
+            if "force_N" in m:
+                a1.plot(1e3 * np.array(m["depths_m"]), m["force_N"], "x--", label=f"skelbench {name}")
+        a1.set_xlabel("depth d (mm)")
+        a1.set_ylabel("probe force F_z (N)")
+        if doc.get("skelbench"):
+            a1.set_yscale("log")  # the frame-skeleton's forces are orders of magnitude lower
+        a2.plot(dn, [100 * r["linear_force_error"] for r in nh], "o-", color="C3")
+        a2.set_xlabel("depth d (mm)")
+        a2.set_ylabel("|F_lin - F_nh| / |F_nh| (%)")
+    else:
+        Fv = [r["force_N"] for r in rows]
+        a1.plot(Fv, [1e3 * r["displacement_linear_m"] for r in rows], "o-", label="linear P2 reference")
+        nh = [r for r in rows if "displacement_neo_hookean_m" in r]
+        a1.plot([r["force_N"] for r in nh], [1e3 * r["displacement_neo_hookean_m"] for r in nh],
+                "s-", label="neo-Hookean P2 (dead load)")
+        a1.set_xlabel("total force |F| (N)")
+        a1.set_ylabel("centre displacement (mm)")
+        dn = np.array([1e3 * r["displacement_neo_hookean_m"] for r in nh])
+        a2.plot(dn, [100 * r["linear_displacement_error"] for r in nh], "o-", color="C3")
+        a2.set_xlabel("neo-Hookean centre displacement (mm)")
+        a2.set_ylabel("|w_lin - w_nh| / |w_nh| (%)")
+    a2.axhline(100 * doc["threshold"], color="0.5", ls=":")
+    a2.set_ylim(bottom=0.0)
+    a2.set_xlim(a1.get_xlim())
+    x10 = doc.get("depth_at_10_percent_m")
+    if x10 is not None:
+        a2.axvline(1e3 * x10, color="0.5", ls="--")
+        a2.text(1e3 * x10, 100 * doc["threshold"], f" {1e3 * x10:.2f} mm ({x10 / H:.1%} of H)",
+                va="bottom")
+    a1.legend()
+    a1.grid(alpha=0.3)
+    a2.grid(alpha=0.3)
+    fig.suptitle(f"{doc['scene']} / {doc['load']}: E = {doc['young']:.3g} Pa, "
+                 f"nu = {doc['poisson']}, H = {1e3 * H:.0f} mm, {doc['dofs']} DOFs")
+    fig.tight_layout()
+    fig.savefig(f"{stem}.svg")
+    fig.savefig(f"{stem}.png", dpi=110)
+    plt.close(fig)
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(prog="python -m fem_reference.hyperelastic",
+                                description="Large-deformation (neo-Hookean) studies")
+    sub = p.add_subparsers(dest="cmd", required=True)
+    q = sub.add_parser("study", help="force against depth, linear P2 and neo-Hookean")
+    q.add_argument("scene")
+    q.add_argument("--load", required=True)
+    q.add_argument("--max-depth-fraction", type=float, default=0.3,
+                   help="largest depth as a fraction of the solid's height (default 0.3)")
+    q.add_argument("--steps", type=int, default=12, help="number of depths (default 12)")
+    q.add_argument("--h-scale", type=float, default=2.0,
+                   help="element sizes relative to the finest reference level (default 2)")
+    q.add_argument("--out", default="reports/large_deformation")
+    q.add_argument("--penalty", type=float, default=PENALTY,
+                   help=f"dimensionless contact penalty kappa (k = kappa E h_c; default {PENALTY:g})")
+    q.add_argument("--skelbench", default=None, help="skelbench binary: add its methods' forces")
+    q.add_argument("--increment", type=float, default=1.0,
+                   help="largest depth increment per load step, in contact-zone element sizes "
+                        "(default 1)")
+    q2 = sub.add_parser("methods", help="add skelbench's method forces to a finished study")
+    q2.add_argument("study_json")
+    q2.add_argument("--skelbench", required=True, help="the skelbench binary")
+    q2.add_argument("--root", default=".", help="repository root (default .)")
+    a = p.parse_args(argv)
+    if a.cmd == "methods":
+        add_methods(Path(a.study_json), a.skelbench, Path(a.root))
+        return 0
+    doc = study(a.scene, a.load, a.max_depth_fraction, a.steps, a.h_scale, Path(a.out),
+                penalty=a.penalty, increment=a.increment)
+    if a.skelbench:
+        stem = Path(a.out) / f"{doc['scene']}_{doc['load']}.json"
+        add_methods(stem, a.skelbench, Path("."))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
