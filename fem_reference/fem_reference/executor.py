@@ -38,6 +38,7 @@ class Executor:
         self.kind = kind  # "local" or "dask"
         self._engine = engine
         self._retries = retries
+        self._submitted = 0
 
     def __enter__(self):
         return self
@@ -74,8 +75,12 @@ class Executor:
 
         scene = load_scene(Path(scene_path))
         render = paths_of(scene, Path(root))["render"].read_bytes()
+        # Dask runs ready tasks by priority, not in submission order: keep the caller's order
+        # (the run submits the finest, slowest levels first, for load balance)
+        self._submitted += 1
         fut = self._engine.submit(_solve_remote, Path(scene_path).name, Path(scene_path).read_bytes(),
-                                  render, load, h, vtu, pure=False, retries=self._retries)
+                                  render, load, h, vtu, pure=False, retries=self._retries,
+                                  priority=-self._submitted)
         return _Landing(fut, Path(root), self._engine)
 
     def as_completed(self, futures):
