@@ -146,6 +146,9 @@ pub struct ReportData {
     pub settings: Option<serde_json::Value>,
     /// `metric column -> row -> value`.
     pub values: BTreeMap<&'static str, BTreeMap<RowKey, Option<f64>>>,
+    /// SHA-256 of each `(scene, load)` reference the run measured against (`results.json`;
+    /// empty for reports written before it was recorded).
+    pub references: BTreeMap<(String, String), String>,
 }
 
 /// The files a folder needs to be read as a report.
@@ -202,12 +205,21 @@ impl ReportData {
         let run_path = dir.join("run.json");
         let run: RunMeta = serde_json::from_slice(&std::fs::read(&run_path).with_context(|| format!("cannot read {}", run_path.display()))?)
             .with_context(|| format!("{}: not a skelbench run.json", run_path.display()))?;
+        let mut references = BTreeMap::new();
         let settings = match std::fs::read(dir.join("results.json")) {
             Ok(bytes) => {
                 let v: serde_json::Value =
                     serde_json::from_slice(&bytes).with_context(|| format!("{}: not JSON", dir.join("results.json").display()))?;
                 if v.get("format").and_then(|f| f.as_str()) != Some("skelbench-report") {
                     bail!("{}: not a skelbench-report file", dir.join("results.json").display());
+                }
+                for sc in v.get("scenes").and_then(|x| x.as_array()).into_iter().flatten() {
+                    let name = sc.get("scene").and_then(|x| x.as_str()).unwrap_or_default();
+                    for (load, sha) in sc.get("reference_sha256").and_then(|x| x.as_object()).into_iter().flatten() {
+                        if let Some(sha) = sha.as_str() {
+                            references.insert((name.to_string(), load.clone()), sha.to_string());
+                        }
+                    }
                 }
                 v.get("settings").cloned()
             }
@@ -219,7 +231,7 @@ impl ReportData {
             let keys: &[&str] = if file == "metrics.csv" { &["scene", "load", "step", "method"] } else { &["scene", "method"] };
             values.extend(read_table(&dir.join(file), &columns, keys)?);
         }
-        Ok(ReportData { dir: dir.to_path_buf(), run, settings, values })
+        Ok(ReportData { dir: dir.to_path_buf(), run, settings, values, references })
     }
 
     /// Every row key of the report.
@@ -597,6 +609,10 @@ pub enum Verdict {
     Regression,
     /// Better beyond it, or gained.
     Improvement,
+    /// An accuracy value that moved on a load case whose reference file changed between the
+    /// reports (or, for the calibrated `frame-cal` family, in a scene where any reference
+    /// changed): measured against a different truth, so not judged.
+    Reference,
 }
 
 /// One value that moved.
@@ -653,6 +669,10 @@ pub struct Comparison {
     pub unchanged: BTreeMap<String, usize>,
     /// Whether missing rows count as regressions.
     pub missing_is_regression: bool,
+    /// `scene/load` cases whose reference file differs between the reports (their accuracy
+    /// changes are [`Verdict::Reference`], not judged).
+    #[serde(default)]
+    pub changed_references: Vec<String>,
     /// Caveats: different settings, machines or build profiles.
     pub warnings: Vec<String>,
 }
@@ -727,6 +747,20 @@ fn settings_trajectory(v: &Option<serde_json::Value>) -> Option<serde_json::Valu
 
 /// Compares `old` with `new`.
 pub fn compare(old: &ReportData, new: &ReportData, options: &Options) -> Comparison {
+    // the load cases measured against a different reference file in the two reports
+    let changed_references: BTreeSet<(String, String)> = old
+        .references
+        .iter()
+        .filter(|(k, sha)| new.references.get(*k).is_some_and(|n| n != *sha))
+        .map(|(k, _)| k.clone())
+        .collect();
+    let moved_with_reference = |key: &RowKey| {
+        if family(&key.method) == "frame-cal" {
+            changed_references.iter().any(|(scene, _)| *scene == key.scene)
+        } else {
+            changed_references.contains(&(key.scene.clone(), key.load.clone()))
+        }
+    };
     let mut changes = Vec::new();
     let mut unchanged: BTreeMap<String, usize> = [("accuracy".to_string(), 0), ("timing".to_string(), 0)].into_iter().collect();
     for spec in METRICS {
@@ -747,13 +781,17 @@ pub fn compare(old: &ReportData, new: &ReportData, options: &Options) -> Compari
                     .or_default() += 1
                 }
                 Some(verdict) => changes.push(Change {
+                    verdict: if spec.kind == Kind::Accuracy && spec.file == "metrics.csv" && moved_with_reference(key) {
+                        Verdict::Reference
+                    } else {
+                        verdict
+                    },
                     row: key.clone(),
                     metric: spec.column.to_string(),
                     kind: spec.kind,
                     old: *va,
                     new: *vb,
                     ratio: va.zip(*vb).filter(|(x, _)| *x != 0.0).map(|(x, y)| y / x),
-                    verdict,
                 }),
             }
         }
@@ -821,6 +859,7 @@ pub fn compare(old: &ReportData, new: &ReportData, options: &Options) -> Compari
         new_rows: added,
         unchanged,
         missing_is_regression: !options.allow_missing,
+        changed_references: changed_references.iter().map(|(s, l)| format!("{s}/{l}")).collect(),
         warnings,
     }
 }
@@ -853,6 +892,11 @@ impl Comparison {
     /// The improvements.
     pub fn improvements(&self) -> Vec<&Change> {
         self.changes.iter().filter(|c| c.verdict == Verdict::Improvement).collect()
+    }
+
+    /// The accuracy values that moved with their reference (not judged).
+    pub fn with_reference(&self) -> Vec<&Change> {
+        self.changes.iter().filter(|c| c.verdict == Verdict::Reference).collect()
     }
 
     /// Whether the new report regresses: a regression, or (unless allowed) a missing row.
@@ -927,6 +971,15 @@ impl Comparison {
                 s += &render(&header, &Comparison::table_rows(&list));
             }
         }
+        if !self.changed_references.is_empty() {
+            let _ = writeln!(
+                s,
+                "\n{} accuracy values moved with their reference, not judged ({} references changed: {}; compare.md lists them)",
+                self.with_reference().len(),
+                self.changed_references.len(),
+                self.changed_references.join(", ")
+            );
+        }
         for (title, rows) in [("rows missing from the new report", &self.missing_rows), ("new rows", &self.new_rows)] {
             let _ = writeln!(s, "\n{} {title}", rows.len());
             for r in rows.iter() {
@@ -954,7 +1007,18 @@ impl Comparison {
         }
         let _ = writeln!(s, "\n**{}**", self.verdict_line());
         let header: Vec<String> = ["scene", "load", "step", "method", "metric", "old", "new", "change"].iter().map(|h| h.to_string()).collect();
-        for (title, list) in [("Regressions", self.regressions()), ("Improvements", self.improvements())] {
+        if !self.changed_references.is_empty() {
+            let _ = writeln!(
+                s,
+                "\nReferences changed between the reports (accuracy on these load cases, and on every load of frame-cal in their scenes, is measured against a different truth and not judged): {}.",
+                self.changed_references.join(", ")
+            );
+        }
+        for (title, list) in [
+            ("Regressions", self.regressions()),
+            ("Improvements", self.improvements()),
+            ("Moved with the reference (not judged)", self.with_reference()),
+        ] {
             let _ = writeln!(s, "\n## {title} ({})\n", list.len());
             if !list.is_empty() {
                 let t = crate::report::Table { header: header.clone(), rows: Comparison::table_rows(&list) };
@@ -1029,7 +1093,7 @@ mod tests {
         for (m, v) in rms {
             values.get_mut("vertex_rms").unwrap().insert(row(m, "l"), Some(*v));
         }
-        ReportData { dir: PathBuf::from(name), run: RunMeta::default(), settings: None, values }
+        ReportData { dir: PathBuf::from(name), run: RunMeta::default(), settings: None, values, references: BTreeMap::new() }
     }
 
     /// Three runs: `a/x` median 1.0, 1.1, 0.9, `b/y` 2.0 every time. Largest log ratio (and

@@ -253,6 +253,9 @@ pub struct SceneResult {
     pub holes: usize,
     /// Load cases with a usable reference.
     pub loads: Vec<String>,
+    /// SHA-256 of each load case's reference file (by load name): a comparison of two reports
+    /// does not judge accuracy changes on load cases whose reference changed.
+    pub reference_sha256: BTreeMap<String, String>,
     /// Per method configuration.
     pub methods: Vec<MethodResult>,
     /// Calibrations made for `frame-cal`.
@@ -373,6 +376,7 @@ fn run_scene(input: &SceneInput, entries: &[Entry], settings: &Settings, bar: &P
         vertices: 0,
         holes: scene.solid.holes.len(),
         loads: Vec::new(),
+        reference_sha256: BTreeMap::new(),
         methods: Vec::new(),
         calibrations: Vec::new(),
         choice: Choice { target: settings.target, cheapest: None, cheapest_error: None, cheapest_update: None, closest: None },
@@ -403,6 +407,7 @@ fn run_scene(input: &SceneInput, entries: &[Entry], settings: &Settings, bar: &P
             Ok(r) => {
                 cases.push((load, r));
                 result.references.insert(load.name.clone(), r.clone());
+                result.reference_sha256.insert(load.name.clone(), r.sha256.clone());
                 result.loads.push(load.name.clone());
             }
             Err(e) => result.failures.push(fail("reference", Some(&load.name), e.to_string())),

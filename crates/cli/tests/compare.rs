@@ -276,3 +276,42 @@ fn trend_orders_the_reports_by_start_time_and_charts_every_scene() {
     }
     assert!(out.join("trend_box.png").is_file());
 }
+
+#[test]
+fn accuracy_that_moved_with_a_changed_reference_is_not_judged() {
+    let (a, _) = reruns();
+    // the run records the SHA-256 of every reference it measured against
+    let results = read_json(&a.join("results.json"));
+    let scene = results["scenes"].as_array().unwrap().iter().find(|s| s["scene"] == "box").unwrap();
+    let committed = std::fs::read(repo().join("meshes/box/reference/force_center.json")).unwrap();
+    let sha = scene["reference_sha256"]["force_center"].as_str().unwrap_or_else(|| panic!("no reference_sha256 in {scene}"));
+    assert_eq!(sha.len(), 64);
+    assert_eq!(sha, skelbench_scene_sha(&committed));
+
+    // the same accuracy change as the injected regression, but with box/force_center's
+    // reference changed: listed as moved with the reference, exit 0
+    let moved = scratch("moved");
+    copy_dir(a, &moved);
+    assert_eq!(scale(&moved, "metrics.csv", &ROW, "vertex_rms", 1.10), 1);
+    let text_of = std::fs::read_to_string(moved.join("results.json")).unwrap();
+    std::fs::write(moved.join("results.json"), text_of.replacen(sha, &"0".repeat(64), 1)).unwrap();
+    let o = skelbench(&["compare", a.to_str().unwrap(), moved.to_str().unwrap()]);
+    let stdout = text(&o.stdout);
+    assert_eq!(o.status.code(), Some(0), "{stdout}{}", text(&o.stderr));
+    assert!(stdout.contains("0 regressions") && stdout.contains("1 accuracy values moved with their reference"), "{stdout}");
+    assert!(stdout.contains("box/force_center"), "{stdout}");
+    let c = changes(&moved);
+    assert_eq!(c.len(), 1, "{c:?}");
+    assert_eq!(c[0]["verdict"].as_str(), Some("reference"));
+    assert!(std::fs::read_to_string(moved.join("compare.md")).unwrap().contains("Moved with the reference (not judged) (1)"));
+
+    // a change on a load case whose reference did not change is still a regression
+    assert_eq!(scale(&moved, "metrics.csv", &[("scene", "box"), ("load", "indent_center"), ("step", "0"), ("method", "frame/stiffness")], "vertex_rms", 1.10), 1);
+    let o = skelbench(&["compare", a.to_str().unwrap(), moved.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(3), "{}", text(&o.stdout));
+}
+
+/// SHA-256 of `bytes` in hex, by the scene crate (the same digest the readers use).
+fn skelbench_scene_sha(bytes: &[u8]) -> String {
+    skelbench_scene::sha256_hex(bytes)
+}

@@ -274,6 +274,8 @@ pub struct Reference {
     pub error_estimate: ErrorEstimate,
     /// What made it.
     pub provenance: Provenance,
+    /// SHA-256 of the file's bytes: which reference a report was measured against.
+    pub sha256: String,
 }
 
 #[derive(Deserialize)]
@@ -352,6 +354,7 @@ impl Reference {
             steps: raw.steps,
             error_estimate: raw.error_estimate,
             provenance: raw.provenance,
+            sha256: crate::digest::sha256_hex(bytes),
         })
     }
 
