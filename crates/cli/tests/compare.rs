@@ -99,9 +99,11 @@ fn changes(dir: &Path) -> Vec<Value> {
     read_json(&dir.join("compare.json"))["changes"].as_array().unwrap().clone()
 }
 
-/// The committed band factor of a timing metric.
-fn band(metric: &str) -> f64 {
-    read_json(&repo().join("crates/bench/timing_band.json"))["metrics"][metric]["factor"].as_f64().unwrap()
+/// The committed band factor of a timing metric for the method family `family` (its own, where
+/// the family was measured, as `compare` uses it).
+fn band(family: &str, metric: &str) -> f64 {
+    let b = read_json(&repo().join("crates/bench/timing_band.json"));
+    b["families"][family][metric]["factor"].as_f64().or_else(|| b["metrics"][metric]["factor"].as_f64()).unwrap()
 }
 
 const ROW: [(&str, &str); 4] = [("scene", "box"), ("load", "force_center"), ("step", "0"), ("method", "frame/stiffness")];
@@ -164,7 +166,7 @@ fn an_injected_accuracy_regression_is_flagged_and_an_improvement_is_not() {
 #[test]
 fn timing_inside_the_band_passes_and_outside_is_flagged() {
     let (a, _) = reruns();
-    let f = band("median_s");
+    let f = band("frame", "median_s");
     assert!(f > 1.0);
     let method = [("scene", "box"), ("method", "frame/stiffness")];
     let inside = scratch("inside");
@@ -188,7 +190,7 @@ fn timing_inside_the_band_passes_and_outside_is_flagged() {
     // Faster beyond the band is an improvement, not a regression.
     let faster = scratch("faster");
     copy_dir(a, &faster);
-    scale(&faster, "cost.csv", &method, "p99_s", 1.0 / (1.2 * band("p99_s")));
+    scale(&faster, "cost.csv", &method, "p99_s", 1.0 / (1.2 * band("frame", "p99_s")));
     let o = skelbench(&["compare", a.to_str().unwrap(), faster.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o.stdout));
     assert_eq!(changes(&faster).len(), 1);
