@@ -77,3 +77,27 @@ def test_unreachable_scheduler_is_a_clear_error(tmp_path, capsys):
     err = capsys.readouterr().err
     assert status == 2
     assert "scheduler" in err and "tcp://127.0.0.1:9" in err and "Traceback" not in err
+
+
+def test_a_job_failing_on_the_workers_is_reported_and_lands_nothing(tmp_path, cluster, capsys):
+    """A render mesh that is fresh by its scene hash but has no vertices: every solve job raises
+    on the worker (after its one retry); the run reports each one, exits 1, and writes no
+    result, no cached level and no temporary file."""
+    from fem_reference.pipeline import FORMAT_VERSION
+
+    root, scene_file = _root(tmp_path, "broken")
+    scene = load_scene(scene_file)
+    render = root / "meshes" / "tiny" / "render_mesh.json"
+    render.parent.mkdir(parents=True)
+    render.write_text(json.dumps({"format": "skelbench-render-mesh", "version": FORMAT_VERSION,
+                                  "scene": {"name": "tiny", "sha256": scene.sha256}}))
+    status = main(["run", str(scene_file), "--no-vtu", "--load", "press",
+                   "--scheduler", cluster.scheduler_address])
+    err = capsys.readouterr().err
+    failed = [l for l in err.splitlines() if l.startswith("error: tiny/press h_scale=")]
+    print(f"{len(failed)} jobs reported failed: {failed[:1]}")
+    assert status == 1
+    assert len(failed) == len(LEVELS) and all("vertices" in l for l in failed), err
+    assert not (root / "meshes" / "tiny" / "reference").exists()
+    assert not list(root.rglob("*.npz")), "a failed job left a cached level"
+    assert not list(root.rglob("*.tmp*"))
