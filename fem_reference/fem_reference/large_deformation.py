@@ -37,7 +37,6 @@ import argparse
 import csv
 import json
 import math
-import os
 import sys
 import time
 from dataclasses import dataclass
@@ -171,7 +170,7 @@ def neo_indent(s: Setup, depths, penalty: float = PENALTY, log=None,
 
 def linear_force(s: Setup, factors) -> tuple[list[float], np.ndarray]:
     """The linear reference's downward displacement (m) of the centre node at each load factor."""
-    scene, load = s.scene, s.load
+    scene = s.scene
     K = assemble_stiffness(s.mesh, scene.material.young, scene.material.poisson)
     f = force_vector(s)
     u, _ = make_solver(K, rigid_body_modes(s.vb), s.fixed).solve(f)
@@ -269,7 +268,6 @@ def study(scene_path: str, load_name: str, max_fraction: float, steps: int, h_sc
                                  max_increment=increment * s.h_contact)
         t_nh = time.perf_counter() - t1
         rows = indent_rows(nh)
-        xkey = "depth_m"
     else:
         # force: scale the load until the linear centre displacement reaches max_fraction * Lz
         w1, _ = linear_force(s, [1.0])
@@ -293,7 +291,6 @@ def study(scene_path: str, load_name: str, max_fraction: float, steps: int, h_sc
                            final_residual=st.residuals[-1][-1], step_cuts=st.cuts,
                            min_J=st.min_J, seconds=st.seconds, residual_history=st.residuals)
             rows.append(row)
-        xkey = "force_N"
     doc.update(linear_seconds=t_lin, neo_hookean_seconds=t_nh,
                total_seconds=time.perf_counter() - t0, newton_failure=failure)
     _write(doc, rows, load, out, skelbench)
@@ -347,7 +344,6 @@ def skelbench_forces(binary: str, scene_path: str, load_name: str, depths, root:
     without one (``frame-cal``, which trains on references, is not evaluated)."""
     import hashlib
     import re
-    import shutil
     import subprocess
     import tempfile
 

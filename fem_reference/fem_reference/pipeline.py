@@ -20,15 +20,13 @@ import json
 import math
 import os
 import platform
-import sys
 import time
-from dataclasses import dataclass
 from datetime import datetime, timezone
 from pathlib import Path
 
 import numpy as np
 
-from .atomic import atomic_write_bytes, atomic_write_json, atomic_savez
+from .atomic import atomic_write_json, atomic_savez
 from .elasticity import (RTOL, make_contact_solver, make_solver, assemble_stiffness, clamped_dofs,
                          component_dofs, rigid_body_modes, vector_p2_basis)
 from .geometry import HoleGeometry, SolidGeometry
@@ -351,7 +349,6 @@ def combine(scene, load, level_files: list[Path], root: Path) -> Path:
     import meshio
     import pyamg
     import scipy
-    import skfem
 
     levels = [np.load(p, allow_pickle=False) for p in level_files]
     metas = [json.loads(str(lv["meta"])) for lv in levels]

@@ -19,7 +19,7 @@ from fem_reference.elasticity import (RTOL, CholeskySolver, CondensedCholesky, D
                                       assemble_stiffness_skfem, clamped_dofs, component_dofs,
                                       dof_components, rigid_body_modes, vector_p2_basis)
 from fem_reference.geometry import SolidGeometry, build_solid
-from fem_reference.loads import ContactSurface, contact_surface, disc_facets, indent, traction_load
+from fem_reference.loads import ContactSurface, contact_surface, indent, traction_load
 from fem_reference.meshing import MeshSizes, gmsh_session, render_mesh, volume_mesh
 from fem_reference.mesh import mesh_from_gmsh
 from fem_reference.pipeline import grid_convergence_index, observed_order, solid_of

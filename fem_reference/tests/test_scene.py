@@ -7,7 +7,6 @@ Run from ``fem_reference/``: ``python -m pytest tests/test_scene.py``.
 from __future__ import annotations
 
 import hashlib
-import math
 import os
 import re
 import shutil
