@@ -21,6 +21,8 @@ pub mod metrics;
 pub mod registry;
 pub mod report;
 pub mod suite;
+pub mod sweep;
+pub mod sweep_charts;
 pub mod timing;
 pub mod trend;
 pub mod vtu;

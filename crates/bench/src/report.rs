@@ -37,7 +37,7 @@ pub struct Table {
 }
 
 impl Table {
-    fn new(header: &[&str]) -> Table {
+    pub(crate) fn new(header: &[&str]) -> Table {
         Table { header: header.iter().map(|s| s.to_string()).collect(), rows: Vec::new() }
     }
 
@@ -70,7 +70,7 @@ impl Table {
     }
 }
 
-fn html_escape(s: &str) -> String {
+pub(crate) fn html_escape(s: &str) -> String {
     s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
 }
 
@@ -295,7 +295,7 @@ fn failure_table(result: &SuiteResult) -> Table {
     t
 }
 
-fn write_csv(path: &Path, header: &[&str], rows: impl IntoIterator<Item = Vec<String>>) -> Result<()> {
+pub(crate) fn write_csv(path: &Path, header: &[&str], rows: impl IntoIterator<Item = Vec<String>>) -> Result<()> {
     let mut w = csv::Writer::from_path(path).with_context(|| format!("cannot write {}", path.display()))?;
     w.write_record(header)?;
     for r in rows {
@@ -305,7 +305,7 @@ fn write_csv(path: &Path, header: &[&str], rows: impl IntoIterator<Item = Vec<St
     Ok(())
 }
 
-fn num(x: Option<f64>) -> String {
+pub(crate) fn num(x: Option<f64>) -> String {
     x.map_or(String::new(), |x| format!("{x:e}"))
 }
 
@@ -684,7 +684,7 @@ fn intro_lines(result: &SuiteResult, info: &RunInfo, problems: &[String]) -> Vec
     v
 }
 
-const HTML_HEAD: &str = r#"<!DOCTYPE html>
+pub(crate) const HTML_HEAD: &str = r#"<!DOCTYPE html>
 <html lang="en">
 <head>
 <meta charset="utf-8">

@@ -61,6 +61,9 @@ pub struct Settings {
     pub map_load: Option<String>,
     /// Depths of the force-depth sweep per indent load and method.
     pub sweep_points: usize,
+    /// Time the updates over the trajectory (`false`: accuracy only, as `skelbench sweep`
+    /// does for sweeps that are not about cost).
+    pub timing: bool,
     /// Where per-vertex displacements are written (`DIR/SCENE/LOAD/FAMILY-CONFIG.json`), if
     /// anywhere.
     #[serde(skip)]
@@ -79,6 +82,7 @@ impl Default for Settings {
             train: "center".into(),
             map_load: None,
             sweep_points: 12,
+            timing: true,
             vertices_dir: None,
             progress: true,
         }
@@ -612,9 +616,14 @@ fn run_scene(input: &SceneInput, entries: &[Entry], settings: &Settings, bar: &P
         }
 
         // Latency over the trajectory.
-        let timed = catch_unwind(AssertUnwindSafe(|| time_updates_within(method.as_mut(), &path, settings.trajectory.warmup, settings.trajectory.budget)));
+        let timed = if !settings.timing {
+            None
+        } else {
+            Some(catch_unwind(AssertUnwindSafe(|| time_updates_within(method.as_mut(), &path, settings.trajectory.warmup, settings.trajectory.budget))))
+        };
         match timed {
-            Ok(t) => {
+            None => {}
+            Some(Ok(t)) => {
                 if t.failed > 0 {
                     mr.failures.push(failure(
                         "trajectory",
@@ -625,7 +634,7 @@ fn run_scene(input: &SceneInput, entries: &[Entry], settings: &Settings, bar: &P
                 }
                 mr.timing = Some(t);
             }
-            Err(p) => mr.failures.push(failure("trajectory", None, None, panic_message(p))),
+            Some(Err(p)) => mr.failures.push(failure("trajectory", None, None, panic_message(p))),
         }
         drop(method);
         mr.summary = summarize(&mr, &cases);

@@ -13,6 +13,7 @@ mod outcome;
 mod reference;
 mod root;
 mod run;
+mod sweep;
 mod table;
 mod trend;
 
@@ -79,6 +80,12 @@ enum Command {
     /// Prints the summary and writes compare.json and compare.md into the new report.
     #[command(after_help = EXIT_CODES)]
     Compare(compare::CompareArgs),
+    /// Run the methods over parameter sweeps (sweeps/NAME/: contact point, depth, wall
+    /// thickness, Poisson's ratio, hole spacing, render resolution) and write the sweep report:
+    /// every method's error and failures at each point, as curves or as maps over the top
+    /// face (sweeps.json, points.csv, failures.csv, summary.md, index.html, charts/).
+    #[command(after_help = EXIT_CODES)]
+    Sweep(sweep::SweepArgs),
     /// Write the trend page of a folder of reports: per scene, the vertex RMS error, force
     /// error and median update of every method configuration across the reports, ordered by
     /// their start time (index.html and SVG/PNG charts).
@@ -102,6 +109,7 @@ fn main() -> ExitCode {
         Command::Reference(args) => reference::reference(args),
         Command::Compare(args) => compare::compare(args),
         Command::Trend(args) => trend::trend(args),
+        Command::Sweep(args) => sweep::sweep(args),
     };
     match result {
         Ok(outcome) => outcome.exit_code(),

@@ -151,12 +151,74 @@ pub fn run(args: RunArgs) -> Result<Outcome> {
     let registry = registry();
     let entries = suite::select(&registry, &args.method, &args.reading)?;
 
+    let Checked { inputs, problems, commands: _, mut worst } = check_inputs(&paths);
+
+    // The benchmark.
+    let whole_suite = args.scene.is_empty() && args.method.is_empty() && args.reading.is_empty() && args.scenes.is_none();
+    let info = skelbench_bench::machine::RunInfo::collect(&std::env::args().collect::<Vec<_>>(), root.as_deref().unwrap_or(Path::new(".")));
+    let out = match &args.out {
+        Some(out) => out.clone(),
+        None => {
+            let base = root.clone().unwrap_or_default().join("reports");
+            if whole_suite {
+                base.join("default-suite")
+            } else {
+                base.join(format!("run-{}", info.started.replace([':', '-'], "").trim_end_matches('Z')))
+            }
+        }
+    };
+    if out.join("vertices").is_dir() {
+        std::fs::remove_dir_all(out.join("vertices")).with_context(|| format!("cannot clear {}", out.join("vertices").display()))?;
+    }
+    let settings = Settings {
+        trajectory: TrajectorySpec { updates: args.updates, warmup: args.warmup, hold: args.hold.max(1), budget: args.budget },
+        target: args.target,
+        fail_above: args.fail_above,
+        train: args.train.clone(),
+        map_load: args.map_load.clone(),
+        vertices_dir: (!args.no_vertices).then(|| out.clone()),
+        progress: !args.quiet,
+        ..Settings::default()
+    };
+    let result = suite::run(&inputs, &entries, &settings);
+    report::write(&out, &result, &info, &problems, !args.no_charts)?;
+    println!();
+    print!("{}", headline_text(&result));
+    for s in &result.scenes {
+        let c = &s.choice;
+        match &c.cheapest {
+            Some(m) => println!("{}: cheapest meeting {:.0}% vertex RMS: {m}", s.scene, 100.0 * c.target),
+            None => println!("{}: no configuration meets {:.0}% vertex RMS{}", s.scene, 100.0 * c.target, c.closest.as_ref().map_or(String::new(), |(l, e)| format!(" (closest: {l}, {:.1}%)", 100.0 * e))),
+        }
+    }
+    let failures = result.failures().len();
+    println!("{failures} failures recorded; report: {}", out.join("index.html").display());
+    if let Some((old, options)) = &baseline {
+        println!();
+        let new = skelbench_bench::compare::ReportData::read(&out)?;
+        worst = worst.max(crate::compare::compare_and_write(old, &new, options, &out)?);
+    }
+    Ok(worst)
+}
+
+/// The scenes of a run read and their references checked: the inputs, one line per problem,
+/// the commands that regenerate what is missing or stale, and the worst outcome so far.
+pub struct Checked {
+    pub inputs: Vec<SceneInput>,
+    pub problems: Vec<String>,
+    pub commands: Vec<String>,
+    pub worst: Outcome,
+}
+
+/// Reads `paths` and checks their render meshes and references, printing the reference table
+/// on stdout and the problems and regenerating commands on stderr.
+pub fn check_inputs(paths: &[PathBuf]) -> Checked {
     let mut worst = Outcome::Ok;
     let mut rows = Vec::new();
     let mut problems = Vec::new();
     let mut commands: Vec<String> = Vec::new();
     let mut inputs = Vec::new();
-    for path in &paths {
+    for path in paths {
         let scene = match Scene::from_path(path) {
             Ok(scene) => scene,
             Err(e) => {
@@ -217,52 +279,7 @@ pub fn run(args: RunArgs) -> Result<Outcome> {
         eprintln!("regenerate with: {c}");
     }
 
-    // The benchmark.
-    let whole_suite = args.scene.is_empty() && args.method.is_empty() && args.reading.is_empty() && args.scenes.is_none();
-    let info = skelbench_bench::machine::RunInfo::collect(&std::env::args().collect::<Vec<_>>(), root.as_deref().unwrap_or(Path::new(".")));
-    let out = match &args.out {
-        Some(out) => out.clone(),
-        None => {
-            let base = root.clone().unwrap_or_default().join("reports");
-            if whole_suite {
-                base.join("default-suite")
-            } else {
-                base.join(format!("run-{}", info.started.replace([':', '-'], "").trim_end_matches('Z')))
-            }
-        }
-    };
-    if out.join("vertices").is_dir() {
-        std::fs::remove_dir_all(out.join("vertices")).with_context(|| format!("cannot clear {}", out.join("vertices").display()))?;
-    }
-    let settings = Settings {
-        trajectory: TrajectorySpec { updates: args.updates, warmup: args.warmup, hold: args.hold.max(1), budget: args.budget },
-        target: args.target,
-        fail_above: args.fail_above,
-        train: args.train.clone(),
-        map_load: args.map_load.clone(),
-        vertices_dir: (!args.no_vertices).then(|| out.clone()),
-        progress: !args.quiet,
-        ..Settings::default()
-    };
-    let result = suite::run(&inputs, &entries, &settings);
-    report::write(&out, &result, &info, &problems, !args.no_charts)?;
-    println!();
-    print!("{}", headline_text(&result));
-    for s in &result.scenes {
-        let c = &s.choice;
-        match &c.cheapest {
-            Some(m) => println!("{}: cheapest meeting {:.0}% vertex RMS: {m}", s.scene, 100.0 * c.target),
-            None => println!("{}: no configuration meets {:.0}% vertex RMS{}", s.scene, 100.0 * c.target, c.closest.as_ref().map_or(String::new(), |(l, e)| format!(" (closest: {l}, {:.1}%)", 100.0 * e))),
-        }
-    }
-    let failures = result.failures().len();
-    println!("{failures} failures recorded; report: {}", out.join("index.html").display());
-    if let Some((old, options)) = &baseline {
-        println!();
-        let new = skelbench_bench::compare::ReportData::read(&out)?;
-        worst = worst.max(crate::compare::compare_and_write(old, &new, options, &out)?);
-    }
-    Ok(worst)
+    Checked { inputs, problems, commands, worst }
 }
 
 fn headline_text(result: &skelbench_bench::SuiteResult) -> String {

@@ -1,0 +1,684 @@
+//! Parameter sweeps: one quantity varied at a time (contact point, depth, wall thickness,
+//! Poisson's ratio, hole spacing, render resolution), every method's error and failures at each
+//! point, as curves against the parameter or maps over the top face.
+//!
+//! A sweep is a folder `sweeps/NAME/` laid out like the repository's suite (its scene files in
+//! `meshes/scenes/`, their render meshes and references in `meshes/SCENE/`), plus the manifest
+//! `sweep.toml` read here (format `skelbench-sweep`, version 1, written by
+//! `python -m fem_reference.sweeps generate`; fields in [`Manifest`]). Each point of the manifest
+//! names a scene, a load case and a load step; its figures are that step's, from an ordinary
+//! [`crate::suite::run`] over the sweep's scenes.
+//!
+//! **What counts as a failure at a point** (the same rule as the report of `skelbench run`): the
+//! method's build failed, or its update at that step returned an error, panicked, returned a
+//! non-finite force or displacement, inverted a surface triangle of the render mesh, or had a
+//! vertex RMS error above the declared threshold `fail_above` (a fraction of the reference's
+//! peak displacement; 1.0 by default: an error as large as the deformation itself); or the
+//! point's reference is missing.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result};
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+use crate::charts;
+use crate::machine::RunInfo;
+use crate::metrics::BUDGET;
+use crate::report::{html_escape, num, pct, write_csv, Table, HTML_HEAD};
+use crate::suite::{MethodResult, SuiteResult};
+use crate::sweep_charts::{Cell, CurvePanel, CurveSeries, MapPanel, SweepCurves, SweepMap};
+
+/// The largest manifest read (bytes).
+pub const MAX_MANIFEST_BYTES: u64 = 1 << 20;
+
+/// The largest number of points of one sweep.
+pub const MAX_POINTS: usize = 4096;
+
+/// How the points of a sweep are laid out.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Kind {
+    /// Each point has a `value`; errors are drawn against it.
+    Curve,
+    /// Each point has a contact point `(x, y)` on the top face; errors are drawn as a map.
+    Map,
+}
+
+/// One point of a sweep.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PointSpec {
+    /// Scene name (its file is `meshes/scenes/SCENE.toml` in the sweep folder).
+    pub scene: String,
+    /// Load case of the scene.
+    pub load: String,
+    /// Load step (0-based) whose figures the point takes.
+    pub step: usize,
+    /// The swept parameter (curves).
+    #[serde(default)]
+    pub value: Option<f64>,
+    /// The contact point's x (m) (maps).
+    #[serde(default)]
+    pub x: Option<f64>,
+    /// The contact point's y (m) (maps).
+    #[serde(default)]
+    pub y: Option<f64>,
+}
+
+/// The manifest `sweep.toml`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Manifest {
+    /// `skelbench-sweep`.
+    pub format: String,
+    /// `1`.
+    pub version: u32,
+    /// The sweep's name (`[a-z0-9_]+`).
+    pub name: String,
+    /// Chart title.
+    pub title: String,
+    /// The parameter's axis label.
+    pub parameter: String,
+    /// Its unit (`""` for a pure number).
+    #[serde(default)]
+    pub unit: String,
+    /// Curve or map.
+    pub kind: Kind,
+    /// Logarithmic parameter axis.
+    #[serde(default)]
+    pub log_x: bool,
+    /// Time the methods' updates too (else accuracy only).
+    #[serde(default)]
+    pub timing: bool,
+    /// What the sweep is.
+    #[serde(default)]
+    pub description: String,
+    /// Vertical lines on the curves: `(value, text)`.
+    #[serde(default)]
+    pub marks: Vec<(f64, String)>,
+    /// The points, in order.
+    pub points: Vec<PointSpec>,
+}
+
+/// Why a manifest was refused.
+#[derive(Debug, Error)]
+pub enum SweepError {
+    /// The file could not be read.
+    #[error("{path}: cannot read: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// The file is not a valid manifest; `field` names what is wrong.
+    #[error("{path}: {field}: {message}")]
+    Invalid {
+        /// The file.
+        path: PathBuf,
+        /// The field (`points[3].value`), or `toml`.
+        field: String,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+fn valid_name(s: &str) -> bool {
+    !s.is_empty() && s.len() <= 64 && s.bytes().all(|b| b.is_ascii_lowercase() || b.is_ascii_digit() || b == b'_')
+}
+
+impl Manifest {
+    /// Reads and checks `path`.
+    pub fn read(path: &Path) -> Result<Manifest, SweepError> {
+        let io = |source| SweepError::Io { path: path.to_owned(), source };
+        let bad = |field: &str, message: String| SweepError::Invalid { path: path.to_owned(), field: field.to_owned(), message };
+        let len = std::fs::metadata(path).map_err(io)?.len();
+        if len > MAX_MANIFEST_BYTES {
+            return Err(bad("file", format!("{len} bytes; a sweep manifest is at most {MAX_MANIFEST_BYTES}")));
+        }
+        let text = std::fs::read_to_string(path).map_err(io)?;
+        let m: Manifest = toml::from_str(&text).map_err(|e| bad("toml", e.message().to_owned()))?;
+        m.check().map_err(|(f, msg)| bad(&f, msg))?;
+        Ok(m)
+    }
+
+    /// The checks of [`Manifest::read`] on a parsed manifest: `(field, message)` of the first
+    /// fault.
+    pub fn check(&self) -> Result<(), (String, String)> {
+        if self.format != "skelbench-sweep" {
+            return Err(("format".into(), format!("{:?}: must be \"skelbench-sweep\"", self.format)));
+        }
+        if self.version != 1 {
+            return Err(("version".into(), format!("{}: this skelbench reads version 1", self.version)));
+        }
+        if !valid_name(&self.name) {
+            return Err(("name".into(), format!("{:?}: must match [a-z0-9_]+ (at most 64)", self.name)));
+        }
+        for (i, (v, _)) in self.marks.iter().enumerate() {
+            if !v.is_finite() {
+                return Err((format!("marks[{i}]"), format!("{v}: must be finite")));
+            }
+        }
+        if self.points.is_empty() {
+            return Err(("points".into(), "no points; a sweep needs at least one".into()));
+        }
+        if self.points.len() > MAX_POINTS {
+            return Err(("points".into(), format!("{} points; at most {MAX_POINTS}", self.points.len())));
+        }
+        for (i, p) in self.points.iter().enumerate() {
+            let f = |k: &str| format!("points[{i}].{k}");
+            if !valid_name(&p.scene) {
+                return Err((f("scene"), format!("{:?}: must match [a-z0-9_]+", p.scene)));
+            }
+            if !valid_name(&p.load) {
+                return Err((f("load"), format!("{:?}: must match [a-z0-9_]+", p.load)));
+            }
+            match self.kind {
+                Kind::Curve => match p.value {
+                    None => return Err((f("value"), "missing; a curve's points need a value".into())),
+                    Some(v) if !v.is_finite() || (self.log_x && v <= 0.0) => {
+                        return Err((f("value"), format!("{v}: must be finite{}", if self.log_x { " and > 0 (log_x)" } else { "" })))
+                    }
+                    _ => {}
+                },
+                Kind::Map => {
+                    for (k, v) in [("x", p.x), ("y", p.y)] {
+                        match v {
+                            None => return Err((f(k), "missing; a map's points need x and y".into())),
+                            Some(v) if !v.is_finite() => return Err((f(k), format!("{v}: must be finite"))),
+                            _ => {}
+                        }
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The scene names of the points, each once, in order.
+    pub fn scenes(&self) -> Vec<String> {
+        let mut out: Vec<String> = Vec::new();
+        for p in &self.points {
+            if !out.contains(&p.scene) {
+                out.push(p.scene.clone());
+            }
+        }
+        out
+    }
+
+    /// The parameter's axis label with its unit.
+    pub fn axis_label(&self) -> String {
+        if self.unit.is_empty() {
+            self.parameter.clone()
+        } else {
+            format!("{} ({})", self.parameter, self.unit)
+        }
+    }
+}
+
+/// One method at one point.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MethodPoint {
+    /// `family/config`.
+    pub method: String,
+    /// Vertex RMS error (fraction of the peak).
+    pub vertex_rms: Option<f64>,
+    /// Vertex max error (fraction of the peak).
+    pub vertex_max: Option<f64>,
+    /// Anchor error (fraction of the peak).
+    pub anchor: Option<f64>,
+    /// `|F_M - F_R| / |F_R|` (indent steps).
+    pub force_error: Option<f64>,
+    /// Inverted surface triangles.
+    pub inverted_triangles: usize,
+    /// The method's median update time on the point's scene (s), when timed.
+    pub median_update: Option<f64>,
+    /// Whether the method failed at this point ([module docs](self)).
+    pub failed: bool,
+    /// Why, if it failed.
+    pub cause: Option<String>,
+}
+
+/// One point's outcome.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PointResult {
+    /// The point as given.
+    #[serde(flatten)]
+    pub spec: PointSpec,
+    /// Depth of the step (m), for an indent load.
+    pub depth: Option<f64>,
+    /// The reference's peak displacement at the step (m).
+    pub reference_peak: Option<f64>,
+    /// The reference's |force| at the step (N).
+    pub reference_force: Option<f64>,
+    /// The reference's estimated displacement error (max norm, fraction of the peak).
+    pub reference_error: Option<f64>,
+    /// The reference's estimated force error (fraction), for an indent load.
+    pub reference_force_error: Option<f64>,
+    /// Per method, in run order.
+    pub methods: Vec<MethodPoint>,
+}
+
+/// A whole sweep's outcome.
+#[derive(Debug, Clone, Serialize)]
+pub struct SweepResult {
+    /// The manifest.
+    pub manifest: Manifest,
+    /// Where it was read from.
+    pub path: String,
+    /// Method labels in run order.
+    pub methods: Vec<String>,
+    /// The failure threshold (vertex RMS, fraction of the peak).
+    pub fail_above: f64,
+    /// Per point, in manifest order.
+    pub points: Vec<PointResult>,
+    /// Wall time of the sweep's run (s).
+    pub seconds: f64,
+}
+
+impl SweepResult {
+    /// Failed points of `method`.
+    pub fn failures_of(&self, method: &str) -> usize {
+        self.points.iter().filter(|p| p.methods.iter().any(|m| m.method == method && m.failed)).count()
+    }
+}
+
+fn first_build_failure(m: &MethodResult) -> Option<String> {
+    m.failures.iter().find(|f| f.stage == "build").map(|f| format!("build: {}", f.cause))
+}
+
+/// The figures of every point of `manifest` from `suite`, a run over the sweep's scenes.
+pub fn evaluate(manifest: &Manifest, path: &Path, suite: &SuiteResult, fail_above: f64) -> SweepResult {
+    let mut points = Vec::new();
+    for spec in &manifest.points {
+        let scene = suite.scenes.iter().find(|s| s.scene == spec.scene);
+        let reference = scene.and_then(|s| s.references.get(&spec.load));
+        let rstep = reference.and_then(|r| r.steps.get(spec.step));
+        let estimate = reference.and_then(|r| r.error_estimate.steps.get(spec.step));
+        let missing = match (scene, reference, rstep) {
+            (None, _, _) => Some(format!("scene {} was not run (no meshes/scenes/{}.toml?)", spec.scene, spec.scene)),
+            (Some(s), None, _) => Some(
+                s.failures
+                    .iter()
+                    .find(|f| f.load.as_deref() == Some(spec.load.as_str()) || f.load.is_none())
+                    .map_or_else(|| format!("no load case {} with a reference", spec.load), |f| format!("reference: {}", f.cause)),
+            ),
+            (Some(_), Some(r), None) => Some(format!("step {} beyond the reference's {} steps", spec.step, r.steps.len())),
+            _ => None,
+        };
+        let mut methods = Vec::new();
+        for label in &suite.methods {
+            let mr = scene.and_then(|s| s.methods.iter().find(|m| &m.label == label));
+            let step = mr
+                .and_then(|m| m.loads.iter().find(|l| l.load == spec.load))
+                .and_then(|l| l.steps.iter().find(|st| st.step == spec.step));
+            let cause = missing
+                .clone()
+                .or_else(|| mr.and_then(first_build_failure))
+                .or_else(|| step.and_then(|st| st.failure.clone()))
+                .or_else(|| step.is_none().then(|| "not evaluated".to_owned()));
+            methods.push(MethodPoint {
+                method: label.clone(),
+                vertex_rms: step.and_then(|st| st.vertex.map(|v| v.rms)),
+                vertex_max: step.and_then(|st| st.vertex.map(|v| v.max)),
+                anchor: step.and_then(|st| st.anchor_error),
+                force_error: step.and_then(|st| st.force_error),
+                inverted_triangles: step.map_or(0, |st| st.inverted_triangles),
+                median_update: mr.and_then(|m| m.timing.as_ref().map(|t| t.latency.median)),
+                failed: cause.is_some(),
+                cause,
+            });
+        }
+        points.push(PointResult {
+            spec: spec.clone(),
+            depth: rstep.and_then(|s| s.depth),
+            reference_peak: rstep.map(|s| s.peak_displacement),
+            reference_force: rstep.map(|s| s.force.norm()),
+            reference_error: estimate.map(|e| e.displacement_rel),
+            reference_force_error: estimate.and_then(|e| e.force_rel),
+            methods,
+        });
+    }
+    SweepResult {
+        manifest: manifest.clone(),
+        path: path.display().to_string(),
+        methods: suite.methods.clone(),
+        fail_above,
+        points,
+        seconds: suite.seconds,
+    }
+}
+
+/// The holes of a map sweep's scene seen from above: the face's size and each hole's x range
+/// (m). Set by the caller, which has the scene.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TopFace {
+    /// `[Lx, Ly]` (m).
+    pub size: [f64; 2],
+    /// Each hole's `[x0, x1]` (m).
+    pub holes: Vec<[f64; 2]>,
+}
+
+/// What failed for `method` over the sweep: `(points failed, distinct causes, shortened)`.
+fn causes(result: &SweepResult, method: &str) -> (usize, Vec<String>) {
+    let mut out: Vec<String> = Vec::new();
+    let mut n = 0;
+    for p in &result.points {
+        for m in p.methods.iter().filter(|m| m.method == method && m.failed) {
+            n += 1;
+            let c = m.cause.clone().unwrap_or_default();
+            // Vertex RMS causes differ only in their number: keep one per kind.
+            let key: String = c.split(|ch: char| ch.is_ascii_digit()).next().unwrap_or("").to_owned();
+            if !out.iter().any(|o| o.starts_with(&key)) {
+                out.push(c);
+            }
+        }
+    }
+    (n, out)
+}
+
+fn point_label(m: &Manifest, p: &PointResult) -> String {
+    match m.kind {
+        Kind::Curve => {
+            let v = p.spec.value.unwrap_or(f64::NAN);
+            let t = format!("{v:.4}");
+            t.trim_end_matches('0').trim_end_matches('.').to_owned()
+        }
+        Kind::Map => format!("({:.0}, {:.0})", 1e3 * p.spec.x.unwrap_or(f64::NAN), 1e3 * p.spec.y.unwrap_or(f64::NAN)),
+    }
+}
+
+/// The per-point table of one quantity: a row per point, a column per method.
+fn point_table(r: &SweepResult, quantity: &str, get: impl Fn(&MethodPoint) -> Option<f64>) -> Table {
+    let first = format!("{} {}", r.manifest.axis_label(), if r.manifest.kind == Kind::Map { "(x, y) mm" } else { "" });
+    let mut header = vec![first.trim().to_owned(), "depth (mm)".to_owned(), "reference peak (mm)".to_owned(), "reference est. error".to_owned()];
+    header.extend(r.methods.iter().cloned());
+    let mut t = Table { header, rows: Vec::new() };
+    for p in &r.points {
+        let mut row = vec![
+            point_label(&r.manifest, p),
+            p.depth.map_or("-".into(), |d| format!("{:.3}", 1e3 * d)),
+            p.reference_peak.map_or("-".into(), |d| format!("{:.4}", 1e3 * d)),
+            pct(if quantity == "force" { p.reference_force_error } else { p.reference_error }),
+        ];
+        for m in &p.methods {
+            let v = pct(get(m));
+            row.push(if m.failed { format!("FAIL {v}") } else { v });
+        }
+        t.rows.push(row);
+    }
+    t
+}
+
+fn failure_summary(r: &SweepResult) -> Table {
+    let mut t = Table::new(&["method", "points failed", "of", "causes"]);
+    for label in &r.methods {
+        let (n, c) = causes(r, label);
+        t.rows.push(vec![label.clone(), n.to_string(), r.points.len().to_string(), c.join("; ")]);
+    }
+    t
+}
+
+fn failure_note(fail_above: f64) -> String {
+    format!(
+        "A method fails at a point when its build failed, or its update at that step returned an error, panicked, gave a non-finite force or displacement, inverted a surface triangle of the render mesh, or had a vertex RMS error above {:.0}% of the reference's peak displacement (--fail-above {}); or when the point has no reference. FAIL marks such a cell; its value, if any, is still shown.",
+        100.0 * fail_above,
+        fail_above
+    )
+}
+
+fn write_sweep_charts(dir: &Path, r: &SweepResult, top: Option<&TopFace>) -> Result<Vec<(String, String)>> {
+    let mut out = Vec::new();
+    let name = &r.manifest.name;
+    let err = |e: Box<dyn std::error::Error>| anyhow::anyhow!("{e}");
+    match r.manifest.kind {
+        Kind::Curve => {
+            let series = |get: &dyn Fn(&MethodPoint) -> Option<f64>| -> Vec<CurveSeries> {
+                r.methods
+                    .iter()
+                    .map(|label| CurveSeries {
+                        label: label.clone(),
+                        points: r
+                            .points
+                            .iter()
+                            .filter_map(|p| {
+                                let m = p.methods.iter().find(|m| &m.method == label)?;
+                                Some((p.spec.value?, get(m), m.failed))
+                            })
+                            .collect(),
+                    })
+                    .collect()
+            };
+            let floor = |get: &dyn Fn(&PointResult) -> Option<f64>, text: &str| {
+                let pts: Vec<(f64, f64)> = r.points.iter().filter_map(|p| Some((p.spec.value?, get(p)?))).collect();
+                (!pts.is_empty()).then(|| (pts, text.to_owned()))
+            };
+            let mut panels = vec![
+                CurvePanel {
+                    y_label: "vertex RMS error / peak".into(),
+                    log_y: true,
+                    series: series(&|m| m.vertex_rms),
+                    hline: Some((r.fail_above, format!("failure threshold {:.0}%", 100.0 * r.fail_above))),
+                    floor: floor(&|p| p.reference_error, "reference est. error (max norm)"),
+                },
+                CurvePanel {
+                    y_label: "force error |F - F_R| / |F_R|".into(),
+                    log_y: true,
+                    series: series(&|m| m.force_error),
+                    hline: None,
+                    floor: floor(&|p| p.reference_force_error, "reference est. force error"),
+                },
+            ];
+            if r.manifest.timing {
+                panels.push(CurvePanel {
+                    y_label: "median update (s)".into(),
+                    log_y: true,
+                    series: series(&|m| m.median_update),
+                    hline: Some((BUDGET, "1 kHz budget (1 ms)".into())),
+                    floor: None,
+                });
+            }
+            let fig = SweepCurves {
+                title: format!("{}: every method against the parameter", r.manifest.title),
+                x_label: r.manifest.axis_label(),
+                log_x: r.manifest.log_x,
+                marks: r.manifest.marks.clone(),
+                panels,
+                labels: r.methods.clone(),
+            };
+            let stem = format!("{name}_curves");
+            charts::render(&fig, dir, &stem).map_err(err)?;
+            out.push((stem, format!("{}: vertex RMS and force error of every method at each point (crosses: failed there), with the reference's own estimated error.", r.manifest.title)));
+        }
+        Kind::Map => {
+            let (size, holes) = top.map_or(([0.1, 0.06], Vec::new()), |t| (t.size, t.holes.iter().map(|h| (h[0], h[1])).collect()));
+            let xs: Vec<f64> = r.points.iter().filter_map(|p| p.spec.x).collect();
+            let ys: Vec<f64> = r.points.iter().filter_map(|p| p.spec.y).collect();
+            let hi = |v: &[f64], full: f64| if v.iter().all(|x| *x <= 0.5 * full + 1e-12) { 0.5 * full } else { full };
+            let extent = [0.0, hi(&xs, size[0]), 0.0, hi(&ys, size[1])];
+            for (q, what, get) in [
+                ("rms", "vertex RMS error / peak", (&|m: &MethodPoint| m.vertex_rms) as &dyn Fn(&MethodPoint) -> Option<f64>),
+                ("force", "force error |F - F_R| / |F_R|", &|m: &MethodPoint| m.force_error),
+            ] {
+                let panels = r
+                    .methods
+                    .iter()
+                    .map(|label| MapPanel {
+                        title: format!("{label} ({} failed)", r.points.iter().filter(|p| p.methods.iter().any(|m| &m.method == label && m.failed)).count()),
+                        cells: r
+                            .points
+                            .iter()
+                            .filter_map(|p| {
+                                let m = p.methods.iter().find(|m| &m.method == label)?;
+                                Some(Cell { x: p.spec.x?, y: p.spec.y?, value: get(m), failed: m.failed })
+                            })
+                            .collect(),
+                    })
+                    .collect();
+                let fig = SweepMap { title: format!("{}: {what}", r.manifest.title), quantity: what.to_owned(), extent, holes: holes.clone(), panels };
+                let stem = format!("{name}_map_{q}");
+                charts::render(&fig, dir, &stem).map_err(err)?;
+                out.push((stem, format!("{}: {what} of every method at each contact point (red crosses: failed there; dashed red: the hole's extent below the face).", r.manifest.title)));
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// The sweep report file `sweeps.json`.
+#[derive(Serialize)]
+struct SweepFile<'a> {
+    format: &'static str,
+    version: u32,
+    run: &'a RunInfo,
+    problems: &'a [String],
+    sweeps: &'a [SweepResult],
+}
+
+/// Writes the sweep report into `dir`: `sweeps.json` (format `skelbench-sweep-report` version
+/// 1), `points.csv` (every point and method), `failures.csv`, `run.json`, `summary.md`,
+/// `index.html` and `charts/` (curves, or maps for a map sweep). `tops` gives the top face of
+/// each map sweep (by sweep name). Returns the chart stems.
+pub fn write(dir: &Path, results: &[SweepResult], tops: &[(String, TopFace)], info: &RunInfo, problems: &[String], charts_on: bool) -> Result<Vec<String>> {
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create the report folder {}", dir.display()))?;
+    let file = SweepFile { format: "skelbench-sweep-report", version: 1, run: info, problems, sweeps: results };
+    std::fs::write(dir.join("sweeps.json"), serde_json::to_vec(&file)?)?;
+    std::fs::write(dir.join("run.json"), serde_json::to_vec_pretty(info)?)?;
+    let mut rows = Vec::new();
+    let mut fails = Vec::new();
+    for r in results {
+        for (i, p) in r.points.iter().enumerate() {
+            for m in &p.methods {
+                rows.push(vec![
+                    r.manifest.name.clone(),
+                    i.to_string(),
+                    p.spec.scene.clone(),
+                    p.spec.load.clone(),
+                    p.spec.step.to_string(),
+                    num(p.spec.value),
+                    num(p.spec.x),
+                    num(p.spec.y),
+                    num(p.depth),
+                    num(p.reference_peak),
+                    num(p.reference_force),
+                    num(p.reference_error),
+                    num(p.reference_force_error),
+                    m.method.clone(),
+                    num(m.vertex_rms),
+                    num(m.vertex_max),
+                    num(m.anchor),
+                    num(m.force_error),
+                    m.inverted_triangles.to_string(),
+                    num(m.median_update),
+                    m.failed.to_string(),
+                    m.cause.clone().unwrap_or_default(),
+                ]);
+                if m.failed {
+                    fails.push(vec![r.manifest.name.clone(), i.to_string(), p.spec.scene.clone(), p.spec.load.clone(), m.method.clone(), m.cause.clone().unwrap_or_default()]);
+                }
+            }
+        }
+    }
+    write_csv(
+        &dir.join("points.csv"),
+        &["sweep", "point", "scene", "load", "step", "value", "x_m", "y_m", "depth_m", "reference_peak_m", "reference_force_n", "reference_error", "reference_force_error", "method", "vertex_rms", "vertex_max", "anchor_error", "force_error", "inverted_triangles", "median_update_s", "failed", "cause"],
+        rows,
+    )?;
+    write_csv(&dir.join("failures.csv"), &["sweep", "point", "scene", "load", "method", "cause"], fails)?;
+
+    let mut md = String::from("# skelbench sweeps\n\n");
+    let mut html = String::from(HTML_HEAD);
+    html += "<h1>skelbench sweeps</h1>\n<ul>\n";
+    let mut intro = vec![
+        format!("Command: `{}`", info.command),
+        format!("Started {} on {} ({} cores), git {}{}, {} build", info.started, info.machine.cpu, info.machine.cores, info.git_revision, if info.git_dirty == Some(true) { " (with changes)" } else { "" }, info.profile),
+        failure_note(results.first().map_or(1.0, |r| r.fail_above)),
+        "Errors are against each point's finite-element reference (linear elasticity, quadratic tetrahedra); its own estimated error (three-level refinement study) is given per point.".to_owned(),
+    ];
+    intro.extend(problems.iter().map(|p| format!("problem: {p}")));
+    for l in &intro {
+        let _ = writeln!(md, "- {l}");
+        let _ = writeln!(html, "<li>{}</li>", html_escape(l));
+    }
+    html += "</ul>\n";
+    let mut stems = Vec::new();
+    for r in results {
+        let top = tops.iter().find(|(n, _)| n == &r.manifest.name).map(|(_, t)| t);
+        let charts = if charts_on { write_sweep_charts(&dir.join("charts"), r, top)? } else { Vec::new() };
+        let fs = failure_summary(r);
+        let rms = point_table(r, "rms", |m| m.vertex_rms);
+        let force = point_table(r, "force", |m| m.force_error);
+        let _ = write!(md, "\n## {} (`{}`)\n{}\n\n{} points, {} methods, {:.1} s.\n\n### Failures\n\n{}", r.manifest.title, r.manifest.name, r.manifest.description, r.points.len(), r.methods.len(), r.seconds, fs.markdown());
+        let _ = write!(html, "<h2>{} (<code>{}</code>)</h2>\n<p>{}</p>\n<p>{} points, {} methods, {:.1} s.</p>\n<h3>Failures</h3>\n{}", html_escape(&r.manifest.title), html_escape(&r.manifest.name), html_escape(&r.manifest.description), r.points.len(), r.methods.len(), r.seconds, fs.html());
+        for (stem, caption) in &charts {
+            let _ = write!(md, "\n![{stem}](charts/{stem}.png)\n\n{caption} ([SVG](charts/{stem}.svg))\n");
+            let _ = write!(html, "<figure><img src=\"charts/{stem}.svg\" alt=\"{stem}\"><figcaption>{}</figcaption></figure>\n", html_escape(caption));
+            stems.push(stem.clone());
+        }
+        for (title, t) in [("Vertex RMS error (fraction of the reference's peak)", &rms), ("Force error", &force)] {
+            let _ = write!(md, "\n### {title}\n\n{}", t.markdown());
+            let _ = write!(html, "<h3>{}</h3>\n<details><summary>{} rows</summary>\n{}</details>\n", html_escape(title), t.rows.len(), t.html());
+        }
+    }
+    html += "</body>\n</html>\n";
+    std::fs::write(dir.join("summary.md"), md)?;
+    std::fs::write(dir.join("index.html"), html)?;
+    Ok(stems)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn manifest(kind: &str, points: &str) -> String {
+        format!(
+            "format = \"skelbench-sweep\"\nversion = 1\nname = \"t\"\ntitle = \"T\"\nparameter = \"p\"\nkind = \"{kind}\"\n{points}"
+        )
+    }
+
+    fn read(text: &str) -> Result<Manifest, SweepError> {
+        let dir = std::env::temp_dir().join(format!("skelbench-sweep-test-{}-{}", std::process::id(), text.len()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("sweep.toml");
+        std::fs::write(&p, text).unwrap();
+        let r = Manifest::read(&p);
+        std::fs::remove_dir_all(&dir).unwrap();
+        r
+    }
+
+    fn field_of(e: SweepError) -> String {
+        match e {
+            SweepError::Invalid { field, .. } => field,
+            other => panic!("{other}"),
+        }
+    }
+
+    #[test]
+    fn reads_a_curve_and_a_map() {
+        let m = read(&manifest("curve", "[[points]]\nscene = \"a\"\nload = \"indent\"\nstep = 1\nvalue = 0.3\n")).unwrap();
+        assert_eq!(m.kind, Kind::Curve);
+        assert_eq!(m.points[0].value, Some(0.3));
+        let m = read(&manifest("map", "[[points]]\nscene = \"a\"\nload = \"l\"\nstep = 0\nx = 0.01\ny = 0.02\n")).unwrap();
+        assert_eq!((m.points[0].x, m.points[0].y), (Some(0.01), Some(0.02)));
+        assert_eq!(m.scenes(), vec!["a".to_owned()]);
+    }
+
+    #[test]
+    fn refuses_bad_manifests_naming_the_field() {
+        let p = "[[points]]\nscene = \"a\"\nload = \"l\"\nstep = 0\n";
+        assert_eq!(field_of(read(&manifest("curve", p)).unwrap_err()), "points[0].value");
+        assert_eq!(field_of(read(&manifest("map", &format!("{p}x = 0.1\n"))).unwrap_err()), "points[0].y");
+        assert_eq!(field_of(read(&manifest("curve", &format!("{p}value = nan\n"))).unwrap_err()), "points[0].value");
+        assert_eq!(field_of(read(&manifest("curve", "")).unwrap_err()), "toml", "points is required");
+        assert_eq!(field_of(read(&manifest("line", &format!("{p}value = 1.0\n"))).unwrap_err()), "toml");
+        assert_eq!(field_of(read(&manifest("curve", &format!("{p}value = 1.0\nvalu = 2.0\n"))).unwrap_err()), "toml");
+        let bad_scene = "[[points]]\nscene = \"A B\"\nload = \"l\"\nstep = 0\nvalue = 1.0\n";
+        assert_eq!(field_of(read(&manifest("curve", bad_scene)).unwrap_err()), "points[0].scene");
+        let text = manifest("curve", &format!("{p}value = 1.0\n")).replace("version = 1", "version = 2");
+        assert_eq!(field_of(read(&text).unwrap_err()), "version");
+        let text = manifest("curve", &format!("{p}value = -1.0\n")).replace("kind", "log_x = true\nkind");
+        assert_eq!(field_of(read(&text).unwrap_err()), "points[0].value");
+    }
+}

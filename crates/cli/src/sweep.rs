@@ -1,0 +1,166 @@
+//! `skelbench sweep`: run the methods over parameter sweeps (`sweeps/NAME/`, see
+//! `skelbench_bench::sweep`) and write the sweep report: every method's error and failures
+//! at each point, as curves against the parameter or maps over the top face.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{bail, Context, Result};
+use clap::Args;
+use skelbench_bench::sweep::{self, Manifest, TopFace};
+use skelbench_bench::{suite, Settings, TrajectorySpec};
+use skelbench_scene::Scene;
+
+use crate::outcome::Outcome;
+use crate::root::find_root;
+use crate::run::{check_inputs, registry, scene_paths, Checked};
+
+/// The sweeps folder, relative to the root.
+pub const SWEEPS_DIR: &str = "sweeps";
+
+#[derive(Debug, Args)]
+pub struct SweepArgs {
+    /// Sweeps to run: folders holding a sweep.toml, or names of folders under ROOT/sweeps.
+    /// Default: every ROOT/sweeps/*/sweep.toml.
+    #[arg(value_name = "SWEEP")]
+    sweeps: Vec<String>,
+    /// Repository root (default: the nearest folder upwards that holds meshes/scenes).
+    #[arg(long, value_name = "DIR")]
+    root: Option<PathBuf>,
+    /// Report folder (default: ROOT/reports/sweeps).
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// Only these methods: FAMILY (all its configurations) or FAMILY/CONFIG (repeatable).
+    /// Default: the configurations `skelbench run` runs, but frame-cal, whose calibration needs
+    /// training loads that a sweep point lacks (a fit on the point itself would be in-sample).
+    #[arg(long = "method", value_name = "SPEC")]
+    method: Vec<String>,
+    /// Only these readings (configuration names, repeatable).
+    #[arg(long = "reading", value_name = "CONFIG")]
+    reading: Vec<String>,
+    /// Vertex RMS error (fraction of the reference's peak displacement) above which a point
+    /// counts as a failure of the method.
+    #[arg(long, default_value_t = 1.0, value_name = "FRACTION")]
+    fail_above: f64,
+    /// Time the updates of every sweep (default: only sweeps whose manifest says
+    /// `timing = true`).
+    #[arg(long, conflicts_with = "no_timing")]
+    timing: bool,
+    /// Time no sweep's updates.
+    #[arg(long)]
+    no_timing: bool,
+    /// Timed updates per method and scene when timing (at least 1000).
+    #[arg(long, default_value_t = 10_000, value_name = "N")]
+    updates: usize,
+    /// Wall-time budget (s) of one method's timing.
+    #[arg(long, default_value_t = 2.0, value_name = "SECONDS")]
+    budget: f64,
+    /// Write no charts.
+    #[arg(long)]
+    no_charts: bool,
+    /// No progress bar.
+    #[arg(long, short)]
+    quiet: bool,
+}
+
+fn sweep_dirs(root: &Path, named: &[String]) -> Result<Vec<PathBuf>> {
+    if named.is_empty() {
+        let base = root.join(SWEEPS_DIR);
+        let mut dirs: Vec<PathBuf> = std::fs::read_dir(&base)
+            .with_context(|| format!("cannot list the sweeps folder {}", base.display()))?
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.join("sweep.toml").is_file())
+            .collect();
+        dirs.sort();
+        if dirs.is_empty() {
+            bail!("no sweeps (*/sweep.toml) in {}; write them with: python -m fem_reference.sweeps generate", base.display());
+        }
+        return Ok(dirs);
+    }
+    named
+        .iter()
+        .map(|n| {
+            let p = PathBuf::from(n);
+            let p = if p.join("sweep.toml").is_file() { p } else { root.join(SWEEPS_DIR).join(n) };
+            if p.join("sweep.toml").is_file() {
+                Ok(p)
+            } else {
+                bail!("{n}: no sweep.toml there nor in {}", root.join(SWEEPS_DIR).join(n).display())
+            }
+        })
+        .collect()
+}
+
+fn top_face(scene: &Scene) -> TopFace {
+    TopFace {
+        size: [scene.solid.size.x, scene.solid.size.y],
+        holes: scene.solid.holes.iter().map(|h| [h.center.x - h.half_width(), h.center.x + h.half_width()]).collect(),
+    }
+}
+
+pub fn sweep(args: SweepArgs) -> Result<Outcome> {
+    if !(args.fail_above > 0.0 && args.fail_above.is_finite()) {
+        bail!("--fail-above {}: must be a positive fraction (1 = 100% of the peak)", args.fail_above);
+    }
+    if args.updates < 1000 {
+        bail!("--updates {}: the latency trajectory needs at least 1000 updates", args.updates);
+    }
+    if !(args.budget > 0.0) {
+        bail!("--budget {}: must be a positive number of seconds", args.budget);
+    }
+    let root = find_root(args.root.clone())?;
+    let dirs = sweep_dirs(&root, &args.sweeps)?;
+    let manifests: Vec<(PathBuf, Manifest)> = dirs
+        .iter()
+        .map(|d| {
+            let path = d.join("sweep.toml");
+            Manifest::read(&path).map(|m| (d.clone(), m))
+        })
+        .collect::<Result<_, _>>()?;
+    let mut entries = suite::select(&registry(), &args.method, &args.reading)?;
+    if args.method.is_empty() {
+        entries.retain(|e| e.family() != "frame-cal");
+    }
+    let info = skelbench_bench::machine::RunInfo::collect(&std::env::args().collect::<Vec<_>>(), &root);
+    let out = args.out.clone().unwrap_or_else(|| root.join("reports").join("sweeps"));
+
+    let mut worst = Outcome::Ok;
+    let mut results = Vec::new();
+    let mut tops = Vec::new();
+    let mut all_problems = Vec::new();
+    for (dir, manifest) in &manifests {
+        let scenes_dir = dir.join("meshes").join("scenes");
+        println!("== sweep {} ({} points): {}", manifest.name, manifest.points.len(), scenes_dir.display());
+        let paths = scene_paths(&scenes_dir, &manifest.scenes())
+            .with_context(|| format!("sweep {}: its scene files (regenerate with: python -m fem_reference.sweeps generate {})", manifest.name, manifest.name))?;
+        let Checked { inputs, problems, commands, worst: w } = check_inputs(&paths);
+        if !commands.is_empty() {
+            eprintln!("or, for the whole sweep: python -m fem_reference.sweeps references {}", manifest.name);
+        }
+        worst = worst.max(w);
+        all_problems.extend(problems);
+        let timing = if args.no_timing { false } else { args.timing || manifest.timing };
+        let settings = Settings {
+            trajectory: TrajectorySpec { updates: args.updates, budget: args.budget, ..TrajectorySpec::default() },
+            fail_above: args.fail_above,
+            timing,
+            vertices_dir: None,
+            progress: !args.quiet,
+            ..Settings::default()
+        };
+        let result = suite::run(&inputs, &entries, &settings);
+        let evaluated = sweep::evaluate(manifest, &dir.join("sweep.toml"), &result, args.fail_above);
+        if manifest.kind == sweep::Kind::Map {
+            if let Some(input) = inputs.first() {
+                tops.push((manifest.name.clone(), top_face(&input.scene)));
+            }
+        }
+        for label in &evaluated.methods {
+            println!("  {label:<28} {:>3} of {} points failed", evaluated.failures_of(label), evaluated.points.len());
+        }
+        results.push(evaluated);
+    }
+    sweep::write(&out, &results, &tops, &info, &all_problems, !args.no_charts)?;
+    println!("failure threshold: vertex RMS above {:.0}% of the reference's peak, or any build/update failure, non-finite output or inverted triangle", 100.0 * args.fail_above);
+    println!("report: {}", out.join("index.html").display());
+    Ok(worst)
+}
