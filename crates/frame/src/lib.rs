@@ -46,7 +46,7 @@ pub use error::FrameError;
 pub use factory::{FrameFactory, FrameMethod, PRESETS};
 pub use fixed_end::{fixed_end_displacement, golovin, strain_length};
 pub use interpolation::Interpolation;
-pub use method::FrameSkeleton;
+pub use method::{FrameSkeleton, ABSURD_FORCE};
 pub use options::{ArcOffset, Combine, DuffingCoefficients, Fibre, FixedEnd, Options, Segmentation, Source, Supports, Weights};
 pub use probe::{ProbeLoad, ProbeState, Response};
 pub use section::Section;

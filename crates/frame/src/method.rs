@@ -56,6 +56,14 @@ pub fn merge_scale(vertices: &[Point3<f64>], topo: &Topology, anchors: &[Anchor]
     beta / (total / topo.edges.len().max(1) as f64)
 }
 
+/// The force (N) from which a probe state is refused: far beyond any soft solid (a kilonewton
+/// crushes the default suite's blocks), and low enough that forces times unit displacements
+/// (about 1e-3 m/N) stay finite in the `f32` interpolation rows (largest 3.4e38).
+pub const ABSURD_FORCE: f64 = 1e30;
+
+/// The node displacement (m) from which an update is refused, for the same reason.
+const ABSURD_DISPLACEMENT: f64 = 1e30;
+
 /// The frame-skeleton model of one scene and render mesh.
 #[derive(Debug, Clone)]
 pub struct FrameSkeleton {
@@ -367,6 +375,10 @@ impl FrameSkeleton {
     /// other force solves the frames for it (a 3x3 product per node and frame, plus eqs. 4-9
     /// per fixed end) and runs the sparse weighted sum over the vertices
     /// ([`Interpolation::apply`]).
+    /// Refuses, as [`FrameError::BadProbe`], a probe state whose force (given, or from the
+    /// Duffing law at the given depth) reaches [`ABSURD_FORCE`]: the linear scaling would
+    /// overflow to non-finite displacements (found by the probe-state fuzzing of
+    /// `crates/hostile`).
     pub fn update(&mut self, probe: &ProbeState) -> Result<Response<'_>, FrameError> {
         if !(probe.point.x.is_finite() && probe.point.y.is_finite()) {
             return Err(FrameError::BadProbe { field: "point", value: f64::NAN, rule: "must be finite" });
@@ -381,11 +393,17 @@ impl FrameSkeleton {
                     return Err(FrameError::BadProbe { field: "depth", value: d, rule: "must be finite and >= 0" });
                 }
                 let f = self.duffing.force(d);
+                if !(f.abs() < ABSURD_FORCE) {
+                    return Err(FrameError::BadProbe { field: "depth", value: d, rule: "gives a Duffing force beyond 1e30 N" });
+                }
                 (-normal * f, normal * f, d)
             }
             ProbeLoad::Force(f) => {
                 if !f.iter().all(|x| x.is_finite()) {
                     return Err(FrameError::BadProbe { field: "force", value: f.norm(), rule: "must be finite" });
+                }
+                if !(f.norm() < ABSURD_FORCE) {
+                    return Err(FrameError::BadProbe { field: "force", value: f.norm(), rule: "must be below 1e30 N" });
                 }
                 let pressing = (-f.dot(&normal)).max(0.0);
                 (f, f, self.duffing.depth(pressing).unwrap_or(0.0))
@@ -400,6 +418,9 @@ impl FrameSkeleton {
             scale_field(s, &self.unit_field, &self.active, &mut self.displacements);
         } else {
             self.solve_nodes(&force_on_body);
+            if !self.node_disp.iter().all(|u| u.iter().all(|x| x.abs() < ABSURD_DISPLACEMENT)) {
+                return Err(FrameError::BadProbe { field: "force", value: force_on_body.norm(), rule: "gives node displacements beyond 1e30 m" });
+            }
             let na = self.anchors.len();
             self.key_values[..na].copy_from_slice(&self.node_disp[1..]);
             self.key_values[na] = self.node_disp[0];

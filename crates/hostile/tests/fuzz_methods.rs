@@ -3,10 +3,10 @@
 //! random probe states (contact points on, at the edge of and off the top face, NaN and
 //! infinite coordinates; depths from zero to through the block, negative, NaN, huge, subnormal;
 //! forces of every size and direction) and must answer each with outputs for every render
-//! vertex or a typed `MethodError` of one line; never a panic. For a plausible probe state
-//! (finite point, depth within the block, force components within 1e6 N) the outputs must be
-//! finite; for an absurd one (a force of 1e300 N) a non-finite answer is what the suite's report
-//! records as a failure, and this test prints which methods give one.
+//! vertex or a typed `MethodError` of one line; never a panic, and never a non-finite output:
+//! an absurd probe state (a force of 1e300 N, a depth of 1e300 m) must be refused, not answered
+//! with infinities. (The frame presets once answered such states with non-finite outputs, found
+//! here; they now refuse forces from 1e30 N on, `skelbench_frame::ABSURD_FORCE`.)
 //!
 //! `SKELBENCH_FUZZ_CASES` sets the number of probe states (default 256, what `cargo test`
 //! runs); each goes to every configuration. `scripts/fuzz.sh` runs the release build with many
@@ -14,7 +14,6 @@
 
 mod common;
 
-use std::collections::BTreeSet;
 use std::sync::{Mutex, OnceLock};
 
 use nalgebra::{Point2, Vector3};
@@ -75,15 +74,6 @@ fn plausible(p: &ProbeState) -> bool {
         }
 }
 
-/// Prints, once per method and kind, an absurd probe state that gave non-finite outputs.
-fn note_non_finite(label: &str, probe: &ProbeState) {
-    static SEEN: OnceLock<Mutex<BTreeSet<(String, bool)>>> = OnceLock::new();
-    let kind = matches!(probe.load, ProbeLoad::Depth(_));
-    if SEEN.get_or_init(Default::default).lock().unwrap().insert((label.to_owned(), kind)) {
-        println!("finding: {label} gives non-finite outputs (reported as a failure by the suite) for the absurd {probe:?}");
-    }
-}
-
 proptest! {
     #![proptest_config(Config { cases: cases(), failure_persistence: None, ..Config::default() })]
 
@@ -97,10 +87,7 @@ proptest! {
                     prop_assert_eq!(r.displacements.len(), n, "{}", label);
                     let finite = r.force.iter().all(|x| x.is_finite())
                         && r.displacements.iter().all(|u| u.iter().all(|x| x.is_finite()));
-                    if !finite {
-                        prop_assert!(!plausible(&probe), "{label}: non-finite outputs for the plausible {probe:?}");
-                        note_non_finite(label, &probe);
-                    }
+                    prop_assert!(finite, "{label}: non-finite outputs for the {} {probe:?}", if plausible(&probe) { "plausible" } else { "absurd" });
                 }
                 Err(e) => {
                     let m = e.to_string();
