@@ -42,6 +42,43 @@ def _p2_shape(X: np.ndarray):
     return N, dN
 
 
+def _locate(nodes: np.ndarray, tree: cKDTree, pts: np.ndarray, k: int):
+    """Best cell of each point (n, 3) among its ``k`` nearest by centroid: cells, reference
+    coordinates (3, n), how far outside (0 = inside) and the residual ``|x(X) - p|`` (m)."""
+    _, cand = tree.query(pts, k=k)
+    cand = cand.reshape(pts.shape[0], k)
+    best_cell = np.full(pts.shape[0], -1)
+    best_X = np.zeros((3, pts.shape[0]))
+    best_out = np.full(pts.shape[0], np.inf)
+    best_res = np.full(pts.shape[0], np.inf)
+    for j in range(k):
+        cells = cand[:, j]
+        xn = nodes[:, :, cells]  # (3, 10, n)
+        # straight-sided guess from the corner vertices
+        v0 = xn[:, 0, :]
+        A = np.stack([xn[:, 1, :] - v0, xn[:, 2, :] - v0, xn[:, 3, :] - v0], axis=1)  # (3,3,n)
+        X = np.linalg.solve(np.moveaxis(A, 2, 0), (pts.T - v0).T[..., None])[..., 0].T
+        for _ in range(8):
+            N, dN = _p2_shape(X)
+            xm = np.einsum("dkn,kn->dn", xn, N)
+            J = np.einsum("dkn,ken->nde", xn, dN)
+            r = pts.T - xm
+            dX = np.linalg.solve(J, r.T[..., None])[..., 0].T
+            X = X + dX
+            if np.max(np.abs(dX)) < 1e-13:
+                break
+        N, _ = _p2_shape(X)
+        res = np.linalg.norm(pts.T - np.einsum("dkn,kn->dn", xn, N), axis=0)
+        lam = np.vstack([1.0 - X.sum(axis=0), X])
+        out = np.maximum(0.0, -lam.min(axis=0))
+        better = (out < best_out - 1e-14) | ((np.abs(out - best_out) <= 1e-14) & (res < best_res))
+        best_out = np.where(better, out, best_out)
+        best_res = np.where(better, res, best_res)
+        best_cell = np.where(better, cells, best_cell)
+        best_X = np.where(better[None, :], X, best_X)
+    return best_cell, best_X, best_out, best_res
+
+
 class PointLocator:
     """Locate points in a :class:`skfem.MeshTet2` and evaluate P2 fields there.
 
@@ -52,54 +89,35 @@ class PointLocator:
         Query points (m).
     candidates : int
         How many nearest cells (by centroid) to try per point.
+    retry : int
+        Points found in none of them are tried again among ``retry * candidates`` cells.
     """
 
-    def __init__(self, mesh: skfem.MeshTet2, points: np.ndarray, candidates: int = 24):
+    def __init__(self, mesh: skfem.MeshTet2, points: np.ndarray, candidates: int = 24,
+                 retry: int = 8):
         self.sbasis = skfem.Basis(mesh, skfem.ElementTetP2(), intorder=1)
         nodes = self.sbasis.doflocs[:, self.sbasis.element_dofs]  # (3, 10, E)
         centroids = mesh.p[:, mesh.t].mean(axis=1).T
         tree = cKDTree(centroids)
         pts = np.asarray(points, dtype=float).T  # (n, 3)
-        k = min(candidates, centroids.shape[0])
-        _, cand = tree.query(pts, k=k)
-        cand = cand.reshape(pts.shape[0], k)
-
-        best_cell = np.full(pts.shape[0], -1)
-        best_X = np.zeros((3, pts.shape[0]))
-        best_out = np.full(pts.shape[0], np.inf)
-        best_res = np.full(pts.shape[0], np.inf)
-        for j in range(k):
-            cells = cand[:, j]
-            xn = nodes[:, :, cells]  # (3, 10, n)
-            # straight-sided guess from the corner vertices
-            v0 = xn[:, 0, :]
-            A = np.stack([xn[:, 1, :] - v0, xn[:, 2, :] - v0, xn[:, 3, :] - v0], axis=1)  # (3,3,n)
-            X = np.linalg.solve(np.moveaxis(A, 2, 0), (pts.T - v0).T[..., None])[..., 0].T
-            for _ in range(8):
-                N, dN = _p2_shape(X)
-                xm = np.einsum("dkn,kn->dn", xn, N)
-                J = np.einsum("dkn,ken->nde", xn, dN)
-                r = pts.T - xm
-                dX = np.linalg.solve(J, r.T[..., None])[..., 0].T
-                X = X + dX
-                if np.max(np.abs(dX)) < 1e-13:
-                    break
-            N, _ = _p2_shape(X)
-            res = np.linalg.norm(pts.T - np.einsum("dkn,kn->dn", xn, N), axis=0)
-            lam = np.vstack([1.0 - X.sum(axis=0), X])
-            out = np.maximum(0.0, -lam.min(axis=0))
-            better = (out < best_out - 1e-14) | ((np.abs(out - best_out) <= 1e-14) & (res < best_res))
-            best_out = np.where(better, out, best_out)
-            best_res = np.where(better, res, best_res)
-            best_cell = np.where(better, cells, best_cell)
-            best_X = np.where(better[None, :], X, best_X)
-        self.cells = best_cell
-        self.X = best_X
+        cell, X, out, res = _locate(nodes, tree, pts, min(candidates, centroids.shape[0]))
+        # A point on a curved face of a thin wall can have its cell beyond the nearest few
+        # centroids (long flat cells of the coarser levels): try those points again among
+        # ``retry`` times as many.
+        again = np.flatnonzero(out > 1e-9)
+        k2 = min(retry * candidates, centroids.shape[0])
+        if again.size and k2 > candidates:
+            c2, X2, o2, r2 = _locate(nodes, tree, pts[again], k2)
+            better = o2 < out[again]
+            idx = again[better]
+            cell[idx], X[:, idx], out[idx], res[idx] = c2[better], X2[:, better], o2[better], r2[better]
+        self.cells = cell
+        self.X = X
         #: how far outside the reference tetrahedron each point's coordinates are (0 = inside)
-        self.outside = best_out
+        self.outside = out
         #: |x(X) - p| (m) for each point
-        self.residual = best_res
-        self._N, _ = _p2_shape(best_X)
+        self.residual = res
+        self._N, _ = _p2_shape(X)
 
     def evaluate(self, vbasis: skfem.Basis, u: np.ndarray) -> np.ndarray:
         """Evaluate the vector P2 field ``u`` (DOF vector of ``vbasis``) at the points, (n, 3)."""

@@ -114,6 +114,29 @@ def test_locator_reproduces_linear_fields_on_curved_boundaries(holed_mesh):
     assert err < 1e-12
 
 
+def test_locator_retries_points_missed_by_their_nearest_cells(holed_mesh):
+    """A point whose cell is not among its nearest few centroids (thin curved walls of the
+    coarser levels) is found on the retry among more cells: with one candidate and no retry
+    some render vertices are reported outside; with the retry every one is inside, and the
+    field there is exact (linear field, bound 1e-12)."""
+    m = holed_mesh.mesh
+    rm = render_mesh(SOLID, 900, SCENE.feature_points())
+    vb = vector_p2_basis(m)
+    x = vb.doflocs
+    comp = dof_components(vb)
+    G = np.array([[1.0, 2.0, -1.0], [0.5, -3.0, 2.0], [4.0, 1.0, 0.25]])
+    u = np.einsum("ij,jn->in", G, x)[comp, np.arange(vb.N)]
+    alone = PointLocator(m, rm.vertices.T, candidates=1, retry=1)
+    missed = int((alone.outside > 1e-9).sum())
+    loc = PointLocator(m, rm.vertices.T, candidates=1, retry=48)
+    print(f"one candidate: {missed} of {len(rm.vertices)} vertices outside; with the retry: "
+          f"{int((loc.outside > 1e-9).sum())} (bound 0)")
+    assert missed > 0, "the single nearest centroid misses some vertices"
+    assert loc.outside.max() < 1e-9
+    err = np.abs(loc.evaluate(vb, u) - rm.vertices @ G.T).max() / np.abs(rm.vertices @ G.T).max()
+    assert err < 1e-12
+
+
 def test_render_mesh_hits_the_vertex_count_and_features():
     """Vertex count within 3% of the target, every feature a vertex, outward orientation,
     closed 2-manifold (every edge shared by exactly two triangles)."""
