@@ -78,6 +78,9 @@ def paths_of(scene, root: Path) -> dict:
 
 
 def regenerate_command(scene, root: Path) -> str:
+    if root.parent.name == "sweeps":
+        # a sweep's scene (sweeps/NAME/meshes/scenes/): from the repository root
+        root = root.parent.parent
     rel = os.path.relpath(scene.path, root)
     return f"python -m fem_reference run {rel}"
 

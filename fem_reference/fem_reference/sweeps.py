@@ -17,10 +17,11 @@ unless swept, at the depths 0.5 and 1 mm unless swept):
 
 ``contact_grid``
     One square hole (side 20 mm, centre (50, 30) mm in x-z, as ``one_square_hole``); the contact
-    point on a 7 x 3 grid of the top face's quarter ``x <= Lx/2, y <= Ly/2`` (the scene is
+    point on a 7 x 2 grid of the top face's quarter ``x <= Lx/2, y <= Ly/2`` (the scene is
     symmetric about both mid-planes): x = 6 (1 mm from the footprint touching the edge), 15,
-    25, 35, 40 (above the hole's left wall), 45, 50 mm (above the hole's centre), y = 6, 17,
-    30 mm. One scene, one indent load per grid point. Shown as a map.
+    25, 35, 40 (above the hole's left wall), 45, 50 mm (above the hole's centre), y = 6 (near
+    the front face) and 30 mm (the mid-plane). One scene, one indent load (1 mm) per grid
+    point. Shown as a map.
 ``depth``
     The box without holes and a probe of radius 20 mm (so that the schema's ``d <= r`` allows
     30 % of the height), indented at the centre to 1 ... 18 mm = 30 % of H. The sweep
@@ -81,8 +82,13 @@ from pathlib import Path
 #: keep the committed files small.
 VOLUME_SIZES = (0.010, 0.007, 0.005)
 
-#: Indentation depths of every sweep point but the depth sweep's (m).
+#: Indentation depths of every sweep point but the depth sweep's and the contact grid's (m).
 DEPTHS = (0.0005, 0.001)
+
+#: The contact grid's one depth (m): its points off the mid-plane y = Ly/2 have no mirror
+#: symmetry, so their references solve the whole solid (about twice the DOFs, and 4-8 minutes
+#: per point here); one depth keeps the contact zone's finest elements at a1/10, not a0/10.
+GRID_DEPTHS = (0.001,)
 
 SIZE = (0.10, 0.06, 0.06)
 
@@ -223,17 +229,17 @@ EDGE = (0.04, 0.03)
 
 def contact_grid() -> Sweep:
     xs = (0.006, 0.015, 0.025, 0.035, 0.040, 0.045, 0.050)
-    ys = (0.006, 0.017, 0.030)
+    ys = (0.006, 0.030)
     loads, points = [], []
     for y in ys:
         for x in xs:
             name = f"indent_x{round(x * 1e3):03d}_y{round(y * 1e3):03d}"
-            loads.append((name, (x, y), DEPTHS))
-            points.append(Point("grid", name, len(DEPTHS) - 1, x=x, y=y))
-    scene = SceneSpec("grid", "One square hole (as one_square_hole); indent points on a 7 x 3 grid "
+            loads.append((name, (x, y), GRID_DEPTHS))
+            points.append(Point("grid", name, len(GRID_DEPTHS) - 1, x=x, y=y))
+    scene = SceneSpec("grid", "One square hole (as one_square_hole); indent points on a 7 x 2 grid "
                       "of the top face's quarter x <= 50 mm, y <= 30 mm", [SQUARE], 0.01, loads)
     return Sweep("contact_grid", "Contact point over the top face", "contact point", "mm", "map",
-                 "Indentation to 1 mm at each point of a grid over a quarter of the top face of "
+                 "Indentation to 1 mm at each point of a 7 x 2 grid over a quarter of the top face of "
                  "one_square_hole (symmetric about both mid-planes); the hole spans x = 40-60 mm "
                  "and z = 20-40 mm.", [scene], points)
 

@@ -118,7 +118,9 @@ impl Figure for SweepCurves {
         let (plots, legend) = titled.split_horizontally(w - (230.0 * s) as u32);
         let areas = plots.split_evenly((1, self.panels.len().max(1)));
         let xs = self.panels.iter().flat_map(|p| p.series.iter().flat_map(|c| c.points.iter().map(|q| q.0)));
-        let (x0, x1) = range(xs.filter_map(|x| tx(self.log_x, x)), self.log_x);
+        // The parameter axis is padded by a tenth of its span (of a decade when logarithmic),
+        // not widened to whole decades.
+        let (x0, x1) = range(xs.filter_map(|x| tx(self.log_x, x)), false);
         let r = (5.0 * s) as i32;
         for (panel, area) in self.panels.iter().zip(&areas) {
             let ys = panel
@@ -145,7 +147,7 @@ impl Figure for SweepCurves {
                 .y_label_formatter(&fy)
                 .light_line_style(RGBColor(235, 235, 235));
             if lx {
-                mesh.x_labels(((x1 - x0).round() as usize + 1).max(2));
+                mesh.x_labels((3.0 * (x1 - x0)).round().max(2.0) as usize);
             }
             if ly {
                 mesh.y_labels(((y1 - y0).round() as usize + 1).max(2));
@@ -155,7 +157,7 @@ impl Figure for SweepCurves {
             for (v, text) in &self.marks {
                 if let Some(v) = tx(lx, *v) {
                     chart.draw_series(DashedLineSeries::new(vec![(v, y0), (v, y1)], (6.0 * s) as u32, (4.0 * s) as u32, grey.stroke_width(s as u32)))?;
-                    chart.draw_series(std::iter::once(Text::new(format!(" {text}"), (v, y1), font(11.0, s))))?;
+                    chart.draw_series(std::iter::once(Text::new(format!(" {text}"), (v, y0 + 0.06 * (y1 - y0)), font(11.0, s))))?;
                 }
             }
             if let Some((v, _)) = &panel.hline {

@@ -93,7 +93,7 @@ fn contact_grid_sweep_draws_maps() {
     ];
     let o = skelbench(&args, &root);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
-    check_consistent(&out, 1.0, 21, 2);
+    check_consistent(&out, 1.0, 14, 2);
     for stem in ["contact_grid_map_rms", "contact_grid_map_force"] {
         assert!(out.join("charts").join(format!("{stem}.png")).is_file(), "{stem}");
     }

@@ -43,7 +43,8 @@ impl SceneFiles {
     /// The command that (re)generates this scene's render mesh and references:
     /// `python -m fem_reference run meshes/scenes/NAME.toml` for the default suite (the path is
     /// written from `meshes/` on when the scene file lies in a `meshes/scenes` folder, so that
-    /// it runs from the repository root), else with the scene path as given.
+    /// it runs from the repository root; from `sweeps/` on for a sweep's scene,
+    /// `sweeps/SWEEP/meshes/scenes/NAME.toml`), else with the scene path as given.
     pub fn regenerate_command(&self) -> String {
         regenerate_command(&self.scene)
     }
@@ -57,7 +58,13 @@ pub fn regenerate_command(scene: &Path) -> String {
         && parts[n - 3].as_os_str() == "meshes"
         && parts[n - 2].as_os_str() == "scenes"
     {
-        format!("meshes/scenes/{}", parts[n - 1].as_os_str().to_string_lossy())
+        let file = parts[n - 1].as_os_str().to_string_lossy();
+        if n >= 5 && parts[n - 5].as_os_str() == "sweeps" {
+            // A sweep's scene: sweeps/NAME/meshes/scenes/FILE, from the repository root.
+            format!("sweeps/{}/meshes/scenes/{file}", parts[n - 4].as_os_str().to_string_lossy())
+        } else {
+            format!("meshes/scenes/{file}")
+        }
     } else {
         scene.display().to_string()
     };
@@ -74,6 +81,13 @@ mod tests {
         assert_eq!(f.render_mesh(), PathBuf::from("/repo/meshes/box/render_mesh.json"));
         assert_eq!(f.reference("force_center"), PathBuf::from("/repo/meshes/box/reference/force_center.json"));
         assert_eq!(f.regenerate_command(), "python -m fem_reference run meshes/scenes/box.toml");
+    }
+
+    #[test]
+    fn sweep_scenes_keep_the_suite_layout_inside_their_sweep() {
+        let f = SceneFiles::new("/repo/sweeps/wall/meshes/scenes/wall_03mm.toml", "wall_03mm");
+        assert_eq!(f.render_mesh(), PathBuf::from("/repo/sweeps/wall/meshes/wall_03mm/render_mesh.json"));
+        assert_eq!(f.regenerate_command(), "python -m fem_reference run sweeps/wall/meshes/scenes/wall_03mm.toml");
     }
 
     #[test]
