@@ -393,16 +393,22 @@ fn point_label(m: &Manifest, p: &PointResult) -> String {
 /// The per-point table of one quantity: a row per point, a column per method.
 fn point_table(r: &SweepResult, quantity: &str, get: impl Fn(&MethodPoint) -> Option<f64>) -> Table {
     let first = format!("{} {}", r.manifest.axis_label(), if r.manifest.kind == Kind::Map { "(x, y) mm" } else { "" });
-    let mut header = vec![first.trim().to_owned(), "depth (mm)".to_owned(), "reference peak (mm)".to_owned(), "reference est. error".to_owned()];
+    // The depth column, unless the parameter is the depth itself.
+    let depth_column = r.manifest.parameter != "depth";
+    let mut header = vec![first.trim().to_owned()];
+    if depth_column {
+        header.push("depth (mm)".to_owned());
+    }
+    header.extend(["reference peak (mm)".to_owned(), "reference est. error".to_owned()]);
     header.extend(r.methods.iter().cloned());
     let mut t = Table { header, rows: Vec::new() };
     for p in &r.points {
-        let mut row = vec![
-            point_label(&r.manifest, p),
-            p.depth.map_or("-".into(), |d| format!("{:.3}", 1e3 * d)),
-            p.reference_peak.map_or("-".into(), |d| format!("{:.4}", 1e3 * d)),
-            pct(if quantity == "force" { p.reference_force_error } else { p.reference_error }),
-        ];
+        let mut row = vec![point_label(&r.manifest, p)];
+        if depth_column {
+            row.push(p.depth.map_or("-".into(), |d| format!("{:.3}", 1e3 * d)));
+        }
+        row.push(p.reference_peak.map_or("-".into(), |d| format!("{:.4}", 1e3 * d)));
+        row.push(pct(if quantity == "force" { p.reference_force_error } else { p.reference_error }));
         for m in &p.methods {
             let v = pct(get(m));
             row.push(if m.failed { format!("FAIL {v}") } else { v });
@@ -412,18 +418,37 @@ fn point_table(r: &SweepResult, quantity: &str, get: impl Fn(&MethodPoint) -> Op
     t
 }
 
+/// Points where `method` was evaluated and its vertex RMS error is no smaller than the zero
+/// field's (a method that predicts no motion at all), if `zero/field` ran.
+fn no_better_than_zero(r: &SweepResult, method: &str) -> Option<usize> {
+    r.methods.iter().any(|m| m == ZERO).then_some(())?;
+    Some(
+        r.points
+            .iter()
+            .filter(|p| {
+                let of = |l: &str| p.methods.iter().find(|m| m.method == l).and_then(|m| m.vertex_rms);
+                matches!((of(method), of(ZERO)), (Some(a), Some(z)) if a >= z * (1.0 - 1e-9))
+            })
+            .count(),
+    )
+}
+
+/// The floor every method is compared with.
+const ZERO: &str = "zero/field";
+
 fn failure_summary(r: &SweepResult) -> Table {
-    let mut t = Table::new(&["method", "points failed", "of", "causes"]);
+    let mut t = Table::new(&["method", "points failed", "of", "no better than zero/field", "causes"]);
     for label in &r.methods {
         let (n, c) = causes(r, label);
-        t.rows.push(vec![label.clone(), n.to_string(), r.points.len().to_string(), c.join("; ")]);
+        let zero = if label == ZERO { "-".to_owned() } else { no_better_than_zero(r, label).map_or("-".into(), |k| k.to_string()) };
+        t.rows.push(vec![label.clone(), n.to_string(), r.points.len().to_string(), zero, c.join("; ")]);
     }
     t
 }
 
 fn failure_note(fail_above: f64) -> String {
     format!(
-        "A method fails at a point when its build failed, or its update at that step returned an error, panicked, gave a non-finite force or displacement, inverted a surface triangle of the render mesh, or had a vertex RMS error above {:.0}% of the reference's peak displacement (--fail-above {}); or when the point has no reference. FAIL marks such a cell; its value, if any, is still shown.",
+        "A method fails at a point when its build failed, or its update at that step returned an error, panicked, gave a non-finite force or displacement, inverted a surface triangle of the render mesh, or had a vertex RMS error above {:.0}% of the reference's peak displacement (--fail-above {}); or when the point has no reference. FAIL marks such a cell; its value, if any, is still shown. 'No better than zero/field' counts the points where a method's vertex RMS error is at least that of predicting no motion at all (a method that misses the contact, such as a volume mesh coarser than the contact patch, lands exactly there).",
         100.0 * fail_above,
         fail_above
     )
