@@ -13,7 +13,8 @@ nightly=${1:-reports/nightly}
 cargo build --release --locked -p skelbench >&2 || exit 2
 bin=${CARGO_TARGET_DIR:-target}/release/skelbench
 
-# 1. References: `skelbench check` exits 1 for a missing or stale one; regenerate those.
+# 1. References: `skelbench check` exits 1 for a missing or stale one (reference, render mesh or
+#    volume mesh); regenerate those.
 for scene in meshes/scenes/*.toml; do
     "$bin" check "$scene" > /dev/null 2>&1
     rc=$?
@@ -21,6 +22,7 @@ for scene in meshes/scenes/*.toml; do
         echo "== stale or missing reference: $scene; regenerating" >&2
         if [ -x .venv/bin/python ]; then
             .venv/bin/python -m fem_reference run "$scene" >&2 || exit 1
+            .venv/bin/python -m fem_reference volume "$scene" >&2 || exit 1
         else
             "$bin" reference "$scene" >&2 || exit 1
         fi

@@ -1,8 +1,10 @@
-//! `skelbench check`: validate scene files and, where they exist, their render meshes and
-//! references.
+//! `skelbench check`: validate scene files and, where they exist, their render meshes,
+//! references and volume meshes (`meshes/NAME/volume/h*mm.json`, read by the baselines).
 
 use std::path::PathBuf;
 
+use skelbench_baselines::error::BaselineError;
+use skelbench_baselines::volume_mesh::VolumeMesh;
 use skelbench_scene::{Reference, ReferenceError, RenderMesh, RenderMeshError, Scene, SceneFiles};
 
 use crate::outcome::Outcome;
@@ -57,6 +59,36 @@ fn check_one(path: &PathBuf) -> Outcome {
                     _ => Outcome::BadInput,
                 });
             }
+        }
+    }
+    let volume = files.mesh_dir.join("volume");
+    if volume.is_dir() {
+        let mut labels: Vec<String> = std::fs::read_dir(&volume)
+            .map(|d| {
+                d.filter_map(|e| e.ok())
+                    .filter_map(|e| {
+                        let name = e.file_name().to_string_lossy().into_owned();
+                        name.strip_prefix('h').and_then(|n| n.strip_suffix("mm.json")).map(str::to_owned)
+                    })
+                    .collect()
+            })
+            .unwrap_or_default();
+        labels.sort();
+        let mut fresh = 0;
+        for label in &labels {
+            match VolumeMesh::read_for(&scene, &files, label) {
+                Ok(_) => fresh += 1,
+                Err(e) => {
+                    eprintln!("{e}");
+                    outcome = outcome.max(match e {
+                        BaselineError::MeshMissing { .. } | BaselineError::MeshStale { .. } => Outcome::NeedsRegeneration,
+                        _ => Outcome::BadInput,
+                    });
+                }
+            }
+        }
+        if !labels.is_empty() {
+            notes.push(format!("{fresh} of {} volume meshes fresh", labels.len()));
         }
     }
     if outcome == Outcome::Ok {

@@ -1,6 +1,6 @@
 //! `skelbench check` on the hostile-input corpus of `tests/fixtures/hostile/` (its
 //! `MANIFEST.toml` says, for every case, the exit status, the field and fragments of the one-line
-//! message): malformed scene files, render meshes and references each give exactly one line on
+//! message): malformed scene files, render meshes, references and volume meshes each give exactly one line on
 //! stderr naming what is wrong, the documented exit status, no panic, no output on stdout, no
 //! file written, and no hang. The Python reader runs the same scene cases
 //! (`fem_reference/tests/test_hostile.py`).
@@ -281,11 +281,16 @@ fn the_corpus_base_is_valid() {
 fn run_mesh_cases(section: &str, target: impl Fn(&Case) -> String) {
     let cases: Vec<Case> = manifest().into_iter().filter(|c| c.section == section).collect();
     assert!(cases.len() >= 20, "only {} {section} cases", cases.len());
-    let dir = corpus().join("meshes").join(if section == "render_mesh" { "render" } else { "reference" });
+    let dir = corpus().join("meshes").join(match section {
+        "render_mesh" => "render",
+        "volume_mesh" => "volume",
+        _ => "reference",
+    });
     let mut failures = Vec::new();
     for (i, case) in cases.iter().enumerate() {
         let root = base_root(&format!("{section}-{i}"));
         let relative = target(case);
+        std::fs::create_dir_all(root.join(&relative).parent().unwrap()).unwrap();
         std::fs::copy(dir.join(case.str("file").unwrap()), root.join(&relative)).unwrap();
         let before = listing(&root);
         let run = check(Path::new("meshes/scenes/cube.toml"), &root);
@@ -309,9 +314,25 @@ fn every_hostile_reference_is_refused_with_one_line() {
 }
 
 #[test]
+fn every_hostile_volume_mesh_is_refused_with_one_line() {
+    run_mesh_cases("volume_mesh", |_| "meshes/cube/volume/h10mm.json".to_owned());
+}
+
+#[test]
+fn the_corpus_base_volume_mesh_is_valid() {
+    let root = base_root("base-volume");
+    std::fs::create_dir_all(root.join("meshes/cube/volume")).unwrap();
+    std::fs::copy(corpus().join("meshes/base/volume_h10mm.json"), root.join("meshes/cube/volume/h10mm.json")).unwrap();
+    let run = check(Path::new("meshes/scenes/cube.toml"), &root);
+    assert_eq!(run.status, Some(0), "{}", run.stderr);
+    assert!(run.stdout.trim().ends_with("; 1 of 1 volume meshes fresh"), "{}", run.stdout);
+    let _ = std::fs::remove_dir_all(&root);
+}
+
+#[test]
 fn every_corpus_file_has_a_manifest_entry_and_every_entry_a_file() {
     let cases = manifest();
-    for (section, dir, ext) in [("scene", "scenes", "toml"), ("render_mesh", "meshes/render", "json"), ("reference", "meshes/reference", "json")] {
+    for (section, dir, ext) in [("scene", "scenes", "toml"), ("render_mesh", "meshes/render", "json"), ("reference", "meshes/reference", "json"), ("volume_mesh", "meshes/volume", "json")] {
         let mut files: Vec<String> = std::fs::read_dir(corpus().join(dir))
             .unwrap()
             .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
