@@ -83,7 +83,7 @@ class _Progress:
 
 
 def cmd_run(args) -> int:
-    from .pipeline import LEVELS, cache_path, combine, paths_of, read_render_mesh
+    from .pipeline import LEVELS, cache_path, cached_level_usable, combine, paths_of, read_render_mesh
 
     paths = args.scenes or None
     root_hint = Path(args.root).resolve() if args.root else Path.cwd()
@@ -135,8 +135,18 @@ def cmd_run(args) -> int:
                     continue
                 for h in levels:
                     plan.append((s, load, h))
-        todo = [(s, l, h) for (s, l, h) in plan
-                if args.force or not cache_path(s, l, h, roots[s.name]).exists()]
+        # A cached level counts when it was probed on the render mesh now on disk (one that is
+        # about to be regenerated, or was regenerated since, invalidates it).
+        def usable(s, l, h):
+            if args.force or s in need:
+                return False
+            try:
+                current = read_render_mesh(paths_of(s, roots[s.name])["render"])["_sha256"]
+            except (ValueError, KeyError, TypeError, RecursionError, OSError):
+                return False
+            return cached_level_usable(cache_path(s, l, h, roots[s.name]), current)
+
+        todo = [(s, l, h) for (s, l, h) in plan if not usable(s, l, h)]
         progress = _Progress(len(need) + len(todo))
         if args.scheduler:
             print(f"{len(need) + len(todo)} jobs on the Dask scheduler {args.scheduler}",
@@ -152,9 +162,8 @@ def cmd_run(args) -> int:
                 bad_scenes.add(s.name)
                 failures.append(f"{s.name}: render mesh: {e}")
                 progress.step(f"{s.name} render mesh", ok=False)
-        if args.force:
-            for (s, l, h) in todo:
-                cache_path(s, l, h, roots[s.name]).unlink(missing_ok=True)
+        for (s, l, h) in todo:
+            cache_path(s, l, h, roots[s.name]).unlink(missing_ok=True)
         # 2. solves, finest (slowest) first for load balance
         todo = [t for t in todo if t[0].name not in bad_scenes]
         todo.sort(key=lambda t: t[2])
@@ -181,7 +190,11 @@ def cmd_run(args) -> int:
                 continue
             files = [cache_path(s, load, h, roots[s.name]) for h in LEVELS]
             if all(p.exists() for p in files):
-                out = combine(s, load, files, roots[s.name])
+                try:
+                    out = combine(s, load, files, roots[s.name])
+                except Exception as e:  # noqa: BLE001 - reported, the other load cases go on
+                    failures.append(f"{s.name}/{load.name}: combining the levels: {type(e).__name__}: {e}")
+                    continue
                 doc = json.loads(out.read_text())
                 last = doc["steps"][-1]
                 est = doc["error_estimate"]["steps"][-1]

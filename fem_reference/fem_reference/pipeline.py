@@ -149,6 +149,25 @@ def cache_path(scene, load, h_scale: float, root: Path) -> Path:
             / f"{scene.sha256[:16]}.{load.name}{rule}.h{h_scale:.4f}.v{CACHE_VERSION}.npz")
 
 
+def cached_render_sha(path: Path) -> str | None:
+    """The SHA-256 of the render mesh a cached level was probed on (``None`` for a level cached
+    before it was recorded, or an unreadable file)."""
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            return json.loads(str(z["meta"])).get("render_sha256")
+    except (OSError, ValueError, KeyError):
+        return None
+
+
+def cached_level_usable(path: Path, render_sha: str) -> bool:
+    """Whether the cached level ``path`` exists and was probed on the render mesh ``render_sha``
+    (or does not say: levels cached before the hash was recorded are trusted)."""
+    if not path.exists():
+        return False
+    got = cached_render_sha(path)
+    return got is None or got == render_sha
+
+
 def solve_job(scene, load, h_scale: float, root: Path, vtu: bool = False) -> Path:
     """Solve one load case at one refinement level and cache the result; return its path.
 
@@ -156,7 +175,10 @@ def solve_job(scene, load, h_scale: float, root: Path, vtu: bool = False) -> Pat
     """
     out = cache_path(scene, load, h_scale, root)
     if out.exists():
-        return out
+        current = read_render_mesh(paths_of(scene, root)["render"])["_sha256"]
+        if cached_level_usable(out, current):
+            return out
+        out.unlink()  # probed on another render mesh
     t_start = time.perf_counter()
     solid = solid_of(scene)
     Lx, Ly, Lz = solid.size
@@ -277,7 +299,8 @@ def solve_job(scene, load, h_scale: float, root: Path, vtu: bool = False) -> Pat
         "half_model": bool(half), "mesh_seconds": t_mesh, "assembly_seconds": t_asm,
         "solve_seconds": t_solve, "total_seconds": time.perf_counter() - t_start,
         "solver": solver_log, "solver_method": solver.method,
-        "factorisations": factorisations, "locate_max_residual": float(loc.residual.max()), **extra,
+        "factorisations": factorisations, "locate_max_residual": float(loc.residual.max()),
+        "render_sha256": rm["_sha256"], **extra,
     }
     atomic_savez(out, forces=np.array(forces), displacements=np.array(disps),
                  contact_nodes=np.array(contact_nodes), meta=json.dumps(meta))
@@ -358,6 +381,12 @@ def combine(scene, load, level_files: list[Path], root: Path) -> Path:
     fine, fmeta = levels[-1], metas[-1]
     rpath = paths_of(scene, root)["render"]
     rm = read_render_mesh(rpath)
+    for p, lv, meta in zip(level_files, levels, metas):
+        got = meta.get("render_sha256")
+        if (got is not None and got != rm["_sha256"]) or lv["displacements"].shape[1] != len(rm["vertices"]):
+            raise RuntimeError(f"{p.name} was probed on another render mesh "
+                               f"({lv['displacements'].shape[1]} vertices, not {len(rm['vertices'])}); "
+                               f"delete it and rerun to recompute that level")
     ratio = LEVELS[0] / LEVELS[1]
 
     steps, est_steps = [], []

@@ -99,6 +99,45 @@ def test_rerun_resumes_from_the_cache(tiny_run):
     assert before[1:] == after[1:]
 
 
+def test_a_level_probed_on_another_render_mesh_is_recomputed(tiny_run, tmp_path):
+    """Every cached level records the render mesh it was probed on; after the render mesh
+    changes under the same scene file (a worker left from a killed run, another gmsh), a
+    rerun recomputes those levels instead of combining levels probed on different vertices,
+    and a level that does not say which mesh it used but has the wrong vertex count is refused
+    by name when the levels are combined."""
+    import shutil
+
+    from fem_reference.pipeline import cached_render_sha, combine, read_render_mesh
+
+    src, scene_path, _ = tiny_run
+    root = tmp_path / "root"
+    shutil.copytree(src, root)
+    scene_path = root / "meshes" / "scenes" / "tiny.toml"
+    scene = load_scene(scene_path)
+    load = scene.loads[0]
+    files = [cache_path(scene, load, h, root) for h in LEVELS]
+    render = root / "meshes" / "tiny" / "render_mesh.json"
+    sha = read_render_mesh(render)["_sha256"]
+    assert all(cached_render_sha(p) == sha for p in files)
+    # the same mesh, written again with other bytes: another hash
+    render.write_text(json.dumps(json.loads(render.read_text())))
+    new_sha = read_render_mesh(render)["_sha256"]
+    assert new_sha != sha
+    before = [p.stat().st_mtime_ns for p in files]
+    assert main(["run", str(scene_path), "--jobs", "1", "--no-vtu", "--load", load.name]) == 0
+    assert all(cached_render_sha(p) == new_sha for p in files)
+    assert all(p.stat().st_mtime_ns != t for p, t in zip(files, before)), "every level recomputed"
+    # a level with one vertex too few and no recorded mesh: combine names it
+    z = dict(np.load(files[0], allow_pickle=False))
+    meta = json.loads(str(z["meta"]))
+    meta.pop("render_sha256")
+    z["meta"] = json.dumps(meta)
+    z["displacements"] = z["displacements"][:, :-1]
+    np.savez(files[0], **z)
+    with pytest.raises(RuntimeError, match=files[0].name + " was probed on another render mesh"):
+        combine(scene, load, files, root)
+
+
 def test_status_reports_a_stale_result(tiny_run, tmp_path, capsys):
     root, scene_path, _ = tiny_run
     assert main(["status", str(scene_path)]) == 0
