@@ -75,7 +75,8 @@ Newton's method
     Each load step (load factor :math:`\lambda_L` or depth :math:`d`) starts from the secant
     extrapolation of the last two converged states (a change of prescribed displacements is lifted into the interior by one
     solve with the last tangent, not applied as a jump at the boundary); each iteration solves :math:`K_T\,\delta u = -R` on the free DOFs (MKL
-    PARDISO, ``pypardiso.spsolve``; SuperLU where it is missing) and takes the largest step
+    PARDISO with the symbolic analysis reused while the pattern stays, :class:`TangentSolver`;
+    SuperLU where it is missing) and takes the largest step
     :math:`\alpha \le 1` (backtracking from 1 by safeguarded quadratic interpolation, down to
     :data:`MIN_STEP`) that keeps every :math:`J > 0` and either
     satisfies Armijo's condition on the total potential energy
@@ -256,13 +257,28 @@ class SphereContact:
     radius: float
     stiffness: np.ndarray
     depth: float = 0.0
+    shaft: bool = False
 
     def centre(self) -> np.ndarray:
         return np.array([self.axis[0], self.axis[1], self.top + self.radius - self.depth])
 
+    def _offset(self, x: np.ndarray):
+        r"""The vector from the probe's axis element nearest to each point ``x`` (n, 3) (m), and
+        the mask of the points measured from the shaft. Without a shaft the probe is the
+        sphere and the vector is :math:`x - c`. With ``shaft`` it is the sphere's lower half
+        continued by a vertical cylinder of the same radius above its centre (a capsule, the
+        shape of a ball-ended probe): a point above the centre height :math:`c_z` is measured
+        from the axis, :math:`(x - c)` with its z component dropped, so that its gap is
+        :math:`\rho - r` and its normal horizontal. The distance to a capsule is
+        :math:`C^1`, so is the penalty energy."""
+        rvec = x - self.centre()
+        up = rvec[:, 2] > 0.0 if self.shaft else np.zeros(rvec.shape[0], dtype=bool)
+        rvec[up, 2] = 0.0
+        return rvec, up
+
     def gaps(self, u: np.ndarray):
-        """Gap g (n,) (m) and outward sphere normal n (n, 3) of every candidate at ``u``."""
-        rvec = self.X + u[self.dofs] - self.centre()
+        """Gap g (n,) (m) and outward probe normal n (n, 3) of every candidate at ``u``."""
+        rvec, _ = self._offset(self.X + u[self.dofs])
         dist = np.linalg.norm(rvec, axis=1)
         return dist - self.radius, rvec / np.where(dist > 0, dist, 1.0)[:, None]
 
@@ -282,7 +298,7 @@ class SphereContact:
         probe force F_z (N, +z), the largest penetration (m), the number of penetrating nodes
         and the penalty energy (J), at displacement ``u`` (full vector, m)."""
         x = self.X + u[self.dofs]
-        rvec = x - self.centre()
+        rvec, up = self._offset(x)
         dist = np.linalg.norm(rvec, axis=1)
         g = dist - self.radius
         on = g < 0.0
@@ -297,7 +313,11 @@ class SphereContact:
             nn = n[:, :, None] * n[:, None, :]
             k = np.where(on, self.stiffness, 0.0)
             ratio = np.where(on, g / np.where(dist > 0, dist, 1.0), 0.0)
-            H = k[:, None, None] * (nn + ratio[:, None, None] * (np.eye(3) - nn))
+            # Hessian of the distance: (M - n n^T) / dist, M = I from the sphere's centre, the
+            # horizontal projector I - e_z e_z^T from the shaft's axis
+            M = np.broadcast_to(np.eye(3), (x.shape[0], 3, 3)).copy()
+            M[up, 2, 2] = 0.0
+            H = k[:, None, None] * (nn + ratio[:, None, None] * (M - nn))
         return grad, H, Fz, pen, int(on.sum()), e_c
 
 
@@ -370,6 +390,7 @@ class Hyperelastic:
         self.free = np.flatnonzero(mask)
         self.f_ext = np.zeros(self.N) if f_ext is None else np.asarray(f_ext, dtype=float)
         self.contact = contact
+        self.solver = TangentSolver()
         self._chunks = []
         ne = mesh.t.shape[1]
         rows, cols = [], []
@@ -477,6 +498,58 @@ def _linear_solve(A: sp.csr_matrix, b: np.ndarray) -> np.ndarray:
     return pypardiso.spsolve(A, b)
 
 
+class TangentSolver:
+    r"""Solves :math:`K\,x = b` for a sequence of tangents that share one sparsity pattern
+    (MKL PARDISO, real non-symmetric matrix type 11 as :func:`pypardiso.spsolve`), doing the
+    fill-reducing ordering and symbolic factorisation (PARDISO phase 11) only when the
+    pattern changes, and only the numeric factorisation and solve (phase 23) otherwise.
+
+    Newton with the contact prediction of :func:`_newton_direction` factors up to
+    1 + :data:`CONTACT_PREDICTIONS` matrices per iteration, all on the tangent's fixed
+    pattern: on the box at ``--h-scale 3`` (18,906 DOFs, one MKL thread) the analysis took
+    0.29 s and the numeric factorisation 0.24-0.28 s of each 0.58 s ``pypardiso.spsolve``
+    call, and assembling the tangent 0.36 s, so reusing the analysis roughly halves the cost
+    of a Newton iteration. The ordering depends on the pattern alone, so the factors and
+    solutions are the ones ``pypardiso.spsolve`` gives. Without MKL, SuperLU on every call.
+    """
+
+    def __init__(self):
+        self.analyses = 0
+        self.factorisations = 0
+        self._key = None
+        try:
+            import pypardiso
+        except ImportError:
+            self._pardiso = None
+        else:
+            self._pardiso = pypardiso.PyPardisoSolver(mtype=11)
+
+    def solve(self, A: sp.csr_matrix, b: np.ndarray) -> np.ndarray:
+        if self._pardiso is None:
+            self.factorisations += 1
+            return _linear_solve(A, b)
+        A = A.tocsr()
+        A.sort_indices()
+        ps = self._pardiso
+        ps._check_A(A)  # CSR flag, sorted indices, no empty rows
+        key = (A.shape[0], A.indptr.tobytes(), A.indices.tobytes())
+        if key != self._key:
+            ps.set_phase(11)
+            ps._call_pardiso(A, np.zeros((A.shape[0], 1)))
+            self._key = key
+            self.analyses += 1
+        ps.set_phase(23)
+        x = ps._call_pardiso(A, np.asfortranarray(np.asarray(b, dtype=float).reshape(-1, 1)))
+        self.factorisations += 1
+        return x.ravel()
+
+    def release(self) -> None:
+        """Free PARDISO's memory (the next solve analyses again)."""
+        if self._pardiso is not None and self._key is not None:
+            self._pardiso.free_memory(everything=True)
+        self._key = None
+
+
 def newton_step(problem: Hyperelastic, u: np.ndarray, load_factor: float,
                 rtol: float = RTOL, max_iter: int = MAX_ITER):
     """Newton iterations from ``u`` (full vector, m) at ``load_factor`` (and the contact's
@@ -496,7 +569,7 @@ def newton_step(problem: Hyperelastic, u: np.ndarray, load_factor: float,
         except _Inverted as e:
             raise NewtonError(f"the start of the step is inverted ({e})") from e
         Kf = st0.K[free]
-        u[free] += _linear_solve(Kf[:, free].tocsr(), -(st0.R[free] + Kf[:, problem.fixed] @ jump))
+        u[free] += problem.solver.solve(Kf[:, free].tocsr(), -(st0.R[free] + Kf[:, problem.fixed] @ jump))
         u[problem.fixed] += jump
     fext = load_factor * np.linalg.norm(problem.f_ext[free])
     history = []
@@ -558,7 +631,7 @@ def _newton_direction(problem: Hyperelastic, u: np.ndarray, st: State) -> np.nda
     :data:`CONTACT_PREDICTIONS` solves)."""
     free = problem.free
     du = np.zeros(problem.N)
-    du[free] = _linear_solve(st.K[free][:, free].tocsr(), -st.R[free])
+    du[free] = problem.solver.solve(st.K[free][:, free].tocsr(), -st.R[free])
     c = problem.contact
     if c is None:
         return du
@@ -573,8 +646,25 @@ def _newton_direction(problem: Hyperelastic, u: np.ndarray, st: State) -> np.nda
         Kx = sp.csr_matrix((Hb.ravel(), (rows.ravel(), cols.ravel())), shape=st.K.shape)
         rhs = st.R + np.bincount(c.dofs.ravel(), grad.ravel(), minlength=problem.N)
         du = np.zeros(problem.N)
-        du[free] = _linear_solve((st.K + Kx)[free][:, free].tocsr(), -rhs[free])
+        du[free] = problem.solver.solve(_add_in_pattern(st.K, Kx)[free][:, free].tocsr(), -rhs[free])
     return du
+
+
+def _add_in_pattern(K: sp.csr_matrix, X: sp.csr_matrix) -> sp.csr_matrix:
+    """``K + X`` on ``K``'s sparsity pattern (``X``'s entries must lie in it; scipy's sum would
+    drop entries that cancel to zero and change the pattern the factorisation is analysed
+    for)."""
+    X = X.tocoo()
+    X.sum_duplicates()
+    out = K.copy()
+    n = K.shape[1]
+    keys = np.repeat(np.arange(K.shape[0], dtype=np.int64), np.diff(K.indptr)) * n + K.indices
+    want = X.row.astype(np.int64) * n + X.col
+    pos = np.searchsorted(keys, want)
+    if np.any(pos >= keys.size) or np.any(keys[np.minimum(pos, keys.size - 1)] != want):
+        raise ValueError("an entry outside the tangent's sparsity pattern")
+    np.add.at(out.data, pos, X.data)
+    return out
 
 
 def _predict(problem: Hyperelastic, u, lf, d, prev, new_lf, new_d) -> np.ndarray:
@@ -653,10 +743,12 @@ def solve_path(problem: Hyperelastic, loads, u0: np.ndarray | None = None,
 
 def sphere_contact(vb: skfem.Basis, axis, top: float, radius: float, stiffness: float,
                    tol: float, symmetry_y: float | None = None,
-                   reach: float = CANDIDATE_RADII) -> SphereContact:
+                   reach: float = CANDIDATE_RADII, shaft: bool = False) -> SphereContact:
     """The penalty contact of a sphere of radius ``radius`` (m) on the top face ``z = top`` (m)
     around ``axis`` (m): every P2 node of that face within ``reach`` radii of the axis, with
-    stiffness ``stiffness`` (N/m) halved on the plane ``y = symmetry_y`` if given."""
+    stiffness ``stiffness`` (N/m) halved on the plane ``y = symmetry_y`` if given; with
+    ``shaft`` the sphere carries a vertical cylinder of its radius above its centre
+    (:meth:`SphereContact._offset`)."""
     from .elasticity import component_dofs
 
     zd = component_dofs(vb, 2)
@@ -674,7 +766,7 @@ def sphere_contact(vb: skfem.Basis, axis, top: float, radius: float, stiffness: 
     if symmetry_y is not None:
         w[np.abs(pos[:, 1] - symmetry_y) <= tol] = 0.5
     return SphereContact(dofs=dofs, X=pos, axis=tuple(axis), top=top, radius=radius,
-                         stiffness=stiffness * w)
+                         stiffness=stiffness * w, shaft=shaft)
 
 
 if __name__ == "__main__":

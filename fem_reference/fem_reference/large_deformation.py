@@ -129,18 +129,20 @@ def linear_indent(s: Setup, depths) -> list[float]:
 
 
 def neo_indent(s: Setup, depths, penalty: float = PENALTY, log=None,
-               max_increment: float | None = None, on_step=None):
+               max_increment: float | None = None, on_step=None, shaft: bool = False):
     """The neo-Hookean step results at each depth (m) (``probe_force`` is the modelled
     domain's); stops at the first depth where Newton fails, returning the error message. The
     depth advances by at most ``max_increment`` (m; default the contact zone's element size
     h_c) per load step, and by at most the depth reached so far once past h_c / 8 (0, h_c/8,
-    h_c/4, h_c/2, h_c, 2 h_c, 3 h_c, ...)."""
+    h_c/4, h_c/2, h_c, 2 h_c, 3 h_c, ...). With ``shaft`` the probe is the sphere continued by a
+    vertical cylinder of its radius above its centre (a ball-ended probe), which matters only
+    past d = r, where the contact reaches the sphere's equator."""
     scene, load = s.scene, s.load
     r, Lz, Ly = scene.probe.radius, scene.solid.size[2], scene.solid.size[1]
     mat = NeoHookean(scene.material.young, scene.material.poisson)
     k = penalty * scene.material.young * s.h_contact
     contact = sphere_contact(s.vb, load.point, Lz, r, k, s.tol,
-                             symmetry_y=0.5 * Ly if s.half else None)
+                             symmetry_y=0.5 * Ly if s.half else None, shaft=shaft)
     prob = Hyperelastic(s.mesh, mat, s.fixed, contact=contact)
     steps, failure = [], None
     u, prev = None, 0.0
@@ -218,7 +220,7 @@ def crossing(x, err, threshold: float = THRESHOLD):
 
 def study(scene_path: str, load_name: str, max_fraction: float, steps: int, h_scale: float,
           out: Path, skelbench: str | None = None, log=print, penalty: float = PENALTY,
-          increment: float = 1.0) -> dict:
+          increment: float = 1.0, shaft: bool = False) -> dict:
     """Run the large-deformation study of ``load_name`` (see the module docstring)."""
     scene = load_scene(scene_path)
     load = scene.load(load_name)
@@ -232,6 +234,7 @@ def study(scene_path: str, load_name: str, max_fraction: float, steps: int, h_sc
            "young": scene.material.young, "poisson": scene.material.poisson,
            "probe_radius": scene.probe.radius, "height": Lz, "threshold": THRESHOLD,
            "penalty_factor": penalty, "max_increment_m": increment * s.h_contact,
+           "probe_shape": "capsule (sphere and shaft)" if shaft else "sphere",
            "command": " ".join(["python -m fem_reference.hyperelastic"] + sys.argv[1:])}
     rows = []
     if load.kind == "indent":
@@ -265,7 +268,7 @@ def study(scene_path: str, load_name: str, max_fraction: float, steps: int, h_sc
             _write(doc, indent_rows(nh), load, out, skelbench=None)
 
         nh, failure = neo_indent(s, depths, log=log, on_step=partial, penalty=penalty,
-                                 max_increment=increment * s.h_contact)
+                                 max_increment=increment * s.h_contact, shaft=shaft)
         t_nh = time.perf_counter() - t1
         rows = indent_rows(nh)
     else:
@@ -486,6 +489,9 @@ def main(argv=None) -> int:
     q.add_argument("--increment", type=float, default=1.0,
                    help="largest depth increment per load step, in contact-zone element sizes "
                         "(default 1)")
+    q.add_argument("--shaft", action="store_true",
+                   help="neo-Hookean probe: the sphere with a vertical cylinder of its radius above "
+                        "its centre (a ball-ended probe; differs from the sphere only past d = r)")
     q2 = sub.add_parser("methods", help="add skelbench's method forces to a finished study")
     q2.add_argument("study_json")
     q2.add_argument("--skelbench", required=True, help="the skelbench binary")
@@ -495,7 +501,7 @@ def main(argv=None) -> int:
         add_methods(Path(a.study_json), a.skelbench, Path(a.root))
         return 0
     doc = study(a.scene, a.load, a.max_depth_fraction, a.steps, a.h_scale, Path(a.out),
-                penalty=a.penalty, increment=a.increment)
+                penalty=a.penalty, increment=a.increment, shaft=a.shaft)
     if a.skelbench:
         stem = Path(a.out) / f"{doc['scene']}_{doc['load']}.json"
         add_methods(stem, a.skelbench, Path("."))

@@ -226,3 +226,150 @@ def test_newton_failure_is_an_error():
     _, h, _ = newton_step(prob, np.zeros(prob.N), 1.0)
     print(f"  with {len(h) - 1} iterations: {_history(h)}")
     assert h[-1] <= 1e-9
+
+
+#: TangentSolver against pypardiso.spsolve / SuperLU: the same factorisation up to round-off.
+SOLVER_TOL = 1e-10
+
+
+def test_tangent_solver_reuses_the_analysis_and_matches_spsolve():
+    """Tangents of one pattern at three displacements (and one with contact-prediction blocks
+    added by ``_add_in_pattern``): :class:`TangentSolver` must analyse the pattern once, factor
+    every matrix, and give the solution of a fresh direct solve to SOLVER_TOL (relative)."""
+    import scipy.sparse as sp
+    import scipy.sparse.linalg as sla
+
+    from fem_reference.hyperelastic import TangentSolver, _add_in_pattern
+
+    m = _cube()
+    vb = skfem.Basis(m, skfem.ElementVector(skfem.ElementTetP2()), intorder=2)
+    fixed = np.flatnonzero(vb.doflocs[2] < 1e-12)
+    prob = Hyperelastic(m, RUBBER, fixed)
+    free = prob.free
+    rng = np.random.default_rng(2)
+    solver = TangentSolver()
+    worst = 0.0
+    mats = []
+    for amp in (0.0, 3e-5, 6e-5):
+        u = amp * rng.standard_normal(prob.N)
+        u[fixed] = 0.0
+        mats.append(prob.residual(u, 0.0).K)
+    # a block on the first free node's 3x3 entries (they are in the pattern: same node)
+    node = free[:3]
+    X = sp.csr_matrix((np.full(9, 1e5), (np.repeat(node, 3), np.tile(node, 3))), shape=mats[0].shape)
+    summed = _add_in_pattern(mats[-1], X)
+    assert abs(summed - (mats[-1] + X)).max() == 0.0
+    assert summed.nnz == mats[-1].nnz  # the pattern is kept
+    mats.append(summed)
+    for K in mats:
+        A = K[free][:, free].tocsr()
+        b = rng.standard_normal(free.size)
+        x = solver.solve(A, b)
+        ref = sla.spsolve(A.tocsc(), b)
+        err = float(np.abs(x - ref).max() / np.abs(ref).max())
+        worst = max(worst, err)
+    print(f"\nTangentSolver: {solver.analyses} analysis, {solver.factorisations} factorisations, "
+          f"largest relative difference to SuperLU {worst:.1e} (bound {SOLVER_TOL:g})")
+    assert worst < SOLVER_TOL
+    if solver._pardiso is not None:
+        assert solver.analyses == 1 and solver.factorisations == len(mats)
+    # an entry outside the pattern is refused
+    far = sp.csr_matrix(([1.0], ([free[0]], [free[-1]])), shape=mats[0].shape)
+    if mats[0][free[0], free[-1]] == 0 and free[-1] not in mats[0][free[0]].indices:
+        with pytest.raises(ValueError, match="outside"):
+            _add_in_pattern(mats[0], far)
+    solver.release()
+
+
+#: ``force`` study on a coarse box (element sizes FORCE_H_SCALE x the finest level).
+FORCE_H_SCALE = 6.0
+#: Its loads: linear centre displacements of FORCE_FRACTION / 2 and FORCE_FRACTION of H.
+FORCE_FRACTION = 0.004
+
+
+def test_force_study_end_to_end(tmp_path):
+    r"""The ``force`` branch of ``large_deformation.study`` (dead-load traction disc) on the
+    box: the two loads at which the linear centre displacement is 0.2 % and 0.4 % of H. Checks
+    that it writes its CSV, JSON and figures; that Newton converged at both loads with its
+    residual history recorded (last residual <= RTOL, no step cut); that the linear
+    displacement matches the linear solve scaled; and that the linear reference's relative
+    displacement error is first order in the load (the neo-Hookean and Hooke's law agree to
+    O(strain)): it doubles with the load to within 20 % (ratio in [1.6, 2.4]) and, at 0.2 % of
+    H, is below the local strain scale w / r under the pad (w the displacement, r the disc
+    radius)."""
+    import json
+
+    from fem_reference.hyperelastic import RTOL
+
+    doc = ld.study(str(BOX), "force_center", FORCE_FRACTION, 2, FORCE_H_SCALE, tmp_path,
+                   log=lambda *a: None)
+    stem = tmp_path / "box_force_center"
+    for ext in (".csv", ".json", ".svg", ".png"):
+        assert (stem.parent / (stem.name + ext)).stat().st_size > 0, ext
+    assert doc["newton_failure"] is None
+    rows = json.loads((tmp_path / "box_force_center.json").read_text())["steps"]
+    assert len(rows) == 2
+    H = doc["height"]
+    r = doc["probe_radius"]
+    errs = []
+    for row, frac in zip(rows, (FORCE_FRACTION / 2, FORCE_FRACTION)):
+        hist = row["residual_history"]
+        print(f"\nforce {row['force_N']:.4g} N: w_lin = {1e3 * row['displacement_linear_m']:.4f} mm, "
+              f"w_nh = {1e3 * row['displacement_neo_hookean_m']:.4f} mm, linear error "
+              f"{row['linear_displacement_error']:.3%}; Newton {' | '.join(_history(h) for h in hist)}")
+        assert abs(row["displacement_linear_m"] - frac * H) <= 1e-9 * H
+        assert row["final_residual"] <= RTOL and hist[-1][-1] == row["final_residual"]
+        assert row["step_cuts"] == 0 and row["newton_iterations"] >= 1
+        errs.append(row["linear_displacement_error"])
+    ratio = errs[1] / errs[0]
+    w1 = rows[0]["displacement_neo_hookean_m"]
+    print(f"  error ratio at 2x the load {ratio:.2f} (bound [1.6, 2.4]); error at 0.2 % of H "
+          f"{errs[0]:.3%} against w / r = {w1 / r:.3%}")
+    assert 1.6 <= ratio <= 2.4
+    assert errs[0] < w1 / r
+
+
+#: Central differences of the contact penalty's energy and gradient, relative.
+CONTACT_FD_TOL = 1e-6
+
+
+@pytest.mark.parametrize("shaft", [False, True])
+def test_contact_gradient_and_hessian(shaft):
+    r"""The penalty contact's gradient and Hessian blocks against central differences of its
+    energy and gradient, at penetrating nodes below and (with the shaft) above the sphere's
+    centre, where the gap is measured from the axis (:math:`g = \rho - r`, horizontal normal),
+    and the probe force :math:`F_z = \sum k g n_z` with no z part from the shaft."""
+    from fem_reference.hyperelastic import SphereContact
+
+    r, top, d = 0.005, 0.06, 0.007  # d > r: the centre is 2 mm below the undeformed top face
+    rng = np.random.default_rng(3)
+    n = 40
+    # inside the sphere (0.3 to 0.95 r from its centre), below and above the centre height
+    dirs = rng.standard_normal((n, 3))
+    dirs /= np.linalg.norm(dirs, axis=1)[:, None]
+    X = np.array([0.05, 0.03, top + r - d]) + rng.uniform(0.3, 0.95, n)[:, None] * r * dirs
+    c = SphereContact(dofs=np.arange(3 * n).reshape(n, 3), X=X, axis=(0.05, 0.03), top=top,
+                      radius=r, stiffness=rng.uniform(0.5, 1.0, n) * 1e6, depth=d, shaft=shaft)
+    u = 1e-4 * rng.standard_normal(3 * n)
+    grad, H, Fz, pen, ncon, e = c.evaluate(u)
+    up = (X + u.reshape(n, 3))[:, 2] > c.centre()[2]
+    eps = 1e-9
+    g_fd = np.zeros(3 * n)
+    H_fd = np.zeros((n, 3, 3))
+    for i in range(3 * n):
+        du = np.zeros(3 * n)
+        du[i] = eps
+        ep, em = c.evaluate(u + du, hessian=False), c.evaluate(u - du, hessian=False)
+        g_fd[i] = (ep[5] - em[5]) / (2 * eps)
+        H_fd[i // 3, :, i % 3] = (ep[0][i // 3] - em[0][i // 3]) / (2 * eps)
+    eg = float(np.abs(g_fd - grad.ravel()).max() / np.abs(grad).max())
+    eH = float(np.abs(H_fd - H).max() / np.abs(H).max())
+    shaft_z = float(np.abs(grad[up, 2]).max()) if shaft and up.any() else 0.0
+    print(f"\nshaft={shaft}: {ncon} of {n} nodes penetrating ({int(up.sum())} above the centre), "
+          f"max penetration {pen:.2e} m; gradient error {eg:.1e}, Hessian error {eH:.1e} "
+          f"(bound {CONTACT_FD_TOL:g}); F_z = {Fz:.4g} N; largest z force on the shaft {shaft_z:.1e} N")
+    assert ncon == n and up.sum() >= 5  # every node penetrates; some are above the centre
+    assert eg < CONTACT_FD_TOL and eH < CONTACT_FD_TOL
+    assert abs(Fz - grad[:, 2].sum()) <= 1e-12 * abs(Fz)
+    if shaft:
+        assert shaft_z == 0.0  # frictionless shaft: horizontal normals
