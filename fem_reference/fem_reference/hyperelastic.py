@@ -64,7 +64,12 @@ Discretisation
     :math:`g_i < 0`) is the force the node exerts on the sphere, its Hessian
     :math:`k w_i (n_i n_i^T + (g_i/|x_i - c|)(I - n_i n_i^T))` (N/m) enters the tangent, so
     Newton stays (semi-smooth) quadratic once the contact set settles. The force on the probe
-    is :math:`F_z = \sum_i k w_i\,g_i\,n_{i,z}` (N, +z). Penalty rather than an active set:
+    is :math:`F_z = \sum_i k w_i\,g_i\,n_{i,z}` (N, +z). With a *shaft*
+    (:meth:`SphereContact._offset`) the probe is the sphere's lower half continued by a
+    vertical cylinder of radius :math:`r` above :math:`c_z`: a node above the centre height has
+    the gap :math:`g_i = \rho_i - r` from the axis and a horizontal normal (no :math:`F_z`), so
+    that past :math:`d = r` the material is pushed aside by a ball-ended probe instead of
+    closing over a free sphere's upper half. Penalty rather than an active set:
     the constraint is nonlinear in :math:`u` and the active set would have to be iterated
     inside Newton; with :math:`\kappa = 10^3` the penetration is below :math:`10^{-3}`
     of the depth (reported per step as ``penetration``), a force error of that order, far

@@ -25,7 +25,9 @@ writes ``SCENE_LOAD.csv`` (depth (m), depth / height, F_linear (N), F_neo-Hookea
 relative error, Newton iterations and final residual, penetration, min J), ``SCENE_LOAD.json``
 (the same plus every step's residual history, mesh figures and timings), and
 ``SCENE_LOAD.svg``/``.png`` (force against depth, and the error against depth, with the 10 %
-crossing marked). ``--skelbench BIN`` (or afterwards ``python -m fem_reference.hyperelastic
+crossing marked); ``--suffix S`` appends ``S`` to that stem. ``--shaft`` gives the neo-Hookean
+probe a vertical cylinder of its radius above the sphere's centre (a ball-ended probe, instead
+of a free sphere that the material could close over once d > r). ``--skelbench BIN`` (or afterwards ``python -m fem_reference.hyperelastic
 methods reports/large_deformation/SCENE_LOAD.json --skelbench BIN``) adds the forces of
 skelbench's methods (:data:`SKELBENCH_METHODS`) at the depths a scene file accepts, at most the
 probe radius, to the figure and to ``SCENE_LOAD_methods.csv``.
@@ -220,7 +222,7 @@ def crossing(x, err, threshold: float = THRESHOLD):
 
 def study(scene_path: str, load_name: str, max_fraction: float, steps: int, h_scale: float,
           out: Path, skelbench: str | None = None, log=print, penalty: float = PENALTY,
-          increment: float = 1.0, shaft: bool = False) -> dict:
+          increment: float = 1.0, shaft: bool = False, suffix: str = "") -> dict:
     """Run the large-deformation study of ``load_name`` (see the module docstring)."""
     scene = load_scene(scene_path)
     load = scene.load(load_name)
@@ -230,6 +232,7 @@ def study(scene_path: str, load_name: str, max_fraction: float, steps: int, h_sc
     log(f"{scene.name}/{load.name}: {s.nodes} nodes, {s.elements} elements, {s.vb.N} DOFs "
         f"({'half' if s.half else 'whole'} model), mesh {s.mesh_seconds:.1f} s")
     doc = {"scene": scene.name, "load": load.name, "kind": load.kind, "h_scale": h_scale,
+           "suffix": suffix,
            "nodes": s.nodes, "elements": s.elements, "dofs": int(s.vb.N), "half_model": s.half,
            "young": scene.material.young, "poisson": scene.material.poisson,
            "probe_radius": scene.probe.radius, "height": Lz, "threshold": THRESHOLD,
@@ -310,7 +313,7 @@ def _write(doc: dict, rows: list, load, out: Path, skelbench=None) -> None:
     xs = [r["depth_m"] if load.kind == "indent" else r["displacement_neo_hookean_m"] for r in good]
     doc["depth_at_10_percent_m"] = crossing([0.0] + xs, [0.0] + [r[errkey] for r in good])
     out.mkdir(parents=True, exist_ok=True)
-    stem = f"{doc['scene']}_{doc['load']}"
+    stem = f"{doc['scene']}_{doc['load']}{doc.get('suffix', '')}"
     _write_csv(out / f"{stem}.csv", rows)
     (out / f"{stem}.json").write_text(json.dumps(doc, indent=1))
     figure(doc, out / stem)
@@ -492,6 +495,8 @@ def main(argv=None) -> int:
     q.add_argument("--shaft", action="store_true",
                    help="neo-Hookean probe: the sphere with a vertical cylinder of its radius above "
                         "its centre (a ball-ended probe; differs from the sphere only past d = r)")
+    q.add_argument("--suffix", default="",
+                   help="appended to the output files' stem SCENE_LOAD (default none)")
     q2 = sub.add_parser("methods", help="add skelbench's method forces to a finished study")
     q2.add_argument("study_json")
     q2.add_argument("--skelbench", required=True, help="the skelbench binary")
@@ -501,9 +506,9 @@ def main(argv=None) -> int:
         add_methods(Path(a.study_json), a.skelbench, Path(a.root))
         return 0
     doc = study(a.scene, a.load, a.max_depth_fraction, a.steps, a.h_scale, Path(a.out),
-                penalty=a.penalty, increment=a.increment, shaft=a.shaft)
+                penalty=a.penalty, increment=a.increment, shaft=a.shaft, suffix=a.suffix)
     if a.skelbench:
-        stem = Path(a.out) / f"{doc['scene']}_{doc['load']}.json"
+        stem = Path(a.out) / f"{doc['scene']}_{doc['load']}{a.suffix}.json"
         add_methods(stem, a.skelbench, Path("."))
     return 0
 
