@@ -514,8 +514,9 @@ class TangentSolver:
     pattern: on the box at ``--h-scale 3`` (18,906 DOFs, one MKL thread) the analysis took
     0.29 s and the numeric factorisation 0.24-0.28 s of each 0.58 s ``pypardiso.spsolve``
     call, and assembling the tangent 0.36 s, so reusing the analysis roughly halves the cost
-    of a Newton iteration. The ordering depends on the pattern alone, so the factors and
-    solutions are the ones ``pypardiso.spsolve`` gives. Without MKL, SuperLU on every call.
+    of a Newton iteration. The ordering depends on the pattern alone, so the solutions are
+    those of ``pypardiso.spsolve`` up to round-off (``tests/test_hyperelastic.py`` compares
+    them with SuperLU's). Without MKL, SuperLU on every call.
     """
 
     def __init__(self):
