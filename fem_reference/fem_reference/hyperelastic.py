@@ -122,6 +122,9 @@ MIN_STEP = 1e-4
 CONTACT_PREDICTIONS = 6
 #: Dimensionless penalty factor kappa: the node-wise contact stiffness is kappa * E * h_c.
 PENALTY = 1e3
+#: Newton leaves the contact Hessian's curvature term out (see :meth:`SphereContact.evaluate`)
+#: while the relative residual is above this, and takes it in below (quadratic convergence).
+CURVATURE_SWITCH = 1e-3
 #: Contact candidates: top-face nodes within this many probe radii of the probe axis.
 CANDIDATE_RADII = 4.0
 
@@ -263,6 +266,7 @@ class SphereContact:
     stiffness: np.ndarray
     depth: float = 0.0
     shaft: bool = False
+    curvature: bool = True
 
     def centre(self) -> np.ndarray:
         return np.array([self.axis[0], self.axis[1], self.top + self.radius - self.depth])
@@ -322,7 +326,13 @@ class SphereContact:
             # horizontal projector I - e_z e_z^T from the shaft's axis
             M = np.broadcast_to(np.eye(3), (x.shape[0], 3, 3)).copy()
             M[up, 2, 2] = 0.0
-            H = k[:, None, None] * (nn + ratio[:, None, None] * (M - nn))
+            # the curvature term k g (M - n n^T) / dist is negative semi-definite (g < 0): a
+            # tangential *softening* of k |g| / r per node, which at the start of a load step
+            # (g of tens of um) can exceed the elements' own stiffness, ~E h, and make K_T
+            # indefinite; without ``curvature`` it is left out (a Gauss-Newton Hessian
+            # k n n^T; the residual, hence the solution, is unchanged)
+            H = k[:, None, None] * (nn + ratio[:, None, None] * (M - nn)) if self.curvature \
+                else k[:, None, None] * nn
         return grad, H, Fz, pen, int(on.sum()), e_c
 
 
@@ -579,6 +589,9 @@ def newton_step(problem: Hyperelastic, u: np.ndarray, load_factor: float,
         u[problem.fixed] += jump
     fext = load_factor * np.linalg.norm(problem.f_ext[free])
     history = []
+    contact = problem.contact
+    if contact is not None:
+        contact.curvature = False  # Gauss-Newton contact Hessian until the residual is small
     try:
         st = problem.residual(u, load_factor)
     except _Inverted as e:
@@ -593,6 +606,9 @@ def newton_step(problem: Hyperelastic, u: np.ndarray, load_factor: float,
                                 "contact_nodes": st.contact_nodes, "min_J": st.min_J}
         if it == max_iter:
             break
+        if contact is not None and contact.curvature != (rel <= CURVATURE_SWITCH):
+            contact.curvature = rel <= CURVATURE_SWITCH
+            st = problem.residual(u, load_factor)  # the tangent with / without the term
         du = _newton_direction(problem, u, st)
         if not np.all(np.isfinite(du)):
             raise NewtonError(f"non-finite Newton update (iteration {it + 1})")
