@@ -63,7 +63,16 @@ Discretisation
     stiffness in a half model), else 1. Its gradient :math:`k w_i g_i n_i` (N, for
     :math:`g_i < 0`) is the force the node exerts on the sphere, its Hessian
     :math:`k w_i (n_i n_i^T + (g_i/|x_i - c|)(I - n_i n_i^T))` (N/m) enters the tangent, so
-    Newton stays (semi-smooth) quadratic once the contact set settles. The force on the probe
+    Newton stays (semi-smooth) quadratic once the contact set settles. Its curvature term
+    :math:`k w_i (g_i/|x_i - c|)(I - n_i n_i^T)` is a tangential *softening* of
+    :math:`k w_i |g_i| / r` (N/m) per penetrating node: at a converged state (:math:`|g_i|`
+    below 1 um) it is small, but at the start of a load step, with penetrations of tens of um
+    (k of order 1e6 N/m), it exceeds the elements' stiffness of order :math:`E h` and makes
+    the tangent indefinite - the Newton step then threw rim nodes of the box by millimetres
+    and inverted elements, and the line search stalled. Newton therefore uses the
+    Gauss-Newton Hessian :math:`k w_i n_i n_i^T` while the relative residual is above
+    :data:`CURVATURE_SWITCH` and the exact one below it (the residual, hence the solution,
+    is the same). The force on the probe
     is :math:`F_z = \sum_i k w_i\,g_i\,n_{i,z}` (N, +z). With a *shaft*
     (:meth:`SphereContact._offset`) the probe is the sphere's lower half continued by a
     vertical cylinder of radius :math:`r` above :math:`c_z`: a node above the centre height has

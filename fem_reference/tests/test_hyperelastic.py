@@ -208,6 +208,10 @@ def test_small_indentation_matches_linear(box_indent):
           f"Newton residuals {' | '.join(_history(h) for h in st.residuals)}")
     assert err < SMALL_DEPTH_BOUND
     assert st.penetration / d < PENETRATION_BOUND
+    # the exact contact Hessian is taken in below CURVATURE_SWITCH: quadratic at the end
+    orders = _quadratic(st.residuals[-1])
+    print(f"  observed orders of the last step {', '.join(f'{o:.2f}' for o in orders)} (bound > 1.7)")
+    assert orders and min(orders) > 1.7
 
 
 def test_newton_failure_is_an_error():
@@ -373,3 +377,16 @@ def test_contact_gradient_and_hessian(shaft):
     assert abs(Fz - grad[:, 2].sum()) <= 1e-12 * abs(Fz)
     if shaft:
         assert shaft_z == 0.0  # frictionless shaft: horizontal normals
+    # the exact Hessian's curvature term k g (M - n n^T) / dist is negative semi-definite
+    # (g < 0); Newton's Gauss-Newton variant (curvature=False) drops it: k n n^T, PSD
+    eig_exact = float(np.linalg.eigvalsh(H).min() / c.stiffness.max())
+    c.curvature = False
+    _, H_gn, *_ = c.evaluate(u)
+    g_, n_ = c.gaps(u)
+    gn_err = float(np.abs(H_gn - c.stiffness[:, None, None] * n_[:, :, None] * n_[:, None, :]).max()
+                   / np.abs(H_gn).max())
+    eig_gn = float(np.linalg.eigvalsh(H_gn).min() / c.stiffness.max())
+    print(f"  smallest eigenvalue / k: exact {eig_exact:.2e}, Gauss-Newton {eig_gn:.1e} "
+          f"(bound >= -1e-12); Gauss-Newton against k n n^T {gn_err:.1e} (bound 1e-14)")
+    assert eig_exact < 0.0  # the term the Gauss-Newton Hessian leaves out softens
+    assert eig_gn >= -1e-12 and gn_err < 1e-14
