@@ -361,9 +361,13 @@ impl Figure for SweepMap {
                 };
                 chart.draw_series(std::iter::once(Rectangle::new([(mm(a), mm(p)), (mm(b), mm(q))], fill.filled())))?;
                 chart.draw_series(std::iter::once(Rectangle::new([(mm(a), mm(p)), (mm(b), mm(q))], WHITE.stroke_width(s as u32))))?;
+                chart.draw_series(std::iter::once(Circle::new((mm(c.x), mm(c.y)), (2.0 * s) as i32, WHITE.filled())))?;
+                // Text and crosses at the cell's centre (a point on the face's edge or mid-plane
+                // is at its cell's border).
+                let centre = (mm(0.5 * (a + b)), mm(0.5 * (p + q)));
                 let plot = chart.plotting_area();
                 if c.failed {
-                    draw_cross(plot, (mm(c.x), mm(c.y)), (6.0 * s) as i32, RGBColor(230, 0, 0), (2.5 * s) as u32)?;
+                    draw_cross(plot, centre, (6.0 * s) as i32, RGBColor(230, 0, 0), (2.5 * s) as u32)?;
                 } else if let Some(v) = c.value {
                     let t = if v >= 0.095 { format!("{:.0}", 100.0 * v) } else { format!("{:.1}", 100.0 * v) };
                     let dark = ((v.log10() - c0) / (c1 - c0)) < 0.55;
@@ -371,7 +375,7 @@ impl Figure for SweepMap {
                         plotters::style::text_anchor::HPos::Center,
                         plotters::style::text_anchor::VPos::Center,
                     ));
-                    chart.draw_series(std::iter::once(Text::new(t, (mm(c.x), mm(c.y)), style)))?;
+                    chart.draw_series(std::iter::once(Text::new(t, centre, style)))?;
                 }
             }
             for &(a, b) in &self.holes {
@@ -404,7 +408,7 @@ impl Figure for SweepMap {
             bar.draw(&Text::new(format!("{}%", sci(100.0 * v)), (x - (10.0 * s) as i32, bh + (4.0 * s) as i32), font(11.0, s)))?;
         }
         bar.draw(&Text::new(
-            format!("{} (cell text: %); red cross: failed; dashed red: hole below", self.quantity),
+            format!("{} (cell text: %; white dot: the contact point); red cross: failed; dashed red: hole below", self.quantity),
             ((bw as f64 * 0.02) as i32, bh + (20.0 * s) as i32),
             font(12.0, s),
         ))?;
