@@ -205,24 +205,26 @@ impl Figure for SweepCurves {
         let x = (8.0 * s) as i32;
         let tx0 = x + (30.0 * s) as i32;
         let text = |t: &str, y: i32| Text::new(t.to_string(), (tx0, y - (8.0 * s) as i32), font(12.0, s));
+        // The threshold-like lines (red, dashed) and the reference floors (grey, dotted), each
+        // text once.
         let mut seen: Vec<String> = Vec::new();
-        for panel in &self.panels {
-            if let Some((_, t)) = &panel.hline {
-                if !seen.contains(t) {
-                    legend.draw(&PathElement::new(vec![(x, y), (x + (22.0 * s) as i32, y)], RGBColor(200, 0, 0).stroke_width((1.5 * s) as u32)))?;
-                    legend.draw(&text(t, y))?;
-                    y += line_h;
-                    seen.push(t.clone());
-                }
+        let lines = self.panels.iter().flat_map(|p| {
+            p.hline.iter().map(|h| (&h.1, RGBColor(200, 0, 0), 8.0)).chain(p.floor.iter().map(|f| (&f.1, RGBColor(110, 110, 110), 2.0)))
+        });
+        for (t, colour, dash) in lines {
+            if seen.contains(t) {
+                continue;
             }
-            if let Some((_, t)) = &panel.floor {
-                if !seen.contains(t) {
-                    legend.draw(&PathElement::new(vec![(x, y), (x + (22.0 * s) as i32, y)], RGBColor(110, 110, 110).stroke_width((1.5 * s) as u32)))?;
-                    legend.draw(&text(t, y))?;
-                    y += line_h;
-                    seen.push(t.clone());
-                }
+            let (dash, gap) = ((dash * s) as i32, ((dash * 0.6 + 1.0) * s) as i32);
+            let mut a = x;
+            while a < x + (22.0 * s) as i32 {
+                let b = (a + dash).min(x + (22.0 * s) as i32);
+                legend.draw(&PathElement::new(vec![(a, y), (b, y)], colour.stroke_width((1.5 * s) as u32)))?;
+                a = b + gap;
             }
+            legend.draw(&text(t, y))?;
+            y += line_h;
+            seen.push(t.clone());
         }
         draw_cross(&legend, (x + (11.0 * s) as i32, y), (5.0 * s) as i32, BLACK, (2.0 * s) as u32)?;
         legend.draw(&text("failed at that point", y))?;
