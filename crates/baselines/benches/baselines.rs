@@ -1,7 +1,8 @@
 //! Benchmarks of the baselines on the paper's largest scene (two_square_holes, 4,224 render
 //! vertices): the Green's-function update for a `force` load and for an `indent` load, the
 //! capacitance solve alone with 8 to 64 active nodes, the mass-spring update, the peers of the
-//! contact (`peers`: the local/global split `green/p1-h5mm-hertz`, the half-space and, for the
+//! contact (`peers`: the local/global split `green/p1-h5mm-hertz`, the half-space, one tick of the
+//! time-stepped mass-spring `h7mm-ie` and, for the
 //! ratio, the frame-skeleton's default update, all under the same `indent` at a fixed point),
 //! and (printed, one build each) precompute time and memory of every configuration.
 //!
@@ -15,7 +16,8 @@ use std::time::Instant;
 use criterion::{BenchmarkId, Criterion};
 use nalgebra::{DMatrix, Point2, Vector3};
 use skelbench_baselines::capacitance::{self, ContactSolution};
-use skelbench_baselines::{GreenFactory, HalfSpace, MassSpringFactory, GREEN_CONFIGURATIONS, MASS_SPRING_CONFIGURATIONS};
+use skelbench_baselines::{GreenFactory, HalfSpace, MassSpringFactory, MassSpringModel, GREEN_CONFIGURATIONS, MASS_SPRING_CONFIGURATIONS};
+use skelbench_method::Method;
 use skelbench_method::{ProbeLoad, ProbeState};
 use skelbench_scene::{RenderMesh, Scene, SceneFiles};
 
@@ -51,16 +53,33 @@ fn precompute_table(scene: &Scene, mesh: &RenderMesh) {
     for c in MASS_SPRING_CONFIGURATIONS {
         let t = Instant::now();
         let m = MassSpringFactory.build_mass_spring(scene, mesh, c.name).expect("build");
-        let s = m.model.summary();
-        println!(
-            "  mass-spring/{}: {:.3} s, {} springs ({} zero), fit residual {:.3}, {:.1} MB",
-            c.name,
-            t.elapsed().as_secs_f64(),
-            s.springs,
-            s.zero_springs,
-            s.relative_residual,
-            m.model.memory_bytes() as f64 / 1e6
-        );
+        let seconds = t.elapsed().as_secs_f64();
+        match &m.model {
+            MassSpringModel::Static(model) => {
+                let s = model.summary();
+                println!(
+                    "  mass-spring/{}: {seconds:.3} s, {} springs ({} zero), fit residual {:.3}, {:.1} MB",
+                    c.name,
+                    s.springs,
+                    s.zero_springs,
+                    s.relative_residual,
+                    model.memory_bytes() as f64 / 1e6
+                );
+            }
+            MassSpringModel::TimeStepped(model) => {
+                let s = model.summary();
+                println!(
+                    "  mass-spring/{}: {seconds:.3} s, {} springs, omega_1 {:.0} rad/s, alpha {:.0} 1/s, {} factor entries, {} contact columns, {:.1} MB",
+                    c.name,
+                    s.network.springs,
+                    s.omega_1,
+                    s.alpha,
+                    s.factor_entries,
+                    s.contact_columns,
+                    model.memory_bytes() as f64 / 1e6
+                );
+            }
+        }
     }
 }
 
@@ -124,19 +143,35 @@ fn bench_mass_spring(c: &mut Criterion, scene: &Scene, mesh: &RenderMesh) {
     g.sample_size(10);
     for cfg in MASS_SPRING_CONFIGURATIONS {
         let mut m = MassSpringFactory.build_mass_spring(scene, mesh, cfg.name).expect("build");
+        let MassSpringModel::Static(model) = &mut m.model else { continue };
         let mut i = 0u32;
         g.bench_function(BenchmarkId::new(cfg.name, mesh.vertices.len()), |b| {
             b.iter(|| {
                 i = i.wrapping_add(1);
                 // Restart from rest so that each update does the work of a fresh load.
-                m.model.reset();
+                model.reset();
                 let f = Vector3::new(0.0, 0.0, -2.0 - 1e-3 * f64::from(i % 64));
-                let r = m.model.update(black_box(&ProbeState { point: CONTACT, load: ProbeLoad::Force(f) })).expect("update");
+                let r = model.update(black_box(&ProbeState { point: CONTACT, load: ProbeLoad::Force(f) })).expect("update");
                 black_box(r.2[0].z)
             })
         });
-        let r = m.model.report();
+        let r = model.report();
         println!("  {}: {} CG iterations, converged {}", cfg.name, r.iterations, r.converged);
+    }
+    g.finish();
+    // One implicit-Euler tick with the probe pressed 1 mm (a held contact: the steady cost).
+    let mut g = c.benchmark_group("mass_spring_tick");
+    for cfg in MASS_SPRING_CONFIGURATIONS {
+        let mut m = MassSpringFactory.build_mass_spring(scene, mesh, cfg.name).expect("build");
+        let MassSpringModel::TimeStepped(model) = &mut m.model else { continue };
+        let mut i = 0u32;
+        g.bench_function(BenchmarkId::new(cfg.name, mesh.vertices.len()), |b| {
+            b.iter(|| {
+                i = i.wrapping_add(1);
+                let d = ProbeLoad::Depth(1e-3 * (1.0 + 1e-3 * f64::from(i % 64)));
+                black_box(model.update(black_box(&ProbeState { point: CONTACT, load: d })).expect("update").0)
+            })
+        });
     }
     g.finish();
 }
@@ -161,6 +196,13 @@ fn bench_peers(c: &mut Criterion, scene: &Scene, mesh: &RenderMesh) {
         b.iter(|| {
             i = i.wrapping_add(1);
             black_box(half.update(&ProbeState { point: CONTACT, load: depth(i) }).expect("update").0)
+        })
+    });
+    let mut spring = MassSpringFactory.build_mass_spring(scene, mesh, "h7mm-ie").expect("build");
+    g.bench_function(BenchmarkId::new("mass-spring/h7mm-ie", nv), |b| {
+        b.iter(|| {
+            i = i.wrapping_add(1);
+            black_box(spring.update(&ProbeState { point: CONTACT, load: depth(i) }).expect("update").force)
         })
     });
     let mut frame = skelbench_frame::FrameSkeleton::from_render_mesh(scene, mesh, skelbench_frame::Options::corrected()).expect("build");

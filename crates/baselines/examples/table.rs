@@ -17,7 +17,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use nalgebra::Vector3;
-use skelbench_baselines::{GreenFactory, GreenMethod, MassSpringFactory, MassSpringMethod};
+use skelbench_baselines::{GreenFactory, GreenMethod, MassSpringFactory, MassSpringMethod, MassSpringModel};
 use skelbench_method::{Method, MethodError, MethodFactory, ProbeLoad, ProbeState};
 
 /// A built baseline, kept concrete for its diagnostics.
@@ -49,10 +49,13 @@ impl Built {
                 let s = m.model.stats();
                 format!("{} columns, {} active", s.columns_solved, s.active_nodes)
             }
-            Built::Spring(m) => {
-                let r = m.model.report();
-                format!("{} CG it., {}, {} active", r.iterations, if r.converged { "converged" } else { "budget spent" }, r.active_nodes)
-            }
+            Built::Spring(m) => match &m.model {
+                MassSpringModel::Static(model) => {
+                    let r = model.report();
+                    format!("{} CG it., {}, {} active", r.iterations, if r.converged { "converged" } else { "budget spent" }, r.active_nodes)
+                }
+                MassSpringModel::TimeStepped(model) => format!("one tick of {} s", model.options().step),
+            },
         }
     }
 }
@@ -160,6 +163,12 @@ fn main() {
                     }
                 };
                 let pre = t0.elapsed().as_secs_f64();
+                if built.method().time_step().is_some() {
+                    // One update is one time step, not the static answer: the suite holds the
+                    // probe until the network is at rest (`skelbench run --method mass-spring`).
+                    println!("| {name} | {}/{config} | | | time-stepped: measured by `skelbench run` | | | | | | | | |", f.name());
+                    continue;
+                }
                 let memory = built.method().memory_bytes();
                 for load in &scene.loads {
                     let reference = Reference::read_for(&scene, &files, &load.name, &mesh).expect("reference");

@@ -65,10 +65,18 @@ impl Cg {
             self.r[i] = if held[i] { 0.0 } else { b[i] - self.q[i] };
         }
         let mut rnorm = norm(&self.r);
-        if bnorm == 0.0 && rnorm == 0.0 {
+        if bnorm == 0.0 {
+            // No load on the free unknowns: the solution is exactly zero there. (Iterating from a
+            // warm start instead would shrink it by the tolerance each update until it
+            // underflowed and the curvature p^T A p came out zero.)
+            for i in 0..n {
+                if !held[i] {
+                    x[i] = 0.0;
+                }
+            }
             return Ok(CgReport { iterations: 0, relative_residual: 0.0, converged: true });
         }
-        let scale = if bnorm > 0.0 { bnorm } else { rnorm };
+        let scale = bnorm;
         let start = rnorm;
         for i in 0..n {
             self.z[i] = self.r[i] * self.inv_diag[i];

@@ -7,31 +7,54 @@ use skelbench_scene::{RenderMesh, Scene, SceneFiles};
 
 use crate::green::GreenFunctions;
 use crate::mass_spring::{MassSpring, MassSpringOptions};
+use crate::time_stepped::{TimeStepOptions, TimeSteppedSpring};
 use crate::volume_mesh::VolumeMesh;
 
 /// The configurations of [`GreenFactory`], default first: `p1-hXmm` is linear tetrahedra on the
 /// reference pipeline's `hXmm.json` volume mesh.
 pub const GREEN_CONFIGURATIONS: [&str; 7] = ["p1-h5mm", "p1-h10mm", "p1-h7mm", "p1-h3.5mm", "p1-h5mm-hertz", "p1-h7mm-hertz", "p1-h10mm-hertz"];
 
-/// A configuration of [`MassSpringFactory`]: a mesh and a budget of conjugate-gradient
-/// iterations per update.
+/// How a [`MassSpringFactory`] configuration brings the network to its answer.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum MassSpringSolver {
+    /// A static solve per update by conjugate gradients with an iteration budget
+    /// ([`crate::mass_spring`]).
+    Static(MassSpringOptions),
+    /// One implicit-Euler time step per update ([`crate::time_stepped`]).
+    TimeStepped(TimeStepOptions),
+}
+
+/// A configuration of [`MassSpringFactory`]: a mesh and a solver.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MassSpringConfiguration {
     /// Its name.
     pub name: &'static str,
     /// The volume mesh size label (mm).
     pub mesh_mm: &'static str,
-    /// The solver options.
-    pub options: MassSpringOptions,
+    /// The solver.
+    pub solver: MassSpringSolver,
 }
 
-/// The configurations of [`MassSpringFactory`], default first.
-pub const MASS_SPRING_CONFIGURATIONS: [MassSpringConfiguration; 5] = [
-    MassSpringConfiguration { name: "h7mm-cg200", mesh_mm: "7", options: MassSpringOptions::budget(200) },
-    MassSpringConfiguration { name: "h10mm-cg50", mesh_mm: "10", options: MassSpringOptions::budget(50) },
-    MassSpringConfiguration { name: "h10mm-cg400", mesh_mm: "10", options: MassSpringOptions::budget(400) },
-    MassSpringConfiguration { name: "h7mm-cg1000", mesh_mm: "7", options: MassSpringOptions::budget(1000) },
-    MassSpringConfiguration { name: "h5mm-cg1000", mesh_mm: "5", options: MassSpringOptions::budget(1000) },
+const fn cg(name: &'static str, mesh_mm: &'static str, iterations: usize) -> MassSpringConfiguration {
+    MassSpringConfiguration { name, mesh_mm, solver: MassSpringSolver::Static(MassSpringOptions::budget(iterations)) }
+}
+
+const fn ie(name: &'static str, mesh_mm: &'static str) -> MassSpringConfiguration {
+    MassSpringConfiguration { name, mesh_mm, solver: MassSpringSolver::TimeStepped(TimeStepOptions::HAPTIC) }
+}
+
+/// The configurations of [`MassSpringFactory`], default first: `hXmm-ie` steps the network in
+/// time, one implicit-Euler step per 1 kHz tick (the way interactive simulations run it);
+/// `hXmm-cgN` solves it to static equilibrium every update with at most `N` CG iterations.
+pub const MASS_SPRING_CONFIGURATIONS: [MassSpringConfiguration; 8] = [
+    ie("h7mm-ie", "7"),
+    ie("h10mm-ie", "10"),
+    ie("h5mm-ie", "5"),
+    cg("h7mm-cg200", "7", 200),
+    cg("h10mm-cg50", "10", 50),
+    cg("h10mm-cg400", "10", 400),
+    cg("h7mm-cg1000", "7", 1000),
+    cg("h5mm-cg1000", "5", 1000),
 ];
 
 fn files_of(scene: &Scene) -> SceneFiles {
@@ -108,27 +131,51 @@ impl MethodFactory for GreenFactory {
 }
 
 /// A mass-spring network with spring constants identified from linear FEM (Lloyd, Székely and
-/// Harders 2007), brought to static equilibrium each update by conjugate gradients.
+/// Harders 2007), time-stepped one implicit-Euler step per haptic tick (`hXmm-ie`) or brought to
+/// static equilibrium each update by conjugate gradients (`hXmm-cgN`).
 #[derive(Debug, Clone, Copy, Default)]
 pub struct MassSpringFactory;
 
-/// A built [`MassSpring`] with its configuration's name.
+/// The model of a built [`MassSpringMethod`].
+#[derive(Debug)]
+pub enum MassSpringModel {
+    /// Static solve per update.
+    Static(MassSpring),
+    /// One time step per update.
+    TimeStepped(TimeSteppedSpring),
+}
+
+/// A built mass-spring model with its configuration's name.
 #[derive(Debug)]
 pub struct MassSpringMethod {
     /// The model.
-    pub model: MassSpring,
+    pub model: MassSpringModel,
     name: String,
 }
 
 impl Method for MassSpringMethod {
     fn update(&mut self, probe: &ProbeState) -> Result<Response<'_>, MethodError> {
         let name = &self.name;
-        let (force, depth, displacements) = self.model.update(probe).map_err(|e| e.into_method_error(name))?;
+        let result = match &mut self.model {
+            MassSpringModel::Static(m) => m.update(probe),
+            MassSpringModel::TimeStepped(m) => m.update(probe),
+        };
+        let (force, depth, displacements) = result.map_err(|e| e.into_method_error(name))?;
         Ok(Response { force, depth, displacements })
     }
 
     fn memory_bytes(&self) -> usize {
-        self.model.memory_bytes()
+        match &self.model {
+            MassSpringModel::Static(m) => m.memory_bytes(),
+            MassSpringModel::TimeStepped(m) => m.memory_bytes(),
+        }
+    }
+
+    fn time_step(&self) -> Option<f64> {
+        match &self.model {
+            MassSpringModel::Static(_) => None,
+            MassSpringModel::TimeStepped(m) => Some(m.options().step),
+        }
     }
 }
 
@@ -140,7 +187,11 @@ impl MassSpringFactory {
         };
         let name = format!("mass-spring/{config}");
         let volume = VolumeMesh::read_for(scene, &files_of(scene), c.mesh_mm).map_err(|e| e.into_method_error(&name))?;
-        let model = MassSpring::new(scene, &volume, mesh, c.options).map_err(|e| e.into_method_error(&name))?;
+        let model = match c.solver {
+            MassSpringSolver::Static(o) => MassSpring::new(scene, &volume, mesh, o).map(MassSpringModel::Static),
+            MassSpringSolver::TimeStepped(o) => TimeSteppedSpring::new(scene, &volume, mesh, o).map(MassSpringModel::TimeStepped),
+        }
+        .map_err(|e| e.into_method_error(&name))?;
         Ok(MassSpringMethod { model, name })
     }
 }
@@ -154,17 +205,23 @@ impl MethodFactory for MassSpringFactory {
         MASS_SPRING_CONFIGURATIONS.iter().map(|c| c.name.to_string()).collect()
     }
 
-    /// `h7mm-cg200`, `h10mm-cg50` and `h10mm-cg400`: `h7mm-cg1000` converges where
-    /// `h7mm-cg200` does (same answers), and `h5mm-cg1000` takes about 50 ms per update along
-    /// the suite's trajectory (`--method mass-spring` runs both).
+    /// The three time-stepped configurations and `h10mm-cg400`, the static solve that
+    /// converges within its budget (the CG variants show what a static solve on the update
+    /// path costs; `--method mass-spring` runs them all).
     fn suite_configurations(&self) -> Vec<String> {
-        ["h7mm-cg200", "h10mm-cg50", "h10mm-cg400"].map(String::from).to_vec()
+        ["h7mm-ie", "h10mm-ie", "h5mm-ie", "h10mm-cg400"].map(String::from).to_vec()
     }
 
-    /// Every configuration is timed over the first 1,000 updates of the trajectory: a static
-    /// solve per update costs 0.3-50 ms.
-    fn timed_prefix(&self, _config: &str) -> Option<usize> {
-        Some(1000)
+    /// The static configurations and the 5 mm time-stepped one are timed over the first 1,000
+    /// updates of the trajectory (a static solve costs 0.3-50 ms, a 5 mm tick 4-8 ms); the
+    /// 7 and 10 mm time-stepped ones (ticks of 0.2-1.6 ms) over the whole trajectory.
+    fn timed_prefix(&self, config: &str) -> Option<usize> {
+        let c = MASS_SPRING_CONFIGURATIONS.iter().find(|c| c.name == config)?;
+        match c.solver {
+            MassSpringSolver::Static(_) => Some(1000),
+            MassSpringSolver::TimeStepped(_) if c.mesh_mm == "5" => Some(1000),
+            MassSpringSolver::TimeStepped(_) => None,
+        }
     }
 
     fn build(&self, scene: &Scene, mesh: &RenderMesh, config: &str) -> Result<Box<dyn Method>, MethodError> {

@@ -6,7 +6,9 @@
 //!   (`meshes/NAME/volume/hXmm.json`), factorised once with faer's sparse Cholesky.
 //! - [`MassSpringFactory`] (`mass-spring`): a spring network on the same meshes with constants
 //!   identified from linear FEM (Lloyd, Székely and Harders 2007), solved to static equilibrium
-//!   by conjugate gradients with an iteration budget.
+//!   by conjugate gradients with an iteration budget (`hXmm-cgN`), or time-stepped as an
+//!   interactive simulation runs it: one implicit-Euler step per 1 kHz tick with the matrix
+//!   factorised once and the probe as a constraint (`hXmm-ie`, [`time_stepped`]).
 //! - [`HalfSpaceFactory`] (`halfspace`): the probe on a linear-elastic half-space in closed form
 //!   (Hertz or Sneddon, Boussinesq, the uniform disc): no holes, no finite block.
 //!
@@ -26,11 +28,13 @@ pub mod mass_spring;
 pub mod sparse;
 pub mod spring;
 pub mod tet;
+pub mod time_stepped;
 pub mod volume_mesh;
 
 pub use error::BaselineError;
-pub use factory::{GreenFactory, GreenMethod, MassSpringFactory, MassSpringMethod, GREEN_CONFIGURATIONS, MASS_SPRING_CONFIGURATIONS};
+pub use factory::{GreenFactory, GreenMethod, MassSpringFactory, MassSpringMethod, MassSpringModel, MassSpringSolver, GREEN_CONFIGURATIONS, MASS_SPRING_CONFIGURATIONS};
 pub use green::GreenFunctions;
 pub use halfspace::{HalfSpace, HalfSpaceFactory, HALFSPACE_CONFIGURATIONS};
-pub use mass_spring::{MassSpring, MassSpringOptions};
+pub use mass_spring::{MassSpring, MassSpringOptions, SpringNetwork};
+pub use time_stepped::{TimeStepOptions, TimeSteppedSpring};
 pub use volume_mesh::VolumeMesh;

@@ -87,38 +87,29 @@ pub struct SpringSummary {
     pub seconds: f64,
 }
 
-/// The mass-spring model of one scene on one volume mesh.
-#[derive(Debug)]
-pub struct MassSpring {
-    k: SymmetricMatrix,
-    dofs: DofMap,
-    location: VertexLocation,
-    top: TopFace,
-    options: MassSpringOptions,
-    cg: Cg,
-    x: Vec<f64>,
-    b: Vec<f64>,
-    held: Vec<bool>,
-    kx: Vec<f64>,
-    radius: f64,
-    size: Vector3<f64>,
-    weights: Vec<(usize, f64)>,
-    near: Vec<(usize, f64)>,
-    active: Vec<bool>,
-    out: Vec<Vector3<f64>>,
-    report: MassSpringReport,
-    summary: SpringSummary,
+/// The spring network of one scene on one volume mesh, linearised at rest: the stiffness
+/// `K_s` (N/m) on the free dofs (the clamped faces' nodes removed) and the identification's
+/// summary. Shared by the static ([`MassSpring`]) and the time-stepped
+/// ([`crate::time_stepped::TimeSteppedSpring`]) configurations.
+#[derive(Debug, Clone)]
+pub struct SpringNetwork {
+    /// `K_s` on the free dofs (N/m).
+    pub stiffness: SymmetricMatrix,
+    /// The free dofs.
+    pub dofs: DofMap,
+    /// The identification's summary (`seconds` is the identification and assembly time).
+    pub summary: SpringSummary,
 }
 
-impl MassSpring {
-    /// Identifies the springs of `volume` for `scene`'s material, assembles the network and
-    /// locates the render vertices.
-    pub fn new(scene: &Scene, volume: &VolumeMesh, render: &RenderMesh, options: MassSpringOptions) -> Result<MassSpring, BaselineError> {
+impl SpringNetwork {
+    /// Identifies the springs of `volume` for `scene`'s material (one least-squares fit per
+    /// tetrahedron, [`crate::spring::fit`]) and assembles `K_s`, ordered by edge so that every
+    /// output bit is the same from run to run.
+    pub fn new(scene: &Scene, volume: &VolumeMesh) -> Result<SpringNetwork, BaselineError> {
         let t0 = Instant::now();
         let lame = Lame::from(scene.material);
         let clamped = clamped_nodes(scene, volume)?;
         let dofs = DofMap::new(volume.nodes.len(), &clamped);
-        // ordered by edge, so that the assembly (and every output bit) is the same from run to run
         let mut edge_k: std::collections::BTreeMap<(usize, usize), f64> = std::collections::BTreeMap::new();
         let (mut res, mut norm) = (0.0, 0.0);
         for (t, tet) in volume.tetrahedra.iter().enumerate() {
@@ -159,16 +150,51 @@ impl MassSpring {
             pairs.push([a, b]);
         }
         let _ = spring_stiffness; // the per-element form is used by tests and docs
-        let k = SymmetricMatrix::assemble(&dofs, pairs.iter().zip(&blocks).map(|(p, m)| (p.as_slice(), m.as_slice())));
-        let location = VertexLocation::new(volume, &render.vertices)?;
-        let top = TopFace::new(volume)?;
-        let n = dofs.count;
+        let stiffness = SymmetricMatrix::assemble(&dofs, pairs.iter().zip(&blocks).map(|(p, m)| (p.as_slice(), m.as_slice())));
         let summary = SpringSummary {
             springs: edge_k.len(),
             zero_springs,
             relative_residual: res / norm,
             seconds: t0.elapsed().as_secs_f64(),
         };
+        Ok(SpringNetwork { stiffness, dofs, summary })
+    }
+}
+
+/// The mass-spring model of one scene on one volume mesh.
+#[derive(Debug)]
+pub struct MassSpring {
+    k: SymmetricMatrix,
+    dofs: DofMap,
+    location: VertexLocation,
+    top: TopFace,
+    options: MassSpringOptions,
+    cg: Cg,
+    x: Vec<f64>,
+    b: Vec<f64>,
+    held: Vec<bool>,
+    kx: Vec<f64>,
+    radius: f64,
+    size: Vector3<f64>,
+    weights: Vec<(usize, f64)>,
+    near: Vec<(usize, f64)>,
+    active: Vec<bool>,
+    out: Vec<Vector3<f64>>,
+    report: MassSpringReport,
+    summary: SpringSummary,
+}
+
+impl MassSpring {
+    /// Identifies the springs of `volume` for `scene`'s material, assembles the network and
+    /// locates the render vertices.
+    pub fn new(scene: &Scene, volume: &VolumeMesh, render: &RenderMesh, options: MassSpringOptions) -> Result<MassSpring, BaselineError> {
+        let t0 = Instant::now();
+        let network = SpringNetwork::new(scene, volume)?;
+        let (k, dofs) = (network.stiffness, network.dofs);
+        let location = VertexLocation::new(volume, &render.vertices)?;
+        let top = TopFace::new(volume)?;
+        let n = dofs.count;
+        let summary = SpringSummary { seconds: t0.elapsed().as_secs_f64(), ..network.summary };
         Ok(MassSpring {
             cg: Cg::new(&k),
             k,

@@ -74,3 +74,21 @@ fn the_spring_rule_is_closer_to_linear_fem_at_nu_one_quarter() {
     assert!(results[0].0 < results[1].0, "{results:?}");
     assert!(results[0].1 < results[1].1, "{results:?}");
 }
+
+/// Once the probe lets go, the static solve has no load: it must return the rest state at once,
+/// update after update. (It used to iterate from the warm start, shrinking the old solution by
+/// the tolerance every update until it underflowed and CG reported a zero curvature: 83-87 % of
+/// the suite's trajectory updates failed so.)
+#[test]
+fn an_unloaded_update_is_the_rest_state_every_time() {
+    let (s, files, mesh) = scene("box");
+    let vol = volume(&s, &files, "10");
+    let mut m = MassSpring::new(&s, &vol, &mesh, MassSpringOptions::budget(400)).unwrap();
+    m.update(&press()).unwrap();
+    let free = ProbeState { point: Point2::new(0.05, 0.03), load: ProbeLoad::Force(Vector3::zeros()) };
+    for k in 0..200 {
+        let (_, _, u) = m.update(&free).unwrap_or_else(|e| panic!("unloaded update {k}: {e}"));
+        assert!(u.iter().all(|v| *v == Vector3::zeros()), "update {k}: not at rest");
+    }
+    println!("200 unloaded updates after a load: each the rest state, {} CG iterations the last", m.report().iterations);
+}

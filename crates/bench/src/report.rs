@@ -803,6 +803,7 @@ pub fn write(dir: &Path, result: &SuiteResult, info: &RunInfo, problems: &[Strin
                         num(st.force_error),
                         num(st.stiffness_error),
                         st.inverted_triangles.to_string(),
+                        st.settle_ticks.map_or(String::new(), |t| t.to_string()),
                         st.uninformative.join(";"),
                         st.failure.clone().unwrap_or_default(),
                         lr.vertices_file.clone().unwrap_or_default(),
@@ -877,7 +878,7 @@ pub fn write(dir: &Path, result: &SuiteResult, info: &RunInfo, problems: &[Strin
             "scene", "load", "kind", "step", "depth_m", "method", "role", "rel_l2", "dent_rel_l2", "far_rel_l2", "dent_vertices", "max_error",
             "max_error_at", "contact_error", "contact_vertex", "anchor_error", "rms_over_peak", "reference_peak_m", "force_x_n", "force_y_n",
             "force_z_n", "reference_force_x_n", "reference_force_y_n", "reference_force_z_n", "force_error", "stiffness_error",
-            "inverted_triangles", "uninformative", "failure", "vertices_file",
+            "inverted_triangles", "settle_ticks", "uninformative", "failure", "vertices_file",
         ],
         metric_rows,
     )?;

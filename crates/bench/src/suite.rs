@@ -177,6 +177,9 @@ pub struct StepResult {
     pub uninformative: Vec<String>,
     /// Inverted surface triangles of the deformed render mesh.
     pub inverted_triangles: usize,
+    /// For a time-stepped method, the ticks it took to come to rest with the probe held at
+    /// this step ([`settle`]), starting from the rest state of the step before.
+    pub settle_ticks: Option<usize>,
     /// Why the step failed, if it did.
     pub failure: Option<String>,
 }
@@ -428,13 +431,58 @@ pub fn probe_of(load: &Load, step: usize) -> ProbeState {
     }
 }
 
+/// A time-stepped method is at rest when one tick changes no render vertex by more than this
+/// fraction of the largest displacement, and the force by no more than this fraction of its
+/// magnitude (see [`settle`]).
+pub const SETTLE_TOLERANCE: f64 = 1e-6;
+
+/// Ticks a time-stepped method may take to come to rest at one load step (20 s of simulated
+/// time at 1 kHz) before the step is recorded as a failure.
+pub const SETTLE_MAX_TICKS: usize = 20_000;
+
 /// One update with panics caught; the displacements copied out.
-pub fn evaluate(method: &mut dyn Method, probe: &ProbeState) -> Result<(Vector3<f64>, Vec<Vector3<f64>>), String> {
+fn update_once(method: &mut dyn Method, probe: &ProbeState) -> Result<(Vector3<f64>, Vec<Vector3<f64>>), String> {
     match catch_unwind(AssertUnwindSafe(|| method.update(probe).map(|r| (r.force, r.displacements.to_vec())))) {
         Ok(Ok(v)) => Ok(v),
         Ok(Err(e)) => Err(e.to_string()),
         Err(p) => Err(panic_message(p)),
     }
+}
+
+/// The static answer of `method` at `probe`: for a static method one update; for a time-stepped
+/// one ([`Method::time_step`] is `Some`), updates with the probe held still until it is at rest,
+/// i.e. until one tick changes no render vertex by more than [`SETTLE_TOLERANCE`] times the
+/// largest displacement and the force by no more than that fraction of its magnitude, at most
+/// [`SETTLE_MAX_TICKS`] ticks. Returns the force (N), the displacements (m) and, for a
+/// time-stepped method, the ticks taken (the last tick included).
+pub fn settle(method: &mut dyn Method, probe: &ProbeState) -> Result<(Vector3<f64>, Vec<Vector3<f64>>, Option<usize>), String> {
+    let (mut force, mut u) = update_once(method, probe)?;
+    if method.time_step().is_none() {
+        return Ok((force, u, None));
+    }
+    let mut last_change = f64::INFINITY;
+    for tick in 2..=SETTLE_MAX_TICKS {
+        let (f, v) = update_once(method, probe)?;
+        if !metrics::all_finite(&v) || !f.iter().all(|x| x.is_finite()) {
+            return Err(format!("non-finite output after {tick} ticks with the probe held"));
+        }
+        let du = u.iter().zip(&v).map(|(a, b)| (a - b).norm()).fold(0.0, f64::max);
+        let peak = metrics::peak(&v);
+        let df = (f - force).norm();
+        (force, u) = (f, v);
+        last_change = if peak > 0.0 { du / peak } else if du == 0.0 { 0.0 } else { f64::INFINITY };
+        if last_change <= SETTLE_TOLERANCE && df <= SETTLE_TOLERANCE * force.norm() {
+            return Ok((force, u, Some(tick)));
+        }
+    }
+    Err(format!(
+        "not at rest after {SETTLE_MAX_TICKS} ticks with the probe held (last tick changed the field by {last_change:.2e} of its peak)"
+    ))
+}
+
+/// The static answer of `method` at `probe` ([`settle`]) without the tick count.
+pub fn evaluate(method: &mut dyn Method, probe: &ProbeState) -> Result<(Vector3<f64>, Vec<Vector3<f64>>), String> {
+    settle(method, probe).map(|(f, u, _)| (f, u))
 }
 
 fn mean(xs: impl Iterator<Item = f64>) -> Option<f64> {
@@ -670,14 +718,16 @@ fn run_scene(input: &SceneInput, entries: &[Entry], settings: &Settings, bar: &P
                     stiffness_error: None,
                     uninformative: Vec::new(),
                     inverted_triangles: 0,
+                    settle_ticks: None,
                     failure: None,
                 };
-                match evaluate(method.as_mut(), &probe) {
+                match settle(method.as_mut(), &probe) {
                     Err(cause) => {
                         mr.failures.push(failure("update", Some(&load.name), Some(s), cause.clone()));
                         sr.failure = Some(cause);
                     }
-                    Ok((force, u)) => {
+                    Ok((force, u, ticks)) => {
+                        sr.settle_ticks = ticks;
                         if !metrics::all_finite(&u) || !force.iter().all(|x| x.is_finite()) {
                             let cause = "non-finite output".to_string();
                             mr.failures.push(failure("accuracy", Some(&load.name), Some(s), cause.clone()));
@@ -1002,4 +1052,74 @@ fn write_vertices(
 /// Latency statistics for a summary line (re-exported for the report).
 pub fn latency_of(m: &MethodResult) -> Option<&Latency> {
     m.timing.as_ref().and_then(|t| t.latency.as_ref())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use skelbench_method::{MethodError, Response};
+
+    /// A first-order system relaxing to `target` by the factor `rate` per tick (or a static
+    /// method answering `target` at once when `step` is `None`); `oscillate` flips the sign of
+    /// the remaining error every tick so that it never comes to rest.
+    struct Relax {
+        u: Vec<Vector3<f64>>,
+        target: f64,
+        rate: f64,
+        step: Option<f64>,
+        calls: usize,
+    }
+
+    impl Method for Relax {
+        fn update(&mut self, _probe: &ProbeState) -> Result<Response<'_>, MethodError> {
+            self.calls += 1;
+            let (target, rate) = (self.target, self.rate);
+            for u in &mut self.u {
+                u.z = if self.step.is_some() { target + rate * (u.z - target) } else { target };
+            }
+            Ok(Response { force: Vector3::new(0.0, 0.0, -self.u[0].z), depth: 0.0, displacements: &self.u })
+        }
+        fn memory_bytes(&self) -> usize {
+            0
+        }
+        fn time_step(&self) -> Option<f64> {
+            self.step
+        }
+    }
+
+    fn probe() -> ProbeState {
+        ProbeState { point: nalgebra::Point2::new(0.0, 0.0), load: ProbeLoad::Depth(1e-3) }
+    }
+
+    #[test]
+    fn a_static_method_is_updated_once() {
+        let mut m = Relax { u: vec![Vector3::zeros(); 3], target: -1.0, rate: 0.5, step: None, calls: 0 };
+        let (_, u, ticks) = settle(&mut m, &probe()).unwrap();
+        assert_eq!((m.calls, ticks), (1, None));
+        assert_eq!(u[0].z, -1.0);
+    }
+
+    #[test]
+    fn a_time_stepped_method_is_held_until_a_tick_changes_it_by_the_tolerance() {
+        // Error after k ticks: r^k; the change of tick k is (1 - r) r^(k-1) of the target.
+        let rate: f64 = 0.5;
+        let mut m = Relax { u: vec![Vector3::zeros(); 3], target: -1.0, rate, step: Some(1e-3), calls: 0 };
+        let (_, u, ticks) = settle(&mut m, &probe()).unwrap();
+        let ticks = ticks.unwrap();
+        // The first k with (1 - r) r^(k-1) / |u_k| <= tol.
+        let expected = (1..).find(|&k: &i32| (1.0 - rate) * rate.powi(k - 1) / (1.0 - rate.powi(k)) <= SETTLE_TOLERANCE).unwrap();
+        println!("rate {rate}: at rest after {ticks} ticks (expected {expected}), remaining error {:.1e}", (u[0].z + 1.0).abs());
+        assert_eq!(ticks as i32, expected);
+        assert_eq!(m.calls, ticks);
+        assert!((u[0].z + 1.0).abs() <= 2.0 * SETTLE_TOLERANCE);
+    }
+
+    #[test]
+    fn a_method_that_never_comes_to_rest_is_a_failure() {
+        let mut m = Relax { u: vec![Vector3::new(0.0, 0.0, 1.0); 3], target: 0.5, rate: -1.0, step: Some(1e-3), calls: 0 };
+        let err = settle(&mut m, &probe()).unwrap_err();
+        println!("{err}");
+        assert!(err.contains("not at rest after 20000 ticks"), "{err}");
+        assert_eq!(m.calls, SETTLE_MAX_TICKS);
+    }
 }

@@ -70,6 +70,15 @@ pub trait Method: Send {
 
     /// Bytes held by the built method (its precomputed data), for the cost table.
     fn memory_bytes(&self) -> usize;
+
+    /// The simulated time (s) one update advances, for a method that steps a dynamic model in
+    /// time (one update is one tick of the haptic loop); `None`, the default, for a method
+    /// whose every update is a static solution. The suite times a time-stepped method tick by
+    /// tick, and measures its static accuracy after holding the probe still until the response
+    /// stops changing, reporting the ticks that took (`skelbench-bench`'s `settle`).
+    fn time_step(&self) -> Option<f64> {
+        None
+    }
 }
 
 /// Builds a [`Method`] for a scene; one per method family (for example `frame`, `green`,
