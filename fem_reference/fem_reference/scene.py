@@ -18,6 +18,7 @@ from __future__ import annotations
 import hashlib
 import math
 import re
+import sys
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
@@ -75,7 +76,9 @@ class SceneError(Exception):
     def __init__(self, file: str | Path, field: str, message: str):
         self.file = str(file)
         self.field = field
-        self.message = " ".join(message.split())
+        # line breaks and other non-space whitespace (from parsers' messages) become one space;
+        # runs of plain spaces are kept, as in a quoted value (Rust shows them as they are)
+        self.message = re.sub(r"\s*[^\S ]\s*", " ", message).strip()
         super().__init__(f"{self.file}: {self.message}")
 
 
@@ -107,11 +110,35 @@ def shorten(text: str, limit: int) -> str:
 
 
 def format_str(s: str) -> str:
-    """A string value as messages show it: in double quotes, cut to ``MAX_SHOWN_CHARS``."""
-    s = " ".join(s.split())
+    """A string value as messages show it: in double quotes, every character a reader could not
+    see written as an escape (:func:`escape_str`), cut to ``MAX_SHOWN_CHARS`` characters of the
+    value. A trailing space stays inside the quotes (``"force_center "``), a line break shows as
+    ``\\n``. Rust: ``error::format_str``, which gives the same text."""
     if len(s) <= MAX_SHOWN_CHARS:
-        return f'"{s}"'
-    return f'"{s[:MAX_SHOWN_CHARS]}..." ({len(s)} characters)'
+        return f'"{escape_str(s)}"'
+    return f'"{escape_str(s[:MAX_SHOWN_CHARS])}..." ({len(s)} characters)'
+
+
+#: Code points :func:`escape_str` writes as ``\\u{hex}``: controls, the no-break and typographic
+#: spaces, zero-width and direction marks, line and paragraph separators, the byte order mark
+#: (Rust: ``error::is_hidden``).
+_HIDDEN = ((0x00, 0x1F), (0x7F, 0xA0), (0xAD, 0xAD), (0x1680, 0x1680), (0x180E, 0x180E),
+           (0x2000, 0x200F), (0x2028, 0x202F), (0x205F, 0x206F), (0x3000, 0x3000), (0xFEFF, 0xFEFF))
+_ESCAPES = {'"': '\\"', "\\": "\\\\", "\n": "\\n", "\r": "\\r", "\t": "\\t"}
+
+
+def escape_str(s: str) -> str:
+    """``s`` with ``"`` and ``\\`` escaped, ``\\n``, ``\\r``, ``\\t`` written as such and every
+    other invisible or space-like character (``_HIDDEN``) as ``\\u{hex}``, so that two values
+    that differ look different; the plain space is kept (inside quotes it is visible)."""
+    out = []
+    for c in s:
+        e = _ESCAPES.get(c)
+        if e is None:
+            o = ord(c)
+            e = f"\\u{{{o:x}}}" if any(lo <= o <= hi for lo, hi in _HIDDEN) else c
+        out.append(e)
+    return "".join(out)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -529,6 +556,31 @@ def _check_value(v: _Validator, field: str, value: Any, kind: Any) -> None:
         raise AssertionError(kind)
 
 
+def _shown_wall(gap: float, min_wall: float) -> tuple[str, str]:
+    """A computed wall thickness ``gap`` (m) below ``min_wall`` as the thin-wall message shows it,
+    and a note: rounded to 9 digits with no note, unless that rounding prints ``min_wall`` itself
+    (a wall meant to be exactly ``min_wall`` that the binary floating-point arithmetic of the
+    coordinates made a hair thinner, ``0.03 - 0.02``); then with all its digits and by how much
+    it falls short, so that a message never reads "0.01 is less than 0.01". Rust:
+    ``validate::shown_wall``."""
+    rounded = format_derived(gap)
+    if rounded != format_float(min_wall) and rounded != format_derived(min_wall):
+        return rounded, ""
+    return format_float(gap), (f" (short by {format_derived(min_wall - gap)} m, from rounding in the "
+                               f"floating-point arithmetic of the coordinates)")
+
+
+def _touch_tolerance(a: Hole, b: Hole) -> float:
+    """The largest ``|gap|`` (m) between two holes that counts as zero, i.e. as tangent holes: 16
+    rounding units of the magnitudes the gap is computed from (both centres' coordinates and
+    half widths), far below any wall a mesh could resolve. A computed gap of ``3.5e-18`` m
+    between circles meant to touch is a touch (an overlap), not a thin wall. Rust:
+    ``validate::touch_tolerance``."""
+    scale = (abs(a.center[0]) + abs(a.center[1]) + abs(b.center[0]) + abs(b.center[1])
+             + a.half_width + b.half_width)
+    return 16.0 * sys.float_info.epsilon * scale
+
+
 class _Validator:
     """Builds the errors of one file and resolves its values, in the same order as Rust's
     ``validate.rs``."""
@@ -723,22 +775,31 @@ class _Validator:
                 self.invalid(field, hole.describe(), f"cuts the surface: its {extent} crosses the box face {face}")
         for face, gap in hole.face_gaps(size):
             if gap < min_wall:
+                shown, short = _shown_wall(gap, min_wall)
                 self.invalid(
                     field,
                     hole.describe(),
-                    f"thin wall: {format_derived(gap)} m to the box face {face} is less than "
-                    f"solid.min_wall = {format_float(min_wall)}",
+                    f"thin wall: {shown} m to the box face {face} is less than "
+                    f"solid.min_wall = {format_float(min_wall)}{short}",
                 )
         for k, other in enumerate(earlier):
             gap = hole.gap_to(other)
-            if gap <= 0.0:
-                self.invalid(field, hole.describe(), f"overlaps solid.holes[{k}] (gap {format_derived(gap)} m)")
-            if gap < min_wall:
+            if abs(gap) <= _touch_tolerance(hole, other):
                 self.invalid(
                     field,
                     hole.describe(),
-                    f"thin wall: the gap {format_derived(gap)} m to solid.holes[{k}] is less than "
-                    f"solid.min_wall = {format_float(min_wall)}",
+                    f"touches solid.holes[{k}] (tangent: the gap {format_derived(gap)} m is zero to "
+                    f"within rounding); touching holes overlap",
+                )
+            if gap <= 0.0:
+                self.invalid(field, hole.describe(), f"overlaps solid.holes[{k}] (gap {format_derived(gap)} m)")
+            if gap < min_wall:
+                shown, short = _shown_wall(gap, min_wall)
+                self.invalid(
+                    field,
+                    hole.describe(),
+                    f"thin wall: the gap {shown} m to solid.holes[{k}] is less than "
+                    f"solid.min_wall = {format_float(min_wall)}{short}",
                 )
 
     def load(self, i: int, l: dict, earlier: list[Load], size, radius: float) -> Load:

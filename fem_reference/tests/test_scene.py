@@ -29,6 +29,15 @@ def expected_field(path: Path) -> str:
     return first[len("# expect: ") :].strip()
 
 
+def expected_message(path: Path) -> str | None:
+    """The fixture's optional second line ``# message: TEXT``: a part of the message it must get
+    (the same in both readers: ``crates/scene/tests/bad_scenes.rs`` checks it too)."""
+    lines = path.read_text().splitlines()
+    if len(lines) > 1 and lines[1].startswith("# message: "):
+        return lines[1][len("# message: ") :]
+    return None
+
+
 def test_there_are_enough_fixtures():
     assert len(BAD) >= 35
     assert GOOD and len(SUITE) == 5
@@ -45,6 +54,58 @@ def test_bad_scene_is_refused_naming_its_field(path: Path):
     assert e.field == field, message
     assert field in message
     assert message.startswith(str(path) + ": ")
+    wanted = expected_message(path)
+    if wanted is not None:
+        assert wanted in message, message
+
+
+@pytest.mark.parametrize("stem, wanted", [
+    # an exact min_wall: the computed 0.009999999999999998 m was shown as "0.01 ... less than 0.01"
+    ("hole_wall_exactly_min_wall", "thin wall: 0.009999999999999998 m to the box face x0 is less than "
+     "solid.min_wall = 0.01 (short by 1.73472348e-18 m, from rounding"),
+    # tangent circles were called a thin wall of 3.5e-18 m
+    ("holes_tangent_round_round", "touches solid.holes[0] (tangent: the gap 3.46944695e-18 m is zero "
+     "to within rounding); touching holes overlap"),
+    # a trailing space in a load name was invisible ("force_center")
+    ("load_name_trailing_space", 'loads[0].name = "force_center ": must match [a-z0-9_]+'),
+])
+def test_messages_of_issue_16(stem, wanted):
+    path = REPO / "tests/fixtures/bad_scenes" / f"{stem}.toml"
+    assert expected_message(path) is not None and wanted in expected_message(path)
+    with pytest.raises(SceneError) as info:
+        load_scene(path)
+    assert wanted in str(info.value), str(info.value)
+    assert "less than solid.min_wall = 0.01" not in str(info.value).replace(
+        "0.009999999999999998 m to the box face x0 is less than solid.min_wall = 0.01", "")
+
+
+def test_string_values_are_shown_with_visible_escapes():
+    from fem_reference.scene import format_str
+
+    assert format_str("force_center ") == '"force_center "'
+    assert format_str("two\nlines\t") == '"two\\nlines\\t"'
+    assert format_str('a"b\\c') == '"a\\"b\\\\c"'
+    assert format_str("nbsp\u00a0zw\u200bbom\ufeff\x01") == '"nbsp\\u{a0}zw\\u{200b}bom\\u{feff}\\u{1}"'
+    assert format_str("bo\u00eete") == '"bo\u00eete"'
+    assert format_str("a" * 61) == '"' + "a" * 60 + '..." (61 characters)'
+    # runs of spaces inside a value survive into the one-line message
+    with pytest.raises(SceneError) as info:
+        parse_scene((REPO / "tests/fixtures/good_scenes/minimal.toml").read_bytes().replace(
+            b'[[loads]]\nname = "', b'[[loads]]\nname = "a  b'), "m.toml")
+    assert '"a  b' in str(info.value), str(info.value)
+
+
+def test_schema_states_the_float_bounds():
+    """The 1e-12..1e12 bounds both readers enforce are written in SCHEMA.md."""
+    from fem_reference.scene import MAX_MAGNITUDE, MIN_MAGNITUDE
+
+    assert (MAX_MAGNITUDE, MIN_MAGNITUDE) == (1e12, 1e-12)
+    schema = " ".join((REPO / "meshes/scenes/SCHEMA.md").read_text().split())
+    assert "must be finite and at most `1e12` in magnitude" in schema
+    assert "must also be at least `1e-12`" in schema
+    assert "must be `0` or at least `1e-12` in magnitude" in schema
+    rust = (REPO / "crates/scene/src/validate.rs").read_text()
+    assert "pub const MAX_MAGNITUDE: f64 = 1e12;" in rust and "pub const MIN_MAGNITUDE: f64 = 1e-12;" in rust
 
 
 @pytest.mark.parametrize("path", GOOD + SUITE, ids=lambda p: p.stem)

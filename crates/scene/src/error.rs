@@ -169,17 +169,58 @@ pub fn format_float(x: f64) -> String {
     }
 }
 
-/// Formats a string value as messages show it: in double quotes, cut to [`MAX_SHOWN_CHARS`]
-/// characters (`"AAAA..." (200000 characters)`).
+/// Formats a string value as messages show it: in double quotes, with every character a reader
+/// could not see written as an escape (see [`escape_str`]), cut to [`MAX_SHOWN_CHARS`]
+/// characters of the value (`"AAAA..." (200000 characters)`). A trailing space stays inside the
+/// quotes (`"force_center "`), a line break shows as `\n` (`"two\nlines"`). Python:
+/// `fem_reference.scene.format_str`, which gives the same text.
 pub(crate) fn format_str(s: &str) -> String {
-    let s = s.split_whitespace().collect::<Vec<_>>().join(" ");
     let n = s.chars().count();
     if n <= MAX_SHOWN_CHARS {
-        format!("\"{s}\"")
+        format!("\"{}\"", escape_str(s))
     } else {
         let head: String = s.chars().take(MAX_SHOWN_CHARS).collect();
-        format!("\"{head}...\" ({n} characters)")
+        format!("\"{}...\" ({n} characters)", escape_str(&head))
     }
+}
+
+/// `s` with `\"` and `\\` escaped, `\n`, `\r` and `\t` written as such, and every other
+/// character that a terminal shows as nothing or as a plain space (controls, the no-break and
+/// typographic spaces, zero-width and direction marks, line and paragraph separators, the byte
+/// order mark) written as `\u{hex}`, so that two values that differ look different. The plain
+/// space U+0020 is kept (inside quotes it is visible).
+pub(crate) fn escape_str(s: &str) -> String {
+    let mut out = String::with_capacity(s.len() + 2);
+    for c in s.chars() {
+        match c {
+            '"' => out.push_str("\\\""),
+            '\\' => out.push_str("\\\\"),
+            '\n' => out.push_str("\\n"),
+            '\r' => out.push_str("\\r"),
+            '\t' => out.push_str("\\t"),
+            c if is_hidden(c) => out.push_str(&format!("\\u{{{:x}}}", c as u32)),
+            c => out.push(c),
+        }
+    }
+    out
+}
+
+/// The characters [`escape_str`] writes as `\u{hex}`: the same list as Python's
+/// `fem_reference.scene._HIDDEN`.
+fn is_hidden(c: char) -> bool {
+    matches!(
+        c as u32,
+        0x00..=0x1F
+            | 0x7F..=0xA0
+            | 0xAD
+            | 0x1680
+            | 0x180E
+            | 0x2000..=0x200F
+            | 0x2028..=0x202F
+            | 0x205F..=0x206F
+            | 0x3000
+            | 0xFEFF
+    )
 }
 
 /// Formats a computed (not user-written) float rounded to 9 significant digits, so that
@@ -190,4 +231,20 @@ pub fn format_derived(x: f64) -> String {
     }
     let rounded: f64 = format!("{x:.8e}").parse().unwrap_or(x);
     format_float(rounded)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The same cases as `fem_reference/tests/test_scene.py::test_string_values_are_shown_with_visible_escapes`.
+    #[test]
+    fn string_values_are_shown_with_visible_escapes() {
+        assert_eq!(format_str("force_center "), "\"force_center \"");
+        assert_eq!(format_str("two\nlines\t"), "\"two\\nlines\\t\"");
+        assert_eq!(format_str("a\"b\\c"), "\"a\\\"b\\\\c\"");
+        assert_eq!(format_str("nbsp\u{a0}zw\u{200b}bom\u{feff}\u{1}"), "\"nbsp\\u{a0}zw\\u{200b}bom\\u{feff}\\u{1}\"");
+        assert_eq!(format_str("bo\u{ee}te"), "\"bo\u{ee}te\"");
+        assert_eq!(format_str(&"a".repeat(61)), format!("\"{}...\" (61 characters)", "a".repeat(60)));
+    }
 }

@@ -422,12 +422,12 @@ fn hole_geometry(
     }
     for (face, gap) in hole.face_gaps(size) {
         if gap < min_wall {
+            let (shown, short) = shown_wall(gap, min_wall);
             return Err(ctx.invalid(
                 field,
                 describe_hole(hole),
                 format!(
-                    "thin wall: {} m to the box face {} is less than solid.min_wall = {}",
-                    format_derived(gap),
+                    "thin wall: {shown} m to the box face {} is less than solid.min_wall = {}{short}",
                     face.name(),
                     format_float(min_wall)
                 ),
@@ -436,6 +436,16 @@ fn hole_geometry(
     }
     for (k, other) in earlier.iter().enumerate() {
         let gap = hole.gap_to(other);
+        if gap.abs() <= touch_tolerance(hole, other) {
+            return Err(ctx.invalid(
+                field,
+                describe_hole(hole),
+                format!(
+                    "touches solid.holes[{k}] (tangent: the gap {} m is zero to within rounding); touching holes overlap",
+                    format_derived(gap)
+                ),
+            ));
+        }
         if gap <= 0.0 {
             return Err(ctx.invalid(
                 field,
@@ -444,18 +454,50 @@ fn hole_geometry(
             ));
         }
         if gap < min_wall {
+            let (shown, short) = shown_wall(gap, min_wall);
             return Err(ctx.invalid(
                 field,
                 describe_hole(hole),
                 format!(
-                    "thin wall: the gap {} m to solid.holes[{k}] is less than solid.min_wall = {}",
-                    format_derived(gap),
+                    "thin wall: the gap {shown} m to solid.holes[{k}] is less than solid.min_wall = {}{short}",
                     format_float(min_wall)
                 ),
             ));
         }
     }
     Ok(())
+}
+
+/// A computed wall thickness `gap` (m) below `min_wall` as the thin-wall message shows it, and a
+/// note: rounded to 9 digits with no note, unless that rounding prints `min_wall` itself (a wall
+/// meant to be exactly `min_wall` that the binary floating-point arithmetic of the coordinates
+/// made a hair thinner, `0.03 - 0.02`); then with all its digits and by how much it falls short,
+/// so that a message never reads "0.01 is less than 0.01". Python: `scene._shown_wall`.
+fn shown_wall(gap: f64, min_wall: f64) -> (String, String) {
+    let rounded = format_derived(gap);
+    if rounded != format_float(min_wall) && rounded != format_derived(min_wall) {
+        return (rounded, String::new());
+    }
+    let note = format!(
+        " (short by {} m, from rounding in the floating-point arithmetic of the coordinates)",
+        format_derived(min_wall - gap)
+    );
+    (format_float(gap), note)
+}
+
+/// The largest |gap| (m) between two holes that counts as zero, i.e. as tangent holes: 16
+/// rounding units of the magnitudes that the gap is computed from (both centres' coordinates and
+/// half widths), far below any wall a mesh could resolve. A computed gap of `3.5e-18` m between
+/// circles meant to touch is a touch (an overlap), not a thin wall. Python:
+/// `scene._touch_tolerance`.
+fn touch_tolerance(a: &Hole, b: &Hole) -> f64 {
+    let scale = a.center.x.abs()
+        + a.center.y.abs()
+        + b.center.x.abs()
+        + b.center.y.abs()
+        + a.half_width()
+        + b.half_width();
+    16.0 * f64::EPSILON * scale
 }
 
 fn load(

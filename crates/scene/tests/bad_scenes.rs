@@ -27,6 +27,13 @@ fn expected_field(path: &PathBuf) -> String {
         .to_owned()
 }
 
+/// The fixture's optional second line `# message: TEXT`: a part of the message it must get (the
+/// same in both readers; `fem_reference/tests/test_scene.py` checks it too).
+fn expected_message(path: &PathBuf) -> Option<String> {
+    let text = std::fs::read_to_string(path).unwrap();
+    text.lines().nth(1).and_then(|l| l.strip_prefix("# message: ")).map(str::to_owned)
+}
+
 #[test]
 fn every_bad_scene_is_refused_naming_its_field() {
     let files = fixtures("bad_scenes");
@@ -49,6 +56,11 @@ fn every_bad_scene_is_refused_naming_its_field() {
                 }
                 if !message.starts_with(&path.display().to_string()) {
                     failures.push(format!("{}: message does not start with the file: {message}", path.display()));
+                }
+                if let Some(wanted) = expected_message(path) {
+                    if !message.contains(&wanted) {
+                        failures.push(format!("{}: message lacks {wanted:?}: {message}", path.display()));
+                    }
                 }
             }
         }
@@ -78,4 +90,28 @@ fn messages_show_value_and_rule() {
     assert!(e.to_string().ends_with("solid.holes[0].radius: unknown key (a square hole takes `side`, not `radius`)"), "{e}");
     let e = Scene::from_path(root.join("toml_syntax_error.toml")).unwrap_err();
     assert!(e.to_string().contains(": toml (line "), "{e}");
+}
+
+/// The messages of issue 16: an exact `min_wall` shows the difference (not "0.01 is less than
+/// 0.01"), tangent circles are a touch (an overlap), not a thin wall, and a trailing space in a
+/// load name is visible.
+#[test]
+fn wall_touch_and_name_messages_say_what_is_true() {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests/fixtures/bad_scenes");
+    let e = Scene::from_path(root.join("hole_wall_exactly_min_wall.toml")).unwrap_err().to_string();
+    assert!(
+        e.contains(
+            "thin wall: 0.009999999999999998 m to the box face x0 is less than solid.min_wall = 0.01 \
+             (short by 1.73472348e-18 m, from rounding in the floating-point arithmetic of the coordinates)"
+        ),
+        "{e}"
+    );
+    let e = Scene::from_path(root.join("holes_tangent_round_round.toml")).unwrap_err().to_string();
+    assert!(
+        e.contains("touches solid.holes[0] (tangent: the gap 3.46944695e-18 m is zero to within rounding); touching holes overlap"),
+        "{e}"
+    );
+    assert!(!e.contains("thin wall"), "{e}");
+    let e = Scene::from_path(root.join("load_name_trailing_space.toml")).unwrap_err().to_string();
+    assert!(e.ends_with("loads[0].name = \"force_center \": must match [a-z0-9_]+"), "{e}");
 }
