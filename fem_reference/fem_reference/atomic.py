@@ -2,6 +2,12 @@
 
 Each writer writes a temporary file in the target's folder, flushes and fsyncs it, then renames
 it over the target (``os.replace`` is atomic on POSIX within one file system).
+
+In a worker process of the local pool (``executor``), :data:`PARENT_PID` holds the pid of the
+client that started it; a write whose client is gone deletes its temporary file and ends the
+worker instead of renaming it into place, so that a killed run's workers never add a result
+file to the cache or the repository after the client died (the watchdog of
+``executor._watch_parent`` ends them anyway, within ``executor.WATCH_SECONDS``).
 """
 
 from __future__ import annotations
@@ -15,6 +21,27 @@ from pathlib import Path
 import numpy as np
 
 
+#: The pid of the client of this worker process (``None`` outside the local pool's workers).
+PARENT_PID: int | None = None
+
+
+def client_gone() -> bool:
+    """Whether this is a pool worker whose client process has died (it was re-parented)."""
+    return PARENT_PID is not None and os.getppid() != PARENT_PID
+
+
+def replace(tmp, path) -> None:
+    """``os.replace(tmp, path)``, unless this is a worker whose client is gone: then ``tmp`` is
+    deleted and the process ends at once (exit status 1), writing nothing."""
+    if client_gone():
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        os._exit(1)
+    os.replace(tmp, path)
+
+
 def atomic_write_bytes(path: Path, data: bytes) -> None:
     """Write ``data`` to ``path`` atomically, creating the folder if needed."""
     path = Path(path)
@@ -25,7 +52,7 @@ def atomic_write_bytes(path: Path, data: bytes) -> None:
             f.write(data)
             f.flush()
             os.fsync(f.fileno())
-        os.replace(tmp, path)
+        replace(tmp, path)
     except BaseException:
         try:
             os.unlink(tmp)

@@ -16,6 +16,7 @@ import traceback
 from pathlib import Path
 
 from .executor import open_executor
+from .identity import IdentityError, check_reference, check_render_mesh, check_volume_mesh
 from .scene import SceneError, load_scene
 
 
@@ -108,7 +109,49 @@ def cmd_run(args) -> int:
     for var in ("MKL_NUM_THREADS", "OMP_NUM_THREADS"):
         os.environ.setdefault(var, share)
 
+    # Everything the run reads from earlier runs is checked before any job starts: a render mesh
+    # or a cached level that records another case is refused (exit 2), a stale one recomputed.
+    need = []
+    for s in scenes:
+        rp = paths_of(s, roots[s.name])["render"]
+        fresh = False
+        if rp.exists() and not args.force:
+            try:
+                fresh = check_render_mesh(read_render_mesh(rp), rp, s) is None
+            except IdentityError as e:
+                print(f"error: {e} (delete it, or rerun with --force to overwrite it)", file=sys.stderr)
+                return 2
+            except (ValueError, KeyError, TypeError, RecursionError, OSError):
+                fresh = False
+        if not fresh:
+            need.append(s)
+    plan = []
+    for s in scenes:
+        for load in s.loads:
+            if only and load.name not in only:
+                continue
+            for h in levels:
+                plan.append((s, load, h))
+
+    # A cached level counts when it is the level of this case and was probed on the render mesh
+    # now on disk (one that is about to be regenerated, or was regenerated since, invalidates it).
+    def usable(s, l, h):
+        if args.force or s in need:
+            return False
+        try:
+            current = read_render_mesh(paths_of(s, roots[s.name])["render"])["_sha256"]
+        except (ValueError, KeyError, TypeError, RecursionError, OSError):
+            return False
+        return cached_level_usable(cache_path(s, l, h, roots[s.name]), current, s, l, h)
+
+    try:
+        todo = [(s, l, h) for (s, l, h) in plan if not usable(s, l, h)]
+    except IdentityError as e:
+        print(f"error: {e} (delete it, or rerun with --force to recompute it)", file=sys.stderr)
+        return 2
+
     failures = []
+    identity_failures = 0
     try:
         executor = open_executor(jobs, args.scheduler, timeout=args.scheduler_timeout)
     except (OSError, TimeoutError) as e:
@@ -116,37 +159,6 @@ def cmd_run(args) -> int:
               f"({type(e).__name__}: {e})", file=sys.stderr)
         return 2
     with executor as pool:
-        # 1. render meshes (every job probes at their vertices)
-        need = []
-        for s in scenes:
-            rp = paths_of(s, roots[s.name])["render"]
-            fresh = False
-            if rp.exists() and not args.force:
-                try:
-                    fresh = read_render_mesh(rp)["scene"]["sha256"] == s.sha256
-                except (ValueError, KeyError, TypeError, RecursionError, OSError):
-                    fresh = False
-            if not fresh:
-                need.append(s)
-        plan = []
-        for s in scenes:
-            for load in s.loads:
-                if only and load.name not in only:
-                    continue
-                for h in levels:
-                    plan.append((s, load, h))
-        # A cached level counts when it was probed on the render mesh now on disk (one that is
-        # about to be regenerated, or was regenerated since, invalidates it).
-        def usable(s, l, h):
-            if args.force or s in need:
-                return False
-            try:
-                current = read_render_mesh(paths_of(s, roots[s.name])["render"])["_sha256"]
-            except (ValueError, KeyError, TypeError, RecursionError, OSError):
-                return False
-            return cached_level_usable(cache_path(s, l, h, roots[s.name]), current)
-
-        todo = [(s, l, h) for (s, l, h) in plan if not usable(s, l, h)]
         progress = _Progress(len(need) + len(todo))
         if args.scheduler:
             print(f"{len(need) + len(todo)} jobs on the Dask scheduler {args.scheduler}",
@@ -192,6 +204,10 @@ def cmd_run(args) -> int:
             if all(p.exists() for p in files):
                 try:
                     out = combine(s, load, files, roots[s.name])
+                except IdentityError as e:
+                    failures.append(str(e))
+                    identity_failures += 1
+                    continue
                 except Exception as e:  # noqa: BLE001 - reported, the other load cases go on
                     failures.append(f"{s.name}/{load.name}: combining the levels: {type(e).__name__}: {e}")
                     continue
@@ -210,7 +226,7 @@ def cmd_run(args) -> int:
                       f"written (a run without --levels computes the others)", file=sys.stderr)
     for msg in failures:
         print(f"error: {msg}", file=sys.stderr)
-    return 1 if failures else 0
+    return 2 if identity_failures else 1 if failures else 0
 
 
 def cmd_check(args) -> int:
@@ -220,7 +236,53 @@ def cmd_check(args) -> int:
     return 0
 
 
+def _reason(e: BaseException) -> str:
+    """A reader's exception as the one-line ``(Type: what)`` of the messages."""
+    what = f"no {e}" if isinstance(e, KeyError) else (str(e).splitlines() or [""])[0][:200]
+    return f"{type(e).__name__}: {what}"
+
+
+def _current_render(scene, root: Path):
+    """The render mesh of ``scene`` now on disk, checked to be ``scene``'s (``None`` if there is
+    none; :class:`IdentityError` if it records another scene; ``ValueError`` if unreadable). A
+    stale render mesh is returned as it is: the references compare their own hash with it."""
+    from .pipeline import paths_of, read_render_mesh
+
+    rp = paths_of(scene, root)["render"]
+    if not rp.exists():
+        return None
+    try:
+        doc = read_render_mesh(rp)
+    except (KeyError, TypeError, OSError, RecursionError) as e:
+        raise ValueError(f"{os.path.relpath(rp)}: not a readable render mesh ({_reason(e)})") from None
+    except ValueError as e:
+        raise ValueError(f"{os.path.relpath(rp)}: not a readable render mesh ({_reason(e)})") from None
+    check_render_mesh(doc, rp, scene)
+    return doc
+
+
+def _reference_state(scene, load, root: Path, render) -> tuple[str, dict | None]:
+    """``("fresh" | "stale: why" | "missing", doc)`` of the reference of ``load``; raises
+    :class:`IdentityError` for a file of another case and ``ValueError`` for an unreadable one."""
+    from .pipeline import paths_of
+
+    p = paths_of(scene, root)["reference"] / f"{load.name}.json"
+    if not p.exists():
+        return "missing", None
+    try:
+        doc = json.loads(p.read_bytes())
+        stale = check_reference(doc, p, scene, load, root, render)
+    except IdentityError:
+        raise
+    except (ValueError, KeyError, TypeError, OSError, RecursionError) as e:
+        raise ValueError(f"{os.path.relpath(p)}: not a readable reference result ({_reason(e)})") from None
+    return ("fresh" if stale is None else f"stale: {stale}"), doc
+
+
 def cmd_status(args) -> int:
+    """One line per load case (fresh, stale or missing) and per volume mesh; a file that records
+    another case than the one it is read for, or cannot be read, is an error (exit 2)."""
+    from .identity import volume_size_of
     from .pipeline import paths_of, regenerate_command
 
     root_hint = Path(args.root).resolve() if args.root else Path.cwd()
@@ -229,26 +291,43 @@ def cmd_status(args) -> int:
     bad = unreadable = 0
     for s in scenes:
         root = _root_of(s.path, args.root)
+        try:
+            render = _current_render(s, root)
+        except (IdentityError, ValueError) as e:
+            print(f"error: {e}", file=sys.stderr)
+            unreadable += 1
+            continue
         for load in s.loads:
-            p = paths_of(s, root)["reference"] / f"{load.name}.json"
-            if not p.exists():
-                state = "missing"
-            else:
-                try:
-                    doc = json.loads(p.read_bytes())
-                    if not isinstance(doc, dict) or not isinstance(doc.get("scene"), dict):
-                        raise ValueError("not a JSON object with a 'scene' object")
-                    state = "fresh" if doc["scene"]["sha256"] == s.sha256 else "stale"
-                except (ValueError, KeyError, TypeError, OSError, RecursionError) as e:
-                    what = f"no {e}" if isinstance(e, KeyError) else str(e).splitlines()[0][:200]
-                    print(f"error: {os.path.relpath(p)}: not a readable reference result "
-                          f"({type(e).__name__}: {what})", file=sys.stderr)
-                    unreadable += 1
-                    state = "unreadable"
+            try:
+                state, _ = _reference_state(s, load, root, render)
+            except (IdentityError, ValueError) as e:
+                print(f"error: {e}", file=sys.stderr)
+                unreadable += 1
+                continue
             if state != "fresh":
                 bad += 1
                 state += f" (regenerate: {regenerate_command(s, root)})"
             print(f"{s.name}/{load.name}: {state}")
+        for vp in sorted((paths_of(s, root)["dir"] / "volume").glob("*.json")):
+            if volume_size_of(vp) is None:
+                continue
+            try:
+                stale = check_volume_mesh(json.loads(vp.read_bytes()), vp, s)
+            except IdentityError as e:
+                print(f"error: {e}", file=sys.stderr)
+                unreadable += 1
+                continue
+            except (ValueError, KeyError, TypeError, OSError, RecursionError) as e:
+                print(f"error: {os.path.relpath(vp)}: not a readable volume mesh ({_reason(e)})",
+                      file=sys.stderr)
+                unreadable += 1
+                continue
+            state = "fresh"
+            if stale:
+                bad += 1
+                cmd = regenerate_command(s, root).replace(" run ", " volume ", 1)
+                state = f"stale: {stale} (regenerate: {cmd})"
+            print(f"{s.name}/volume/{vp.name}: {state}")
     return 2 if unreadable else 1 if bad else 0
 
 
@@ -260,26 +339,40 @@ def cmd_report(args) -> int:
     print("| scene | load | nodes | DOFs | model | solve (s) | step | peak (mm) | force (N) "
           "| est. error, max (% of peak) | est. error, RMS (%) | est. force error (%) | observed order |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
-    missing = unreadable = 0
+    missing = unreadable = stale = 0
     for s in scenes:
         root = _root_of(s.path, args.root)
+        try:
+            render = _current_render(s, root)
+        except (IdentityError, ValueError) as e:
+            print(f"error: {e}", file=sys.stderr)
+            unreadable += 1
+            continue
         for load in s.loads:
             p = root / "meshes" / s.name / "reference" / f"{load.name}.json"
-            if not p.exists():
-                missing += 1
-                continue
             try:
-                rows = _report_rows(s.name, load.name, json.loads(p.read_bytes()))
-            except (ValueError, KeyError, TypeError, IndexError, OSError, RecursionError) as e:
-                what = f"no {e}" if isinstance(e, KeyError) else str(e).splitlines()[0][:200]
+                state, doc = _reference_state(s, load, root, render)
+                if state == "missing":
+                    missing += 1
+                    continue
+                if state != "fresh":
+                    print(f"error: {os.path.relpath(p)}: {state}", file=sys.stderr)
+                    stale += 1
+                    continue
+                rows = _report_rows(s.name, load.name, doc)
+            except (IdentityError, ValueError) as e:
+                print(f"error: {e}", file=sys.stderr)
+                unreadable += 1
+                continue
+            except (KeyError, TypeError, IndexError, OSError, RecursionError) as e:
                 print(f"error: {os.path.relpath(p)}: not a readable reference result "
-                      f"({type(e).__name__}: {what})", file=sys.stderr)
+                      f"({_reason(e)})", file=sys.stderr)
                 unreadable += 1
                 continue
             print("\n".join(rows))
     if missing:
         print(f"({missing} load cases have no reference yet)", file=sys.stderr)
-    return 2 if unreadable else 1 if missing else 0
+    return 2 if unreadable else 1 if missing or stale else 0
 
 
 def _report_rows(scene: str, load: str, doc) -> list[str]:

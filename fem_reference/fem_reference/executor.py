@@ -4,7 +4,11 @@ Every job of ``python -m fem_reference run`` (a render mesh, or one load case at
 level) is independent. :func:`open_executor` gives the run one interface over two engines:
 
 - **local** (no scheduler address): a :class:`concurrent.futures.ProcessPoolExecutor` of
-  ``jobs`` spawned processes, each reading and writing the repository directly;
+  ``jobs`` spawned processes, each reading and writing the repository directly. The workers die
+  with their client (:func:`_watch_parent`): a client killed with SIGKILL leaves no worker
+  solving on, and no worker renames a result into place after its client is gone
+  (``atomic.replace``), so the cache holds only levels finished while the client lived and a
+  rerun resumes from them;
 - **Dask** (``--scheduler tcp://HOST:PORT``): a ``dask.distributed`` client of that scheduler.
   Workers need ``fem_reference`` and its pinned requirements installed, but *not* the
   repository: a job ships its inputs (the scene file's bytes, and the render mesh's for a solve)
@@ -19,9 +23,14 @@ by :meth:`Executor.as_completed`.
 
 from __future__ import annotations
 
+import ctypes
 import multiprocessing
 import os
+import signal
+import sys
 import tempfile
+import threading
+import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
@@ -29,6 +38,45 @@ from .atomic import atomic_write_bytes
 
 #: How often a failed job is retried on a Dask cluster before it counts as failed.
 DASK_RETRIES = 1
+#: How often (s) a local pool worker checks that its client is alive (the portable watchdog;
+#: on Linux the kernel also kills the worker at once when the client dies, PR_SET_PDEATHSIG).
+WATCH_SECONDS = 0.25
+#: ``prctl`` option of Linux: the signal a process gets when its parent dies.
+_PR_SET_PDEATHSIG = 1
+
+
+def _watch_parent(parent: int) -> None:
+    """Initializer of every local pool worker: tie the worker's life to its client ``parent``.
+
+    - on Linux, ``prctl(PR_SET_PDEATHSIG, SIGKILL)``: the kernel kills the worker the moment the
+      client dies, even in the middle of a long computation that holds the GIL;
+    - everywhere, a daemon thread compares ``os.getppid()`` with ``parent`` every
+      :data:`WATCH_SECONDS` and ends the worker (``os._exit``) once the client is gone (a dead
+      client's children are re-parented);
+    - ``atomic.PARENT_PID`` makes every atomic write of the worker check the client before its
+      rename, so that no result file lands after the client died.
+
+    A client that died before this ran (the worker already re-parented) ends the worker here.
+    """
+    from . import atomic
+
+    atomic.PARENT_PID = parent
+    if sys.platform.startswith("linux"):
+        try:
+            libc = ctypes.CDLL(None, use_errno=True)
+            libc.prctl(_PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0)
+        except (OSError, AttributeError):  # pragma: no cover - no prctl: the watchdog remains
+            pass
+    if os.getppid() != parent:
+        os._exit(1)
+
+    def watch():
+        while True:
+            time.sleep(WATCH_SECONDS)
+            if os.getppid() != parent:
+                os._exit(1)
+
+    threading.Thread(target=watch, name="fem_reference-client-watchdog", daemon=True).start()
 
 
 class Executor:
@@ -123,7 +171,9 @@ def open_executor(jobs: int, scheduler: str | None = None, retries: int = DASK_R
     connected within ``timeout`` seconds or ``OSError`` / ``TimeoutError``."""
     if scheduler is None:
         ctx = multiprocessing.get_context("spawn")
-        return Executor("local", ProcessPoolExecutor(max_workers=jobs, mp_context=ctx))
+        return Executor("local", ProcessPoolExecutor(max_workers=jobs, mp_context=ctx,
+                                                     initializer=_watch_parent,
+                                                     initargs=(os.getpid(),)))
     try:
         from distributed import Client
     except ImportError as e:  # pragma: no cover - distributed is pinned in requirements.txt

@@ -26,10 +26,11 @@ from pathlib import Path
 
 import numpy as np
 
-from .atomic import atomic_write_json, atomic_savez
+from .atomic import atomic_write_json, atomic_savez, replace
 from .elasticity import (RTOL, make_contact_solver, make_solver, assemble_stiffness, clamped_dofs,
                          component_dofs, rigid_body_modes, vector_p2_basis)
 from .geometry import HoleGeometry, SolidGeometry
+from .identity import IdentityError, check_level, check_render_mesh, level_stamp
 from .loads import DEFAULT_RULE, ContactError, ContactSurface, contact_surface, disc_facets, indent, traction_load
 from . import meshing
 from .meshing import MeshSizes, render_mesh, volume_mesh
@@ -127,13 +128,22 @@ def write_render_mesh(scene, root: Path) -> Path:
     return path
 
 
-def read_render_mesh(path: Path) -> dict:
+def read_render_mesh(path: Path, scene=None) -> dict:
+    """Read ``render_mesh.json``; its SHA-256 (hex of the bytes) is added as ``_sha256``.
+
+    With ``scene``, the mesh must be ``scene``'s and fresh: one that records another scene's name
+    raises :class:`identity.IdentityError`, a stale one (another scene hash) ``ValueError``, so
+    that no job probes a reference on another scene's vertices."""
     with open(path, "rb") as f:
         raw = f.read()
     doc = json.loads(raw)
-    if doc.get("format") != "skelbench-render-mesh" or doc.get("version") != FORMAT_VERSION:
+    if not isinstance(doc, dict) or doc.get("format") != "skelbench-render-mesh" or doc.get("version") != FORMAT_VERSION:
         raise ValueError(f"{path}: not a version-{FORMAT_VERSION} skelbench render mesh")
     doc["_sha256"] = hashlib.sha256(raw).hexdigest()
+    if scene is not None:
+        stale = check_render_mesh(doc, path, scene)
+        if stale:
+            raise ValueError(f"{path}: stale: {stale}; regenerate with `{regenerate_command(scene, Path(path).parents[2])}`")
     return doc
 
 
@@ -159,12 +169,27 @@ def cached_render_sha(path: Path) -> str | None:
         return None
 
 
-def cached_level_usable(path: Path, render_sha: str) -> bool:
-    """Whether the cached level ``path`` exists and was probed on the render mesh ``render_sha``
-    (or does not say: levels cached before the hash was recorded are trusted)."""
+def cached_meta(path: Path) -> dict | None:
+    """The metadata of a cached level (``None`` for an unreadable file)."""
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            meta = json.loads(str(z["meta"]))
+        return meta if isinstance(meta, dict) else None
+    except (OSError, ValueError, KeyError, EOFError):
+        return None
+
+
+def cached_level_usable(path: Path, render_sha: str, scene, load, h_scale: float) -> bool:
+    """Whether the cached level ``path`` exists, is the level ``h_scale`` of ``load`` of
+    ``scene`` and was probed on the render mesh ``render_sha``. A level that records another
+    case (a file copied over this one) raises :class:`identity.IdentityError`; one that records
+    no case (cached before the identity was recorded) or is unreadable is not used (recomputed)."""
     if not path.exists():
         return False
-    got = cached_render_sha(path)
+    meta = cached_meta(path)
+    if meta is None or not check_level(meta, path, scene, load, h_scale):
+        return False
+    got = meta.get("render_sha256")
     return got is None or got == render_sha
 
 
@@ -175,10 +200,10 @@ def solve_job(scene, load, h_scale: float, root: Path, vtu: bool = False) -> Pat
     """
     out = cache_path(scene, load, h_scale, root)
     if out.exists():
-        current = read_render_mesh(paths_of(scene, root)["render"])["_sha256"]
-        if cached_level_usable(out, current):
+        current = read_render_mesh(paths_of(scene, root)["render"], scene)["_sha256"]
+        if cached_level_usable(out, current, scene, load, h_scale):
             return out
-        out.unlink()  # probed on another render mesh
+        out.unlink()  # probed on another render mesh, or recording no case
     t_start = time.perf_counter()
     solid = solid_of(scene)
     Lx, Ly, Lz = solid.size
@@ -207,7 +232,7 @@ def solve_job(scene, load, h_scale: float, root: Path, vtu: bool = False) -> Pat
         fixed = np.union1d(fixed, ydofs[on_plane[ydofs]])
     share = 2.0 if half else 1.0  # the modelled domain carries 1/share of the load
 
-    rm = read_render_mesh(paths_of(scene, root)["render"])
+    rm = read_render_mesh(paths_of(scene, root)["render"], scene)
     V = np.asarray(rm["vertices"])
     mirrored = half & (V[:, 1] > 0.5 * Ly)
     Q = V.copy()
@@ -300,7 +325,7 @@ def solve_job(scene, load, h_scale: float, root: Path, vtu: bool = False) -> Pat
         "solve_seconds": t_solve, "total_seconds": time.perf_counter() - t_start,
         "solver": solver_log, "solver_method": solver.method,
         "factorisations": factorisations, "locate_max_residual": float(loc.residual.max()),
-        "render_sha256": rm["_sha256"], **extra,
+        "render_sha256": rm["_sha256"], "identity": level_stamp(scene, load, h_scale), **extra,
     }
     atomic_savez(out, forces=np.array(forces), displacements=np.array(disps),
                  contact_nodes=np.array(contact_nodes), meta=json.dumps(meta))
@@ -325,8 +350,12 @@ def write_vtu(scene, load, vb, fields, root: Path, half: bool) -> Path:
     path = paths_of(scene, root)["reference"] / f"{load.name}.vtu"
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp.vtu")
-    meshio.write(tmp, mesh, binary=True, compression="zlib")
-    os.replace(tmp, path)
+    try:
+        meshio.write(tmp, mesh, binary=True, compression="zlib")
+        replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
     return path
 
 
@@ -380,7 +409,11 @@ def combine(scene, load, level_files: list[Path], root: Path) -> Path:
     metas = [json.loads(str(lv["meta"])) for lv in levels]
     fine, fmeta = levels[-1], metas[-1]
     rpath = paths_of(scene, root)["render"]
-    rm = read_render_mesh(rpath)
+    rm = read_render_mesh(rpath, scene)
+    for p, meta, h in zip(level_files, metas, LEVELS):
+        if not check_level(meta, p, scene, load, h):
+            raise RuntimeError(f"{p.name} records no scene, load case and level (cached by an older "
+                               f"version); delete it and rerun to recompute that level")
     for p, lv, meta in zip(level_files, levels, metas):
         got = meta.get("render_sha256")
         if (got is not None and got != rm["_sha256"]) or lv["displacements"].shape[1] != len(rm["vertices"]):
