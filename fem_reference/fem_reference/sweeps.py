@@ -65,6 +65,7 @@ Commands (from the repository root)::
 
     python -m fem_reference.sweeps generate          # write every sweep's manifest and scenes
     python -m fem_reference.sweeps references [NAME ...]   # their references and volume meshes
+    python -m fem_reference.sweeps status [NAME ...]       # every point's reference: its case, fresh
     skelbench sweep                                  # run the methods, write reports/sweeps/
 """
 
@@ -358,6 +359,71 @@ def sweep_names() -> list[str]:
     return [make().name for make in SWEEPS.values()]
 
 
+def check_points(root: Path, names=None) -> int:
+    """Check every point of the sweeps ``names`` (default: all) under ``root/sweeps``: its scene
+    file validates, its load case exists, its reference is that load case's (scene, load, point
+    and depths as the reference records them, ``identity.check_reference``), fresh, and has the
+    point's step; a map point's ``x``, ``y`` (m) are its load's point. One line per point on
+    stdout (fresh, stale, missing); a point or file that names another case is one line on
+    stderr. Exit status 2 if any point names another case or a file cannot be read, else 1 if
+    any reference is stale or missing, else 0."""
+    import tomllib
+
+    from .cli import _current_render, _reference_state
+    from .identity import IdentityError, show
+    from .scene import SceneError, load_scene
+
+    bad = broken = 0
+    for name in names or sweep_names():
+        base = root / "sweeps" / name
+        manifest = base / "sweep.toml"
+        try:
+            doc = tomllib.loads(manifest.read_text(encoding="utf-8"))
+            points = doc["points"]
+            kind = doc["kind"]
+        except (OSError, ValueError, KeyError, TypeError) as e:
+            print(f"error: {manifest}: not a readable sweep manifest ({type(e).__name__}: {e})", file=sys.stderr)
+            broken += 1
+            continue
+        if doc.get("name") != name:
+            print(f"error: {manifest}: name: expected {show(name)}, found {show(doc.get('name'))}; "
+                  f"this manifest belongs to another sweep", file=sys.stderr)
+            broken += 1
+            continue
+        scenes, renders = {}, {}
+        for i, pt in enumerate(points):
+            where = f"{manifest}: points[{i}]"
+            try:
+                sname, lname, step = pt["scene"], pt["load"], pt["step"]
+                if sname not in scenes:
+                    scenes[sname] = load_scene(base / "meshes" / "scenes" / f"{sname}.toml")
+                    renders[sname] = _current_render(scenes[sname], base)
+                scene = scenes[sname]
+                if lname not in [l.name for l in scene.loads]:
+                    raise IdentityError(manifest, f"points[{i}].load", f"a load case of scene {sname}",
+                                        lname)
+                load = scene.load(lname)
+                if kind == "map" and (pt.get("x"), pt.get("y")) != tuple(load.point):
+                    raise IdentityError(manifest, f"points[{i}].x, y", list(load.point),
+                                        [pt.get("x"), pt.get("y")], f"the point of load case {lname}")
+                state, ref = _reference_state(scene, load, base, renders[sname])
+                if state == "fresh" and not (isinstance(step, int) and 0 <= step < len(ref["steps"])):
+                    raise IdentityError(manifest, f"points[{i}].step", f"0 to {len(ref['steps']) - 1}",
+                                        step, f"the steps of the reference of {sname}/{lname}")
+            except (SceneError, IdentityError, ValueError) as e:
+                print(f"error: {e}", file=sys.stderr)
+                broken += 1
+                continue
+            except (KeyError, TypeError) as e:
+                print(f"error: {where}: not a readable sweep point ({type(e).__name__}: {e})", file=sys.stderr)
+                broken += 1
+                continue
+            if state != "fresh":
+                bad += 1
+            print(f"{name}/points[{i}] {sname}/{lname} step {step}: {state}")
+    return 2 if broken else 1 if bad else 0
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(prog="python -m fem_reference.sweeps",
                                 description="Generate parameter sweeps and their references")
@@ -371,6 +437,10 @@ def main(argv=None) -> int:
     r.add_argument("--root", default=".", help="repository root (default .)")
     r.add_argument("--jobs", type=int, default=0, help="parallel jobs (default: number of cores)")
     r.add_argument("--scheduler", help="a Dask scheduler (as for python -m fem_reference run)")
+    st = sub.add_parser("status", help="check every sweep point's reference: the point's case "
+                        "(scene, load, step), fresh; exit 2 for a file or point of another case")
+    st.add_argument("names", nargs="*", help="sweeps (default all)")
+    st.add_argument("--root", default=".", help="repository root (default .)")
     a = p.parse_args(argv)
     unknown = set(a.names) - set(sweep_names())
     if unknown:
@@ -378,6 +448,8 @@ def main(argv=None) -> int:
               f"{', '.join(sweep_names())})", file=sys.stderr)
         return 2
     root = Path(a.root).resolve()
+    if a.cmd == "status":
+        return check_points(root, a.names or None)
     paths = generate(root, a.names or None)
     if a.cmd == "generate":
         for path in paths:

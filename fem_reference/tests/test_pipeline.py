@@ -192,3 +192,163 @@ def test_committed_references_are_fresh_and_bounded():
                       f"{100 * est['displacement_rms_rel']:.3f}% (RMS){f}")
                 assert 0.0 <= est["displacement_rms_rel"] < 0.01
                 assert 0.0 <= est["displacement_rel"] and math.isfinite(est["displacement_rel"])
+
+
+# -- identity: a result file is used only for the case it was written for (issue 16) ----------
+
+def _copy_run(tiny_run, tmp_path):
+    import shutil
+
+    src, _, _ = tiny_run
+    root = tmp_path / "root"
+    shutil.copytree(src, root)
+    return root, root / "meshes" / "scenes" / "tiny.toml"
+
+
+def _one_error(capsys) -> str:
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1, err
+    return err[0]
+
+
+def test_status_refuses_a_reference_of_another_load_case(tiny_run, tmp_path, capsys):
+    """press.json copied over poke.json was reported fresh: it has the scene's hash."""
+    root, scene_path = _copy_run(tiny_run, tmp_path)
+    ref = root / "meshes" / "tiny" / "reference"
+    (ref / "poke.json").write_bytes((ref / "press.json").read_bytes())
+    capsys.readouterr()
+    assert main(["status", str(scene_path)]) == 2
+    err = _one_error(capsys)
+    assert err.startswith("error: ") and "reference/poke.json: load.name" in err
+    assert 'expected "poke", found "press"' in err, err
+    assert main(["report", str(scene_path)]) == 2
+    assert 'load.name: expected "poke", found "press"' in _one_error(capsys)
+
+
+@pytest.mark.parametrize("field, change, expected, found", [
+    ("scene.name", lambda d: d["scene"].update(name="other"), '"tiny"', '"other"'),
+    ("scene.file", lambda d: d["scene"].update(file="meshes/scenes/other.toml"),
+     '"meshes/scenes/tiny.toml"', '"meshes/scenes/other.toml"'),
+    ("load.point", lambda d: d["load"].update(point=[0.021, 0.01]), "[0.02, 0.01]", "[0.021, 0.01]"),
+    ("load.force", lambda d: d["load"].update(force=[0.0, 0.0, -1.0]), "[0.0, 0.0, -0.5]", "[0.0, 0.0, -1.0]"),
+    ("load.kind", lambda d: d["load"].update(kind="indent"), '"force"', '"indent"'),
+    ("render_mesh.vertices", lambda d: d["render_mesh"].update(vertices=d["render_mesh"]["vertices"] + 1),
+     None, None),
+])
+def test_status_names_the_field_of_another_case(tiny_run, tmp_path, capsys, field, change, expected, found):
+    root, scene_path = _copy_run(tiny_run, tmp_path)
+    p = root / "meshes" / "tiny" / "reference" / "press.json"
+    doc = json.loads(p.read_text())
+    change(doc)
+    p.write_text(json.dumps(doc))
+    capsys.readouterr()
+    assert main(["status", str(scene_path)]) == 2
+    err = _one_error(capsys)
+    assert f"reference/press.json: {field}: expected " in err, err
+    if expected is not None:
+        assert f"expected {expected}, found {found}" in err, err
+
+
+def test_status_reports_a_reference_of_another_render_mesh_as_stale(tiny_run, tmp_path, capsys):
+    root, scene_path = _copy_run(tiny_run, tmp_path)
+    p = root / "meshes" / "tiny" / "reference" / "press.json"
+    doc = json.loads(p.read_text())
+    doc["render_mesh"]["sha256"] = "e" * 64
+    p.write_text(json.dumps(doc))
+    capsys.readouterr()
+    assert main(["status", str(scene_path)]) == 1
+    assert "tiny/press: stale: render_mesh.sha256" in capsys.readouterr().out
+
+
+def test_status_refuses_a_render_mesh_of_another_scene(tiny_run, tmp_path, capsys):
+    root, scene_path = _copy_run(tiny_run, tmp_path)
+    p = root / "meshes" / "tiny" / "render_mesh.json"
+    doc = json.loads(p.read_text())
+    doc["scene"]["name"] = "other"
+    p.write_text(json.dumps(doc))
+    capsys.readouterr()
+    assert main(["status", str(scene_path)]) == 2
+    assert 'render_mesh.json: scene.name: expected "tiny", found "other"' in _one_error(capsys)
+    # `run` refuses it too, before any job (and computes nothing)
+    before = sorted(p.stat().st_mtime_ns for p in root.rglob("*") if p.is_file())
+    assert main(["run", str(scene_path), "--jobs", "1", "--no-vtu"]) == 2
+    assert 'scene.name: expected "tiny", found "other"' in _one_error(capsys)
+    assert sorted(p.stat().st_mtime_ns for p in root.rglob("*") if p.is_file()) == before
+
+
+def test_status_checks_volume_meshes(tiny_run, tmp_path, capsys):
+    """A volume mesh records its scene and element size; one of another size or scene is refused,
+    one of an older scene file is stale."""
+    root, scene_path = _copy_run(tiny_run, tmp_path)
+    scene = load_scene(scene_path)
+    vol = root / "meshes" / "tiny" / "volume"
+    vol.mkdir()
+    good = {"format": "skelbench-volume-mesh", "version": 1,
+            "scene": {"name": "tiny", "sha256": scene.sha256}, "element": "tet4", "size": 0.01,
+            "gmsh": "4.15.2", "nodes": [], "tetrahedra": [], "surfaces": {}}
+    (vol / "h10mm.json").write_text(json.dumps(good))
+    capsys.readouterr()
+    assert main(["status", str(scene_path)]) == 0
+    assert "tiny/volume/h10mm.json: fresh" in capsys.readouterr().out
+    (vol / "h7mm.json").write_text(json.dumps(good))  # h10mm.json copied to h7mm.json
+    assert main(["status", str(scene_path)]) == 2
+    assert "volume/h7mm.json: size: expected 0.007, found 0.01" in _one_error(capsys)
+    (vol / "h7mm.json").write_text(json.dumps({**good, "size": 0.007, "scene": {"name": "box", "sha256": scene.sha256}}))
+    assert main(["status", str(scene_path)]) == 2
+    assert 'volume/h7mm.json: scene.name: expected "tiny", found "box"' in _one_error(capsys)
+    (vol / "h7mm.json").write_text(json.dumps({**good, "size": 0.007, "scene": {"name": "tiny", "sha256": "0" * 64}}))
+    assert main(["status", str(scene_path)]) == 1
+    out = capsys.readouterr().out
+    assert "tiny/volume/h7mm.json: stale: scene.sha256" in out
+    assert "python -m fem_reference volume meshes/scenes/tiny.toml" in out
+
+
+def test_run_refuses_a_cached_level_of_another_case(tiny_run, tmp_path, capsys):
+    """A cached level copied over another one (another load case or level) is refused by `run`
+    before any job starts, naming the file, the field, expected and found; the cache is left as
+    it was. `combine` refuses it too."""
+    from fem_reference.identity import IdentityError
+    from fem_reference.pipeline import combine
+
+    root, scene_path = _copy_run(tiny_run, tmp_path)
+    scene = load_scene(scene_path)
+    press, poke = scene.load("press"), scene.load("poke")
+    src, dst = cache_path(scene, press, LEVELS[1], root), cache_path(scene, press, LEVELS[2], root)
+    dst.write_bytes(src.read_bytes())  # level sqrt(2) h over level h
+    before = {p: p.stat().st_mtime_ns for p in root.rglob("*") if p.is_file()}
+    capsys.readouterr()
+    assert main(["run", str(scene_path), "--jobs", "1", "--no-vtu"]) == 2
+    err = _one_error(capsys)
+    assert f"{dst.name}: identity.h_scale: expected 1.0, found {LEVELS[1]!r}" in err, err
+    assert {p: p.stat().st_mtime_ns for p in root.rglob("*") if p.is_file()} == before
+    with pytest.raises(IdentityError, match="identity.h_scale"):
+        combine(scene, press, [cache_path(scene, press, h, root) for h in LEVELS], root)
+    # a level of press filed as poke's
+    cache_path(scene, poke, LEVELS[0], root).write_bytes(src.read_bytes())
+    assert main(["run", str(scene_path), "--jobs", "1", "--no-vtu", "--load", "poke"]) == 2
+    assert 'identity.load.name: expected "poke", found "press"' in _one_error(capsys)
+    # --force recomputes instead of reading the cache
+    assert main(["run", str(scene_path), "--jobs", "2", "--no-vtu", "--force", "--load", "press"]) == 0
+
+
+def test_sweep_points_are_checked_for_their_case(tmp_path, capsys):
+    """`python -m fem_reference.sweeps status`: a committed sweep point's reference copied over
+    another point's is refused, naming both load cases; so is a manifest point of another step."""
+    import shutil
+
+    from fem_reference import sweeps
+
+    base = tmp_path / "sweeps" / "contact_grid"
+    shutil.copytree(REPO / "sweeps" / "contact_grid", base, ignore=shutil.ignore_patterns("*.vtu", ".cache"))
+    assert sweeps.main(["status", "contact_grid", "--root", str(tmp_path)]) == 0
+    ref = base / "meshes" / "grid" / "reference"
+    (ref / "indent_x015_y006.json").write_bytes((ref / "indent_x006_y006.json").read_bytes())
+    capsys.readouterr()
+    assert sweeps.main(["status", "contact_grid", "--root", str(tmp_path)]) == 2
+    err = _one_error(capsys)
+    assert 'indent_x015_y006.json: load.name: expected "indent_x015_y006", found "indent_x006_y006"' in err, err
+    (ref / "indent_x015_y006.json").write_bytes((REPO / "sweeps/contact_grid/meshes/grid/reference/indent_x015_y006.json").read_bytes())
+    manifest = base / "sweep.toml"
+    manifest.write_text(manifest.read_text().replace("step = 0\nx = 0.025", "step = 1\nx = 0.025", 1))
+    assert sweeps.main(["status", "contact_grid", "--root", str(tmp_path)]) == 2
+    assert "points[2].step: expected \"0 to 0\", found 1" in _one_error(capsys)
