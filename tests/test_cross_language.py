@@ -55,3 +55,41 @@ def test_rust_refuses_a_stale_reference(skelbench, tmp_path):
     assert stale.returncode == 1
     assert "stale" in stale.stderr + stale.stdout
     assert "python -m fem_reference run meshes/scenes/box.toml" in stale.stderr + stale.stdout
+
+
+BAD = REPO / "tests" / "fixtures" / "bad_scenes"
+
+
+def _message_fixtures():
+    """The bad-scene fixtures whose second line is ``# message: TEXT`` (the text both readers'
+    one-line error must hold)."""
+    out = []
+    for path in sorted(BAD.glob("*.toml")):
+        lines = path.read_text().splitlines()
+        if len(lines) > 1 and lines[1].startswith("# message: "):
+            out.append((path, lines[1][len("# message: "):]))
+    return out
+
+
+@pytest.mark.parametrize("path, wanted", _message_fixtures(), ids=lambda v: getattr(v, "stem", "msg"))
+def test_both_readers_give_the_fixture_message(skelbench, path, wanted):
+    """`skelbench check` and `python -m fem_reference check` refuse the fixture with exit 2 and
+    the same one line (but for Python's "error: " prefix), which holds the fixture's message (an exact min_wall shows the computed
+    wall's digits, tangent holes touch, a trailing space in a name is visible)."""
+    import os
+    import sys
+
+    rust = subprocess.run([skelbench, "check", str(path)], cwd=REPO, capture_output=True, text=True)
+    python = subprocess.run([sys.executable, "-m", "fem_reference", "check", str(path)], cwd=REPO,
+                            capture_output=True, text=True,
+                            env={**os.environ, "PYTHONPATH": str(REPO / "fem_reference")})
+    assert rust.returncode == 2 and python.returncode == 2, (rust.stderr, python.stderr)
+    assert len(rust.stderr.splitlines()) == 1 and len(python.stderr.splitlines()) == 1
+    assert wanted in rust.stderr, rust.stderr
+    # the Python CLI prefixes "error: "; the rest of the line is the same
+    assert python.stderr.removeprefix("error: ") == rust.stderr.removeprefix("error: ")
+
+
+def test_the_message_fixtures_of_issue_16_exist():
+    stems = {p.stem for p, _ in _message_fixtures()}
+    assert {"hole_wall_exactly_min_wall", "holes_tangent_round_round", "load_name_trailing_space"} <= stems
