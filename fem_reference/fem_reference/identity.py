@@ -64,9 +64,10 @@ def show(v) -> str:
 
 
 def _get(doc, path: str, key: str, where):
-    """``doc[key]`` of a recorded object, or a ``ValueError`` naming ``path`` (unreadable file)."""
+    """``doc[key]`` of a recorded object, or a ``ValueError`` naming the field ``path`` (an
+    unreadable file; the caller names the file ``where``)."""
     if not isinstance(doc, dict) or key not in doc:
-        raise ValueError(f"{where}: no {path}")
+        raise ValueError(f"no {path}")
     return doc[key]
 
 
@@ -126,9 +127,11 @@ def check_reference(doc, path, scene, load, root: Path, render: dict | None) -> 
     there is none). Return ``None`` if it is fresh, or why it is stale; raise
     :class:`IdentityError` if it belongs to another case, ``ValueError`` if a field is missing."""
     if not isinstance(doc, dict):
-        raise ValueError(f"{path}: not a JSON object")
+        raise ValueError("not a JSON object")
     if doc.get("format") != "skelbench-reference":
-        raise ValueError(f"{path}: format = {show(doc.get('format'))}, expected \"skelbench-reference\"")
+        raise ValueError(f"format = {show(doc.get('format'))}: unknown; expected \"skelbench-reference\"")
+    if doc.get("version") != 1:
+        raise ValueError(f"version = {show(doc.get('version'))}: unknown; this reader knows version 1")
     rec_scene = _get(doc, "scene", "scene", path)
     rec_load = _get(doc, "load", "load", path)
     name = _get(rec_scene, "scene.name", "name", path)
@@ -196,9 +199,9 @@ def check_volume_mesh(doc, path, scene) -> str | None:
     from .volume_export import FORMAT, VERSION
 
     if not isinstance(doc, dict):
-        raise ValueError(f"{path}: not a JSON object")
+        raise ValueError("not a JSON object")
     if doc.get("format") != FORMAT or doc.get("version") != VERSION:
-        raise ValueError(f"{path}: not a version-{VERSION} {FORMAT} file")
+        raise ValueError(f"not a version-{VERSION} {FORMAT} file")
     rec = _get(doc, "scene", "scene", path)
     name = _get(rec, "scene.name", "name", path)
     if name != scene.name:

@@ -118,10 +118,21 @@ def test_reader_names_the_field(case, generated):
         assert shorten(field.removesuffix("..."), 240) in str(e)
 
 
+#: The [[reference]] cases that ``python -m fem_reference status`` must give the manifest's exit
+#: status: unreadable, of an unknown format or version, of another case (its load name or kind,
+#: its render mesh's vertex count) or stale. The others are wrong inside (steps, displacements,
+#: estimates), which only the Rust reader validates.
+STATUS_CASES = {"empty.json", "truncated.json", "format_render_mesh.json", "version_99.json",
+                "render_mesh_vertices_wrong.json", "load_name_unknown.json", "load_kind_wrong.json",
+                "provenance_deeply_nested.json", "stale_scene_sha256.json",
+                "stale_render_mesh_sha256.json"}
+
+
 def test_status_on_hostile_references_gives_no_traceback(tmp_path):
-    """The Python side of the [[reference]] cases: ``status`` only compares scene hashes, so it
-    cannot refuse a well-formed reference that is wrong inside; it must still not crash on one
-    that is not JSON. Stops at the first case that crashes."""
+    """The Python side of the [[reference]] cases: ``status`` checks each reference's format,
+    version and identity (scene, load case, render mesh) and staleness, not its contents; it
+    gives the manifest's status for :data:`STATUS_CASES`, and never crashes. Stops at the first
+    case that fails."""
     base = CORPUS / "meshes" / "base"
     for case in MANIFEST["reference"]:
         root = tmp_path / case["file"].removesuffix(".json")
@@ -138,6 +149,8 @@ def test_status_on_hostile_references_gives_no_traceback(tmp_path):
             env={**os.environ, "PYTHONPATH": str(PACKAGE)},
         )
         assert "Traceback" not in run.stderr, f"{case['file']}: {run.stderr[-300:]}"
+        if case["file"] in STATUS_CASES:
+            assert run.returncode == case["status"], f"{case['file']}: {run.stdout}{run.stderr}"
         if run.returncode == 2:
             lines = run.stderr.splitlines()
             assert len(lines) == 1 and f"reference/{case['load']}.json" in lines[0], run.stderr
