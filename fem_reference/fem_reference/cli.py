@@ -1,7 +1,8 @@
 """``python -m fem_reference``: generate, check and report the reference results.
 
 Exit status: 0 success; 1 a job failed or a result is stale/missing (``status``); 2 bad input
-(a scene file that does not validate, an unknown option).
+(a scene file that does not validate, an unknown option, a result file that records another case
+than the one it is read for: ``identity.py``, refused before any job runs).
 """
 
 from __future__ import annotations
