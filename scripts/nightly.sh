@@ -40,6 +40,10 @@ previous=""
 newest=""
 for d in "$nightly"/*/; do
     [ -f "$d/run.json" ] && [ -f "$d/metrics.csv" ] && [ -f "$d/results.json" ] || continue
+    if ! [ -f "$d/COMPLETE" ]; then
+        echo "== not compared with ${d%/}: not a complete report (no COMPLETE marker)" >&2
+        continue
+    fi
     top=$(head -c 512 "$d/results.json")
     if ! [[ $top =~ \"version\":[[:space:]]*2[[:space:]]*[,}] ]]; then
         echo "== not compared with ${d%/}: not a report of format version 2" >&2

@@ -63,6 +63,15 @@ struct VolumeMeshFile {
     surfaces: BTreeMap<String, Vec<[usize; 3]>>,
 }
 
+/// Relative tolerance between a volume mesh's recorded `size` (m) and the size its file name
+/// says (`h3.5mm` is 0.0035 m): the label is in mm with few digits, the size a float in m.
+pub const SIZE_TOLERANCE: f64 = 1e-9;
+
+/// The element size (m) of a size label in mm (`"3.5"` is 0.0035 m), if it is a number.
+pub fn size_of_label(size_mm: &str) -> Option<f64> {
+    size_mm.parse::<f64>().ok().filter(|x| x.is_finite() && *x > 0.0).map(|x| x / 1e3)
+}
+
 /// `DIR/NAME/volume/h{label}mm.json` for the scene files `files` and the size label (`"3.5"`).
 pub fn volume_mesh_path(files: &SceneFiles, size_mm: &str) -> PathBuf {
     files.mesh_dir.join("volume").join(format!("h{size_mm}mm.json"))
@@ -75,13 +84,33 @@ pub fn regenerate_command(files: &SceneFiles) -> String {
 
 impl VolumeMesh {
     /// Reads the volume mesh of size label `size_mm` (`"5"` for `h5mm.json`) of `scene` and checks
-    /// it against the scene file's SHA-256.
+    /// that it records that case (its `scene.name` the scene's, its `size` the label's, to
+    /// [`SIZE_TOLERANCE`]; else [`BaselineError::MeshInvalid`] naming the field, both values)
+    /// and that it is not stale against the scene file's SHA-256.
     pub fn read_for(scene: &Scene, files: &SceneFiles, size_mm: &str) -> Result<VolumeMesh, BaselineError> {
         let path = volume_mesh_path(files, size_mm);
         if !path.exists() {
             return Err(BaselineError::MeshMissing { file: path, command: regenerate_command(files) });
         }
         let mesh = VolumeMesh::read(&path)?;
+        // Identity before staleness: a mesh of another scene or size under this name is a
+        // misplaced file (exit 2), not one to regenerate.
+        if mesh.scene_name != scene.name {
+            return Err(BaselineError::MeshInvalid {
+                file: path,
+                field: "scene.name".into(),
+                message: format!("the file records scene {:?}, but it is read for scene {:?} (a mesh of another scene under this name)", mesh.scene_name, scene.name),
+            });
+        }
+        if let Some(expected) = size_of_label(size_mm) {
+            if (mesh.size - expected).abs() > SIZE_TOLERANCE * expected {
+                return Err(BaselineError::MeshInvalid {
+                    file: path,
+                    field: "size".into(),
+                    message: format!("the file records element size {} m, but it is read for h{size_mm}mm, {expected} m (a mesh of another size under this name)", mesh.size),
+                });
+            }
+        }
         if mesh.scene_sha256 != scene.sha256 {
             return Err(BaselineError::MeshStale {
                 file: path,
@@ -90,21 +119,16 @@ impl VolumeMesh {
                 command: regenerate_command(files),
             });
         }
-        if mesh.scene_name != scene.name {
-            return Err(BaselineError::MeshInvalid {
-                file: path,
-                field: "scene.name".into(),
-                message: format!("{:?} is not the scene's name {:?}", mesh.scene_name, scene.name),
-            });
-        }
         Ok(mesh)
     }
 
     /// Reads and validates the file at `path` (format, version, finite nodes, indices in range,
-    /// positive orientation), without a scene check.
+    /// positive orientation), without a scene check; a regular file of at most
+    /// [`skelbench_scene::files::MAX_VOLUME_MESH_BYTES`].
     pub fn read(path: impl AsRef<Path>) -> Result<VolumeMesh, BaselineError> {
         let path = path.as_ref();
-        let bytes = std::fs::read(path).map_err(|e| BaselineError::MeshIo { file: path.to_owned(), message: e.to_string() })?;
+        let bytes = skelbench_scene::files::read_bounded(path, skelbench_scene::files::MAX_VOLUME_MESH_BYTES)
+            .map_err(|e| BaselineError::MeshIo { file: path.to_owned(), message: e.reason() })?;
         VolumeMesh::from_json_bytes(&bytes, path)
     }
 

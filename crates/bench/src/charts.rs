@@ -56,18 +56,19 @@ pub trait Figure {
         DB::ErrorType: 'static;
 }
 
-/// Writes `DIR/STEM.svg` and `DIR/STEM.png`.
+/// Writes `DIR/STEM.svg` and `DIR/STEM.png` (each through a temporary file, created with its
+/// folder if needed).
 pub fn render<F: Figure>(figure: &F, dir: &Path, stem: &str) -> Res {
     register_font();
-    std::fs::create_dir_all(dir)?;
     let (w, h) = figure.size();
+    let mut svg = String::new();
     {
-        let svg = dir.join(format!("{stem}.svg"));
-        let root = SVGBackend::new(&svg, (w, h)).into_drawing_area();
+        let root = SVGBackend::with_string(&mut svg, (w, h)).into_drawing_area();
         root.fill(&WHITE)?;
         figure.draw(&root, 1.0)?;
         root.present()?;
     }
+    skelbench_scene::files::write_atomic(&dir.join(format!("{stem}.svg")), svg.as_bytes())?;
     let (pw, ph) = (2 * w, 2 * h);
     let mut buf = vec![0u8; (pw * ph * 3) as usize];
     {
@@ -76,14 +77,17 @@ pub fn render<F: Figure>(figure: &F, dir: &Path, stem: &str) -> Res {
         figure.draw(&root, 2.0)?;
         root.present()?;
     }
-    let file = std::io::BufWriter::new(std::fs::File::create(dir.join(format!("{stem}.png")))?);
-    let mut enc = png::Encoder::new(file, pw, ph);
-    enc.set_color(png::ColorType::Rgb);
-    enc.set_depth(png::BitDepth::Eight);
-    enc.set_compression(png::Compression::Balanced);
-    let mut writer = enc.write_header()?;
-    writer.write_image_data(&buf)?;
-    writer.finish()?;
+    let mut bytes = Vec::new();
+    {
+        let mut enc = png::Encoder::new(&mut bytes, pw, ph);
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_depth(png::BitDepth::Eight);
+        enc.set_compression(png::Compression::Balanced);
+        let mut writer = enc.write_header()?;
+        writer.write_image_data(&buf)?;
+        writer.finish()?;
+    }
+    skelbench_scene::files::write_atomic(&dir.join(format!("{stem}.png")), &bytes)?;
     Ok(())
 }
 

@@ -190,7 +190,7 @@ pub fn check_report_format(dir: &Path) -> Result<serde_json::Value> {
 /// from a readable one of another format or version (`Ok(Err(line))`, the one-line reason).
 pub fn read_results(dir: &Path) -> Result<std::result::Result<serde_json::Value, String>> {
     let path = dir.join("results.json");
-    let bytes = std::fs::read(&path).with_context(|| format!("cannot read {}", path.display()))?;
+    let bytes = read_report_file(&path)?;
     let v: serde_json::Value = serde_json::from_slice(&bytes).with_context(|| format!("{}: not JSON", path.display()))?;
     if v.get("format").and_then(|f| f.as_str()) != Some(REPORT_FORMAT) {
         return Ok(Err(format!("{}: not a {REPORT_FORMAT} file", path.display())));
@@ -206,6 +206,27 @@ pub fn read_results(dir: &Path) -> Result<std::result::Result<serde_json::Value,
     })
 }
 
+/// Reads a file of a report folder: a regular file of at most
+/// [`skelbench_scene::files::MAX_REPORT_FILE_BYTES`]; one line naming it otherwise.
+pub fn read_report_file(path: &Path) -> Result<Vec<u8>> {
+    Ok(skelbench_scene::files::read_bounded(path, skelbench_scene::files::MAX_REPORT_FILE_BYTES)?)
+}
+
+/// Fails with one line unless the report folder `dir` carries the completion marker
+/// ([`crate::folder::COMPLETE`]): a folder without it is a run that was killed or failed
+/// before it finished (or one written before the marker existed), whose files may come from
+/// different runs.
+pub fn check_complete(dir: &Path) -> Result<()> {
+    if !crate::folder::is_complete(dir) {
+        bail!(
+            "{}: not a complete report (no {} marker: the run that wrote it was interrupted or failed before finishing); rerun skelbench run",
+            dir.display(),
+            crate::folder::COMPLETE
+        );
+    }
+    Ok(())
+}
+
 fn parse_cell(cell: &str, path: &Path, line: usize, column: &str) -> Result<Option<f64>> {
     let cell = cell.trim();
     if cell.is_empty() {
@@ -215,7 +236,8 @@ fn parse_cell(cell: &str, path: &Path, line: usize, column: &str) -> Result<Opti
 }
 
 fn read_table(path: &Path, columns: &[&'static str], key_columns: &[&str]) -> Result<BTreeMap<&'static str, BTreeMap<RowKey, Option<f64>>>> {
-    let mut r = csv::Reader::from_path(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let bytes = read_report_file(path)?;
+    let mut r = csv::Reader::from_reader(bytes.as_slice());
     let header = r.headers().with_context(|| format!("{}: no header line", path.display()))?.clone();
     let index = |name: &str| -> Result<usize> {
         header.iter().position(|h| h == name).with_context(|| format!("{}: no column {name}", path.display()))
@@ -244,9 +266,23 @@ fn read_table(path: &Path, columns: &[&'static str], key_columns: &[&str]) -> Re
 
 impl ReportData {
     /// Reads the report folder `dir`. Fails with one line naming the folder and what is wrong
-    /// when it is not a report, or naming the version when it is a report of another format
-    /// version than [`REPORT_VERSION`] ([`check_report_format`]).
+    /// when it is not a report, naming the version when it is a report of another format
+    /// version than [`REPORT_VERSION`] ([`check_report_format`]), or when it lacks the
+    /// completion marker ([`check_complete`]).
     pub fn read(dir: &Path) -> Result<ReportData> {
+        if !dir.is_dir() {
+            bail!("{}: no such report folder", dir.display());
+        }
+        ReportData::read_with(dir, true)
+    }
+
+    /// [`ReportData::read`] without the completion marker: for a run reading the report it is
+    /// writing, before it marks it complete.
+    pub fn read_in_progress(dir: &Path) -> Result<ReportData> {
+        ReportData::read_with(dir, false)
+    }
+
+    fn read_with(dir: &Path, complete: bool) -> Result<ReportData> {
         if !dir.is_dir() {
             bail!("{}: no such report folder", dir.display());
         }
@@ -262,8 +298,11 @@ impl ReportData {
             }
         }
         let results = results.expect("results.json is a required file");
+        if complete {
+            check_complete(dir)?;
+        }
         let run_path = dir.join("run.json");
-        let run: RunMeta = serde_json::from_slice(&std::fs::read(&run_path).with_context(|| format!("cannot read {}", run_path.display()))?)
+        let run: RunMeta = serde_json::from_slice(&read_report_file(&run_path)?)
             .with_context(|| format!("{}: not a skelbench run.json", run_path.display()))?;
         let mut references = BTreeMap::new();
         for sc in results.get("scenes").and_then(|x| x.as_array()).into_iter().flatten() {
@@ -511,7 +550,7 @@ impl TimingBand {
 
     /// Reads a band file.
     pub fn read(path: &Path) -> Result<TimingBand> {
-        let band: TimingBand = serde_json::from_slice(&std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?)
+        let band: TimingBand = serde_json::from_slice(&read_report_file(path)?)
             .with_context(|| format!("{}: not a skelbench-timing-band file", path.display()))?;
         if band.format != "skelbench-timing-band" {
             bail!("{}: format {:?}, not skelbench-timing-band", path.display(), band.format);
@@ -1092,9 +1131,8 @@ impl Comparison {
 
     /// Writes `compare.json` and `compare.md` into `dir`.
     pub fn write(&self, dir: &Path) -> Result<()> {
-        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-        std::fs::write(dir.join("compare.json"), serde_json::to_vec_pretty(self)?).with_context(|| format!("cannot write {}", dir.join("compare.json").display()))?;
-        std::fs::write(dir.join("compare.md"), self.markdown()).with_context(|| format!("cannot write {}", dir.join("compare.md").display()))?;
+        skelbench_scene::files::write_atomic(&dir.join("compare.json"), &serde_json::to_vec_pretty(self)?)?;
+        skelbench_scene::files::write_atomic(&dir.join("compare.md"), self.markdown().as_bytes())?;
         Ok(())
     }
 }
@@ -1216,6 +1254,7 @@ mod tests {
         std::fs::write(d.join("run.json"), "{}").unwrap();
         std::fs::write(d.join("metrics.csv"), "scene,load,kind,step,method,vertex_rms,vertex_max\nbox,l,indent,0,zero/field,1,1\n").unwrap();
         std::fs::write(d.join("cost.csv"), "scene,method,median_s\nbox,zero/field,1e-9\n").unwrap();
+        std::fs::write(d.join(crate::folder::COMPLETE), crate::folder::COMPLETE_TEXT).unwrap();
         d
     }
 
@@ -1239,6 +1278,10 @@ mod tests {
         assert!(check_report_format(&d).is_ok());
         let e = format!("{:#}", ReportData::read(&d).unwrap_err());
         assert!(e.contains("no column rel_l2"), "{e}");
+        // Without its completion marker it is refused before its tables are read.
+        std::fs::remove_file(d.join(crate::folder::COMPLETE)).unwrap();
+        let e = format!("{:#}", ReportData::read(&d).unwrap_err());
+        assert_eq!(e, format!("{}: not a complete report (no COMPLETE marker: the run that wrote it was interrupted or failed before finishing); rerun skelbench run", d.display()));
         let _ = std::fs::remove_dir_all(&d);
     }
 

@@ -12,12 +12,14 @@
 //! - [`vtu`]: per-vertex displacements as VTU for ParaView.
 //! - [`compare`]: two reports compared metric by metric (accuracy tolerance, measured timing
 //!   noise band); [`trend`]: the headline metrics across a folder of reports.
+//! - [`folder`]: report folders written atomically under a lock, with a completion marker.
 
 pub mod budget;
 pub mod calibrate;
 pub mod charts;
 pub mod compare;
 pub mod floor;
+pub mod folder;
 pub mod machine;
 pub mod metrics;
 pub mod registry;

@@ -14,13 +14,15 @@
 //! | `failures.csv` | every failure with its cause |
 //! | `charts/*.svg`, `charts/*.png` | Pareto (per scene and pooled), force-depth, error maps |
 //! | `vertices/SCENE/LOAD/FAMILY-CONFIG.json` | per-vertex displacements of every run |
+//! | `COMPLETE` | the completion marker, written last ([`crate::folder`]) |
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use serde::Serialize;
+use skelbench_scene::files::{write_atomic, WriteError};
 
 use crate::charts::{self, ErrorMap, ForceDepth, ForcePanel, MapPanel, Pareto, ParetoPoint};
 use crate::machine::RunInfo;
@@ -443,13 +445,16 @@ fn failure_table(result: &SuiteResult) -> Table {
     t
 }
 
+/// Writes a CSV table to `path` through a temporary file ([`write_atomic`]); a failure is a
+/// [`skelbench_scene::files::WriteError`] naming the file.
 pub(crate) fn write_csv(path: &Path, header: &[&str], rows: impl IntoIterator<Item = Vec<String>>) -> Result<()> {
-    let mut w = csv::Writer::from_path(path).with_context(|| format!("cannot write {}", path.display()))?;
+    let mut w = csv::Writer::from_writer(Vec::new());
     w.write_record(header)?;
     for r in rows {
         w.write_record(&r)?;
     }
-    w.flush()?;
+    let bytes = w.into_inner().map_err(|e| anyhow::anyhow!("{}: {}", path.display(), e.error()))?;
+    write_atomic(path, &bytes)?;
     Ok(())
 }
 
@@ -705,10 +710,10 @@ struct ReportFile<'a> {
 /// `problems` are the input problems of the run (missing or stale references), listed first.
 /// Returns the chart stems written.
 pub fn write(dir: &Path, result: &SuiteResult, info: &RunInfo, problems: &[String], charts_on: bool) -> Result<Vec<String>> {
-    std::fs::create_dir_all(dir).with_context(|| format!("cannot create the report folder {}", dir.display()))?;
+    std::fs::create_dir_all(dir).map_err(|e| WriteError::new(dir, e))?;
     let file = ReportFile { format: "skelbench-report", version: REPORT_VERSION, run: info, problems, result, failures: result.failures() };
-    std::fs::write(dir.join("results.json"), serde_json::to_vec(&file)?)?;
-    std::fs::write(dir.join("run.json"), serde_json::to_vec_pretty(info)?)?;
+    write_atomic(&dir.join("results.json"), &serde_json::to_vec(&file)?)?;
+    write_atomic(&dir.join("run.json"), &serde_json::to_vec_pretty(info)?)?;
 
     // CSV tables (columns: reports/README.md).
     let mut summary_rows = Vec::new();
@@ -975,7 +980,7 @@ pub fn write(dir: &Path, result: &SuiteResult, info: &RunInfo, problems: &[Strin
     for (stem, caption) in &charts {
         let _ = write!(md, "\n![{stem}](charts/{stem}.png)\n\n{caption} ([SVG](charts/{stem}.svg))\n");
     }
-    std::fs::write(dir.join("summary.md"), md)?;
+    write_atomic(&dir.join("summary.md"), md.as_bytes())?;
 
     let mut html = String::from(HTML_HEAD);
     html += "<h1>skelbench report</h1>\n<ul>\n";
@@ -996,7 +1001,7 @@ pub fn write(dir: &Path, result: &SuiteResult, info: &RunInfo, problems: &[Strin
         let _ = write!(html, "<h2>{}</h2>\n<p>{}</p>\n<details open><summary>{} rows</summary>\n{}</details>\n", html_escape(title), html_escape(note), table.rows.len(), table.html());
     }
     html += "</body>\n</html>\n";
-    std::fs::write(dir.join("index.html"), html)?;
+    write_atomic(&dir.join("index.html"), html.as_bytes())?;
     Ok(charts.into_iter().map(|c| c.0).collect())
 }
 

@@ -12,6 +12,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use nalgebra::Vector3;
 use serde::Serialize;
 use skelbench_method::{Method, MethodError, MethodFactory, ProbeLoad, ProbeState};
+use skelbench_scene::files::WriteError;
 use skelbench_scene::{Load, LoadKind, Reference, ReferenceError, RenderMesh, RenderMeshError, Scene, SceneFiles};
 
 use crate::calibrate::{calibrate, Calibration, CalibratedFrameFactory, Case, CALIBRATED_PRESETS};
@@ -737,7 +738,8 @@ fn run_scene(input: &SceneInput, entries: &[Entry], settings: &Settings, bar: &P
                 let rel = format!("vertices/{}/{}/{}-{}.json", scene.name, load.name, entry.family(), entry.config);
                 match write_vertices(dir, &rel, scene, &load.name, &label, &dumped) {
                     Ok(()) => lr.vertices_file = Some(rel),
-                    Err(e) => mr.failures.push(failure("accuracy", Some(&load.name), None, format!("cannot write {rel}: {e}"))),
+                    // skelbench's own failure, not the method's: the run stops on it.
+                    Err(e) => mr.failures.push(failure(IO_STAGE, Some(&load.name), None, e.to_string())),
                 }
             }
             mr.loads.push(lr);
@@ -970,9 +972,15 @@ pub fn choose(methods: &[MethodResult], targets: &Targets) -> Choice {
     }
 }
 
+/// The stage of a [`Failure`] that is skelbench's own, not a method's: a vertices file that
+/// could not be written (its cause is the [`WriteError`] line, naming the file and the
+/// system's reason). `skelbench run` stops on it with exit 4 and writes no report.
+pub const IO_STAGE: &str = "io";
+
 /// The per-vertex output of one (scene, load, method): format `skelbench-displacements`,
 /// version 1: `{"format", "version", "scene", "load", "method", "steps": [{"step", "depth",
 /// "force": [fx, fy, fz], "displacement": [[ux, uy, uz], ...]}]}`, SI units, render-mesh order.
+/// Written through a temporary file: a failed write leaves no truncated file.
 fn write_vertices(
     dir: &Path,
     rel: &str,
@@ -980,9 +988,8 @@ fn write_vertices(
     load: &str,
     label: &str,
     steps: &[(usize, Option<f64>, Vector3<f64>, Vec<Vector3<f64>>)],
-) -> std::io::Result<()> {
+) -> Result<(), WriteError> {
     let path = dir.join(rel);
-    std::fs::create_dir_all(path.parent().expect("a file in a folder"))?;
     let json = serde_json::json!({
         "format": "skelbench-displacements",
         "version": 1,
@@ -996,7 +1003,8 @@ fn write_vertices(
             "displacement": u.iter().map(|x| [x.x, x.y, x.z]).collect::<Vec<_>>(),
         })).collect::<Vec<_>>(),
     });
-    std::fs::write(path, serde_json::to_vec(&json).map_err(std::io::Error::other)?)
+    let bytes = serde_json::to_vec(&json).map_err(|e| WriteError::new(&path, e))?;
+    skelbench_scene::files::write_atomic(&path, &bytes)
 }
 
 /// Latency statistics for a summary line (re-exported for the report).

@@ -19,8 +19,9 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use serde::{Deserialize, Serialize};
+use skelbench_scene::files::write_atomic;
 use thiserror::Error;
 
 use crate::charts;
@@ -31,7 +32,7 @@ use crate::suite::{MethodResult, SuiteResult};
 use crate::sweep_charts::{Cell, CurvePanel, CurveSeries, MapPanel, SweepCurves, SweepMap};
 
 /// The largest manifest read (bytes).
-pub const MAX_MANIFEST_BYTES: u64 = 1 << 20;
+pub const MAX_MANIFEST_BYTES: u64 = skelbench_scene::files::MAX_MANIFEST_BYTES;
 
 /// The largest number of points of one sweep.
 pub const MAX_POINTS: usize = 4096;
@@ -113,6 +114,19 @@ pub enum SweepError {
         /// Why.
         source: std::io::Error,
     },
+    /// A point names a case its scene file does not hold, or records another load point or
+    /// parameter value than the case's ([`Manifest::check_points`]).
+    #[error("{path}: {field}: the manifest records {found}, but the case it names has {expected}")]
+    Identity {
+        /// The manifest.
+        path: PathBuf,
+        /// The point's field (`points[3].x`).
+        field: String,
+        /// What the scene file says, as written.
+        expected: String,
+        /// What the manifest says, as written.
+        found: String,
+    },
     /// The file is not a valid manifest; `field` names what is wrong.
     #[error("{path}: {field}: {message}")]
     Invalid {
@@ -134,11 +148,14 @@ impl Manifest {
     pub fn read(path: &Path) -> Result<Manifest, SweepError> {
         let io = |source| SweepError::Io { path: path.to_owned(), source };
         let bad = |field: &str, message: String| SweepError::Invalid { path: path.to_owned(), field: field.to_owned(), message };
-        let len = std::fs::metadata(path).map_err(io)?.len();
-        if len > MAX_MANIFEST_BYTES {
-            return Err(bad("file", format!("{len} bytes; a sweep manifest is at most {MAX_MANIFEST_BYTES}")));
-        }
-        let text = std::fs::read_to_string(path).map_err(io)?;
+        let text = match skelbench_scene::files::read_bounded_string(path, MAX_MANIFEST_BYTES) {
+            Ok(text) => text,
+            Err(skelbench_scene::files::ReadError::Io { source, .. }) => return Err(io(source)),
+            Err(skelbench_scene::files::ReadError::TooLarge { size, .. }) => {
+                return Err(bad("file", format!("{size} bytes; a sweep manifest is at most {MAX_MANIFEST_BYTES}")))
+            }
+            Err(e) => return Err(bad("file", e.reason())),
+        };
         let m: Manifest = toml::from_str(&text).map_err(|e| bad("toml", e.message().to_owned()))?;
         m.check().map_err(|(f, msg)| bad(&f, msg))?;
         Ok(m)
@@ -189,6 +206,61 @@ impl Manifest {
                             None => return Err((f(k), "missing; a map's points need x and y".into())),
                             Some(v) if !v.is_finite() => return Err((f(k), format!("{v}: must be finite"))),
                             _ => {}
+                        }
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Checks that every point names a case of its scene and records that case's figures, so
+    /// that a point is never scored against another case's reference: the scene (among
+    /// `scenes`) and its load case exist, the step is one of the load's; a map point's `x`,
+    /// `y` are the load's contact point; a curve point's `value` is the scene's Poisson's
+    /// ratio (parameter `nu`), render vertex target (`render vertices (target)`) or the step's
+    /// depth in mm (`depth`). Compared exactly, but the depth in mm to 1e-9 relative (the
+    /// generator writes depth x 1000). Other parameters (derived geometry: wall thickness, hole
+    /// spacing) are checked for scene, load and step only. `path` is the manifest, for
+    /// messages.
+    pub fn check_points(&self, path: &Path, scenes: &[&skelbench_scene::Scene]) -> Result<(), SweepError> {
+        let differs = |field: String, expected: String, found: String| SweepError::Identity { path: path.to_owned(), field, expected, found };
+        for (i, p) in self.points.iter().enumerate() {
+            let f = |k: &str| format!("points[{i}].{k}");
+            let Some(scene) = scenes.iter().find(|s| s.name == p.scene) else {
+                continue; // Reported by the run as a scene not run.
+            };
+            let Some(load) = scene.load(&p.load) else {
+                let names: Vec<&str> = scene.loads.iter().map(|l| l.name.as_str()).collect();
+                return Err(differs(f("load"), format!("the load cases {names:?}"), format!("{:?}", p.load)));
+            };
+            let steps = load.kind.steps();
+            if p.step >= steps {
+                return Err(differs(f("step"), format!("{steps} steps in load {}", load.name), p.step.to_string()));
+            }
+            match self.kind {
+                Kind::Map => {
+                    for (k, v, want) in [("x", p.x, load.point.x), ("y", p.y, load.point.y)] {
+                        if v != Some(want) {
+                            return Err(differs(f(k), format!("{want} (load {} point)", load.name), format!("{v:?}")));
+                        }
+                    }
+                }
+                Kind::Curve => {
+                    let v = p.value.unwrap_or(f64::NAN);
+                    let want = match self.parameter.as_str() {
+                        "nu" => Some(scene.material.poisson),
+                        "render vertices (target)" => Some(scene.render.vertices as f64),
+                        "depth" => match &load.kind {
+                            skelbench_scene::LoadKind::Indent { depths } => Some(1e3 * depths[p.step]),
+                            skelbench_scene::LoadKind::Force { .. } => None,
+                        },
+                        _ => None,
+                    };
+                    if let Some(want) = want {
+                        let tol = if self.parameter == "depth" { 1e-9 * want.abs() } else { 0.0 };
+                        if !((v - want).abs() <= tol) {
+                            return Err(differs(f("value"), format!("{want} ({} of scene {})", self.parameter, scene.name), v.to_string()));
                         }
                     }
                 }
@@ -576,10 +648,10 @@ struct SweepFile<'a> {
 /// errors (version 1 had the vertex RMS over the peak). `tops` gives the top face of
 /// each map sweep (by sweep name). Returns the chart stems.
 pub fn write(dir: &Path, results: &[SweepResult], tops: &[(String, TopFace)], info: &RunInfo, problems: &[String], charts_on: bool) -> Result<Vec<String>> {
-    std::fs::create_dir_all(dir).with_context(|| format!("cannot create the report folder {}", dir.display()))?;
+    std::fs::create_dir_all(dir).map_err(|e| skelbench_scene::files::WriteError::new(dir, e))?;
     let file = SweepFile { format: "skelbench-sweep-report", version: 2, run: info, problems, sweeps: results };
-    std::fs::write(dir.join("sweeps.json"), serde_json::to_vec(&file)?)?;
-    std::fs::write(dir.join("run.json"), serde_json::to_vec_pretty(info)?)?;
+    write_atomic(&dir.join("sweeps.json"), &serde_json::to_vec(&file)?)?;
+    write_atomic(&dir.join("run.json"), &serde_json::to_vec_pretty(info)?)?;
     let mut rows = Vec::new();
     let mut fails = Vec::new();
     for r in results {
@@ -660,8 +732,8 @@ pub fn write(dir: &Path, results: &[SweepResult], tops: &[(String, TopFace)], in
         }
     }
     html += "</body>\n</html>\n";
-    std::fs::write(dir.join("summary.md"), md)?;
-    std::fs::write(dir.join("index.html"), html)?;
+    write_atomic(&dir.join("summary.md"), md.as_bytes())?;
+    write_atomic(&dir.join("index.html"), html.as_bytes())?;
     Ok(stems)
 }
 

@@ -67,7 +67,8 @@ pub struct TrendPoint {
 type Rows = (BTreeMap<(String, String), BTreeMap<String, Option<f64>>>, Vec<(String, String)>);
 
 fn read_summary(path: &Path) -> Result<Rows> {
-    let mut r = csv::Reader::from_path(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let bytes = crate::compare::read_report_file(path)?;
+    let mut r = csv::Reader::from_reader(bytes.as_slice());
     let header = r.headers().with_context(|| format!("{}: no header line", path.display()))?.clone();
     let col = |name: &str| header.iter().position(|h| h == name).with_context(|| format!("{}: no column {name}", path.display()));
     let (scene, method) = (col("scene")?, col("method")?);
@@ -107,9 +108,15 @@ impl TrendPoint {
         if let Err(reason) = read_results(dir)? {
             return Ok(Err(reason));
         }
-        let run: RunMeta = serde_json::from_slice(&std::fs::read(&run_path).with_context(|| format!("cannot read {}", run_path.display()))?)
+        if !crate::folder::is_complete(dir) {
+            return Ok(Err(format!(
+                "not a complete report (no {} marker: its run was interrupted or failed before finishing)",
+                crate::folder::COMPLETE
+            )));
+        }
+        let run: RunMeta = serde_json::from_slice(&crate::compare::read_report_file(&run_path)?)
             .with_context(|| format!("{}: not a skelbench run.json", run_path.display()))?;
-        let regression = std::fs::read(dir.join("compare.json"))
+        let regression = crate::compare::read_report_file(&dir.join("compare.json"))
             .ok()
             .and_then(|b| serde_json::from_slice::<crate::compare::Comparison>(&b).ok())
             .map(|c| c.is_regression());
@@ -369,7 +376,7 @@ pub fn write(reports_dir: &Path, out: &Path) -> Result<TrendPage> {
     }
     html += "</body>\n</html>\n";
     let index = out.join("index.html");
-    std::fs::write(&index, html).with_context(|| format!("cannot write {}", index.display()))?;
+    skelbench_scene::files::write_atomic(&index, html.as_bytes())?;
     Ok(TrendPage { reports: points.iter().map(|p| p.dir.clone()).collect(), skipped, scenes, index })
 }
 
@@ -410,6 +417,7 @@ mod tests {
             "scene,method,built,vertex_rms_mean,force_error_mean,median_update_s\nbox,zero/field,true,1,1,1e-9\n"
         };
         std::fs::write(dir.join("summary.csv"), summary).unwrap();
+        std::fs::write(dir.join(crate::folder::COMPLETE), crate::folder::COMPLETE_TEXT).unwrap();
     }
 
     #[test]
@@ -420,12 +428,15 @@ mod tests {
         report(&d.join("unversioned"), None, "2019-01-01T00:00:00Z");
         report(&d.join("new"), Some(2), "2030-01-01T00:00:00Z");
         std::fs::create_dir_all(d.join("other")).unwrap();
+        report(&d.join("killed"), Some(2), "2031-01-01T00:00:00Z");
+        std::fs::remove_file(d.join("killed").join(crate::folder::COMPLETE)).unwrap();
         let (points, skipped) = collect(&d).unwrap();
         assert_eq!(points.len(), 1);
         assert_eq!(points[0].values[&("box".to_string(), "zero/field".to_string())]["p999_update_s"], Some(2e-9));
         let reasons: BTreeMap<String, String> =
             skipped.iter().map(|s| (s.dir.file_name().unwrap().to_string_lossy().into_owned(), s.reason.clone())).collect();
-        assert_eq!(reasons.len(), 3, "{reasons:?}");
+        assert_eq!(reasons.len(), 4, "{reasons:?}");
+        assert!(reasons["killed"].starts_with("not a complete report (no COMPLETE marker"), "{}", reasons["killed"]);
         assert_eq!(
             reasons["old"],
             format!("{}: report format version 1; this skelbench reads version 2 (regenerate the report with skelbench run)", d.join("old/results.json").display())

@@ -1,8 +1,9 @@
 //! `skelbench compare OLD_REPORT NEW_REPORT`: every metric that moved beyond its tolerance or
 //! noise band, with exit code 3 on a regression; `--measure-band` measures the timing band
 //! from reruns of the suite. Both folders must be reports of format version 2
-//! (`results.json`); a folder that is not a report, or a report of another version, is bad
-//! input (exit 2) with one line naming the file and its version.
+//! (`results.json`) carrying the completion marker (`COMPLETE`, written last by the run); a
+//! folder that is not a report, a report of another version, or one without the marker (a run
+//! killed or failed while writing it) is bad input (exit 2) with one line naming the folder.
 
 use std::path::{Path, PathBuf};
 
@@ -86,12 +87,13 @@ pub struct CompareArgs {
 }
 
 /// Compares the reports in `old` and `new` (already read), prints the summary on standard
-/// output, writes compare.json and compare.md into `out`; `Regression` if there is one.
-pub fn compare_and_write(old: &ReportData, new: &ReportData, options: &Options, out: &Path) -> Result<Outcome> {
+/// output, writes compare.json and compare.md into `out` (named as in `shown`: a run writes
+/// into its partial folder, renamed afterwards); `Regression` if there is one.
+pub fn compare_and_write(old: &ReportData, new: &ReportData, options: &Options, out: &Path, shown: &Path) -> Result<Outcome> {
     let c = compare::compare(old, new, options);
     print!("{}", c.text(|h, rows| table::render(h, rows, &[2, 5, 6, 7])));
     c.write(out)?;
-    println!("written: {} and compare.md", out.join("compare.json").display());
+    println!("written: {} and compare.md", shown.join("compare.json").display());
     Ok(if c.is_regression() { Outcome::Regression } else { Outcome::Ok })
 }
 
@@ -106,7 +108,7 @@ pub fn compare(args: CompareArgs) -> Result<Outcome> {
         let json = serde_json::to_string_pretty(&band)? + "\n";
         match &args.out {
             Some(p) => {
-                std::fs::write(p, &json).with_context(|| format!("cannot write {}", p.display()))?;
+                skelbench_scene::files::write_atomic(p, json.as_bytes())?;
                 for (m, b) in &band.metrics {
                     println!(
                         "{m}: every row x{} (largest |ln ratio| {:.4} at {}; floor {:.4}; leave-one-out margin {:.3}; {} ratios)",
@@ -136,5 +138,5 @@ pub fn compare(args: CompareArgs) -> Result<Outcome> {
     let options = args.judge.options()?;
     let (old, new) = (ReportData::read(old)?, ReportData::read(new)?);
     let out = args.out.clone().unwrap_or_else(|| new.dir.clone());
-    compare_and_write(&old, &new, &options, &out)
+    compare_and_write(&old, &new, &options, &out, &out)
 }

@@ -9,7 +9,7 @@ use nalgebra::Vector3;
 use skelbench_bench::calibrate::{calibrate, CalibratedFrameFactory, Case};
 use skelbench_bench::{suite, vtu, SceneInput};
 use skelbench_method::MethodFactory;
-use skelbench_scene::{RenderMeshError, Scene};
+use skelbench_scene::{ReferenceError, RenderMeshError, Scene};
 
 use crate::outcome::Outcome;
 use crate::root::{find_root, SCENES_DIR};
@@ -74,6 +74,11 @@ pub fn deform(args: DeformArgs) -> Result<Outcome> {
     };
     let li = scene.loads.iter().position(|l| l.name == load.name).expect("found above");
     let reference = input.references[li].as_ref().ok();
+    if let Err(e @ ReferenceError::Identity { .. }) = &input.references[li] {
+        // A result of another case under this load's name: nothing is written.
+        eprintln!("{e}");
+        return Ok(Outcome::BadInput);
+    }
     if let Err(e) = &input.references[li] {
         eprintln!("{e} (writing the method's displacements without the reference)");
     }
@@ -120,7 +125,7 @@ pub fn deform(args: DeformArgs) -> Result<Outcome> {
         Some(o) => o.clone(),
         None => find_root(args.root.clone()).unwrap_or_default().join("reports/deform"),
     };
-    std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
+    std::fs::create_dir_all(&out).map_err(|e| skelbench_scene::files::WriteError::new(&out, e))?;
     let stem = format!("{}-{}-{}-{}", scene.name, load.name, entry.family(), entry.config);
     let mut steps_json = Vec::new();
     let mut failed = false;
@@ -144,7 +149,7 @@ pub fn deform(args: DeformArgs) -> Result<Outcome> {
         let norms: Vec<f64> = error.as_ref().map_or_else(Vec::new, |e| e.iter().map(|x| x.norm()).collect());
         let scalars: Vec<(&str, &[f64])> = if norms.is_empty() { Vec::new() } else { vec![("error_norm", &norms)] };
         let vtu_name = format!("{stem}-step{s}.vtu");
-        std::fs::write(out.join(&vtu_name), vtu::surface_vtu(&mesh.vertices, &mesh.triangles, &fields, &scalars))?;
+        skelbench_scene::files::write_atomic(&out.join(&vtu_name), vtu::surface_vtu(&mesh.vertices, &mesh.triangles, &fields, &scalars).as_bytes())?;
         let metrics = rstep.map(|r| {
             let areas = skelbench_bench::metrics::vertex_areas(&mesh.vertices, &mesh.triangles);
             let contact = mesh.load_point_vertex(&load.name);
@@ -170,7 +175,7 @@ pub fn deform(args: DeformArgs) -> Result<Outcome> {
         "steps": steps_json,
     });
     let json_path = out.join(format!("{stem}.json"));
-    std::fs::write(&json_path, serde_json::to_vec(&json)?)?;
+    skelbench_scene::files::write_atomic(&json_path, &serde_json::to_vec(&json)?)?;
     println!("wrote {}", json_path.display());
     Ok(if failed { Outcome::BadInput } else { Outcome::Ok })
 }

@@ -17,7 +17,6 @@ mod sweep;
 mod table;
 mod trend;
 
-use outcome::Outcome;
 
 /// Counts heap bytes so that the report can give the memory a method keeps after its build.
 #[global_allocator]
@@ -30,10 +29,14 @@ Exit codes:
   1  a render mesh or reference is missing or stale; the message names the command that
      regenerates it: python -m fem_reference run meshes/scenes/NAME.toml
      (`reference`: the Python pipeline or the set-up of its environment failed)
-  2  bad input: an invalid scene file, render mesh or reference, or a bad command line
-     (`compare`, `trend`: a folder that is not a report)
+  2  bad input: an invalid scene file, render mesh or reference (or one that records another
+     case than the one it is read for), or a bad command line (`compare`, `trend`: a folder
+     that is not a complete report; `run`, `sweep`: an --out in use by another run, or
+     holding files skelbench did not write, without --force)
   3  `compare`, `run --baseline`: a regression (an accuracy metric worse beyond the
-     tolerance, a timing metric slower beyond the measured noise band, a value or row lost)";
+     tolerance, a timing metric slower beyond the measured noise band, a value or row lost)
+  4  I/O error: skelbench could not write one of its own files (disk full, permissions); the
+     message names the file and the system's reason; no report folder is left half-written";
 
 /// Accuracy and cost of real-time deformation models of holed soft solids, measured against a
 /// finite-element reference.
@@ -118,7 +121,7 @@ fn main() -> ExitCode {
         Ok(outcome) => outcome.exit_code(),
         Err(e) => {
             eprintln!("skelbench: {}", format!("{e:#}").replace('\n', " "));
-            Outcome::BadInput.exit_code()
+            outcome::of_error(&e).exit_code()
         }
     }
 }

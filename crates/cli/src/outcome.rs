@@ -2,6 +2,9 @@
 
 use std::process::ExitCode;
 
+use skelbench_bench::folder::FolderError;
+use skelbench_scene::files::WriteError;
+
 /// The worst thing a command met, in increasing order of severity.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 pub enum Outcome {
@@ -14,6 +17,9 @@ pub enum Outcome {
     NeedsRegeneration,
     /// Invalid input: exit 2.
     BadInput,
+    /// skelbench could not write one of its own files (disk full, permissions, file too
+    /// large): exit 4. Neither the input's fault nor a method's.
+    IoError,
 }
 
 impl Outcome {
@@ -24,6 +30,17 @@ impl Outcome {
             Outcome::NeedsRegeneration => 1,
             Outcome::BadInput => 2,
             Outcome::Regression => 3,
+            Outcome::IoError => 4,
         })
     }
+}
+
+/// The outcome of a command that failed with `e`: [`Outcome::IoError`] when skelbench could
+/// not write one of its files (a [`WriteError`] anywhere in the chain), else
+/// [`Outcome::BadInput`].
+pub fn of_error(e: &anyhow::Error) -> Outcome {
+    let write = e.chain().any(|c| {
+        c.is::<WriteError>() || c.downcast_ref::<FolderError>().is_some_and(|f| matches!(f, FolderError::Write(_)))
+    });
+    if write { Outcome::IoError } else { Outcome::BadInput }
 }

@@ -5,7 +5,9 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
 use clap::Args;
+use skelbench_bench::folder::{Previous, Staging};
 use skelbench_bench::{report, suite, Registry, SceneInput, Settings, TrajectorySpec};
+use skelbench_scene::files::WriteError;
 use skelbench_scene::{Reference, ReferenceError, RenderMeshError, Scene};
 
 use crate::check::severity_of_reference;
@@ -40,7 +42,10 @@ pub struct RunArgs {
     #[arg(long = "reading", value_name = "CONFIG")]
     reading: Vec<String>,
     /// Report folder (default: ROOT/reports/default-suite for the whole suite with every
-    /// method, else ROOT/reports/run-TIMESTAMP).
+    /// method, else ROOT/reports/run-TIMESTAMP). Written as PARENT/.OUT.partial-PID and
+    /// renamed into place once complete (the previous report stays until then), under the
+    /// lock PARENT/.OUT.lock; an OUT in use by another run is refused, as is one holding
+    /// files skelbench did not write (unless --force).
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
     /// Timed updates of the latency trajectory (1,000 to 1,000,000; a fixed count, never cut
@@ -82,6 +87,10 @@ pub struct RunArgs {
     /// No progress bar (it is shown only on a terminal anyway).
     #[arg(long, short)]
     quiet: bool,
+    /// Write into an --out folder that holds files skelbench did not write: the folder is then
+    /// moved aside to OUT.previous-UTC and kept, never deleted.
+    #[arg(long)]
+    force: bool,
     /// A report folder to compare the new report with (as `skelbench compare BASELINE OUT`):
     /// prints the regressions and improvements, writes compare.json and compare.md into the
     /// report, and exits 3 on a regression.
@@ -164,6 +173,9 @@ pub fn run(args: RunArgs) -> Result<Outcome> {
     if args.warmup > 100_000 {
         bail!("--warmup {}: at most 100000 warm-up updates", args.warmup);
     }
+    if !(1..=args.updates).contains(&args.hold) {
+        bail!("--hold {}: the contact point moves every 1 to {} (--updates) updates", args.hold, args.updates);
+    }
     if !(args.fail_above > 0.0 && args.fail_above.is_finite()) {
         bail!("--fail-above {}: must be a positive finite fraction (1 = an error as large as the field)", args.fail_above);
     }
@@ -185,7 +197,17 @@ pub fn run(args: RunArgs) -> Result<Outcome> {
     let registry = registry();
     let entries = suite::select(&registry, &args.method, &args.reading)?;
 
-    let Checked { inputs, problems, commands: _, mut worst } = check_inputs(&paths);
+    let Checked { inputs, problems, commands: _, mut worst, misfiled } = check_inputs(&paths);
+    if misfiled > 0 {
+        // A result of another case under a load's name: nothing is measured against it.
+        eprintln!("{misfiled} result file(s) record another case than the one they are filed under; nothing measured, no report written");
+        return Ok(worst.max(Outcome::BadInput));
+    }
+    let usable: usize = inputs.iter().map(|i| i.references.iter().filter(|r| r.is_ok()).count()).sum();
+    if usable == 0 {
+        eprintln!("no load case has a usable reference: nothing to measure, no report written");
+        return Ok(worst.max(Outcome::NeedsRegeneration));
+    }
 
     // The benchmark.
     let whole_suite = args.scene.is_empty() && args.method.is_empty() && args.reading.is_empty() && args.scenes.is_none();
@@ -201,21 +223,33 @@ pub fn run(args: RunArgs) -> Result<Outcome> {
             }
         }
     };
-    if out.join("vertices").is_dir() {
-        std::fs::remove_dir_all(out.join("vertices")).with_context(|| format!("cannot clear {}", out.join("vertices").display()))?;
-    }
+    // The report is written into a partial folder beside --out and moved into place once
+    // complete (skelbench_bench::folder): nothing in --out is touched before then.
+    let staging = Staging::begin(&out, args.force)?;
     let settings = Settings {
         trajectory: TrajectorySpec { updates: args.updates, warmup: args.warmup, hold: args.hold.max(1) },
         targets,
         fail_above: args.fail_above,
         train: args.train.clone(),
         map_load: args.map_load.clone(),
-        vertices_dir: (!args.no_vertices).then(|| out.clone()),
+        vertices_dir: (!args.no_vertices).then(|| staging.dir().to_owned()),
         progress: !args.quiet,
         ..Settings::default()
     };
     let result = suite::run(&inputs, &entries, &settings);
-    report::write(&out, &result, &info, &problems, !args.no_charts)?;
+    if let Some(f) = result.failures().into_iter().find(|f| f.stage == suite::IO_STAGE) {
+        return Err(io_failure(&f.cause).into());
+    }
+    report::write(staging.dir(), &result, &info, &problems, !args.no_charts).map_err(|e| as_write_error(e, staging.dir()))?;
+    let compared = match &baseline {
+        Some((old, options)) => {
+            println!();
+            let new = skelbench_bench::compare::ReportData::read_in_progress(staging.dir())?;
+            Some(crate::compare::compare_and_write(old, &new, options, staging.dir(), &out)?)
+        }
+        None => None,
+    };
+    let previous = staging.commit(&info.started)?;
     println!();
     print!("{}", headline_text(&result));
     for s in &result.scenes {
@@ -223,12 +257,32 @@ pub fn run(args: RunArgs) -> Result<Outcome> {
     }
     let failures = result.failures().len();
     println!("{failures} failures recorded; report: {}", out.join("index.html").display());
-    if let Some((old, options)) = &baseline {
-        println!();
-        let new = skelbench_bench::compare::ReportData::read(&out)?;
-        worst = worst.max(crate::compare::compare_and_write(old, &new, options, &out)?);
+    if let Previous::Kept(p) = &previous {
+        println!("the previous content of {} (files skelbench did not write among them) is kept in {}", out.display(), p.display());
+    }
+    if let Some(c) = compared {
+        worst = worst.max(c);
     }
     Ok(worst)
+}
+
+/// The [`WriteError`] of a vertices file that could not be written, from its failure's cause
+/// (the error's own line, `FILE: cannot write: REASON`).
+fn io_failure(cause: &str) -> WriteError {
+    match cause.split_once(": cannot write: ") {
+        Some((file, reason)) => WriteError::new(file, reason),
+        None => WriteError::new("vertices", cause),
+    }
+}
+
+/// A failure of writing the report into `dir`, as the [`WriteError`] it is (a chart or table
+/// that could not be written), naming the file where the error does.
+pub fn as_write_error(e: anyhow::Error, dir: &Path) -> anyhow::Error {
+    if e.chain().any(|c| c.is::<WriteError>()) {
+        e
+    } else {
+        WriteError::new(dir, format!("{e:#}")).into()
+    }
 }
 
 /// The scenes of a run read and their references checked: the inputs, one line per problem,
@@ -238,6 +292,9 @@ pub struct Checked {
     pub problems: Vec<String>,
     pub commands: Vec<String>,
     pub worst: Outcome,
+    /// How many references record another case than the one they are read for
+    /// ([`ReferenceError::Identity`]): a run refuses to measure anything then.
+    pub misfiled: usize,
 }
 
 /// Reads `paths` and checks their render meshes and references, printing the reference table
@@ -248,6 +305,7 @@ pub fn check_inputs(paths: &[PathBuf]) -> Checked {
     let mut problems = Vec::new();
     let mut commands: Vec<String> = Vec::new();
     let mut inputs = Vec::new();
+    let mut misfiled = 0;
     for path in paths {
         let scene = match Scene::from_path(path) {
             Ok(scene) => scene,
@@ -285,6 +343,10 @@ pub fn check_inputs(paths: &[PathBuf]) -> Checked {
                             let status = match e {
                                 ReferenceError::Missing { .. } => "missing",
                                 ReferenceError::Stale { .. } => "stale",
+                                ReferenceError::Identity { .. } => {
+                                    misfiled += 1;
+                                    "misfiled"
+                                }
                                 _ => "invalid",
                             };
                             if severity == Outcome::NeedsRegeneration && !commands.contains(&input.files.regenerate_command()) {
@@ -309,7 +371,7 @@ pub fn check_inputs(paths: &[PathBuf]) -> Checked {
         eprintln!("regenerate with: {c}");
     }
 
-    Checked { inputs, problems, commands, worst }
+    Checked { inputs, problems, commands, worst, misfiled }
 }
 
 fn headline_text(result: &skelbench_bench::SuiteResult) -> String {

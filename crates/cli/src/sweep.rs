@@ -58,6 +58,10 @@ pub struct SweepArgs {
     /// No progress bar.
     #[arg(long, short)]
     quiet: bool,
+    /// Write into an --out folder that holds files skelbench did not write (it is then moved
+    /// aside to OUT.previous-UTC and kept).
+    #[arg(long)]
+    force: bool,
 }
 
 fn sweep_dirs(root: &Path, named: &[String]) -> Result<Vec<PathBuf>> {
@@ -78,8 +82,10 @@ fn sweep_dirs(root: &Path, named: &[String]) -> Result<Vec<PathBuf>> {
         .iter()
         .map(|n| {
             let p = PathBuf::from(n);
-            let p = if p.join("sweep.toml").is_file() { p } else { root.join(SWEEPS_DIR).join(n) };
-            if p.join("sweep.toml").is_file() {
+            // `exists`, not `is_file`: a sweep.toml that is not a regular file is refused by
+            // the manifest's reader, naming what it is.
+            let p = if p.join("sweep.toml").exists() { p } else { root.join(SWEEPS_DIR).join(n) };
+            if p.join("sweep.toml").exists() {
                 Ok(p)
             } else {
                 bail!("{n}: no sweep.toml there nor in {}", root.join(SWEEPS_DIR).join(n).display())
@@ -123,6 +129,9 @@ pub fn sweep(args: SweepArgs) -> Result<Outcome> {
     }
     let info = skelbench_bench::machine::RunInfo::collect(&std::env::args().collect::<Vec<_>>(), &root);
     let out = args.out.clone().unwrap_or_else(|| root.join("reports").join("sweeps"));
+    // Written into a partial folder and renamed into place once complete
+    // (skelbench_bench::folder), under the lock of --out.
+    let staging = skelbench_bench::folder::Staging::begin(&out, args.force)?;
 
     let mut worst = Outcome::Ok;
     let mut results = Vec::new();
@@ -133,7 +142,13 @@ pub fn sweep(args: SweepArgs) -> Result<Outcome> {
         println!("== sweep {} ({} points): {}", manifest.name, manifest.points.len(), scenes_dir.display());
         let paths = scene_paths(&scenes_dir, &manifest.scenes())
             .with_context(|| format!("sweep {}: its scene files (regenerate with: python -m fem_reference.sweeps generate {})", manifest.name, manifest.name))?;
-        let Checked { inputs, problems, commands, worst: w } = check_inputs(&paths);
+        let Checked { inputs, problems, commands, worst: w, misfiled } = check_inputs(&paths);
+        if misfiled > 0 {
+            eprintln!("{misfiled} result file(s) record another case than the one they are filed under; nothing measured, no report written");
+            return Ok(w.max(Outcome::BadInput));
+        }
+        let scenes: Vec<&Scene> = inputs.iter().map(|i| &i.scene).collect();
+        manifest.check_points(&dir.join("sweep.toml"), &scenes)?;
         if !commands.is_empty() {
             eprintln!("or, for the whole sweep: python -m fem_reference.sweeps references {}", manifest.name);
         }
@@ -160,7 +175,11 @@ pub fn sweep(args: SweepArgs) -> Result<Outcome> {
         }
         results.push(evaluated);
     }
-    sweep::write(&out, &results, &tops, &info, &all_problems, !args.no_charts)?;
+    sweep::write(staging.dir(), &results, &tops, &info, &all_problems, !args.no_charts)
+        .map_err(|e| crate::run::as_write_error(e, staging.dir()))?;
+    if let skelbench_bench::folder::Previous::Kept(p) = staging.commit(&info.started)? {
+        println!("the previous content of {} (files skelbench did not write among them) is kept in {}", out.display(), p.display());
+    }
     println!("failure threshold: relative L2 field error above {:.0}% (100% = predicting no motion), or any build/update failure, non-finite output or inverted triangle", 100.0 * args.fail_above);
     println!("report: {}", out.join("index.html").display());
     Ok(worst)

@@ -103,3 +103,36 @@ fn failing_methods_and_scenes_are_reported_and_the_rest_of_the_suite_runs() {
     assert!(!nan.failures.is_empty(), "non-finite outputs were not recorded as a failure");
     assert!(nan.loads.iter().flat_map(|l| &l.steps).all(|s| s.failure.is_some()), "a non-finite step without its failure");
 }
+
+/// A vertices file skelbench cannot write (here its folder is a file) is skelbench's failure,
+/// at stage [`suite::IO_STAGE`] with the file and the system's reason: never one of the method's
+/// stages, which would score it as the method's fault (issue 16, item 5).
+#[test]
+fn a_vertices_file_that_cannot_be_written_is_not_the_methods_failure() {
+    let dir = std::env::temp_dir().join(format!("skelbench-hostile-io-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    // `vertices` is a file: nothing can be written under it.
+    std::fs::write(dir.join("vertices"), "not a folder").unwrap();
+    let inputs = vec![input(repo().join("meshes/scenes/box.toml"))];
+    let registry = Registry::new().with(skelbench_bench::floor::ZeroFactory);
+    let entries = suite::select(&registry, &[], &[]).unwrap();
+    let settings = Settings {
+        trajectory: TrajectorySpec { updates: 1000, warmup: 0, hold: 1000 },
+        sweep_points: 2,
+        timing: false,
+        vertices_dir: Some(dir.clone()),
+        progress: false,
+        ..Settings::default()
+    };
+    let result = suite::run(&inputs, &entries, &settings);
+    let zero = &result.scenes[0].methods[0];
+    assert!(!zero.failures.is_empty());
+    for f in &zero.failures {
+        assert_eq!(f.stage, suite::IO_STAGE, "{f:?}");
+        assert!(f.cause.starts_with(&dir.join("vertices").display().to_string()) && f.cause.contains(": cannot write: "), "{}", f.cause);
+    }
+    assert!(zero.loads.iter().all(|l| l.steps.iter().all(|s| s.failure.is_none())), "a step scored as failed");
+    assert_eq!(std::fs::read_to_string(dir.join("vertices")).unwrap(), "not a folder");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

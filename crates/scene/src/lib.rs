@@ -11,6 +11,7 @@
 //! - [`Reference`] (`meshes/NAME/reference/LOAD.json`), refused as stale when the scene or the
 //!   render mesh changed since it was computed.
 //! - [`SceneFiles`]: where the files of a scene live and the command that regenerates them.
+//! - [`files`]: the size caps and regular-file checks of every read, and atomic writes.
 //!
 //! Units are SI (m, N, Pa, kg, s); z is up; holes run along y.
 
@@ -18,6 +19,7 @@ pub mod digest;
 pub mod error;
 pub mod face;
 pub mod feature;
+pub mod files;
 pub mod geometry;
 pub mod layout;
 pub mod obj;

@@ -50,11 +50,12 @@ pub enum ObjError {
 }
 
 impl SurfaceMesh {
-    /// Reads and checks the OBJ file at `path`.
+    /// Reads and checks the OBJ file at `path` (a regular file of at most
+    /// [`crate::files::MAX_OBJ_BYTES`]).
     pub fn read_obj(path: impl AsRef<Path>) -> Result<SurfaceMesh, ObjError> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| ObjError::Io { file: path.to_owned(), message: e.to_string() })?;
+        let text = crate::files::read_bounded_string(path, crate::files::MAX_OBJ_BYTES)
+            .map_err(|e| ObjError::Io { file: path.to_owned(), message: e.reason() })?;
         SurfaceMesh::parse_obj(&text, path)
     }
 

@@ -5,7 +5,10 @@
 //!
 //! A reference is only usable with the scene file and render mesh it was computed from: a
 //! result whose recorded SHA-256 of either differs from the current file is refused as
-//! [`ReferenceError::Stale`], naming the command that regenerates it.
+//! [`ReferenceError::Stale`], naming the command that regenerates it. It is only usable for
+//! the case it was computed for: a result that records another scene, load case (name, kind,
+//! point, force or depths) or render mesh than the case it is read for (a file copied under
+//! another load's name) is refused as [`ReferenceError::Identity`], naming both.
 
 use std::path::{Path, PathBuf};
 
@@ -107,6 +110,20 @@ pub enum ReferenceError {
         current: String,
         /// The command that regenerates it.
         command: String,
+    },
+    /// The file records another identity than the case it is read for: another scene, load
+    /// case or render mesh (a result copied under the wrong name). Not fixed by regenerating:
+    /// the file in that place is not the one that belongs there.
+    #[error("{}: {field}: the file records {found}, but it is read for {expected} (a result of another case under this name)", file.display())]
+    Identity {
+        /// The file.
+        file: PathBuf,
+        /// The field that differs (`load.name`, `load.point`, `scene.name`, ...).
+        field: String,
+        /// The value of the case the file is read for, as written.
+        expected: String,
+        /// The value the file records, as written.
+        found: String,
     },
     /// Content that breaks a rule or disagrees with the scene or mesh, by field path
     /// (`steps[1].displacement`, `load.depths[2]`).
@@ -296,7 +313,9 @@ struct ReferenceFile {
 
 impl Reference {
     /// Reads the reference of load case `load` of `scene` from its documented place
-    /// ([`SceneFiles::reference`]) and validates it against the scene and `mesh`; a missing
+    /// ([`SceneFiles::reference`]), checks that it records that case
+    /// ([`Reference::check_identity`]: a result of another case is
+    /// [`ReferenceError::Identity`]) and validates it against the scene and `mesh`; a missing
     /// file is [`ReferenceError::Missing`] with the command that computes it.
     pub fn read_for(
         scene: &Scene,
@@ -308,22 +327,92 @@ impl Reference {
         if !path.exists() {
             return Err(ReferenceError::Missing { file: path, command: files.regenerate_command() });
         }
-        Reference::read(&path, scene, files, mesh)
+        let reference = Reference::read_bytes(&path)?;
+        reference.check_identity(scene, files, load)?;
+        reference.check(scene, files, mesh)?;
+        Ok(reference)
+    }
+
+    /// Checks that the file records the case it is read for, load case `load` of `scene` with
+    /// the render mesh `files.render_mesh()`: `scene.name`, `load.name` and
+    /// `render_mesh.file` first (a result copied from another case, exit 2 rather than
+    /// stale), then, when the recorded scene SHA-256 is the current one (else the result is
+    /// stale, [`Reference::check`]), `load.kind`, `load.point` and `load.force` or
+    /// `load.depths` (where recorded; the steps' depths are checked by [`Reference::check`])
+    /// against the scene's load case. Floats are compared exactly: the pipeline writes the
+    /// scene's own values, which JSON and TOML both carry to the last bit.
+    pub fn check_identity(&self, scene: &Scene, files: &SceneFiles, load: &str) -> Result<(), ReferenceError> {
+        let differs = |field: &str, expected: String, found: String| ReferenceError::Identity {
+            file: self.path.clone(),
+            field: field.to_owned(),
+            expected,
+            found,
+        };
+        if self.scene.name != scene.name {
+            return Err(differs("scene.name", format!("scene {:?}", scene.name), format!("scene {:?}", self.scene.name)));
+        }
+        if self.load.name != load {
+            if scene.load(&self.load.name).is_none() {
+                return Err(ReferenceError::Invalid {
+                    file: self.path.clone(),
+                    field: "load.name".into(),
+                    message: format!("{:?} is not a load case of scene {} (the file is read for load {load:?})", self.load.name, scene.name),
+                });
+            }
+            return Err(differs("load.name", format!("load {load:?}"), format!("load {:?}", self.load.name)));
+        }
+        let mesh_file = files.render_mesh();
+        let mesh_name = mesh_file.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        if self.render_mesh.file != mesh_name {
+            return Err(differs("render_mesh.file", format!("{mesh_name:?}"), format!("{:?}", self.render_mesh.file)));
+        }
+        if self.scene.sha256 != scene.sha256 {
+            return Ok(());
+        }
+        let Some(case) = scene.load(load) else {
+            return Err(differs("load.name", format!("a load case of scene {:?}", scene.name), format!("load {load:?}")));
+        };
+        if self.load.kind != case.kind.name() {
+            return Err(ReferenceError::Invalid {
+                file: self.path.clone(),
+                field: "load.kind".into(),
+                message: format!("{:?}, but the scene's load {} is {:?}", self.load.kind, case.name, case.kind.name()),
+            });
+        }
+        let point = [case.point.x, case.point.y];
+        if self.load.point != point {
+            return Err(differs("load.point", format!("{point:?}"), format!("{:?}", self.load.point)));
+        }
+        match (&case.kind, &self.load.force, &self.load.depths) {
+            (LoadKind::Force { force }, Some(f), _) if *f != [force.x, force.y, force.z] => {
+                Err(differs("load.force", format!("{:?}", [force.x, force.y, force.z]), format!("{f:?}")))
+            }
+            (LoadKind::Indent { depths }, _, Some(d)) if d != depths => {
+                Err(differs("load.depths", format!("{depths:?}"), format!("{d:?}")))
+            }
+            _ => Ok(()),
+        }
+    }
+
+    /// Reads and parses the reference file at `path` (a regular file of at most
+    /// [`crate::files::MAX_REFERENCE_BYTES`]), checking format and version only.
+    fn read_bytes(path: &Path) -> Result<Reference, ReferenceError> {
+        let bytes = crate::files::read_bounded(path, crate::files::MAX_REFERENCE_BYTES)
+            .map_err(|e| ReferenceError::Io { file: path.to_owned(), message: e.reason() })?;
+        Reference::from_json_bytes(&bytes, path)
     }
 
     /// Reads the reference at `path` and validates it: known format and version, not stale
     /// against `scene` and `mesh`, a load case of the scene with matching kind and depths, one
-    /// step per depth, a displacement per render vertex, finite values throughout.
+    /// step per depth, a displacement per render vertex, finite values throughout. The load case
+    /// is the one the file names: [`Reference::read_for`] also checks it is the one asked for.
     pub fn read(
         path: impl AsRef<Path>,
         scene: &Scene,
         files: &SceneFiles,
         mesh: &RenderMesh,
     ) -> Result<Reference, ReferenceError> {
-        let path = path.as_ref();
-        let bytes = std::fs::read(path)
-            .map_err(|e| ReferenceError::Io { file: path.to_owned(), message: e.to_string() })?;
-        let reference = Reference::from_json_bytes(&bytes, path)?;
+        let reference = Reference::read_bytes(path.as_ref())?;
         reference.check(scene, files, mesh)?;
         Ok(reference)
     }

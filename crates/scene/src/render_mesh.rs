@@ -343,11 +343,12 @@ fn json_path_at(bytes: &[u8], offset: usize) -> String {
 
 impl RenderMesh {
     /// Reads and validates the render mesh at `path` (format, version, finite coordinates,
-    /// indices in range, non-degenerate triangles, surface labels, features at vertices).
+    /// indices in range, non-degenerate triangles, surface labels, features at vertices); a
+    /// regular file of at most [`crate::files::MAX_RENDER_MESH_BYTES`].
     pub fn read(path: impl AsRef<Path>) -> Result<RenderMesh, RenderMeshError> {
         let path = path.as_ref();
-        let bytes = std::fs::read(path)
-            .map_err(|e| RenderMeshError::Io { file: path.to_owned(), message: e.to_string() })?;
+        let bytes = crate::files::read_bounded(path, crate::files::MAX_RENDER_MESH_BYTES)
+            .map_err(|e| RenderMeshError::Io { file: path.to_owned(), message: e.reason() })?;
         RenderMesh::from_json_bytes(&bytes, path)
     }
 
