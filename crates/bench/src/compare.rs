@@ -290,7 +290,9 @@ impl ReportData {
         // other columns, and the version is what to tell.
         let mut results = None;
         for f in REQUIRED_FILES {
-            if !dir.join(f).is_file() {
+            // `exists`: a required file that is not a regular file is refused by its read,
+            // naming what it is.
+            if !dir.join(f).exists() {
                 bail!("{}: not a skelbench report folder (no {f})", dir.display());
             }
             if f == "results.json" {

@@ -101,7 +101,7 @@ impl TrendPoint {
     pub fn read(dir: &Path) -> Result<std::result::Result<TrendPoint, String>> {
         let (run_path, summary) = (dir.join("run.json"), dir.join("summary.csv"));
         for f in ["run.json", "summary.csv", "results.json"] {
-            if !dir.join(f).is_file() {
+            if !dir.join(f).exists() {
                 return Ok(Err(format!("not a report folder (no {f})")));
             }
         }

@@ -180,6 +180,8 @@ pub fn run(args: RunArgs) -> Result<Outcome> {
         bail!("--fail-above {}: must be a positive finite fraction (1 = an error as large as the field)", args.fail_above);
     }
     let targets = parse_targets(&args.target)?;
+    // The comparison flags are checked even without --baseline: a bad one is never ignored.
+    let judge = args.judge.options()?;
     let root = match (&args.root, &args.scenes) {
         (_, None) | (Some(_), Some(_)) => Some(find_root(args.root.clone())?),
         (None, Some(_)) => find_root(None).ok(),
@@ -191,7 +193,7 @@ pub fn run(args: RunArgs) -> Result<Outcome> {
     let paths = scene_paths(&dir, &args.scene)?;
     // The baseline is read before the run, so that a bad one fails at once.
     let baseline = match &args.baseline {
-        Some(b) => Some((skelbench_bench::compare::ReportData::read(b).context("--baseline")?, args.judge.options()?)),
+        Some(b) => Some((skelbench_bench::compare::ReportData::read(b).context("--baseline")?, judge)),
         None => None,
     };
     let registry = registry();

@@ -122,7 +122,7 @@ fn a_reference_copied_over_another_load_is_refused_everywhere() {
     assert_eq!(out.status.code(), Some(2), "{}", text(&out.stderr));
     let err = one_line(&out);
     assert!(
-        err.starts_with(&format!("{}: load.name: the file records load \"force_center\", but it is read for load \"force_edge\"", refs.join("force_edge.json").display())),
+        err.starts_with("meshes/box/reference/force_edge.json: load.name: the file records load \"force_center\", but it is read for load \"force_edge\""),
         "{err}"
     );
     assert!(out.stdout.is_empty());
@@ -138,7 +138,7 @@ fn a_reference_copied_over_another_load_is_refused_everywhere() {
 
     // deform: nothing written.
     let vtu = root.join("deform");
-    let out = skelbench(&["deform", "--root", root.to_str().unwrap(), "--scene", "box", "--load", "force_edge", "--method", "zero", "--out", vtu.to_str().unwrap()], &root);
+    let out = skelbench(&["deform", "box", "--root", root.to_str().unwrap(), "--load", "force_edge", "--method", "zero", "--out", vtu.to_str().unwrap()], &root);
     assert_eq!(out.status.code(), Some(2), "{}", text(&out.stderr));
     assert!(text(&out.stderr).contains("the file records load \"force_center\""));
     assert!(!vtu.exists());
@@ -465,7 +465,7 @@ fn a_fifo_or_device_as_any_input_is_refused_at_once() {
         let out = skelbench_bounded(&["check", "meshes/scenes/box.toml"], &root);
         assert_eq!(out.status.code(), Some(2), "{what}: {}", text(&out.stderr));
         let err = one_line(&out);
-        assert!(err.starts_with(&format!("{}: cannot read the {what}: not a regular file (a FIFO)", path.display())), "{what}: {err}");
+        assert!(err.starts_with(&format!("meshes/box/{file}: cannot read the {what}: not a regular file (a FIFO)")), "{what}: {err}");
         std::fs::remove_file(&path).unwrap();
         std::fs::write(&path, saved).unwrap();
     }
