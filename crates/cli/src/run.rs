@@ -246,7 +246,9 @@ pub fn run(args: RunArgs) -> Result<Outcome> {
     let compared = match &baseline {
         Some((old, options)) => {
             println!();
-            let new = skelbench_bench::compare::ReportData::read_in_progress(staging.dir())?;
+            let mut new = skelbench_bench::compare::ReportData::read_in_progress(staging.dir())?;
+            // Named as it will be once in place.
+            new.dir = out.clone();
             Some(crate::compare::compare_and_write(old, &new, options, staging.dir(), &out)?)
         }
         None => None,

@@ -209,15 +209,18 @@ impl Scene {
     /// The name defaults to the file stem; [`Scene::sha256`] is the SHA-256 of the bytes read.
     ///
     /// At most [`MAX_SCENE_BYTES`] are read: a larger file (or an endless one such as
-    /// `/dev/zero`) is [`SceneError::TooLarge`] without reading the rest; a path that is not a
-    /// regular file (a FIFO, a device, a folder) is [`SceneError::Io`] before it is opened.
+    /// `/dev/zero`) is [`SceneError::TooLarge`] without reading the rest; a path that is neither
+    /// a regular file nor a character device (a FIFO, a socket, a folder) is [`SceneError::Io`]
+    /// before it is opened.
     pub fn from_path(path: impl AsRef<Path>) -> Result<Scene, SceneError> {
         use std::io::Read;
         let path = path.as_ref();
         let io = |e: std::io::Error| SceneError::Io { file: path.to_owned(), message: e.to_string() };
-        // A FIFO or a device would block the open or never end: checked before opening.
+        // A FIFO (or a socket, a folder) would block the open or fail obscurely: checked before
+        // opening. A character device is read up to the cap like a file, so that an endless
+        // one (`/dev/zero`) is refused as too large, as the shared hostile corpus expects.
         match crate::files::check_file(path, u64::MAX) {
-            Ok(_) => {}
+            Ok(_) | Err(crate::files::ReadError::NotAFile { kind: "a character device", .. }) => {}
             Err(crate::files::ReadError::Io { source, .. }) => return Err(io(source)),
             Err(e) => return Err(SceneError::Io { file: path.to_owned(), message: e.reason() }),
         }
