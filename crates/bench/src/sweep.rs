@@ -259,7 +259,8 @@ impl Manifest {
                     };
                     if let Some(want) = want {
                         let tol = if self.parameter == "depth" { 1e-9 * want.abs() } else { 0.0 };
-                        if !((v - want).abs() <= tol) {
+                        let close = (v - want).abs() <= tol; // false for a NaN value
+                        if !close {
                             return Err(differs(f("value"), format!("{want} ({} of scene {})", self.parameter, scene.name), v.to_string()));
                         }
                     }
