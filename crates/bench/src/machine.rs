@@ -118,8 +118,15 @@ impl RunInfo {
     pub fn collect(args: &[String], root: &Path) -> RunInfo {
         let now = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_secs());
         let (git_revision, git_dirty) = git_revision(root);
+        // The program by its file name: a path of the machine that ran it never enters a report.
+        let command = args
+            .iter()
+            .enumerate()
+            .map(|(i, a)| if i == 0 { Path::new(a).file_name().map_or_else(|| a.clone(), |f| f.to_string_lossy().into_owned()) } else { a.clone() })
+            .collect::<Vec<_>>()
+            .join(" ");
         RunInfo {
-            command: args.join(" "),
+            command,
             started: iso8601(now),
             git_revision,
             git_dirty,

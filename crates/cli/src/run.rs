@@ -41,13 +41,17 @@ pub struct RunArgs {
     /// stiffness.
     #[arg(long = "reading", value_name = "CONFIG")]
     reading: Vec<String>,
-    /// Report folder (default: ROOT/reports/default-suite for the whole suite with every
-    /// method, else ROOT/reports/run-TIMESTAMP). Written as PARENT/.OUT.partial-PID and
+    /// Report folder (default: ROOT/reports/run-TIMESTAMP, a new folder; `--example` writes
+    /// the committed example ROOT/reports/default-suite instead). Written as PARENT/.OUT.partial-PID and
     /// renamed into place once complete (the previous report stays until then), under the
     /// lock PARENT/.OUT.lock; an OUT in use by another run is refused, as is one holding
     /// files skelbench did not write (unless --force).
-    #[arg(long, value_name = "DIR")]
+    #[arg(long, value_name = "DIR", conflicts_with = "example")]
     out: Option<PathBuf>,
+    /// Regenerate the committed example report, ROOT/reports/default-suite (tracked files:
+    /// only for the whole suite, every scene and method, so that it never holds a partial run).
+    #[arg(long)]
+    example: bool,
     /// Timed updates of the latency trajectory (1,000 to 1,000,000; a fixed count, never cut
     /// by wall time). Configurations that declare a prefix (every mass-spring one) are timed
     /// over its first 1,000.
@@ -218,9 +222,13 @@ pub fn run(args: RunArgs) -> Result<Outcome> {
         Some(out) => out.clone(),
         None => {
             let base = root.clone().unwrap_or_default().join("reports");
-            if whole_suite {
+            if args.example {
+                if !whole_suite {
+                    bail!("--example regenerates the committed example report of the whole suite: it takes no --scene, --scenes, --method or --reading (use --out for a partial run)");
+                }
                 base.join("default-suite")
             } else {
+                // A new folder per run: a run never rewrites the committed example's tracked files.
                 base.join(format!("run-{}", info.started.replace([':', '-'], "").trim_end_matches('Z')))
             }
         }

@@ -26,9 +26,14 @@ pub struct SweepArgs {
     /// Repository root (default: the nearest folder upwards that holds meshes/scenes).
     #[arg(long, value_name = "DIR")]
     root: Option<PathBuf>,
-    /// Report folder (default: ROOT/reports/sweeps).
-    #[arg(long, value_name = "DIR")]
+    /// Report folder (default: ROOT/reports/sweep-TIMESTAMP, a new folder; `--example` writes
+    /// the committed sweep report ROOT/reports/sweeps instead).
+    #[arg(long, value_name = "DIR", conflicts_with = "example")]
     out: Option<PathBuf>,
+    /// Regenerate the committed sweep report, ROOT/reports/sweeps (tracked files: only for
+    /// every sweep with its default methods).
+    #[arg(long)]
+    example: bool,
     /// Only these methods: FAMILY (all its configurations) or FAMILY/CONFIG (repeatable).
     /// Default: the configurations `skelbench run` runs, but frame-cal, whose calibration needs
     /// training loads that a sweep point lacks (a fit on the point itself would be in-sample).
@@ -128,7 +133,17 @@ pub fn sweep(args: SweepArgs) -> Result<Outcome> {
         entries.retain(|e| e.family() != "frame-cal" && (e.family() != "frame" || SWEEP_FRAME_READINGS.contains(&e.config.as_str())));
     }
     let info = skelbench_bench::machine::RunInfo::collect(&std::env::args().collect::<Vec<_>>(), &root);
-    let out = args.out.clone().unwrap_or_else(|| root.join("reports").join("sweeps"));
+    let out = match &args.out {
+        Some(out) => out.clone(),
+        None if args.example => {
+            if !(args.sweeps.is_empty() && args.method.is_empty() && args.reading.is_empty()) {
+                bail!("--example regenerates the committed sweep report of every sweep with the default methods: it takes no SWEEP, --method or --reading (use --out for a partial run)");
+            }
+            root.join("reports").join("sweeps")
+        }
+        // A new folder per run: a sweep never rewrites the committed report's tracked files.
+        None => root.join("reports").join(format!("sweep-{}", info.started.replace([':', '-'], "").trim_end_matches('Z'))),
+    };
     // Written into a partial folder and renamed into place once complete
     // (skelbench_bench::folder), under the lock of --out.
     let staging = skelbench_bench::folder::Staging::begin(&out, args.force)?;

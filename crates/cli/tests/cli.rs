@@ -238,3 +238,37 @@ fn run_exits_2_on_bad_input() {
     let out = skelbench(&["run"], Path::new("/"));
     assert_eq!(out.status.code(), Some(2));
 }
+
+/// A run never rewrites the committed example: without `--out` it writes a new
+/// `reports/run-TIMESTAMP/`; only `--example` writes `reports/default-suite/`, and only for the
+/// whole suite. The command in `run.json` names the program, not the path it ran from.
+#[test]
+fn a_run_writes_a_new_folder_and_only_example_writes_the_committed_one() {
+    let suite = Suite::new("example");
+    let out = skelbench(&["run", "--updates", "1000", "--no-charts", "--quiet"], &suite.root);
+    assert_eq!(out.status.code(), Some(0), "{}{}", text(&out.stdout), text(&out.stderr));
+    let names = || -> Vec<String> {
+        let mut v: Vec<String> = std::fs::read_dir(suite.root.join("reports")).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+        v.sort();
+        v
+    };
+    let first = names();
+    assert_eq!(first.len(), 1, "{first:?}");
+    assert!(first[0].starts_with("run-"), "{first:?}");
+    let run = suite.root.join("reports").join(&first[0]);
+    assert!(run.join("COMPLETE").exists());
+    let info = std::fs::read_to_string(run.join("run.json")).unwrap();
+    println!("{}", info.lines().find(|l| l.contains("\"command\"")).unwrap_or_default());
+    assert!(info.contains("\"command\": \"skelbench run --updates 1000"), "{info}");
+
+    let out = skelbench(&["run", "--example", "--scene", "cube"], &suite.root);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(text(&out.stderr).contains("--example regenerates the committed example report of the whole suite"), "{}", text(&out.stderr));
+    let out = skelbench(&["run", "--example", "--out", "elsewhere"], &suite.root);
+    assert_eq!(out.status.code(), Some(2), "--example and --out together");
+
+    let out = skelbench(&["run", "--example", "--updates", "1000", "--no-charts", "--quiet"], &suite.root);
+    assert_eq!(out.status.code(), Some(0), "{}{}", text(&out.stdout), text(&out.stderr));
+    assert!(suite.root.join("reports/default-suite/COMPLETE").exists(), "{:?}", names());
+    assert!(names().iter().filter(|n| n.starts_with("run-")).count() == 1);
+}

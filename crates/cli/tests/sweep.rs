@@ -143,3 +143,19 @@ fn a_sweep_without_references_exits_1_and_records_failed_points() {
     assert_eq!(pts[0]["failed"], "true");
     assert!(pts[0]["cause"].contains("reference"), "{:?}", pts[0]);
 }
+
+/// Only `--example` writes the committed sweep report, and only for every sweep with the
+/// default methods; a partial sweep with it is refused before anything runs.
+#[test]
+fn example_is_refused_for_a_partial_sweep() {
+    let scene = std::fs::read_to_string(repo().join("sweeps/poisson/meshes/scenes/nu_0p300.toml")).unwrap();
+    let root = fake_root("example", &format!("{HEAD}[[points]]\nscene = \"nu_0p300\"\nload = \"indent\"\nstep = 1\nvalue = 0.3\n"), &[("nu_0p300", &scene)]);
+    for args in [vec!["sweep", "s", "--example"], vec!["sweep", "--example", "--method", "zero"]] {
+        let mut a = args.clone();
+        a.extend(["--root", root.to_str().unwrap(), "--quiet"]);
+        let o = skelbench(&a, &root);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", text(&o.stderr));
+        assert!(text(&o.stderr).contains("--example regenerates the committed sweep report"), "{}", text(&o.stderr));
+        assert!(!root.join("reports").exists(), "nothing written");
+    }
+}
