@@ -19,6 +19,23 @@ use crate::volume_mesh::VolumeMesh;
 /// Sample points of the footprint quadrature.
 pub const FOOTPRINT_SAMPLES: usize = 4096;
 
+/// The unit Vogel spiral of [`FOOTPRINT_SAMPLES`] points, `[sqrt((k + 1/2) / n), cos theta_k,
+/// sin theta_k]`, computed once (the trigonometry was most of a footprint's cost when the
+/// contact moves; the points are the same to the last bit).
+fn spiral() -> &'static [[f64; 3]] {
+    static SPIRAL: std::sync::OnceLock<Vec<[f64; 3]>> = std::sync::OnceLock::new();
+    SPIRAL.get_or_init(|| {
+        let n = FOOTPRINT_SAMPLES;
+        let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
+        (0..n)
+            .map(|k| {
+                let th = golden * k as f64;
+                [((k as f64 + 0.5) / n as f64).sqrt(), th.cos(), th.sin()]
+            })
+            .collect()
+    })
+}
+
 /// The top face `box.top` of a volume mesh, with a 2D grid of its triangles.
 #[derive(Debug, Clone)]
 pub struct TopFace {
@@ -61,7 +78,9 @@ impl TopFace {
             lo = lo.inf(p);
             hi = hi.sup(p);
         }
-        let cell = mesh.size;
+        // A quarter of the element size: few triangles to test per located point (the
+        // footprint of a moving contact locates 4,096 of them).
+        let cell = 0.25 * mesh.size;
         let dims = [0, 1].map(|c| (((hi[c] - lo[c]) / cell).ceil() as usize).max(1));
         let cell_of = |p: &Point2<f64>, c: usize| (((p[c] - lo[c]) / cell).floor().max(0.0) as usize).min(dims[c] - 1);
         let mut buckets = vec![Vec::new(); dims[0] * dims[1]];
@@ -115,12 +134,10 @@ impl TopFace {
     pub fn footprint_weights(&self, centre: Point2<f64>, radius: f64, out: &mut Vec<(usize, f64)>) -> Result<(), BaselineError> {
         let mut w = vec![0.0; self.nodes.len()];
         let n = FOOTPRINT_SAMPLES;
-        let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
         let mut hit = 0usize;
-        for k in 0..n {
-            let r = radius * ((k as f64 + 0.5) / n as f64).sqrt();
-            let th = golden * k as f64;
-            let p = centre + nalgebra::Vector2::new(r * th.cos(), r * th.sin());
+        for &[s, cos, sin] in spiral() {
+            let r = radius * s;
+            let p = centre + nalgebra::Vector2::new(r * cos, r * sin);
             if let Some((t, b)) = self.locate(p) {
                 hit += 1;
                 for (a, &i) in self.triangles[t].iter().enumerate() {
