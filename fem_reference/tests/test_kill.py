@@ -93,10 +93,15 @@ def test_kill_9_of_the_client_ends_its_workers_and_the_rerun_resumes(tmp_path):
             time.sleep(0.05)
         survivors = [w for w in workers if _alive(w)]
         assert not survivors, f"workers {survivors} outlived their client by {GRACE} s"
-        # ... and nothing is written after it: no new level, no partial or temporary file
+        # ... and nothing is written after it: no new level, no partial or temporary file.
+        # client.log is this test's capture of the process group's output, not a result: the
+        # standard library's multiprocessing resource tracker may still report to it (on the
+        # inherited stderr) that its parent is gone, so it is left out of the comparison.
         before = _files(root)
         time.sleep(WATCH)
         after = _files(root)
+        before.pop("client.log", None)
+        after.pop("client.log", None)
         assert after == before, f"written after the kill: {sorted(set(after.items()) - set(before.items()))}"
         assert {p for p in levels if p.exists()} == cached
         for p in cached:
