@@ -53,8 +53,8 @@ pub struct RunArgs {
     #[arg(long)]
     example: bool,
     /// Timed updates of the latency trajectory (1,000 to 1,000,000; a fixed count, never cut
-    /// by wall time). Configurations that declare a prefix (every mass-spring one) are timed
-    /// over its first 1,000.
+    /// by wall time). Configurations that declare a prefix (the static mass-spring ones and
+    /// mass-spring/h5mm-ie) are timed over its first 1,000.
     #[arg(long, default_value_t = 10_000, value_name = "N")]
     updates: usize,
     /// Untimed warm-up updates before them (at most 100,000; min(N, prefix / 20) for a
