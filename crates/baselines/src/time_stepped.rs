@@ -129,6 +129,8 @@ pub struct TimeSteppedSpring {
     rhs: Vec<f64>,
     ku: Vec<f64>,
     weights: Vec<(usize, f64)>,
+    /// The contact point `weights` were formed for.
+    weights_point: Option<Point2<f64>>,
     near: Vec<(usize, f64)>,
     /// Top-face edges (pairs of top-face indices).
     edges: Vec<[usize; 2]>,
@@ -313,6 +315,7 @@ impl TimeSteppedSpring {
             rhs: vec![0.0; n],
             ku: vec![0.0; n],
             weights: Vec::new(),
+            weights_point: None,
             near: Vec::new(),
             edges,
             rows: Vec::new(),
@@ -384,7 +387,11 @@ impl TimeSteppedSpring {
         }
         let force = match probe.load {
             ProbeLoad::Force(f) => {
-                self.top.footprint_weights(probe.point, self.radius, &mut self.weights)?;
+                // The footprint's weights depend on the contact point alone: formed when it moves.
+                if self.weights_point != Some(probe.point) {
+                    self.top.footprint_weights(probe.point, self.radius, &mut self.weights)?;
+                    self.weights_point = Some(probe.point);
+                }
                 for &(t, w) in &self.weights {
                     for c in 0..3 {
                         if let Some(i) = self.dofs.get(self.top.nodes[t], c) {
