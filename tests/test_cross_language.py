@@ -93,3 +93,61 @@ def test_both_readers_give_the_fixture_message(skelbench, path, wanted):
 def test_the_message_fixtures_of_issue_16_exist():
     stems = {p.stem for p, _ in _message_fixtures()}
     assert {"hole_wall_exactly_min_wall", "holes_tangent_round_round", "load_name_trailing_space"} <= stems
+
+
+def _rust_inputs(skelbench, scene: Path) -> dict:
+    out = subprocess.run([skelbench, "check", "--inputs", str(scene)], cwd=REPO, capture_output=True, text=True)
+    assert out.returncode == 0, out.stdout + out.stderr
+    got = {}
+    for line in out.stdout.splitlines():
+        if line.startswith("inputs "):
+            _, _name, inp, sha, value = line.split(" ", 4)
+            got[inp] = (sha, value)
+    return got
+
+
+# the first and last scene of every sweep (wall thicknesses, Poisson's ratios to 0.499, ...)
+SWEEP_SCENES = [p for d in sorted((REPO / "sweeps").glob("*/meshes/scenes"))
+                for p in (lambda ps: ps[:1] + ps[-1:])(sorted(d.glob("*.toml")))]
+
+
+@pytest.mark.parametrize("scene", SCENES + SWEEP_SCENES, ids=lambda p: p.stem)
+def test_input_digests_agree_between_the_languages(skelbench, scene):
+    """Every input digest `skelbench check --inputs` prints (Rust, `crates/scene/src/inputs.rs`)
+    equals the one `fem_reference.inputs.record` computes (Python) for the same scene file, and
+    the printed value is the Python value: the two writers' canonical texts are the same bytes."""
+    import json
+    import sys
+
+    sys.path.insert(0, str(REPO / "fem_reference"))
+    from fem_reference import inputs
+    from fem_reference.scene import load_scene
+
+    s = load_scene(scene)
+    rust = _rust_inputs(skelbench, scene)
+    python = {n: v for n, v in inputs.record(s, [n for n in inputs.REFERENCE_INPUTS + inputs.RENDER_MESH_INPUTS if n != "load"]).items()}
+    for load in s.loads:
+        python[f"load:{load.name}"] = inputs.record(s, ["load"], load)["load"]
+    assert set(rust) == set(python), (sorted(rust), sorted(python))
+    for name, rec in python.items():
+        sha, value = rust[name]
+        assert sha == rec["sha256"], f"{scene.stem} {name}: Rust {sha}, Python {rec['sha256']}"
+        assert json.loads(value) == rec["value"], f"{scene.stem} {name}: {value} != {rec['value']}"
+    print(f"{scene.stem}: {len(python)} input digests agree")
+
+
+def test_input_digest_is_of_the_bit_pattern(skelbench, tmp_path):
+    """A float written two ways (`3.0e6`, `3000000.0`) gives one digest, and a change in the last
+    bit of Young's modulus changes the material digest and nothing else."""
+    (tmp_path / "meshes" / "scenes").mkdir(parents=True)
+    src = (REPO / "meshes" / "scenes" / "box.toml").read_text()
+    assert "young = 3.0e6" in src
+    a = tmp_path / "meshes" / "scenes" / "box.toml"
+    a.write_text(src)
+    base = _rust_inputs(skelbench, a)
+    a.write_text(src.replace("young = 3.0e6", "young = 3000000.0"))
+    assert _rust_inputs(skelbench, a) == base
+    a.write_text(src.replace("young = 3.0e6", "young = 3000000.0000000005"))
+    bumped = _rust_inputs(skelbench, a)
+    changed = {k for k in base if base[k][0] != bumped[k][0]}
+    assert changed == {"material"}, changed

@@ -102,7 +102,7 @@ def num(cell: str) -> float | None:
 class Inputs:
     def __init__(self) -> None:
         mesh = json.loads((MESH_DIR / "render_mesh.json").read_text())
-        assert (mesh["format"], mesh["version"]) == ("skelbench-render-mesh", 1)
+        assert (mesh["format"], mesh["version"]) == ("skelbench-render-mesh", 2)
         self.vertices = np.asarray(mesh["vertices"], dtype=float)
         self.triangles = np.asarray(mesh["triangles"], dtype=np.int64)
         self.areas = vertex_areas(self.vertices, self.triangles)
@@ -111,7 +111,7 @@ class Inputs:
         self.references = {}
         for path in sorted((MESH_DIR / "reference").glob("*.json")):
             ref = json.loads(path.read_text())
-            assert (ref["format"], ref["version"]) == ("skelbench-reference", 1)
+            assert (ref["format"], ref["version"]) == ("skelbench-reference", 2)
             name = ref["load"]["name"]
             self.references[name] = {
                 "kind": ref["load"]["kind"],

@@ -18,6 +18,7 @@ from pathlib import Path
 
 from .executor import open_executor
 from .identity import IdentityError, check_reference, check_render_mesh, check_volume_mesh
+from .inputs import OldFormat
 from .scene import SceneError, load_scene
 
 
@@ -122,17 +123,53 @@ def cmd_run(args) -> int:
             except IdentityError as e:
                 print(f"error: {e} (delete it, or rerun with --force to overwrite it)", file=sys.stderr)
                 return 2
+            except OldFormat as e:
+                print(f"error: {e} (or rerun with --force to recompute it)", file=sys.stderr)
+                return 2
             except (ValueError, KeyError, TypeError, RecursionError, OSError):
                 fresh = False
         if not fresh:
             need.append(s)
-    plan = []
+    # A reference whose inputs (inputs.REFERENCE_INPUTS and the render mesh) are unchanged is
+    # kept as it is: a material change recomputes every reference of the scene, a changed depth
+    # only that load's.
+    def reference_fresh(s, load):
+        if args.force or s in need:
+            return False
+        root = roots[s.name]
+        p = paths_of(s, root)["reference"] / f"{load.name}.json"
+        if not p.exists():
+            return False
+        try:
+            render = read_render_mesh(paths_of(s, root)["render"])
+            return check_reference(json.loads(p.read_bytes()), p, s, load, root, render) is None
+        except (IdentityError, OldFormat):
+            raise
+        except (ValueError, KeyError, TypeError, RecursionError, OSError):
+            return False
+
+    plan, kept = [], set()
+    try:
+        for s in scenes:
+            for load in s.loads:
+                if only and load.name not in only:
+                    continue
+                if reference_fresh(s, load):
+                    kept.add((s.name, load.name))
+                    continue
+                for h in levels:
+                    plan.append((s, load, h))
+    except IdentityError as e:
+        print(f"error: {e} (delete it, or rerun with --force to recompute it)", file=sys.stderr)
+        return 2
+    except OldFormat as e:
+        print(f"error: {e} (or rerun with --force to recompute it)", file=sys.stderr)
+        return 2
+    # said once every reference was read: a refused one is then the run's only line
     for s in scenes:
         for load in s.loads:
-            if only and load.name not in only:
-                continue
-            for h in levels:
-                plan.append((s, load, h))
+            if (s.name, load.name) in kept:
+                print(f"{s.name}/{load.name}: reference fresh, kept", file=sys.stderr)
 
     # A cached level counts when it is the level of this case and was probed on the render mesh
     # now on disk (one that is about to be regenerated, or was regenerated since, invalidates it).
@@ -199,7 +236,7 @@ def cmd_run(args) -> int:
         if s.name in bad_scenes:
             continue
         for load in s.loads:
-            if only and load.name not in only:
+            if (only and load.name not in only) or (s.name, load.name) in kept:
                 continue
             files = [cache_path(s, load, h, roots[s.name]) for h in LEVELS]
             if all(p.exists() for p in files):
@@ -254,6 +291,8 @@ def _current_render(scene, root: Path):
         return None
     try:
         doc = read_render_mesh(rp)
+    except OldFormat:
+        raise
     except (KeyError, TypeError, OSError, RecursionError) as e:
         raise ValueError(f"{os.path.relpath(rp)}: not a readable render mesh ({_reason(e)})") from None
     except ValueError as e:
@@ -273,7 +312,7 @@ def _reference_state(scene, load, root: Path, render) -> tuple[str, dict | None]
     try:
         doc = json.loads(p.read_bytes())
         stale = check_reference(doc, p, scene, load, root, render)
-    except IdentityError:
+    except (IdentityError, OldFormat):
         raise
     except (ValueError, KeyError, TypeError, OSError, RecursionError) as e:
         raise ValueError(f"{os.path.relpath(p)}: not a readable reference result ({_reason(e)})") from None
@@ -314,7 +353,7 @@ def cmd_status(args) -> int:
                 continue
             try:
                 stale = check_volume_mesh(json.loads(vp.read_bytes()), vp, s)
-            except IdentityError as e:
+            except (IdentityError, OldFormat) as e:
                 print(f"error: {e}", file=sys.stderr)
                 unreadable += 1
                 continue
@@ -393,16 +432,39 @@ def _report_rows(scene: str, load: str, doc) -> list[str]:
 
 
 def cmd_volume(args) -> int:
-    """Write the load-independent linear tetrahedral meshes the Rust baselines read."""
-    from .volume_export import write_volume_meshes
+    """Write the load-independent linear tetrahedral meshes the Rust baselines read; a mesh
+    whose geometry input is unchanged is kept (``--force`` rewrites it)."""
+    from .identity import volume_size_of
+    from .pipeline import paths_of
+    from .volume_export import DEFAULT_SIZES, write_volume_meshes
 
     root_hint = Path(args.root).resolve() if args.root else Path.cwd()
     paths = args.scenes or [str(p) for p in _default_scenes(root_hint)]
     sizes = tuple(args.size) if args.size else None
     for s in _load_all(paths):
         root = _root_of(s.path, args.root)
+        want, kept = [], []
+        for h in sizes or DEFAULT_SIZES:
+            vp = paths_of(s, root)["dir"] / "volume" / f"h{h * 1e3:g}mm.json"
+            fresh = False
+            if vp.exists() and not args.force and volume_size_of(vp) is not None:
+                try:
+                    fresh = check_volume_mesh(json.loads(vp.read_bytes()), vp, s) is None
+                except IdentityError as e:
+                    print(f"error: {e} (delete it, or rerun with --force to overwrite it)", file=sys.stderr)
+                    return 2
+                except OldFormat as e:
+                    print(f"error: {e} (or rerun with --force to rewrite it)", file=sys.stderr)
+                    return 2
+                except (ValueError, KeyError, TypeError, RecursionError, OSError):
+                    fresh = False
+            (kept if fresh else want).append(h)
+        if kept:
+            print(f"{s.name}: {len(kept)} volume meshes fresh, kept", flush=True)
+        if not want:
+            continue
         t0 = time.perf_counter()
-        written = write_volume_meshes(s, root, **({"sizes": sizes} if sizes else {}))
+        written = write_volume_meshes(s, root, sizes=tuple(want))
         print(f"{s.name}: {len(written)} meshes in {time.perf_counter() - t0:.1f} s "
               f"({', '.join(p.name for p in written)})", flush=True)
     return 0
@@ -455,6 +517,7 @@ def main(argv=None) -> int:
     vm.add_argument("scenes", nargs="*")
     vm.add_argument("--size", type=_positive_size, action="append",
                     help="element size in m (repeatable; default 0.010, 0.007, 0.005, 0.0035)")
+    vm.add_argument("--force", action="store_true", help="rewrite meshes whose geometry is unchanged")
     vm.add_argument("--root")
     vm.set_defaults(func=cmd_volume)
     try:

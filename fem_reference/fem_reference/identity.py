@@ -1,9 +1,9 @@
 """Identity checks of result files: a file is used only for the case it was written for.
 
 Every result file records what it belongs to (``fem_reference/RESULTS.md``): a reference
-``meshes/NAME/reference/LOAD.json`` its ``scene`` (name, file, SHA-256), its ``render_mesh``
+``meshes/NAME/reference/LOAD.json`` its ``scene`` (name, file, the digests of its inputs), its ``render_mesh``
 (file, SHA-256, vertex count) and its ``load`` (name, kind, point, force or depths); a render mesh
-and a volume mesh ``meshes/NAME/volume/hXmm.json`` their scene (name, SHA-256), the volume mesh
+and a volume mesh ``meshes/NAME/volume/hXmm.json`` their scene (name, input digests), the volume mesh
 also its element size; a cached level of the pipeline (``.cache/reference/*.npz``) its scene,
 load case and refinement level. A file copied over another one (``force_center.json`` over
 ``force_edge.json``) is well-formed and, by the scene hash alone, fresh: only comparing what it
@@ -12,16 +12,19 @@ records with the case it is read for catches it.
 Two outcomes are told apart:
 
 - **stale** (the reader returns a reason; exit 1 where reported): the file was made for this case
-  from an older scene file or render mesh (``scene.sha256`` or ``render_mesh.sha256`` differ);
-  regenerating it fixes it;
+  before an input it depends on changed (a digest of ``scene.inputs``, see :mod:`inputs`, or the
+  reference's ``render_mesh.sha256`` differs); the reason names the input and field
+  (``material changed (young: 3000000.0 -> 4000000.0) since it was computed``); regenerating it
+  fixes it;
 - **another case** (:class:`IdentityError`; exit 2): the file names another scene, scene file,
   load case, level or element size, or, with the same hashes, another load point, force, depths
   or vertex count. Nothing regenerates into that by itself, so no reader computes anything from
   it; the message is one line naming the file, the field, what was expected and what was found.
 
 A name that differs is always another case; fields that the scene file defines (the load's
-kind, point, force and depths) are compared only when the scene hash matches, since a scene
-edited since the file was written is reported stale, not mismatched.
+kind, point, force and depths) are compared only when the inputs' digests match, since a scene
+edited since the file was written is reported stale, not mismatched. A file of format version 1
+(one whole-file scene hash) is refused with :class:`inputs.OldFormat`, naming the migration.
 """
 
 from __future__ import annotations
@@ -31,7 +34,12 @@ import math
 import os
 from pathlib import Path
 
+from . import inputs
+from .inputs import OldFormat, old_format_message
 from .scene import format_float, format_str
+
+#: Version of the result files this module reads (render mesh, reference, volume mesh).
+VERSION = 2
 
 
 class IdentityError(Exception):
@@ -130,8 +138,10 @@ def check_reference(doc, path, scene, load, root: Path, render: dict | None) -> 
         raise ValueError("not a JSON object")
     if doc.get("format") != "skelbench-reference":
         raise ValueError(f"format = {show(doc.get('format'))}: unknown; expected \"skelbench-reference\"")
-    if doc.get("version") != 1:
-        raise ValueError(f"version = {show(doc.get('version'))}: unknown; this reader knows version 1")
+    if doc.get("version") == 1:
+        raise OldFormat(old_format_message(path, "reference", 1))
+    if doc.get("version") != VERSION:
+        raise ValueError(f"version = {show(doc.get('version'))}: unknown; this reader knows version {VERSION}")
     rec_scene = _get(doc, "scene", "scene", path)
     rec_load = _get(doc, "load", "load", path)
     name = _get(rec_scene, "scene.name", "name", path)
@@ -151,15 +161,18 @@ def check_reference(doc, path, scene, load, root: Path, render: dict | None) -> 
     rfile = _get(rec_render, "render_mesh.file", "file", path)
     if rfile != "render_mesh.json":
         raise IdentityError(path, "render_mesh.file", "render_mesh.json", rfile)
-    sha = _get(rec_scene, "scene.sha256", "sha256", path)
-    if sha != scene.sha256:
-        return f"scene.sha256 = {show(sha)} differs from the current {scene.sha256}"
+    rec_inputs = _get(rec_scene, "scene.inputs", "inputs", path)
+    stale = inputs.changed(rec_inputs, inputs.record(scene, inputs.REFERENCE_INPUTS, load),
+                           inputs.REFERENCE_INPUTS)
+    if stale:
+        return stale
     check_load(rec_load, path, load)
     if render is None:
         return "there is no render mesh to check it against"
     rsha = _get(rec_render, "render_mesh.sha256", "sha256", path)
     if rsha != render["_sha256"]:
-        return f"render_mesh.sha256 = {show(rsha)} differs from the current {render['_sha256']}"
+        shown = rsha if isinstance(rsha, str) else show(rsha)
+        return f"render mesh changed (sha256 {shown} -> {render['_sha256']}) since it was computed"
     nv = _get(rec_render, "render_mesh.vertices", "vertices", path)
     if nv != len(render["vertices"]):
         raise IdentityError(path, "render_mesh.vertices", len(render["vertices"]), nv,
@@ -174,10 +187,9 @@ def check_render_mesh(doc, path, scene) -> str | None:
     name = _get(rec, "scene.name", "name", path)
     if name != scene.name:
         raise IdentityError(path, "scene.name", scene.name, name)
-    sha = _get(rec, "scene.sha256", "sha256", path)
-    if sha != scene.sha256:
-        return f"scene.sha256 = {show(sha)} differs from the current {scene.sha256}"
-    return None
+    rec_inputs = _get(rec, "scene.inputs", "inputs", path)
+    return inputs.changed(rec_inputs, inputs.record(scene, inputs.RENDER_MESH_INPUTS),
+                          inputs.RENDER_MESH_INPUTS)
 
 
 def volume_size_of(path: Path) -> float | None:
@@ -200,6 +212,8 @@ def check_volume_mesh(doc, path, scene) -> str | None:
 
     if not isinstance(doc, dict):
         raise ValueError("not a JSON object")
+    if doc.get("format") == FORMAT and doc.get("version") == 1:
+        raise OldFormat(old_format_message(path, "volume mesh", 1))
     if doc.get("format") != FORMAT or doc.get("version") != VERSION:
         raise ValueError(f"not a version-{VERSION} {FORMAT} file")
     rec = _get(doc, "scene", "scene", path)
@@ -211,16 +225,15 @@ def check_volume_mesh(doc, path, scene) -> str | None:
     if want is not None and (isinstance(size, bool) or not isinstance(size, (int, float))
                              or f"h{size * 1e3:g}mm.json" != Path(path).name):
         raise IdentityError(path, "size", want, size, f"the file name {Path(path).name} declares it")
-    sha = _get(rec, "scene.sha256", "sha256", path)
-    if sha != scene.sha256:
-        return f"scene.sha256 = {show(sha)} differs from the current {scene.sha256}"
-    return None
+    rec_inputs = _get(rec, "scene.inputs", "inputs", path)
+    return inputs.changed(rec_inputs, inputs.record(scene, inputs.VOLUME_MESH_INPUTS),
+                          inputs.VOLUME_MESH_INPUTS)
 
 
 def level_stamp(scene, load, h_scale: float) -> dict:
     """What a cached level records about its case (``meta["identity"]`` of the ``.npz``)."""
-    return {"scene": {"name": scene.name, "sha256": scene.sha256}, "load": load_stamp(load),
-            "h_scale": float(h_scale)}
+    return {"scene": {"name": scene.name, "inputs": inputs.key(scene, inputs.REFERENCE_INPUTS, load)},
+            "load": load_stamp(load), "h_scale": float(h_scale)}
 
 
 def check_level(meta: dict, path, scene, load, h_scale: float) -> bool:
@@ -232,12 +245,14 @@ def check_level(meta: dict, path, scene, load, h_scale: float) -> bool:
         return False
     want = level_stamp(scene, load, h_scale)
     rs = rec.get("scene") if isinstance(rec.get("scene"), dict) else {}
-    for key in ("name", "sha256"):
-        if rs.get(key) != want["scene"][key]:
-            raise IdentityError(path, f"identity.scene.{key}", want["scene"][key], rs.get(key))
+    # the names first: a level of another load case says so rather than that its inputs differ
+    if rs.get("name") != want["scene"]["name"]:
+        raise IdentityError(path, "identity.scene.name", want["scene"]["name"], rs.get("name"))
     rl = rec.get("load") if isinstance(rec.get("load"), dict) else {}
     if rl.get("name") != load.name:
         raise IdentityError(path, "identity.load.name", load.name, rl.get("name"))
+    if rs.get("inputs") != want["scene"]["inputs"]:
+        raise IdentityError(path, "identity.scene.inputs", want["scene"]["inputs"], rs.get("inputs"))
     try:
         check_load(rl, path, load)
     except IdentityError as e:

@@ -24,8 +24,11 @@ Command::
 writes ``SCENE_LOAD.csv`` (depth (m), depth / height, F_linear (N), F_neo-Hookean (N), the
 relative error, Newton iterations and final residual, penetration, min J), ``SCENE_LOAD.json``
 (the same plus every step's residual history, mesh figures and timings), and
-``SCENE_LOAD.svg``/``.png`` (force against depth, and the error against depth, with the 10 %
-crossing marked); ``--suffix S`` appends ``S`` to that stem. ``--shaft`` gives the neo-Hookean
+``SCENE_LOAD.svg``/``.png``/``.pdf`` (force against depth, and the error against depth, with
+the 10 % crossing marked; in the chart style of :mod:`fem_reference.chart_style`) with
+``SCENE_LOAD_figure.csv``, exactly the points drawn; ``--suffix S`` appends ``S`` to that stem.
+``python -m fem_reference.hyperelastic replot reports/large_deformation`` redraws every study's
+figure of a folder from its JSON, without solving. ``--shaft`` gives the neo-Hookean
 probe a vertical cylinder of its radius above the sphere's centre (a ball-ended probe, instead
 of a free sphere that the material could close over once d > r). ``--skelbench BIN`` (or afterwards ``python -m fem_reference.hyperelastic
 methods reports/large_deformation/SCENE_LOAD.json --skelbench BIN``) adds the forces of
@@ -345,11 +348,11 @@ def skelbench_forces(binary: str, scene_path: str, load_name: str, depths, root:
     depths.
 
     The copy lives in a temporary repository root with the scene's committed render mesh and
-    volume meshes, their ``scene.sha256`` set to the copy's hash (the methods' inputs are
-    the same; only the load's depths differ); no reference is copied, so the methods run
+    volume meshes as they are (only the load's depths differ, which no mesh depends on: their
+    recorded inputs stay fresh); no reference is copied, so the methods run
     without one (``frame-cal``, which trains on references, is not evaluated)."""
-    import hashlib
     import re
+    import shutil
     import subprocess
     import tempfile
 
@@ -364,7 +367,6 @@ def skelbench_forces(binary: str, scene_path: str, load_name: str, depths, root:
     new_text, n = pat.subn(lambda m: m.group(1) + "[" + ", ".join(f"{d:.9g}" for d in ok) + "]", text, count=1)
     if n != 1:
         raise ValueError(f"{scene_path}: cannot find the depths of load {load_name!r}")
-    sha = hashlib.sha256(new_text.encode()).hexdigest()
     src = root / "meshes" / scene.name
     with tempfile.TemporaryDirectory() as tmp:
         t = Path(tmp)
@@ -375,10 +377,9 @@ def skelbench_forces(binary: str, scene_path: str, load_name: str, depths, root:
         (dst / "volume").mkdir(parents=True)
         files = [src / "render_mesh.json"] + sorted((src / "volume").glob("*.json"))
         for f in files:
-            doc = json.loads(f.read_text())
-            doc["scene"]["sha256"] = sha
-            rel = f.relative_to(src)
-            (dst / rel).write_text(json.dumps(doc))
+            # a change of depths alone leaves every input of the meshes as it was (their
+            # ``scene.inputs``: geometry, render, load points), so the copies stay fresh
+            shutil.copyfile(f, dst / f.relative_to(src))
         for m in methods:
             r = subprocess.run([binary, "deform", scene.name, "--load", load_name, "--method", m,
                                 "--root", str(t), "--out", str(t / "out")],
@@ -416,61 +417,128 @@ def add_methods(json_path: Path, binary: str, root: Path, log=print) -> dict:
     return doc
 
 
-def figure(doc: dict, stem: Path) -> None:
-    """Force (or displacement) against depth (or force), and the linear error, as SVG and PNG."""
+def _styled(fn):
+    from .chart_style import styled
+
+    return styled(fn)
+
+
+#: The chart-style labels (crates/bench/chart_style.toml) of the two reference solves.
+LINEAR_STYLE, NEO_STYLE = "reference/linear", "reference/neo-hookean"
+
+
+@_styled
+def draw(doc: dict):
+    r"""The study's figure: force (or displacement) against depth (or force), and the linear
+    reference's error in percent; returns the matplotlib figure and its
+    :class:`~fem_reference.chart_style.FigureData` (every plotted point).
+
+    With skelbench's methods the force axis is logarithmic (the frame-skeleton's paper
+    configuration is orders of magnitude below the others); a zero or negative force is drawn
+    at the axis floor, :math:`10^{\lfloor \log_{10} F_{min} \rfloor - 1}` with
+    :math:`F_{min}` the smallest positive force, with a downward triangle."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from . import chart_style as cs
+
+    data = cs.FigureData()
     rows = doc["steps"]
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4.2))
     H = doc["height"]
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4.2))
     if doc["kind"] == "indent":
-        d = np.array([r["depth_m"] for r in rows]) * 1e3
-        a1.plot(d, [r["force_linear_N"] for r in rows], "o-", label="linear P2 reference")
         nh = [r for r in rows if "force_neo_hookean_N" in r]
-        dn = np.array([r["depth_m"] for r in nh]) * 1e3
-        a1.plot(dn, [r["force_neo_hookean_N"] for r in nh], "s-", label="neo-Hookean P2")
-        for name, m in (doc.get("skelbench") or {}).get("methods", {}).items():
-            if "force_N" in m:
-                a1.plot(1e3 * np.array(m["depths_m"]), m["force_N"], "x--", label=f"skelbench {name}")
+        methods = {k: m for k, m in (doc.get("skelbench") or {}).get("methods", {}).items()
+                   if "force_N" in m}
+        floor = None
+        if methods:
+            ys = [r["force_linear_N"] for r in rows] + [r["force_neo_hookean_N"] for r in nh]
+            ys += [F for m in methods.values() for F in m["force_N"]]
+            floor = 10.0 ** (math.floor(math.log10(min(y for y in ys if y > 0))) - 1)
+            cs.log_axis(a1, "y")
+        else:
+            cs.linear_minor(a1)
+        kw = {"x_unit": "mm", "y_unit": "N", "floor": floor}
+        data.plot(a1, "force", "linear P2 reference", [1e3 * r["depth_m"] for r in rows],
+                  [r["force_linear_N"] for r in rows], style_label=LINEAR_STYLE, **kw)
+        data.plot(a1, "force", "neo-Hookean P2", [1e3 * r["depth_m"] for r in nh],
+                  [r["force_neo_hookean_N"] for r in nh], style_label=NEO_STYLE, **kw)
+        for name, m in methods.items():
+            data.plot(a1, "force", f"skelbench {name}", [1e3 * d for d in m["depths_m"]],
+                      m["force_N"], style_label=name, linestyle="--", **kw)
+        if any(r["at_floor"] for r in data.rows):
+            a1.set_ylim(bottom=floor)
+            cs.floor_legend_entry(a1, data, "force")
         a1.set_xlabel("depth d (mm)")
-        a1.set_ylabel("probe force F_z (N)")
-        if doc.get("skelbench"):
-            a1.set_yscale("log")  # the frame-skeleton's forces are orders of magnitude lower
-        a2.plot(dn, [100 * r["linear_force_error"] for r in nh], "o-", color="C3")
+        a1.set_ylabel("probe force $F_z$ (N)")
+        data.plot(a2, "error", "linear P2 reference", [1e3 * r["depth_m"] for r in nh],
+                  [100 * r["linear_force_error"] for r in nh], style_label=LINEAR_STYLE,
+                  x_unit="mm", y_unit="%")
         a2.set_xlabel("depth d (mm)")
-        a2.set_ylabel("|F_lin - F_nh| / |F_nh| (%)")
+        a2.set_ylabel(r"force error $|F_{lin} - F_{nh}|\,/\,|F_{nh}|$")
+        a2.set_xlim(a1.get_xlim())
     else:
-        Fv = [r["force_N"] for r in rows]
-        a1.plot(Fv, [1e3 * r["displacement_linear_m"] for r in rows], "o-", label="linear P2 reference")
         nh = [r for r in rows if "displacement_neo_hookean_m" in r]
-        a1.plot([r["force_N"] for r in nh], [1e3 * r["displacement_neo_hookean_m"] for r in nh],
-                "s-", label="neo-Hookean P2 (dead load)")
+        kw = {"x_unit": "N", "y_unit": "mm"}
+        data.plot(a1, "displacement", "linear P2 reference", [r["force_N"] for r in rows],
+                  [1e3 * r["displacement_linear_m"] for r in rows], style_label=LINEAR_STYLE, **kw)
+        data.plot(a1, "displacement", "neo-Hookean P2 (dead load)", [r["force_N"] for r in nh],
+                  [1e3 * r["displacement_neo_hookean_m"] for r in nh], style_label=NEO_STYLE, **kw)
+        cs.linear_minor(a1)
         a1.set_xlabel("total force |F| (N)")
-        a1.set_ylabel("centre displacement (mm)")
-        dn = np.array([1e3 * r["displacement_neo_hookean_m"] for r in nh])
-        a2.plot(dn, [100 * r["linear_displacement_error"] for r in nh], "o-", color="C3")
-        a2.set_xlabel("neo-Hookean centre displacement (mm)")
-        a2.set_ylabel("|w_lin - w_nh| / |w_nh| (%)")
-    a2.axhline(100 * doc["threshold"], color="0.5", ls=":")
-    a2.set_ylim(bottom=0.0)
-    a2.set_xlim(a1.get_xlim())
+        a1.set_ylabel("centre displacement w (mm)")
+        data.plot(a2, "error", "linear P2 reference", [1e3 * r["displacement_neo_hookean_m"] for r in nh],
+                  [100 * r["linear_displacement_error"] for r in nh], style_label=LINEAR_STYLE,
+                  x_unit="mm", y_unit="%")
+        a2.set_xlabel("neo-Hookean centre displacement $w_{nh}$ (mm)")
+        a2.set_ylabel(r"displacement error $|w_{lin} - w_{nh}|\,/\,|w_{nh}|$")
+        a2.set_xlim(left=0.0)
+    cs.percent_axis(a2, "y", decimals=0)
+    cs.linear_minor(a2, "x")
+    thr = 100 * doc["threshold"]
+    cs.guide(a2, "target", y=thr, label=f"{thr:.0f} % threshold")
+    top = max([thr] + [y for y in a2.get_ylim()])
+    a2.set_ylim(0.0, 1.1 * top)
     x10 = doc.get("depth_at_10_percent_m")
     if x10 is not None:
-        a2.axvline(1e3 * x10, color="0.5", ls="--")
-        a2.text(1e3 * x10, 100 * doc["threshold"], f" {1e3 * x10:.2f} mm ({x10 / H:.1%} of H)",
-                va="bottom")
-    a1.legend()
-    a1.grid(alpha=0.3)
-    a2.grid(alpha=0.3)
-    fig.suptitle(f"{doc['scene']} / {doc['load']}: E = {doc['young']:.3g} Pa, "
-                 f"nu = {doc['poisson']}, H = {1e3 * H:.0f} mm, {doc['dofs']} DOFs")
+        cs.guide(a2, "reference", x=1e3 * x10,
+                 label=f"{thr:.0f} % crossing: {1e3 * x10:.2f} mm ({x10 / H:.1%} of H)")
+    for ax in (a1, a2):
+        ax.grid(alpha=0.3, which="major")
+    probe = f", {doc['probe_shape']} probe" if doc.get("probe_shape") else ""
+    fig.suptitle(f"{doc['scene']} / {doc['load']}{doc.get('suffix', '')}: E = {doc['young']:.3g} Pa, "
+                 f"nu = {doc['poisson']}, H = {1e3 * H:.0f} mm, r = {1e3 * doc['probe_radius']:g} mm"
+                 f"{probe}, {doc['dofs']} DOFs")
     fig.tight_layout()
-    fig.savefig(f"{stem}.svg")
-    fig.savefig(f"{stem}.png", dpi=110)
-    plt.close(fig)
+    for ax in (a1, a2):
+        cs.legend_outside(ax, "below", ncol=2)
+    return fig, data
+
+
+def figure(doc: dict, stem: Path) -> list[Path]:
+    """The study's figure (:func:`draw`) as ``STEM.svg``, ``.png``, ``.pdf`` and the plotted
+    points as ``STEM_figure.csv`` (``STEM.csv`` is the study's data)."""
+    from . import chart_style as cs
+
+    fig, data = draw(doc)
+    return cs.save(fig, Path(stem), data)
+
+
+def replot(directory: Path, log=print) -> list[Path]:
+    """Redraw every study of ``directory`` (its ``SCENE_LOAD*.json``) without solving."""
+    out = []
+    for path in sorted(Path(directory).glob("*.json")):
+        doc = json.loads(path.read_text())
+        if not isinstance(doc, dict) or "steps" not in doc or "kind" not in doc:
+            continue
+        written = figure(doc, path.with_suffix(""))
+        log("wrote " + ", ".join(str(p) for p in written))
+        out += written
+    if not out:
+        raise FileNotFoundError(f"{directory}: no large-deformation study (*.json) to redraw")
+    return out
 
 
 def main(argv=None) -> int:
@@ -497,11 +565,21 @@ def main(argv=None) -> int:
                         "its centre (a ball-ended probe; differs from the sphere only past d = r)")
     q.add_argument("--suffix", default="",
                    help="appended to the output files' stem SCENE_LOAD (default none)")
+    q3 = sub.add_parser("replot", help="redraw the figures of the studies in a folder from their "
+                                       "JSON (SVG, PNG, PDF and STEM_figure.csv), without solving")
+    q3.add_argument("folder")
     q2 = sub.add_parser("methods", help="add skelbench's method forces to a finished study")
     q2.add_argument("study_json")
     q2.add_argument("--skelbench", required=True, help="the skelbench binary")
     q2.add_argument("--root", default=".", help="repository root (default .)")
     a = p.parse_args(argv)
+    if a.cmd == "replot":
+        try:
+            replot(Path(a.folder))
+        except (OSError, ValueError) as e:
+            print(f"error: {e}", file=sys.stderr)
+            return 2
+        return 0
     if a.cmd == "methods":
         add_methods(Path(a.study_json), a.skelbench, Path(a.root))
         return 0

@@ -21,8 +21,10 @@ Command::
 
     python -m fem_reference.locking --out reports/locking/
 
-writes ``lame_locking.csv``, ``lame_locking.json`` and ``lame_locking.svg``/``.png``
-(|error| against nu on a log scale).
+writes ``lame_locking.csv``, ``lame_locking.json`` and ``lame_locking.svg``/``.png``/``.pdf``
+(|error| against 0.5 - nu, both on log scales) with ``lame_locking_figure.csv`` (the plotted
+points); ``python -m fem_reference.locking --replot reports/locking`` redraws the figure from
+the JSON without solving.
 """
 
 from __future__ import annotations
@@ -125,31 +127,70 @@ def study(nus=NUS, h: float | None = None, log=print) -> dict:
             "pressure": lame.PRESSURE, "h": h, "rows": rows}
 
 
-def figure(doc: dict, stem: Path) -> None:
-    import matplotlib
+#: The chart-style labels (crates/bench/chart_style.toml) of the three curves: P2 is the
+#: pipeline's linear reference; P1 on h and on h/2 are not listed in the table (they take the
+#: fallback hue and markers of an unlisted family).
+SERIES = (("p1_error", "p1_dofs", "P1, h", "p1/h"),
+          ("p1_fine_error", "p1_fine_dofs", "P1, h/2", "p1/h2"),
+          ("p2_error", "p2_dofs", "P2 (reference), h", "reference/linear"))
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
 
-    rows = doc["rows"]
-    x = [0.5 - r["poisson"] for r in rows]
-    fig, ax = plt.subplots(figsize=(6.5, 4.5))
-    for key, label, mk in (("p1_error", f"P1, h ({rows[0]['p1_dofs']} DOFs)", "v-"),
-                           ("p1_fine_error", f"P1, h/2 ({rows[0]['p1_fine_dofs']} DOFs)", "^-"),
-                           ("p2_error", f"P2 (reference), h ({rows[0]['p2_dofs']} DOFs)", "o-")):
-        ax.loglog(x, [abs(r[key]) for r in rows], mk, label=label)
-    ax.invert_xaxis()
-    ax.set_xticks(x)
-    ax.set_xticklabels([str(r["poisson"]) for r in rows], rotation=45)
-    ax.set_xlabel("Poisson's ratio nu (axis: 0.5 - nu, log)")
-    ax.set_ylabel("|relative error of u_r(a)|")
-    ax.set_title("Locking: Lamé cylinder (plane strain), mean inner u_r")
-    ax.grid(alpha=0.3, which="both")
-    ax.legend()
-    fig.tight_layout()
-    fig.savefig(f"{stem}.svg")
-    fig.savefig(f"{stem}.png", dpi=110)
-    plt.close(fig)
+def draw(doc: dict):
+    r"""|relative error of the mean inner u_r| against :math:`0.5 - \nu`, both log (10^k
+    labels), the :math:`\nu` of each point on the top axis; returns the matplotlib figure and
+    its :class:`~fem_reference.chart_style.FigureData` (every plotted point)."""
+    from . import chart_style as cs
+
+    @cs.styled
+    def _draw():
+        import matplotlib.pyplot as plt
+        from matplotlib.ticker import NullLocator
+
+        rows = doc["rows"]
+        x = [0.5 - r["poisson"] for r in rows]
+        data = cs.FigureData()
+        fig, ax = plt.subplots(figsize=(8.0, 4.2))
+        for key, dofs, label, style_label in SERIES:
+            data.plot(ax, "locking", f"{label} ({rows[0][dofs]} DOFs)", x,
+                      [abs(r[key]) for r in rows], style_label=style_label, x_unit="1",
+                      y_unit="1", floor=None)
+        cs.log_axis(ax, "x")
+        cs.log_axis(ax, "y")
+        ax.invert_xaxis()  # nu grows to the right
+        ax.set_xlabel(r"$0.5 - \nu$ (log)")
+        ax.set_ylabel(r"$|\bar u_r(a) - u_r(a)|\,/\,|u_r(a)|$")
+        top = ax.secondary_xaxis("top")
+        top.set_xticks(x, [f"{r['poisson']:g}" for r in rows], rotation=45)
+        top.xaxis.set_minor_locator(NullLocator())
+        top.set_xlabel(r"Poisson's ratio $\nu$")
+        ax.set_title("Locking: Lamé cylinder (plane strain), mean inner $u_r$")
+        ax.grid(alpha=0.3, which="major")
+        cs.legend_outside(ax, "right")
+        fig.tight_layout()
+        return fig, data
+
+    return _draw()
+
+
+def figure(doc: dict, stem: Path) -> list[Path]:
+    """The figure (:func:`draw`) as ``STEM.svg``, ``.png``, ``.pdf`` and the plotted points as
+    ``STEM_figure.csv`` (``STEM.csv`` is the study's data)."""
+    from . import chart_style as cs
+
+    fig, data = draw(doc)
+    return cs.save(fig, Path(stem), data)
+
+
+def replot(directory: Path, log=print) -> list[Path]:
+    """Redraw ``lame_locking`` of ``directory`` from its JSON, without solving."""
+    path = Path(directory) / "lame_locking.json"
+    try:
+        doc = json.loads(path.read_text())
+    except FileNotFoundError:
+        raise FileNotFoundError(f"{path}: no locking study to redraw") from None
+    written = figure(doc, path.with_suffix(""))
+    log("wrote " + ", ".join(str(p) for p in written))
+    return written
 
 
 def main(argv=None) -> int:
@@ -157,7 +198,17 @@ def main(argv=None) -> int:
                                  description="P1 against P2 tetrahedra as nu -> 1/2 (Lamé cylinder)")
     ap.add_argument("--out", default="reports/locking")
     ap.add_argument("--h", type=float, default=None, help="element size (m), default (b - a)/8")
+    ap.add_argument("--replot", metavar="FOLDER", default=None,
+                    help="redraw FOLDER/lame_locking.json's figure (SVG, PNG, PDF and "
+                         "lame_locking_figure.csv) without solving")
     a = ap.parse_args(argv)
+    if a.replot is not None:
+        try:
+            replot(Path(a.replot))
+        except (OSError, ValueError) as e:
+            print(f"error: {e}", file=sys.stderr)
+            return 2
+        return 0
     t0 = time.perf_counter()
     doc = study(h=a.h)
     doc["seconds"] = time.perf_counter() - t0
@@ -172,7 +223,8 @@ def main(argv=None) -> int:
             w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
     (out / "lame_locking.json").write_text(json.dumps(doc, indent=1))
     figure(doc, out / "lame_locking")
-    print(f"{doc['seconds']:.0f} s; wrote {out}/lame_locking.{{csv,json,svg,png}}")
+    print(f"{doc['seconds']:.0f} s; wrote {out}/lame_locking.{{csv,json,svg,png,pdf}} and "
+          f"lame_locking_figure.csv")
     return 0
 
 

@@ -1,7 +1,7 @@
 """The reference pipeline: scene file -> render mesh -> per-level FEM solves -> result files.
 
 Every (scene, load case, refinement level) is an independent job (:func:`solve_job`); its result
-is cached as an ``.npz`` file keyed by the scene file's hash, written atomically, so that a run
+is cached as an ``.npz`` file keyed by the digest of the reference's inputs (``inputs.key``), written atomically, so that a run
 killed midway resumes with the jobs it had finished. :func:`combine` turns the levels of one load
 case into the committed result (finest level) with a Richardson error estimate, see
 ``fem_reference/README.md``.
@@ -30,7 +30,9 @@ from .atomic import atomic_write_json, atomic_savez, replace
 from .elasticity import (RTOL, make_contact_solver, make_solver, assemble_stiffness, clamped_dofs,
                          component_dofs, rigid_body_modes, vector_p2_basis)
 from .geometry import HoleGeometry, SolidGeometry
+from . import inputs
 from .identity import IdentityError, check_level, check_render_mesh, level_stamp
+from .inputs import OldFormat, old_format_message
 from .loads import DEFAULT_RULE, ContactError, ContactSurface, contact_surface, disc_facets, indent, traction_load
 from . import meshing
 from .meshing import MeshSizes, render_mesh, volume_mesh
@@ -39,7 +41,7 @@ from .probe import PointLocator
 #: Refinement levels: element-size multipliers, coarsest first, finest (committed) last.
 LEVELS = (2.0, math.sqrt(2.0), 1.0)
 #: Version of the result files (fem_reference/RESULTS.md).
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
 #: The contact rule of ``indent`` loads (``loads.indent``): ``"nodal"`` (node-wise on every P2
 #: node, the default) or ``"p1"`` (active set on the corner nodes, lumped reactions);
 #: ``SKELBENCH_CONTACT_RULE`` chooses. A non-default rule has cache files of its own.
@@ -53,7 +55,7 @@ CANDIDATE_FACTOR = 1.3
 CONTACT_ZONE = os.environ.get("SKELBENCH_CONTACT_ZONE", "1") != "0"
 #: Version of the cached per-level files; bump when the solution or the cached metadata changes
 #: (not for changes of the solver that leave the solution the same to its tolerance).
-CACHE_VERSION = 6
+CACHE_VERSION = 7
 
 
 def solid_of(scene) -> SolidGeometry:
@@ -112,7 +114,7 @@ def write_render_mesh(scene, root: Path) -> Path:
     doc = {
         "format": "skelbench-render-mesh",
         "version": FORMAT_VERSION,
-        "scene": {"name": scene.name, "sha256": scene.sha256},
+        "scene": {"name": scene.name, "inputs": inputs.record(scene, inputs.RENDER_MESH_INPUTS)},
         "vertices": rm.vertices.tolist(),
         "triangles": rm.triangles.tolist(),
         "triangle_surface": rm.triangle_surface.tolist(),
@@ -137,6 +139,8 @@ def read_render_mesh(path: Path, scene=None) -> dict:
     with open(path, "rb") as f:
         raw = f.read()
     doc = json.loads(raw)
+    if isinstance(doc, dict) and doc.get("format") == "skelbench-render-mesh" and doc.get("version") == 1:
+        raise OldFormat(old_format_message(path, "render mesh", 1))
     if not isinstance(doc, dict) or doc.get("format") != "skelbench-render-mesh" or doc.get("version") != FORMAT_VERSION:
         raise ValueError(f"{path}: not a version-{FORMAT_VERSION} skelbench render mesh")
     doc["_sha256"] = hashlib.sha256(raw).hexdigest()
@@ -156,7 +160,8 @@ def cache_path(scene, load, h_scale: float, root: Path) -> Path:
     if load.kind == "indent":
         rule = (f".{CONTACT_RULE}" if CONTACT_RULE != DEFAULT_RULE else "") + ("" if CONTACT_ZONE else ".nozone")
     return (paths_of(scene, root)["cache"]
-            / f"{scene.sha256[:16]}.{load.name}{rule}.h{h_scale:.4f}.v{CACHE_VERSION}.npz")
+            / f"{inputs.key(scene, inputs.REFERENCE_INPUTS, load)[:16]}.{load.name}{rule}"
+              f".h{h_scale:.4f}.v{CACHE_VERSION}.npz")
 
 
 def cached_render_sha(path: Path) -> str | None:
@@ -317,7 +322,8 @@ def solve_job(scene, load, h_scale: float, root: Path, vtu: bool = False) -> Pat
         solver.release()  # the worker process runs further jobs
 
     if vtu:
-        write_vtu(scene, load, vb, fields, root, half)
+        from .vtk_output import write_reference
+        write_reference(scene, load, vb, fields, forces, root, half)
 
     meta = {
         "h_scale": h_scale, "nodes": tm.nodes, "elements": tm.elements, "dofs": int(vb.N),
@@ -464,7 +470,7 @@ def combine(scene, load, level_files: list[Path], root: Path) -> Path:
         "format": "skelbench-reference",
         "version": FORMAT_VERSION,
         "scene": {"name": scene.name, "file": os.path.relpath(scene.path, root).replace(os.sep, "/"),
-                  "sha256": scene.sha256},
+                  "inputs": inputs.record(scene, inputs.REFERENCE_INPUTS, load)},
         "render_mesh": {"file": "render_mesh.json", "sha256": rm["_sha256"],
                         "vertices": len(rm["vertices"])},
         "load": load_doc,

@@ -3,7 +3,7 @@
 The baselines (precomputed Green's functions, mass-spring) must handle a probe anywhere on the
 top face, so their meshes carry no contact refinement: a quasi-uniform element size ``h`` (m)
 everywhere, on the same OpenCASCADE solid as the reference (``geometry.build_solid``). Each mesh
-is written as ``meshes/NAME/volume/h{mm}mm.json`` (format ``skelbench-volume-mesh``, version 1):
+is written as ``meshes/NAME/volume/h{mm}mm.json`` (format ``skelbench-volume-mesh``, version 2):
 
 ``nodes``
     ``[[x, y, z], ...]`` (m).
@@ -15,8 +15,8 @@ is written as ``meshes/NAME/volume/h{mm}mm.json`` (format ``skelbench-volume-mes
     (``box.bottom``, ``box.top``, ``box.x0``, ``box.x1``, ``box.y0``, ``box.y1``, ``hole0.wall``,
     ...; see ``SolidGeometry.surface_names``), oriented with the outward normal.
 ``scene``, ``size``, ``gmsh``
-    The scene's name and file hash (a mesh whose hash differs is stale), ``h`` (m) and the gmsh
-    version.
+    The scene's name and its ``geometry`` input (``scene.inputs.geometry``: digest and value, see
+    ``inputs``; a mesh whose digest differs is stale), ``h`` (m) and the gmsh version.
 """
 
 from __future__ import annotations
@@ -25,10 +25,11 @@ from pathlib import Path
 
 import numpy as np
 
+from . import inputs
 from .atomic import atomic_write_json
 
 FORMAT = "skelbench-volume-mesh"
-VERSION = 1
+VERSION = 2
 
 #: Element sizes (m) written for every scene by ``python -m fem_reference volume``.
 DEFAULT_SIZES = (0.010, 0.007, 0.005, 0.0035)
@@ -117,7 +118,7 @@ def write_volume_meshes(scene, root: Path, sizes=DEFAULT_SIZES) -> list[Path]:
         doc = {
             "format": FORMAT,
             "version": VERSION,
-            "scene": {"name": scene.name, "sha256": scene.sha256},
+            "scene": {"name": scene.name, "inputs": inputs.record(scene, inputs.VOLUME_MESH_INPUTS)},
             "element": "tet4",
             "size": h,
             "gmsh": m["gmsh"],

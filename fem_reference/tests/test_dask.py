@@ -59,10 +59,12 @@ def test_dask_sweep_matches_the_local_pool_and_resumes(tmp_path, cluster):
             assert sa["force"] == sb["force"]
     assert not list(dask_root.rglob("*.tmp*")), "a temporary file was left behind"
 
-    # a level lost (as if the run had been killed) is recomputed, and only that one
+    # a level lost (as if the run had been killed before that load's result was written) is
+    # recomputed, and only that one; a fresh result of the other load is kept as it is
     files = [cache_path(scene, l, h, dask_root) for l in scene.loads for h in LEVELS]
     before = [p.stat().st_mtime_ns for p in files]
     files[-1].unlink()
+    (dask_root / "meshes" / "tiny" / "reference" / f"{scene.loads[-1].name}.json").unlink()
     assert main(["run", str(dask_scene), "--no-vtu", "--scheduler", cluster.scheduler_address]) == 0
     after = [p.stat().st_mtime_ns for p in files]
     assert files[-1].exists() and before[:-1] == after[:-1]
@@ -80,9 +82,10 @@ def test_unreachable_scheduler_is_a_clear_error(tmp_path, capsys):
 
 
 def test_a_job_failing_on_the_workers_is_reported_and_lands_nothing(tmp_path, cluster, capsys):
-    """A render mesh that is fresh by its scene hash but has no vertices: every solve job raises
+    """A render mesh that is fresh by its recorded inputs but has no vertices: every solve job raises
     on the worker (after its one retry); the run reports each one, exits 1, and writes no
     result, no cached level and no temporary file."""
+    from fem_reference import inputs
     from fem_reference.pipeline import FORMAT_VERSION
 
     root, scene_file = _root(tmp_path, "broken")
@@ -90,7 +93,8 @@ def test_a_job_failing_on_the_workers_is_reported_and_lands_nothing(tmp_path, cl
     render = root / "meshes" / "tiny" / "render_mesh.json"
     render.parent.mkdir(parents=True)
     render.write_text(json.dumps({"format": "skelbench-render-mesh", "version": FORMAT_VERSION,
-                                  "scene": {"name": "tiny", "sha256": scene.sha256}}))
+                                  "scene": {"name": "tiny",
+                                            "inputs": inputs.record(scene, inputs.RENDER_MESH_INPUTS)}}))
     status = main(["run", str(scene_file), "--no-vtu", "--load", "press",
                    "--scheduler", cluster.scheduler_address])
     err = capsys.readouterr().err

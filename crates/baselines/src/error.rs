@@ -24,15 +24,14 @@ pub enum BaselineError {
         /// What went wrong.
         message: String,
     },
-    /// The volume mesh was made from another version of the scene file.
-    #[error("{}: stale: made from a scene file with SHA-256 {recorded}, but the scene now has {current}; regenerate with `{command}`", file.display())]
+    /// The volume mesh was made before the scene's geometry changed.
+    #[error("{}: stale: {changed}; regenerate with `{command}`", file.display())]
     MeshStale {
         /// The volume mesh.
         file: PathBuf,
-        /// `scene.sha256` recorded in the mesh.
-        recorded: String,
-        /// SHA-256 of the scene file now.
-        current: String,
+        /// What changed (`geometry changed (holes[0].radius: 0.01 -> 0.012) since it was
+        /// computed`).
+        changed: String,
         /// The command that regenerates it.
         command: String,
     },

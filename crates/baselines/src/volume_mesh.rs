@@ -1,16 +1,18 @@
-//! The volume mesh `meshes/NAME/volume/h{mm}mm.json` (format `skelbench-volume-mesh`, version 1,
+//! The volume mesh `meshes/NAME/volume/h{mm}mm.json` (format `skelbench-volume-mesh`, version 2,
 //! documented at the end of `fem_reference/RESULTS.md`): linear tetrahedra of the scene's solid
 //! with named boundary surfaces, written by the reference pipeline.
 //!
-//! A mesh is only usable with the scene file it was made from: [`VolumeMesh::read_for`] refuses
-//! one whose recorded `scene.sha256` differs from [`Scene::sha256`] as
-//! [`BaselineError::MeshStale`], naming the command that regenerates it.
+//! A mesh depends on the scene's geometry only ([`skelbench_scene::inputs::VOLUME_MESH_INPUTS`]):
+//! [`VolumeMesh::read_for`] refuses one whose recorded `scene.inputs.geometry` digest differs
+//! from the scene's as [`BaselineError::MeshStale`], naming the changed field and the command
+//! that regenerates it; a material or load change leaves it fresh.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use nalgebra::Point3;
 use serde::Deserialize;
+use skelbench_scene::inputs::{RecordedInputs, VOLUME_MESH_INPUTS};
 use skelbench_scene::{Scene, SceneFiles};
 
 use crate::error::BaselineError;
@@ -18,7 +20,7 @@ use crate::error::BaselineError;
 /// The `format` string of a volume mesh file.
 pub const VOLUME_MESH_FORMAT: &str = "skelbench-volume-mesh";
 /// The only `version` this crate reads.
-pub const VOLUME_MESH_VERSION: u64 = 1;
+pub const VOLUME_MESH_VERSION: u64 = 2;
 /// The element sizes the reference pipeline writes by default, as their file-name labels (mm).
 pub const DEFAULT_SIZES_MM: [&str; 4] = ["10", "7", "5", "3.5"];
 
@@ -29,8 +31,8 @@ pub struct VolumeMesh {
     pub path: PathBuf,
     /// The scene's name as recorded.
     pub scene_name: String,
-    /// SHA-256 of the scene file it was made from.
-    pub scene_sha256: String,
+    /// The inputs it was made from (`scene.inputs`: the geometry's digest and value).
+    pub scene_inputs: RecordedInputs,
     /// Element size `H` (m).
     pub size: f64,
     /// Node positions (m).
@@ -50,7 +52,7 @@ struct Header {
 #[derive(Deserialize)]
 struct Stamp {
     name: String,
-    sha256: String,
+    inputs: RecordedInputs,
 }
 
 #[derive(Deserialize)]
@@ -86,7 +88,7 @@ impl VolumeMesh {
     /// Reads the volume mesh of size label `size_mm` (`"5"` for `h5mm.json`) of `scene` and checks
     /// that it records that case (its `scene.name` the scene's, its `size` the label's, to
     /// [`SIZE_TOLERANCE`]; else [`BaselineError::MeshInvalid`] naming the field, both values)
-    /// and that it is not stale against the scene file's SHA-256.
+    /// and that it is not stale: its recorded geometry digest is the scene's.
     pub fn read_for(scene: &Scene, files: &SceneFiles, size_mm: &str) -> Result<VolumeMesh, BaselineError> {
         let path = volume_mesh_path(files, size_mm);
         if !path.exists() {
@@ -111,13 +113,18 @@ impl VolumeMesh {
                 });
             }
         }
-        if mesh.scene_sha256 != scene.sha256 {
-            return Err(BaselineError::MeshStale {
-                file: path,
-                recorded: mesh.scene_sha256,
-                current: scene.sha256.clone(),
-                command: regenerate_command(files),
-            });
+        match skelbench_scene::inputs::changed(&mesh.scene_inputs, scene, None, VOLUME_MESH_INPUTS) {
+            Ok(None) => {}
+            Ok(Some(changed)) => {
+                return Err(BaselineError::MeshStale { file: path, changed, command: regenerate_command(files) })
+            }
+            Err(field) => {
+                return Err(BaselineError::MeshInvalid {
+                    file: path,
+                    field,
+                    message: "missing: a volume mesh records the digest of its geometry".into(),
+                })
+            }
         }
         Ok(mesh)
     }
@@ -140,6 +147,9 @@ impl VolumeMesh {
         let header: Header = serde_json::from_slice(bytes).map_err(io)?;
         if header.format != VOLUME_MESH_FORMAT {
             return Err(invalid("format".into(), format!("{:?}: unknown; expected {VOLUME_MESH_FORMAT:?}", header.format)));
+        }
+        if header.version == 1 {
+            return Err(invalid("version".into(), format!("1: {}", skelbench_scene::inputs::old_format_hint("volume mesh"))));
         }
         if header.version != VOLUME_MESH_VERSION {
             return Err(invalid("version".into(), format!("{}: unknown; this reader knows version {VOLUME_MESH_VERSION}", header.version)));
@@ -179,7 +189,7 @@ impl VolumeMesh {
         Ok(VolumeMesh {
             path: file.to_owned(),
             scene_name: raw.scene.name,
-            scene_sha256: raw.scene.sha256,
+            scene_inputs: raw.scene.inputs,
             size: raw.size,
             nodes,
             tetrahedra: raw.tetrahedra,

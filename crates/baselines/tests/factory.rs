@@ -44,8 +44,11 @@ fn a_volume_mesh_of_another_scene_version_is_refused_as_stale() {
     let dir = std::env::temp_dir().join(format!("skelbench-baselines-stale-{}", std::process::id()));
     let scenes = dir.join("scenes");
     std::fs::create_dir_all(&scenes).unwrap();
-    let mut text = std::fs::read_to_string(&s.path).unwrap();
-    text.push_str("\n# edited\n");
+    // A volume mesh depends on the geometry only: a longer block makes it stale (a comment or
+    // a material change would not).
+    let text = std::fs::read_to_string(&s.path).unwrap();
+    assert!(text.contains("size = [0.10, 0.06, 0.06]"));
+    let text = text.replace("size = [0.10, 0.06, 0.06]", "size = [0.11, 0.06, 0.06]");
     let path = scenes.join("box.toml");
     std::fs::write(&path, text).unwrap();
     let edited = Scene::from_path(&path).unwrap();

@@ -9,8 +9,13 @@
 //!
 //! Run (from the repository root; writes `reports/example-custom/`):
 //! `cargo run --release -p skelbench-bench --example custom_method -- [SCENE] [OUT]`
+//!
+//! `cargo test -p skelbench-bench --example custom_method` runs the test at the end (the
+//! example is declared with `test = true`, so the workspace's `cargo test` runs it too): the
+//! method is built and measured by the suite like a built-in one and the report is written.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 use nalgebra::{Point3, Vector3};
 use skelbench_bench::{machine::RunInfo, report, suite, Registry, SceneInput, Settings};
@@ -57,8 +62,12 @@ impl MethodFactory for HalfSpace {
     }
 }
 
+/// Updates of [`HalfSpaceMethod`] so far (the test checks that the suite called this method).
+static UPDATES: AtomicUsize = AtomicUsize::new(0);
+
 impl Method for HalfSpaceMethod {
     fn update(&mut self, probe: &ProbeState) -> Result<Response<'_>, MethodError> {
+        UPDATES.fetch_add(1, Ordering::Relaxed);
         // Force on the body (pressing down) and the depth.
         let (push, depth, reported) = match probe.load {
             ProbeLoad::Depth(d) if d.is_finite() && d >= 0.0 => {
@@ -91,11 +100,9 @@ impl Method for HalfSpaceMethod {
     }
 }
 
-fn main() -> anyhow::Result<()> {
-    let mut args = std::env::args().skip(1);
-    let scene_name = args.next().unwrap_or_else(|| "one_square_hole".into());
-    let out = PathBuf::from(args.next().unwrap_or_else(|| "reports/example-custom".into()));
-    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
+/// Runs the suite on `scene_name` with the example's method beside `frame/stiffness` and
+/// writes the report into `out`.
+fn run(root: &Path, scene_name: &str, out: &Path, settings: Settings) -> anyhow::Result<suite::SuiteResult> {
     let path = root.join("meshes/scenes").join(format!("{scene_name}.toml"));
     let scene = Scene::from_path(&path)?;
     let inputs = vec![SceneInput::read(scene, &path)];
@@ -104,11 +111,56 @@ fn main() -> anyhow::Result<()> {
     let registry = Registry::builtin().with(HalfSpace);
 
     let entries = suite::select(&registry, &["halfspace".into(), "frame/stiffness".into()], &[])?;
-    let settings = Settings { vertices_dir: Some(out.clone()), ..Settings::default() };
     let result = suite::run(&inputs, &entries, &settings);
-    let info = RunInfo::collect(&std::env::args().collect::<Vec<_>>(), &root);
-    report::write(&out, &result, &info, &[], true)?;
+    let info = RunInfo::collect(&std::env::args().collect::<Vec<_>>(), root);
+    report::write(out, &result, &info, &[], true)?;
+    Ok(result)
+}
+
+fn main() -> anyhow::Result<()> {
+    let mut args = std::env::args().skip(1);
+    let scene_name = args.next().unwrap_or_else(|| "one_square_hole".into());
+    let out = PathBuf::from(args.next().unwrap_or_else(|| "reports/example-custom".into()));
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let settings = Settings { vertices_dir: Some(out.clone()), ..Settings::default() };
+    let result = run(&root, &scene_name, &out, settings)?;
     print!("{}", report::headline(&result).markdown());
     println!("report: {}", out.join("index.html").display());
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The example's method goes through the suite as a built-in one does: built, every load
+    /// step scored, timed over the trajectory, in the report; and it is this file's method (its
+    /// update counter moved), below what predicting no motion scores on `box`.
+    #[test]
+    fn the_custom_method_is_measured_and_reported() {
+        let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
+        let out = std::env::temp_dir().join(format!("skelbench-custom-method-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&out);
+        let settings = Settings {
+            trajectory: skelbench_bench::timing::TrajectorySpec { updates: 1000, warmup: 10, hold: 10 },
+            ..Settings::default()
+        };
+        let before = UPDATES.load(Ordering::Relaxed);
+        let result = run(&root, "box", &out, settings).unwrap();
+        let updates = UPDATES.load(Ordering::Relaxed) - before;
+        let m = result.scenes[0].methods.iter().find(|m| m.label == "halfspace/hertz").expect("the example's method in the result");
+        println!(
+            "halfspace/hertz (the example's): {updates} updates, {}/{} steps, rel L2 mean {:?}, force error mean {:?}",
+            m.summary.steps_evaluated, m.summary.steps_total, m.summary.rel_l2_mean, m.summary.force_error_mean
+        );
+        assert!(updates >= 1000, "the suite called the example's update {updates} times");
+        assert!(m.failures.is_empty(), "{:?}", m.failures);
+        assert_eq!(m.summary.steps_evaluated, m.summary.steps_total);
+        let rel = m.summary.rel_l2_mean.unwrap();
+        assert!(rel.is_finite() && rel < 1.0, "relative L2 {rel} not below no model (1)");
+        assert!(m.timing.is_some(), "not timed");
+        let html = std::fs::read_to_string(out.join("index.html")).unwrap();
+        assert!(html.contains("halfspace/hertz") && html.contains("frame/stiffness"));
+        std::fs::remove_dir_all(&out).unwrap();
+    }
 }

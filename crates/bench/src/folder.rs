@@ -127,7 +127,8 @@ pub fn is_complete(dir: &Path) -> bool {
 }
 
 /// The files under `dir` (relative paths, sorted) that skelbench does not write into a report
-/// folder: anything but [`OWN_FILES`], `charts/*.svg|png` and `vertices/**/*.json|vtu`.
+/// folder: anything but [`OWN_FILES`], `charts/*.svg|png|pdf|csv` (each figure, its vector PDF
+/// and the CSV of its data), `tables/*.tex` and `vertices/**/*.json|vtu`.
 pub fn foreign_files(dir: &Path) -> Vec<String> {
     fn walk(dir: &Path, rel: &str, ext: &[&str], out: &mut Vec<String>) {
         let Ok(entries) = std::fs::read_dir(dir) else {
@@ -154,8 +155,9 @@ pub fn foreign_files(dir: &Path) -> Vec<String> {
         let is_dir = t.is_some_and(|t| t.is_dir());
         let is_file = t.is_some_and(|t| t.is_file());
         match name.as_str() {
-            "charts" if is_dir => walk(&e.path(), "charts", &[".svg", ".png"], &mut out),
+            "charts" if is_dir => walk(&e.path(), "charts", &[".svg", ".png", ".pdf", ".csv"], &mut out),
             "vertices" if is_dir => walk(&e.path(), "vertices", &[".json", ".vtu"], &mut out),
+            "tables" if is_dir => walk(&e.path(), "tables", &[".tex"], &mut out),
             n if is_file && (OWN_FILES.contains(&n) || CARRIED.contains(&n)) => {}
             _ => out.push(if is_dir { format!("{name}/") } else { name }),
         }

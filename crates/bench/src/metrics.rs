@@ -1,4 +1,4 @@
-//! The metrics of `DESIGN.md` ("Metrics"), as plain functions of displacement fields, forces
+//! The metrics of `reports/README.md` ("Metrics"), as plain functions of displacement fields, forces
 //! and latency samples, so that each can be checked by hand.
 //!
 //! **Field errors** are area-weighted norms over the render surface: each vertex `v` carries
@@ -182,7 +182,7 @@ pub struct AnchorError {
     pub reference: f64,
 }
 
-/// The anchor error of `DESIGN.md`: the largest entry of [`AnchorError::error`] (0 without
+/// The anchor error of `reports/README.md` ("Metrics"): the largest entry of [`AnchorError::error`] (0 without
 /// anchors).
 pub fn anchor_error(table: &[AnchorError]) -> f64 {
     table.iter().map(|a| a.error).fold(0.0, f64::max)

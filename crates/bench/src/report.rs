@@ -1,10 +1,11 @@
-//! The report folder of a run (`DESIGN.md`, "Outputs"):
+//! The report folder of a run (`reports/README.md` lists its files and columns):
 //!
 //! | file | what |
 //! |---|---|
-//! | `index.html` | summary tables and every chart, one page |
-//! | `summary.md` | the same tables in Markdown |
-//! | `results.json` | everything, format `skelbench-report` version 1 |
+//! | `index.html` | one page ([`crate::html`]): contents, the pooled Pareto charts, the verdict per scene, the error budgets, the charts per scene, then the tables |
+//! | `summary.md` | the same, in Markdown, with the same units |
+//! | `tables/NAME.tex` | each table as booktabs LaTeX ([`crate::tex`]) |
+//! | `results.json` | everything, format `skelbench-report` version 2 |
 //! | `run.json` | command line, machine, git revision, start time |
 //! | `summary.csv` | per scene and method: the headline figures |
 //! | `metrics.csv` | per scene, load, step and method: vertex, anchor and force errors |
@@ -12,7 +13,7 @@
 //! | `cost.csv` | per scene and method: precompute time and memory, update latency, rate |
 //! | `calibration.csv` | the fitted coefficients and their training / held-out errors |
 //! | `failures.csv` | every failure with its cause |
-//! | `charts/*.svg`, `charts/*.png` | Pareto (per scene and pooled), force-depth, error maps |
+//! | `charts/*` | Pareto (per scene and pooled), error budgets, force-depth, error maps ([`crate::charts::render`]) |
 //! | `vertices/SCENE/LOAD/FAMILY-CONFIG.json` | per-vertex displacements of every run |
 //! | `COMPLETE` | the completion marker, written last ([`crate::folder`]) |
 
@@ -28,6 +29,7 @@ use crate::charts::{self, ErrorMap, ForceDepth, ForcePanel, MapPanel, Pareto, Pa
 use crate::machine::RunInfo;
 use crate::metrics::BUDGET;
 use crate::suite::{MethodResult, SceneResult, SuiteResult};
+use crate::units::{Quantity, Unit, PERCENT};
 
 /// A table rendered both as Markdown and as HTML.
 #[derive(Debug, Clone, Default)]
@@ -53,27 +55,15 @@ impl Table {
         s
     }
 
-    /// HTML `<table>`.
+    /// HTML `<table>` ([`crate::html::table`]: numeric columns right-aligned, `code` spans).
     pub fn html(&self) -> String {
-        let mut s = String::from("<table>\n<thead><tr>");
-        for h in &self.header {
-            let _ = write!(s, "<th>{}</th>", html_escape(h));
-        }
-        s += "</tr></thead>\n<tbody>\n";
-        for r in &self.rows {
-            s += "<tr>";
-            for c in r {
-                let _ = write!(s, "<td>{}</td>", html_escape(c));
-            }
-            s += "</tr>\n";
-        }
-        s += "</tbody>\n</table>\n";
-        s
+        crate::html::table(self)
     }
-}
 
-pub(crate) fn html_escape(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
+    /// A booktabs LaTeX table ([`crate::tex::table`]).
+    pub fn latex(&self, caption: &str, label: &str) -> String {
+        crate::tex::table(self, caption, label)
+    }
 }
 
 /// A fraction as a percentage with three significant digits.
@@ -111,21 +101,14 @@ pub fn time(x: Option<f64>) -> String {
     }
 }
 
-fn bytes(b: Option<usize>) -> String {
-    match b {
-        None => "-".into(),
-        Some(b) if b >= 10 << 20 => format!("{:.1} MB", b as f64 / 1e6),
-        Some(b) => format!("{:.0} kB", b as f64 / 1e3),
-    }
-}
-
 fn first_cause(m: &MethodResult) -> String {
     m.failures.first().map_or_else(String::new, |f| f.cause.clone())
 }
 
-/// A percentage cell, marked when the method is no better than predicting no motion on it.
+/// A percentage cell (the number alone: the unit is in the column head), marked with
+/// [`NO_MODEL_MARK`] when the method is no better than predicting no motion on it.
 fn pct_mark(x: Option<f64>, uninformative: bool) -> String {
-    let v = pct(x);
+    let v = PERCENT.cell(x);
     if uninformative && x.is_some() {
         format!("{v} {NO_MODEL_MARK}")
     } else {
@@ -134,41 +117,56 @@ fn pct_mark(x: Option<f64>, uninformative: bool) -> String {
 }
 
 /// The mark of a value that is not below predicting no motion (`zero/field`).
-pub const NO_MODEL_MARK: &str = "(no better than no model)";
+pub const NO_MODEL_MARK: &str = "*";
 
-fn rate(l: &crate::metrics::Latency) -> String {
-    let r = l.rate;
-    if r >= 1e6 {
-        format!("{:.1} MHz", r / 1e6)
-    } else {
-        format!("{:.1} kHz", r / 1e3)
-    }
+/// A percentage cell without a mark.
+fn pc(x: Option<f64>) -> String {
+    PERCENT.cell(x)
+}
+
+/// A load step's depth in mm (three decimals), or `force` for a force load.
+fn step_cell(depth: Option<f64>) -> String {
+    depth.map_or("force".into(), |d| format!("{:.3}", d * 1e3))
+}
+
+fn yes_no(b: bool) -> String {
+    if b { "yes".into() } else { "no".into() }
 }
 
 /// The headline table: per scene, each method's field errors (relative L2 over the surface and
 /// over the dent), force and stiffness errors, and cost (p99.9 update first: the haptic budget
-/// is a worst-case one).
+/// is a worst-case one). Percent for the errors; each time and size column in the one unit its
+/// median reads best in ([`Unit::of`]).
 pub fn headline(result: &SuiteResult) -> Table {
-    let mut t = Table::new(&[
-        "scene",
-        "method",
-        "rel. L2 (mean)",
-        "rel. L2 (worst step)",
-        "dent rel. L2 (mean)",
-        "force error (mean, indent)",
-        "stiffness error (mean)",
-        "p99.9 update",
-        "median update",
-        "1 kHz at p99.9",
-        "precompute",
-        "memory",
-        "meets targets",
-    ]);
+    let methods = || result.scenes.iter().flat_map(|s| s.methods.iter());
+    let p999 = Unit::of(Quantity::Seconds, methods().filter_map(|m| crate::suite::latency_of(m).map(|l| l.p999)));
+    let median = Unit::of(Quantity::Seconds, methods().filter_map(|m| crate::suite::latency_of(m).map(|l| l.median)));
+    let pre = Unit::of(Quantity::Seconds, methods().filter_map(|m| m.build.map(|b| b.seconds)));
+    let mem = Unit::of(Quantity::Bytes, methods().filter_map(|m| m.build.map(|b| b.memory_bytes as f64)));
+    let mut t = Table {
+        header: vec![
+            "scene".into(),
+            "method".into(),
+            "rel. L2, mean (%)".into(),
+            "rel. L2, worst step (%)".into(),
+            "dent rel. L2, mean (%)".into(),
+            "force error, mean over indents (%)".into(),
+            "stiffness error, mean (%)".into(),
+            p999.head("p99.9 update"),
+            median.head("median update"),
+            "1 kHz at p99.9".into(),
+            pre.head("precompute"),
+            mem.head("memory"),
+            "meets targets".into(),
+        ],
+        rows: Vec::new(),
+    };
     for s in &result.scenes {
         for m in &s.methods {
             if m.build.is_none() {
-                let mut row = vec![s.scene.clone(), m.label.clone(), format!("failed: {}", first_cause(m))];
-                row.resize(t.header.len(), String::new());
+                let mut row = vec![s.scene.clone(), m.label.clone()];
+                row.resize(t.header.len() - 1, "-".into());
+                row.push(format!("failed: {}", first_cause(m)));
                 t.rows.push(row);
                 continue;
             }
@@ -179,21 +177,19 @@ pub fn headline(result: &SuiteResult) -> Table {
                 s.scene.clone(),
                 m.label.clone(),
                 pct_mark(sm.rel_l2_mean, u("rel_l2")),
-                pct(sm.rel_l2_worst),
+                pc(sm.rel_l2_worst),
                 pct_mark(sm.dent_rel_l2_mean, u("dent_rel_l2")),
                 pct_mark(sm.force_error_mean, u("force_error")),
                 pct_mark(sm.stiffness_error_mean, u("stiffness_error")),
-                time(lat.map(|l| l.p999)),
-                time(lat.map(|l| l.median)),
-                lat.map_or("-".into(), |l| if l.within_budget() { "yes".into() } else { "no".into() }),
-                time(m.build.map(|b| b.seconds)),
-                bytes(m.build.map(|b| b.memory_bytes)),
+                p999.cell(lat.map(|l| l.p999)),
+                median.cell(lat.map(|l| l.median)),
+                lat.map_or("-".into(), |l| yes_no(l.within_budget())),
+                pre.cell(m.build.map(|b| b.seconds)),
+                mem.cell(m.build.map(|b| b.memory_bytes as f64)),
                 if s.choice.cheapest.as_deref() == Some(m.label.as_str()) {
                     "chosen".into()
-                } else if meets_all(m, &s.choice) {
-                    "yes".into()
                 } else {
-                    "no".into()
+                    yes_no(meets_all(m, &s.choice))
                 },
             ]);
         }
@@ -206,18 +202,27 @@ pub fn meets_all(m: &MethodResult, choice: &crate::suite::Choice) -> bool {
     crate::suite::choose(std::slice::from_ref(m), &choice.targets).cheapest.is_some()
 }
 
+/// The verdict per scene.
 fn choice_table(result: &SuiteResult) -> Table {
-    let mut t = Table::new(&[
-        "scene",
-        "targets (field / force / stiffness)",
-        "cheapest meeting all",
-        "its rel. L2 / force / stiffness (worst)",
-        "its p99.9 update",
-        "judged",
-        "nearest on field",
-        "nearest on force",
-        "nearest on stiffness",
-    ]);
+    let cost = Unit::of(Quantity::Seconds, result.scenes.iter().filter_map(|s| s.choice.cheapest_p999));
+    let mut t = Table {
+        header: vec![
+            "scene".into(),
+            "field target (%)".into(),
+            "force target (%)".into(),
+            "stiffness target (%)".into(),
+            "cheapest meeting all".into(),
+            "its rel. L2, worst (%)".into(),
+            "its force error, worst (%)".into(),
+            "its stiffness error, worst (%)".into(),
+            cost.head("its p99.9 update"),
+            "judged".into(),
+            "nearest on field (worst, mean in %)".into(),
+            "nearest on force (worst, mean in %)".into(),
+            "nearest on stiffness (worst, mean in %)".into(),
+        ],
+        rows: Vec::new(),
+    };
     for s in &result.scenes {
         let c = &s.choice;
         let near = |name: &str| {
@@ -231,18 +236,23 @@ fn choice_table(result: &SuiteResult) -> Table {
                 let failures = m.map_or(0, |m| m.failures.len());
                 format!(
                     "{l} (worst {}, mean {}{})",
-                    pct(Some(*e)),
-                    pct(mean),
+                    pc(Some(*e)),
+                    pc(mean),
                     if failures > 0 { format!("; {failures} failures") } else { String::new() }
                 )
             })
         };
+        let chosen = c.cheapest.is_some();
         t.rows.push(vec![
             s.scene.clone(),
-            format!("{} / {} / {}", pct(Some(c.targets.field)), pct(Some(c.targets.force)), pct(Some(c.targets.stiffness))),
+            pc(Some(c.targets.field)),
+            pc(Some(c.targets.force)),
+            pc(Some(c.targets.stiffness)),
             c.cheapest.clone().unwrap_or_else(|| "none".into()),
-            if c.cheapest.is_some() { format!("{} / {} / {}", pct(c.cheapest_rel_l2), pct(c.cheapest_force), pct(c.cheapest_stiffness)) } else { "-".into() },
-            time(c.cheapest_p999),
+            if chosen { pc(c.cheapest_rel_l2) } else { "-".into() },
+            if chosen { pc(c.cheapest_force) } else { "-".into() },
+            if chosen { pc(c.cheapest_stiffness) } else { "-".into() },
+            cost.cell(c.cheapest_p999),
             c.judged.to_string(),
             near("field"),
             near("force"),
@@ -252,8 +262,33 @@ fn choice_table(result: &SuiteResult) -> Table {
     t
 }
 
+/// Update latency per scene and method; the rate in kHz or MHz and the 1 kHz verdict (p99.9
+/// within 1 ms) in its own column.
 fn latency_table(result: &SuiteResult) -> Table {
-    let mut t = Table::new(&["scene", "method", "timed updates", "of trajectory", "succeeded", "failed updates", "contact moves", "median", "p99", "p99.9", "max", "rate", "over 1 ms"]);
+    let lats = || result.scenes.iter().flat_map(|s| s.methods.iter()).filter_map(|m| m.timing.as_ref().and_then(|t| t.latency));
+    let unit = |f: fn(&crate::metrics::Latency) -> f64| Unit::of(Quantity::Seconds, lats().map(|l| f(&l)));
+    let (median, p99, p999, max) = (unit(|l| l.median), unit(|l| l.p99), unit(|l| l.p999), unit(|l| l.max));
+    let rate = Unit::of(Quantity::Hertz, lats().map(|l| l.rate));
+    let mut t = Table {
+        header: vec![
+            "scene".into(),
+            "method".into(),
+            "timed updates".into(),
+            "of trajectory".into(),
+            "timed over".into(),
+            "succeeded".into(),
+            "failed updates".into(),
+            "contact moves".into(),
+            median.head("median"),
+            p99.head("p99"),
+            p999.head("p99.9"),
+            max.head("max"),
+            rate.head("rate"),
+            "1 kHz at p99.9".into(),
+            "over 1 ms".into(),
+        ],
+        rows: Vec::new(),
+    };
     for s in &result.scenes {
         for m in &s.methods {
             if let Some(tm) = &m.timing {
@@ -261,16 +296,18 @@ fn latency_table(result: &SuiteResult) -> Table {
                 t.rows.push(vec![
                     s.scene.clone(),
                     m.label.clone(),
-                    format!("{}{}", tm.timed, if tm.prefix.is_some() { " (declared prefix)" } else { "" }),
+                    tm.timed.to_string(),
                     tm.trajectory.to_string(),
+                    if tm.prefix.is_some() { "declared prefix".into() } else { "whole trajectory".into() },
                     l.map_or("0".into(), |l| l.updates.to_string()),
                     tm.failed.to_string(),
                     tm.moves.to_string(),
-                    time(l.map(|l| l.median)),
-                    time(l.map(|l| l.p99)),
-                    time(l.map(|l| l.p999)),
-                    time(l.map(|l| l.max)),
-                    l.map_or("-".into(), |l| rate(&l)),
+                    median.cell(l.map(|l| l.median)),
+                    p99.cell(l.map(|l| l.p99)),
+                    p999.cell(l.map(|l| l.p999)),
+                    max.cell(l.map(|l| l.max)),
+                    rate.cell(l.map(|l| l.rate)),
+                    l.map_or("-".into(), |l| yes_no(l.within_budget())),
                     l.map_or("-".into(), |l| l.over_budget.to_string()),
                 ]);
             }
@@ -279,6 +316,16 @@ fn latency_table(result: &SuiteResult) -> Table {
     t
 }
 
+/// The mean over the held-out loads of `calibration` of `m`'s field (or, with `force`, force)
+/// error.
+fn held_out(c: &crate::calibrate::Calibration, m: Option<&MethodResult>, force: bool) -> Option<f64> {
+    let m = m?;
+    let steps = m.loads.iter().filter(|l| c.held_out.contains(&l.load)).flat_map(|l| l.steps.iter());
+    let v: Vec<f64> = steps.filter_map(|st| if force { st.force_error } else { st.field.map(|v| v.rel_l2) }).collect();
+    (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
+}
+
+/// The calibration table of `calibration.csv` (its columns: reports/README.md).
 fn calibration_table(result: &SuiteResult) -> Table {
     let mut t = Table::new(&[
         "scene",
@@ -294,12 +341,6 @@ fn calibration_table(result: &SuiteResult) -> Table {
         for c in &s.calibrations {
             let base = s.methods.iter().find(|m| m.label == format!("frame/{}", c.base));
             let cal = s.methods.iter().find(|m| m.label == format!("frame-cal/{}", c.base));
-            let held = |m: Option<&MethodResult>, force: bool| -> Option<f64> {
-                let m = m?;
-                let steps = m.loads.iter().filter(|l| c.held_out.contains(&l.load)).flat_map(|l| l.steps.iter());
-                let v: Vec<f64> = steps.filter_map(|st| if force { st.force_error } else { st.field.map(|v| v.rel_l2) }).collect();
-                (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
-            };
             t.rows.push(vec![
                 s.scene.clone(),
                 format!("frame-cal/{}", c.base),
@@ -307,8 +348,45 @@ fn calibration_table(result: &SuiteResult) -> Table {
                 c.duffing.map_or("-".into(), |d| format!("{:.4e}{}", d.b, if d.cubic { "" } else { " (linear fit)" })),
                 format!("{:.4}", c.young_scale),
                 c.train.join(", "),
-                format!("{} / {}", pct(held(base, false)), pct(held(cal, false))),
-                format!("{} / {}", pct(held(base, true)), pct(held(cal, true))),
+                format!("{} / {}", pct(held_out(c, base, false)), pct(held_out(c, cal, false))),
+                format!("{} / {}", pct(held_out(c, base, true)), pct(held_out(c, cal, true))),
+            ]);
+        }
+    }
+    t
+}
+
+/// The calibration table of the page, the summary and the LaTeX file: one number per cell.
+fn calibration_page_table(result: &SuiteResult) -> Table {
+    let mut t = Table::new(&[
+        "scene",
+        "calibrated",
+        "w0^2 (1/s^2)",
+        "b (1/(m^2 s^2))",
+        "fit",
+        "modulus factor s",
+        "train loads",
+        "held-out rel. L2, base (%)",
+        "held-out rel. L2, calibrated (%)",
+        "held-out force error, base (%)",
+        "held-out force error, calibrated (%)",
+    ]);
+    for s in &result.scenes {
+        for c in &s.calibrations {
+            let base = s.methods.iter().find(|m| m.label == format!("frame/{}", c.base));
+            let cal = s.methods.iter().find(|m| m.label == format!("frame-cal/{}", c.base));
+            t.rows.push(vec![
+                s.scene.clone(),
+                format!("frame-cal/{}", c.base),
+                c.duffing.map_or("-".into(), |d| crate::units::number(d.w0_squared)),
+                c.duffing.map_or("-".into(), |d| crate::units::number(d.b)),
+                c.duffing.map_or("-".into(), |d| if d.cubic { "cubic".into() } else { "linear".into() }),
+                format!("{:.4}", c.young_scale),
+                c.train.join(", "),
+                pc(held_out(c, base, false)),
+                pc(held_out(c, cal, false)),
+                pc(held_out(c, base, true)),
+                pc(held_out(c, cal, true)),
             ]);
         }
     }
@@ -319,20 +397,20 @@ fn detail_table(result: &SuiteResult) -> Table {
     let mut t = Table::new(&[
         "scene",
         "load",
-        "step",
+        "depth (mm)",
         "method",
         "role",
-        "rel. L2",
-        "dent rel. L2",
-        "far field",
-        "max / peak",
-        "contact",
-        "anchor",
+        "rel. L2 (%)",
+        "dent rel. L2 (%)",
+        "far field (%)",
+        "max / peak (%)",
+        "contact (%)",
+        "anchor (%)",
         "force (N)",
         "reference force (N)",
-        "force error",
-        "stiffness error",
-        "RMS / peak (v1)",
+        "force error (%)",
+        "stiffness error (%)",
+        "RMS / peak, v1 (%)",
         "note",
     ]);
     for s in &result.scenes {
@@ -340,14 +418,13 @@ fn detail_table(result: &SuiteResult) -> Table {
             for m in &s.methods {
                 let Some(lr) = m.loads.iter().find(|l| &l.load == load) else { continue };
                 for st in &lr.steps {
-                    let step = st.depth.map_or("force".into(), |d| format!("d = {:.3} mm", d * 1e3));
                     let fz = |f: [f64; 3]| format!("{:.4}", (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt() * f[2].signum());
                     let u = |name: &str| st.uninformative.iter().any(|x| x == name);
                     let f = st.field;
                     t.rows.push(vec![
                         s.scene.clone(),
                         load.clone(),
-                        step,
+                        step_cell(st.depth),
                         m.label.clone(),
                         lr.role.clone(),
                         pct_mark(f.map(|v| v.rel_l2), u("rel_l2")),
@@ -360,7 +437,7 @@ fn detail_table(result: &SuiteResult) -> Table {
                         fz(st.reference_force),
                         pct_mark(st.force_error, u("force_error")),
                         pct_mark(st.stiffness_error, u("stiffness_error")),
-                        pct(f.map(|v| v.rms_over_peak)),
+                        pc(f.map(|v| v.rms_over_peak)),
                         st.failure.clone().unwrap_or_default(),
                     ]);
                 }
@@ -375,16 +452,16 @@ fn budget_table(result: &SuiteResult) -> Table {
         "scene",
         "reading",
         "load",
-        "step",
-        "model: rel. L2",
-        "model: dent",
-        "with the reference force: rel. L2",
-        "with the reference force: dent",
-        "interpolation floor: rel. L2",
-        "interpolation floor: dent",
-        "skeleton (anchors)",
-        "skeleton, reference force",
-        "contact point",
+        "depth (mm)",
+        "model: rel. L2 (%)",
+        "model: dent (%)",
+        "with the reference force: rel. L2 (%)",
+        "with the reference force: dent (%)",
+        "interpolation floor: rel. L2 (%)",
+        "interpolation floor: dent (%)",
+        "skeleton, anchors (%)",
+        "skeleton, reference force (%)",
+        "contact point (%)",
     ]);
     for s in &result.scenes {
         for b in &s.budget {
@@ -392,16 +469,16 @@ fn budget_table(result: &SuiteResult) -> Table {
                 s.scene.clone(),
                 b.method.clone(),
                 b.load.clone(),
-                b.depth.map_or("force".into(), |d| format!("d = {:.3} mm", d * 1e3)),
-                pct(Some(b.model.rel_l2)),
-                pct(Some(b.model.dent_rel_l2)),
-                pct(b.reference_force.map(|p| p.rel_l2)),
-                pct(b.reference_force.map(|p| p.dent_rel_l2)),
-                pct(Some(b.floor.rel_l2)),
-                pct(Some(b.floor.dent_rel_l2)),
-                pct(Some(b.skeleton)),
-                pct(b.skeleton_reference_force),
-                pct(b.contact),
+                step_cell(b.depth),
+                pc(Some(b.model.rel_l2)),
+                pc(Some(b.model.dent_rel_l2)),
+                pc(b.reference_force.map(|p| p.rel_l2)),
+                pc(b.reference_force.map(|p| p.dent_rel_l2)),
+                pc(Some(b.floor.rel_l2)),
+                pc(Some(b.floor.dent_rel_l2)),
+                pc(Some(b.skeleton)),
+                pc(b.skeleton_reference_force),
+                pc(b.contact),
             ]);
         }
     }
@@ -409,21 +486,33 @@ fn budget_table(result: &SuiteResult) -> Table {
 }
 
 fn no_model_table(result: &SuiteResult) -> Table {
-    let mut t = Table::new(&["scene", "load", "step", "rel. L2", "dent rel. L2", "far field", "max / peak", "contact", "anchor", "force error", "stiffness error"]);
+    let mut t = Table::new(&[
+        "scene",
+        "load",
+        "depth (mm)",
+        "rel. L2 (%)",
+        "dent rel. L2 (%)",
+        "far field (%)",
+        "max / peak (%)",
+        "contact (%)",
+        "anchor (%)",
+        "force error (%)",
+        "stiffness error (%)",
+    ]);
     for s in &result.scenes {
         for z in &s.no_model {
             t.rows.push(vec![
                 s.scene.clone(),
                 z.load.clone(),
-                z.depth.map_or("force".into(), |d| format!("d = {:.3} mm", d * 1e3)),
-                pct(Some(z.field.rel_l2)),
-                pct(Some(z.field.dent_rel_l2)),
-                pct(Some(z.field.far_rel_l2)),
-                pct(Some(z.field.max)),
-                pct(z.field.contact),
-                pct(Some(z.anchor_error)),
-                pct(z.force_error),
-                pct(z.stiffness_error),
+                step_cell(z.depth),
+                pc(Some(z.field.rel_l2)),
+                pc(Some(z.field.dent_rel_l2)),
+                pc(Some(z.field.far_rel_l2)),
+                pc(Some(z.field.max)),
+                pc(z.field.contact),
+                pc(Some(z.anchor_error)),
+                pc(z.force_error),
+                pc(z.stiffness_error),
             ]);
         }
     }
@@ -443,6 +532,54 @@ fn failure_table(result: &SuiteResult) -> Table {
         ]);
     }
     t
+}
+
+/// The columns of `metrics.csv` (documented in `reports/README.md`).
+pub const METRICS_COLUMNS: [&str; 31] = [
+    "scene", "load", "kind", "step", "depth_m", "method", "role", "rel_l2", "dent_rel_l2", "far_rel_l2", "dent_vertices", "max_error",
+    "max_error_at", "contact_error", "contact_vertex", "anchor_error", "rms_over_peak", "reference_peak_m", "force_x_n", "force_y_n",
+    "force_z_n", "reference_force_x_n", "reference_force_y_n", "reference_force_z_n", "force_error", "stiffness_error",
+    "inverted_triangles", "settle_ticks", "uninformative", "failure", "vertices_file",
+];
+
+/// The `metrics.csv` row ([`METRICS_COLUMNS`]) of step `st` of load case `lr` of the method
+/// `label` on `scene`.
+pub fn metrics_row(scene: &str, label: &str, lr: &crate::suite::LoadResult, st: &crate::suite::StepResult) -> Vec<String> {
+    let f = |v: Option<[f64; 3]>, k: usize| v.map_or(String::new(), |v| format!("{:e}", v[k]));
+    let fe = st.field;
+    vec![
+        scene.to_owned(),
+        lr.load.clone(),
+        lr.kind.clone(),
+        st.step.to_string(),
+        num(st.depth),
+        label.to_owned(),
+        lr.role.clone(),
+        num(fe.map(|v| v.rel_l2)),
+        num(fe.map(|v| v.dent_rel_l2)),
+        num(fe.map(|v| v.far_rel_l2)),
+        fe.map_or(String::new(), |v| v.dent_vertices.to_string()),
+        num(fe.map(|v| v.max)),
+        fe.map_or(String::new(), |v| v.max_vertex.to_string()),
+        num(fe.and_then(|v| v.contact)),
+        fe.and_then(|v| v.contact_vertex).map_or(String::new(), |c| c.to_string()),
+        num(st.anchor_error),
+        num(fe.map(|v| v.rms_over_peak)),
+        num(fe.map(|v| v.peak)),
+        f(st.force, 0),
+        f(st.force, 1),
+        f(st.force, 2),
+        f(Some(st.reference_force), 0),
+        f(Some(st.reference_force), 1),
+        f(Some(st.reference_force), 2),
+        num(st.force_error),
+        num(st.stiffness_error),
+        st.inverted_triangles.to_string(),
+        st.settle_ticks.map_or(String::new(), |t| t.to_string()),
+        st.uninformative.join(";"),
+        st.failure.clone().unwrap_or_default(),
+        lr.vertices_file.clone().unwrap_or_default(),
+    ]
 }
 
 /// Writes a CSV table to `path` through a temporary file ([`write_atomic`]); a failure is a
@@ -530,7 +667,7 @@ fn write_charts(dir: &Path, result: &SuiteResult) -> Result<Vec<(String, String)
     let labels = &result.methods;
     let mut out = Vec::new();
     let chart_err = |e: Box<dyn std::error::Error>| anyhow::anyhow!("chart: {e}");
-    const LINES: &str = "Red dashed: the 1 kHz haptic budget (1 ms at p99.9); grey dotted: the target; blue dash-dotted: what predicting no motion scores (100 %), so a point on or above it is no better than no model; black: the Pareto front.";
+    const LINES: &str = "Orange dotted: the 1 kHz haptic budget (1 ms at p99.9); green dashed: the target; grey dashed: what predicting no motion scores (100 %), so a point on or above it is no better than no model; black: the Pareto front.";
     for axis in [ParetoAxis::Field, ParetoAxis::Force] {
         let pooled = pooled_points(result, axis);
         if !pooled.is_empty() {
@@ -602,7 +739,7 @@ fn write_charts(dir: &Path, result: &SuiteResult) -> Result<Vec<(String, String)
             out.push((
                 stem,
                 format!(
-                    "{}: where frame/corrected's error comes from, per load step (F: the force load; numbers: the depth in mm; c: centre, e: edge). Bars: the model's relative L2 field error; the same with the reference's force in place of eq. 1's; the interpolation floor, the reference's own displacements at the key points (anchors and A) through the interpolation; the skeleton, the frames' anchor displacements against the reference's (relative L2 over the anchors); the model's error over the dent alone. The parts are norms of differences and do not add up; blue dash-dotted: predicting no motion.",
+                    "{}: where frame/corrected's error comes from, per load step (F: the force load; numbers: the depth in mm; c: centre, e: edge). Bars: the model's relative L2 field error; the same with the reference's force in place of eq. 1's; the interpolation floor, the reference's own displacements at the key points (anchors and A) through the interpolation; the skeleton, the frames' anchor displacements against the reference's (relative L2 over the anchors); the model's error over the dent alone. The parts are norms of differences and do not add up; grey dashed: predicting no motion.",
                     s.scene
                 ),
             ));
@@ -637,23 +774,29 @@ fn write_charts(dir: &Path, result: &SuiteResult) -> Result<Vec<(String, String)
                 let mut panels = vec![MapPanel {
                     title: "reference (colour: |u_R|, 0 to peak)".into(),
                     displacement: map.reference.clone(),
-                    value: Vec::new(),
+                    value: map.reference.iter().map(|u| u.norm() / peak).collect(),
+                    own_scale: true,
                 }];
                 let mut all_errors = Vec::new();
                 for (label, u) in &map.methods {
                     let e: Vec<f64> = u.iter().zip(&map.reference).map(|(a, b)| (a - b).norm() / peak).collect();
-                    all_errors.extend(e.iter().copied());
                     let ve = crate::metrics::field_error(u, &map.reference, &areas, contact);
+                    // The colour scale is set by the methods worth reading: those better than
+                    // predicting no motion (relative L2 below 100 %).
+                    if ve.rel_l2 < 1.0 {
+                        all_errors.extend(e.iter().copied());
+                    }
                     panels.push(MapPanel {
                         title: format!("{label}: rel. L2 {}, dent {}", pct(Some(ve.rel_l2)), pct(Some(ve.dent_rel_l2))),
                         displacement: u.clone(),
                         value: e,
+                        own_scale: false,
                     });
                 }
                 all_errors.sort_by(f64::total_cmp);
-                let vmax = crate::metrics::quantile_sorted(&all_errors, 0.98).max(1e-3);
-                // The reference panel spans the whole colour map from 0 to its peak.
-                panels[0].value = map.reference.iter().map(|u| vmax * u.norm() / peak).collect();
+                // The 98th percentile of those methods' vertex errors, rounded up to 1-2-5 and
+                // at most 100 %: larger errors saturate and are outlined.
+                let vmax = charts::map_top(&all_errors);
                 let size = mesh.vertices.iter().fold(0.0f64, |m, p| m.max(p.z));
                 let magnification = 0.12 * size / peak;
                 let step = &s.references[&map.load].steps[map.step];
@@ -675,12 +818,12 @@ fn write_charts(dir: &Path, result: &SuiteResult) -> Result<Vec<(String, String)
                 out.push((
                     stem,
                     format!(
-                        "{}: the render mesh deformed by each method at {} {} (displacements magnified {:.0} times), coloured by the vertex error |u_M - u_R| over the reference peak; the colour scale ends at {} (the 98th percentile of all panels' vertex errors; larger errors take its top colour). First panel: the reference, coloured by |u_R| from 0 to its peak.{}",
+                        "{}: the render mesh deformed by each method at {} {} (displacements magnified {:.0} times), coloured by the vertex error |u_M - u_R| over the reference peak; the colour scale ends at {} (the 98th percentile of the vertex errors of the methods better than no model, rounded up to 1, 2 or 5 times a power of ten, at most 100 %; larger errors take its top colour, their regions outlined in red). First panel: the reference, coloured by |u_R| from 0 to its peak.{}",
                         s.scene,
                         map.load,
                         what,
                         magnification,
-                        pct(Some(vmax)),
+                        pct(Some(fig.top())),
                         absent
                     ),
                 ));
@@ -778,41 +921,7 @@ pub fn write(dir: &Path, result: &SuiteResult, info: &RunInfo, problems: &[Strin
             ]);
             for lr in &m.loads {
                 for st in &lr.steps {
-                    let f = |v: Option<[f64; 3]>, k: usize| v.map_or(String::new(), |v| format!("{:e}", v[k]));
-                    let fe = st.field;
-                    metric_rows.push(vec![
-                        s.scene.clone(),
-                        lr.load.clone(),
-                        lr.kind.clone(),
-                        st.step.to_string(),
-                        num(st.depth),
-                        m.label.clone(),
-                        lr.role.clone(),
-                        num(fe.map(|v| v.rel_l2)),
-                        num(fe.map(|v| v.dent_rel_l2)),
-                        num(fe.map(|v| v.far_rel_l2)),
-                        fe.map_or(String::new(), |v| v.dent_vertices.to_string()),
-                        num(fe.map(|v| v.max)),
-                        fe.map_or(String::new(), |v| v.max_vertex.to_string()),
-                        num(fe.and_then(|v| v.contact)),
-                        fe.and_then(|v| v.contact_vertex).map_or(String::new(), |c| c.to_string()),
-                        num(st.anchor_error),
-                        num(fe.map(|v| v.rms_over_peak)),
-                        num(fe.map(|v| v.peak)),
-                        f(st.force, 0),
-                        f(st.force, 1),
-                        f(st.force, 2),
-                        f(Some(st.reference_force), 0),
-                        f(Some(st.reference_force), 1),
-                        f(Some(st.reference_force), 2),
-                        num(st.force_error),
-                        num(st.stiffness_error),
-                        st.inverted_triangles.to_string(),
-                        st.settle_ticks.map_or(String::new(), |t| t.to_string()),
-                        st.uninformative.join(";"),
-                        st.failure.clone().unwrap_or_default(),
-                        lr.vertices_file.clone().unwrap_or_default(),
-                    ]);
+                    metric_rows.push(metrics_row(&s.scene, &m.label, lr, st));
                     for a in &st.anchors {
                         anchor_rows.push(vec![
                             s.scene.clone(),
@@ -879,12 +988,7 @@ pub fn write(dir: &Path, result: &SuiteResult, info: &RunInfo, problems: &[Strin
     )?;
     write_csv(
         &dir.join("metrics.csv"),
-        &[
-            "scene", "load", "kind", "step", "depth_m", "method", "role", "rel_l2", "dent_rel_l2", "far_rel_l2", "dent_vertices", "max_error",
-            "max_error_at", "contact_error", "contact_vertex", "anchor_error", "rms_over_peak", "reference_peak_m", "force_x_n", "force_y_n",
-            "force_z_n", "reference_force_x_n", "reference_force_y_n", "reference_force_z_n", "force_error", "stiffness_error",
-            "inverted_triangles", "settle_ticks", "uninformative", "failure", "vertices_file",
-        ],
+        &METRICS_COLUMNS,
         metric_rows,
     )?;
     write_csv(&dir.join("anchors.csv"), &["scene", "load", "step", "method", "feature", "vertex", "kind", "hole", "error", "reference_m"], anchor_rows)?;
@@ -952,61 +1056,125 @@ pub fn write(dir: &Path, result: &SuiteResult, info: &RunInfo, problems: &[Strin
 
     let charts = if charts_on { write_charts(&dir.join("charts"), result)? } else { Vec::new() };
 
-    // Markdown and HTML from the same tables.
-    let head = headline(result);
+    // The tables of the page, the summary and tables/*.tex: (file name, title, note, table).
     let choice = choice_table(result);
+    let head = headline(result);
+    let budget = budget_table(result);
+    let zero = no_model_table(result);
+    let cal_page = calibration_page_table(result);
     let lat = latency_table(result);
     let detail = detail_table(result);
+    let verdict_entry = ("verdict", "Verdict per scene: no more model than a scene needs", CHOICE_NOTE, &choice);
+    let tables: [(&str, &str, &str, &Table); 7] = [
+        ("headline", "Headline", HEADLINE_NOTE, &head),
+        ("budget", "Error budget of the frame-skeleton", BUDGET_NOTE, &budget),
+        ("no_model", "No model", NO_MODEL_NOTE, &zero),
+        ("calibration", "Calibration", CALIBRATION_NOTE, &cal_page),
+        ("latency", "Update latency", LATENCY_NOTE, &lat),
+        ("failures", "Failures", "Every failure of the run with its cause.", &fails),
+        ("steps", "Every load step", "Per scene, load step and method. A value marked * is no better than predicting no motion and no force scores at that step.", &detail),
+    ];
+    let tex: Vec<(String, String, &Table)> =
+        std::iter::once(&verdict_entry).chain(tables.iter()).map(|(name, title, _, t)| (name.to_string(), format!("skelbench: {title}"), *t)).collect();
+    crate::tex::write_tables(&dir.join("tables"), &tex)?;
+
+    // The charts in the page's order: pooled, the error budgets, then per scene.
+    let caption = |stem: &str| charts.iter().find(|(s, _)| s == stem).map(|(_, c)| c.as_str());
+    let pooled: Vec<&(String, String)> = charts.iter().filter(|(s, _)| s.ends_with("_pooled")).collect();
+    let budgets: Vec<String> = result.scenes.iter().map(|s| format!("budget_{}", s.scene)).filter(|s| caption(s).is_some()).collect();
+    let per_scene: Vec<(&str, Vec<String>)> = result
+        .scenes
+        .iter()
+        .map(|s| (s.scene.as_str(), ["pareto_field", "pareto_force", "force", "map"].iter().map(|p| format!("{p}_{}", s.scene)).filter(|c| caption(c).is_some()).collect()))
+        .collect();
     let intro = intro_lines(result, info, problems);
+
+    // Markdown: the same order and tables.
     let mut md = String::from("# skelbench report\n\n");
     for l in &intro {
         let _ = writeln!(md, "- {l}");
     }
-    let zero = no_model_table(result);
-    let budget = budget_table(result);
-    let sections: [(&str, &str, &Table); 8] = [
-        ("No more model than a scene needs", CHOICE_NOTE, &choice),
-        ("Headline", HEADLINE_NOTE, &head),
-        ("Error budget of the frame-skeleton", BUDGET_NOTE, &budget),
-        ("No model", NO_MODEL_NOTE, &zero),
-        ("Calibration", CALIBRATION_NOTE, &cal),
-        ("Update latency", LATENCY_NOTE, &lat),
-        ("Failures", "Every failure of the run with its cause.", &fails),
-        ("Every load step", "Per scene, load step and method.", &detail),
-    ];
-    for (title, note, table) in &sections {
-        let _ = write!(md, "\n## {title}\n{note}\n\n{}", table.markdown());
+    let md_chart = |md: &mut String, stem: &str| {
+        let files: Vec<String> = crate::html::CHART_FILES
+            .iter()
+            .filter(|(ext, _)| dir.join("charts").join(format!("{stem}.{ext}")).is_file())
+            .map(|(ext, name)| format!("[{name}](charts/{stem}.{ext})"))
+            .collect();
+        if dir.join("charts").join(format!("{stem}.png")).is_file() {
+            let _ = write!(md, "\n![{stem}](charts/{stem}.png)\n\n{} (files: {})\n", caption(stem).unwrap_or(""), files.join(", "));
+        }
+    };
+    if !pooled.is_empty() {
+        md += "\n## All scenes pooled\n";
+        for (stem, _) in &pooled {
+            md_chart(&mut md, stem);
+        }
     }
-    md += "\n## Charts\n";
-    for (stem, caption) in &charts {
-        let _ = write!(md, "\n![{stem}](charts/{stem}.png)\n\n{caption} ([SVG](charts/{stem}.svg))\n");
+    let _ = write!(md, "\n## {}\n{}\n\n{}", verdict_entry.1, verdict_entry.2, choice.markdown());
+    if !budgets.is_empty() {
+        md += "\n## Error budget\n";
+        for stem in &budgets {
+            md_chart(&mut md, stem);
+        }
+    }
+    for (scene, stems) in &per_scene {
+        if !stems.is_empty() {
+            let _ = writeln!(md, "\n## Charts: {scene}");
+            for stem in stems {
+                md_chart(&mut md, stem);
+            }
+        }
+    }
+    for (name, title, note, table) in &tables {
+        let _ = write!(md, "\n## {title}\n{note}\n\n{}\nLaTeX: [tables/{name}.tex](tables/{name}.tex)\n", table.markdown());
     }
     write_atomic(&dir.join("summary.md"), md.as_bytes())?;
 
-    let mut html = String::from(HTML_HEAD);
-    html += "<h1>skelbench report</h1>\n<ul>\n";
-    for l in &intro {
-        let _ = writeln!(html, "<li>{}</li>", html_escape(l));
+    // HTML: contents, the headline figures, the tables.
+    let mut page = crate::html::Page::new("skelbench report");
+    page.link_existing(dir, &[("sweep report", "../sweeps/index.html"), ("trend across reports", "../trend/index.html")]);
+    page.section(2, "Run");
+    page.list(&intro);
+    if !pooled.is_empty() {
+        page.section(2, "All scenes pooled: error against update cost");
+        for (stem, caption) in &pooled {
+            page.figure(dir, "charts", stem, caption, false);
+        }
     }
-    html += "</ul>\n";
-    let (first, rest) = sections.split_at(5);
-    for (title, note, table) in first {
-        let _ = write!(html, "<h2>{}</h2>\n<p>{}</p>\n{}", html_escape(title), html_escape(note), table.html());
+    page.section(2, verdict_entry.1);
+    page.paragraph(CHOICE_NOTE);
+    page.table(&choice);
+    page.raw("<p>LaTeX: <a href=\"tables/verdict.tex\">tables/verdict.tex</a></p>\n");
+    if !budgets.is_empty() {
+        page.section(2, "Error budget of the frame-skeleton");
+        page.paragraph("Per scene, where frame/corrected's error comes from; the numbers are in the Error budget table below.");
+        for stem in &budgets {
+            page.figure(dir, "charts", stem, caption(stem).unwrap_or(""), false);
+        }
     }
-    html += "<h2>Charts</h2>\n";
-    for (stem, caption) in &charts {
-        let src = if stem.starts_with("map_") { format!("charts/{stem}.png") } else { format!("charts/{stem}.svg") };
-        let _ = write!(html, "<figure><img src=\"{src}\" alt=\"{stem}\"><figcaption>{}</figcaption></figure>\n", html_escape(caption));
+    if per_scene.iter().any(|(_, v)| !v.is_empty()) {
+        page.section(2, "Charts per scene");
+        for (scene, stems) in per_scene.iter().filter(|(_, v)| !v.is_empty()) {
+            page.section(3, &format!("Charts: {scene}"));
+            for stem in stems {
+                // The error maps' SVGs are large: the page shows their PNG.
+                page.figure(dir, "charts", stem, caption(stem).unwrap_or(""), stem.starts_with("map_"));
+            }
+        }
     }
-    for (title, note, table) in rest {
-        let _ = write!(html, "<h2>{}</h2>\n<p>{}</p>\n<details open><summary>{} rows</summary>\n{}</details>\n", html_escape(title), html_escape(note), table.rows.len(), table.html());
+    page.section(2, "Tables");
+    page.paragraph("Each table is also in tables/ as a booktabs LaTeX table (\\usepackage{booktabs}; the long ones also \\usepackage{longtable}), in the same units. Errors are in percent; each time, size or rate column is in the one unit named in its head.");
+    for (name, title, note, table) in &tables {
+        page.section(3, title);
+        page.paragraph(note);
+        page.table(table);
+        page.raw(&format!("<p>LaTeX: <a href=\"tables/{name}.tex\">tables/{name}.tex</a></p>\n"));
     }
-    html += "</body>\n</html>\n";
-    write_atomic(&dir.join("index.html"), html.as_bytes())?;
+    write_atomic(&dir.join("index.html"), page.finish().as_bytes())?;
     Ok(charts.into_iter().map(|c| c.0).collect())
 }
 
-const HEADLINE_NOTE: &str = "Field errors are area-weighted over the render surface (vertex weight: a third of the adjacent triangles' areas). Relative L2: sqrt(sum a |u_M - u_R|^2 / sum a |u_R|^2), so that predicting no motion scores exactly 100 %; dent: the same over the vertices where |u_R| is at least 10 % of its peak (the part of the surface a user sees move); both averaged over the scene's load steps (worst step beside). Force error: |F_M - F_R| / |F_R| per indentation depth; stiffness error: the secant stiffness (F(d_k) - F(d_k-1)) / (d_k - d_k-1) from d_0 = 0 against the reference's, per depth interval; both averaged. A value marked (no better than no model) is not below what predicting no motion and no force scores over the same steps (the No model table). Update times are over the succeeded updates of the fixed-length scripted trajectory (rebuilds included); the 1 kHz budget is judged on the p99.9; precompute is the wall time of build; memory what the method reports holding. The first version's metric, the unweighted vertex RMS over the peak, is in the last table (RMS / peak (v1)): the far field dominates it and predicting no motion scores 4-7 % on it.";
+const HEADLINE_NOTE: &str = "Field errors are area-weighted over the render surface (vertex weight: a third of the adjacent triangles' areas). Relative L2: sqrt(sum a |u_M - u_R|^2 / sum a |u_R|^2), so that predicting no motion scores exactly 100 %; dent: the same over the vertices where |u_R| is at least 10 % of its peak (the part of the surface a user sees move); both averaged over the scene's load steps (worst step beside). Force error: |F_M - F_R| / |F_R| per indentation depth; stiffness error: the secant stiffness (F(d_k) - F(d_k-1)) / (d_k - d_k-1) from d_0 = 0 against the reference's, per depth interval; both averaged. A value marked * is not below what predicting no motion and no force scores over the same steps (the No model table). Update times are over the succeeded updates of the fixed-length scripted trajectory (rebuilds included); the 1 kHz budget is judged on the p99.9; precompute is the wall time of build; memory what the method reports holding. The first version's metric, the unweighted vertex RMS over the peak, is in the last table (RMS / peak (v1)): the far field dominates it and predicting no motion scores 4-7 % on it.";
 const CHOICE_NOTE: &str = "For each scene, the configuration with the smallest p99.9 update time (then precompute) that meets every target together: relative L2 field error at every load step, force error at every indentation depth and stiffness error at every depth interval, with no failed step or update, and below predicting no motion on the field at every step (so zero/field is never chosen where the reference moves). Targets: field 10 % (the project's declared target), force 7 % and stiffness 20 % (just-noticeable differences; sources in reports/README.md, Targets); each overridable with --target NAME=VALUE. Where none meets them, per target the configuration with the smallest worst error among those with a figure at every step whose mean beats no model on it (failures allowed, and counted in the cell).";
 const BUDGET_NOTE: &str = "The frame-skeleton's error split into its parts by oracle substitution, each through the same metrics (crates/bench/src/budget.rs): the model as it runs; the same with the reference's force in place of eq. 1's (indent steps: what the force law costs); the interpolation floor, the reference's own displacements at the key points (every anchor and A) through the reading's interpolation (the best the segmentation and weights can do); the skeleton, the frames' node displacements against the reference's at the anchors off the clamped faces, relative L2 over them (under eq. 1's force, and under the reference's); the contact point's error. Dent: over the vertices where |u_R| is at least 10 % of its peak. The parts are norms of differences and do not add up.";
 const NO_MODEL_NOTE: &str = "What predicting no motion and no force (zero/field) scores at each load step, computed from the reference alone: 100 % on every relative metric, and on the far field the share of the field's norm outside the dent. Every chart draws it as the no-model line.";
@@ -1032,7 +1200,7 @@ fn prefixed(result: &SuiteResult) -> String {
 fn intro_lines(result: &SuiteResult, info: &RunInfo, problems: &[String]) -> Vec<String> {
     let m = &info.machine;
     let mut v = vec![
-        format!("Command: `{}`", info.command),
+        format!("Command: `{}`", crate::html::shown_command(&info.command)),
         format!("Started {} (UTC), took {:.0} s", info.started, result.seconds),
         format!(
             "Git revision {}{}",
@@ -1075,26 +1243,6 @@ fn intro_lines(result: &SuiteResult, info: &RunInfo, problems: &[String]) -> Vec
     }
     v
 }
-
-pub(crate) const HTML_HEAD: &str = r#"<!DOCTYPE html>
-<html lang="en">
-<head>
-<meta charset="utf-8">
-<title>skelbench report</title>
-<style>
-body { font-family: sans-serif; margin: 2em auto; max-width: 1300px; color: #222; }
-table { border-collapse: collapse; font-size: 13px; margin: 0.5em 0 1.5em; }
-th, td { border: 1px solid #ccc; padding: 3px 7px; text-align: left; }
-th { background: #f0f0f0; }
-tr:nth-child(even) td { background: #fafafa; }
-figure { margin: 1.5em 0; }
-figure img { max-width: 100%; border: 1px solid #ddd; }
-figcaption { font-size: 13px; color: #444; max-width: 1000px; }
-code { background: #f4f4f4; }
-</style>
-</head>
-<body>
-"#;
 
 /// `indent_center` -> `ic`, `force_edge` -> `fe`: the load's initials, for chart labels.
 fn short_load(load: &str) -> String {

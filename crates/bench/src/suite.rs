@@ -1,5 +1,6 @@
-//! The run: for every scene, load case and method configuration, the metrics of `DESIGN.md`
-//! against the reference, the precompute cost, and the latency over a scripted trajectory.
+//! The run: for every scene, load case and method configuration, the metrics of
+//! `reports/README.md` ("Metrics") against the reference, the precompute cost, and the latency
+//! over a scripted trajectory.
 //! Every failure is recorded with its cause; none is dropped.
 
 use std::collections::BTreeMap;
@@ -17,6 +18,7 @@ use skelbench_scene::{Load, LoadKind, Reference, ReferenceError, RenderMesh, Ren
 
 use crate::calibrate::{calibrate, Calibration, CalibratedFrameFactory, Case, CALIBRATED_PRESETS};
 use crate::metrics::{self, AnchorError, FieldError, Latency};
+use crate::score::{Answer, Scorer};
 use crate::registry::{Entry, Registry, SelectError};
 use crate::timing::{self, time_updates, Timing, TrajectorySpec};
 
@@ -616,31 +618,10 @@ fn run_scene(input: &SceneInput, entries: &[Entry], settings: &Settings, bar: &P
         methods: Vec::new(),
     });
     let path = timing::trajectory(scene, &settings.trajectory);
-    let anchors: Vec<(usize, usize, String, Option<usize>)> =
-        mesh.features.iter().enumerate().map(|(i, f)| (i, f.vertex, f.kind.name().to_owned(), f.hole)).collect();
-    let areas = metrics::vertex_areas(&mesh.vertices, &mesh.triangles);
-
-    // What predicting no motion scores at every step: the bar of "informative".
-    for (load, reference) in &cases {
-        let contact = mesh.load_point_vertex(&load.name);
-        let indent = matches!(load.kind, LoadKind::Indent { .. });
-        for (s, rstep) in reference.steps.iter().enumerate() {
-            let zero = vec![Vector3::zeros(); rstep.displacement.len()];
-            if rstep.displacement.len() != areas.len() || metrics::peak(&rstep.displacement) <= 0.0 {
-                continue;
-            }
-            let table = metrics::anchor_table(&zero, &rstep.displacement, &anchors);
-            result.no_model.push(NoModel {
-                load: load.name.clone(),
-                step: s,
-                depth: rstep.depth,
-                field: FieldError::no_model(&rstep.displacement, &areas, contact),
-                anchor_error: metrics::anchor_error(&table),
-                force_error: indent.then(|| metrics::force_error(&Vector3::zeros(), &rstep.force)),
-                stiffness_error: indent.then_some(1.0),
-            });
-        }
-    }
+    // What predicting no motion scores at every step (the bar of "informative"), and the
+    // scoring of every method's answers against the references.
+    let scorer = Scorer::new(scene, &mesh, &cases, settings.fail_above);
+    result.no_model = scorer.no_model.clone();
 
     for entry in entries {
         bar.set_message(format!("{} {}", scene.name, entry.label()));
@@ -702,88 +683,18 @@ fn run_scene(input: &SceneInput, entries: &[Entry], settings: &Settings, bar: &P
             } else {
                 "-"
             };
-            let mut lr = LoadResult { load: load.name.clone(), kind: load.kind.name().into(), role: role.into(), steps: Vec::new(), vertices_file: None };
-            let contact = mesh.load_point_vertex(&load.name);
-            let mut dumped: Vec<(usize, Option<f64>, Vector3<f64>, Vec<Vector3<f64>>)> = Vec::new();
-            for (s, rstep) in reference.steps.iter().enumerate() {
-                let probe = probe_of(load, s);
-                let mut sr = StepResult {
-                    step: s,
-                    depth: rstep.depth,
-                    field: None,
-                    anchor_error: None,
-                    anchors: Vec::new(),
-                    force: None,
-                    reference_force: [rstep.force.x, rstep.force.y, rstep.force.z],
-                    force_error: None,
-                    stiffness_error: None,
-                    uninformative: Vec::new(),
-                    inverted_triangles: 0,
-                    settle_ticks: None,
-                    failure: None,
-                };
-                match settle(method.as_mut(), &probe) {
-                    Err(cause) => {
-                        mr.failures.push(failure("update", Some(&load.name), Some(s), cause.clone()));
-                        sr.failure = Some(cause);
-                    }
-                    Ok((force, u, ticks)) => {
-                        sr.settle_ticks = ticks;
-                        if !metrics::all_finite(&u) || !force.iter().all(|x| x.is_finite()) {
-                            let cause = "non-finite output".to_string();
-                            mr.failures.push(failure("accuracy", Some(&load.name), Some(s), cause.clone()));
-                            sr.failure = Some(cause);
-                        } else if u.len() != rstep.displacement.len() {
-                            let cause = format!("{} displacements for {} render vertices", u.len(), rstep.displacement.len());
-                            mr.failures.push(failure("accuracy", Some(&load.name), Some(s), cause.clone()));
-                            sr.failure = Some(cause);
-                        } else if metrics::peak(&rstep.displacement) <= 0.0 {
-                            let cause = "the reference does not move at this step: no relative field error".to_string();
-                            mr.failures.push(failure("accuracy", Some(&load.name), Some(s), cause.clone()));
-                            sr.failure = Some(cause);
-                        } else {
-                            let ve = metrics::field_error(&u, &rstep.displacement, &areas, contact);
-                            let table = metrics::anchor_table(&u, &rstep.displacement, &anchors);
-                            sr.anchor_error = Some(metrics::anchor_error(&table));
-                            sr.anchors = table;
-                            sr.force = Some([force.x, force.y, force.z]);
-                            if matches!(load.kind, LoadKind::Indent { .. }) {
-                                sr.force_error = Some(metrics::force_error(&force, &rstep.force));
-                            }
-                            sr.inverted_triangles = metrics::inverted_triangles(&mesh.vertices, &mesh.triangles, &u).len();
-                            if sr.inverted_triangles > 0 {
-                                let cause = format!("{} inverted surface triangles", sr.inverted_triangles);
-                                mr.failures.push(failure("accuracy", Some(&load.name), Some(s), cause.clone()));
-                                sr.failure = Some(cause);
-                            }
-                            if ve.rel_l2 > settings.fail_above {
-                                let cause = format!(
-                                    "relative L2 field error {} above the declared threshold {}",
-                                    ve.rel_l2, settings.fail_above
-                                );
-                                mr.failures.push(failure("accuracy", Some(&load.name), Some(s), cause.clone()));
-                                sr.failure.get_or_insert(cause);
-                            }
-                            sr.field = Some(ve);
-                            if let Some(m) = map.as_mut() {
-                                if m.load == load.name && m.step == s {
-                                    m.methods.push((label.clone(), u.clone()));
-                                }
-                            }
-                            dumped.push((s, rstep.depth, force, u));
-                        }
-                    }
-                }
-                lr.steps.push(sr);
-            }
-            if matches!(load.kind, LoadKind::Indent { .. }) {
-                set_stiffness(&mut lr, reference);
-            }
-            for sr in &mut lr.steps {
-                if let Some(z) = result.no_model.iter().find(|z| z.load == load.name && z.step == sr.step) {
-                    sr.uninformative = step_uninformative(sr, z);
+            // The static answer at every step, in step order (a time-stepped method starts each
+            // step from the rest state of the one before), then scored.
+            let answers: Vec<Answer> = (0..reference.steps.len()).map(|s| settle(method.as_mut(), &probe_of(load, s))).collect();
+            let scored = scorer.score_load(load, reference, &label, role, answers);
+            mr.failures.extend(scored.failures);
+            let mut lr = scored.result;
+            if let Some(m) = map.as_mut() {
+                if let Some((_, _, _, u)) = scored.fields.iter().find(|(s, ..)| m.load == load.name && *s == m.step) {
+                    m.methods.push((label.clone(), u.clone()));
                 }
             }
+            let dumped = scored.fields;
             if let Some(dir) = &settings.vertices_dir {
                 let rel = format!("vertices/{}/{}/{}-{}.json", scene.name, load.name, entry.family(), entry.config);
                 match write_vertices(dir, &rel, scene, &load.name, &label, &dumped) {
@@ -862,43 +773,9 @@ fn run_scene(input: &SceneInput, entries: &[Entry], settings: &Settings, bar: &P
     result
 }
 
-/// The secant stiffness errors of an indent load's steps, by increasing depth from 0.
-fn set_stiffness(lr: &mut LoadResult, reference: &Reference) {
-    let mut order: Vec<usize> = (0..lr.steps.len()).filter(|&i| lr.steps[i].depth.is_some()).collect();
-    order.sort_by(|&a, &b| lr.steps[a].depth.unwrap_or(0.0).total_cmp(&lr.steps[b].depth.unwrap_or(0.0)));
-    let depths: Vec<f64> = order.iter().map(|&i| lr.steps[i].depth.unwrap_or(0.0)).collect();
-    let method: Vec<Option<Vector3<f64>>> =
-        order.iter().map(|&i| lr.steps[i].force.filter(|_| lr.steps[i].field.is_some()).map(|f| Vector3::new(f[0], f[1], f[2]))).collect();
-    let refs: Vec<Vector3<f64>> = order.iter().map(|&i| reference.steps[lr.steps[i].step].force).collect();
-    for (k, e) in metrics::stiffness_errors(&depths, &method, &refs).into_iter().enumerate() {
-        lr.steps[order[k]].stiffness_error = e;
-    }
-}
-
-/// The metrics of one step on which the method is no better than `zero` (value >= the no-model
-/// value, with a relative slack of 1e-12 for rounding).
-fn step_uninformative(sr: &StepResult, zero: &NoModel) -> Vec<String> {
-    let Some(f) = sr.field else { return Vec::new() };
-    let not_below = |m: Option<f64>, z: Option<f64>| matches!((m, z), (Some(m), Some(z)) if !(m < z * (1.0 - 1e-12)));
-    let mut out = Vec::new();
-    for (name, m, z) in [
-        ("rel_l2", Some(f.rel_l2), Some(zero.field.rel_l2)),
-        ("dent_rel_l2", Some(f.dent_rel_l2), Some(zero.field.dent_rel_l2)),
-        ("far_rel_l2", Some(f.far_rel_l2), Some(zero.field.far_rel_l2)),
-        ("max_error", Some(f.max), Some(zero.field.max)),
-        ("contact_error", f.contact, zero.field.contact),
-        ("anchor_error", sr.anchor_error, Some(zero.anchor_error)),
-        ("force_error", sr.force_error, zero.force_error),
-        ("stiffness_error", sr.stiffness_error, zero.stiffness_error),
-    ] {
-        if not_below(m, z) {
-            out.push(name.to_owned());
-        }
-    }
-    out
-}
-
-fn summarize(mr: &MethodResult, cases: &[(&Load, &Reference)], no_model: &[NoModel]) -> Summary {
+/// The means, maxima and "uninformative" flags of `mr` over its steps, against the no-model
+/// values `no_model` of the same steps; `cases` gives the steps with a reference.
+pub fn summarize(mr: &MethodResult, cases: &[(&Load, &Reference)], no_model: &[NoModel]) -> Summary {
     let steps: Vec<(&LoadResult, &StepResult)> = mr.loads.iter().flat_map(|l| l.steps.iter().map(move |s| (l, s))).collect();
     let fields: Vec<(&LoadResult, &StepResult, FieldError)> = steps.iter().filter_map(|(l, s)| s.field.map(|f| (*l, *s, f))).collect();
     let held: Vec<&StepResult> = mr.loads.iter().filter(|l| l.role == "held-out").flat_map(|l| l.steps.iter()).collect();

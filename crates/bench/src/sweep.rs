@@ -27,9 +27,10 @@ use thiserror::Error;
 use crate::charts;
 use crate::machine::RunInfo;
 use crate::metrics::BUDGET;
-use crate::report::{html_escape, num, pct, write_csv, Table, HTML_HEAD};
+use crate::report::{num, write_csv, Table};
+use crate::units::PERCENT;
 use crate::suite::{MethodResult, SuiteResult};
-use crate::sweep_charts::{Cell, CurvePanel, CurveSeries, MapPanel, SweepCurves, SweepMap};
+use crate::sweep_charts::{Cell, CurvePanel, CurveSeries, MapPanel, SweepCurves, SweepMap, XAxis};
 
 /// The largest manifest read (bytes).
 pub const MAX_MANIFEST_BYTES: u64 = skelbench_scene::files::MAX_MANIFEST_BYTES;
@@ -469,17 +470,18 @@ fn point_label(m: &Manifest, p: &PointResult) -> String {
     }
 }
 
-/// The per-point table of one quantity: a row per point, a column per method.
+/// The per-point table of one quantity: a row per point, a column per method; errors in
+/// percent, a failed cell marked `FAIL` before its value.
 fn point_table(r: &SweepResult, quantity: &str, get: impl Fn(&MethodPoint) -> Option<f64>) -> Table {
-    let first = format!("{} {}", r.manifest.axis_label(), if r.manifest.kind == Kind::Map { "(x, y) mm" } else { "" });
+    let first = if r.manifest.kind == Kind::Map { "contact point (x, y) (mm)".to_owned() } else { r.manifest.axis_label() };
     // The depth column, unless the parameter is the depth itself.
     let depth_column = r.manifest.parameter != "depth";
-    let mut header = vec![first.trim().to_owned()];
+    let mut header = vec![first];
     if depth_column {
         header.push("depth (mm)".to_owned());
     }
-    header.extend(["reference peak (mm)".to_owned(), "reference est. error".to_owned()]);
-    header.extend(r.methods.iter().cloned());
+    header.extend(["reference peak (mm)".to_owned(), "reference est. error (%)".to_owned()]);
+    header.extend(r.methods.iter().map(|m| format!("{m} (%)")));
     let mut t = Table { header, rows: Vec::new() };
     for p in &r.points {
         let mut row = vec![point_label(&r.manifest, p)];
@@ -487,9 +489,9 @@ fn point_table(r: &SweepResult, quantity: &str, get: impl Fn(&MethodPoint) -> Op
             row.push(p.depth.map_or("-".into(), |d| format!("{:.3}", 1e3 * d)));
         }
         row.push(p.reference_peak.map_or("-".into(), |d| format!("{:.4}", 1e3 * d)));
-        row.push(pct(if quantity == "force" { p.reference_force_error } else { p.reference_error }));
+        row.push(PERCENT.cell(if quantity == "force" { p.reference_force_error } else { p.reference_error }));
         for m in &p.methods {
-            let v = pct(get(m));
+            let v = PERCENT.cell(get(m));
             row.push(if m.failed { format!("FAIL {v}") } else { v });
         }
         t.rows.push(row);
@@ -562,19 +564,20 @@ fn write_sweep_charts(dir: &Path, r: &SweepResult, top: Option<&TopFace>) -> Res
                     hline: Some((
                         100.0 * r.fail_above,
                         if (r.fail_above - 1.0).abs() < 1e-12 {
-                            "failure threshold 100% = no model".to_owned()
+                            "no model = failure (100%)".to_owned()
                         } else {
-                            format!("failure threshold {:.0}% (no model: 100%)", 100.0 * r.fail_above)
+                            format!("failure above {:.0}%", 100.0 * r.fail_above)
                         },
+                        crate::chart_style::line("no_model"),
                     )),
-                    floor: floor(&|p| p.reference_error, "reference est. error (max norm)"),
+                    floor: floor(&|p| p.reference_error, "reference error (est.)"),
                 },
                 CurvePanel {
                     y_label: "force error (%)".into(),
                     log_y: true,
                     series: series(&|m| m.force_error, 100.0),
-                    hline: Some((100.0, "no model (zero force) 100%".into())),
-                    floor: floor(&|p| p.reference_force_error, "reference est. force error"),
+                    hline: Some((100.0, "no model (zero force)".into(), crate::chart_style::line("no_model"))),
+                    floor: floor(&|p| p.reference_force_error, "ref. force error (est.)"),
                 },
             ];
             if r.manifest.timing {
@@ -582,14 +585,14 @@ fn write_sweep_charts(dir: &Path, r: &SweepResult, top: Option<&TopFace>) -> Res
                     y_label: "p99.9 update (s)".into(),
                     log_y: true,
                     series: series(&|m| m.p999_update, 1.0),
-                    hline: Some((BUDGET, "1 kHz budget (1 ms)".into())),
+                    hline: Some((BUDGET, "1 kHz budget (1 ms)".into(), crate::chart_style::line("budget_1khz"))),
                     floor: None,
                 });
             }
             let fig = SweepCurves {
                 title: format!("{}: every method against the parameter", r.manifest.title),
                 x_label: r.manifest.axis_label(),
-                log_x: r.manifest.log_x,
+                x_axis: XAxis::for_parameter(&r.manifest.parameter, r.manifest.log_x),
                 marks: r.manifest.marks.clone(),
                 panels,
                 labels: r.methods.clone(),
@@ -698,43 +701,66 @@ pub fn write(dir: &Path, results: &[SweepResult], tops: &[(String, TopFace)], in
     write_csv(&dir.join("failures.csv"), &["sweep", "point", "scene", "load", "method", "cause"], fails)?;
 
     let mut md = String::from("# skelbench sweeps\n\n");
-    let mut html = String::from(HTML_HEAD);
-    html += "<h1>skelbench sweeps</h1>\n<ul>\n";
+    let mut page = crate::html::Page::new("skelbench sweeps");
+    page.link_existing(dir, &[("suite report", "../default-suite/index.html"), ("trend across reports", "../trend/index.html")]);
     let mut intro = vec![
-        format!("Command: `{}`", info.command),
+        format!("Command: `{}`", crate::html::shown_command(&info.command)),
         format!("Started {} on {} ({} cores), git {}{}, {} build", info.started, info.machine.cpu, info.machine.cores, info.git_revision, if info.git_dirty == Some(true) { " (with changes)" } else { "" }, info.profile),
         failure_note(results.first().map_or(1.0, |r| r.fail_above)),
         "Errors are against each point's finite-element reference (linear elasticity, quadratic tetrahedra); its own estimated error (three-level refinement study) is given per point.".to_owned(),
+        "Every table is also in tables/ as a booktabs LaTeX table (SWEEP_failures.tex, SWEEP_field.tex, SWEEP_dent.tex, SWEEP_force.tex), in the same units.".to_owned(),
     ];
     intro.extend(problems.iter().map(|p| format!("problem: {p}")));
     for l in &intro {
         let _ = writeln!(md, "- {l}");
-        let _ = writeln!(html, "<li>{}</li>", html_escape(l));
     }
-    html += "</ul>\n";
+    page.section(2, "Run");
+    page.list(&intro);
     let mut stems = Vec::new();
+    let mut tex: Vec<(String, String, Table)> = Vec::new();
     for r in results {
-        let top = tops.iter().find(|(n, _)| n == &r.manifest.name).map(|(_, t)| t);
+        let name = &r.manifest.name;
+        let top = tops.iter().find(|(n, _)| n == name).map(|(_, t)| t);
         let charts = if charts_on { write_sweep_charts(&dir.join("charts"), r, top)? } else { Vec::new() };
         let fs = failure_summary(r);
-        let rms = point_table(r, "field", |m| m.rel_l2);
+        let field = point_table(r, "field", |m| m.rel_l2);
         let dent = point_table(r, "field", |m| m.dent_rel_l2);
         let force = point_table(r, "force", |m| m.force_error);
-        let _ = write!(md, "\n## {} (`{}`)\n{}\n\n{} points, {} methods, {:.1} s.\n\n### Failures\n\n{}", r.manifest.title, r.manifest.name, r.manifest.description, r.points.len(), r.methods.len(), r.seconds, fs.markdown());
-        let _ = write!(html, "<h2>{} (<code>{}</code>)</h2>\n<p>{}</p>\n<p>{} points, {} methods, {:.1} s.</p>\n<h3>Failures</h3>\n{}", html_escape(&r.manifest.title), html_escape(&r.manifest.name), html_escape(&r.manifest.description), r.points.len(), r.methods.len(), r.seconds, fs.html());
+        let heading = format!("{} (`{name}`)", r.manifest.title);
+        let size = format!("{} points, {} methods, {:.1} s.", r.points.len(), r.methods.len(), r.seconds);
+        let _ = write!(md, "\n## {heading}\n{}\n\n{size}\n", r.manifest.description);
+        page.section(2, &heading);
+        page.paragraph(&r.manifest.description);
+        page.paragraph(&size);
         for (stem, caption) in &charts {
-            let _ = write!(md, "\n![{stem}](charts/{stem}.png)\n\n{caption} ([SVG](charts/{stem}.svg))\n");
-            let _ = write!(html, "<figure><img src=\"charts/{stem}.svg\" alt=\"{stem}\"><figcaption>{}</figcaption></figure>\n", html_escape(caption));
+            let files: Vec<String> = crate::html::CHART_FILES
+                .iter()
+                .filter(|(ext, _)| dir.join("charts").join(format!("{stem}.{ext}")).is_file())
+                .map(|(ext, n)| format!("[{n}](charts/{stem}.{ext})"))
+                .collect();
+            let _ = write!(md, "\n![{stem}](charts/{stem}.png)\n\n{caption} (files: {})\n", files.join(", "));
+            page.figure(dir, "charts", stem, caption, false);
             stems.push(stem.clone());
         }
-        for (title, t) in [("Relative L2 field error (100 % = no model)", &rms), ("Dent relative L2 error (vertices where |u_R| >= 10 % of its peak)", &dent), ("Force error (100 % = no model)", &force)] {
-            let _ = write!(md, "\n### {title}\n\n{}", t.markdown());
-            let _ = write!(html, "<h3>{}</h3>\n<details><summary>{} rows</summary>\n{}</details>\n", html_escape(title), t.rows.len(), t.html());
+        let parts = [
+            ("failures", "Failures", &fs),
+            ("field", "Relative L2 field error (100 % = no model)", &field),
+            ("dent", "Dent relative L2 error (vertices where |u_R| >= 10 % of its peak)", &dent),
+            ("force", "Force error (100 % = no model)", &force),
+        ];
+        for (suffix, title, t) in parts {
+            let file = format!("{name}_{suffix}");
+            let _ = write!(md, "\n### {title}\n\n{}\nLaTeX: [tables/{file}.tex](tables/{file}.tex)\n", t.markdown());
+            page.section(3, &format!("{}: {title}", r.manifest.title));
+            page.table(t);
+            page.raw(&format!("<p>LaTeX: <a href=\"tables/{file}.tex\">tables/{file}.tex</a></p>\n"));
+            tex.push((file, format!("skelbench sweep {}: {title}", r.manifest.title), t.clone()));
         }
     }
-    html += "</body>\n</html>\n";
+    let tex_refs: Vec<(String, String, &Table)> = tex.iter().map(|(f, c, t)| (f.clone(), c.clone(), t)).collect();
+    crate::tex::write_tables(&dir.join("tables"), &tex_refs)?;
     write_atomic(&dir.join("summary.md"), md.as_bytes())?;
-    write_atomic(&dir.join("index.html"), html.as_bytes())?;
+    write_atomic(&dir.join("index.html"), page.finish().as_bytes())?;
     Ok(stems)
 }
 

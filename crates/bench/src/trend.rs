@@ -16,17 +16,16 @@
 //! a folder whose `run.json`, `results.json` or `summary.csv` cannot be read or parsed is an
 //! error.
 
-use std::collections::{BTreeMap, BTreeSet};
-use std::fmt::Write as _;
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
-use plotters::coord::Shift;
-use plotters::prelude::*;
 
-use crate::charts::{self, color_of, draw_marker, font, log_range, marker_kind, sci, Figure};
+use crate::charts;
 use crate::compare::{read_results, RunMeta, REPORT_VERSION};
-use crate::report::{pct, time, Table};
+use crate::report::Table;
+use crate::trend_chart::{TrendChart, TrendPanel};
+use crate::units::{Quantity, Unit};
 
 /// The headline metrics of the trend: `(summary.csv column, axis title)`.
 pub const HEADLINE_METRICS: [(&str, &str); 4] = [
@@ -150,107 +149,6 @@ pub fn collect(dir: &Path) -> Result<(Vec<TrendPoint>, Vec<Skipped>)> {
     Ok((points, skipped))
 }
 
-/// One panel of a [`TrendChart`]: one metric, one line per method.
-pub struct TrendPanel {
-    /// Axis title.
-    pub y_desc: String,
-    /// `(method, value per report)`.
-    pub series: Vec<(String, Vec<Option<f64>>)>,
-}
-
-/// A metric against the reports, oldest left; log scale.
-pub struct TrendChart {
-    /// Caption.
-    pub title: String,
-    /// Tick label of each report (`#1`, `#2`, ...: the page's table gives their times).
-    pub runs: Vec<String>,
-    /// Panels.
-    pub panels: Vec<TrendPanel>,
-    /// Every method label (colours and markers as in the report's charts).
-    pub labels: Vec<String>,
-}
-
-fn usable(v: Option<f64>) -> Option<f64> {
-    v.filter(|x| x.is_finite() && *x > 0.0)
-}
-
-impl Figure for TrendChart {
-    fn size(&self) -> (u32, u32) {
-        (380 * self.panels.len().max(1) as u32 + 210, 440)
-    }
-
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, s: f64) -> Res
-    where
-        DB::ErrorType: 'static,
-    {
-        let titled = root.margin((10.0 * s) as u32, 0, 0, 0).titled(&self.title, font(19.0, s))?;
-        let (w, _) = titled.dim_in_pixel();
-        let (plots, legend) = titled.split_horizontally(w - (210.0 * s) as u32);
-        let areas = plots.split_evenly((1, self.panels.len().max(1)));
-        let n = self.runs.len().max(1);
-        let runs = self.runs.clone();
-        let tick = move |x: &f64| -> String {
-            let k = x.round();
-            if (x - k).abs() < 1e-6 && k >= 0.0 && (k as usize) < runs.len() {
-                runs[k as usize].clone()
-            } else {
-                String::new()
-            }
-        };
-        for (panel, area) in self.panels.iter().zip(&areas) {
-            let (y0, y1) = log_range(panel.series.iter().flat_map(|(_, v)| v.iter().filter_map(|x| usable(*x))));
-            let mut chart = ChartBuilder::on(area)
-                .margin((10.0 * s) as i32)
-                .x_label_area_size((40.0 * s) as i32)
-                .y_label_area_size((62.0 * s) as i32)
-                .build_cartesian_2d(-0.5f64..n as f64 - 0.5, (y0..y1).log_scale())?;
-            chart
-                .configure_mesh()
-                .y_desc(panel.y_desc.as_str())
-                .x_desc("report # (oldest first, table above)")
-                .x_labels(n.min(6) + 1)
-                .label_style(font(12.0, s))
-                .axis_desc_style(font(14.0, s))
-                .x_label_formatter(&tick)
-                .y_label_formatter(&|y| sci(*y))
-                .light_line_style(RGBColor(235, 235, 235))
-                .draw()?;
-            let r = (4.0 * s) as i32;
-            for (label, values) in &panel.series {
-                let c = color_of(label, &self.labels);
-                // A line through consecutive reports that have the value; a gap where one lacks it.
-                let mut segment: Vec<(f64, f64)> = Vec::new();
-                let mut segments = Vec::new();
-                for (k, v) in values.iter().enumerate() {
-                    match usable(*v) {
-                        Some(y) => segment.push((k as f64, y)),
-                        None => segments.push(std::mem::take(&mut segment)),
-                    }
-                }
-                segments.push(segment);
-                for seg in segments.into_iter().filter(|s| !s.is_empty()) {
-                    for &p in &seg {
-                        draw_marker(chart.plotting_area(), p, marker_kind(label, &self.labels), r, c)?;
-                    }
-                    chart.draw_series(LineSeries::new(seg, c.stroke_width((1.5 * s) as u32)))?;
-                }
-            }
-        }
-        let line_h = (20.0 * s) as i32;
-        let (x, mut y) = ((8.0 * s) as i32, (40.0 * s) as i32);
-        let r = (5.0 * s) as i32;
-        let shown: BTreeSet<&str> = self.panels.iter().flat_map(|p| p.series.iter().map(|(l, _)| l.as_str())).collect();
-        for label in self.labels.iter().filter(|l| shown.contains(l.as_str())) {
-            draw_marker(&legend, (x + (10.0 * s) as i32, y), marker_kind(label, &self.labels), r, color_of(label, &self.labels))?;
-            legend.draw(&Text::new(label.clone(), (x + (26.0 * s) as i32, y - (7.0 * s) as i32), font(12.0, s)))?;
-            y += line_h;
-        }
-        Ok(())
-    }
-}
-
-type Res = Result<(), Box<dyn std::error::Error>>;
-
 /// What [`write`] wrote.
 #[derive(Debug, Clone)]
 pub struct TrendPage {
@@ -262,18 +160,6 @@ pub struct TrendPage {
     pub scenes: Vec<String>,
     /// The page.
     pub index: PathBuf,
-}
-
-fn html_escape(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
-}
-
-fn fmt(column: &str, v: Option<f64>) -> String {
-    if TIME_METRICS.contains(&column) {
-        time(v)
-    } else {
-        pct(v)
-    }
 }
 
 /// Reads every report under `reports_dir` and writes the trend page into `out`: `index.html`
@@ -312,14 +198,35 @@ pub fn write(reports_dir: &Path, out: &Path) -> Result<TrendPage> {
     }
     let latest = points.last().expect("non-empty");
     let runs: Vec<String> = (1..=points.len()).map(|k| format!("#{k}")).collect();
-    let mut html = String::from(HEAD);
-    let _ = writeln!(html, "<h1>skelbench trend</h1>\n<p>{} reports in <code>{}</code>, oldest first, ordered by the start time in their <code>run.json</code>. Per scene: the mean relative L2 field error over the load steps, the mean force error and the mean stiffness error over the indentation depths, and the p99.9 update time of every method configuration, log scale; a gap where a report lacks the value (a failed build or a method not run). In the tables, errors in percent.</p>", points.len(), html_escape(&reports_dir.display().to_string()));
+    // The folders as shown: relative to the page, never a path of the machine.
+    let shown = |d: &Path| crate::html::relative_href(out, d).unwrap_or_else(|| crate::html::shown_path(&d.display().to_string()));
+    let reports_shown = shown(reports_dir);
+    let mut page = crate::html::Page::new("skelbench trend");
+    let sweeps = reports_dir.join("sweeps").join("index.html");
+    if sweeps.is_file() {
+        if let Some(href) = crate::html::relative_href(out, &sweeps) {
+            page.link("sweep report", &href);
+        }
+    }
+    let suite = reports_dir.join("default-suite").join("index.html");
+    if suite.is_file() {
+        if let Some(href) = crate::html::relative_href(out, &suite) {
+            page.link("suite report (committed example)", &href);
+        }
+    }
+    page.section(2, "Reports");
+    page.paragraph(&format!("{} reports in `{}`, oldest first, ordered by the start time in their `run.json`. Per scene: the mean relative L2 field error over the load steps, the mean force error and the mean stiffness error over the indentation depths, and the p99.9 update time of every method configuration, log scale; a gap where a report lacks the value (a failed build or a method not run). In the tables, errors in percent and times in the unit of the column head.", points.len(), reports_shown));
     let mut t = Table { header: ["#", "started (UTC)", "report", "git revision", "compare"].iter().map(|s| s.to_string()).collect(), rows: Vec::new() };
+    let mut links = Vec::new();
     for (k, p) in points.iter().enumerate() {
+        let name = p.dir.file_name().map_or_else(|| p.dir.display().to_string(), |n| n.to_string_lossy().into_owned());
+        if let Some(href) = p.dir.join("index.html").is_file().then(|| crate::html::relative_href(out, &p.dir.join("index.html"))).flatten() {
+            links.push((name.clone(), href));
+        }
         t.rows.push(vec![
             (k + 1).to_string(),
             p.run.started.clone(),
-            p.dir.file_name().map_or_else(|| p.dir.display().to_string(), |n| n.to_string_lossy().into_owned()),
+            name,
             format!("{}{}", &p.run.git_revision[..p.run.git_revision.len().min(10)], if p.run.git_dirty == Some(true) { " (dirty)" } else { "" }),
             match p.regression {
                 None => "-".into(),
@@ -328,7 +235,11 @@ pub fn write(reports_dir: &Path, out: &Path) -> Result<TrendPage> {
             },
         ]);
     }
-    html += &t.html();
+    page.table(&t);
+    if !links.is_empty() {
+        let items: Vec<String> = links.iter().map(|(n, h)| format!("<a href=\"{}\">{}</a>", crate::html::escape(h), crate::html::escape(n))).collect();
+        page.raw(&format!("<p>Pages of the reports: {}</p>\n", items.join(", ")));
+    }
     for scene in &scenes {
         let methods: Vec<&String> = labels.iter().filter(|m| points.iter().any(|p| p.values.contains_key(&(scene.clone(), (*m).clone())))).collect();
         let panels: Vec<TrendPanel> = HEADLINE_METRICS
@@ -347,57 +258,47 @@ pub fn write(reports_dir: &Path, out: &Path) -> Result<TrendPage> {
         let fig = TrendChart { title: format!("{scene}: headline metrics across the reports"), runs: runs.clone(), panels, labels: labels.clone() };
         let stem = format!("trend_{scene}");
         charts::render(&fig, out, &stem).map_err(|e| anyhow::anyhow!("chart {stem}: {e}"))?;
-        let _ = writeln!(html, "<h2>{}</h2>\n<figure><img src=\"{stem}.svg\" alt=\"{stem}\"><figcaption>{}: relative L2 field error, force error, stiffness error and p99.9 update per method configuration across the reports (PNG: <a href=\"{stem}.png\">{stem}.png</a>).</figcaption></figure>", html_escape(scene), html_escape(scene));
+        page.section(2, scene);
+        page.figure(out, "", &stem, &format!("{scene}: relative L2 field error, force error, stiffness error and p99.9 update per method configuration across the reports."), false);
         let prev = (points.len() > 1).then(|| &points[points.len() - 2]);
+        let get = |p: &TrendPoint, m: &String, column: &str| p.values.get(&(scene.clone(), m.clone())).and_then(|r| r.get(column).copied().flatten());
+        // One unit per metric, shared by its latest and previous columns.
+        let unit_of = |column: &str| {
+            if TIME_METRICS.contains(&column) {
+                let values = methods.iter().flat_map(|m| std::iter::once(get(latest, m, column)).chain(prev.map(|p| get(p, m, column)))).flatten();
+                Unit::of(Quantity::Seconds, values)
+            } else {
+                crate::units::PERCENT
+            }
+        };
+        let units: Vec<Unit> = HEADLINE_METRICS.iter().map(|(c, _)| unit_of(c)).collect();
         let mut header = vec!["method".to_string()];
-        for (_, desc) in HEADLINE_METRICS {
-            header.push(format!("{desc}: latest"));
-            header.push("previous".into());
+        for ((_, desc), u) in HEADLINE_METRICS.iter().zip(&units) {
+            let name = desc.split(" (").next().unwrap_or(desc);
+            header.push(u.head(&format!("{name}: latest")));
+            header.push(u.head("previous"));
         }
         let mut t = Table { header, rows: Vec::new() };
         for m in &methods {
-            let key = (scene.clone(), (*m).clone());
             let mut row = vec![(*m).clone()];
-            for (column, _) in HEADLINE_METRICS {
-                let get = |p: &TrendPoint| p.values.get(&key).and_then(|r| r.get(column).copied().flatten());
-                row.push(fmt(column, get(latest)));
-                row.push(prev.map_or("-".into(), |p| fmt(column, get(p))));
+            for ((column, _), u) in HEADLINE_METRICS.iter().zip(&units) {
+                row.push(u.cell(get(latest, m, column)));
+                row.push(prev.map_or("-".into(), |p| u.cell(get(p, m, column))));
             }
             t.rows.push(row);
         }
-        html += &t.html();
+        page.table(&t);
     }
     if !skipped.is_empty() {
-        let _ = writeln!(html, "<p>Skipped:</p>\n<ul>");
-        for s in &skipped {
-            let _ = writeln!(html, "<li><code>{}</code>: {}</li>", html_escape(&s.dir.display().to_string()), html_escape(&s.reason));
-        }
-        let _ = writeln!(html, "</ul>");
+        page.section(2, "Skipped");
+        let abs = reports_dir.display().to_string();
+        let items: Vec<String> = skipped.iter().map(|s| format!("`{}`: {}", shown(&s.dir), s.reason.replace(&abs, &reports_shown))).collect();
+        page.list(&items);
     }
-    html += "</body>\n</html>\n";
     let index = out.join("index.html");
-    skelbench_scene::files::write_atomic(&index, html.as_bytes())?;
+    skelbench_scene::files::write_atomic(&index, page.finish().as_bytes())?;
     Ok(TrendPage { reports: points.iter().map(|p| p.dir.clone()).collect(), skipped, scenes, index })
 }
-
-const HEAD: &str = r#"<!DOCTYPE html>
-<html lang="en">
-<head>
-<meta charset="utf-8">
-<title>skelbench trend</title>
-<style>
-body { font-family: sans-serif; margin: 2em auto; max-width: 1400px; color: #222; }
-table { border-collapse: collapse; font-size: 13px; margin: 0.5em 0 1.5em; }
-th, td { border: 1px solid #ccc; padding: 3px 7px; text-align: left; }
-th { background: #f0f0f0; }
-figure { margin: 1.5em 0; }
-figure img { max-width: 100%; border: 1px solid #ddd; }
-figcaption { font-size: 13px; color: #444; }
-code { background: #f4f4f4; }
-</style>
-</head>
-<body>
-"#;
 
 #[cfg(test)]
 mod tests {

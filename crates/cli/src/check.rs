@@ -1,5 +1,7 @@
 //! `skelbench check`: validate scene files and, where they exist, their render meshes,
-//! references and volume meshes (`meshes/NAME/volume/h*mm.json`, read by the baselines).
+//! references and volume meshes (`meshes/NAME/volume/h*mm.json`, read by the baselines). A stale
+//! file's message names the input that changed and its field; `--inputs` prints the digest of
+//! every input ([`skelbench_scene::inputs`]).
 
 use std::path::PathBuf;
 
@@ -10,16 +12,17 @@ use skelbench_scene::{Reference, ReferenceError, RenderMesh, RenderMeshError, Sc
 use crate::outcome::Outcome;
 
 /// Checks every file; prints `ok NAME (N holes, M loads)` per valid scene and each error as one
-/// line on stderr.
-pub fn check(paths: &[PathBuf]) -> Outcome {
+/// line on stderr; with `inputs`, first `inputs SCENE INPUT SHA256 VALUE` per input of the scene
+/// (`INPUT` is `load:NAME` for a load case's own input; `VALUE` compact JSON).
+pub fn check(paths: &[PathBuf], inputs: bool) -> Outcome {
     let mut worst = Outcome::Ok;
     for path in paths {
-        worst = worst.max(check_one(path));
+        worst = worst.max(check_one(path, inputs));
     }
     worst
 }
 
-fn check_one(path: &PathBuf) -> Outcome {
+fn check_one(path: &PathBuf, print_inputs: bool) -> Outcome {
     let scene = match Scene::from_path(path) {
         Ok(scene) => scene,
         Err(e) => {
@@ -27,6 +30,12 @@ fn check_one(path: &PathBuf) -> Outcome {
             return Outcome::BadInput;
         }
     };
+    if print_inputs {
+        for (load, input) in skelbench_scene::inputs::all_inputs(&scene) {
+            let name = load.map_or_else(|| input.name.to_owned(), |l| format!("load:{l}"));
+            println!("inputs {} {name} {} {}", scene.name, input.sha256, input.value.to_json());
+        }
+    }
     let files = SceneFiles::new(path, &scene.name);
     let mut outcome = Outcome::Ok;
     let mut notes = Vec::new();

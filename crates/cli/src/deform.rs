@@ -1,5 +1,6 @@
 //! `skelbench deform`: the per-vertex displacements of one method on one load case, as JSON
-//! and VTU.
+//! (format `skelbench-displacements`, version 2) and as one binary VTU per step with a `.pvd`
+//! collection of the steps (timestep = step index), for ParaView.
 
 use std::path::PathBuf;
 
@@ -7,9 +8,11 @@ use anyhow::{bail, Context, Result};
 use clap::Args;
 use nalgebra::Vector3;
 use skelbench_bench::calibrate::{calibrate, CalibratedFrameFactory, Case};
-use skelbench_bench::{suite, vtu, SceneInput};
+use skelbench_bench::score::Scorer;
+use skelbench_bench::vtu::{self, FieldValue, Grid};
+use skelbench_bench::{suite, SceneInput};
 use skelbench_method::MethodFactory;
-use skelbench_scene::{ReferenceError, RenderMeshError, Scene};
+use skelbench_scene::{LoadKind, ReferenceError, RenderMeshError, Scene};
 
 use crate::outcome::Outcome;
 use crate::root::{find_root, SCENES_DIR};
@@ -127,51 +130,88 @@ pub fn deform(args: DeformArgs) -> Result<Outcome> {
     };
     std::fs::create_dir_all(&out).map_err(|e| skelbench_scene::files::WriteError::new(&out, e))?;
     let stem = format!("{}-{}-{}-{}", scene.name, load.name, entry.family(), entry.config);
-    let mut steps_json = Vec::new();
+    // The static answer at every step, in step order, scored through the run's scoring code
+    // where the reference exists.
+    let answers: Vec<skelbench_bench::score::Answer> = (0..load.kind.steps()).map(|s| suite::settle(method.as_mut(), &suite::probe_of(&load, s))).collect();
     let mut failed = false;
-    for s in 0..load.kind.steps() {
-        let probe = suite::probe_of(&load, s);
-        let (force, u) = match suite::evaluate(method.as_mut(), &probe) {
-            Ok(v) => v,
-            Err(cause) => {
-                eprintln!("{} step {s}: {cause}", load.name);
-                failed = true;
-                continue;
-            }
-        };
+    for (s, a) in answers.iter().enumerate() {
+        if let Err(cause) = a {
+            eprintln!("{} step {s}: {cause}", load.name);
+            failed = true;
+        }
+    }
+    let scored = reference.map(|r| {
+        let cases = [(&load, r)];
+        Scorer::new(scene, mesh, &cases, suite::Settings::default().fail_above).score_load(&load, r, &entry.label(), "-", answers.clone()).result
+    });
+    let units = "SI: positions and displacements in m, forces in N, depth in m";
+    let mut steps_json = Vec::new();
+    let mut datasets = Vec::new();
+    for (s, answer) in answers.iter().enumerate() {
+        let Ok((force, u, _)) = answer else { continue };
         let rstep = reference.map(|r| &r.steps[s]);
         let error: Option<Vec<Vector3<f64>>> = rstep.map(|r| u.iter().zip(&r.displacement).map(|(a, b)| a - b).collect());
-        let mut fields: Vec<(&str, &[Vector3<f64>])> = vec![("displacement", &u)];
+        let mut point_vectors: Vec<(&str, &[Vector3<f64>])> = vec![("displacement", u)];
         if let (Some(r), Some(e)) = (rstep, &error) {
-            fields.push(("reference_displacement", &r.displacement));
-            fields.push(("error", e));
+            point_vectors.push(("reference_displacement", &r.displacement));
+            point_vectors.push(("error", e));
         }
         let norms: Vec<f64> = error.as_ref().map_or_else(Vec::new, |e| e.iter().map(|x| x.norm()).collect());
-        let scalars: Vec<(&str, &[f64])> = if norms.is_empty() { Vec::new() } else { vec![("error_norm", &norms)] };
+        let point_scalars: Vec<(&str, &[f64])> = if norms.is_empty() { Vec::new() } else { vec![("error_norm", &norms)] };
+        let depth = match &load.kind {
+            LoadKind::Indent { depths } => Some(depths[s]),
+            LoadKind::Force { .. } => None,
+        };
+        let mut field = vec![
+            ("scene".to_string(), FieldValue::Text(scene.name.clone())),
+            ("load".to_string(), FieldValue::Text(load.name.clone())),
+            ("method".to_string(), FieldValue::Text(entry.label())),
+            ("units".to_string(), FieldValue::Text(units.into())),
+            ("step".to_string(), FieldValue::Integers(vec![s as i64])),
+            ("force_n".to_string(), FieldValue::Reals { values: vec![force.x, force.y, force.z], components: 3 }),
+        ];
+        match &load.kind {
+            LoadKind::Indent { depths } => field.push(("depth_m".into(), FieldValue::Reals { values: vec![depths[s]], components: 1 })),
+            LoadKind::Force { force: f } => field.push(("applied_force_n".into(), FieldValue::Reals { values: vec![f.x, f.y, f.z], components: 3 })),
+        }
+        if let Some(r) = rstep {
+            field.push(("reference_force_n".into(), FieldValue::Reals { values: vec![r.force.x, r.force.y, r.force.z], components: 3 }));
+        }
+        field.push(vtu::surface_names(&mesh.surfaces));
+        let grid = Grid {
+            points: &mesh.vertices,
+            triangles: &mesh.triangles,
+            point_vectors,
+            point_scalars,
+            cell_integers: vec![("surface_id", mesh.triangle_surface.iter().map(|&k| k as i32).collect())],
+            field,
+            ..Grid::default()
+        };
         let vtu_name = format!("{stem}-step{s}.vtu");
-        skelbench_scene::files::write_atomic(&out.join(&vtu_name), vtu::surface_vtu(&mesh.vertices, &mesh.triangles, &fields, &scalars).as_bytes())?;
-        let metrics = rstep.map(|r| {
-            let areas = skelbench_bench::metrics::vertex_areas(&mesh.vertices, &mesh.triangles);
-            let contact = mesh.load_point_vertex(&load.name);
-            let ve = skelbench_bench::metrics::field_error(&u, &r.displacement, &areas, contact);
-            serde_json::json!({"rel_l2": ve.rel_l2, "dent_rel_l2": ve.dent_rel_l2, "far_rel_l2": ve.far_rel_l2,
-                "max_error": ve.max, "contact_error": ve.contact, "rms_over_peak": ve.rms_over_peak,
-                "force_error": r.depth.map(|_| skelbench_bench::metrics::force_error(&force, &r.force))})
-        });
+        skelbench_scene::files::write_atomic(&out.join(&vtu_name), &vtu::write_vtu(&grid))?;
+        println!("wrote {}", out.join(&vtu_name).display());
+        datasets.push((s as f64, vtu_name.clone()));
+        let metrics = scored.as_ref().map(|lr| &lr.steps[s]);
         steps_json.push(serde_json::json!({
             "step": s,
-            "depth": rstep.and_then(|r| r.depth).or(match probe.load { skelbench_method::ProbeLoad::Depth(d) => Some(d), _ => None }),
+            "depth": depth,
+            "applied_force": match &load.kind { LoadKind::Force { force: f } => Some([f.x, f.y, f.z]), LoadKind::Indent { .. } => None },
             "force": [force.x, force.y, force.z],
             "displacement": u.iter().map(|x| [x.x, x.y, x.z]).collect::<Vec<_>>(),
             "reference_force": rstep.map(|r| [r.force.x, r.force.y, r.force.z]),
             "metrics": metrics,
             "vtu": vtu_name,
         }));
-        println!("wrote {}", out.join(format!("{stem}-step{s}.vtu")).display());
     }
+    let pvd_path = out.join(format!("{stem}.pvd"));
+    let listed: Vec<(f64, &str)> = datasets.iter().map(|(t, f)| (*t, f.as_str())).collect();
+    skelbench_scene::files::write_atomic(&pvd_path, &vtu::write_pvd(&listed))?;
+    println!("wrote {}", pvd_path.display());
+    // Format skelbench-displacements, version 2 (reports/README.md, "Scoring your own
+    // displacements"): `skelbench score` reads it back when every step succeeded.
     let json = serde_json::json!({
-        "format": "skelbench-displacements", "version": 1,
-        "scene": scene.name, "load": load.name, "method": entry.label(),
+        "format": "skelbench-displacements", "version": 2,
+        "scene": scene.name, "render_mesh_sha256": mesh.sha256, "load": load.name, "method": entry.label(),
         "steps": steps_json,
     });
     let json_path = out.join(format!("{stem}.json"));

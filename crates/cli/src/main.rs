@@ -9,10 +9,12 @@ use clap::{Parser, Subcommand};
 mod check;
 mod compare;
 mod deform;
+mod export;
 mod outcome;
 mod reference;
 mod root;
 mod run;
+mod score;
 mod sweep;
 mod table;
 mod trend;
@@ -58,6 +60,11 @@ enum Command {
         /// Scene files (TOML, meshes/scenes/SCHEMA.md).
         #[arg(required = true, value_name = "SCENE.toml")]
         scenes: Vec<PathBuf>,
+        /// Also print the digest of every input of each scene (the sections the render mesh,
+        /// volume meshes and references depend on, fem_reference/RESULTS.md "Inputs"), one line
+        /// each: `inputs SCENE INPUT SHA256 VALUE`, with INPUT `load:NAME` per load case.
+        #[arg(long)]
+        inputs: bool,
     },
     /// Run the benchmark: check the references of the suite (printing, per scene and load case:
     /// steps, render vertices, peak displacement (mm), force of the last step (N), estimated
@@ -67,11 +74,24 @@ enum Command {
     /// (results.json, CSV tables, summary.md, charts/, index.html, run.json).
     #[command(after_help = EXIT_CODES)]
     Run(run::RunArgs),
-    /// Write the per-vertex displacements of one method on one load case as JSON and VTU (one
-    /// VTU per step, for ParaView), with the reference and the error where the reference
-    /// exists.
+    /// Write the per-vertex displacements of one method on one load case as JSON (format
+    /// skelbench-displacements, version 2, which `score` reads) and as binary VTU, one file per
+    /// step with a .pvd collection of the steps (timestep = step index), for ParaView; with
+    /// the reference and the error where the reference exists.
     #[command(after_help = EXIT_CODES)]
     Deform(deform::DeformArgs),
+    /// Score displacements (and forces) computed by any tool: read a skelbench-displacements
+    /// file (version 2; reports/README.md, "Scoring your own displacements"), check it against
+    /// the scene, its render mesh and the load case, and print every metric the run computes
+    /// for a field, through the same code as the run (per step: field, anchor, force and
+    /// stiffness errors, failures; the means over the steps).
+    #[command(after_help = EXIT_CODES)]
+    Score(score::ScoreArgs),
+    /// Write a scene's render mesh or one of its volume meshes as a binary VTU file (VTK XML
+    /// unstructured grid, readable by ParaView, VTK and meshio), with each triangle's
+    /// surface_id and the table of surface names.
+    #[command(after_help = EXIT_CODES)]
+    Export(export::ExportArgs),
     /// Compute the finite-element references of scenes with the Python pipeline
     /// (`python -m fem_reference run meshes/scenes/NAME.toml` inside .venv), creating .venv and
     /// installing fem_reference/requirements.txt and fem_reference first if .venv is missing.
@@ -109,9 +129,11 @@ fn main() -> ExitCode {
         }
     };
     let result = match cli.command {
-        Command::Check { scenes } => Ok(check::check(&scenes)),
+        Command::Check { scenes, inputs } => Ok(check::check(&scenes, inputs)),
         Command::Run(args) => run::run(args),
         Command::Deform(args) => deform::deform(args),
+        Command::Score(args) => score::score(args),
+        Command::Export(args) => export::export(args),
         Command::Reference(args) => reference::reference(args),
         Command::Compare(args) => compare::compare(args),
         Command::Trend(args) => trend::trend(args),

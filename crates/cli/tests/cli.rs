@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 use serde_json::{json, Value};
+use skelbench_scene::inputs::{record, REFERENCE_INPUTS, RENDER_MESH_INPUTS};
 use skelbench_scene::{LoadKind, RenderMesh, Scene};
 
 fn skelbench(args: &[&str], cwd: &Path) -> Output {
@@ -135,8 +136,8 @@ impl Suite {
         let features: Vec<Value> =
             (0..8).map(|c| json!({"vertex": c, "kind": "box_corner", "hole": null, "position": vertices[c]})).collect();
         let mesh = json!({
-            "format": "skelbench-render-mesh", "version": 1,
-            "scene": {"name": "cube", "sha256": scene.sha256},
+            "format": "skelbench-render-mesh", "version": 2,
+            "scene": {"name": "cube", "inputs": record(&scene, RENDER_MESH_INPUTS, None)},
             "vertices": vertices,
             "triangles": [[0, 2, 1], [1, 2, 3], [4, 5, 6], [5, 7, 6], [0, 4, 2], [2, 4, 6],
                           [1, 3, 5], [3, 7, 5], [0, 1, 4], [1, 5, 4], [2, 6, 3], [3, 6, 7]],
@@ -162,8 +163,8 @@ impl Suite {
             let errors: Vec<Value> =
                 steps.iter().map(|_| json!({"displacement_max": 2e-7, "displacement_rel": 1e-3, "force_rel": null})).collect();
             let reference = json!({
-                "format": "skelbench-reference", "version": 1,
-                "scene": {"name": "cube", "file": "meshes/scenes/cube.toml", "sha256": scene.sha256},
+                "format": "skelbench-reference", "version": 2,
+                "scene": {"name": "cube", "file": "meshes/scenes/cube.toml", "inputs": record(&scene, REFERENCE_INPUTS, Some(load))},
                 "render_mesh": {"file": "render_mesh.json", "sha256": mesh.sha256, "vertices": 8},
                 "load": {"name": load.name, "kind": load.kind.name(), "point": [0.05, 0.03]},
                 "steps": steps,
@@ -202,14 +203,30 @@ fn run_tabulates_fresh_references_and_exits_0() {
 fn run_refuses_stale_and_missing_references_naming_the_command() {
     let suite = Suite::new("stale");
     let scene = suite.root.join("meshes/scenes/cube.toml");
-    std::fs::write(&scene, SCENE.replace("poisson = 0.45", "poisson = 0.4")).unwrap();
+    // a geometry change: the render mesh is stale
+    std::fs::write(&scene, SCENE.replace("size = [0.1, 0.06, 0.05]", "size = [0.1, 0.06, 0.045]")).unwrap();
     let out = skelbench(&["run", "--root", suite.root.to_str().unwrap()], Path::new("/"));
     assert_eq!(out.status.code(), Some(1));
     assert!(text(&out.stdout).contains("stale render mesh"));
     assert!(text(&out.stderr).contains("regenerate with: python -m fem_reference run meshes/scenes/cube.toml"));
     let out = skelbench(&["check", "meshes/scenes/cube.toml"], &suite.root);
     assert_eq!(out.status.code(), Some(1));
-    assert!(text(&out.stderr).contains("stale"));
+    assert!(text(&out.stderr).contains("render_mesh.json: stale: geometry changed (size[2]: 0.05 -> 0.045) since it was computed"), "{}", text(&out.stderr));
+    // a material change: the render mesh stays fresh, every reference is stale, naming the field
+    std::fs::write(&scene, SCENE.replace("poisson = 0.45", "poisson = 0.4")).unwrap();
+    let out = skelbench(&["check", "meshes/scenes/cube.toml"], &suite.root);
+    assert_eq!(out.status.code(), Some(1));
+    let err = text(&out.stderr);
+    assert!(!err.contains("render_mesh.json"), "{err}");
+    for load in ["push", "poke"] {
+        assert!(
+            err.contains(&format!("reference/{load}.json: stale: material changed (poisson: 0.45 -> 0.4) since it was computed; regenerate with `python -m fem_reference run meshes/scenes/cube.toml`")),
+            "{err}"
+        );
+    }
+    let out = skelbench(&["run", "--root", suite.root.to_str().unwrap()], Path::new("/"));
+    assert_eq!(out.status.code(), Some(1));
+    assert!(!text(&out.stdout).contains("stale render mesh"), "{}", text(&out.stdout));
 
     let suite = Suite::new("missing");
     std::fs::remove_file(suite.root.join("meshes/cube/reference/push.json")).unwrap();

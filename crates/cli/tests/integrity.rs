@@ -287,7 +287,12 @@ fn compare_refuses_and_trend_skips_a_report_without_its_marker() {
         let out = fast_run(&root, d, &["--no-vertices"]);
         assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
     }
-    let out = skelbench(&["compare", a.to_str().unwrap(), b.to_str().unwrap(), "--out", root.join("cmp").to_str().unwrap()], &root);
+    // Two runs' timings on a loaded machine may differ beyond the measured band (exit 3);
+    // the marker is what this test is about, so timings are not judged here.
+    let out = skelbench(
+        &["compare", a.to_str().unwrap(), b.to_str().unwrap(), "--timing-band", "1000", "--out", root.join("cmp").to_str().unwrap()],
+        &root,
+    );
     assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
     std::fs::remove_file(b.join("COMPLETE")).unwrap();
     let out = skelbench(&["compare", a.to_str().unwrap(), b.to_str().unwrap()], &root);

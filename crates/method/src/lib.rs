@@ -1,7 +1,7 @@
-//! The interface every real-time method of the suite implements (`DESIGN.md`, "Methods under
-//! test"): build once for a scene and its render mesh (precompute), then, per haptic update,
-//! take the probe state and return the contact force and the displacement of every render
-//! vertex.
+//! The interface every real-time method of the suite implements (`DESIGN.md`, "Methods"; the
+//! methods in `README.md` and `crates/baselines/README.md`): build once for a scene and its
+//! render mesh (precompute), then, per haptic update, take the probe state and return the
+//! contact force and the displacement of every render vertex.
 //!
 //! A method comes in two parts: a [`MethodFactory`] (a name, the configurations it offers, and
 //! `build`) and the built [`Method`] (the per-update state). The suite times `build` as

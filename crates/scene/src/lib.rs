@@ -8,8 +8,9 @@
 //!   [`Scene::holes_crossed`], [`Scene::nearest_hole_wall`], [`Scene::thinnest_wall`],
 //!   [`Scene::feature_points`], [`Scene::clamped_faces`].
 //! - [`RenderMesh`] (`meshes/NAME/render_mesh.json`) and [`SurfaceMesh`] (OBJ files).
-//! - [`Reference`] (`meshes/NAME/reference/LOAD.json`), refused as stale when the scene or the
-//!   render mesh changed since it was computed.
+//! - [`Reference`] (`meshes/NAME/reference/LOAD.json`), refused as stale when an input of the
+//!   scene it depends on or the render mesh changed since it was computed.
+//! - [`inputs`]: the digests of the scene sections each result file depends on.
 //! - [`SceneFiles`]: where the files of a scene live and the command that regenerates them.
 //! - [`files`]: the size caps and regular-file checks of every read, and atomic writes.
 //!
@@ -21,6 +22,7 @@ pub mod face;
 pub mod feature;
 pub mod files;
 pub mod geometry;
+pub mod inputs;
 pub mod layout;
 pub mod obj;
 pub mod reference;

@@ -1,11 +1,13 @@
 //! A reference result `meshes/NAME/reference/LOAD.json` (format `skelbench-reference`,
-//! version 1, documented in `fem_reference/RESULTS.md`): the finite-element displacement at
+//! version 2, documented in `fem_reference/RESULTS.md`): the finite-element displacement at
 //! every render vertex and the probe force, per load step, with an estimate of its own error
 //! and its provenance.
 //!
-//! A reference is only usable with the scene file and render mesh it was computed from: a
-//! result whose recorded SHA-256 of either differs from the current file is refused as
-//! [`ReferenceError::Stale`], naming the command that regenerates it. It is only usable for
+//! A reference is only usable with the inputs it was computed from
+//! ([`crate::inputs::REFERENCE_INPUTS`]: geometry, material, support, probe, meshing, its own
+//! load) and the render mesh it was probed on: a result whose recorded digest of one of them
+//! differs from the current one is refused as [`ReferenceError::Stale`], naming the input, the
+//! changed field and the command that regenerates it. It is only usable for
 //! the case it was computed for: a result that records another scene, load case (name, kind,
 //! point, force or depths) or render mesh than the case it is read for (a file copied under
 //! another load's name) is refused as [`ReferenceError::Identity`], naming both.
@@ -15,6 +17,7 @@ use std::path::{Path, PathBuf};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
+use crate::inputs::{RecordedInputs, REFERENCE_INPUTS};
 use crate::layout::SceneFiles;
 use crate::render_mesh::{field_prefix, from_json, JsonProblem, RenderMesh};
 use crate::scene::{LoadKind, Scene};
@@ -23,7 +26,7 @@ use crate::validate::MAX_MAGNITUDE;
 /// The `format` string of a reference result.
 pub const REFERENCE_FORMAT: &str = "skelbench-reference";
 /// The only reference `version` this crate reads.
-pub const REFERENCE_VERSION: u64 = 1;
+pub const REFERENCE_VERSION: u64 = 2;
 /// Dimensionless tolerance of consistency checks between recorded figures (depths against the
 /// scene's, `peak_displacement` against the displacements): JSON floats carry 9 or more
 /// significant digits.
@@ -32,7 +35,7 @@ pub const RECORD_TOLERANCE: f64 = 1e-6;
 /// Which input of a reference changed since it was computed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum StaleInput {
-    /// The scene file.
+    /// An input of the scene file (`scene.inputs`).
     Scene,
     /// The render mesh.
     RenderMesh,
@@ -41,7 +44,7 @@ pub enum StaleInput {
 impl std::fmt::Display for StaleInput {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(match self {
-            StaleInput::Scene => "scene.sha256",
+            StaleInput::Scene => "scene.inputs",
             StaleInput::RenderMesh => "render_mesh.sha256",
         })
     }
@@ -90,24 +93,23 @@ pub enum ReferenceError {
         found: String,
     },
     /// A `version` this crate does not read.
-    #[error("{}: version = {found}: unknown; this reader knows version {REFERENCE_VERSION}", file.display())]
+    #[error("{}: version = {found}: {}", file.display(), crate::render_mesh::version_tail(*found, "reference", REFERENCE_VERSION))]
     Version {
         /// The file.
         file: PathBuf,
         /// Its `version`.
         found: u64,
     },
-    /// Computed from another version of the scene file or render mesh.
-    #[error("{}: stale: {what} = {recorded} differs from the current {current}; regenerate with `{command}`", file.display())]
+    /// Computed before an input of the scene or the render mesh changed.
+    #[error("{}: stale: {changed}; regenerate with `{command}`", file.display())]
     Stale {
         /// The reference file.
         file: PathBuf,
         /// Which input changed.
         what: StaleInput,
-        /// The SHA-256 recorded in the result.
-        recorded: String,
-        /// The SHA-256 of the input now.
-        current: String,
+        /// Which inputs changed and how (`material changed (young: 3000000.0 -> 4000000.0)
+        /// since it was computed`).
+        changed: String,
         /// The command that regenerates it.
         command: String,
     },
@@ -153,8 +155,9 @@ pub struct SceneStamp {
     /// Scene file, relative to the repository root.
     #[serde(default)]
     pub file: Option<String>,
-    /// SHA-256 of the scene file's bytes.
-    pub sha256: String,
+    /// The inputs it was computed from (digest and value of each of
+    /// [`crate::inputs::REFERENCE_INPUTS`]).
+    pub inputs: RecordedInputs,
 }
 
 /// What a result records about the render mesh.
@@ -336,7 +339,7 @@ impl Reference {
     /// Checks that the file records the case it is read for, load case `load` of `scene` with
     /// the render mesh `files.render_mesh()`: `scene.name`, `load.name` and
     /// `render_mesh.file` first (a result copied from another case, exit 2 rather than
-    /// stale), then, when the recorded scene SHA-256 is the current one (else the result is
+    /// stale), then, when the recorded input digests are the current ones (else the result is
     /// stale, [`Reference::check`]), `load.kind`, `load.point` and `load.force` or
     /// `load.depths` (where recorded; the steps' depths are checked by [`Reference::check`])
     /// against the scene's load case. Floats are compared exactly: the pipeline writes the
@@ -366,12 +369,22 @@ impl Reference {
         if self.render_mesh.file != mesh_name {
             return Err(differs("render_mesh.file", format!("{mesh_name:?}"), format!("{:?}", self.render_mesh.file)));
         }
-        if self.scene.sha256 != scene.sha256 {
-            return Ok(());
-        }
         let Some(case) = scene.load(load) else {
             return Err(differs("load.name", format!("a load case of scene {:?}", scene.name), format!("load {load:?}")));
         };
+        // The load fields are compared when every other input is the current one and either the
+        // load input is too or the recorded load input names another load than the case (a file
+        // copied under this load's name): a load the scene edited since leaves the file stale
+        // ([`Reference::check`], exit 1), a load taken from another case is misfiled (exit 2).
+        let others: Vec<&str> = REFERENCE_INPUTS.iter().copied().filter(|&n| n != "load").collect();
+        if !matches!(crate::inputs::changed(&self.scene.inputs, scene, Some(case), &others), Ok(None)) {
+            return Ok(());
+        }
+        let load_fresh = matches!(crate::inputs::changed(&self.scene.inputs, scene, Some(case), &["load"]), Ok(None));
+        let recorded_name = self.scene.inputs.get("load").and_then(|r| r.value.get("name")).and_then(|v| v.as_str());
+        if !load_fresh && recorded_name.is_none_or(|n| n == case.name) {
+            return Ok(());
+        }
         if self.load.kind != case.kind.name() {
             return Err(ReferenceError::Invalid {
                 file: self.path.clone(),
@@ -449,20 +462,26 @@ impl Reference {
 
     /// Validates the result against the current `scene` and `mesh` (staleness first).
     pub fn check(&self, scene: &Scene, files: &SceneFiles, mesh: &RenderMesh) -> Result<(), ReferenceError> {
-        let stale = |what, recorded: &str, current: &str| ReferenceError::Stale {
+        let stale = |what, changed: String| ReferenceError::Stale {
             file: self.path.clone(),
             what,
-            recorded: recorded.to_owned(),
-            current: current.to_owned(),
+            changed,
             command: files.regenerate_command(),
         };
-        if self.scene.sha256 != scene.sha256 {
-            return Err(stale(StaleInput::Scene, &self.scene.sha256, &scene.sha256));
+        let invalid = |field: String, message: String| ReferenceError::Invalid { file: self.path.clone(), field, message };
+        // the load case the file names (a name the scene lacks: every input but the load
+        // can still be compared, and the load is reported below)
+        match crate::inputs::changed(&self.scene.inputs, scene, scene.load(&self.load.name), REFERENCE_INPUTS) {
+            Ok(None) => {}
+            Ok(Some(changed)) => return Err(stale(StaleInput::Scene, changed)),
+            Err(field) => return Err(invalid(field, "missing: a reference records the digest of each input".into())),
         }
         if self.render_mesh.sha256 != mesh.sha256 {
-            return Err(stale(StaleInput::RenderMesh, &self.render_mesh.sha256, &mesh.sha256));
+            return Err(stale(
+                StaleInput::RenderMesh,
+                format!("render mesh changed (sha256 {} -> {}) since it was computed", self.render_mesh.sha256, mesh.sha256),
+            ));
         }
-        let invalid = |field: String, message: String| ReferenceError::Invalid { file: self.path.clone(), field, message };
         if self.scene.name != scene.name {
             return Err(invalid("scene.name".into(), format!("{:?} is not the scene's name {:?}", self.scene.name, scene.name)));
         }

@@ -1,6 +1,8 @@
-//! The render mesh `meshes/NAME/render_mesh.json` (format `skelbench-render-mesh`, version 1,
+//! The render mesh `meshes/NAME/render_mesh.json` (format `skelbench-render-mesh`, version 2,
 //! documented in `fem_reference/RESULTS.md`): the surface triangulation of the scene's CAD
-//! solid whose vertices every method must displace.
+//! solid whose vertices every method must displace. It records the digests of the inputs it was
+//! made from ([`crate::inputs::RENDER_MESH_INPUTS`]: geometry, render, load points) and is
+//! stale when one of them changed.
 
 use std::path::{Path, PathBuf};
 
@@ -9,6 +11,7 @@ use serde::Deserialize;
 
 use crate::digest::sha256_hex;
 use crate::feature::FeatureKind;
+use crate::inputs::{RecordedInputs, RENDER_MESH_INPUTS};
 use crate::layout::SceneFiles;
 use crate::scene::Scene;
 use crate::surface;
@@ -16,7 +19,7 @@ use crate::surface;
 /// The `format` string of a render mesh file.
 pub const RENDER_MESH_FORMAT: &str = "skelbench-render-mesh";
 /// The only render mesh `version` this crate reads.
-pub const RENDER_MESH_VERSION: u64 = 1;
+pub const RENDER_MESH_VERSION: u64 = 2;
 /// Dimensionless tolerance of feature positions: a feature may lie `FEATURE_TOLERANCE * d` (m)
 /// from its vertex and from the scene's feature point, with `d` the larger of the mesh's
 /// bounding-box diagonal and the scene's largest side. JSON floats carry 9 or more significant
@@ -32,8 +35,9 @@ pub struct RenderMesh {
     pub sha256: String,
     /// The scene it was made for.
     pub scene_name: String,
-    /// SHA-256 of the scene file it was made from.
-    pub scene_sha256: String,
+    /// The inputs it was made from (`scene.inputs`: digest and value of each of
+    /// [`crate::inputs::RENDER_MESH_INPUTS`]).
+    pub scene_inputs: RecordedInputs,
     /// Vertex positions (m).
     pub vertices: Vec<Point3<f64>>,
     /// Zero-based vertex indices, counter-clockwise seen from outside the material.
@@ -122,24 +126,21 @@ pub enum RenderMeshError {
         found: String,
     },
     /// A `version` this crate does not read.
-    #[error("{}: version = {found}: unknown; this reader knows version {RENDER_MESH_VERSION}", file.display())]
+    #[error("{}: version = {found}: {}", file.display(), version_tail(*found, "render mesh", RENDER_MESH_VERSION))]
     Version {
         /// The file.
         file: PathBuf,
         /// Its `version`.
         found: u64,
     },
-    /// Made from another version of the scene file.
-    #[error("{}: stale: made from a scene file with SHA-256 {recorded}, but {scene} now has {current}; regenerate with `{command}`", file.display(), scene = scene.display())]
+    /// Made before an input it depends on changed.
+    #[error("{}: stale: {changed}; regenerate with `{command}`", file.display())]
     Stale {
         /// The render mesh.
         file: PathBuf,
-        /// The scene file.
-        scene: PathBuf,
-        /// `scene.sha256` in the render mesh.
-        recorded: String,
-        /// SHA-256 of the scene file now.
-        current: String,
+        /// Which inputs changed and how (`geometry changed (holes[0].radius: 0.01 -> 0.012)
+        /// since it was computed`).
+        changed: String,
         /// The command that regenerates it.
         command: String,
     },
@@ -164,7 +165,16 @@ struct Header {
 #[derive(Deserialize)]
 struct SceneStampFile {
     name: String,
-    sha256: String,
+    inputs: RecordedInputs,
+}
+
+/// The tail of a version error: version 1 names the migration, any other is unknown.
+pub(crate) fn version_tail(found: u64, kind: &str, known: u64) -> String {
+    if found == 1 {
+        crate::inputs::old_format_hint(kind)
+    } else {
+        format!("unknown; this reader knows version {known}")
+    }
 }
 
 #[derive(Deserialize)]
@@ -456,7 +466,7 @@ impl RenderMesh {
             path: file.to_owned(),
             sha256: sha256_hex(bytes),
             scene_name: raw.scene.name,
-            scene_sha256: raw.scene.sha256,
+            scene_inputs: raw.scene.inputs,
             vertices,
             triangles: raw.triangles,
             triangle_surface: raw.triangle_surface,
@@ -473,21 +483,21 @@ impl RenderMesh {
         self.load_points.iter().find(|p| p.loads.iter().any(|l| l == load)).map(|p| p.vertex)
     }
 
-    /// Checks that the mesh was made from the current `scene` file: the same SHA-256 (else
-    /// [`RenderMeshError::Stale`]), the same name, and the scene's feature points in order.
+    /// Checks that the mesh was made for `scene` and is fresh: the same name (else
+    /// [`RenderMeshError::Invalid`]), the same digest of each of its inputs (else
+    /// [`RenderMeshError::Stale`], naming the changed input and field), and the scene's feature
+    /// points in order.
     pub fn check_scene(&self, scene: &Scene, files: &SceneFiles) -> Result<(), RenderMeshError> {
-        if self.scene_sha256 != scene.sha256 {
-            return Err(RenderMeshError::Stale {
-                file: self.path.clone(),
-                scene: scene.path.clone(),
-                recorded: self.scene_sha256.clone(),
-                current: scene.sha256.clone(),
-                command: files.regenerate_command(),
-            });
-        }
         let invalid = |field: String, message: String| RenderMeshError::Invalid { file: self.path.clone(), field, message };
         if self.scene_name != scene.name {
             return Err(invalid("scene.name".into(), format!("{:?} is not the scene's name {:?}", self.scene_name, scene.name)));
+        }
+        match crate::inputs::changed(&self.scene_inputs, scene, None, RENDER_MESH_INPUTS) {
+            Ok(None) => {}
+            Ok(Some(changed)) => {
+                return Err(RenderMeshError::Stale { file: self.path.clone(), changed, command: files.regenerate_command() })
+            }
+            Err(field) => return Err(invalid(field, "missing: a render mesh records the digest of each input".into())),
         }
         let expected = scene.feature_points();
         if self.features.len() != expected.len() {

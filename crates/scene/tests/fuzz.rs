@@ -362,7 +362,7 @@ proptest! {
         let v: Vec<[f64; 3]> = vertices.iter().map(|&(x, y, z)| [f64::from(x) * 0.01, f64::from(y) * 0.01, f64::from(z) * 0.01]).collect();
         let t: Vec<[usize; 3]> = triangles.iter().map(|&(a, b, c)| [a, b, c]).collect();
         let json = serde_json::json!({
-            "format": "skelbench-render-mesh", "version": 1, "scene": {"name": "soup", "sha256": "0"},
+            "format": "skelbench-render-mesh", "version": 2, "scene": {"name": "soup", "inputs": {}},
             "vertices": v, "triangles": t, "triangle_surface": vec![0; t.len()], "surfaces": ["box.top"], "features": []
         });
         match RenderMesh::from_json_bytes(json.to_string().as_bytes(), "soup.json") {

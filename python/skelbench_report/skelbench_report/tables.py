@@ -1,0 +1,192 @@
+"""The CSV tables of a report folder and the type of each of their columns.
+
+The columns are those of report format `skelbench-report` version 2 (`reports/README.md`,
+"Columns"; written by `crates/bench/src/report.rs`). Numbers are written in Rust's `{:e}`
+(shortest round trip, `2.5e-4`), which `float` reads back exactly; an empty cell means no value
+and is read as `None`. Quantities are in SI units as the column names say (`_s` seconds, `_m`
+metres, `_n` newtons, `_bytes` bytes, `_hz` hertz); the error columns are ratios (1 = 100 %).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Callable, Iterator
+
+# Column types: the cell text -> value conversions. Each raises ValueError on a bad cell.
+STR = "str"
+FLOAT = "float"
+INT = "int"
+BOOL = "bool"
+LIST = "list"  # names separated by `;` (the `uninformative` columns), read as a tuple of str
+FLOAT_OR_DASH = "float-or-dash"  # a number, or `-` for none (calibration.csv's fitted values)
+
+
+def _bool(cell: str) -> bool:
+    if cell == "true":
+        return True
+    if cell == "false":
+        return False
+    raise ValueError(f"{cell!r} is not true or false")
+
+
+def _int(cell: str) -> int:
+    try:
+        return int(cell)
+    except ValueError:
+        raise ValueError(f"{cell!r} is not an integer") from None
+
+
+def _float(cell: str) -> float:
+    try:
+        return float(cell)
+    except ValueError:
+        raise ValueError(f"{cell!r} is not a number") from None
+
+
+def _float_or_dash(cell: str) -> float | None:
+    return None if cell == "-" else _float(cell)
+
+
+PARSERS: dict[str, Callable[[str], Any]] = {
+    STR: str,
+    FLOAT: _float,
+    INT: _int,
+    BOOL: _bool,
+    LIST: lambda cell: tuple(cell.split(";")),
+    FLOAT_OR_DASH: _float_or_dash,
+}
+
+
+def _floats(*names: str) -> dict[str, str]:
+    return {n: FLOAT for n in names}
+
+
+_FIELD = ("rel_l2", "dent_rel_l2", "far_rel_l2", "max_error", "contact_error", "anchor_error")
+
+# Every table of a version-2 report folder: file stem -> {column: type}, in the file's order.
+SCHEMAS: dict[str, dict[str, str]] = {
+    "metrics": {
+        "scene": STR, "load": STR, "kind": STR, "step": INT, "depth_m": FLOAT, "method": STR, "role": STR,
+        "rel_l2": FLOAT, "dent_rel_l2": FLOAT, "far_rel_l2": FLOAT, "dent_vertices": INT, "max_error": FLOAT,
+        "max_error_at": INT, "contact_error": FLOAT, "contact_vertex": INT, "anchor_error": FLOAT,
+        "rms_over_peak": FLOAT, "reference_peak_m": FLOAT,
+        **_floats("force_x_n", "force_y_n", "force_z_n", "reference_force_x_n", "reference_force_y_n", "reference_force_z_n"),
+        "force_error": FLOAT, "stiffness_error": FLOAT, "inverted_triangles": INT, "settle_ticks": INT,
+        "uninformative": LIST, "failure": STR, "vertices_file": STR,
+    },
+    "summary": {
+        "scene": STR, "method": STR, "built": BOOL, "steps_evaluated": INT, "steps_total": INT,
+        **_floats(
+            "rel_l2_mean", "rel_l2_worst", "dent_rel_l2_mean", "dent_rel_l2_worst", "far_rel_l2_mean", "max_error_mean",
+            "contact_error_mean", "anchor_error_mean", "force_error_mean", "force_error_worst", "stiffness_error_mean",
+            "stiffness_error_worst", "rms_over_peak_mean", "median_update_s", "p999_update_s", "held_out_rel_l2",
+            "held_out_force_error",
+        ),
+        "meets_targets": BOOL, "uninformative": LIST, "first_failure": STR,
+    },
+    "no_model": {
+        "scene": STR, "load": STR, "step": INT, "depth_m": FLOAT, **_floats(*_FIELD, "force_error", "stiffness_error"),
+    },
+    "anchors": {
+        "scene": STR, "load": STR, "step": INT, "method": STR, "feature": INT, "vertex": INT, "kind": STR, "hole": INT,
+        "error": FLOAT, "reference_m": FLOAT,
+    },
+    "cost": {
+        "scene": STR, "method": STR, "precompute_s": FLOAT, "memory_bytes": INT, "heap_retained_bytes": INT,
+        "heap_peak_bytes": INT, "trajectory_updates": INT, "timed_updates": INT, "timed_prefix": INT,
+        "warmup_updates": INT, "succeeded_updates": INT, "failed_updates": INT, "contact_moves": INT,
+        **_floats("median_s", "p99_s", "p999_s", "max_s", "rate_hz"), "over_1ms": INT, "within_1khz_p999": BOOL,
+    },
+    "verdict": {
+        "scene": STR, **_floats("field_target", "force_target", "stiffness_target"), "cheapest": STR,
+        **_floats("rel_l2_worst", "force_error_worst", "stiffness_error_worst", "p999_s"), "judged": INT,
+        "nearest_field": STR, "nearest_field_error": FLOAT, "nearest_force": STR, "nearest_force_error": FLOAT,
+        "nearest_stiffness": STR, "nearest_stiffness_error": FLOAT,
+    },
+    "budget": {
+        "scene": STR, "method": STR, "load": STR, "kind": STR, "step": INT, "depth_m": FLOAT,
+        **_floats(
+            "model_rel_l2", "model_dent_rel_l2", "model_far_rel_l2", "reference_force_rel_l2",
+            "reference_force_dent_rel_l2", "reference_force_far_rel_l2", "floor_rel_l2", "floor_dent_rel_l2",
+            "floor_far_rel_l2", "skeleton", "skeleton_reference_force", "contact_error",
+        ),
+    },
+    # A table for reading (its held-out columns are text such as `740% / 763%`).
+    "calibration": {
+        "scene": STR, "calibrated": STR, "w0^2 (1/s^2)": FLOAT_OR_DASH, "b (1/(m^2 s^2))": STR,
+        "modulus factor s": FLOAT, "train loads": STR, "held-out rel. L2: base / calibrated": STR,
+        "held-out force error: base / calibrated": STR,
+    },
+    "failures": {"scene": STR, "method": STR, "stage": STR, "load": STR, "step": INT, "cause": STR},
+}
+
+
+class ReportError(Exception):
+    """A report folder that cannot be read: the message is one line naming the file."""
+
+
+@dataclass(frozen=True)
+class Table:
+    """One CSV table of a report: `columns` in the file's order, `types` their types (`str`,
+    `float`, `int`, `bool`, `list`, `float-or-dash`), `rows` one dict per data line with the
+    parsed values (`None` for an empty cell)."""
+
+    name: str
+    columns: tuple[str, ...]
+    types: dict[str, str]
+    rows: tuple[dict[str, Any], ...]
+
+    def __len__(self) -> int:
+        return len(self.rows)
+
+    def __iter__(self) -> Iterator[dict[str, Any]]:
+        return iter(self.rows)
+
+    def column(self, name: str) -> list[Any]:
+        """Every row's value of the column `name`."""
+        if name not in self.types:
+            raise KeyError(f"{self.name}.csv has no column {name!r}")
+        return [r[name] for r in self.rows]
+
+
+def read_table(path: Path, name: str) -> Table:
+    """Reads the CSV table `name` (a key of `SCHEMAS`) from `path`.
+
+    Every column of the schema must be in the header; a column the schema does not list (one a
+    later writer added) is kept as text. Fails with `ReportError`, one line naming the file,
+    the line and the column of a bad cell.
+    """
+    schema = SCHEMAS[name]
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ReportError(f"{path}: missing (a report of format version 2 has {path.name})") from None
+    except (OSError, UnicodeDecodeError) as e:
+        raise ReportError(f"{path}: cannot be read ({e})") from None
+    reader = csv.reader(io.StringIO(text, newline=""))
+    header = next(reader, None)
+    if header is None:
+        raise ReportError(f"{path}: empty (no header line)")
+    missing = [c for c in schema if c not in header]
+    if missing:
+        raise ReportError(f"{path}: no column {', '.join(missing)} (not a version-2 {path.name})")
+    if len(set(header)) != len(header):
+        raise ReportError(f"{path}: a column name appears twice in the header")
+    types = {c: schema.get(c, STR) for c in header}
+    parsers = [PARSERS[types[c]] for c in header]
+    rows = []
+    for cells in reader:
+        line = reader.line_num
+        if len(cells) != len(header):
+            raise ReportError(f"{path}: line {line} has {len(cells)} cells, the header {len(header)}")
+        row = {}
+        for column, parse, cell in zip(header, parsers, cells):
+            try:
+                row[column] = None if cell == "" else parse(cell)
+            except ValueError as e:
+                raise ReportError(f"{path}: line {line}, column {column}: {e}") from None
+        rows.append(row)
+    return Table(name, tuple(header), types, tuple(rows))
