@@ -1,8 +1,8 @@
 """The one chart style: the Python resolution of a label (fem_reference.chart_style) against the
-Rust side's (`crates/bench/examples/chart_style.rs`), and the shade and hash arithmetic worked by
+Rust side's (`crates/report/examples/chart_style.rs`), and the shade and hash arithmetic worked by
 hand.
 
-The Rust example is built by `cargo test -p skelbench-bench` into
+The Rust example is built by `cargo test -p skelbench-report` into
 `$CARGO_TARGET_DIR/debug/examples/chart_style` (default `target/`). Without it the comparison
 fails, unless `SKELBENCH_NO_RUST=1`, where it is skipped.
 """
@@ -33,8 +33,8 @@ def rust_styles(labels) -> dict[str, dict]:
     if not exe.exists():
         if os.environ.get("SKELBENCH_NO_RUST") == "1":
             pytest.skip(f"SKELBENCH_NO_RUST=1 and {exe} absent")
-        pytest.fail(f"{exe} is missing: build it with `cargo test -p skelbench-bench` (or "
-                    f"`cargo build -p skelbench-bench --example chart_style`); set "
+        pytest.fail(f"{exe} is missing: build it with `cargo test -p skelbench-report` (or "
+                    f"`cargo build -p skelbench-report --example chart_style`); set "
                     f"SKELBENCH_NO_RUST=1 to skip the cross-language comparison")
     out = subprocess.run([str(exe), *labels], capture_output=True, text=True, check=True)
     lines = [json.loads(line) for line in out.stdout.splitlines() if line.strip()]

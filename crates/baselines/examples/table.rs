@@ -2,7 +2,7 @@
 //! scene, configuration and load step, the area-weighted relative L2 error of the displacement
 //! field over the render surface, the same over the dent, the ratio of the peak displacements
 //! `max_v |u_M(v)| / max_v |u_R(v)|`, and the force error (the suite's
-//! metrics, `reports/README.md` "Metrics", `crates/bench/src/metrics.rs`), the median update time, the first
+//! metrics, `reports/README.md` "Metrics", `crates/metrics/src/lib.rs`), the median update time, the first
 //! update's time (lazy Green's functions), the precompute time and the memory; then the same
 //! per scene and configuration as ranges over the steps (the table of the README).
 //!

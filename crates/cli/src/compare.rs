@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
 use clap::Args;
-use skelbench_bench::compare::{self, Options, ReportData, TimingBand, Tolerance, TIMING_METRICS};
+use skelbench_regression::compare::{self, Options, ReportData, TimingBand, Tolerance, TIMING_METRICS};
 
 use crate::outcome::Outcome;
 use crate::table;
@@ -20,7 +20,7 @@ pub struct JudgeArgs {
     /// Timing band override: FACTOR for every timing metric, or METRIC=FACTOR for one
     /// (median_s, p99_s, precompute_s; repeatable). A ratio new/old outside [1/FACTOR,
     /// FACTOR] is a change. Default: the band measured on reruns of the suite
-    /// (crates/bench/timing_band.json).
+    /// (crates/regression/timing_band.json).
     #[arg(long = "timing-band", value_name = "[METRIC=]FACTOR")]
     timing_band: Vec<String>,
     /// A band file written by `compare --measure-band` instead of the committed one.

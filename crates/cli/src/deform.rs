@@ -7,11 +7,10 @@ use std::path::PathBuf;
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use nalgebra::Vector3;
-use skelbench_bench::calibrate::{calibrate, CalibratedFrameFactory, Case};
-use skelbench_bench::score::Scorer;
-use skelbench_bench::vtu::{self, FieldValue, Grid};
-use skelbench_bench::{suite, SceneInput};
-use skelbench_method::MethodFactory;
+use skelbench_suite::score::Scorer;
+use skelbench_report::vtu::{self, FieldValue, Grid};
+use skelbench_suite::{suite, SceneInput};
+use skelbench_method::{MethodFactory, TrainingCase};
 use skelbench_scene::{LoadKind, ReferenceError, RenderMeshError, Scene};
 
 use crate::outcome::Outcome;
@@ -93,27 +92,29 @@ pub fn deform(args: DeformArgs) -> Result<Outcome> {
         fam.first().map(|e| e.label()).context("no configuration")?
     };
     let entry = suite::select(&registry, std::slice::from_ref(&spec), &[])?.remove(0);
-    let mut calibrated = CalibratedFrameFactory::new();
-    let factory: &dyn MethodFactory = if entry.family() == "frame-cal" {
-        let cases: Vec<Case> = scene
+    // A family that trains (frame-cal) is fitted first on the load cases named by --train.
+    let trained;
+    let factory: &dyn MethodFactory = if entry.factory.needs_training() {
+        let cases: Vec<TrainingCase> = scene
             .loads
             .iter()
             .zip(&input.references)
             .filter(|(l, _)| l.name.contains(args.train.as_str()))
-            .filter_map(|(l, r)| r.as_ref().ok().map(|r| Case { load: l, reference: r }))
+            .filter_map(|(l, r)| r.as_ref().ok().map(|r| TrainingCase { load: l, reference: r }))
             .collect();
         let held: Vec<String> = scene.loads.iter().filter(|l| !l.name.contains(args.train.as_str())).map(|l| l.name.clone()).collect();
-        let c = calibrate(scene, mesh, &entry.config, &cases, &held);
-        if let Ok(c) = &c {
-            eprintln!(
-                "calibrated {}: modulus factor {:.4}, Duffing {:?}",
-                entry.label(),
-                c.young_scale,
-                c.duffing.map(|d| (d.w0_squared, d.b))
-            );
+        match entry.factory.train(scene, mesh, &entry.config, &cases, &held) {
+            Ok(t) => {
+                let fitted: Vec<String> = t.record.parameters.iter().filter_map(|p| p.value.map(|v| format!("{} = {v:.4e}", p.name))).collect();
+                eprintln!("calibrated {}: {}", entry.label(), fitted.join(", "));
+                trained = t;
+                trained.factory.as_ref()
+            }
+            Err(e) => {
+                eprintln!("{} does not apply: calibration failed: {}", entry.label(), e.cause());
+                return Ok(Outcome::BadInput);
+            }
         }
-        calibrated.insert(&scene.name, &entry.config, c);
-        &calibrated
     } else {
         entry.factory.as_ref()
     };
@@ -132,7 +133,7 @@ pub fn deform(args: DeformArgs) -> Result<Outcome> {
     let stem = format!("{}-{}-{}-{}", scene.name, load.name, entry.family(), entry.config);
     // The static answer at every step, in step order, scored through the run's scoring code
     // where the reference exists.
-    let answers: Vec<skelbench_bench::score::Answer> = (0..load.kind.steps()).map(|s| suite::settle(method.as_mut(), &suite::probe_of(&load, s))).collect();
+    let answers: Vec<skelbench_suite::score::Answer> = (0..load.kind.steps()).map(|s| suite::settle(method.as_mut(), &suite::probe_of(&load, s))).collect();
     let mut failed = false;
     for (s, a) in answers.iter().enumerate() {
         if let Err(cause) = a {

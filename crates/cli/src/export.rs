@@ -1,5 +1,5 @@
 //! `skelbench export`: a scene's render mesh or one of its volume meshes as a VTK XML
-//! unstructured grid (`.vtu`, [`skelbench_bench::vtu`]), readable by ParaView, VTK and meshio.
+//! unstructured grid (`.vtu`, [`skelbench_report::vtu`]), readable by ParaView, VTK and meshio.
 
 use std::path::PathBuf;
 
@@ -7,7 +7,7 @@ use anyhow::{bail, Result};
 use clap::Args;
 use skelbench_baselines::error::BaselineError;
 use skelbench_baselines::VolumeMesh;
-use skelbench_bench::vtu::{self, FieldValue, Grid};
+use skelbench_report::vtu::{self, FieldValue, Grid};
 use skelbench_scene::{RenderMesh, RenderMeshError, Scene, SceneFiles};
 
 use crate::deform::scene_path;

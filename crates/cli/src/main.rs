@@ -22,7 +22,7 @@ mod trend;
 
 /// Counts heap bytes so that the report can give the memory a method keeps after its build.
 #[global_allocator]
-static ALLOCATOR: skelbench_bench::CountingAllocator = skelbench_bench::CountingAllocator;
+static ALLOCATOR: skelbench_suite::CountingAllocator = skelbench_suite::CountingAllocator;
 
 const EXIT_CODES: &str = "\
 Exit codes:

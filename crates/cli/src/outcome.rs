@@ -2,7 +2,7 @@
 
 use std::process::ExitCode;
 
-use skelbench_bench::folder::FolderError;
+use skelbench_report::folder::FolderError;
 use skelbench_scene::files::WriteError;
 
 /// The worst thing a command met, in increasing order of severity.

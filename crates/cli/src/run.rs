@@ -5,8 +5,9 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
 use clap::Args;
-use skelbench_bench::folder::{Previous, Staging};
-use skelbench_bench::{report, suite, Registry, SceneInput, Settings, TrajectorySpec};
+use skelbench_report::folder::{Previous, Staging};
+use skelbench_report::report;
+use skelbench_suite::{suite, Registry, SceneInput, Settings, TrajectorySpec};
 use skelbench_scene::files::WriteError;
 use skelbench_scene::{Reference, ReferenceError, RenderMeshError, Scene};
 
@@ -15,10 +16,9 @@ use crate::outcome::Outcome;
 use crate::root::{find_root, SCENES_DIR};
 use crate::table;
 
-/// The methods of the suite. A new method family is one more `.with(...)` here (the
-/// calibrated frame-skeleton `frame-cal` is added by the run, which calibrates it).
+/// The methods of the suite: every built-in, registered in `skelbench_builtins::registry`.
 pub fn registry() -> Registry {
-    Registry::builtin().with(skelbench_baselines::HalfSpaceFactory).with(skelbench_baselines::GreenFactory).with(skelbench_baselines::MassSpringFactory)
+    skelbench_builtins::registry()
 }
 
 #[derive(Debug, Args)]
@@ -197,7 +197,7 @@ pub fn run(args: RunArgs) -> Result<Outcome> {
     let paths = scene_paths(&dir, &args.scene)?;
     // The baseline is read before the run, so that a bad one fails at once.
     let baseline = match &args.baseline {
-        Some(b) => Some((skelbench_bench::compare::ReportData::read(b).context("--baseline")?, judge)),
+        Some(b) => Some((skelbench_regression::compare::ReportData::read(b).context("--baseline")?, judge)),
         None => None,
     };
     let registry = registry();
@@ -217,7 +217,7 @@ pub fn run(args: RunArgs) -> Result<Outcome> {
 
     // The benchmark.
     let whole_suite = args.scene.is_empty() && args.method.is_empty() && args.reading.is_empty() && args.scenes.is_none();
-    let info = skelbench_bench::machine::RunInfo::collect(&std::env::args().collect::<Vec<_>>(), root.as_deref().unwrap_or(Path::new(".")));
+    let info = skelbench_report::run_info::RunInfo::collect(&std::env::args().collect::<Vec<_>>(), root.as_deref().unwrap_or(Path::new(".")));
     let out = match &args.out {
         Some(out) => out.clone(),
         None => {
@@ -234,7 +234,7 @@ pub fn run(args: RunArgs) -> Result<Outcome> {
         }
     };
     // The report is written into a partial folder beside --out and moved into place once
-    // complete (skelbench_bench::folder): nothing in --out is touched before then.
+    // complete (skelbench_report::folder): nothing in --out is touched before then.
     let staging = Staging::begin(&out, args.force)?;
     let settings = Settings {
         trajectory: TrajectorySpec { updates: args.updates, warmup: args.warmup, hold: args.hold.max(1) },
@@ -254,7 +254,7 @@ pub fn run(args: RunArgs) -> Result<Outcome> {
     let compared = match &baseline {
         Some((old, options)) => {
             println!();
-            let mut new = skelbench_bench::compare::ReportData::read_in_progress(staging.dir())?;
+            let mut new = skelbench_regression::compare::ReportData::read_in_progress(staging.dir())?;
             // Named as it will be once in place.
             new.dir = out.clone();
             Some(crate::compare::compare_and_write(old, &new, options, staging.dir(), &out)?)
@@ -386,7 +386,7 @@ pub fn check_inputs(paths: &[PathBuf]) -> Checked {
     Checked { inputs, problems, commands, worst, misfiled }
 }
 
-fn headline_text(result: &skelbench_bench::SuiteResult) -> String {
+fn headline_text(result: &skelbench_suite::SuiteResult) -> String {
     let t = report::headline(result);
     let header: Vec<&str> = t.header.iter().map(String::as_str).collect();
     table::render(&header, &t.rows, &[2, 3, 4, 5, 6, 7, 8, 10, 11])

@@ -1,6 +1,6 @@
 //! `skelbench score`: the metrics of displacements (and forces) computed by any tool, read from
 //! a `skelbench-displacements` file (version 2, `reports/README.md`, "Scoring your own
-//! displacements"), through the same scoring code as the run ([`skelbench_bench::score`]).
+//! displacements"), through the same scoring code as the run ([`skelbench_suite::score`]).
 
 use std::path::{Path, PathBuf};
 
@@ -8,10 +8,10 @@ use anyhow::{bail, Result};
 use clap::Args;
 use nalgebra::Vector3;
 use serde::Deserialize;
-use skelbench_bench::report::{metrics_row, METRICS_COLUMNS};
-use skelbench_bench::score::{Answer, Scorer};
-use skelbench_bench::suite::{self, MethodResult, Summary};
-use skelbench_bench::SceneInput;
+use skelbench_report::report::{metrics_row, METRICS_COLUMNS};
+use skelbench_suite::score::{Answer, Scorer};
+use skelbench_suite::suite::{self, MethodResult, Summary};
+use skelbench_suite::SceneInput;
 use skelbench_scene::{Load, LoadKind, RenderMeshError, Scene};
 
 use crate::check::severity_of_reference;

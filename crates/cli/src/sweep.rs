@@ -1,13 +1,13 @@
 //! `skelbench sweep`: run the methods over parameter sweeps (`sweeps/NAME/`, see
-//! `skelbench_bench::sweep`) and write the sweep report: every method's error and failures
+//! `skelbench_suite::sweep`, `skelbench_report::sweep_page`) and write the sweep report: every method's error and failures
 //! at each point, as curves against the parameter or maps over the top face.
 
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
 use clap::Args;
-use skelbench_bench::sweep::{self, Manifest, TopFace};
-use skelbench_bench::{suite, Settings, TrajectorySpec};
+use skelbench_suite::sweep::{self, Manifest, TopFace};
+use skelbench_suite::{suite, Settings, TrajectorySpec};
 use skelbench_scene::Scene;
 
 use crate::outcome::Outcome;
@@ -130,9 +130,9 @@ pub fn sweep(args: SweepArgs) -> Result<Outcome> {
         // frame-cal needs training loads a sweep point lacks; of the frame readings, the
         // default, the literal text, the earlier default and the local-contact variant (the
         // others, one reading changed each, are in the suite's report).
-        entries.retain(|e| e.family() != "frame-cal" && (e.family() != "frame" || SWEEP_FRAME_READINGS.contains(&e.config.as_str())));
+        entries.retain(|e| !e.factory.needs_training() && (e.family() != "frame" || SWEEP_FRAME_READINGS.contains(&e.config.as_str())));
     }
-    let info = skelbench_bench::machine::RunInfo::collect(&std::env::args().collect::<Vec<_>>(), &root);
+    let info = skelbench_report::run_info::RunInfo::collect(&std::env::args().collect::<Vec<_>>(), &root);
     let out = match &args.out {
         Some(out) => out.clone(),
         None if args.example => {
@@ -145,8 +145,8 @@ pub fn sweep(args: SweepArgs) -> Result<Outcome> {
         None => root.join("reports").join(format!("sweep-{}", info.started.replace([':', '-'], "").trim_end_matches('Z'))),
     };
     // Written into a partial folder and renamed into place once complete
-    // (skelbench_bench::folder), under the lock of --out.
-    let staging = skelbench_bench::folder::Staging::begin(&out, args.force)?;
+    // (skelbench_report::folder), under the lock of --out.
+    let staging = skelbench_report::folder::Staging::begin(&out, args.force)?;
 
     let mut worst = Outcome::Ok;
     let mut results = Vec::new();
@@ -180,7 +180,7 @@ pub fn sweep(args: SweepArgs) -> Result<Outcome> {
         };
         let result = suite::run(&inputs, &entries, &settings);
         let evaluated = sweep::evaluate(manifest, &dir.join("sweep.toml"), &result, args.fail_above);
-        if manifest.kind == sweep::Kind::Map {
+        if manifest.kind == sweep::SweepKind::Map {
             if let Some(input) = inputs.first() {
                 tops.push((manifest.name.clone(), top_face(&input.scene)));
             }
@@ -190,9 +190,9 @@ pub fn sweep(args: SweepArgs) -> Result<Outcome> {
         }
         results.push(evaluated);
     }
-    sweep::write(staging.dir(), &results, &tops, &info, &all_problems, !args.no_charts)
+    skelbench_report::sweep_page::write(staging.dir(), &results, &tops, &info, &all_problems, !args.no_charts)
         .map_err(|e| crate::run::as_write_error(e, staging.dir()))?;
-    if let skelbench_bench::folder::Previous::Kept(p) = staging.commit(&info.started)? {
+    if let skelbench_report::folder::Previous::Kept(p) = staging.commit(&info.started)? {
         println!("the previous content of {} (files skelbench did not write among them) is kept in {}", out.display(), p.display());
     }
     println!("failure threshold: relative L2 field error above {:.0}% (100% = predicting no motion), or any build/update failure, non-finite output or inverted triangle", 100.0 * args.fail_above);

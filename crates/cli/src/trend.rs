@@ -23,7 +23,7 @@ pub struct TrendArgs {
 
 pub fn trend(args: TrendArgs) -> Result<Outcome> {
     let out = args.out.clone().unwrap_or_else(|| args.reports.join("trend"));
-    let page = skelbench_bench::trend::write(&args.reports, &out)?;
+    let page = skelbench_regression::trend::write(&args.reports, &out)?;
     println!(
         "trend of {} reports ({} scenes): {}",
         page.reports.len(),

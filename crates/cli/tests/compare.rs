@@ -103,7 +103,7 @@ fn changes(dir: &Path) -> Vec<Value> {
 /// The committed band factor of a timing metric for the method family `family` (its own, where
 /// the family was measured, as `compare` uses it).
 fn band(family: &str, metric: &str) -> f64 {
-    let b = read_json(&repo().join("crates/bench/timing_band.json"));
+    let b = read_json(&repo().join("crates/regression/timing_band.json"));
     b["families"][family][metric]["factor"].as_f64().or_else(|| b["metrics"][metric]["factor"].as_f64()).unwrap()
 }
 

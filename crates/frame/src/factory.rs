@@ -106,4 +106,15 @@ impl MethodFactory for FrameFactory {
         let model = FrameSkeleton::from_render_mesh(scene, mesh, options).map_err(|e| method_error(name, e))?;
         Ok(Box::new(FrameMethod { model, config: name }))
     }
+
+    /// The error budget ([`crate::budget`]) of the readings in [`crate::budget::BUDGET_READINGS`].
+    fn error_budget(
+        &self,
+        scene: &Scene,
+        mesh: &RenderMesh,
+        config: &str,
+        cases: &[(&skelbench_scene::Load, &skelbench_scene::Reference)],
+    ) -> Option<Result<Vec<skelbench_metrics::budget::BudgetRow>, String>> {
+        crate::budget::BUDGET_READINGS.contains(&config).then(|| crate::budget::budget(scene, mesh, config, cases))
+    }
 }

@@ -23,6 +23,8 @@
 
 pub mod anchor;
 pub mod bar;
+pub mod budget;
+pub mod calibrate;
 /// The half-space contact closed forms of the local contact field (`skelbench-contact`).
 pub use skelbench_contact as contact_field;
 pub mod curvature;
@@ -44,6 +46,7 @@ pub mod watershed;
 
 pub use anchor::{detect_anchors, scene_anchors, Anchor, CREASE_ANGLE};
 pub use bar::{Bar, BarShape};
+pub use calibrate::CalibratedFrameFactory;
 pub use duffing::Duffing;
 pub use error::FrameError;
 pub use factory::{FrameFactory, FrameMethod, PRESETS};

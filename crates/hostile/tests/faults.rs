@@ -8,7 +8,7 @@
 use std::path::PathBuf;
 
 use nalgebra::Vector3;
-use skelbench_bench::{suite, Registry, SceneInput, Settings, TrajectorySpec};
+use skelbench_suite::{suite, Registry, SceneInput, Settings, TrajectorySpec};
 use skelbench_method::{Method, MethodError, MethodFactory, ProbeState, Response};
 use skelbench_scene::{RenderMesh, Scene};
 
@@ -63,7 +63,7 @@ fn failing_methods_and_scenes_are_reported_and_the_rest_of_the_suite_runs() {
     // a valid scene without render mesh or references (nothing lies beside the corpus scenes)
     let orphan = repo().join("tests/fixtures/hostile/scenes/accepted_crlf_line_ends.toml");
     let inputs = vec![input(orphan), input(repo().join("meshes/scenes/box.toml"))];
-    let registry = Registry::new().with(Faulty).with(skelbench_bench::floor::ZeroFactory);
+    let registry = Registry::new().with(Faulty).with(skelbench_method::zero::ZeroFactory);
     let entries = suite::select(&registry, &[], &[]).unwrap();
     let settings = Settings {
         trajectory: TrajectorySpec { updates: 1000, warmup: 0, hold: 1000 },
@@ -115,7 +115,7 @@ fn a_vertices_file_that_cannot_be_written_is_not_the_methods_failure() {
     // `vertices` is a file: nothing can be written under it.
     std::fs::write(dir.join("vertices"), "not a folder").unwrap();
     let inputs = vec![input(repo().join("meshes/scenes/box.toml"))];
-    let registry = Registry::new().with(skelbench_bench::floor::ZeroFactory);
+    let registry = Registry::new().with(skelbench_method::zero::ZeroFactory);
     let entries = suite::select(&registry, &[], &[]).unwrap();
     let settings = Settings {
         trajectory: TrajectorySpec { updates: 1000, warmup: 0, hold: 1000 },

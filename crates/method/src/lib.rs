@@ -9,10 +9,24 @@
 //! built-in or not: a researcher adds a method by implementing both traits in a crate of their
 //! own and registering the factory with the suite.
 //!
+//! Two optional hooks let a family do what the built-in frame-skeleton does, with nothing
+//! special-cased by name in the suite:
+//! - **training** ([`MethodFactory::train`]): a family whose configurations are fitted to the
+//!   references of a scene's training load cases (the calibrated frame-skeleton `frame-cal`)
+//!   says so with [`MethodFactory::needs_training`]; the suite then trains it on the load cases
+//!   the run names as training, reports the [`Training`] record, and scores the trained method
+//!   on every load, marking each as `train` or `held-out`;
+//! - **error budget** ([`MethodFactory::error_budget`]): the field error split into its parts by
+//!   oracle substitution (`skelbench_metrics::budget`).
+//!
 //! Units are SI (m, N, s); z is up and the probe touches the top face `z = Lz`.
 
 use nalgebra::{Point2, Vector3};
-use skelbench_scene::{RenderMesh, Scene};
+use serde::Serialize;
+use skelbench_metrics::budget::BudgetRow;
+use skelbench_scene::{Load, Reference, RenderMesh, Scene};
+
+pub mod zero;
 
 /// What the probe applies, one of the scene files' two load kinds.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -63,6 +77,17 @@ pub enum MethodError {
     Failed { method: String, cause: String },
 }
 
+impl MethodError {
+    /// The cause alone, without the method's name (the whole message for an unknown
+    /// configuration).
+    pub fn cause(&self) -> String {
+        match self {
+            MethodError::NotApplicable { cause, .. } | MethodError::BadProbe { cause, .. } | MethodError::Failed { cause, .. } => cause.clone(),
+            MethodError::UnknownConfiguration { .. } => self.to_string(),
+        }
+    }
+}
+
 /// A built method: the per-update state of one (scene, render mesh, configuration).
 pub trait Method: Send {
     /// One haptic update. Should not allocate once warm: the suite times it.
@@ -75,7 +100,7 @@ pub trait Method: Send {
     /// time (one update is one tick of the haptic loop); `None`, the default, for a method
     /// whose every update is a static solution. The suite times a time-stepped method tick by
     /// tick, and measures its static accuracy after holding the probe still until the response
-    /// stops changing, reporting the ticks that took (`skelbench-bench`'s `settle`).
+    /// stops changing, reporting the ticks that took (`skelbench_suite::suite::settle`).
     fn time_step(&self) -> Option<f64> {
         None
     }
@@ -108,4 +133,104 @@ pub trait MethodFactory: Send + Sync {
 
     /// Build (precompute) the method of `config` for `scene` and its render mesh.
     fn build(&self, scene: &Scene, mesh: &RenderMesh, config: &str) -> Result<Box<dyn Method>, MethodError>;
+
+    /// Whether this family's configurations are fitted to references before they are built:
+    /// the suite then calls [`MethodFactory::train`] instead of `build` directly, and leaves
+    /// the family out where no training load cases exist (a sweep point). Default: no.
+    fn needs_training(&self) -> bool {
+        false
+    }
+
+    /// Fits `config` on `scene` to the training load cases `train` (`held_out` names the other
+    /// load cases, for the record) and returns what was fitted with the fitted method's
+    /// factory, whose `build` the suite times as precompute like any other. The default, for a
+    /// family that does not train, builds nothing and says so.
+    fn train(
+        &self,
+        scene: &Scene,
+        mesh: &RenderMesh,
+        config: &str,
+        train: &[TrainingCase<'_>],
+        held_out: &[String],
+    ) -> Result<Trained, MethodError> {
+        let _ = (scene, mesh, train, held_out);
+        Err(MethodError::NotApplicable { method: format!("{}/{config}", self.name()), cause: "the family does not train".into() })
+    }
+
+    /// The error budget of `config` over `cases` (`skelbench_metrics::budget`), if the family
+    /// offers one for this configuration: `None` (the default) for none, `Some(Err(cause))` when
+    /// it could not be made.
+    fn error_budget(
+        &self,
+        scene: &Scene,
+        mesh: &RenderMesh,
+        config: &str,
+        cases: &[(&Load, &Reference)],
+    ) -> Option<Result<Vec<BudgetRow>, String>> {
+        let _ = (scene, mesh, config, cases);
+        None
+    }
+}
+
+/// One load case with its reference, as training reads it.
+#[derive(Debug, Clone, Copy)]
+pub struct TrainingCase<'a> {
+    /// The scene's load case.
+    pub load: &'a Load,
+    /// Its reference.
+    pub reference: &'a Reference,
+}
+
+/// A configuration fitted to a scene's training load cases.
+pub struct Trained {
+    /// What was fitted, for the report.
+    pub record: Training,
+    /// The fitted method's factory: the suite builds (and times) the method through it.
+    pub factory: Box<dyn MethodFactory>,
+}
+
+/// What one training fitted: the report's calibration table and `results.json`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Training {
+    /// The scene.
+    pub scene: String,
+    /// `family/config` of the trained configuration.
+    pub method: String,
+    /// `family/config` of the untrained configuration it improves on, if any: the report puts
+    /// its held-out errors beside the trained one's.
+    pub baseline: Option<String>,
+    /// The fitted values, in the order of the table's columns.
+    pub parameters: Vec<Parameter>,
+    /// Training load cases.
+    pub train: Vec<String>,
+    /// Held-out load cases.
+    pub held_out: Vec<String>,
+    /// Wall time of the training (s).
+    pub seconds: f64,
+    /// The family's own record of the fit (its coefficients, as it names them).
+    pub detail: serde_json::Value,
+}
+
+/// One fitted value, as the calibration tables show it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Parameter {
+    /// Column header, with its unit (`w0^2 (1/s^2)`).
+    pub name: String,
+    /// The value, `None` when the training did not fit it.
+    pub value: Option<f64>,
+    /// The cell of `calibration.csv` (machine-readable); `None`: not a column of that file.
+    pub csv: Option<String>,
+    /// The cell of the page and LaTeX tables; `None`: not a column of those.
+    pub page: Option<Cell>,
+}
+
+/// A cell of the calibration page table.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub enum Cell {
+    /// A number, written in the page's number format.
+    Number(f64),
+    /// Text, written as it is.
+    Text(String),
+    /// No value (`-`).
+    None,
 }

@@ -534,7 +534,7 @@ impl RenderMesh {
 }
 /// Area weight of each vertex of a triangle mesh (m^2): a third of the area of every triangle
 /// that has the vertex as a corner, so that the weights sum to the surface's area. The field
-/// metrics of the suite (`skelbench_bench::metrics`) weigh every render vertex by it.
+/// metrics of the suite (`skelbench_metrics`) weigh every render vertex by it.
 pub fn vertex_areas(vertices: &[Point3<f64>], triangles: &[[usize; 3]]) -> Vec<f64> {
     let mut a = vec![0.0; vertices.len()];
     for t in triangles {

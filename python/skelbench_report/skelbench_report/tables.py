@@ -1,7 +1,7 @@
 """The CSV tables of a report folder and the type of each of their columns.
 
 The columns are those of report format `skelbench-report` version 2 (`reports/README.md`,
-"Columns"; written by `crates/bench/src/report.rs`). Numbers are written in Rust's `{:e}`
+"Columns"; written by `crates/report/src/report.rs`). Numbers are written in Rust's `{:e}`
 (shortest round trip, `2.5e-4`), which `float` reads back exactly; an empty cell means no value
 and is read as `None`. Quantities are in SI units as the column names say (`_s` seconds, `_m`
 metres, `_n` newtons, `_bytes` bytes, `_hz` hertz); the error columns are ratios (1 = 100 %).

@@ -1,0 +1,26 @@
+//! The report writer of skelbench, sole owner of the plotting and image dependencies: what a
+//! run ([`skelbench_suite::suite::run`]) or a sweep measured, written as a report folder.
+//!
+//! - [`report::write`]: the report folder of `skelbench run` (JSON, CSV, Markdown, LaTeX,
+//!   charts, the page, run information); its files and columns: `reports/README.md`.
+//! - [`sweep_page::write`]: the sweep report of `skelbench sweep`.
+//! - [`charts`], [`chart_axes`], [`chart_data`], [`chart_style`], [`sweep_charts`]: every chart in
+//!   one style (`chart_style.toml`), as PNG, vector PDF and the CSV of the plotted data.
+//! - [`html`], [`tex`], [`units`]: the pages, tables as LaTeX, one unit per column.
+//! - [`vtu`]: meshes and per-vertex fields as VTK XML (`.vtu`, `.pvd`) for ParaView and meshio.
+//! - [`run_info`]: `run.json`, the machine and tree a run was made on (written and read here).
+//! - [`folder`]: report folders written atomically under a lock, with a completion marker.
+
+pub mod chart_axes;
+pub mod chart_data;
+pub mod chart_style;
+pub mod charts;
+pub mod folder;
+pub mod html;
+pub mod report;
+pub mod run_info;
+pub mod sweep_charts;
+pub mod sweep_page;
+pub mod tex;
+pub mod units;
+pub mod vtu;
