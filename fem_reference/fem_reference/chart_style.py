@@ -1,8 +1,8 @@
-r"""The one chart style of skelbench, read from ``crates/bench/chart_style.toml``.
+r"""The one chart style of skelbench, read from ``crates/report/chart_style.toml``.
 
 A method's label is ``FAMILY/CONFIG`` (family = the text before the first ``/``, the whole label
 if there is none). Its colour and marker are resolved by the same rules as the Rust side
-(``crates/bench``), so that a method looks the same on every figure of either language:
+(``crates/report``), so that a method looks the same on every figure of either language:
 
 - listed family and listed configuration: the family's ``hue`` at the configuration's ``shade``
   and the configuration's ``marker``;
@@ -37,7 +37,7 @@ from functools import lru_cache
 from pathlib import Path
 
 #: The style table shared with the Rust side.
-TOML_PATH = Path(__file__).resolve().parents[2] / "crates" / "bench" / "chart_style.toml"
+TOML_PATH = Path(__file__).resolve().parents[2] / "crates" / "report" / "chart_style.toml"
 
 #: Each darker or lighter shade step keeps this fraction of the channel's distance to black or
 #: white (22 % toward it).

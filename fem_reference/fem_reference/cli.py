@@ -35,6 +35,13 @@ def _default_scenes(root: Path) -> list[Path]:
     return sorted((root / "meshes" / "scenes").glob("*.toml"))
 
 
+def _scene_paths(args) -> list[str]:
+    """The scene files named on the command line, else those of the repository
+    (``--root``, default the working directory)."""
+    root_hint = Path(args.root).resolve() if args.root else Path.cwd()
+    return args.scenes or [str(p) for p in _default_scenes(root_hint)]
+
+
 def _load_all(paths: list[str]):
     scenes = []
     for p in paths:
@@ -319,22 +326,33 @@ def _reference_state(scene, load, root: Path, render) -> tuple[str, dict | None]
     return ("fresh" if stale is None else f"stale: {stale}"), doc
 
 
+def _scene_renders(args):
+    """Load every scene of :func:`_scene_paths` now (exit 2 if one cannot be read), and return
+    an iterator of ``(scene, root, render, error)`` per scene, read in turn: its repository
+    root, its render mesh as :func:`_current_render` reads it, and the :class:`IdentityError`
+    or ``ValueError`` (``render`` None) where that fails."""
+    def renders(scenes):
+        for s in scenes:
+            root = _root_of(s.path, args.root)
+            try:
+                render, err = _current_render(s, root), None
+            except (IdentityError, ValueError) as e:
+                render, err = None, e
+            yield s, root, render, err
+
+    return renders(_load_all(_scene_paths(args)))
+
+
 def cmd_status(args) -> int:
     """One line per load case (fresh, stale or missing) and per volume mesh; a file that records
     another case than the one it is read for, or cannot be read, is an error (exit 2)."""
     from .identity import volume_size_of
     from .pipeline import paths_of, regenerate_command
 
-    root_hint = Path(args.root).resolve() if args.root else Path.cwd()
-    paths = args.scenes or [str(p) for p in _default_scenes(root_hint)]
-    scenes = _load_all(paths)
     bad = unreadable = 0
-    for s in scenes:
-        root = _root_of(s.path, args.root)
-        try:
-            render = _current_render(s, root)
-        except (IdentityError, ValueError) as e:
-            print(f"error: {e}", file=sys.stderr)
+    for s, root, render, err in _scene_renders(args):
+        if err is not None:
+            print(f"error: {err}", file=sys.stderr)
             unreadable += 1
             continue
         for load in s.loads:
@@ -373,19 +391,14 @@ def cmd_status(args) -> int:
 
 def cmd_report(args) -> int:
     """Markdown table of the committed references: size, cost, peak and error estimate."""
-    root_hint = Path(args.root).resolve() if args.root else Path.cwd()
-    paths = args.scenes or [str(p) for p in _default_scenes(root_hint)]
-    scenes = _load_all(paths)
+    scenes = _scene_renders(args)
     print("| scene | load | nodes | DOFs | model | solve (s) | step | peak (mm) | force (N) "
           "| est. error, max (% of peak) | est. error, RMS (%) | est. force error (%) | observed order |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     missing = unreadable = stale = 0
-    for s in scenes:
-        root = _root_of(s.path, args.root)
-        try:
-            render = _current_render(s, root)
-        except (IdentityError, ValueError) as e:
-            print(f"error: {e}", file=sys.stderr)
+    for s, root, render, err in scenes:
+        if err is not None:
+            print(f"error: {err}", file=sys.stderr)
             unreadable += 1
             continue
         for load in s.loads:
@@ -438,10 +451,8 @@ def cmd_volume(args) -> int:
     from .pipeline import paths_of
     from .volume_export import DEFAULT_SIZES, write_volume_meshes
 
-    root_hint = Path(args.root).resolve() if args.root else Path.cwd()
-    paths = args.scenes or [str(p) for p in _default_scenes(root_hint)]
     sizes = tuple(args.size) if args.size else None
-    for s in _load_all(paths):
+    for s in _load_all(_scene_paths(args)):
         root = _root_of(s.path, args.root)
         want, kept = [], []
         for h in sizes or DEFAULT_SIZES:

@@ -16,21 +16,20 @@ The stiffness is assembled in element chunks (assembly, not the solve, sets peak
 solvers of the constrained system share one interface (:func:`make_solver`):
 
 - :class:`CholeskySolver`, the default where Intel MKL is installed (x86-64): a sparse Cholesky
-  factorisation by MKL PARDISO (``pypardiso``; nested-dissection ordering). At 84k DOFs here it
-  factors in about 2 s (2 threads; 40M entries in the factor) and solves in 0.1 s, ten times
-  faster than the AMG solve below, and a contact active set refactors numerically on the
-  ordering it already has.
+  factorisation by MKL PARDISO (:mod:`fem_reference.solver`; nested-dissection ordering),
+  factored once and solved by cheap substitutions for every right-hand side, and a contact
+  active set refactors numerically on the ordering it already has. On the scenes' meshes it is
+  faster than the AMG solve below (the costs measured are in ``fem_reference/README.md``).
 - :class:`DirichletSolver`: conjugate gradients preconditioned with smoothed-aggregation AMG
-  (pyamg) using the six rigid-body modes as near-null space, about ten times faster than
-  SuperLU at 70k DOFs; the fallback where MKL is missing.
+  (pyamg) using the six rigid-body modes as near-null space, much faster than SuperLU at the
+  scenes' sizes; the fallback where MKL is missing.
 """
 
 from __future__ import annotations
 
+import os
 import time
 from dataclasses import dataclass, field
-
-import os
 
 import numpy as np
 import pyamg
@@ -39,12 +38,10 @@ import skfem
 from skfem.helpers import ddot, sym_grad, trace, eye
 from skfem.models.elasticity import lame_parameters
 
+from .solver import Pardiso, SchurPardiso, SolverError, direct_solver_available
+
 #: Relative residual at which CG stops: ||r|| <= RTOL ||b||.
 RTOL = 1e-9
-
-
-class SolverError(RuntimeError):
-    """The linear solver did not converge."""
 
 
 def vector_p2_basis(mesh: skfem.MeshTet2, elements=None) -> skfem.Basis:
@@ -304,8 +301,8 @@ def clamped_dofs(basis: skfem.Basis, faces: list[str], size, tol: float) -> np.n
 
 class CholeskySolver:
     r"""Solve :math:`K u = f` with prescribed values on a set of DOFs by a sparse Cholesky
-    factorisation (MKL PARDISO through ``pypardiso``, matrix type 2: real symmetric positive
-    definite, upper triangle given).
+    factorisation (MKL PARDISO through :class:`fem_reference.solver.Pardiso`, matrix type 2:
+    real symmetric positive definite, upper triangle given).
 
     The free block :math:`K_{ff}` is factored once. :meth:`solve_with` prescribes further DOFs by
     replacing their rows and columns with those of the identity *inside the same sparsity
@@ -316,8 +313,6 @@ class CholeskySolver:
     method = "sparse Cholesky (MKL PARDISO via pypardiso), nested-dissection ordering"
 
     def __init__(self, K: sp.csr_matrix, near_null: np.ndarray | None, fixed: np.ndarray):
-        import pypardiso
-
         t0 = time.perf_counter()
         self.n = K.shape[0]
         self.K = K
@@ -326,17 +321,11 @@ class CholeskySolver:
         upper.sort_indices()
         self._upper = upper
         self._rows = np.repeat(np.arange(upper.shape[0]), np.diff(upper.indptr))
-        self._pardiso = pypardiso.PyPardisoSolver(mtype=2)
-        self._call(11, upper)  # ordering and symbolic factorisation; numeric on first use
+        self._pardiso = Pardiso(mtype=2)
+        self._pardiso.run(11, upper)  # ordering and symbolic factorisation; numeric on first use
         self._current = b"unfactored"  # the extra DOFs of the factor held now (None: plain K_ff)
         self.setup_seconds = time.perf_counter() - t0
         self.factorisations = 0
-
-    def _call(self, phase: int, A, b=None):
-        self._pardiso.set_phase(phase)
-        if b is None:
-            b = np.zeros((A.shape[0], 1))
-        return self._pardiso._call_pardiso(A, b)
 
     def _factor_for(self, pos: np.ndarray | None):
         key = None if pos is None else pos.tobytes()
@@ -351,7 +340,7 @@ class CholeskySolver:
             hit = kill[self._rows] | kill[A.indices]
             A.data[hit] = 0.0
             A.data[hit & (self._rows == A.indices)] = 1.0
-        self._call(22, A)
+        self._pardiso.run(22, A)
         self.factorisations += 1
         self._matrix = A
         self._current = key
@@ -360,7 +349,7 @@ class CholeskySolver:
     def _backsolve(self, A, rhs: np.ndarray) -> np.ndarray:
         if not np.any(rhs):
             return np.zeros_like(rhs)
-        return self._call(33, A, rhs.reshape(-1, 1)).ravel()
+        return self._pardiso.run(33, A, rhs.reshape(-1, 1)).ravel()
 
     def solve(self, f: np.ndarray, fixed_values=None, x0=None) -> tuple[np.ndarray, "SolveInfo"]:
         """Return the full solution ``u`` (m) and the solve's cost (see :class:`DirichletSolver`;
@@ -410,12 +399,13 @@ class CholeskySolver:
 
     def release(self):
         """Free PARDISO's factor memory."""
-        self._pardiso.free_memory(everything=True)
+        self._pardiso.release()
 
 
 class CondensedCholesky:
     r"""A sparse Cholesky factorisation of :math:`K_{ff}` that also condenses it onto a few
-    free DOFs :math:`c` (MKL PARDISO's Schur-complement mode, ``iparm[35] = 2``).
+    free DOFs :math:`c` (MKL PARDISO's Schur-complement mode, ``iparm[35] = 2``, through
+    :class:`fem_reference.solver.SchurPardiso`).
 
     With the remaining free DOFs :math:`i`, PARDISO eliminates :math:`i` first and returns the
     dense Schur complement
@@ -434,10 +424,6 @@ class CondensedCholesky:
               "Schur complement on the contact candidates")
 
     def __init__(self, K: sp.csr_matrix, fixed: np.ndarray, condensed: np.ndarray):
-        import ctypes
-
-        import pypardiso
-
         t0 = time.perf_counter()
         self.n = K.shape[0]
         self.K = K
@@ -452,42 +438,16 @@ class CondensedCholesky:
         self._pos = pos[order]
         upper = sp.triu(self.Kff, format="csr")
         upper.sort_indices()
-        self._upper = upper
-        self._ia = upper.indptr.astype(np.int32) + 1  # PARDISO's default one-based indexing
-        self._ja = upper.indices.astype(np.int32) + 1
         nf = upper.shape[0]
-        self._perm = np.zeros(nf, dtype=np.int32)
-        self._perm[self._pos] = 1  # the rows of the Schur complement
-        self._ct = ctypes
-        self._lib = pypardiso.PyPardisoSolver(mtype=2)  # finds and loads mkl_rt
-        self._pt = np.zeros(64, dtype=np.int64)
-        self._iparm = np.zeros(64, dtype=np.int32)
-        self._lib.libmkl.pardisoinit(self._pt.ctypes.data_as(ctypes.c_void_p),
-                                     ctypes.byref(ctypes.c_int32(2)),
-                                     self._iparm.ctypes.data_as(ctypes.c_void_p))
-        self._iparm[35] = 2  # Schur complement and partial factorisation
+        self._pardiso = SchurPardiso(upper, self._pos)
         ns = self._pos.size
         S = np.zeros(max(ns * ns, 1))
-        self._call(11, np.zeros(nf), S)
-        self._call(22, np.zeros(nf), S)
+        self._pardiso.run(11, np.zeros(nf), S)
+        self._pardiso.run(22, np.zeros(nf), S)
         #: The Schur complement (N/m), dense, rows and columns in the order of :attr:`dofs`.
         self.S = S[:ns * ns].reshape(ns, ns)
         self.factorisations = 1
         self.setup_seconds = time.perf_counter() - t0
-
-    def _call(self, phase: int, b: np.ndarray, x: np.ndarray) -> None:
-        ct = self._ct
-        P = ct.POINTER
-        err = ct.c_int32(0)
-        self._lib._mkl_pardiso(
-            self._pt.ctypes.data_as(P(ct.c_int64)), ct.byref(ct.c_int32(1)), ct.byref(ct.c_int32(1)),
-            ct.byref(ct.c_int32(2)), ct.byref(ct.c_int32(phase)), ct.byref(ct.c_int32(self._upper.shape[0])),
-            self._upper.data.ctypes.data_as(P(ct.c_double)), self._ia.ctypes.data_as(P(ct.c_int32)),
-            self._ja.ctypes.data_as(P(ct.c_int32)), self._perm.ctypes.data_as(P(ct.c_int32)),
-            ct.byref(ct.c_int32(1)), self._iparm.ctypes.data_as(P(ct.c_int32)), ct.byref(ct.c_int32(0)),
-            b.ctypes.data_as(P(ct.c_double)), x.ctypes.data_as(P(ct.c_double)), ct.byref(err))
-        if err.value != 0:
-            raise SolverError(f"PARDISO phase {phase} failed with error {err.value}")
 
     def expand(self, u_c: np.ndarray, f: np.ndarray | None = None) -> tuple[np.ndarray, SolveInfo]:
         """The full solution ``u`` (m) with ``u[dofs] = u_c``, the fixed DOFs at zero and the
@@ -499,12 +459,12 @@ class CondensedCholesky:
         nf = self.free.size
         b = np.zeros(nf) if f is None else np.ascontiguousarray(f[self.free], dtype=float)
         y = np.zeros(nf)
-        self._call(331, b.copy(), y)
+        self._pardiso.run(331, b.copy(), y)
         z = np.zeros(nf)
-        self._call(332, y, z)
+        self._pardiso.run(332, y, z)
         z[self._pos] = u_c
         x = np.zeros(nf)
-        self._call(333, z, x)
+        self._pardiso.run(333, z, x)
         x[self._pos] = u_c  # exact by construction; set against round-off in the last phase
         keep = np.ones(nf, dtype=bool)
         keep[self._pos] = False
@@ -520,18 +480,7 @@ class CondensedCholesky:
 
     def release(self):
         """Free PARDISO's factor memory."""
-        self._call(-1, np.zeros(1), np.zeros(1))
-
-
-def direct_solver_available() -> bool:
-    """Whether MKL PARDISO can be loaded (``pypardiso`` and the ``mkl`` runtime)."""
-    try:
-        import pypardiso
-
-        pypardiso.PyPardisoSolver()
-        return True
-    except Exception:  # ImportError, or OSError from a missing shared library
-        return False
+        self._pardiso.release()
 
 
 #: The solver kinds of :func:`make_solver`; ``SKELBENCH_SOLVER`` overrides the default.

@@ -51,7 +51,10 @@ import numpy as np
 
 from .elasticity import (assemble_stiffness, clamped_dofs, component_dofs, make_contact_solver,
                          make_solver, rigid_body_modes, vector_p2_basis)
-from .hyperelastic import PENALTY, Hyperelastic, NeoHookean, NewtonError, solve_path, sphere_contact
+from .hyperelastic import Hyperelastic
+from .neo_hookean import NeoHookean
+from .newton import NewtonError, solve_path
+from .sphere_contact import PENALTY, sphere_contact
 from .loads import ContactSurface, contact_surface, disc_facets, indent, traction_load
 from .meshing import volume_mesh
 from .pipeline import is_symmetric, sizes_of, solid_of
@@ -423,7 +426,7 @@ def _styled(fn):
     return styled(fn)
 
 
-#: The chart-style labels (crates/bench/chart_style.toml) of the two reference solves.
+#: The chart-style labels (crates/report/chart_style.toml) of the two reference solves.
 LINEAR_STYLE, NEO_STYLE = "reference/linear", "reference/neo-hookean"
 
 

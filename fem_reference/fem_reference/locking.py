@@ -41,30 +41,12 @@ import skfem
 from skfem.helpers import dot
 from skfem.models.elasticity import lame_parameters, linear_elasticity
 
-from .validation import boundary_facets_on
-from .validation import lame
+from .solver import solve_clamped
+from .validation import boundary_facets_on, lame
+from .validation.gmsh_util import quarter_ring_mesh
 
 #: Poisson's ratios of the study.
 NUS = (0.3, 0.4, 0.45, 0.47, 0.49, 0.495, 0.499)
-
-
-def _solve(K, f, fixed):
-    n = K.shape[0]
-    mask = np.ones(n, dtype=bool)
-    mask[fixed] = False
-    free = np.flatnonzero(mask)
-    A = K[free][:, free].tocsr()
-    try:
-        import pypardiso
-
-        x = pypardiso.spsolve(A, f[free])
-    except ImportError:
-        import scipy.sparse.linalg as sla
-
-        x = sla.spsolve(A.tocsc(), f[free])
-    u = np.zeros(n)
-    u[free] = x
-    return u
 
 
 def p1_lame(poisson: float, h: float, a: float = lame.INNER, b: float = lame.OUTER,
@@ -73,7 +55,7 @@ def p1_lame(poisson: float, h: float, a: float = lame.INNER, b: float = lame.OUT
     ``h`` (m). Returns the signed relative error of the mean inner u_r, nodes and DOFs."""
     t0 = time.perf_counter()
     height = 0.5 * (b - a)
-    tm = lame._mesh(a, b, height, h)
+    tm = quarter_ring_mesh(a, b, height, h)
     m2 = tm.mesh
     m = skfem.MeshTet(np.ascontiguousarray(m2.p[:, :m2.nvertices]), m2.t)
     vb = skfem.Basis(m, skfem.ElementVector(skfem.ElementTetP1()), intorder=2)
@@ -90,7 +72,7 @@ def p1_lame(poisson: float, h: float, a: float = lame.INNER, b: float = lame.OUT
     def pressure(v, w):
         return -p * dot(w.n, v)
 
-    u = _solve(K, pressure.assemble(fb), fixed)
+    u = solve_clamped(K, fixed, pressure.assemble(fb))
     P = m.p
     r = np.hypot(P[0], P[1])
     ur = (P[0] * u[0::3] + P[1] * u[1::3]) / r
@@ -127,7 +109,7 @@ def study(nus=NUS, h: float | None = None, log=print) -> dict:
             "pressure": lame.PRESSURE, "h": h, "rows": rows}
 
 
-#: The chart-style labels (crates/bench/chart_style.toml) of the three curves: P2 is the
+#: The chart-style labels (crates/report/chart_style.toml) of the three curves: P2 is the
 #: pipeline's linear reference; P1 on h and on h/2 are not listed in the table (they take the
 #: fallback hue and markers of an unlisted family).
 SERIES = (("p1_error", "p1_dofs", "P1, h", "p1/h"),

@@ -87,8 +87,8 @@ VOLUME_SIZES = (0.010, 0.007, 0.005)
 DEPTHS = (0.0005, 0.001)
 
 #: The contact grid's one depth (m): its points off the mid-plane y = Ly/2 have no mirror
-#: symmetry, so their references solve the whole solid (about twice the DOFs, and 4-8 minutes
-#: per point here); one depth keeps the contact zone's finest elements at a1/10, not a0/10.
+#: symmetry, so their references solve the whole solid (about twice the DOFs of a half model,
+#: the costliest references of the sweeps); one depth keeps the contact zone's finest elements at a1/10, not a0/10.
 GRID_DEPTHS = (0.001,)
 
 SIZE = (0.10, 0.06, 0.06)

@@ -25,7 +25,7 @@ CORPUS = REPO / "tests" / "fixtures" / "hostile"
 MANIFEST = tomllib.loads((CORPUS / "MANIFEST.toml").read_text(encoding="utf-8"))
 CASES = MANIFEST["scene"]
 PACKAGE = REPO / "fem_reference"
-TIMEOUT = 60  # s, per case; the slowest (100,000 holes) takes about a second
+TIMEOUT = 60  # s, per case; a generous bound, the largest case has 100,000 holes
 
 
 def case_id(case: dict) -> str:

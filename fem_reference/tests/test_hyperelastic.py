@@ -1,9 +1,9 @@
-"""Validation of the neo-Hookean solver (``fem_reference/hyperelastic.py``).
+"""Validation of the neo-Hookean solver (``fem_reference/hyperelastic.py`` with ``neo_hookean.py``,
+``sphere_contact.py``, ``newton.py`` and ``solver.py``).
 
 Each test prints what it measured and asserts a stated bound. Run from the repository root:
 ``PYTHONPATH=fem_reference python -m pytest fem_reference/tests/test_hyperelastic.py -s``.
-Coarse meshes (element sizes 3x the finest reference level): 19 s with test_locking.py on
-the 2-core machine here (measured 2026-12-14, other jobs running).
+Coarse meshes (element sizes 3x the finest reference level) keep the solves small.
 """
 
 from __future__ import annotations
@@ -17,8 +17,9 @@ import scipy.optimize
 import skfem
 
 from fem_reference.elasticity import component_dofs
-from fem_reference.hyperelastic import (Hyperelastic, NeoHookean, NewtonError, newton_step,
-                                        solve_path)
+from fem_reference.hyperelastic import Hyperelastic
+from fem_reference.neo_hookean import NeoHookean
+from fem_reference.newton import NewtonError, newton_step, solve_path
 from fem_reference import large_deformation as ld
 from fem_reference.scene import load_scene
 
@@ -243,7 +244,8 @@ def test_tangent_solver_reuses_the_analysis_and_matches_spsolve():
     import scipy.sparse as sp
     import scipy.sparse.linalg as sla
 
-    from fem_reference.hyperelastic import TangentSolver, _add_in_pattern
+    from fem_reference.newton import _add_in_pattern
+    from fem_reference.solver import TangentSolver
 
     m = _cube()
     vb = skfem.Basis(m, skfem.ElementVector(skfem.ElementTetP2()), intorder=2)
@@ -303,7 +305,7 @@ def test_force_study_end_to_end(tmp_path):
     radius)."""
     import json
 
-    from fem_reference.hyperelastic import RTOL
+    from fem_reference.newton import RTOL
 
     doc = ld.study(str(BOX), "force_center", FORCE_FRACTION, 2, FORCE_H_SCALE, tmp_path,
                    log=lambda *a: None)
@@ -343,7 +345,7 @@ def test_contact_gradient_and_hessian(shaft):
     energy and gradient, at penetrating nodes below and (with the shaft) above the sphere's
     centre, where the gap is measured from the axis (:math:`g = \rho - r`, horizontal normal),
     and the probe force :math:`F_z = \sum k g n_z` with no z part from the shaft."""
-    from fem_reference.hyperelastic import SphereContact
+    from fem_reference.sphere_contact import SphereContact
 
     r, top, d = 0.005, 0.06, 0.007  # d > r: the centre is 2 mm below the undeformed top face
     rng = np.random.default_rng(3)

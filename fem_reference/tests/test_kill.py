@@ -3,8 +3,8 @@ after it, and a rerun resumes from the levels cached before the kill.
 
 The run is the smallest the pipeline offers on the shared tiny scene (``tiny.toml``, one force
 load, its three refinement levels on two workers, no VTU files); the client is killed with
-SIGKILL as soon as its first level is cached, while the other worker is solving. The test takes
-about 30 s on a quiet 2-core machine (the rerun solves the levels the kill interrupted).
+SIGKILL as soon as its first level is cached, while the other worker is solving; the rerun
+solves the levels the kill interrupted.
 
 Run from the repository root: ``python -m pytest fem_reference/tests/test_kill.py``.
 """

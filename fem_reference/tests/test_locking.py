@@ -1,7 +1,7 @@
 """Locking: P1 tetrahedra lock as nu -> 1/2, the reference's P2 does not (much).
 
 Lamé's cylinder (``fem_reference/locking.py``) on a coarse mesh, h = (b - a)/4 (about 3300 P2
-DOFs; a few seconds). Run from the repository root:
+DOFs). Run from the repository root:
 ``PYTHONPATH=fem_reference python -m pytest fem_reference/tests/test_locking.py -s``.
 """
 

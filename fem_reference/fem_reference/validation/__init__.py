@@ -14,8 +14,8 @@ module                    quantity                                              
 ``curved_bar``            end deflection of a curved bar (Timoshenko-Goodier)     1 %
 ========================  ======================================================  =========
 
-The helpers below are shared by the cases: meshing the current gmsh model to second order and
-selecting DOFs by component and position.
+The helpers below are shared by the cases: selecting DOFs by component and position, facets by
+surface, and the relative error; their gmsh meshing is in :mod:`.gmsh_util`.
 """
 
 from __future__ import annotations
@@ -23,8 +23,8 @@ from __future__ import annotations
 import numpy as np
 import skfem
 
-from ..elasticity import component_dofs, dof_components  # noqa: F401 (re-exported)
-from ..meshing import second_order_mesh  # noqa: F401 (re-exported)
+from ..elasticity import component_dofs
+from ..solver import solve_clamped
 
 
 def dofs_where(vbasis: skfem.Basis, c: int, mask) -> np.ndarray:
@@ -54,19 +54,12 @@ def relative_error(measured: float, exact: float) -> float:
 
 
 def direct_solve(K, fixed: np.ndarray, f: np.ndarray) -> np.ndarray:
-    """Solve ``K u = f`` with ``u = 0`` on ``fixed`` by sparse LU (SuperLU), for small systems.
+    """Solve ``K u = f`` with ``u = 0`` on ``fixed`` by sparse LU (SuperLU,
+    :func:`fem_reference.solver.solve_clamped`), for small systems.
 
     Used where :class:`fem_reference.elasticity.DirichletSolver`'s AMG-CG does not converge: on
     the slender cantilever (L/h = 10, 20k DOFs) at nu = 0.47 it stagnates near 1e-6 relative
     residual and ends at 2e16 after its 2000 iterations (two-level hierarchy, 660 coarse
-    unknowns), while LU takes about a second there.
+    unknowns), while LU of a system that size is cheap.
     """
-    import scipy.sparse.linalg as sla
-
-    n = K.shape[0]
-    mask = np.ones(n, dtype=bool)
-    mask[np.asarray(fixed, dtype=np.int64)] = False
-    free = np.flatnonzero(mask)
-    u = np.zeros(n)
-    u[free] = sla.spsolve(K[free][:, free].tocsc(), f[free])
-    return u
+    return solve_clamped(K, fixed, f, lu=True)

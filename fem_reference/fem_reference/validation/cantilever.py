@@ -42,7 +42,7 @@ Measurement, and why it is honest
 Bound
     1 % on :math:`\delta_\mathrm{rel}` for :math:`\nu = 0.3` and :math:`\nu = 0.47`. The shear
     term is itself only about 0.8 % of :math:`\delta`, so this mostly checks the bending part.
-    Measured on the default mesh (element size :math:`h/4`: 6600 nodes, 20k DOFs, 3 s):
+    Measured on the default mesh (element size :math:`h/4`: 6600 nodes, 20k DOFs):
     0.001 % (:math:`\nu = 0.3`) and 0.0002 % (:math:`\nu = 0.47`).
 
 Solver
@@ -61,7 +61,8 @@ from ..elasticity import assemble_stiffness, clamped_dofs, vector_p2_basis
 from ..loads import traction_load
 from ..meshing import gmsh_session
 from ..probe import PointLocator
-from . import boundary_facets_on, direct_solve, relative_error, second_order_mesh
+from . import boundary_facets_on, direct_solve, relative_error
+from .gmsh_util import uniform_mesh
 
 #: Relative error bound on the relative tip deflection.
 BOUND = 1e-2
@@ -90,9 +91,7 @@ def _mesh(length: float, width: float, depth: float, x0: float, size: float):
         rest = occ.addBox(x0, 0, 0, length - x0, width, depth)
         occ.fragment([(3, root)], [(3, rest)])
         occ.synchronize()
-        gmsh.option.setNumber("Mesh.MeshSizeMax", size)
-        gmsh.option.setNumber("Mesh.MeshSizeMin", 0.5 * size)
-        return second_order_mesh(gmsh)
+        return uniform_mesh(gmsh, size)
 
 
 def _section(vb: skfem.Basis, u: np.ndarray, x: float, width: float, depth: float, tol: float):

@@ -46,7 +46,7 @@ Measured
 
 Bound
     1 %, for :math:`\nu = 0.3` and :math:`\nu = 0.47`, on the default mesh (element size
-    :math:`(b-a)/8`: about 3500 nodes, 10.5k DOFs, 3 s). Measured: 0.012 % (:math:`\nu = 0.3`),
+    :math:`(b-a)/8`: about 3500 nodes, 10.5k DOFs). Measured: 0.012 % (:math:`\nu = 0.3`),
     0.03 % (:math:`\nu = 0.47`); at :math:`h = (b-a)/12` 0.004 % and 0.009 %.
 
     For scale (not asserted), with :math:`a = 10`, :math:`b = 20` mm: a uniform end traction
@@ -70,8 +70,8 @@ import numpy as np
 import skfem
 
 from ..elasticity import assemble_stiffness, make_solver, rigid_body_modes, vector_p2_basis
-from ..meshing import gmsh_session
-from . import boundary_facets_on, dofs_where, second_order_mesh
+from . import boundary_facets_on, dofs_where
+from .gmsh_util import quarter_ring_mesh
 
 #: Relative error bound on the end deflection.
 BOUND = 1e-2
@@ -92,18 +92,6 @@ def exact_deflection(a: float, b: float, P: float, young: float, poisson: float,
     """End deflection along the load (m); ``P`` per unit thickness (N/m)."""
     e = young / (1.0 - poisson ** 2) if plane_strain else young
     return math.pi * P * (a * a + b * b) / (e * golovin_n(a, b))
-
-
-def _mesh(a: float, b: float, thickness: float, h: float):
-    with gmsh_session() as gmsh:
-        occ = gmsh.model.occ
-        outer = occ.addCylinder(0, 0, 0, 0, 0, thickness, b, angle=math.pi / 2)
-        inner = occ.addCylinder(0, 0, 0, 0, 0, thickness, a, angle=math.pi / 2)
-        occ.cut([(3, outer)], [(3, inner)])
-        occ.synchronize()
-        gmsh.option.setNumber("Mesh.MeshSizeMax", h)
-        gmsh.option.setNumber("Mesh.MeshSizeMin", 0.5 * h)
-        return second_order_mesh(gmsh)
 
 
 def run(poisson: float = 0.47, h: float | None = None, load: str = "theory",
@@ -131,7 +119,7 @@ def run(poisson: float = 0.47, h: float | None = None, load: str = "theory",
     t0 = time.perf_counter()
     h = (b - a) / 8.0 if h is None else h
     thickness = 0.25 * (b - a)
-    tm = _mesh(a, b, thickness, h)
+    tm = quarter_ring_mesh(a, b, thickness, h)
     m = tm.mesh
     vb = vector_p2_basis(m)
     K = assemble_stiffness(m, young, poisson)

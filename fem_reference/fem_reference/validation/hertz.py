@@ -36,10 +36,10 @@ Measured
     :math:`\sqrt{R d}`.
 
 Bound
-    Force within 3 %. Measured (default mesh, :math:`h_0 = a/6`, 7800 nodes, 23k DOFs,
-    25-30 s): 0.93 % at :math:`\nu = 0.3`, 1.2 % at :math:`\nu = 0.47`; contact radius 1 %
+    Force within 3 %. Measured (default mesh, :math:`h_0 = a/6`, 7800 nodes, 23k DOFs):
+    0.93 % at :math:`\nu = 0.3`, 1.2 % at :math:`\nu = 0.47`; contact radius 1 %
     above :math:`\sqrt{R d}` (the candidate nodes are :math:`a/12` apart at the rim).
-    With :math:`h_0 = a/8` and grading 0.3 (15k nodes, 50 s) the force error at
+    With :math:`h_0 = a/8` and grading 0.3 (15k nodes) the force error at
     :math:`\nu = 0.3` is 0.80 % (50a block: 1.64 %).
 """
 
@@ -52,8 +52,8 @@ import numpy as np
 
 from ..elasticity import assemble_stiffness, make_solver, rigid_body_modes, vector_p2_basis
 from ..loads import DEFAULT_RULE, contact_surface, indent
-from ..meshing import gmsh_session
-from . import dofs_where, relative_error, second_order_mesh
+from ..meshing import gmsh_session, second_order_mesh
+from . import dofs_where, relative_error
 
 #: Relative error bound on the indentation force.
 BOUND = 3e-2

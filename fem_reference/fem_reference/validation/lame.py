@@ -25,7 +25,7 @@ Measured
 
 Bound
     0.5 % at both radii, for :math:`\nu = 0.3` and for the project's rubber :math:`\nu = 0.47`,
-    on the default mesh (element size :math:`(b-a)/8`: about 5500 nodes, 17k DOFs, 2 s).
+    on the default mesh (element size :math:`(b-a)/8`: about 5500 nodes, 17k DOFs).
     Measured: 0.03 % / 0.008 % (inner / outer) at :math:`\nu = 0.3`, 0.07 % / 0.02 % at
     :math:`\nu = 0.47`; P2 does not lock noticeably at 0.47.
 
@@ -38,7 +38,6 @@ Refinement check
 
 from __future__ import annotations
 
-import math
 import time
 
 import numpy as np
@@ -46,8 +45,8 @@ import skfem
 from skfem.helpers import dot
 
 from ..elasticity import assemble_stiffness, make_solver, rigid_body_modes, vector_p2_basis
-from ..meshing import gmsh_session
-from . import boundary_facets_on, dofs_where, relative_error, second_order_mesh
+from . import boundary_facets_on, dofs_where
+from .gmsh_util import quarter_ring_mesh
 
 #: Relative error bound on u_r at r = a and r = b.
 BOUND = 5e-3
@@ -65,18 +64,6 @@ def exact_ur(r, a: float, b: float, p: float, young: float, poisson: float):
     A = p * a * a / (b * b - a * a)
     B = p * a * a * b * b / (b * b - a * a)
     return (1.0 + poisson) / young * ((1.0 - 2.0 * poisson) * A * r + B / r)
-
-
-def _mesh(a: float, b: float, height: float, h: float):
-    with gmsh_session() as gmsh:
-        occ = gmsh.model.occ
-        outer = occ.addCylinder(0, 0, 0, 0, 0, height, b, angle=math.pi / 2)
-        inner = occ.addCylinder(0, 0, 0, 0, 0, height, a, angle=math.pi / 2)
-        occ.cut([(3, outer)], [(3, inner)])
-        occ.synchronize()
-        gmsh.option.setNumber("Mesh.MeshSizeMax", h)
-        gmsh.option.setNumber("Mesh.MeshSizeMin", 0.5 * h)
-        return second_order_mesh(gmsh)
 
 
 def run(poisson: float = 0.47, h: float | None = None, a: float = INNER, b: float = OUTER,
@@ -103,7 +90,7 @@ def run(poisson: float = 0.47, h: float | None = None, a: float = INNER, b: floa
     t0 = time.perf_counter()
     h = (b - a) / 8.0 if h is None else h
     height = 0.5 * (b - a)
-    tm = _mesh(a, b, height, h)
+    tm = quarter_ring_mesh(a, b, height, h)
     m = tm.mesh
     vb = vector_p2_basis(m)
     K = assemble_stiffness(m, young, poisson)
