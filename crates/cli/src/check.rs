@@ -1,8 +1,11 @@
 //! `skelbench check`: validate scene files and, where they exist, their render meshes,
 //! references and volume meshes (`meshes/NAME/volume/h*mm.json`, read by the baselines). A stale
 //! file's message names the input that changed and its field; `--inputs` prints the digest of
-//! every input ([`skelbench_scene::inputs`]).
+//! every input ([`skelbench_scene::inputs`]); `--resolved` writes the validated scene, every
+//! default filled in, as versioned JSON ([`skelbench_scene::resolved`]), which is how the Python
+//! reference pipeline reads scene files.
 
+use std::io::Write;
 use std::path::PathBuf;
 
 use skelbench_baselines::error::BaselineError;
@@ -10,6 +13,61 @@ use skelbench_baselines::volume_mesh::VolumeMesh;
 use skelbench_scene::{Reference, ReferenceError, RenderMesh, RenderMeshError, Scene, SceneFiles};
 
 use crate::outcome::Outcome;
+
+/// The arguments of `skelbench check`.
+#[derive(Debug, clap::Args)]
+pub struct CheckArgs {
+    /// Scene files (TOML, meshes/scenes/SCHEMA.md).
+    #[arg(required = true, value_name = "SCENE.toml")]
+    pub scenes: Vec<PathBuf>,
+    /// Also print the digest of every input of each scene (the sections the render mesh,
+    /// volume meshes and references depend on, fem_reference/RESULTS.md "Inputs"), one line
+    /// each: `inputs SCENE INPUT SHA256 VALUE`, with INPUT `load:NAME` per load case.
+    #[arg(long, conflicts_with = "resolved")]
+    pub inputs: bool,
+    /// Validate one scene file only (not its render mesh and references) and write it to
+    /// stdout as JSON with every default filled in: format "skelbench-resolved-scene",
+    /// version 1, SI units (m, N, Pa, kg), floats that read back to the same doubles
+    /// (meshes/scenes/SCHEMA.md, "The resolved scene (JSON)"). A refused file exits 2 with
+    /// the same one line on stderr as without --resolved, and writes the document
+    /// {"format": "skelbench-scene-error", "version": 1, "file", "field", "message"} to stdout.
+    #[arg(long)]
+    pub resolved: bool,
+}
+
+/// Runs `skelbench check` with `args`.
+pub fn run(args: CheckArgs) -> Outcome {
+    if args.resolved {
+        return match args.scenes.as_slice() {
+            [path] => resolved(path),
+            _ => {
+                eprintln!("error: --resolved takes exactly one SCENE.toml, not {}", args.scenes.len());
+                Outcome::BadInput
+            }
+        };
+    }
+    check(&args.scenes, args.inputs)
+}
+
+/// `check --resolved`: the resolved-scene document of `path` on stdout (exit 0), or its
+/// one-line error on stderr and the error document on stdout (exit 2).
+fn resolved(path: &PathBuf) -> Outcome {
+    let (text, outcome) = match Scene::from_path(path) {
+        Ok(scene) => (skelbench_scene::resolved::resolved_json(&scene), Outcome::Ok),
+        Err(e) => {
+            eprintln!("{e}");
+            (skelbench_scene::resolved::error_json(&e), Outcome::BadInput)
+        }
+    };
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Ok(()) => outcome,
+        Err(e) => {
+            eprintln!("error: cannot write the resolved scene to stdout: {e}");
+            Outcome::IoError
+        }
+    }
+}
 
 /// Checks every file; prints `ok NAME (N holes, M loads)` per valid scene and each error as one
 /// line on stderr; with `inputs`, first `inputs SCENE INPUT SHA256 VALUE` per input of the scene

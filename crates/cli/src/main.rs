@@ -1,7 +1,6 @@
 //! `skelbench`: check scene files and their references, run the benchmark and write its
 //! report, inspect one run, and compute references.
 
-use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
@@ -54,18 +53,10 @@ enum Command {
     /// Validate scene files; also verify each scene's render mesh and references where they
     /// exist (for meshes/scenes/NAME.toml: meshes/NAME/render_mesh.json and
     /// meshes/NAME/reference/LOAD.json). Prints `ok NAME (N holes, M loads)` per valid file and
-    /// each error as one line on stderr.
+    /// each error as one line on stderr. With --resolved: write one validated scene, defaults
+    /// filled in, as JSON on stdout.
     #[command(after_help = EXIT_CODES)]
-    Check {
-        /// Scene files (TOML, meshes/scenes/SCHEMA.md).
-        #[arg(required = true, value_name = "SCENE.toml")]
-        scenes: Vec<PathBuf>,
-        /// Also print the digest of every input of each scene (the sections the render mesh,
-        /// volume meshes and references depend on, fem_reference/RESULTS.md "Inputs"), one line
-        /// each: `inputs SCENE INPUT SHA256 VALUE`, with INPUT `load:NAME` per load case.
-        #[arg(long)]
-        inputs: bool,
-    },
+    Check(check::CheckArgs),
     /// Run the benchmark: check the references of the suite (printing, per scene and load case:
     /// steps, render vertices, peak displacement (mm), force of the last step (N), estimated
     /// reference error (% of the peak), status), then, for every scene, load case and method
@@ -129,7 +120,7 @@ fn main() -> ExitCode {
         }
     };
     let result = match cli.command {
-        Command::Check { scenes, inputs } => Ok(check::check(&scenes, inputs)),
+        Command::Check(args) => Ok(check::run(args)),
         Command::Run(args) => run::run(args),
         Command::Deform(args) => deform::deform(args),
         Command::Score(args) => score::score(args),

@@ -10,6 +10,9 @@
 //! - [`RenderMesh`] (`meshes/NAME/render_mesh.json`) and [`SurfaceMesh`] (OBJ files).
 //! - [`Reference`] (`meshes/NAME/reference/LOAD.json`), refused as stale when an input of the
 //!   scene it depends on or the render mesh changed since it was computed.
+//! - [`resolved`]: the validated scene, defaults filled in, as versioned JSON
+//!   (`skelbench check --resolved`), which the Python reference pipeline reads instead of
+//!   validating scene files itself.
 //! - [`inputs`]: the digests of the scene sections each result file depends on.
 //! - [`SceneFiles`]: where the files of a scene live and the command that regenerates them.
 //! - [`files`]: the size caps and regular-file checks of every read, and atomic writes.
@@ -27,6 +30,7 @@ pub mod layout;
 pub mod obj;
 pub mod reference;
 pub mod render_mesh;
+pub mod resolved;
 pub mod scene;
 pub mod spec;
 mod surface;
