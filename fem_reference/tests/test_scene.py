@@ -1,5 +1,8 @@
 """The Python scene reader against the shared fixtures (``tests/fixtures/bad_scenes``, whose
-first line is ``# expect: FIELD_PATH``), the good scenes, and the default suite.
+first line is ``# expect: FIELD_PATH``), the good scenes, and the default suite. The reader
+validates nothing itself: it reads the JSON of ``skelbench check --resolved`` (the Rust reader),
+so these tests check that it gives the Rust reader's fields and messages, and the values the file
+holds with SCHEMA.md's defaults filled in, bit for bit.
 
 Run from ``fem_reference/``: ``python -m pytest tests/test_scene.py``.
 """
@@ -9,13 +12,14 @@ from __future__ import annotations
 import hashlib
 import os
 import re
-import shutil
+import stat
 import subprocess
+import tomllib
 from pathlib import Path
 
 import pytest
 
-from fem_reference.scene import SceneError, load_scene, parse_scene
+from fem_reference.scene import ReaderError, SceneError, load_scene, parse_scene, skelbench_binary
 
 REPO = Path(__file__).resolve().parents[2]
 BAD = sorted((REPO / "tests/fixtures/bad_scenes").glob("*.toml"))
@@ -96,16 +100,19 @@ def test_string_values_are_shown_with_visible_escapes():
 
 
 def test_schema_states_the_float_bounds():
-    """The 1e-12..1e12 bounds both readers enforce are written in SCHEMA.md."""
-    from fem_reference.scene import MAX_MAGNITUDE, MIN_MAGNITUDE
-
-    assert (MAX_MAGNITUDE, MIN_MAGNITUDE) == (1e12, 1e-12)
+    """The 1e-12..1e12 bounds the Rust reader enforces are written in SCHEMA.md (and refused
+    through the Python reader too, which reads the Rust reader's verdict)."""
     schema = " ".join((REPO / "meshes/scenes/SCHEMA.md").read_text().split())
     assert "must be finite and at most `1e12` in magnitude" in schema
     assert "must also be at least `1e-12`" in schema
     assert "must be `0` or at least `1e-12` in magnitude" in schema
     rust = (REPO / "crates/scene/src/validate.rs").read_text()
     assert "pub const MAX_MAGNITUDE: f64 = 1e12;" in rust and "pub const MIN_MAGNITUDE: f64 = 1e-12;" in rust
+    text = (REPO / "tests/fixtures/good_scenes/minimal.toml").read_text()
+    for young, rule in (("2e12", "must be at most 1e12 (SI units)"), ("1e-13", "must be at least 1e-12 (SI units)")):
+        with pytest.raises(SceneError) as info:
+            parse_scene(text.replace("young = 1.0e6", f"young = {young}").encode(), "minimal.toml")
+        assert info.value.field == "material.young" and str(info.value).endswith(rule), str(info.value)
 
 
 @pytest.mark.parametrize("path", GOOD + SUITE, ids=lambda p: p.stem)
@@ -212,33 +219,130 @@ def test_integers_are_accepted_as_floats_but_not_booleans():
     assert info.value.field == "material.young"
 
 
-def _binary() -> Path | None:
-    target = Path(os.environ.get("CARGO_TARGET_DIR", REPO / "target"))
-    for profile in ("debug", "release"):
-        exe = target / profile / "skelbench"
-        if exe.exists():
-            return exe
-    return shutil.which("skelbench") and Path(shutil.which("skelbench"))
-
-
-# Skipped only outside CI: scripts/test.sh builds the binary (cargo test) before pytest runs.
-@pytest.mark.skipif(_binary() is None and not os.environ.get("CI"),
-                    reason="the skelbench binary is not built (cargo build -p skelbench)")
 def test_same_messages_as_the_rust_reader():
-    """Both readers give the same message for every fixture, except the position that only the
-    Rust reader knows for a wrong type (' (line L, column C)' after the field) and the wording of
-    the parsers' own syntax and type messages."""
-    exe = _binary()
+    """For every fixture the Python reader's one line is exactly the line `skelbench check`
+    prints, and its field the fixture's (the Rust reader's verdict, read through `check
+    --resolved`)."""
+    exe = skelbench_binary()
+    assert exe is not None, "the skelbench binary is not built (cargo build -p skelbench)"
     for path in BAD:
         out = subprocess.run([exe, "check", str(path)], capture_output=True, text=True, cwd=REPO)
         assert out.returncode == 2, out
-        rust = out.stderr.strip()
         with pytest.raises(SceneError) as info:
             load_scene(path)
-        python = str(info.value)
-        field = info.value.field
-        assert rust.startswith(f"{path}: {field}"), (rust, python)
-        if field == "toml" or ": invalid " in python:
-            continue
-        assert rust == python
+        assert out.stderr == str(info.value) + "\n"
+        assert info.value.field == expected_field(path)
 
+
+def _doc(path: Path) -> dict:
+    return tomllib.loads(path.read_text(encoding="utf-8"))
+
+
+@pytest.mark.parametrize("path", GOOD + SUITE, ids=lambda p: p.stem)
+def test_resolved_values_are_the_file_values_and_the_documented_defaults(path: Path):
+    """Every value the file writes comes back as the same double (or int, or string), and every
+    value it omits is SCHEMA.md's default: the values the Python validator resolved before it
+    was replaced by `skelbench check --resolved` (the two were compared field by field, bit for
+    bit, on every scene of the suite, the sweeps and the fixtures)."""
+    d, s = _doc(path), load_scene(path)
+    bits = lambda xs: [float(x).hex() for x in xs]  # noqa: E731
+    assert s.name == d.get("name", path.stem) and s.description == d.get("description", "")
+    solid = d["solid"]
+    assert isinstance(s.solid.size, tuple) and bits(s.solid.size) == bits(solid["size"])
+    assert s.solid.min_wall == solid.get("min_wall", 0.001)
+    assert len(s.solid.holes) == len(solid.get("holes", []))
+    for h, spec in zip(s.solid.holes, solid.get("holes", []), strict=True):
+        assert h.shape == spec["shape"] and bits(h.center) == bits(spec["center"])
+        assert isinstance(h.center, tuple)
+        if h.shape == "square":
+            assert (h.side, h.radius) == (float(spec["side"]), None)
+        else:
+            assert (h.side, h.radius) == (None, float(spec["radius"]))
+    m = d["material"]
+    assert bits([s.material.young, s.material.poisson]) == bits([m["young"], m["poisson"]])
+    assert s.material.density == m.get("density", 1100.0)
+    assert all(isinstance(x, float) for x in (s.material.young, s.material.poisson, s.material.density))
+    assert s.support.clamped == tuple(d.get("support", {}).get("clamped", ["bottom"]))
+    assert s.probe.radius == float(d["probe"]["radius"]) and s.probe.mass == d["probe"].get("mass", 1.0)
+    assert s.render.vertices == d["render"]["vertices"] and type(s.render.vertices) is int
+    ref, r = d.get("reference", {}), s.reference
+    assert r.h_probe == ref.get("h_probe", s.probe.radius / 8)
+    assert r.h_wall == ref.get("h_wall", s.solid.min_wall / 4)
+    assert r.h_max == ref.get("h_max", min(s.solid.size) / 10)
+    assert r.grading == ref.get("grading", 0.2)
+    assert all(isinstance(x, float) for x in (r.h_probe, r.h_wall, r.h_max, r.grading))
+    for load, spec in zip(s.loads, d["loads"], strict=True):
+        assert (load.name, load.kind) == (spec["name"], spec["kind"])
+        assert isinstance(load.point, tuple) and bits(load.point) == bits(spec["point"])
+        if load.kind == "force":
+            assert bits(load.force) == bits(spec["force"]) and load.depths is None and load.steps == 1
+        else:
+            assert bits(load.depths) == bits(spec["depths"]) and load.force is None
+            assert isinstance(load.depths, tuple) and load.steps == len(spec["depths"])
+
+
+def test_parse_scene_names_the_given_path():
+    text = (REPO / "tests/fixtures/good_scenes/minimal.toml").read_bytes()
+    s = parse_scene(text, "some/where/minimal.toml")
+    assert s.path == Path("some/where/minimal.toml") and s.name == "minimal"
+    assert s.sha256 == hashlib.sha256(text).hexdigest()
+    with pytest.raises(SceneError) as info:
+        parse_scene(text.replace(b"poisson = 0.3", b"poisson = 0.5"), "some/where/minimal.toml")
+    assert str(info.value) == ("some/where/minimal.toml: material.poisson = 0.5: must lie in the open "
+                               "interval (-1, 0.5)")
+
+
+def _fake_binary(tmp_path: Path, script: str) -> Path:
+    exe = tmp_path / "skelbench"
+    exe.write_text("#!/bin/sh\n" + script + "\n")
+    exe.chmod(exe.stat().st_mode | stat.S_IXUSR)
+    return exe
+
+
+def test_the_binary_is_found_as_documented(tmp_path, monkeypatch):
+    fake = _fake_binary(tmp_path, "exit 0")
+    monkeypatch.setenv("SKELBENCH_BIN", str(fake))
+    assert skelbench_binary() == fake
+    monkeypatch.delenv("SKELBENCH_BIN")
+    debug, release = tmp_path / "t/debug/skelbench", tmp_path / "t/release/skelbench"
+    for exe, mtime in ((debug, 1_000_000), (release, 2_000_000)):
+        exe.parent.mkdir(parents=True)
+        exe.write_text("")
+        exe.chmod(0o755)
+        os.utime(exe, (mtime, mtime))
+    monkeypatch.setenv("CARGO_TARGET_DIR", str(tmp_path / "t"))
+    monkeypatch.setattr("fem_reference.scene.REPO", tmp_path / "no_repo")
+    assert skelbench_binary() == release  # the newest
+    os.utime(debug, (3_000_000, 3_000_000))
+    assert skelbench_binary() == debug
+    monkeypatch.setenv("CARGO_TARGET_DIR", str(tmp_path / "none"))
+    monkeypatch.setenv("PATH", str(tmp_path))
+    assert skelbench_binary() == fake
+    monkeypatch.setenv("PATH", str(tmp_path / "empty"))
+    assert skelbench_binary() is None
+    with pytest.raises(ReaderError) as info:
+        load_scene(SUITE[0])
+    message = str(info.value)
+    assert "\n" not in message and message.startswith(f"{SUITE[0]}: skelbench: ")
+    assert "`cargo build -p skelbench`" in message and info.value.field == "skelbench"
+
+
+def test_a_missing_or_outdated_binary_is_one_line_saying_how_to_build_it(tmp_path, monkeypatch):
+    monkeypatch.setenv("SKELBENCH_BIN", str(tmp_path / "nowhere"))
+    with pytest.raises(ReaderError) as info:
+        load_scene(SUITE[0])
+    assert "cannot run" in str(info.value) and "cargo build -p skelbench" in str(info.value)
+    # a binary from before `check --resolved`: clap's usage error, exit 2, nothing on stdout
+    old = _fake_binary(tmp_path, "echo \"error: unexpected argument '--resolved' found\" >&2\n"
+                                 "echo \"Usage: skelbench check\" >&2; exit 2")
+    monkeypatch.setenv("SKELBENCH_BIN", str(old))
+    with pytest.raises(ReaderError) as info:
+        load_scene(SUITE[0])
+    message = str(info.value)
+    assert "\n" not in message and "exit status 2" in message and "Usage: skelbench check" in message
+    assert "rebuild it with `cargo build -p skelbench`" in message
+    # a document of another version is not read
+    other = _fake_binary(tmp_path, "echo '{\"format\": \"skelbench-resolved-scene\", \"version\": 2}'")
+    monkeypatch.setenv("SKELBENCH_BIN", str(other))
+    with pytest.raises(ReaderError):
+        load_scene(SUITE[0])
