@@ -72,16 +72,8 @@ EXACTLY_ONE_FOR_NO_MOTION = ["rel_l2", "dent_rel_l2", "max_error", "contact_erro
 # --------------------------------------------------------------------------------------------
 
 @pytest.fixture(scope="module")
-def report(skelbench, tmp_path_factory) -> Path:
-    out = tmp_path_factory.mktemp("report")
-    cmd = [str(skelbench), "run", "--scene", SCENE]
-    for m in METHODS:
-        cmd += ["--method", m]
-    cmd += ["--updates", "1000", "--warmup", "0", "--no-charts", "--quiet", "--out", str(out)]
-    done = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True, timeout=3600)
-    assert done.returncode == 0, f"{' '.join(cmd)} exited {done.returncode}:\n{done.stdout}\n{done.stderr}"
-    assert (out / "metrics.csv").exists(), f"no metrics.csv in {out}:\n{done.stdout}\n{done.stderr}"
-    return out
+def report(run_report, tmp_path_factory) -> Path:
+    return run_report(tmp_path_factory.mktemp("report"), SCENE, METHODS)
 
 
 def read_csv(path: Path) -> tuple[list[str], list[dict[str, str]]]:

@@ -69,15 +69,8 @@ def score_rows(skelbench: Path, scene: str, load: str, file: Path, out: Path) ->
 
 
 @pytest.fixture(scope="module")
-def report(skelbench, tmp_path_factory) -> Path:
-    out = tmp_path_factory.mktemp("report")
-    cmd = [str(skelbench), "run", "--scene", SCENE]
-    for m in METHODS:
-        cmd += ["--method", m]
-    cmd += ["--updates", "1000", "--warmup", "0", "--no-charts", "--quiet", "--out", str(out)]
-    done = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True, timeout=3600)
-    assert done.returncode == 0, f"{' '.join(cmd)} exited {done.returncode}:\n{done.stdout}\n{done.stderr}"
-    return out
+def report(run_report, tmp_path_factory) -> Path:
+    return run_report(tmp_path_factory.mktemp("report"), SCENE, METHODS)
 
 
 def run_rows(report: Path) -> tuple[list[str], dict[tuple[str, str, str], list[str]]]:

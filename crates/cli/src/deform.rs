@@ -11,7 +11,7 @@ use skelbench_suite::score::Scorer;
 use skelbench_report::vtu::{self, FieldValue, Grid};
 use skelbench_suite::{suite, SceneInput};
 use skelbench_method::{MethodFactory, TrainingCase};
-use skelbench_scene::{LoadKind, ReferenceError, RenderMeshError, Scene};
+use skelbench_scene::{Load, LoadKind, ReferenceError, RenderMeshError, Scene};
 
 use crate::outcome::Outcome;
 use crate::root::{find_root, SCENES_DIR};
@@ -53,28 +53,39 @@ pub fn scene_path(arg: &str, root: Option<PathBuf>) -> Result<PathBuf> {
     Ok(path)
 }
 
-pub fn deform(args: DeformArgs) -> Result<Outcome> {
-    let path = scene_path(&args.scene, args.root.clone())?;
+/// Opens load case `load_name` of the scene `scene_arg` (a file or a scene name) for `deform`
+/// and `score`: its inputs read, the load case and its index, or the outcome to exit with when
+/// the render mesh is missing or stale (said on stderr); a load the scene lacks, or an invalid
+/// render mesh, is an error.
+pub fn open_case(scene_arg: &str, root: Option<PathBuf>, load_name: &str) -> Result<std::result::Result<(SceneInput, Load, usize), Outcome>> {
+    let path = scene_path(scene_arg, root)?;
     let scene = Scene::from_path(&path)?;
-    let Some(load) = scene.load(&args.load).cloned() else {
+    let Some(index) = scene.loads.iter().position(|l| l.name == load_name) else {
         bail!(
-            "--load {}: not a load case of {} (it has {})",
-            args.load,
+            "--load {load_name}: not a load case of {} (it has {})",
             scene.name,
             scene.loads.iter().map(|l| l.name.as_str()).collect::<Vec<_>>().join(", ")
         );
     };
+    let load = scene.loads[index].clone();
     let input = SceneInput::read(scene, &path);
-    let scene = &input.scene;
-    let mesh = match &input.mesh {
-        Ok(m) => m,
+    match &input.mesh {
+        Ok(_) => Ok(Ok((input, load, index))),
         Err(e @ (RenderMeshError::Missing { .. } | RenderMeshError::Stale { .. })) => {
             eprintln!("{e}");
-            return Ok(Outcome::NeedsRegeneration);
+            Ok(Err(Outcome::NeedsRegeneration))
         }
         Err(e) => bail!("{e}"),
+    }
+}
+
+pub fn deform(args: DeformArgs) -> Result<Outcome> {
+    let (input, load, li) = match open_case(&args.scene, args.root.clone(), &args.load)? {
+        Ok(case) => case,
+        Err(outcome) => return Ok(outcome),
     };
-    let li = scene.loads.iter().position(|l| l.name == load.name).expect("found above");
+    let scene = &input.scene;
+    let mesh = input.mesh.as_ref().expect("open_case checks the render mesh");
     let reference = input.references[li].as_ref().ok();
     if let Err(e @ ReferenceError::Identity { .. }) = &input.references[li] {
         // A result of another case under this load's name: nothing is written.

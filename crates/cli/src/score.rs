@@ -11,11 +11,10 @@ use serde::Deserialize;
 use skelbench_report::report::{metrics_row, METRICS_COLUMNS};
 use skelbench_suite::score::{Answer, Scorer};
 use skelbench_suite::suite::{self, MethodResult, Summary};
-use skelbench_suite::SceneInput;
-use skelbench_scene::{Load, LoadKind, RenderMeshError, Scene};
+use skelbench_scene::{Load, LoadKind, Scene};
 
 use crate::check::severity_of_reference;
-use crate::deform::scene_path;
+use crate::deform::open_case;
 use crate::outcome::Outcome;
 
 /// The `format` of a displacement file.
@@ -183,27 +182,12 @@ fn strip_position(message: &str) -> String {
 }
 
 pub fn score(args: ScoreArgs) -> Result<Outcome> {
-    let path = scene_path(&args.scene, args.root.clone())?;
-    let scene = Scene::from_path(&path)?;
-    let Some(load) = scene.load(&args.load).cloned() else {
-        bail!(
-            "--load {}: not a load case of {} (it has {})",
-            args.load,
-            scene.name,
-            scene.loads.iter().map(|l| l.name.as_str()).collect::<Vec<_>>().join(", ")
-        );
+    let (input, load, li) = match open_case(&args.scene, args.root.clone(), &args.load)? {
+        Ok(case) => case,
+        Err(outcome) => return Ok(outcome),
     };
-    let input = SceneInput::read(scene, &path);
     let scene = &input.scene;
-    let mesh = match &input.mesh {
-        Ok(m) => m,
-        Err(e @ (RenderMeshError::Missing { .. } | RenderMeshError::Stale { .. })) => {
-            eprintln!("{e}");
-            return Ok(Outcome::NeedsRegeneration);
-        }
-        Err(e) => bail!("{e}"),
-    };
-    let li = scene.loads.iter().position(|l| l.name == load.name).expect("found above");
+    let mesh = input.mesh.as_ref().expect("open_case checks the render mesh");
     let reference = match &input.references[li] {
         Ok(r) => r,
         Err(e) => {

@@ -8,13 +8,13 @@ use serde_json::{json, Value};
 use skelbench_scene::inputs::{record, REFERENCE_INPUTS, RENDER_MESH_INPUTS};
 use skelbench_scene::{LoadKind, RenderMesh, Scene};
 
+mod common;
+use common::repo;
+
 fn skelbench(args: &[&str], cwd: &Path) -> Output {
     Command::new(env!("CARGO_BIN_EXE_skelbench")).args(args).current_dir(cwd).output().unwrap()
 }
 
-fn repo() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..").canonicalize().unwrap()
-}
 
 fn text(bytes: &[u8]) -> String {
     String::from_utf8_lossy(bytes).into_owned()
@@ -93,27 +93,8 @@ fn help_documents_the_exit_codes() {
     assert_eq!(skelbench(&["frobnicate"], &repo()).status.code(), Some(2));
 }
 
-const SCENE: &str = r#"schema = 1
-[solid]
-size = [0.1, 0.06, 0.05]
-[material]
-young = 3.0e6
-poisson = 0.45
-[probe]
-radius = 0.005
-[render]
-vertices = 100
-[[loads]]
-name = "push"
-kind = "force"
-point = [0.05, 0.03]
-force = [0.0, 0.0, -2.0]
-[[loads]]
-name = "poke"
-kind = "indent"
-point = [0.05, 0.03]
-depths = [0.0005, 0.001]
-"#;
+/// The shared box fixture (`tests/fixtures/good_scenes/box_push_poke.toml`).
+const SCENE: &str = include_str!("../../../tests/fixtures/good_scenes/box_push_poke.toml");
 
 /// A temporary repository with `meshes/scenes/cube.toml`, its render mesh (the box's 8 corners
 /// and 12 triangles) and fresh references of both loads.

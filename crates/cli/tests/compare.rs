@@ -11,9 +11,9 @@ use std::sync::OnceLock;
 
 use serde_json::Value;
 
-fn repo() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..").canonicalize().unwrap()
-}
+mod common;
+use common::repo;
+
 
 fn skelbench(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_skelbench")).args(args).current_dir(repo()).output().unwrap()

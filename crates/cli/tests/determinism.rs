@@ -13,6 +13,9 @@ use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+mod common;
+use common::repo;
+
 /// One configuration of every family of the suite's registry (`skelbench run --method`).
 const METHODS: [&str; 5] = [
     "frame/corrected",
@@ -25,26 +28,9 @@ const METHODS: [&str; 5] = [
 /// The report files whose every byte is a function of the scene, the reference and the code.
 const TABLES: [&str; 3] = ["metrics.csv", "anchors.csv", "calibration.csv"];
 
-fn repo() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..").canonicalize().unwrap()
-}
 
-/// Every file under `dir`, relative to it, with its bytes.
 fn tree(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
-    let mut files = Vec::new();
-    let mut stack = vec![dir.to_owned()];
-    while let Some(d) = stack.pop() {
-        for e in std::fs::read_dir(&d).unwrap_or_else(|e| panic!("{}: {e}", d.display())) {
-            let p = e.unwrap().path();
-            if p.is_dir() {
-                stack.push(p);
-            } else {
-                files.push((p.strip_prefix(dir).unwrap().to_owned(), std::fs::read(&p).unwrap()));
-            }
-        }
-    }
-    files.sort();
-    files
+    common::tree(dir, common::Unreadable::Panic)
 }
 
 fn run(out: &Path) {

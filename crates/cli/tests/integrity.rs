@@ -19,9 +19,9 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-fn repo() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..").canonicalize().unwrap()
-}
+mod common;
+use common::repo;
+
 
 fn bin() -> &'static str {
     env!("CARGO_BIN_EXE_skelbench")
@@ -71,23 +71,8 @@ fn box_root(tag: &str, volumes: &[&str]) -> PathBuf {
     root
 }
 
-/// Every file under `dir` with its bytes, to tell whether a folder changed.
 fn snapshot(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
-    let mut files = Vec::new();
-    let mut stack = vec![dir.to_owned()];
-    while let Some(d) = stack.pop() {
-        let Ok(entries) = std::fs::read_dir(&d) else { continue };
-        for e in entries {
-            let p = e.unwrap().path();
-            if p.is_dir() {
-                stack.push(p);
-            } else {
-                files.push((p.strip_prefix(dir).unwrap().to_owned(), std::fs::read(&p).unwrap()));
-            }
-        }
-    }
-    files.sort();
-    files
+    common::tree(dir, common::Unreadable::Skip)
 }
 
 /// The names in `dir` that start with `prefix`.

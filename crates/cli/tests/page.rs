@@ -4,16 +4,12 @@
 //! backtick and no path of the machine; and the LaTeX tables compiling with pdflatex where it
 //! is installed.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 
-fn repo() -> PathBuf {
-    std::env::var_os("SKELBENCH_TEST_ROOT")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../.."))
-        .canonicalize()
-        .unwrap()
-}
+mod common;
+use common::test_root as repo;
+
 
 /// Every value of the attribute `name` (`href`, `src`, `id`) in `html`.
 fn attributes<'a>(html: &'a str, name: &str) -> Vec<&'a str> {

@@ -2,19 +2,14 @@
 //! its report recomputed independently from the written per-vertex outputs and the reference
 //! file (read here with serde_json alone, not through the bench crate).
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 
 use serde_json::Value;
 
-fn repo() -> PathBuf {
-    // SKELBENCH_TEST_ROOT: another checkout whose committed scenes to run (default: this one).
-    std::env::var_os("SKELBENCH_TEST_ROOT")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../.."))
-        .canonicalize()
-        .unwrap()
-}
+mod common;
+use common::test_root as repo;
+
 
 fn read_json(path: &Path) -> Value {
     serde_json::from_slice(&std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))).unwrap()

@@ -8,13 +8,13 @@ use std::process::{Command, Output};
 use serde_json::{json, Value};
 use skelbench_scene::Scene;
 
+mod common;
+use common::repo;
+
 fn skelbench(args: &[&str], cwd: &Path) -> Output {
     Command::new(env!("CARGO_BIN_EXE_skelbench")).args(args).current_dir(cwd).output().unwrap()
 }
 
-fn repo() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..").canonicalize().unwrap()
-}
 
 fn document(out: &Output) -> Value {
     serde_json::from_slice(&out.stdout).unwrap_or_else(|e| panic!("stdout is not JSON ({e}): {out:?}"))

@@ -8,9 +8,9 @@ use std::process::{Command, Output, Stdio};
 
 use serde_json::{json, Value};
 
-fn repo() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..").canonicalize().unwrap()
-}
+mod common;
+use common::repo;
+
 
 fn skelbench(args: &[&str], root: &Path) -> Output {
     Command::new(env!("CARGO_BIN_EXE_skelbench")).args(args).arg("--root").arg(root).current_dir(root).stdin(Stdio::null()).output().unwrap()

@@ -8,7 +8,7 @@ use skelbench_method::{Method, MethodError, MethodFactory, ProbeState, Response}
 use skelbench_scene::{RenderMesh, Scene};
 
 use crate::error::FrameError;
-use crate::method::FrameSkeleton;
+use crate::model::FrameSkeleton;
 use crate::options::Options;
 
 /// The configurations of [`FrameFactory`], default first:

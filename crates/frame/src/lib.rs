@@ -33,7 +33,7 @@ pub mod error;
 pub mod factory;
 pub mod fixed_end;
 pub mod interpolation;
-pub mod method;
+pub mod model;
 pub mod options;
 pub mod probe;
 /// Gauss-Legendre quadrature (`skelbench-contact`).
@@ -52,7 +52,7 @@ pub use error::FrameError;
 pub use factory::{FrameFactory, FrameMethod, PRESETS};
 pub use fixed_end::{fixed_end_displacement, golovin, strain_length};
 pub use interpolation::Interpolation;
-pub use method::{hertz_duffing, FrameSkeleton, ABSURD_FORCE};
+pub use model::{hertz_duffing, FrameSkeleton, ABSURD_FORCE};
 pub use options::{ArcOffset, Blend, Combine, ContactMotion, DuffingCoefficients, Fibre, FixedEnd, Options, ProbeSurface, SectionChoice, Segmentation, Source, Supports, Weights};
 pub use probe::{ProbeLoad, ProbeState, Response};
 pub use section::Section;

@@ -502,6 +502,21 @@ fn budget_table(result: &SuiteResult) -> Table {
     t
 }
 
+/// What no model scores at one step, in the no-model tables' column order: relative L2, dent,
+/// far field, max, contact point, anchors, force, stiffness (fractions).
+fn no_model_values(z: &skelbench_suite::suite::NoModel) -> [Option<f64>; 8] {
+    [
+        Some(z.field.rel_l2),
+        Some(z.field.dent_rel_l2),
+        Some(z.field.far_rel_l2),
+        Some(z.field.max),
+        z.field.contact,
+        Some(z.anchor_error),
+        z.force_error,
+        z.stiffness_error,
+    ]
+}
+
 fn no_model_table(result: &SuiteResult) -> Table {
     let mut t = Table::new(&[
         "scene",
@@ -518,19 +533,9 @@ fn no_model_table(result: &SuiteResult) -> Table {
     ]);
     for s in &result.scenes {
         for z in &s.no_model {
-            t.rows.push(vec![
-                s.scene.clone(),
-                z.load.clone(),
-                step_cell(z.depth),
-                pc(Some(z.field.rel_l2)),
-                pc(Some(z.field.dent_rel_l2)),
-                pc(Some(z.field.far_rel_l2)),
-                pc(Some(z.field.max)),
-                pc(z.field.contact),
-                pc(Some(z.anchor_error)),
-                pc(z.force_error),
-                pc(z.stiffness_error),
-            ]);
+            let mut row = vec![s.scene.clone(), z.load.clone(), step_cell(z.depth)];
+            row.extend(no_model_values(z).map(pc));
+            t.rows.push(row);
         }
     }
     t
@@ -965,20 +970,9 @@ pub fn write(dir: &Path, result: &SuiteResult, info: &RunInfo, problems: &[Strin
             }
         }
         for z in &s.no_model {
-            zero_rows.push(vec![
-                s.scene.clone(),
-                z.load.clone(),
-                z.step.to_string(),
-                num(z.depth),
-                num(Some(z.field.rel_l2)),
-                num(Some(z.field.dent_rel_l2)),
-                num(Some(z.field.far_rel_l2)),
-                num(Some(z.field.max)),
-                num(z.field.contact),
-                num(Some(z.anchor_error)),
-                num(z.force_error),
-                num(z.stiffness_error),
-            ]);
+            let mut row = vec![s.scene.clone(), z.load.clone(), z.step.to_string(), num(z.depth)];
+            row.extend(no_model_values(z).map(num));
+            zero_rows.push(row);
         }
         let c = &s.choice;
         let near = |name: &str| c.nearest.iter().find(|(n, _)| n == name).and_then(|(_, b)| b.clone());

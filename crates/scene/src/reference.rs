@@ -19,7 +19,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::inputs::{RecordedInputs, REFERENCE_INPUTS};
 use crate::layout::SceneFiles;
-use crate::render_mesh::{field_prefix, from_json, JsonProblem, RenderMesh};
+use crate::render_mesh::{field_prefix, from_versioned_json, RenderMesh, VersionedJsonError};
 use crate::scene::{LoadKind, Scene};
 use crate::validate::MAX_MAGNITUDE;
 
@@ -299,12 +299,6 @@ pub struct Reference {
 }
 
 #[derive(Deserialize)]
-struct Header {
-    format: String,
-    version: u64,
-}
-
-#[derive(Deserialize)]
 struct ReferenceFile {
     scene: SceneStamp,
     render_mesh: MeshStamp,
@@ -433,21 +427,11 @@ impl Reference {
     /// Parses reference JSON bytes as if read from `path`, checking format and version only.
     pub fn from_json_bytes(bytes: &[u8], path: impl AsRef<Path>) -> Result<Reference, ReferenceError> {
         let file = path.as_ref();
-        let json = |p: JsonProblem| ReferenceError::Json {
-            file: file.to_owned(),
-            field: p.field,
-            line: p.line,
-            column: p.column,
-            message: p.message,
-        };
-        let header: Header = from_json(bytes).map_err(json)?;
-        if header.format != REFERENCE_FORMAT {
-            return Err(ReferenceError::Format { file: file.to_owned(), found: header.format });
-        }
-        if header.version != REFERENCE_VERSION {
-            return Err(ReferenceError::Version { file: file.to_owned(), found: header.version });
-        }
-        let raw: ReferenceFile = from_json(bytes).map_err(json)?;
+        let raw: ReferenceFile = from_versioned_json(bytes, REFERENCE_FORMAT, REFERENCE_VERSION).map_err(|e| match e {
+            VersionedJsonError::Json(p) => ReferenceError::Json { file: file.to_owned(), field: p.field, line: p.line, column: p.column, message: p.message },
+            VersionedJsonError::Format(found) => ReferenceError::Format { file: file.to_owned(), found },
+            VersionedJsonError::Version(found) => ReferenceError::Version { file: file.to_owned(), found },
+        })?;
         Ok(Reference {
             path: file.to_owned(),
             scene: raw.scene,

@@ -162,6 +162,29 @@ struct Header {
     version: u64,
 }
 
+/// Why a versioned JSON file was refused before its body was read, or while it was.
+pub(crate) enum VersionedJsonError {
+    /// Not JSON, or not of the expected shape.
+    Json(JsonProblem),
+    /// Another `format` (found).
+    Format(String),
+    /// Another `version` (found).
+    Version(u64),
+}
+
+/// Reads a versioned JSON file: its `format` and `version` first (so that a file of another
+/// kind or version is named as such, not as a shape error), then the whole file as `T`.
+pub(crate) fn from_versioned_json<T: serde::de::DeserializeOwned>(bytes: &[u8], format: &str, version: u64) -> Result<T, VersionedJsonError> {
+    let header: Header = from_json(bytes).map_err(VersionedJsonError::Json)?;
+    if header.format != format {
+        return Err(VersionedJsonError::Format(header.format));
+    }
+    if header.version != version {
+        return Err(VersionedJsonError::Version(header.version));
+    }
+    from_json(bytes).map_err(VersionedJsonError::Json)
+}
+
 #[derive(Deserialize)]
 struct SceneStampFile {
     name: String,
@@ -378,21 +401,11 @@ impl RenderMesh {
     /// Validates render-mesh JSON bytes as if read from `path`.
     pub fn from_json_bytes(bytes: &[u8], path: impl AsRef<Path>) -> Result<RenderMesh, RenderMeshError> {
         let file = path.as_ref();
-        let json = |p: JsonProblem| RenderMeshError::Json {
-            file: file.to_owned(),
-            field: p.field,
-            line: p.line,
-            column: p.column,
-            message: p.message,
-        };
-        let header: Header = from_json(bytes).map_err(json)?;
-        if header.format != RENDER_MESH_FORMAT {
-            return Err(RenderMeshError::Format { file: file.to_owned(), found: header.format });
-        }
-        if header.version != RENDER_MESH_VERSION {
-            return Err(RenderMeshError::Version { file: file.to_owned(), found: header.version });
-        }
-        let raw: RenderMeshFile = from_json(bytes).map_err(json)?;
+        let raw: RenderMeshFile = from_versioned_json(bytes, RENDER_MESH_FORMAT, RENDER_MESH_VERSION).map_err(|e| match e {
+            VersionedJsonError::Json(p) => RenderMeshError::Json { file: file.to_owned(), field: p.field, line: p.line, column: p.column, message: p.message },
+            VersionedJsonError::Format(found) => RenderMeshError::Format { file: file.to_owned(), found },
+            VersionedJsonError::Version(found) => RenderMeshError::Version { file: file.to_owned(), found },
+        })?;
         let invalid = |field: String, message: String| RenderMeshError::Invalid { file: file.to_owned(), field, message };
         let vertices: Vec<Point3<f64>> = raw.vertices.iter().map(|v| Point3::new(v[0], v[1], v[2])).collect();
         if vertices.is_empty() || raw.triangles.is_empty() {

@@ -47,6 +47,28 @@ struct Ctx<'a> {
 }
 
 impl Ctx<'_> {
+    /// Which of the two tags `options` the value of `field` is (`true`: the first).
+    fn one_of(&self, field: String, value: &str, options: [&str; 2]) -> Result<bool, SceneError> {
+        match value {
+            v if v == options[0] => Ok(true),
+            v if v == options[1] => Ok(false),
+            other => Err(self.invalid(field, format_str(other), format!("must be {:?} or {:?}", options[0], options[1]))),
+        }
+    }
+
+    /// Refuses `field`, a key of the other variant, where `given`.
+    fn not_given(&self, given: bool, field: String, hint: &str) -> Result<(), SceneError> {
+        if given { Err(self.unknown(field, hint)) } else { Ok(()) }
+    }
+
+    /// Every coordinate `field[k]` of `xs` finite.
+    fn finite_coordinates(&self, field: &str, xs: &[f64]) -> Result<(), SceneError> {
+        for (k, &x) in xs.iter().enumerate() {
+            self.finite(format!("{field}[{k}]"), x)?;
+        }
+        Ok(())
+    }
+
     fn missing(&self, field: impl Into<String>) -> SceneError {
         SceneError::Missing { file: self.file.to_owned(), field: field.into() }
     }
@@ -342,21 +364,11 @@ fn resolve(ctx: &Ctx<'_>, spec: SceneFile, text: &str) -> Result<Scene, SceneErr
 fn hole(ctx: &Ctx<'_>, i: usize, h: &HoleSpec) -> Result<Hole, SceneError> {
     let at = |key: &str| format!("solid.holes[{i}].{key}");
     let shape = h.shape.as_deref().ok_or_else(|| ctx.missing(at("shape")))?;
-    let shape_is_square = match shape {
-        "square" => true,
-        "round" => false,
-        other => return Err(ctx.invalid(at("shape"), format_str(other), "must be \"square\" or \"round\"")),
-    };
-    if shape_is_square && h.radius.is_some() {
-        return Err(ctx.unknown(at("radius"), "a square hole takes `side`, not `radius`"));
-    }
-    if !shape_is_square && h.side.is_some() {
-        return Err(ctx.unknown(at("side"), "a round hole takes `radius`, not `side`"));
-    }
+    let shape_is_square = ctx.one_of(at("shape"), shape, ["square", "round"])?;
+    ctx.not_given(shape_is_square && h.radius.is_some(), at("radius"), "a square hole takes `side`, not `radius`")?;
+    ctx.not_given(!shape_is_square && h.side.is_some(), at("side"), "a round hole takes `radius`, not `side`")?;
     let center = h.center.ok_or_else(|| ctx.missing(at("center")))?;
-    for (k, &x) in center.iter().enumerate() {
-        ctx.finite(format!("solid.holes[{i}].center[{k}]"), x)?;
-    }
+    ctx.finite_coordinates(&at("center"), &center)?;
     let shape = if shape_is_square {
         HoleShape::Square { side: ctx.positive(at("side"), h.side.ok_or_else(|| ctx.missing(at("side")))?)? }
     } else {
@@ -515,21 +527,11 @@ fn load(
         return Err(ctx.invalid(at("name"), format_str(name), format!("repeats loads[{j}].name; load names must be unique")));
     }
     let kind = l.kind.as_deref().ok_or_else(|| ctx.missing(at("kind")))?;
-    let is_force = match kind {
-        "force" => true,
-        "indent" => false,
-        other => return Err(ctx.invalid(at("kind"), format_str(other), "must be \"force\" or \"indent\"")),
-    };
-    if is_force && l.depths.is_some() {
-        return Err(ctx.unknown(at("depths"), "a force load takes `force`, not `depths`"));
-    }
-    if !is_force && l.force.is_some() {
-        return Err(ctx.unknown(at("force"), "an indent load takes `depths`, not `force`"));
-    }
+    let is_force = ctx.one_of(at("kind"), kind, ["force", "indent"])?;
+    ctx.not_given(is_force && l.depths.is_some(), at("depths"), "a force load takes `force`, not `depths`")?;
+    ctx.not_given(!is_force && l.force.is_some(), at("force"), "an indent load takes `depths`, not `force`")?;
     let point = l.point.ok_or_else(|| ctx.missing(at("point")))?;
-    for (k, &x) in point.iter().enumerate() {
-        ctx.finite(format!("loads[{i}].point[{k}]"), x)?;
-    }
+    ctx.finite_coordinates(&at("point"), &point)?;
     for (k, (axis, length)) in [("x", size.x), ("y", size.y)].into_iter().enumerate() {
         let x = point[k];
         let field = format!("loads[{i}].point[{k}]");
@@ -555,9 +557,7 @@ fn load(
     }
     let kind = if is_force {
         let force = l.force.ok_or_else(|| ctx.missing(at("force")))?;
-        for (k, &f) in force.iter().enumerate() {
-            ctx.finite(format!("loads[{i}].force[{k}]"), f)?;
-        }
+        ctx.finite_coordinates(&at("force"), &force)?;
         LoadKind::Force { force: Vector3::new(force[0], force[1], force[2]) }
     } else {
         let depths = l.depths.as_ref().ok_or_else(|| ctx.missing(at("depths")))?;

@@ -10,27 +10,8 @@ use skelbench_scene::inputs::{record, REFERENCE_INPUTS, RENDER_MESH_INPUTS};
 use skelbench_scene::reference::StaleInput;
 use skelbench_scene::{Reference, ReferenceError, RenderMesh, RenderMeshError, Scene, SceneFiles};
 
-const SCENE: &str = r#"schema = 1
-[solid]
-size = [0.1, 0.06, 0.05]
-[material]
-young = 3.0e6
-poisson = 0.45
-[probe]
-radius = 0.005
-[render]
-vertices = 100
-[[loads]]
-name = "push"
-kind = "force"
-point = [0.05, 0.03]
-force = [0.0, 0.0, -2.0]
-[[loads]]
-name = "poke"
-kind = "indent"
-point = [0.05, 0.03]
-depths = [0.0005, 0.001]
-"#;
+/// The shared box fixture (`tests/fixtures/good_scenes/box_push_poke.toml`).
+const SCENE: &str = include_str!("../../../tests/fixtures/good_scenes/box_push_poke.toml");
 
 /// The 8 corners of the box in feature order, and its 12 outward triangles.
 fn box_mesh(l: [f64; 3], inputs: &Value) -> Value {
