@@ -287,13 +287,12 @@ fn io_failure(cause: &str) -> WriteError {
     }
 }
 
-/// A failure of writing the report into `dir`, as the [`WriteError`] it is (a chart or table
-/// that could not be written), naming the file where the error does.
-pub fn as_write_error(e: anyhow::Error, dir: &Path) -> anyhow::Error {
-    if e.chain().any(|c| c.is::<WriteError>()) {
-        e
-    } else {
-        WriteError::new(dir, format!("{e:#}")).into()
+/// A failure of writing the report into `dir`, as the [`WriteError`] it is (exit 4): the file
+/// that could not be written, or the table or chart that could not be rendered into `dir`.
+pub fn as_write_error(e: skelbench_report::error::ReportError, dir: &Path) -> anyhow::Error {
+    match e {
+        skelbench_report::error::ReportError::Write(w) => w.into(),
+        render @ skelbench_report::error::ReportError::Render { .. } => WriteError::new(dir, render.to_string()).into(),
     }
 }
 

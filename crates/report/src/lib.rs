@@ -12,6 +12,7 @@
 //! - [`folder`]: report folders written atomically under a lock, with a completion marker.
 
 pub mod chart_axes;
+pub mod error;
 pub mod chart_data;
 pub mod chart_style;
 pub mod charts;

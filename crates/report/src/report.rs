@@ -21,7 +21,7 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
 
-use anyhow::Result;
+use crate::error::{ReportError, Result};
 use serde::Serialize;
 use skelbench_scene::files::{write_atomic, WriteError};
 
@@ -615,12 +615,13 @@ pub fn metrics_row(scene: &str, label: &str, lr: &skelbench_suite::suite::LoadRe
 /// Writes a CSV table to `path` through a temporary file ([`write_atomic`]); a failure is a
 /// [`skelbench_scene::files::WriteError`] naming the file.
 pub(crate) fn write_csv(path: &Path, header: &[&str], rows: impl IntoIterator<Item = Vec<String>>) -> Result<()> {
+    let what = || path.display().to_string();
     let mut w = csv::Writer::from_writer(Vec::new());
-    w.write_record(header)?;
+    w.write_record(header).map_err(|e| ReportError::render(what(), e))?;
     for r in rows {
-        w.write_record(&r)?;
+        w.write_record(&r).map_err(|e| ReportError::render(what(), e))?;
     }
-    let bytes = w.into_inner().map_err(|e| anyhow::anyhow!("{}: {}", path.display(), e.error()))?;
+    let bytes = w.into_inner().map_err(|e| ReportError::render(what(), e.error()))?;
     write_atomic(path, &bytes)?;
     Ok(())
 }
@@ -696,7 +697,7 @@ pub fn pooled_points(result: &SuiteResult, axis: ParetoAxis) -> Vec<(ParetoPoint
 fn write_charts(dir: &Path, result: &SuiteResult) -> Result<Vec<(String, String)>> {
     let labels = &result.methods;
     let mut out = Vec::new();
-    let chart_err = |e: Box<dyn std::error::Error>| anyhow::anyhow!("chart: {e}");
+    let chart_err = |e: Box<dyn std::error::Error>| ReportError::render("chart", e);
     const LINES: &str = "Orange dotted: the 1 kHz haptic budget (1 ms at p99.9); green dashed: the target; grey dashed: what predicting no motion scores (100 %), so a point on or above it is no better than no model; black: the Pareto front.";
     for axis in [ParetoAxis::Field, ParetoAxis::Force] {
         let pooled = pooled_points(result, axis);

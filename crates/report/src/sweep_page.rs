@@ -5,7 +5,7 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use anyhow::Result;
+use crate::error::{ReportError, Result};
 use serde::Serialize;
 use skelbench_metrics::BUDGET;
 use skelbench_scene::files::write_atomic;
@@ -108,7 +108,7 @@ fn failure_note(fail_above: f64) -> String {
 fn write_sweep_charts(dir: &Path, r: &SweepResult, top: Option<&TopFace>) -> Result<Vec<(String, String)>> {
     let mut out = Vec::new();
     let name = &r.manifest.name;
-    let err = |e: Box<dyn std::error::Error>| anyhow::anyhow!("{e}");
+    let err = |e: Box<dyn std::error::Error>| ReportError::render(format!("sweep {name} chart"), e);
     match r.manifest.kind {
         SweepKind::Curve => {
             // Each method's values at the points, times `scale` (100 for a fraction in percent).

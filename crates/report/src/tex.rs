@@ -10,7 +10,7 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use anyhow::Result;
+use crate::error::Result;
 use skelbench_scene::files::write_atomic;
 
 use crate::html::{numeric_columns, FOLD_ROWS};
