@@ -4,38 +4,16 @@ use std::path::PathBuf;
 
 use nalgebra::Vector3;
 use skelbench_method::{MethodError, ProbeLoad, ProbeState};
+use skelbench_scene::VolumeMeshError;
 
 /// Why a baseline could not be built or updated. Each variant names the offending item.
 #[derive(Debug, thiserror::Error)]
 pub enum BaselineError {
-    /// The volume mesh file is not where the scene's should be.
-    #[error("{}: volume mesh missing; generate it with `{command}`", file.display())]
-    MeshMissing {
-        /// The expected file.
-        file: PathBuf,
-        /// The command that writes it.
-        command: String,
-    },
-    /// The volume mesh file could not be read or parsed.
-    #[error("{}: cannot read the volume mesh: {message}", file.display())]
-    MeshIo {
-        /// The file.
-        file: PathBuf,
-        /// What went wrong.
-        message: String,
-    },
-    /// The volume mesh was made before the scene's geometry changed.
-    #[error("{}: stale: {changed}; regenerate with `{command}`", file.display())]
-    MeshStale {
-        /// The volume mesh.
-        file: PathBuf,
-        /// What changed (`geometry changed (holes[0].radius: 0.01 -> 0.012) since it was
-        /// computed`).
-        changed: String,
-        /// The command that regenerates it.
-        command: String,
-    },
-    /// The volume mesh breaks a rule of its format, by field path (`tetrahedra[12]`).
+    /// The volume mesh could not be used (missing, unreadable, stale, or not of its format).
+    #[error(transparent)]
+    VolumeMesh(#[from] VolumeMeshError),
+    /// An element of the volume mesh that the baseline cannot use (degenerate, inverted), by
+    /// field path (`tetrahedra[12]`).
     #[error("{}: {field}: {message}", file.display())]
     MeshInvalid {
         /// The file.
@@ -91,7 +69,7 @@ impl BaselineError {
             BaselineError::BadProbe(_) | BaselineError::FootprintOffMesh { .. } => {
                 MethodError::BadProbe { method, cause: self.to_string() }
             }
-            BaselineError::MeshMissing { .. } | BaselineError::MeshStale { .. } => {
+            BaselineError::VolumeMesh(VolumeMeshError::Missing { .. } | VolumeMeshError::Stale { .. }) => {
                 MethodError::NotApplicable { method, cause: self.to_string() }
             }
             _ => MethodError::Failed { method, cause: self.to_string() },

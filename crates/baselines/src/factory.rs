@@ -8,7 +8,7 @@ use skelbench_scene::{RenderMesh, Scene, SceneFiles};
 use crate::green::GreenFunctions;
 use crate::mass_spring::{MassSpring, MassSpringOptions};
 use crate::time_stepped::{TimeStepOptions, TimeSteppedSpring};
-use crate::volume_mesh::VolumeMesh;
+use skelbench_scene::VolumeMesh;
 
 /// The configurations of [`GreenFactory`], default first: `p1-hXmm` is linear tetrahedra on the
 /// reference pipeline's `hXmm.json` volume mesh.
@@ -101,7 +101,7 @@ impl GreenFactory {
             return Err(unknown("green", config, GREEN_CONFIGURATIONS.to_vec()));
         };
         let name = format!("green/{config}");
-        let volume = VolumeMesh::read_for(scene, &files_of(scene), mm).map_err(|e| e.into_method_error(&name))?;
+        let volume = VolumeMesh::read_for(scene, &files_of(scene), mm).map_err(|e| crate::BaselineError::from(e).into_method_error(&name))?;
         let mut model = GreenFunctions::new(scene, &volume, mesh).map_err(|e| e.into_method_error(&name))?;
         // Every column a top-face probe can need, solved here: no update solves.
         model.precompute_top_face();
@@ -186,7 +186,7 @@ impl MassSpringFactory {
             return Err(unknown("mass-spring", config, MASS_SPRING_CONFIGURATIONS.iter().map(|c| c.name).collect()));
         };
         let name = format!("mass-spring/{config}");
-        let volume = VolumeMesh::read_for(scene, &files_of(scene), c.mesh_mm).map_err(|e| e.into_method_error(&name))?;
+        let volume = VolumeMesh::read_for(scene, &files_of(scene), c.mesh_mm).map_err(|e| crate::BaselineError::from(e).into_method_error(&name))?;
         let model = match c.solver {
             MassSpringSolver::Static(o) => MassSpring::new(scene, &volume, mesh, o).map(MassSpringModel::Static),
             MassSpringSolver::TimeStepped(o) => TimeSteppedSpring::new(scene, &volume, mesh, o).map(MassSpringModel::TimeStepped),

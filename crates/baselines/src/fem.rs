@@ -10,7 +10,7 @@ use skelbench_scene::{Lame, Scene};
 use crate::error::BaselineError;
 use crate::sparse::{Cholesky, DofMap, SymmetricMatrix};
 use crate::tet;
-use crate::volume_mesh::VolumeMesh;
+use skelbench_scene::VolumeMesh;
 
 /// The assembled and factorised linear FEM of one scene on one mesh.
 #[derive(Debug)]

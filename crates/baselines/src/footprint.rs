@@ -14,7 +14,7 @@
 use nalgebra::Point2;
 
 use crate::error::BaselineError;
-use crate::volume_mesh::VolumeMesh;
+use skelbench_scene::VolumeMesh;
 
 /// Sample points of the footprint quadrature.
 pub const FOOTPRINT_SAMPLES: usize = 4096;

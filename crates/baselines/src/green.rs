@@ -61,7 +61,7 @@ use crate::error::BaselineError;
 use crate::fem::LinearFem;
 use crate::footprint::TopFace;
 use crate::locate::VertexLocation;
-use crate::volume_mesh::VolumeMesh;
+use skelbench_scene::VolumeMesh;
 
 /// Samples of the tabulated uniform-disc profile of the local/global split (over the top
 /// face's diagonal; linear interpolation between them).

@@ -29,7 +29,6 @@ pub mod sparse;
 pub mod spring;
 pub mod tet;
 pub mod time_stepped;
-pub mod volume_mesh;
 
 pub use error::BaselineError;
 pub use factory::{GreenFactory, GreenMethod, MassSpringFactory, MassSpringMethod, MassSpringModel, MassSpringSolver, GREEN_CONFIGURATIONS, MASS_SPRING_CONFIGURATIONS};
@@ -37,4 +36,3 @@ pub use green::GreenFunctions;
 pub use halfspace::{HalfSpace, HalfSpaceFactory, HALFSPACE_CONFIGURATIONS};
 pub use mass_spring::{MassSpring, MassSpringOptions, SpringNetwork};
 pub use time_stepped::{TimeStepOptions, TimeSteppedSpring};
-pub use volume_mesh::VolumeMesh;

@@ -13,7 +13,7 @@ use nalgebra::Point3;
 
 use crate::error::BaselineError;
 use crate::tet::barycentric;
-use crate::volume_mesh::VolumeMesh;
+use skelbench_scene::VolumeMesh;
 
 /// Largest accepted distance of a render vertex from the mesh, as a fraction of the element size.
 pub const LOCATION_TOLERANCE: f64 = 0.05;

@@ -32,7 +32,7 @@ use crate::locate::VertexLocation;
 use crate::sparse::{DofMap, SymmetricMatrix};
 use crate::spring::{fit, spring_stiffness, EDGES};
 use crate::tet;
-use crate::volume_mesh::VolumeMesh;
+use skelbench_scene::VolumeMesh;
 
 /// Dimensionless tolerance of the contact checks: a node pulls when its reaction is below
 /// `-CONTACT_TOLERANCE` times the total, a free node penetrates when it passes the sphere by

@@ -64,7 +64,7 @@ use crate::locate::VertexLocation;
 use crate::mass_spring::{SpringNetwork, SpringSummary};
 use crate::sparse::{Cholesky, DofMap, SymmetricMatrix};
 use crate::tet;
-use crate::volume_mesh::VolumeMesh;
+use skelbench_scene::VolumeMesh;
 
 /// The haptic tick (s): one update of a 1 kHz loop.
 pub const HAPTIC_TICK: f64 = 1e-3;

@@ -8,8 +8,8 @@
 use std::io::Write;
 use std::path::PathBuf;
 
-use skelbench_baselines::error::BaselineError;
-use skelbench_baselines::volume_mesh::VolumeMesh;
+use skelbench_scene::VolumeMeshError;
+use skelbench_scene::VolumeMesh;
 use skelbench_scene::{Reference, ReferenceError, RenderMesh, RenderMeshError, Scene, SceneFiles};
 
 use crate::outcome::Outcome;
@@ -148,7 +148,7 @@ fn check_one(path: &PathBuf, print_inputs: bool) -> Outcome {
                 Err(e) => {
                     eprintln!("{e}");
                     outcome = outcome.max(match e {
-                        BaselineError::MeshMissing { .. } | BaselineError::MeshStale { .. } => Outcome::NeedsRegeneration,
+                        VolumeMeshError::Missing { .. } | VolumeMeshError::Stale { .. } => Outcome::NeedsRegeneration,
                         _ => Outcome::BadInput,
                     });
                 }

@@ -5,8 +5,8 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Result};
 use clap::Args;
-use skelbench_baselines::error::BaselineError;
-use skelbench_baselines::VolumeMesh;
+use skelbench_scene::VolumeMeshError;
+use skelbench_scene::VolumeMesh;
 use skelbench_report::vtu::{self, FieldValue, Grid};
 use skelbench_scene::{RenderMesh, RenderMeshError, Scene, SceneFiles};
 
@@ -63,12 +63,12 @@ pub fn export(args: ExportArgs) -> Result<Outcome> {
     }
     if let Some(v) = &args.volume {
         let (label, out) = (&v[0], PathBuf::from(&v[1]));
-        let Some(size_mm) = label.strip_prefix('h').and_then(|s| s.strip_suffix("mm")).filter(|s| skelbench_baselines::volume_mesh::size_of_label(s).is_some()) else {
+        let Some(size_mm) = label.strip_prefix('h').and_then(|s| s.strip_suffix("mm")).filter(|s| skelbench_scene::volume_mesh::size_of_label(s).is_some()) else {
             bail!("--volume {label}: not an element size label hXmm (h5mm, h3.5mm)");
         };
         let mesh = match VolumeMesh::read_for(&scene, &files, size_mm) {
             Ok(m) => m,
-            Err(e @ (BaselineError::MeshMissing { .. } | BaselineError::MeshStale { .. })) => {
+            Err(e @ (VolumeMeshError::Missing { .. } | VolumeMeshError::Stale { .. })) => {
                 eprintln!("{e}");
                 return Ok(Outcome::NeedsRegeneration);
             }

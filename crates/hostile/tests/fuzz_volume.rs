@@ -1,4 +1,4 @@
-//! Property-based fuzzing of the volume-mesh reader (`skelbench_baselines::volume_mesh`, the
+//! Property-based fuzzing of the volume-mesh reader (`skelbench_scene::volume_mesh`, the
 //! baselines' input): the hostile corpus's valid cube mesh and a committed sweep's 10 mm mesh,
 //! mutated (bytes replaced, spans deleted or repeated, numbers swapped for hostile ones, the
 //! file cut short), must each be read or refused with a one-line error; never a panic. A mesh
@@ -12,7 +12,7 @@ use std::sync::OnceLock;
 
 use proptest::prelude::*;
 use proptest::test_runner::Config;
-use skelbench_baselines::volume_mesh::VolumeMesh;
+use skelbench_scene::VolumeMesh;
 
 fn cases() -> u32 {
     std::env::var("SKELBENCH_FUZZ_CASES").ok().and_then(|s| s.parse().ok()).unwrap_or(256)

@@ -35,6 +35,7 @@ pub mod scene;
 pub mod spec;
 mod surface;
 pub mod validate;
+pub mod volume_mesh;
 
 pub use digest::sha256_hex;
 pub use error::SceneError;
@@ -46,6 +47,7 @@ pub use obj::{ObjError, SurfaceMesh};
 pub use reference::{Reference, ReferenceError, Step, StepError};
 pub use render_mesh::{vertex_areas, MeshFeature, MeshLoadPoint, RenderMesh, RenderMeshError};
 pub use surface::DEGENERATE_AREA;
+pub use volume_mesh::{VolumeMesh, VolumeMeshError};
 pub use scene::{
     Hole, HoleShape, Lame, Load, LoadKind, Material, Probe, ReferenceMeshing, Render, Scene, Solid,
     Support, SCHEMA_VERSION,

@@ -7,7 +7,7 @@
 
 use std::path::PathBuf;
 
-use skelbench_baselines::VolumeMesh;
+use skelbench_scene::VolumeMesh;
 use skelbench_scene::{RenderMesh, Scene, SceneFiles};
 
 /// The folder holding `scenes/` and the scenes' generated files.

@@ -2,20 +2,62 @@
 //! documented at the end of `fem_reference/RESULTS.md`): linear tetrahedra of the scene's solid
 //! with named boundary surfaces, written by the reference pipeline.
 //!
-//! A mesh depends on the scene's geometry only ([`skelbench_scene::inputs::VOLUME_MESH_INPUTS`]):
+//! A mesh depends on the scene's geometry only ([`crate::inputs::VOLUME_MESH_INPUTS`]):
 //! [`VolumeMesh::read_for`] refuses one whose recorded `scene.inputs.geometry` digest differs
-//! from the scene's as [`BaselineError::MeshStale`], naming the changed field and the command
-//! that regenerates it; a material or load change leaves it fresh.
+//! from the scene's as [`VolumeMeshError::Stale`], naming the changed field and the command
+//! that regenerates it; a material or load change leaves it fresh. It is read here, beside the
+//! render mesh and the references, so that every reader of a scene's files (the baselines,
+//! `skelbench check` and `export`) shares it.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use nalgebra::Point3;
 use serde::Deserialize;
-use skelbench_scene::inputs::{RecordedInputs, VOLUME_MESH_INPUTS};
-use skelbench_scene::{Scene, SceneFiles};
+use crate::inputs::{RecordedInputs, VOLUME_MESH_INPUTS};
+use crate::{Scene, SceneFiles};
 
-use crate::error::BaselineError;
+/// Why a volume mesh could not be used. Each variant names the file.
+#[derive(Debug, thiserror::Error)]
+pub enum VolumeMeshError {
+    /// The volume mesh file is not where the scene's should be.
+    #[error("{}: volume mesh missing; generate it with `{command}`", file.display())]
+    Missing {
+        /// The expected file.
+        file: PathBuf,
+        /// The command that writes it.
+        command: String,
+    },
+    /// The volume mesh file could not be read or parsed.
+    #[error("{}: cannot read the volume mesh: {message}", file.display())]
+    Io {
+        /// The file.
+        file: PathBuf,
+        /// What went wrong.
+        message: String,
+    },
+    /// The volume mesh was made before the scene's geometry changed.
+    #[error("{}: stale: {changed}; regenerate with `{command}`", file.display())]
+    Stale {
+        /// The volume mesh.
+        file: PathBuf,
+        /// What changed (`geometry changed (holes[0].radius: 0.01 -> 0.012) since it was
+        /// computed`).
+        changed: String,
+        /// The command that regenerates it.
+        command: String,
+    },
+    /// The volume mesh breaks a rule of its format, by field path (`tetrahedra[12]`).
+    #[error("{}: {field}: {message}", file.display())]
+    Invalid {
+        /// The file.
+        file: PathBuf,
+        /// The field path.
+        field: String,
+        /// What is wrong.
+        message: String,
+    },
+}
 
 /// The `format` string of a volume mesh file.
 pub const VOLUME_MESH_FORMAT: &str = "skelbench-volume-mesh";
@@ -87,18 +129,18 @@ pub fn regenerate_command(files: &SceneFiles) -> String {
 impl VolumeMesh {
     /// Reads the volume mesh of size label `size_mm` (`"5"` for `h5mm.json`) of `scene` and checks
     /// that it records that case (its `scene.name` the scene's, its `size` the label's, to
-    /// [`SIZE_TOLERANCE`]; else [`BaselineError::MeshInvalid`] naming the field, both values)
+    /// [`SIZE_TOLERANCE`]; else [`VolumeMeshError::Invalid`] naming the field, both values)
     /// and that it is not stale: its recorded geometry digest is the scene's.
-    pub fn read_for(scene: &Scene, files: &SceneFiles, size_mm: &str) -> Result<VolumeMesh, BaselineError> {
+    pub fn read_for(scene: &Scene, files: &SceneFiles, size_mm: &str) -> Result<VolumeMesh, VolumeMeshError> {
         let path = volume_mesh_path(files, size_mm);
         if !path.exists() {
-            return Err(BaselineError::MeshMissing { file: path, command: regenerate_command(files) });
+            return Err(VolumeMeshError::Missing { file: path, command: regenerate_command(files) });
         }
         let mesh = VolumeMesh::read(&path)?;
         // Identity before staleness: a mesh of another scene or size under this name is a
         // misplaced file (exit 2), not one to regenerate.
         if mesh.scene_name != scene.name {
-            return Err(BaselineError::MeshInvalid {
+            return Err(VolumeMeshError::Invalid {
                 file: path,
                 field: "scene.name".into(),
                 message: format!("the file records scene {:?}, but it is read for scene {:?} (a mesh of another scene under this name)", mesh.scene_name, scene.name),
@@ -106,20 +148,20 @@ impl VolumeMesh {
         }
         if let Some(expected) = size_of_label(size_mm) {
             if (mesh.size - expected).abs() > SIZE_TOLERANCE * expected {
-                return Err(BaselineError::MeshInvalid {
+                return Err(VolumeMeshError::Invalid {
                     file: path,
                     field: "size".into(),
                     message: format!("the file records element size {} m, but it is read for h{size_mm}mm, {expected} m (a mesh of another size under this name)", mesh.size),
                 });
             }
         }
-        match skelbench_scene::inputs::changed(&mesh.scene_inputs, scene, None, VOLUME_MESH_INPUTS) {
+        match crate::inputs::changed(&mesh.scene_inputs, scene, None, VOLUME_MESH_INPUTS) {
             Ok(None) => {}
             Ok(Some(changed)) => {
-                return Err(BaselineError::MeshStale { file: path, changed, command: regenerate_command(files) })
+                return Err(VolumeMeshError::Stale { file: path, changed, command: regenerate_command(files) })
             }
             Err(field) => {
-                return Err(BaselineError::MeshInvalid {
+                return Err(VolumeMeshError::Invalid {
                     file: path,
                     field,
                     message: "missing: a volume mesh records the digest of its geometry".into(),
@@ -131,25 +173,25 @@ impl VolumeMesh {
 
     /// Reads and validates the file at `path` (format, version, finite nodes, indices in range,
     /// positive orientation), without a scene check; a regular file of at most
-    /// [`skelbench_scene::files::MAX_VOLUME_MESH_BYTES`].
-    pub fn read(path: impl AsRef<Path>) -> Result<VolumeMesh, BaselineError> {
+    /// [`crate::files::MAX_VOLUME_MESH_BYTES`].
+    pub fn read(path: impl AsRef<Path>) -> Result<VolumeMesh, VolumeMeshError> {
         let path = path.as_ref();
-        let bytes = skelbench_scene::files::read_bounded(path, skelbench_scene::files::MAX_VOLUME_MESH_BYTES)
-            .map_err(|e| BaselineError::MeshIo { file: path.to_owned(), message: e.reason() })?;
+        let bytes = crate::files::read_bounded(path, crate::files::MAX_VOLUME_MESH_BYTES)
+            .map_err(|e| VolumeMeshError::Io { file: path.to_owned(), message: e.reason() })?;
         VolumeMesh::from_json_bytes(&bytes, path)
     }
 
     /// Validates JSON bytes as if read from `path`.
-    pub fn from_json_bytes(bytes: &[u8], path: impl AsRef<Path>) -> Result<VolumeMesh, BaselineError> {
+    pub fn from_json_bytes(bytes: &[u8], path: impl AsRef<Path>) -> Result<VolumeMesh, VolumeMeshError> {
         let file = path.as_ref();
-        let io = |e: serde_json::Error| BaselineError::MeshIo { file: file.to_owned(), message: e.to_string() };
-        let invalid = |field: String, message: String| BaselineError::MeshInvalid { file: file.to_owned(), field, message };
+        let io = |e: serde_json::Error| VolumeMeshError::Io { file: file.to_owned(), message: e.to_string() };
+        let invalid = |field: String, message: String| VolumeMeshError::Invalid { file: file.to_owned(), field, message };
         let header: Header = serde_json::from_slice(bytes).map_err(io)?;
         if header.format != VOLUME_MESH_FORMAT {
             return Err(invalid("format".into(), format!("{:?}: unknown; expected {VOLUME_MESH_FORMAT:?}", header.format)));
         }
         if header.version == 1 {
-            return Err(invalid("version".into(), format!("1: {}", skelbench_scene::inputs::old_format_hint("volume mesh"))));
+            return Err(invalid("version".into(), format!("1: {}", crate::inputs::old_format_hint("volume mesh"))));
         }
         if header.version != VOLUME_MESH_VERSION {
             return Err(invalid("version".into(), format!("{}: unknown; this reader knows version {VOLUME_MESH_VERSION}", header.version)));
