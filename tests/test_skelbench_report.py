@@ -126,7 +126,7 @@ def test_run_json_is_a_run(report):
 
 
 def test_reads_the_version_the_writer_writes():
-    source = (REPO / "crates" / "bench" / "src" / "report.rs").read_text()
+    source = (REPO / "crates" / "report" / "src" / "report.rs").read_text()
     written = int(re.search(r"pub const REPORT_VERSION: u32 = (\d+);", source).group(1))
     assert skelbench_report.REPORT_VERSION == written
 

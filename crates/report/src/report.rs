@@ -869,6 +869,9 @@ fn write_charts(dir: &Path, result: &SuiteResult) -> Result<Vec<(String, String)
 /// three targets; version 1 had the vertex RMS over the peak as its headline).
 pub const REPORT_VERSION: u32 = 2;
 
+/// The `format` of `results.json`.
+pub const REPORT_FORMAT: &str = "skelbench-report";
+
 #[derive(Serialize)]
 struct ReportFile<'a> {
     format: &'static str,
@@ -885,7 +888,7 @@ struct ReportFile<'a> {
 /// Returns the chart stems written.
 pub fn write(dir: &Path, result: &SuiteResult, info: &RunInfo, problems: &[String], charts_on: bool) -> Result<Vec<String>> {
     std::fs::create_dir_all(dir).map_err(|e| WriteError::new(dir, e))?;
-    let file = ReportFile { format: "skelbench-report", version: REPORT_VERSION, run: info, problems, result, failures: result.failures() };
+    let file = ReportFile { format: REPORT_FORMAT, version: REPORT_VERSION, run: info, problems, result, failures: result.failures() };
     write_atomic(&dir.join("results.json"), &serde_json::to_vec(&file)?)?;
     write_atomic(&dir.join("run.json"), &serde_json::to_vec_pretty(info)?)?;
 

@@ -1,7 +1,7 @@
 """A whole report folder: the run record, `results.json` and every CSV table.
 
 A folder is read only when it is complete and of the format version this package reads, the
-same rules as `skelbench compare` (`crates/regression/src/compare.rs`, `check_complete` and
+same rules as `skelbench compare` (`crates/regression/src/compare/read.rs`, `check_complete` and
 `read_results`): the completion marker `COMPLETE` is written last by the run, so a folder
 without it may hold files of different runs; `results.json` names the format
 (`"format": "skelbench-report"`) and its version (`"version": 2`), and the CSV columns are

@@ -34,11 +34,11 @@ pub struct ReportData {
 pub const REQUIRED_FILES: [&str; 4] = ["run.json", "results.json", "metrics.csv", "cost.csv"];
 
 /// The format tag of a report's `results.json`.
-pub const REPORT_FORMAT: &str = "skelbench-report";
+pub const REPORT_FORMAT: &str = skelbench_report::report::REPORT_FORMAT;
 
 /// The report format version that compare and trend read (`results.json` `"version"`; the
 /// columns of its CSV tables are those of this version).
-pub const REPORT_VERSION: u64 = 2;
+pub const REPORT_VERSION: u64 = skelbench_report::report::REPORT_VERSION as u64;
 
 /// Reads `results.json` of the report folder `dir` and checks that it is a `skelbench-report`
 /// of version [`REPORT_VERSION`]; returns its contents. Fails with one line naming the file
