@@ -8,11 +8,13 @@
 use std::collections::BTreeMap;
 use std::io::Read;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
+use std::process::Command;
 use std::time::{Duration, Instant};
 
 use serde_json::Value;
 use skelbench_scene::Scene;
+
+mod common;
 
 /// Longest a single `skelbench check` may take on any case (a debug build on a busy machine;
 /// the slowest case, 100,000 holes, takes well under a second).
@@ -83,15 +85,7 @@ struct Run {
 /// `skelbench check ARG` in `cwd`, killed after [`TIMEOUT`].
 fn check(arg: &Path, cwd: &Path) -> Run {
     let start = Instant::now();
-    let mut child = Command::new(env!("CARGO_BIN_EXE_skelbench"))
-        .arg("check")
-        .arg(arg)
-        .current_dir(cwd)
-        .stdin(Stdio::null())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let mut child = common::spawn_piped(Command::new(env!("CARGO_BIN_EXE_skelbench")).arg("check").arg(arg).current_dir(cwd));
     let mut out = child.stdout.take().unwrap();
     let mut err = child.stderr.take().unwrap();
     let reader = std::thread::spawn(move || {

@@ -416,14 +416,7 @@ fn mkfifo(path: &Path) {
 
 /// `skelbench ARGS`, failing the test if it does not end within 20 s (a hang on a FIFO).
 fn skelbench_bounded(args: &[&str], cwd: &Path) -> Output {
-    let mut child = Command::new(bin())
-        .args(args)
-        .current_dir(cwd)
-        .stdin(Stdio::null())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let mut child = common::spawn_piped(Command::new(bin()).args(args).current_dir(cwd));
     let start = Instant::now();
     while child.try_wait().unwrap().is_none() {
         if start.elapsed() > Duration::from_secs(20) {

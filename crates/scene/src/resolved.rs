@@ -15,7 +15,7 @@
 
 use serde::Serialize;
 
-use crate::scene::{HoleShape, LoadKind, Scene, SCHEMA_VERSION};
+use crate::scene::{LoadKind, Scene, SCHEMA_VERSION};
 use crate::SceneError;
 
 /// `format` of a resolved scene document.
@@ -150,10 +150,7 @@ pub fn resolved(scene: &Scene) -> Resolved<'_> {
         .holes
         .iter()
         .map(|h| {
-            let (side, radius) = match h.shape {
-                HoleShape::Square { side } => (Some(side), None),
-                HoleShape::Round { radius } => (None, Some(radius)),
-            };
+            let (side, radius) = h.shape.side_radius();
             ResolvedHole { shape: h.shape.name(), center: [h.center.x, h.center.y], side, radius }
         })
         .collect();

@@ -83,6 +83,15 @@ pub enum HoleShape {
 }
 
 impl HoleShape {
+    /// `(side, radius)` (m) as the scene file writes them: the one the shape has, the other
+    /// `None`.
+    pub fn side_radius(&self) -> (Option<f64>, Option<f64>) {
+        match *self {
+            HoleShape::Square { side } => (Some(side), None),
+            HoleShape::Round { radius } => (None, Some(radius)),
+        }
+    }
+
     /// `"square"` or `"round"`, as the scene file writes it.
     pub fn name(&self) -> &'static str {
         match self {
@@ -305,10 +314,7 @@ impl Scene {
                         .holes
                         .iter()
                         .map(|h| {
-                            let (side, radius) = match h.shape {
-                                HoleShape::Square { side } => (Some(side), None),
-                                HoleShape::Round { radius } => (None, Some(radius)),
-                            };
+                            let (side, radius) = h.shape.side_radius();
                             HoleSpec {
                                 shape: Some(h.shape.name().to_owned()),
                                 center: Some([h.center.x, h.center.y]),

@@ -56,6 +56,14 @@ impl Ctx<'_> {
         }
     }
 
+    /// Refuses a list `field` of more than [`MAX_ITEMS`] `what` (`holes`, `load cases`).
+    fn at_most_items(&self, field: &str, n: usize, what: &str) -> Result<(), SceneError> {
+        if n > MAX_ITEMS {
+            return Err(self.invalid(field, format!("{n} {what}"), format!("at most {MAX_ITEMS} {what}")));
+        }
+        Ok(())
+    }
+
     /// Refuses `field`, a key of the other variant, where `given`.
     fn not_given(&self, given: bool, field: String, hint: &str) -> Result<(), SceneError> {
         if given { Err(self.unknown(field, hint)) } else { Ok(()) }
@@ -237,13 +245,7 @@ fn resolve(ctx: &Ctx<'_>, spec: SceneFile, text: &str) -> Result<Scene, SceneErr
     let size = Vector3::new(size[0], size[1], size[2]);
     let min_wall = ctx.positive("solid.min_wall", solid_spec.min_wall.unwrap_or(DEFAULT_MIN_WALL))?;
     let hole_specs = solid_spec.holes.unwrap_or_default();
-    if hole_specs.len() > MAX_ITEMS {
-        return Err(ctx.invalid(
-            "solid.holes",
-            format!("{} holes", hole_specs.len()),
-            format!("at most {MAX_ITEMS} holes"),
-        ));
-    }
+    ctx.at_most_items("solid.holes", hole_specs.len(), "holes")?;
     let mut holes: Vec<Hole> = Vec::with_capacity(hole_specs.len());
     for (i, h) in hole_specs.iter().enumerate() {
         let hole = hole(ctx, i, h)?;
@@ -333,13 +335,7 @@ fn resolve(ctx: &Ctx<'_>, spec: SceneFile, text: &str) -> Result<Scene, SceneErr
     if load_specs.is_empty() {
         return Err(ctx.invalid("loads", "[]".to_owned(), "must hold at least one load case"));
     }
-    if load_specs.len() > MAX_ITEMS {
-        return Err(ctx.invalid(
-            "loads",
-            format!("{} load cases", load_specs.len()),
-            format!("at most {MAX_ITEMS} load cases"),
-        ));
-    }
+    ctx.at_most_items("loads", load_specs.len(), "load cases")?;
     let mut loads: Vec<Load> = Vec::with_capacity(load_specs.len());
     for (i, l) in load_specs.iter().enumerate() {
         let load = load(ctx, i, l, &loads, &size, radius)?;

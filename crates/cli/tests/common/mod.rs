@@ -3,6 +3,7 @@
 #![allow(dead_code)]
 
 use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
 
 /// The repository root of this checkout.
 pub fn repo() -> PathBuf {
@@ -49,4 +50,10 @@ pub fn tree(dir: &Path, unreadable: Unreadable) -> Vec<(PathBuf, Vec<u8>)> {
     }
     files.sort();
     files
+}
+
+/// `cmd` spawned with no standard input and both outputs piped (for a test that reads them
+/// while it waits, or kills the process after a deadline).
+pub fn spawn_piped(cmd: &mut Command) -> Child {
+    cmd.stdin(Stdio::null()).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().unwrap()
 }
