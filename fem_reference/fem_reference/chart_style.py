@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import csv
 import math
+import sys
 import tomllib
 from dataclasses import dataclass, field
 from functools import lru_cache
@@ -363,6 +364,18 @@ def save(fig, stem: Path, data: FigureData, csv_file: Path | None = None) -> lis
     paths.append(out)
     plt.close(fig)
     return paths
+
+
+def replot_command(replot, folder: str) -> int:
+    """Exit status of a study's ``replot`` command: 0 once ``replot(Path(folder))`` has redrawn
+    the figures from the folder's JSON, 2 with one ``error:`` line on stderr when it cannot
+    (``OSError``, ``ValueError``: no study there, or one that does not parse)."""
+    try:
+        replot(Path(folder))
+    except (OSError, ValueError) as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    return 0
 
 
 def _savefig_all(fig, stem: Path) -> list[Path]:

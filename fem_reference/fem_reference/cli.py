@@ -92,6 +92,29 @@ class _Progress:
               file=sys.stderr, flush=True)
 
 
+def _cached_fresh(check) -> bool:
+    """Whether a cached file is fresh: ``check()`` reads it and compares it with the case it is
+    read for (``None``: it matches). A file that cannot be read is not fresh; one of another case
+    (``IdentityError``) or of an old format (``OldFormat``) raises, for :func:`_refused`."""
+    try:
+        return check() is None
+    except (IdentityError, OldFormat):
+        raise
+    except (ValueError, KeyError, TypeError, RecursionError, OSError):
+        return False
+
+
+def _refused(e: IdentityError | OldFormat, identity_fix: str, format_fix: str) -> int:
+    """Prints the one line that refuses a cached file of another case (``IdentityError``: delete
+    it, or ``--force`` to IDENTITY_FIX it) or of an old format (``OldFormat``: ``--force`` to
+    FORMAT_FIX it); returns the exit status 2."""
+    if isinstance(e, IdentityError):
+        print(f"error: {e} (delete it, or rerun with --force to {identity_fix} it)", file=sys.stderr)
+    else:
+        print(f"error: {e} (or rerun with --force to {format_fix} it)", file=sys.stderr)
+    return 2
+
+
 def cmd_run(args) -> int:
     from .pipeline import LEVELS, cache_path, cached_level_usable, combine, paths_of, read_render_mesh
 
@@ -123,18 +146,11 @@ def cmd_run(args) -> int:
     need = []
     for s in scenes:
         rp = paths_of(s, roots[s.name])["render"]
-        fresh = False
-        if rp.exists() and not args.force:
-            try:
-                fresh = check_render_mesh(read_render_mesh(rp), rp, s) is None
-            except IdentityError as e:
-                print(f"error: {e} (delete it, or rerun with --force to overwrite it)", file=sys.stderr)
-                return 2
-            except OldFormat as e:
-                print(f"error: {e} (or rerun with --force to recompute it)", file=sys.stderr)
-                return 2
-            except (ValueError, KeyError, TypeError, RecursionError, OSError):
-                fresh = False
+        try:
+            fresh = (rp.exists() and not args.force
+                     and _cached_fresh(lambda: check_render_mesh(read_render_mesh(rp), rp, s)))
+        except (IdentityError, OldFormat) as e:
+            return _refused(e, "overwrite", "recompute")
         if not fresh:
             need.append(s)
     # A reference whose inputs (inputs.REFERENCE_INPUTS and the render mesh) are unchanged is
@@ -147,13 +163,12 @@ def cmd_run(args) -> int:
         p = paths_of(s, root)["reference"] / f"{load.name}.json"
         if not p.exists():
             return False
-        try:
+
+        def check():
             render = read_render_mesh(paths_of(s, root)["render"])
-            return check_reference(json.loads(p.read_bytes()), p, s, load, root, render) is None
-        except (IdentityError, OldFormat):
-            raise
-        except (ValueError, KeyError, TypeError, RecursionError, OSError):
-            return False
+            return check_reference(json.loads(p.read_bytes()), p, s, load, root, render)
+
+        return _cached_fresh(check)
 
     plan, kept = [], set()
     try:
@@ -166,12 +181,8 @@ def cmd_run(args) -> int:
                     continue
                 for h in levels:
                     plan.append((s, load, h))
-    except IdentityError as e:
-        print(f"error: {e} (delete it, or rerun with --force to recompute it)", file=sys.stderr)
-        return 2
-    except OldFormat as e:
-        print(f"error: {e} (or rerun with --force to recompute it)", file=sys.stderr)
-        return 2
+    except (IdentityError, OldFormat) as e:
+        return _refused(e, "recompute", "recompute")
     # said once every reference was read: a refused one is then the run's only line
     for s in scenes:
         for load in s.loads:
@@ -457,18 +468,11 @@ def cmd_volume(args) -> int:
         want, kept = [], []
         for h in sizes or DEFAULT_SIZES:
             vp = paths_of(s, root)["dir"] / "volume" / f"h{h * 1e3:g}mm.json"
-            fresh = False
-            if vp.exists() and not args.force and volume_size_of(vp) is not None:
-                try:
-                    fresh = check_volume_mesh(json.loads(vp.read_bytes()), vp, s) is None
-                except IdentityError as e:
-                    print(f"error: {e} (delete it, or rerun with --force to overwrite it)", file=sys.stderr)
-                    return 2
-                except OldFormat as e:
-                    print(f"error: {e} (or rerun with --force to rewrite it)", file=sys.stderr)
-                    return 2
-                except (ValueError, KeyError, TypeError, RecursionError, OSError):
-                    fresh = False
+            try:
+                fresh = (vp.exists() and not args.force and volume_size_of(vp) is not None
+                         and _cached_fresh(lambda: check_volume_mesh(json.loads(vp.read_bytes()), vp, s)))
+            except (IdentityError, OldFormat) as e:
+                return _refused(e, "overwrite", "rewrite")
             (kept if fresh else want).append(h)
         if kept:
             print(f"{s.name}: {len(kept)} volume meshes fresh, kept", flush=True)

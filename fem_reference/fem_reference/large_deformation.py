@@ -430,6 +430,18 @@ def _styled(fn):
 LINEAR_STYLE, NEO_STYLE = "reference/linear", "reference/neo-hookean"
 
 
+def _label_and_draw_error(data, a1, a2, labels, x_mm, error_percent, error_labels) -> None:
+    """Labels the left panel ``a1`` (``labels``: x, y) and draws the linear reference's error
+    (``error_percent``, %) against ``x_mm`` (mm) in the right panel ``a2``, labelled
+    ``error_labels`` (x, y)."""
+    a1.set_xlabel(labels[0])
+    a1.set_ylabel(labels[1])
+    data.plot(a2, "error", "linear P2 reference", x_mm, error_percent, style_label=LINEAR_STYLE,
+              x_unit="mm", y_unit="%")
+    a2.set_xlabel(error_labels[0])
+    a2.set_ylabel(error_labels[1])
+
+
 @_styled
 def draw(doc: dict):
     r"""The study's figure: force (or displacement) against depth (or force), and the linear
@@ -474,13 +486,10 @@ def draw(doc: dict):
         if any(r["at_floor"] for r in data.rows):
             a1.set_ylim(bottom=floor)
             cs.floor_legend_entry(a1, data, "force")
-        a1.set_xlabel("depth d (mm)")
-        a1.set_ylabel("probe force $F_z$ (N)")
-        data.plot(a2, "error", "linear P2 reference", [1e3 * r["depth_m"] for r in nh],
-                  [100 * r["linear_force_error"] for r in nh], style_label=LINEAR_STYLE,
-                  x_unit="mm", y_unit="%")
-        a2.set_xlabel("depth d (mm)")
-        a2.set_ylabel(r"force error $|F_{lin} - F_{nh}|\,/\,|F_{nh}|$")
+        _label_and_draw_error(data, a1, a2, ("depth d (mm)", "probe force $F_z$ (N)"),
+                              [1e3 * r["depth_m"] for r in nh],
+                              [100 * r["linear_force_error"] for r in nh],
+                              ("depth d (mm)", r"force error $|F_{lin} - F_{nh}|\,/\,|F_{nh}|$"))
         a2.set_xlim(a1.get_xlim())
     else:
         nh = [r for r in rows if "displacement_neo_hookean_m" in r]
@@ -490,13 +499,11 @@ def draw(doc: dict):
         data.plot(a1, "displacement", "neo-Hookean P2 (dead load)", [r["force_N"] for r in nh],
                   [1e3 * r["displacement_neo_hookean_m"] for r in nh], style_label=NEO_STYLE, **kw)
         cs.linear_minor(a1)
-        a1.set_xlabel("total force |F| (N)")
-        a1.set_ylabel("centre displacement w (mm)")
-        data.plot(a2, "error", "linear P2 reference", [1e3 * r["displacement_neo_hookean_m"] for r in nh],
-                  [100 * r["linear_displacement_error"] for r in nh], style_label=LINEAR_STYLE,
-                  x_unit="mm", y_unit="%")
-        a2.set_xlabel("neo-Hookean centre displacement $w_{nh}$ (mm)")
-        a2.set_ylabel(r"displacement error $|w_{lin} - w_{nh}|\,/\,|w_{nh}|$")
+        _label_and_draw_error(data, a1, a2, ("total force |F| (N)", "centre displacement w (mm)"),
+                              [1e3 * r["displacement_neo_hookean_m"] for r in nh],
+                              [100 * r["linear_displacement_error"] for r in nh],
+                              ("neo-Hookean centre displacement $w_{nh}$ (mm)",
+                               r"displacement error $|w_{lin} - w_{nh}|\,/\,|w_{nh}|$"))
         a2.set_xlim(left=0.0)
     cs.percent_axis(a2, "y", decimals=0)
     cs.linear_minor(a2, "x")
@@ -577,12 +584,9 @@ def main(argv=None) -> int:
     q2.add_argument("--root", default=".", help="repository root (default .)")
     a = p.parse_args(argv)
     if a.cmd == "replot":
-        try:
-            replot(Path(a.folder))
-        except (OSError, ValueError) as e:
-            print(f"error: {e}", file=sys.stderr)
-            return 2
-        return 0
+        from .chart_style import replot_command
+
+        return replot_command(replot, a.folder)
     if a.cmd == "methods":
         add_methods(Path(a.study_json), a.skelbench, Path(a.root))
         return 0

@@ -185,12 +185,9 @@ def main(argv=None) -> int:
                          "lame_locking_figure.csv) without solving")
     a = ap.parse_args(argv)
     if a.replot is not None:
-        try:
-            replot(Path(a.replot))
-        except (OSError, ValueError) as e:
-            print(f"error: {e}", file=sys.stderr)
-            return 2
-        return 0
+        from .chart_style import replot_command
+
+        return replot_command(replot, a.replot)
     t0 = time.perf_counter()
     doc = study(h=a.h)
     doc["seconds"] = time.perf_counter() - t0

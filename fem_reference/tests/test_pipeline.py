@@ -23,13 +23,9 @@ TINY = (REPO / "tests" / "fixtures" / "good_scenes" / "tiny.toml").read_text()
 
 
 @pytest.fixture(scope="module")
-def tiny_run(tmp_path_factory):
-    root = tmp_path_factory.mktemp("root")
-    scene_path = root / "meshes" / "scenes" / "tiny.toml"
-    scene_path.parent.mkdir(parents=True)
-    scene_path.write_text(TINY)
-    status = main(["run", str(scene_path), "--jobs", "2"])
-    return root, scene_path, status
+def tiny_run(tiny_scene_path):
+    status = main(["run", str(tiny_scene_path), "--jobs", "2"])
+    return tiny_scene_path.parents[2], tiny_scene_path, status
 
 
 def test_run_writes_the_documented_files(tiny_run):

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import re
 import xml.etree.ElementTree as ET
-from pathlib import Path
 
 import meshio
 import numpy as np
@@ -15,18 +14,12 @@ from fem_reference import vtk_output
 from fem_reference.pipeline import is_symmetric, solve_job, write_render_mesh
 from fem_reference.scene import load_scene
 
-REPO = Path(__file__).resolve().parents[2]
-TINY = (REPO / "tests" / "fixtures" / "good_scenes" / "tiny.toml").read_text()
-
 
 @pytest.fixture(scope="module")
-def solved(tmp_path_factory):
+def solved(tiny_scene_path):
     """The tiny scene's two-depth indentation, solved at the coarsest level with the VTU on."""
-    root = tmp_path_factory.mktemp("root")
-    scene_path = root / "meshes" / "scenes" / "tiny.toml"
-    scene_path.parent.mkdir(parents=True)
-    scene_path.write_text(TINY)
-    scene = load_scene(scene_path)
+    root = tiny_scene_path.parents[2]
+    scene = load_scene(tiny_scene_path)
     load = scene.load("poke")
     assert is_symmetric(scene, load)  # the half model is what this test mirrors
     write_render_mesh(scene, root)

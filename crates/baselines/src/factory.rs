@@ -213,8 +213,10 @@ impl MethodFactory for MassSpringFactory {
     }
 
     /// The static configurations and the 5 mm time-stepped one are timed over the first 1,000
-    /// updates of the trajectory (a static solve costs 0.3-50 ms, a 5 mm tick 4-8 ms); the
-    /// 7 and 10 mm time-stepped ones (ticks of 0.2-1.6 ms) over the whole trajectory.
+    /// updates of the trajectory (a static solve, or a tick of the 5 mm network, costs
+    /// milliseconds); the 7 and 10 mm time-stepped ones, whose ticks cost about a millisecond or
+    /// less, over the whole trajectory. Measured costs: `reports/default-suite/cost.csv` and
+    /// `reports/baselines/README.md`.
     fn timed_prefix(&self, config: &str) -> Option<usize> {
         let c = MASS_SPRING_CONFIGURATIONS.iter().find(|c| c.name == config)?;
         match c.solver {

@@ -14,17 +14,46 @@ module                    quantity                                              
 ``curved_bar``            end deflection of a curved bar (Timoshenko-Goodier)     1 %
 ========================  ======================================================  =========
 
-The helpers below are shared by the cases: selecting DOFs by component and position, facets by
-surface, and the relative error; their gmsh meshing is in :mod:`.gmsh_util`.
+The helpers below are shared by the cases: the quarter ring's P2 system, selecting DOFs by
+component and position, facets by surface, and the relative error; their gmsh meshing is in
+:mod:`.gmsh_util`.
 """
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 import skfem
 
-from ..elasticity import component_dofs
+from ..elasticity import assemble_stiffness, component_dofs, vector_p2_basis
+from ..mesh import TetMesh
 from ..solver import solve_clamped
+from .gmsh_util import quarter_ring_mesh
+
+
+class QuarterRing(NamedTuple):
+    """The quarter ring's P2 system: the element size ``h`` (m), the mesh ``tm``, its vector P2
+    basis ``vb``, the stiffness matrix ``K`` and the position tolerance ``tol`` (m) of the
+    face selections."""
+
+    h: float
+    tm: TetMesh
+    vb: skfem.Basis
+    K: object
+    tol: float
+
+
+def quarter_ring(a: float, b: float, height: float, h: float | None, young: float,
+                 poisson: float) -> QuarterRing:
+    """The quarter ring ``a < r < b`` (m), ``0 < z < height`` (m)
+    (:func:`.gmsh_util.quarter_ring_mesh`) meshed with element size ``h`` (m; by default
+    ``(b - a) / 8``), its P2 basis and its stiffness for Young's modulus ``young`` (Pa) and
+    Poisson's ratio ``poisson``; the tolerance is ``1e-7 * b``."""
+    h = (b - a) / 8.0 if h is None else h
+    tm = quarter_ring_mesh(a, b, height, h)
+    vb = vector_p2_basis(tm.mesh)
+    return QuarterRing(h, tm, vb, assemble_stiffness(tm.mesh, young, poisson), 1e-7 * b)
 
 
 def dofs_where(vbasis: skfem.Basis, c: int, mask) -> np.ndarray:

@@ -69,9 +69,8 @@ import time
 import numpy as np
 import skfem
 
-from ..elasticity import assemble_stiffness, make_solver, rigid_body_modes, vector_p2_basis
-from . import boundary_facets_on, dofs_where
-from .gmsh_util import quarter_ring_mesh
+from ..elasticity import make_solver, rigid_body_modes
+from . import boundary_facets_on, dofs_where, quarter_ring
 
 #: Relative error bound on the end deflection.
 BOUND = 1e-2
@@ -117,13 +116,9 @@ def run(poisson: float = 0.47, h: float | None = None, load: str = "theory",
         fixed section (see :func:`_hoop_stress`), ``nodes``, ``dofs``, ``seconds``.
     """
     t0 = time.perf_counter()
-    h = (b - a) / 8.0 if h is None else h
     thickness = 0.25 * (b - a)
-    tm = quarter_ring_mesh(a, b, thickness, h)
+    h, tm, vb, K, tol = quarter_ring(a, b, thickness, h, young, poisson)
     m = tm.mesh
-    vb = vector_p2_basis(m)
-    K = assemble_stiffness(m, young, poisson)
-    tol = 1e-7 * b
 
     on_end = lambda x: np.abs(x[0]) <= tol  # noqa: E731  (theta = pi/2)
     flat = lambda x: (np.abs(x[2]) <= tol) | (np.abs(x[2] - thickness) <= tol)  # noqa: E731

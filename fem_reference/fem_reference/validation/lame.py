@@ -44,9 +44,8 @@ import numpy as np
 import skfem
 from skfem.helpers import dot
 
-from ..elasticity import assemble_stiffness, make_solver, rigid_body_modes, vector_p2_basis
-from . import boundary_facets_on, dofs_where
-from .gmsh_util import quarter_ring_mesh
+from ..elasticity import make_solver, rigid_body_modes
+from . import boundary_facets_on, dofs_where, quarter_ring
 
 #: Relative error bound on u_r at r = a and r = b.
 BOUND = 5e-3
@@ -88,13 +87,9 @@ def run(poisson: float = 0.47, h: float | None = None, a: float = INNER, b: floa
         ``dofs``, ``seconds``.
     """
     t0 = time.perf_counter()
-    h = (b - a) / 8.0 if h is None else h
     height = 0.5 * (b - a)
-    tm = quarter_ring_mesh(a, b, height, h)
+    h, tm, vb, K, tol = quarter_ring(a, b, height, h, young, poisson)
     m = tm.mesh
-    vb = vector_p2_basis(m)
-    K = assemble_stiffness(m, young, poisson)
-    tol = 1e-7 * b
 
     fixed = np.concatenate([
         dofs_where(vb, 0, lambda x: np.abs(x[0]) <= tol),
