@@ -9,18 +9,24 @@ use common::{max_diff, peak, rms, scene, volume};
 use nalgebra::{Point2, Vector3};
 use skelbench_baselines::green::GreenFunctions;
 use skelbench_method::{ProbeLoad, ProbeState};
-use skelbench_scene::{LoadKind, Reference};
+use skelbench_scene::{LoadKind, Reference, RenderMesh, Scene};
 
 /// Superposition and the capacitance solve are exact up to rounding in the factorised system;
 /// relative to the field's peak, 1e-8 leaves room for the condition number of `K` (about 1e6
 /// here) times machine epsilon, and nothing else.
 const EXACTNESS: f64 = 1e-8;
 
+/// A scene, its render mesh, and its Green's functions on the volume mesh of size label `mm`.
+fn green_of(name: &str, mm: &str) -> (Scene, RenderMesh, GreenFunctions) {
+    let (scene, files, mesh) = scene(name);
+    let vol = volume(&scene, &files, mm);
+    let green = GreenFunctions::new(&scene, &vol, &mesh).unwrap();
+    (scene, mesh, green)
+}
+
 #[test]
 fn force_load_reproduces_the_full_fem_solve() {
-    let (scene, files, mesh) = scene("two_square_holes");
-    let vol = volume(&scene, &files, "7");
-    let mut green = GreenFunctions::new(&scene, &vol, &mesh).unwrap();
+    let (scene, _, mut green) = green_of("two_square_holes", "7");
     // An oblique force exercises all three directions' Green's functions.
     let force = Vector3::new(0.4, -0.3, -2.0);
     for point in [Point2::new(0.038, 0.03), Point2::new(0.061, 0.022)] {
@@ -47,9 +53,7 @@ fn force_load_reproduces_the_full_fem_solve() {
 
 #[test]
 fn indentation_reproduces_the_full_fem_solve_and_the_contact_conditions() {
-    let (scene, files, mesh) = scene("two_square_holes");
-    let vol = volume(&scene, &files, "5");
-    let mut green = GreenFunctions::new(&scene, &vol, &mesh).unwrap();
+    let (scene, _, mut green) = green_of("two_square_holes", "5");
     // Just off a top-face node near the centre, so that every depth touches at least one node.
     let top = green.top();
     let centre = Point2::new(0.05, 0.03);
@@ -109,9 +113,7 @@ fn indentation_reproduces_the_full_fem_solve_and_the_contact_conditions() {
 
 #[test]
 fn lazy_columns_are_solved_once_and_warm_up_solves_them_ahead() {
-    let (scene, files, mesh) = scene("box");
-    let vol = volume(&scene, &files, "10");
-    let mut green = GreenFunctions::new(&scene, &vol, &mesh).unwrap();
+    let (_, _, mut green) = green_of("box", "10");
     let point = Point2::new(0.05, 0.03);
     green.warm_up(&[point]).unwrap();
     let after_warm_up = green.stats().columns_solved;
@@ -150,9 +152,7 @@ fn split_after_a_force_load_elsewhere_equals_a_fresh_split() {
 
 #[test]
 fn responses_are_linear_in_the_force() {
-    let (scene, files, mesh) = scene("one_square_hole");
-    let vol = volume(&scene, &files, "10");
-    let mut green = GreenFunctions::new(&scene, &vol, &mesh).unwrap();
+    let (_, _, mut green) = green_of("one_square_hole", "10");
     let point = Point2::new(0.045, 0.028);
     let (a, b) = (Vector3::new(0.1, 0.2, -1.0), Vector3::new(-0.3, 0.0, -0.5));
     let ua = green.update(&ProbeState { point, load: ProbeLoad::Force(a) }).unwrap().2.to_vec();

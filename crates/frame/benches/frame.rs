@@ -30,38 +30,29 @@ fn presets() -> [(&'static str, Options); 3] {
 
 const CONTACT: Point2<f64> = Point2::new(0.05, 0.03);
 
+/// Group `group`: every preset's warm update at the contact point [`CONTACT`], the `i`-th
+/// update under `load(i)` (varied so that nothing is constant-folded).
+fn bench_updates(c: &mut Criterion, scene: &Scene, mesh: &RenderMesh, group: &str, load: impl Fn(u32) -> ProbeLoad) {
+    let mut group = c.benchmark_group(group);
+    for (name, options) in presets() {
+        let mut model = FrameSkeleton::from_render_mesh(scene, mesh, options).unwrap();
+        model.rebuild(CONTACT).unwrap();
+        let mut i = 0u32;
+        group.bench_function(BenchmarkId::new(name, mesh.vertices.len()), |b| {
+            b.iter(|| {
+                i = i.wrapping_add(1);
+                let r = model.update(black_box(&ProbeState { point: CONTACT, load: load(i) })).unwrap();
+                black_box(r.displacements[0].z + r.force.z)
+            })
+        });
+    }
+    group.finish();
+}
+
 fn bench_update(c: &mut Criterion, scene: &Scene, mesh: &RenderMesh) {
-    let mut group = c.benchmark_group("update");
-    for (name, options) in presets() {
-        let mut model = FrameSkeleton::from_render_mesh(scene, mesh, options).unwrap();
-        model.rebuild(CONTACT).unwrap();
-        let mut i = 0u32;
-        group.bench_function(BenchmarkId::new(name, mesh.vertices.len()), |b| {
-            b.iter(|| {
-                i = i.wrapping_add(1);
-                let depth = 1e-4 + 1e-7 * f64::from(i % 64);
-                let r = model.update(black_box(&ProbeState { point: CONTACT, load: ProbeLoad::Depth(depth) })).unwrap();
-                black_box(r.displacements[0].z + r.force.z)
-            })
-        });
-    }
-    group.finish();
+    bench_updates(c, scene, mesh, "update", |i| ProbeLoad::Depth(1e-4 + 1e-7 * f64::from(i % 64)));
     // A force with a tangential part: the frames are solved for it and the field summed.
-    let mut group = c.benchmark_group("update_oblique_force");
-    for (name, options) in presets() {
-        let mut model = FrameSkeleton::from_render_mesh(scene, mesh, options).unwrap();
-        model.rebuild(CONTACT).unwrap();
-        let mut i = 0u32;
-        group.bench_function(BenchmarkId::new(name, mesh.vertices.len()), |b| {
-            b.iter(|| {
-                i = i.wrapping_add(1);
-                let f = Vector3::new(0.05, -0.02, -0.5 - 1e-3 * f64::from(i % 64));
-                let r = model.update(black_box(&ProbeState { point: CONTACT, load: ProbeLoad::Force(f) })).unwrap();
-                black_box(r.displacements[0].z + r.force.z)
-            })
-        });
-    }
-    group.finish();
+    bench_updates(c, scene, mesh, "update_oblique_force", |i| ProbeLoad::Force(Vector3::new(0.05, -0.02, -0.5 - 1e-3 * f64::from(i % 64))));
 }
 
 fn bench_rebuild(c: &mut Criterion, scene: &Scene, mesh: &RenderMesh) {
