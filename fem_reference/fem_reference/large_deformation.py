@@ -12,17 +12,30 @@ For a scene and one of its load cases this builds one quadratic volume mesh (the
   its small-strain limit; Newton with load stepping; the sphere by penalty on the exact gap,
   the traction as a dead load),
 
-so that their difference is the nonlinearity alone, not discretisation. The relative force
-error of the linear reference is ``|F_lin(d) - F_nh(d)| / |F_nh(d)|`` per depth (``indent``),
-or, for ``force``, the relative difference of the displacement under the probe's centre.
+so that their difference is not discretisation. Under ``indent`` it is two effects, which the
+study separates with a third solve on the same mesh, the linear material with the
+neo-Hookean solve's contact (:func:`linear_deformed_indent`: penalty on the gap in the deformed
+shape, :class:`fem_reference.small_strain.SmallStrain`), ``F_def(d)``:
+
+- the contact formulation, ``(F_lin - F_def) / F_nh`` (``contact_formulation_effect``;
+  linearised gap and active set against the deformed gap and penalty, the same linear material);
+- the material and geometric nonlinearity, ``(F_def - F_nh) / F_nh`` (``nonlinear_effect``;
+  the same contact);
+
+which add up to ``total_effect = (F_lin - F_nh) / F_nh``. The relative force error of the
+linear reference is ``|F_lin(d) - F_nh(d)| / |F_nh(d)|`` per depth (``indent``), or, for
+``force`` (a dead load, no contact), the relative difference of the displacement under the
+probe's centre. These are the differences on one mesh; a mesh-error estimate of each needs
+the study on two meshes.
 
 Command::
 
     python -m fem_reference.hyperelastic study meshes/scenes/box.toml --load indent_center \
         --max-depth-fraction 0.3 --steps 12 --h-scale 2 --out reports/large_deformation/
 
-writes ``SCENE_LOAD.csv`` (depth (m), depth / height, F_linear (N), F_neo-Hookean (N), the
-relative error, Newton iterations and final residual, penetration, min J), ``SCENE_LOAD.json``
+writes ``SCENE_LOAD.csv`` (depth (m), depth / height, F_linear (N), F_linear with the deformed
+gap (N), F_neo-Hookean (N), the relative error, the two effects and their sum, Newton
+iterations and final residual, penetration, min J), ``SCENE_LOAD.json``
 (the same plus every step's residual history, mesh figures and timings), and
 ``SCENE_LOAD.svg``/``.png``/``.pdf`` (force against depth, and the error against depth, with
 the 10 % crossing marked; in the chart style of :mod:`fem_reference.chart_style`) with
@@ -53,6 +66,7 @@ from .elasticity import (assemble_stiffness, clamped_dofs, component_dofs, make_
                          make_solver, rigid_body_modes, vector_p2_basis)
 from .hyperelastic import Hyperelastic
 from .neo_hookean import NeoHookean
+from .small_strain import SmallStrain
 from .newton import NewtonError, solve_path
 from .sphere_contact import PENALTY, sphere_contact
 from .loads import ContactSurface, contact_surface, disc_facets, indent, traction_load
@@ -137,17 +151,20 @@ def linear_indent(s: Setup, depths) -> list[float]:
 
 
 def neo_indent(s: Setup, depths, penalty: float = PENALTY, log=None,
-               max_increment: float | None = None, on_step=None, shaft: bool = False):
+               max_increment: float | None = None, on_step=None, shaft: bool = False,
+               material=None):
     """The neo-Hookean step results at each depth (m) (``probe_force`` is the modelled
     domain's); stops at the first depth where Newton fails, returning the error message. The
     depth advances by at most ``max_increment`` (m; default the contact zone's element size
     h_c) per load step, and by at most the depth reached so far once past h_c / 8 (0, h_c/8,
     h_c/4, h_c/2, h_c, 2 h_c, 3 h_c, ...). With ``shaft`` the probe is the sphere continued by a
     vertical cylinder of its radius above its centre (a ball-ended probe), which matters only
-    past d = r, where the contact reaches the sphere's equator."""
+    past d = r, where the contact reaches the sphere's equator. ``material`` replaces the
+    neo-Hookean law of the scene's E and nu (:class:`fem_reference.small_strain.SmallStrain`:
+    the linear material with the gap in the deformed shape, :func:`linear_deformed_indent`)."""
     scene, load = s.scene, s.load
     r, Lz, Ly = scene.probe.radius, scene.solid.size[2], scene.solid.size[1]
-    mat = NeoHookean(scene.material.young, scene.material.poisson)
+    mat = material if material is not None else NeoHookean(scene.material.young, scene.material.poisson)
     k = penalty * scene.material.young * s.h_contact
     contact = sphere_contact(s.vb, load.point, Lz, r, k, s.tol,
                              symmetry_y=0.5 * Ly if s.half else None, shaft=shaft)
@@ -176,6 +193,17 @@ def neo_indent(s: Setup, depths, penalty: float = PENALTY, log=None,
         if on_step:
             on_step(steps)
     return steps, failure
+
+
+def linear_deformed_indent(s: Setup, depths, **kwargs):
+    """The linear material's step results at each depth (m) with the sphere's gap taken in the
+    deformed shape (the contact of :func:`neo_indent`, the law of
+    :class:`fem_reference.small_strain.SmallStrain`): what separates the linear reference
+    (:func:`linear_indent`, gap linearised at the undeformed surface) from the neo-Hookean
+    solve is split into the contact formulation (this against :func:`linear_indent`) and the
+    material and geometric nonlinearity (:func:`neo_indent` against this)."""
+    mat = SmallStrain(s.scene.material.young, s.scene.material.poisson)
+    return neo_indent(s, depths, material=mat, **kwargs)
 
 
 def linear_force(s: Setup, factors) -> tuple[list[float], np.ndarray]:
@@ -252,17 +280,34 @@ def study(scene_path: str, load_name: str, max_fraction: float, steps: int, h_sc
         F_lin = linear_indent(s, depths)
         t_lin = time.perf_counter() - t1
         log(f"  linear reference: {t_lin:.1f} s")
+        # The linear material with the neo-Hookean solve's contact (gap in the deformed shape):
+        # separates the contact formulation from the nonlinearity (effects in the rows).
+        t1 = time.perf_counter()
+        lin_def, lin_def_failure = linear_deformed_indent(s, depths, penalty=penalty,
+                                                          max_increment=increment * s.h_contact, shaft=shaft)
+        F_def = [s.share * st.probe_force for st in lin_def]
+        doc.update(linear_deformed_gap_seconds=time.perf_counter() - t1,
+                   linear_deformed_gap_failure=lin_def_failure)
+        log(f"  linear, deformed gap: {doc['linear_deformed_gap_seconds']:.1f} s")
         t1 = time.perf_counter()
 
         def indent_rows(nh):
             rows = []
             for i, d in enumerate(depths):
                 row = {"depth_m": d, "depth_fraction": d / Lz, "force_linear_N": F_lin[i]}
+                if i < len(F_def):
+                    row["force_linear_deformed_gap_N"] = F_def[i]
                 if i < len(nh):
                     st = nh[i]
                     F_nh = s.share * st.probe_force
                     row.update(force_neo_hookean_N=F_nh,
-                               linear_force_error=abs(F_lin[i] - F_nh) / abs(F_nh),
+                               linear_force_error=abs(F_lin[i] - F_nh) / abs(F_nh))
+                    if i < len(F_def):
+                        # signed, over the neo-Hookean force; they add up to (F_lin - F_nh) / F_nh
+                        row.update(contact_formulation_effect=(F_lin[i] - F_def[i]) / F_nh,
+                                   nonlinear_effect=(F_def[i] - F_nh) / F_nh,
+                                   total_effect=(F_lin[i] - F_nh) / F_nh)
+                    row.update(
                                newton_iterations=sum(len(h) - 1 for h in st.residuals),
                                final_residual=st.residuals[-1][-1], step_cuts=st.cuts,
                                penetration_rel=st.penetration / d, min_J=st.min_J,

@@ -20,6 +20,8 @@ from fem_reference.elasticity import component_dofs
 from fem_reference.hyperelastic import Hyperelastic
 from fem_reference.neo_hookean import NeoHookean
 from fem_reference.newton import NewtonError, newton_step, solve_path
+from fem_reference.small_strain import SmallStrain
+from fem_reference.elasticity import assemble_stiffness
 from fem_reference import large_deformation as ld
 from fem_reference.scene import load_scene
 
@@ -41,6 +43,14 @@ SMALL_LOAD_BOUND = 2e-4
 SMALL_DEPTH_BOUND = 1.5e-2
 #: Penalty penetration relative to the depth.
 PENETRATION_BOUND = 1e-3
+#: The small-strain material through the large-deformation assembly against the linear
+#: reference's stiffness: equal to round-off (entries relative to the largest).
+ROUND_OFF = 1e-13
+#: Contact formulations in the limit d -> 0 (one node in contact, on the axis): the linear
+#: material's force with the gap in the deformed shape (penalty) against the linearised gap
+#: (active set), corrected for the penalty's penetration (F_pen = F(d - p)), agree to this
+#: relative bound at d = R / 400, and the remaining difference is first order in d.
+FORMULATION_LIMIT_BOUND = 1e-5
 
 
 def _history(h) -> str:
@@ -215,6 +225,49 @@ def test_small_indentation_matches_linear(box_indent):
     assert orders and min(orders) > 1.7
 
 
+def test_small_strain_assembly_is_the_linear_reference_stiffness(box_indent):
+    """The small-strain material through the large-deformation assembly (Hyperelastic with
+    SmallStrain) gives the linear reference's stiffness and a residual linear in u, so the
+    deformed-gap linear solve differs from the linear reference by its contact alone."""
+    s = box_indent
+    E, nu = s.scene.material.young, s.scene.material.poisson
+    prob = Hyperelastic(s.mesh, SmallStrain(E, nu), s.fixed)
+    K_ref = assemble_stiffness(s.mesh, E, nu)
+    u = 1e-5 * np.random.default_rng(1).standard_normal(prob.N)
+    st = prob.residual(u, 0.0)
+    dK = abs(st.K - K_ref).max() / abs(K_ref).max()
+    dR = np.abs(st.R - K_ref @ u).max() / np.abs(K_ref @ u).max()
+    print(f"\nsmall strain: max |K - K_lin| / max |K_lin| = {dK:.1e}, max |R - K_lin u| / max |K_lin u| = {dR:.1e} "
+          f"(bound {ROUND_OFF:g})")
+    assert dK < ROUND_OFF and dR < ROUND_OFF
+
+
+def test_deformed_gap_agrees_with_the_linearised_gap_as_depth_vanishes(box_indent):
+    """The linear material under the sphere with the gap in the deformed shape (penalty,
+    linear_deformed_indent) against the linear reference's linearised gap (active set,
+    linear_indent) at d = R/400 and R/200: corrected for the penalty's penetration p (the
+    penalty force is the force at d - p), the two agree within FORMULATION_LIMIT_BOUND, and the
+    remaining difference halves with the depth (first order in d)."""
+    s = box_indent
+    R = s.scene.probe.radius
+    corrected = []
+    for d in (R / 400, R / 200):
+        F_lin = ld.linear_indent(s, [d])[0]
+        steps, failure = ld.linear_deformed_indent(s, [d])
+        assert failure is None, failure
+        st = steps[0]
+        F_def = s.share * st.probe_force
+        rel, pen = (F_def - F_lin) / F_lin, st.penetration / d
+        corrected.append(abs(rel + pen))
+        print(f"\nd = {d:g} m: F_linearised = {F_lin:.7g} N, F_deformed = {F_def:.7g} N, relative difference "
+              f"{rel:+.3e}, penetration / d = {pen:.3e}, corrected {rel + pen:+.2e}; {st.contact_nodes} nodes in contact")
+    ratio = corrected[1] / corrected[0]
+    print(f"  corrected difference at R/200 over R/400: {ratio:.2f} (first order: 2; bound 1.5-2.5); "
+          f"at R/400 {corrected[0]:.1e} (bound {FORMULATION_LIMIT_BOUND:g})")
+    assert corrected[0] < FORMULATION_LIMIT_BOUND
+    assert 1.5 < ratio < 2.5
+
+
 def test_newton_failure_is_an_error():
     """A pull that Newton solves in a few iterations must raise NewtonError, naming the
     residuals, when only one iteration is allowed (and converge when more are)."""
@@ -333,6 +386,32 @@ def test_force_study_end_to_end(tmp_path):
           f"{errs[0]:.3%} against w / r = {w1 / r:.3%}")
     assert 1.6 <= ratio <= 2.4
     assert errs[0] < w1 / r
+
+
+def test_indent_study_separates_the_two_effects(tmp_path):
+    """The ``indent`` branch of ``large_deformation.study`` on the box at d = R/200 and R/100:
+    every row holds the linear force, the linear force with the deformed gap and the
+    neo-Hookean force, and the contact-formulation and nonlinear effects add up to the total
+    ``(F_lin - F_nh) / F_nh`` (to 1e-12), whose magnitude is the row's linear_force_error."""
+    import json
+
+    R = load_scene(BOX).probe.radius
+    H = load_scene(BOX).solid.size[2]
+    doc = ld.study(str(BOX), "indent_center", (R / 100) / H, 2, H_SCALE, tmp_path, log=lambda *a: None)
+    assert doc["newton_failure"] is None and doc["linear_deformed_gap_failure"] is None
+    rows = json.loads((tmp_path / "box_indent_center.json").read_text())["steps"]
+    assert len(rows) == 2
+    for row in rows:
+        c, n, t = row["contact_formulation_effect"], row["nonlinear_effect"], row["total_effect"]
+        F_lin, F_def, F_nh = row["force_linear_N"], row["force_linear_deformed_gap_N"], row["force_neo_hookean_N"]
+        print(f"\nd = {row['depth_m']:g} m: F_lin {F_lin:.6g} N, F_lin deformed gap {F_def:.6g} N, F_nh {F_nh:.6g} N; "
+              f"contact formulation {c:+.3%}, nonlinearity {n:+.3%}, total {t:+.3%}")
+        assert abs(c + n - t) <= 1e-12
+        assert abs(abs(t) - row["linear_force_error"]) <= 1e-12
+        assert abs(t - (F_lin - F_nh) / F_nh) <= 1e-12
+    header = (tmp_path / "box_indent_center.csv").read_text().splitlines()[0].split(",")
+    for col in ("force_linear_deformed_gap_N", "contact_formulation_effect", "nonlinear_effect", "total_effect"):
+        assert col in header, col
 
 
 #: Central differences of the contact penalty's energy and gradient, relative.
