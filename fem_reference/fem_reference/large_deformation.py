@@ -67,7 +67,7 @@ from .elasticity import (assemble_stiffness, clamped_dofs, component_dofs, make_
 from .hyperelastic import Hyperelastic
 from .neo_hookean import NeoHookean
 from .small_strain import SmallStrain
-from .newton import NewtonError, solve_path
+from .newton import NewtonError, StepResult, solve_path
 from .sphere_contact import PENALTY, sphere_contact
 from .loads import ContactSurface, contact_surface, disc_facets, indent, traction_load
 from .meshing import volume_mesh
@@ -150,49 +150,94 @@ def linear_indent(s: Setup, depths) -> list[float]:
     return out
 
 
-def neo_indent(s: Setup, depths, penalty: float = PENALTY, log=None,
-               max_increment: float | None = None, on_step=None, shaft: bool = False,
-               material=None):
-    """The neo-Hookean step results at each depth (m) (``probe_force`` is the modelled
-    domain's); stops at the first depth where Newton fails, returning the error message. The
-    depth advances by at most ``max_increment`` (m; default the contact zone's element size
-    h_c) per load step, and by at most the depth reached so far once past h_c / 8 (0, h_c/8,
-    h_c/4, h_c/2, h_c, 2 h_c, 3 h_c, ...). With ``shaft`` the probe is the sphere continued by a
-    vertical cylinder of its radius above its centre (a ball-ended probe), which matters only
-    past d = r, where the contact reaches the sphere's equator. ``material`` replaces the
-    neo-Hookean law of the scene's E and nu (:class:`fem_reference.small_strain.SmallStrain`:
-    the linear material with the gap in the deformed shape, :func:`linear_deformed_indent`)."""
-    scene, load = s.scene, s.load
-    r, Lz, Ly = scene.probe.radius, scene.solid.size[2], scene.solid.size[1]
-    mat = material if material is not None else NeoHookean(scene.material.young, scene.material.poisson)
-    k = penalty * scene.material.young * s.h_contact
-    contact = sphere_contact(s.vb, load.point, Lz, r, k, s.tol,
-                             symmetry_y=0.5 * Ly if s.half else None, shaft=shaft)
-    prob = Hyperelastic(s.mesh, mat, s.fixed, contact=contact)
-    steps, failure = [], None
-    u, prev = None, 0.0
-    inc = max_increment if max_increment is not None else s.h_contact
-    for d in depths:
-        # sub-steps of at most ``inc``, and from a small depth on at most doubling it (the
+class IndentPath:
+    """One Newton solve of the sphere's indentation, advanced depth by depth (so that two
+    solves can go side by side and a long study can be resumed from a saved state).
+
+    The depth advances by at most ``max_increment`` (m; default the contact zone's element
+    size h_c) per load step, and by at most the depth reached so far once past h_c / 8 (0,
+    h_c/8, h_c/4, h_c/2, h_c, 2 h_c, 3 h_c, ...). With ``shaft`` the probe is the sphere
+    continued by a vertical cylinder of its radius above its centre (a ball-ended probe), which
+    matters only past d = r, where the contact reaches the sphere's equator. ``material`` is the
+    neo-Hookean law of the scene's E and nu by default;
+    :class:`fem_reference.small_strain.SmallStrain` gives the linear material with the gap in
+    the deformed shape (:func:`linear_deformed_indent`)."""
+
+    def __init__(self, s: Setup, penalty: float = PENALTY, max_increment: float | None = None,
+                 shaft: bool = False, material=None, log=None):
+        scene, load = s.scene, s.load
+        r, Lz, Ly = scene.probe.radius, scene.solid.size[2], scene.solid.size[1]
+        mat = material if material is not None else NeoHookean(scene.material.young,
+                                                                scene.material.poisson)
+        k = penalty * scene.material.young * s.h_contact
+        contact = sphere_contact(s.vb, load.point, Lz, r, k, s.tol,
+                                 symmetry_y=0.5 * Ly if s.half else None, shaft=shaft)
+        self.problem = Hyperelastic(s.mesh, mat, s.fixed, contact=contact)
+        self.increment = max_increment if max_increment is not None else s.h_contact
+        self.log = log
+        self.u = None  # the converged state at ``self.depth`` (None: undeformed)
+        self.depth = 0.0
+        self.steps = []  # one StepResult per depth reached (``u`` kept on the last only)
+        self.failure = None
+
+    def advance(self, d: float):
+        """Solve to depth ``d`` (m) from the state reached; returns the step's result, or None
+        once Newton has failed (``failure`` says where)."""
+        if self.failure is not None:
+            return None
+        # sub-steps of at most ``increment``, and from a small depth on at most doubling it (the
         # contact radius grows fastest at the start, sqrt(r d))
-        path, cur = [], prev
+        inc, path, cur = self.increment, [], self.depth
         while cur < d * (1 - 1e-12):
             cur = min(d, cur + min(inc, max(cur, inc / 8)))
             path.append((0.0, cur))
         try:
-            res = solve_path(prob, path, u0=u, start=(0.0, prev), log=log)
+            res = solve_path(self.problem, path, u0=self.u, start=(0.0, self.depth), log=self.log)
         except NewtonError as e:
-            failure = f"depth {d:g} m: {e}"
-            break
+            self.failure = f"depth {d:g} m: {e}"
+            return None
         last = res[-1]
         last.residuals = [h for r in res for h in r.residuals]
         last.cuts = sum(r.cuts for r in res)
         last.seconds = sum(r.seconds for r in res)
-        u, prev = last.u, d
-        steps.append(last)
+        self.u, self.depth = last.u, d
+        if self.steps:
+            self.steps[-1].u = None  # only the last state is needed to go on
+        self.steps.append(last)
+        return last
+
+    def record(self) -> dict:
+        """The steps and failure as JSON-able data (without the states), for :meth:`restore`."""
+        return {"failure": self.failure,
+                "steps": [{"depth": st.depth, "probe_force": st.probe_force,
+                           "residuals": st.residuals, "penetration": st.penetration,
+                           "contact_nodes": st.contact_nodes, "cuts": st.cuts,
+                           "seconds": st.seconds, "min_J": st.min_J} for st in self.steps]}
+
+    def restore(self, record: dict, u: np.ndarray | None) -> None:
+        """Continue from a :meth:`record` and the last step's state ``u`` (full vector, m)."""
+        self.steps = [StepResult(load_factor=0.0, u=None, **st) for st in record["steps"]]
+        self.failure = record["failure"]
+        if self.steps:
+            if u is None or u.shape != (self.problem.N,):
+                raise ValueError("the saved state does not fit this mesh")
+            self.steps[-1].u = u
+            self.u, self.depth = u, self.steps[-1].depth
+
+
+def neo_indent(s: Setup, depths, penalty: float = PENALTY, log=None,
+               max_increment: float | None = None, on_step=None, shaft: bool = False,
+               material=None):
+    """The step results at each depth (m) (``probe_force`` is the modelled domain's) of one
+    :class:`IndentPath` (the neo-Hookean solid unless ``material``); stops at the first depth
+    where Newton fails, returning the error message; ``on_step(steps)`` after every depth."""
+    path = IndentPath(s, penalty, max_increment, shaft, material, log)
+    for d in depths:
+        if path.advance(d) is None:
+            break
         if on_step:
-            on_step(steps)
-    return steps, failure
+            on_step(path.steps)
+    return path.steps, path.failure
 
 
 def linear_deformed_indent(s: Setup, depths, **kwargs):
@@ -224,24 +269,6 @@ def force_vector(s: Setup) -> np.ndarray:
     return f
 
 
-def neo_force(s: Setup, factors, log=None):
-    """The neo-Hookean downward displacement (m) of the centre node at each load factor
-    (dead load), with the step results; stops at the first failure."""
-    mat = NeoHookean(s.scene.material.young, s.scene.material.poisson)
-    prob = Hyperelastic(s.mesh, mat, s.fixed, f_ext=force_vector(s))
-    c = centre_dof(s)
-    steps, failure, u, prev = [], None, None, 0.0
-    for a in factors:
-        try:
-            res = solve_path(prob, [(a, None)], u0=u, start=(prev, None), log=log)[0]
-        except NewtonError as e:
-            failure = f"load factor {a:g}: {e}"
-            break
-        u, prev = res.u, a
-        steps.append(res)
-    return [float(-st.u[c]) for st in steps], steps, failure
-
-
 def crossing(x, err, threshold: float = THRESHOLD):
     """The first ``x`` at which ``err`` passes ``threshold``, linearly interpolated; None if
     it never does."""
@@ -254,10 +281,68 @@ def crossing(x, err, threshold: float = THRESHOLD):
     return None
 
 
+#: Where a study keeps its last converged states (for ``--resume``), relative to the working
+#: directory (git-ignored).
+STATE_DIR = Path(".cache") / "large_deformation"
+
+#: The fields of a study's JSON that a resumed run must share with the one it continues.
+RESUME_KEYS = ("scene", "load", "kind", "h_scale", "suffix", "nodes", "elements", "dofs",
+               "young", "poisson", "probe_radius", "penalty_factor", "max_increment_m",
+               "probe_shape", "mesh_fingerprint")
+
+
+class ResumeError(RuntimeError):
+    """A study cannot be resumed: its files are missing or were written by another study."""
+
+
+def mesh_fingerprint(mesh) -> str:
+    """A hash of the mesh's points and elements (a resumed study must solve on the same mesh)."""
+    import hashlib
+
+    h = hashlib.sha256(np.ascontiguousarray(mesh.p, dtype=np.float64).tobytes())
+    h.update(np.ascontiguousarray(mesh.t, dtype=np.int64).tobytes())
+    return h.hexdigest()[:16]
+
+
+def _stem(doc: dict) -> str:
+    return f"{doc['scene']}_{doc['load']}{doc.get('suffix', '')}"
+
+
+def _resumed(doc: dict, out: Path, state_dir: Path, params: list[float]):
+    """The earlier run's JSON and saved states for ``doc``'s study; raises :class:`ResumeError`
+    where there is none or it was another study (other parameters, mesh or depths)."""
+    stem = _stem(doc)
+    jp, sp = out / f"{stem}.json", state_dir / f"{stem}.npz"
+    for path in (jp, sp):
+        if not path.exists():
+            raise ResumeError(f"--resume: {path} does not exist (run the study without --resume)")
+    old = json.loads(jp.read_text())
+    for key in RESUME_KEYS:
+        if old.get(key) != doc.get(key):
+            raise ResumeError(f"--resume: {jp} was written with {key} = {old.get(key)!r}, this run "
+                              f"has {doc.get(key)!r}")
+    old_params = old.get("parameters") or []
+    if len(old_params) != len(params) or not np.allclose(old_params, params, rtol=1e-12, atol=0):
+        raise ResumeError(f"--resume: {jp} solved the loads {old_params}, this run asks for {params}")
+    with np.load(sp) as z:
+        states = {k: z[k] for k in z.files}
+    return old, states
+
+
 def study(scene_path: str, load_name: str, max_fraction: float, steps: int, h_scale: float,
           out: Path, skelbench: str | None = None, log=print, penalty: float = PENALTY,
-          increment: float = 1.0, shaft: bool = False, suffix: str = "") -> dict:
-    """Run the large-deformation study of ``load_name`` (see the module docstring)."""
+          increment: float = 1.0, shaft: bool = False, suffix: str = "",
+          max_force: float | None = None, resume: bool = False,
+          state_dir: Path = STATE_DIR) -> dict:
+    """Run the large-deformation study of ``load_name`` (see the module docstring).
+
+    Under ``indent`` the depths are ``max_fraction`` H / ``steps`` ... ``max_fraction`` H;
+    under ``force`` the load factors scale the load until the linear centre displacement is
+    ``max_fraction`` H, or its magnitude is ``max_force`` (N) if given (the same forces on every
+    mesh, so that two meshes' rows compare load for load). After every depth (load) the JSON,
+    CSV and figures are written and the converged states saved to ``state_dir/STEM.npz``;
+    ``resume`` continues a study from them (same scene, load, mesh, parameters, else
+    :class:`ResumeError`)."""
     scene = load_scene(scene_path)
     load = scene.load(load_name)
     Lz = scene.solid.size[2]
@@ -266,32 +351,53 @@ def study(scene_path: str, load_name: str, max_fraction: float, steps: int, h_sc
     log(f"{scene.name}/{load.name}: {s.nodes} nodes, {s.elements} elements, {s.vb.N} DOFs "
         f"({'half' if s.half else 'whole'} model), mesh {s.mesh_seconds:.1f} s")
     doc = {"scene": scene.name, "load": load.name, "kind": load.kind, "h_scale": h_scale,
-           "suffix": suffix,
+           "suffix": suffix, "h_contact_m": s.h_contact, "mesh_fingerprint": mesh_fingerprint(s.mesh),
            "nodes": s.nodes, "elements": s.elements, "dofs": int(s.vb.N), "half_model": s.half,
            "young": scene.material.young, "poisson": scene.material.poisson,
            "probe_radius": scene.probe.radius, "height": Lz, "threshold": THRESHOLD,
            "penalty_factor": penalty, "max_increment_m": increment * s.h_contact,
            "probe_shape": "capsule (sphere and shaft)" if shaft else "sphere",
            "command": " ".join(["python -m fem_reference.hyperelastic"] + sys.argv[1:])}
-    rows = []
     if load.kind == "indent":
-        depths = list(np.linspace(max_fraction * Lz / steps, max_fraction * Lz, steps))
+        params = [float(d) for d in np.linspace(max_fraction * Lz / steps, max_fraction * Lz, steps)]
+    else:
+        w1, _ = linear_force(s, [1.0])
+        top = (max_force / float(np.linalg.norm(load.force)) if max_force is not None
+               else max_fraction * Lz / w1[0])
+        params = [float(a) for a in np.linspace(top / steps, top, steps)]
+    doc["parameters"] = params
+    old, states = _resumed(doc, out, state_dir, params) if resume else (None, {})
+    state_path = state_dir / f"{_stem(doc)}.npz"
+
+    def save_states(arrays: dict) -> None:
+        state_dir.mkdir(parents=True, exist_ok=True)
+        tmp = state_path.with_name(state_path.name + ".tmp.npz")
+        np.savez(tmp, **arrays)
+        tmp.replace(state_path)  # atomic: a run killed while saving keeps the previous states
+
+    if load.kind == "indent":
+        depths = params
         t1 = time.perf_counter()
         F_lin = linear_indent(s, depths)
         t_lin = time.perf_counter() - t1
         log(f"  linear reference: {t_lin:.1f} s")
-        # The linear material with the neo-Hookean solve's contact (gap in the deformed shape):
-        # separates the contact formulation from the nonlinearity (effects in the rows).
-        t1 = time.perf_counter()
-        lin_def, lin_def_failure = linear_deformed_indent(s, depths, penalty=penalty,
-                                                          max_increment=increment * s.h_contact, shaft=shaft)
-        F_def = [s.share * st.probe_force for st in lin_def]
-        doc.update(linear_deformed_gap_seconds=time.perf_counter() - t1,
-                   linear_deformed_gap_failure=lin_def_failure)
-        log(f"  linear, deformed gap: {doc['linear_deformed_gap_seconds']:.1f} s")
-        t1 = time.perf_counter()
+        # Two Newton solves side by side, depth by depth: the neo-Hookean one and the linear
+        # material with its contact (gap in the deformed shape), which separates the contact
+        # formulation from the nonlinearity (the effects in the rows).
+        inc = increment * s.h_contact
+        paths = {"linear_deformed_gap": IndentPath(s, penalty, inc, shaft, SmallStrain(
+                     scene.material.young, scene.material.poisson), log),
+                 "neo_hookean": IndentPath(s, penalty, inc, shaft, None, log)}
+        if old is not None:
+            for key, path in paths.items():
+                path.restore(old["paths"][key], states.get(key))
+            log(f"  resumed: " + ", ".join(f"{k} at {1e3 * p.depth:g} mm" +
+                                           (" (failed)" if p.failure else "")
+                                           for k, p in paths.items()))
 
-        def indent_rows(nh):
+        def indent_rows():
+            F_def = [s.share * st.probe_force for st in paths["linear_deformed_gap"].steps]
+            nh = paths["neo_hookean"].steps
             rows = []
             for i, d in enumerate(depths):
                 row = {"depth_m": d, "depth_fraction": d / Lz, "force_linear_N": F_lin[i]}
@@ -313,41 +419,96 @@ def study(scene_path: str, load_name: str, max_fraction: float, steps: int, h_sc
                                penetration_rel=st.penetration / d, min_J=st.min_J,
                                contact_nodes=st.contact_nodes, seconds=st.seconds,
                                residual_history=st.residuals)
+                if i < len(F_def):
+                    sd = paths["linear_deformed_gap"].steps[i]
+                    row.update(deformed_gap_newton_iterations=sum(len(h) - 1 for h in sd.residuals),
+                               deformed_gap_final_residual=sd.residuals[-1][-1],
+                               deformed_gap_step_cuts=sd.cuts,
+                               deformed_gap_penetration_rel=sd.penetration / d)
                 rows.append(row)
             return rows
 
-        def partial(nh):  # write what is done so far: a long study killed midway keeps it
-            doc.update(linear_seconds=t_lin, neo_hookean_seconds=time.perf_counter() - t1,
-                       newton_failure="(unfinished)")
-            _write(doc, indent_rows(nh), load, out, skelbench=None)
+        def record(finished: bool) -> list:
+            lp, nh = paths["linear_deformed_gap"], paths["neo_hookean"]
+            doc.update(linear_seconds=t_lin,
+                       neo_hookean_seconds=sum(st.seconds for st in nh.steps),
+                       linear_deformed_gap_seconds=sum(st.seconds for st in lp.steps),
+                       newton_failure=nh.failure if finished or nh.failure else "(unfinished)",
+                       linear_deformed_gap_failure=lp.failure if finished or lp.failure
+                       else "(unfinished)",
+                       paths={k: p.record() for k, p in paths.items()})
+            return indent_rows()
 
-        nh, failure = neo_indent(s, depths, log=log, on_step=partial, penalty=penalty,
-                                 max_increment=increment * s.h_contact, shaft=shaft)
-        t_nh = time.perf_counter() - t1
-        rows = indent_rows(nh)
+        for d in depths:
+            if all(p.failure is not None or p.depth >= d for p in paths.values()):
+                continue  # done before (resumed) or failed
+            for path in paths.values():
+                if path.depth < d:
+                    path.advance(d)
+            # write what is done so far: a long study killed midway keeps it, and can resume
+            _write(doc, record(False), load, out, skelbench=None)
+            save_states({k: p.u for k, p in paths.items() if p.u is not None})
+        rows = record(True)
+        t_nh = doc["neo_hookean_seconds"]
+        failure = doc["newton_failure"]
     else:
-        # force: scale the load until the linear centre displacement reaches max_fraction * Lz
-        w1, _ = linear_force(s, [1.0])
-        top = max_fraction * Lz / w1[0]
-        factors = list(np.linspace(top / steps, top, steps))
+        factors = params
         t1 = time.perf_counter()
         w_lin, _ = linear_force(s, factors)
         t_lin = time.perf_counter() - t1
-        t1 = time.perf_counter()
-        w_nh, nh, failure = neo_force(s, factors, log=log)
-        t_nh = time.perf_counter() - t1
+        mat = NeoHookean(scene.material.young, scene.material.poisson)
+        prob = Hyperelastic(s.mesh, mat, s.fixed, f_ext=force_vector(s))
+        c = centre_dof(s)
+        nh, failure, u, prev = [], None, None, 0.0
+        if old is not None:
+            rec = old["paths"]["neo_hookean"]
+            nh = [StepResult(load_factor=st["load_factor"], depth=None, u=None,
+                             residuals=st["residuals"], cuts=st["cuts"], seconds=st["seconds"],
+                             min_J=st["min_J"]) for st in rec["steps"]]
+            failure = rec["failure"]
+            if nh:
+                u, prev = states["neo_hookean"], nh[-1].load_factor
+            log(f"  resumed at load factor {prev:g}" + (" (failed)" if failure else ""))
         Ftot = float(np.linalg.norm(load.force))
-        for i, a in enumerate(factors):
-            row = {"force_N": a * Ftot, "load_factor": a, "displacement_linear_m": w_lin[i],
-                   "depth_fraction_linear": w_lin[i] / Lz}
-            if i < len(nh):
-                st = nh[i]
-                row.update(displacement_neo_hookean_m=w_nh[i],
-                           linear_displacement_error=abs(w_lin[i] - w_nh[i]) / abs(w_nh[i]),
-                           newton_iterations=sum(len(h) - 1 for h in st.residuals),
-                           final_residual=st.residuals[-1][-1], step_cuts=st.cuts,
-                           min_J=st.min_J, seconds=st.seconds, residual_history=st.residuals)
-            rows.append(row)
+        w_nh = list(old["paths"]["neo_hookean"]["w_m"]) if old is not None else []
+
+        def force_rows(finished: bool) -> list:
+            doc.update(linear_seconds=t_lin, neo_hookean_seconds=sum(st.seconds for st in nh),
+                       newton_failure=failure if finished or failure else "(unfinished)",
+                       paths={"neo_hookean": {"failure": failure, "w_m": w_nh, "steps": [
+                           {"load_factor": st.load_factor, "residuals": st.residuals,
+                            "cuts": st.cuts, "seconds": st.seconds, "min_J": st.min_J}
+                           for st in nh]}})
+            rows = []
+            for i, a in enumerate(factors):
+                row = {"force_N": a * Ftot, "load_factor": a, "displacement_linear_m": w_lin[i],
+                       "depth_fraction_linear": w_lin[i] / Lz}
+                if i < len(nh):
+                    st = nh[i]
+                    row.update(displacement_neo_hookean_m=w_nh[i],
+                               linear_displacement_error=abs(w_lin[i] - w_nh[i]) / abs(w_nh[i]),
+                               newton_iterations=sum(len(h) - 1 for h in st.residuals),
+                               final_residual=st.residuals[-1][-1], step_cuts=st.cuts,
+                               min_J=st.min_J, seconds=st.seconds, residual_history=st.residuals)
+                rows.append(row)
+            return rows
+
+        for a in factors[len(nh):]:
+            if failure is not None:
+                break
+            try:
+                res = solve_path(prob, [(a, None)], u0=u, start=(prev, None), log=log)[0]
+            except NewtonError as e:
+                failure = f"load factor {a:g}: {e}"
+                break
+            u, prev = res.u, a
+            res.u = None
+            nh.append(res)
+            w_nh.append(float(-u[c]))
+            _write(doc, force_rows(False), load, out, skelbench=None)
+            save_states({"neo_hookean": u})
+        rows = force_rows(True)
+        t_nh = doc["neo_hookean_seconds"]
     doc.update(linear_seconds=t_lin, neo_hookean_seconds=t_nh,
                total_seconds=time.perf_counter() - t0, newton_failure=failure)
     _write(doc, rows, load, out, skelbench)
@@ -586,6 +747,15 @@ def replot(directory: Path, log=print) -> list[Path]:
     out = []
     for path in sorted(Path(directory).glob("*.json")):
         doc = json.loads(path.read_text())
+        if isinstance(doc, dict) and "rows" in doc and "crossing" in doc:
+            from . import chart_style as cs
+            from .study_convergence import draw as draw_convergence
+
+            fig, data = draw_convergence(doc)
+            written = cs.save(fig, path.with_suffix(""), data)
+            log("wrote " + ", ".join(str(p) for p in written))
+            out += written
+            continue
         if not isinstance(doc, dict) or "steps" not in doc or "kind" not in doc:
             continue
         written = figure(doc, path.with_suffix(""))
@@ -620,6 +790,14 @@ def main(argv=None) -> int:
                         "its centre (a ball-ended probe; differs from the sphere only past d = r)")
     q.add_argument("--suffix", default="",
                    help="appended to the output files' stem SCENE_LOAD (default none)")
+    q.add_argument("--max-force", type=float, default=None,
+                   help="force load: the largest total force (N) instead of the linear centre "
+                        "displacement of --max-depth-fraction H (the same forces on every mesh)")
+    q.add_argument("--resume", action="store_true",
+                   help="continue a study stopped midway from its JSON in --out and its saved "
+                        f"states in --state-dir (refused if either is missing or was another study)")
+    q.add_argument("--state-dir", default=str(STATE_DIR),
+                   help=f"where the converged states are saved after every depth (default {STATE_DIR})")
     q3 = sub.add_parser("replot", help="redraw the figures of the studies in a folder from their "
                                        "JSON (SVG, PNG, PDF and STEM_figure.csv), without solving")
     q3.add_argument("folder")
@@ -627,7 +805,19 @@ def main(argv=None) -> int:
     q2.add_argument("study_json")
     q2.add_argument("--skelbench", required=True, help="the skelbench binary")
     q2.add_argument("--root", default=".", help="repository root (default .)")
+    q4 = sub.add_parser("convergence", help="the mesh error of a study's differences, from the "
+                                            "same study on two or three meshes (grid convergence index)")
+    q4.add_argument("study_json", nargs="+", help="the study's JSON on each mesh")
+    q4.add_argument("--out", default="reports/large_deformation")
     a = p.parse_args(argv)
+    if a.cmd == "convergence":
+        from .study_convergence import ConvergenceError, main as convergence_main
+
+        try:
+            return convergence_main(a.study_json, a.out)
+        except ConvergenceError as e:
+            print(f"error: {e}", file=sys.stderr)
+            return 2
     if a.cmd == "replot":
         from .chart_style import replot_command
 
@@ -635,8 +825,13 @@ def main(argv=None) -> int:
     if a.cmd == "methods":
         add_methods(Path(a.study_json), a.skelbench, Path(a.root))
         return 0
-    doc = study(a.scene, a.load, a.max_depth_fraction, a.steps, a.h_scale, Path(a.out),
-                penalty=a.penalty, increment=a.increment, shaft=a.shaft, suffix=a.suffix)
+    try:
+        doc = study(a.scene, a.load, a.max_depth_fraction, a.steps, a.h_scale, Path(a.out),
+                    penalty=a.penalty, increment=a.increment, shaft=a.shaft, suffix=a.suffix,
+                    max_force=a.max_force, resume=a.resume, state_dir=Path(a.state_dir))
+    except ResumeError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
     if a.skelbench:
         stem = Path(a.out) / f"{doc['scene']}_{doc['load']}{a.suffix}.json"
         add_methods(stem, a.skelbench, Path("."))

@@ -471,3 +471,55 @@ def test_contact_gradient_and_hessian(shaft):
           f"(bound >= -1e-12); Gauss-Newton against k n n^T {gn_err:.1e} (bound 1e-14)")
     assert eig_exact < 0.0  # the term the Gauss-Newton Hessian leaves out softens
     assert eig_gn >= -1e-12 and gn_err < 1e-14
+
+
+class _Stop(Exception):
+    pass
+
+
+def test_indent_study_resumes_where_it_was_stopped(tmp_path, monkeypatch):
+    """A study stopped after its first depth and resumed with ``resume=True`` solves only the
+    second depth and gives the forces of the run that was not stopped (to 1e-9, the
+    factorisation's round-off); a resume with other depths or without saved states is refused."""
+    import json
+
+    R = load_scene(BOX).probe.radius
+    H = load_scene(BOX).solid.size[2]
+    frac = (R / 100) / H
+    quiet = lambda *a: None  # noqa: E731
+    whole = ld.study(str(BOX), "indent_center", frac, 2, H_SCALE, tmp_path / "whole", log=quiet,
+                     state_dir=tmp_path / "state_whole")
+    calls = []
+    real = ld.IndentPath.advance
+
+    def stopping(self, d):
+        if len(calls) == 2:  # both solves reached the first depth: stop like a killed run
+            raise _Stop
+        calls.append(d)
+        return real(self, d)
+
+    monkeypatch.setattr(ld.IndentPath, "advance", stopping)
+    with pytest.raises(_Stop):
+        ld.study(str(BOX), "indent_center", frac, 2, H_SCALE, tmp_path / "cut", log=quiet,
+                 state_dir=tmp_path / "state")
+    partial = json.loads((tmp_path / "cut" / "box_indent_center.json").read_text())
+    assert partial["newton_failure"] == "(unfinished)"
+    assert [("force_neo_hookean_N" in r) for r in partial["steps"]] == [True, False]
+    with pytest.raises(ld.ResumeError, match="loads"):
+        ld.study(str(BOX), "indent_center", frac, 3, H_SCALE, tmp_path / "cut", log=quiet,
+                 state_dir=tmp_path / "state", resume=True)
+    with pytest.raises(ld.ResumeError, match="does not exist"):
+        ld.study(str(BOX), "indent_center", frac, 2, H_SCALE, tmp_path / "cut", log=quiet,
+                 state_dir=tmp_path / "elsewhere", resume=True)
+    calls.clear()
+    monkeypatch.setattr(ld.IndentPath, "advance", lambda self, d: calls.append(d) or real(self, d))
+    resumed = ld.study(str(BOX), "indent_center", frac, 2, H_SCALE, tmp_path / "cut", log=quiet,
+                       state_dir=tmp_path / "state", resume=True)
+    assert calls == [resumed["parameters"][1]] * 2, calls  # the second depth only, both solves
+    assert resumed["newton_failure"] is None and resumed["linear_deformed_gap_failure"] is None
+    for a, b in zip(whole["steps"], resumed["steps"]):
+        for key in ("force_linear_N", "force_linear_deformed_gap_N", "force_neo_hookean_N"):
+            rel = abs(a[key] - b[key]) / abs(a[key])
+            print(f"\nd = {a['depth_m']:g} m, {key}: whole run {a[key]:.9g} N, resumed {b[key]:.9g} N "
+                  f"(relative {rel:.1e}, bound 1e-9)")
+            assert rel <= 1e-9, key
