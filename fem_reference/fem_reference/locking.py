@@ -15,7 +15,9 @@ Measured
     - P2: the reference's isoparametric quadratic tetrahedra on gmsh's mesh of size h
       (:func:`fem_reference.validation.lame.run`);
     - P1 on the same mesh's vertices (straight-sided linear tetrahedra, far fewer DOFs);
-    - P1 on a mesh of size h/2, about as many DOFs as P2 on h.
+    - P1 on a mesh of size h/2, about as many DOFs as P2 on h;
+    - P2 on h/2 and P1 on h/4 (unless ``--no-refine``), for the observed order of each
+      element's error, ``p = log2(|e(2h')| / |e(h')|)`` between its two finest meshes.
 
 Command::
 
@@ -91,30 +93,54 @@ def p2_lame(poisson: float, h: float) -> dict:
             "seconds": r["seconds"]}
 
 
-def study(nus=NUS, h: float | None = None, log=print) -> dict:
-    """P1 (h and h/2) and P2 (h) errors for every nu; ``h`` (m) defaults to (b - a)/8."""
+def study(nus=NUS, h: float | None = None, refine: bool = True, log=print) -> dict:
+    r"""P1 (h, h/2 and, with ``refine``, h/4) and P2 (h and, with ``refine``, h/2) errors for
+    every nu; ``h`` (m) defaults to (b - a)/8. With ``refine`` each row also holds the
+    observed order of convergence of each element's error between its two finest meshes,
+    :math:`p = \log_2(|e_{2h'}| / |e_{h'}|)`: locking shows as an error that grows with nu
+    *and* converges at a lower rate, not as a larger error on one mesh alone."""
     h = (lame.OUTER - lame.INNER) / 8.0 if h is None else h
     rows = []
     for nu in nus:
         p2 = p2_lame(nu, h)
         p1 = p1_lame(nu, h)
         p1f = p1_lame(nu, h / 2)
-        rows.append({"poisson": nu, "p2_error": p2["error"], "p2_max_nodal_error": p2["max_error"],
-                     "p2_dofs": p2["dofs"], "p1_error": p1["error"], "p1_dofs": p1["dofs"],
-                     "p1_fine_error": p1f["error"], "p1_fine_dofs": p1f["dofs"]})
-        log(f"nu = {nu}: P2 {p2['error']:+.3%} ({p2['dofs']} DOFs), P1 {p1['error']:+.2%} "
-            f"({p1['dofs']} DOFs), P1 h/2 {p1f['error']:+.2%} ({p1f['dofs']} DOFs)")
+        row = {"poisson": nu, "p2_error": p2["error"], "p2_max_nodal_error": p2["max_error"],
+               "p2_dofs": p2["dofs"], "p1_error": p1["error"], "p1_dofs": p1["dofs"],
+               "p1_fine_error": p1f["error"], "p1_fine_dofs": p1f["dofs"]}
+        msg = (f"nu = {nu}: P2 {p2['error']:+.3%} ({p2['dofs']} DOFs), P1 {p1['error']:+.2%} "
+               f"({p1['dofs']} DOFs), P1 h/2 {p1f['error']:+.2%} ({p1f['dofs']} DOFs)")
+        if refine:
+            p2f = p2_lame(nu, h / 2)
+            p1ff = p1_lame(nu, h / 4)
+            row.update(p2_fine_error=p2f["error"], p2_fine_dofs=p2f["dofs"],
+                       p1_finest_error=p1ff["error"], p1_finest_dofs=p1ff["dofs"],
+                       p2_order=order(p2["error"], p2f["error"]),
+                       p1_order=order(p1f["error"], p1ff["error"]))
+            msg += (f"; P2 h/2 {p2f['error']:+.4%} ({p2f['dofs']} DOFs, order {row['p2_order']:.2f}), "
+                    f"P1 h/4 {p1ff['error']:+.2%} ({p1ff['dofs']} DOFs, order {row['p1_order']:.2f})")
+        rows.append(row)
+        log(msg)
     return {"problem": "Lamé cylinder, plane strain (fem_reference.validation.lame)",
             "inner": lame.INNER, "outer": lame.OUTER, "young": lame.YOUNG,
             "pressure": lame.PRESSURE, "h": h, "rows": rows}
 
 
-#: The chart-style labels (crates/report/chart_style.toml) of the three curves: P2 is the
-#: pipeline's linear reference; P1 on h and on h/2 are not listed in the table (they take the
-#: fallback hue and markers of an unlisted family).
+def order(coarse: float, fine: float) -> float | None:
+    """The observed order of an error halving h: log2(|coarse| / |fine|); None if either is 0."""
+    if coarse == 0.0 or fine == 0.0:
+        return None
+    return float(np.log2(abs(coarse) / abs(fine)))
+
+
+#: The chart-style labels (crates/report/chart_style.toml) of the curves: P2 is the
+#: pipeline's linear reference; P1 on h, h/2, h/4 and P2 on h/2 are not listed in the table
+#: (they take the fallback hue and markers of an unlisted family).
 SERIES = (("p1_error", "p1_dofs", "P1, h", "p1/h"),
           ("p1_fine_error", "p1_fine_dofs", "P1, h/2", "p1/h2"),
-          ("p2_error", "p2_dofs", "P2 (reference), h", "reference/linear"))
+          ("p1_finest_error", "p1_finest_dofs", "P1, h/4", "p1/h4"),
+          ("p2_error", "p2_dofs", "P2 (reference), h", "reference/linear"),
+          ("p2_fine_error", "p2_fine_dofs", "P2, h/2", "p2/h2"))
 
 
 def draw(doc: dict):
@@ -133,6 +159,8 @@ def draw(doc: dict):
         data = cs.FigureData()
         fig, ax = plt.subplots(figsize=(8.0, 4.2))
         for key, dofs, label, style_label in SERIES:
+            if key not in rows[0]:
+                continue  # a study run without refinement
             data.plot(ax, "locking", f"{label} ({rows[0][dofs]} DOFs)", x,
                       [abs(r[key]) for r in rows], style_label=style_label, x_unit="1",
                       y_unit="1", floor=None)
@@ -180,6 +208,8 @@ def main(argv=None) -> int:
                                  description="P1 against P2 tetrahedra as nu -> 1/2 (Lamé cylinder)")
     ap.add_argument("--out", default="reports/locking")
     ap.add_argument("--h", type=float, default=None, help="element size (m), default (b - a)/8")
+    ap.add_argument("--no-refine", action="store_true",
+                    help="skip the refined meshes (P2 on h/2, P1 on h/4) and the observed orders")
     ap.add_argument("--replot", metavar="FOLDER", default=None,
                     help="redraw FOLDER/lame_locking.json's figure (SVG, PNG, PDF and "
                          "lame_locking_figure.csv) without solving")
@@ -189,7 +219,7 @@ def main(argv=None) -> int:
 
         return replot_command(replot, a.replot)
     t0 = time.perf_counter()
-    doc = study(h=a.h)
+    doc = study(h=a.h, refine=not a.no_refine)
     doc["seconds"] = time.perf_counter() - t0
     doc["command"] = " ".join(["python -m fem_reference.locking"] + sys.argv[1:])
     out = Path(a.out)
