@@ -183,17 +183,18 @@ def write(result: dict, out: Path, stem: str) -> list[Path]:
     keys = []
     for r in result["rows"]:
         keys += [k for k in r if k not in keys]
-    with open(base.with_suffix(".csv"), "w", newline="") as f:
+    csv_file, json_file = (base.with_name(base.name + ext) for ext in (".csv", ".json"))
+    with open(csv_file, "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=keys, lineterminator="\n")
         w.writeheader()
         for r in result["rows"]:
             w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else ("" if v is None else v))
                         for k, v in r.items()})
-    base.with_suffix(".json").write_text(json.dumps(result, indent=1))
+    json_file.write_text(json.dumps(result, indent=1))
     from . import chart_style as cs
 
     fig, data = draw(result)
-    return [base.with_suffix(".csv"), base.with_suffix(".json")] + cs.save(fig, base, data)
+    return [csv_file, json_file] + cs.save(fig, base, data)
 
 
 def _styled(fn):

@@ -80,15 +80,17 @@ def test_compare_refuses_studies_that_are_not_the_same_study():
 
 
 def test_write_and_replot(tmp_path):
-    """The comparison's CSV, JSON, figure files and figure CSV are written; the figure CSV
-    holds the error bars' ends."""
+    """The comparison's CSV, JSON, figure files and figure CSV are written under the finest
+    study's whole stem; the figure CSV holds the error bars' ends."""
     from fem_reference import chart_style as cs
 
     depths = [0.002 * i for i in range(1, 4)]
     docs = [_doc(h, depths, [0.03 * i * (1 + 0.01 * h) for i in range(1, 4)]) for h in (1.0, 2.0)]
-    written = sc.write(sc.compare(docs), tmp_path, "box_indent_center_h1")
-    for p in written:
+    written = sc.write(sc.compare(docs), tmp_path, "box_indent_center_h1.5")
+    for p in written:  # a stem with a dot (h1.5) keeps its whole name
         assert p.stat().st_size > 0, p
-    rows = cs.read_csv(tmp_path / "box_indent_center_h1_convergence_figure.csv")
+        assert p.name.startswith("box_indent_center_h1.5_convergence"), p
+    assert len(written) == 6
+    rows = cs.read_csv(tmp_path / "box_indent_center_h1.5_convergence_figure.csv")
     series = {r["series"] for r in rows}
     assert "total (linear reference - neo-Hookean) +" in series
