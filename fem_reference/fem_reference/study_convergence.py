@@ -298,6 +298,57 @@ def _errorbars(ax, data, panel, label, pts, style, x_unit, y_unit) -> None:
                                        x_unit, y_unit))
 
 
+def _v(row: dict, key: str) -> str:
+    return f"{row[key]:.4g}" if key in row else ""
+
+
+def _pm(row: dict, key: str, scale: float, digits: int, unit: str = "") -> str:
+    if key not in row:
+        return ""
+    v, e = scale * row[key], scale * row[f"{key}_mesh_error"]
+    order = row.get(f"{key}_order")
+    return f"{v:+.{digits}f} ± {e:.{digits}f}{unit}" + (f" (p {order:.1f})" if order else "")
+
+
+def markdown(result: dict) -> str:
+    """The comparison as a Markdown table (finest-mesh values ± their error estimates, the
+    observed order p where three meshes gave one) and its 10 % point."""
+    rows, c, kind = result["rows"], result["crossing"], result["kind"]
+    meshes = "; ".join(f"h{i + 1}: --h-scale {m['h_scale']:g}, h_c = {1e3 * m['h_contact_m']:.3g} mm, "
+                       f"{m['dofs']} DOFs" for i, m in enumerate(result["meshes"]))
+    out = [f"Meshes ({meshes}). Values on h1 ± the error estimate (GCI); p = observed order.", ""]
+    if kind == "indent":
+        R = result["probe_radius"]
+        out += ["| depth (mm) | d / r | F linear (N) | F linear, deformed gap (N) | F neo-Hookean (N) "
+                "| contact formulation | nonlinearity | total = linear error, signed |",
+                "|---|---|---|---|---|---|---|---|"]
+        for r in rows:
+            out.append(f"| {1e3 * r['depth_m']:.2f} | {r['depth_m'] / R:.2f} | "
+                       f"{_v(r, 'force_linear_N')} | {_v(r, 'force_linear_deformed_gap_N')} | "
+                       f"{_v(r, 'force_neo_hookean_N')} | "
+                       f"{_pm(r, 'contact_formulation_effect', 100, 2, ' %')} | "
+                       f"{_pm(r, 'nonlinear_effect', 100, 2, ' %')} | {_pm(r, 'total_effect', 100, 2, ' %')} |")
+        unit, scale = "mm", 1e3
+    else:
+        out += ["| force (N) | w linear (mm) | w neo-Hookean (mm) | linear error |", "|---|---|---|---|"]
+        for r in rows:
+            out.append(f"| {r['force_N']:.4g} | {_pm(r, 'displacement_linear_m', 1e3, 4)} | "
+                       f"{_pm(r, 'displacement_neo_hookean_m', 1e3, 4)} | "
+                       f"{_pm(r, 'linear_displacement_error', 100, 2, ' %')} |")
+        unit, scale = "N", 1.0
+
+    def fmt(x):
+        return "beyond the last point" if x is None else f"{scale * x:.2f} {unit}"
+
+    out += ["", f"10 % crossing on h1: {fmt(c['finest'])} (interval {fmt(c['earliest'])} to "
+                f"{fmt(c['latest'])}); per mesh: " + ", ".join(fmt(x) for x in c["per_mesh"]) + "."]
+    if kind == "force" and c.get("displacement_finest_m") is not None:
+        out[-1] += (f" As the neo-Hookean centre displacement: {1e3 * c['displacement_finest_m']:.2f} mm on "
+                    f"h1; per mesh " + ", ".join("-" if x is None else f"{1e3 * x:.2f} mm"
+                                                 for x in c["displacement_per_mesh_m"]) + ".")
+    return "\n".join(out)
+
+
 def main(paths: list[str], out: str, log=print) -> int:
     docs = []
     for p in paths:
@@ -308,8 +359,6 @@ def main(paths: list[str], out: str, log=print) -> int:
     result = compare(docs)
     finest = result["meshes"][0]["stem"]
     written = write(result, Path(out), finest)
-    c = result["crossing"]
     log("wrote " + ", ".join(str(p) for p in written))
-    log(f"10 % crossing on the finest mesh: {c['finest']} ({c['earliest']} - {c['latest']}); "
-        f"per mesh {c['per_mesh']}")
+    log(markdown(result))
     return 0

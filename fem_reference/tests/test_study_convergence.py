@@ -15,7 +15,10 @@ def _doc(h, depths, err, **over):
            "dofs": int(1e5 / h ** 3), "suffix": f"_h{h:g}",
            "steps": [{"depth_m": d, "depth_fraction": d / 0.06, "linear_force_error": e,
                       "total_effect": e, "contact_formulation_effect": 0.3 * e,
-                      "nonlinear_effect": 0.7 * e} for d, e in zip(depths, err)]}
+                      "nonlinear_effect": 0.7 * e, "force_neo_hookean_N": 1e4 * d,
+                      "force_linear_N": 1e4 * d * (1 + e),
+                      "force_linear_deformed_gap_N": 1e4 * d * (1 + 0.7 * e)}
+                     for d, e in zip(depths, err)]}
     doc.update(over)
     return doc
 
@@ -94,3 +97,12 @@ def test_write_and_replot(tmp_path):
     rows = cs.read_csv(tmp_path / "box_indent_center_h1.5_convergence_figure.csv")
     series = {r["series"] for r in rows}
     assert "total (linear reference - neo-Hookean) +" in series
+
+
+def test_markdown_table_states_values_with_their_bars():
+    depths = [0.002 * i for i in range(1, 4)]
+    docs = [_doc(h, depths, [0.04 * i * (1 + 0.01 * h) for i in range(1, 4)]) for h in (1.0, 2.0)]
+    text = sc.markdown(sc.compare(docs))
+    print("\n" + text)
+    assert text.count("\n| ") == 4  # header separator and three depths
+    assert "±" in text and "10 % crossing on h1" in text
