@@ -424,7 +424,10 @@ def study(scene_path: str, load_name: str, max_fraction: float, steps: int, h_sc
                     row.update(deformed_gap_newton_iterations=sum(len(h) - 1 for h in sd.residuals),
                                deformed_gap_final_residual=sd.residuals[-1][-1],
                                deformed_gap_step_cuts=sd.cuts,
-                               deformed_gap_penetration_rel=sd.penetration / d)
+                               deformed_gap_penetration_rel=sd.penetration / d,
+                               # the linear material does not resist inversion: where this is
+                               # <= 0 the deformed shape its gap is measured on is not a body's
+                               deformed_gap_min_J=sd.min_J)
                 rows.append(row)
             return rows
 

@@ -131,6 +131,9 @@ def compare(docs: list[dict]) -> dict:
         row = {par: tables[0][k][par]}
         if kind == "indent":
             row["depth_fraction"] = tables[0][k]["depth_fraction"]
+        jd = [t[k]["deformed_gap_min_J"] for t in tables if "deformed_gap_min_J" in t[k]]
+        if jd:  # the linear material's deformed shape: inverted elements on some mesh if <= 0
+            row["deformed_gap_min_J"] = min(jd)
         for q, unit in QUANTITIES[kind]:
             vals = [t[k].get(q) for t in tables]
             if any(v is None for v in vals):
@@ -230,6 +233,10 @@ def draw(result: dict):
             pts = [(xx, 100 * r[key], 100 * r[f"{key}_mesh_error"]) for xx, r in zip(x, rows) if key in r]
             _errorbars(a1, data, "effects", label, pts, style, xunit, "%")
         a1.axhline(0.0, color="0.5", linewidth=0.6)
+        bad = [xx for xx, r in zip(x, rows) if r.get("deformed_gap_min_J", 1.0) <= 0.0]
+        if bad:
+            a1.axvspan(min(bad), max(x), facecolor="none", edgecolor="0.6", hatch="//", linewidth=0,
+                       label="linear, deformed gap: inverted elements (min J <= 0)")
         a1.set_ylabel(r"effect, over $F_{nh}$")
         errkey = "linear_force_error"
     else:
@@ -255,6 +262,7 @@ def draw(result: dict):
                       y_unit="%", linestyle=(":" if i == 1 else "-."))
     a2.set_xlabel(xlabel)
     a2.set_ylabel("linear reference's error")
+    a2.set_ylim(bottom=0.0)
     thr = 100 * result["threshold"]
     cs.guide(a2, "target", y=thr, label=f"{thr:.0f} % threshold")
     c = result["crossing"]
@@ -316,18 +324,23 @@ def markdown(result: dict) -> str:
     rows, c, kind = result["rows"], result["crossing"], result["kind"]
     meshes = "; ".join(f"h{i + 1}: --h-scale {m['h_scale']:g}, h_c = {1e3 * m['h_contact_m']:.3g} mm, "
                        f"{m['dofs']} DOFs" for i, m in enumerate(result["meshes"]))
-    out = [f"Meshes ({meshes}). Values on h1 ± the error estimate (GCI); p = observed order.", ""]
+    out = [f"Meshes ({meshes}). Values on h1 ± the error estimate (GCI); p = observed order"
+           + ("; min J: the smallest over the meshes (<= 0: the linear material's deformed shape "
+              "has inverted elements, its gap is measured on a shape no body takes)" if kind == "indent"
+              else "") + ".", ""]
     if kind == "indent":
         R = result["probe_radius"]
         out += ["| depth (mm) | d / r | F linear (N) | F linear, deformed gap (N) | F neo-Hookean (N) "
-                "| contact formulation | nonlinearity | total = linear error, signed |",
-                "|---|---|---|---|---|---|---|---|"]
+                "| contact formulation | nonlinearity | total = linear error, signed "
+                "| min J, linear with deformed gap |",
+                "|---|---|---|---|---|---|---|---|---|"]
         for r in rows:
             out.append(f"| {1e3 * r['depth_m']:.2f} | {r['depth_m'] / R:.2f} | "
                        f"{_v(r, 'force_linear_N')} | {_v(r, 'force_linear_deformed_gap_N')} | "
                        f"{_v(r, 'force_neo_hookean_N')} | "
                        f"{_pm(r, 'contact_formulation_effect', 100, 2, ' %')} | "
-                       f"{_pm(r, 'nonlinear_effect', 100, 2, ' %')} | {_pm(r, 'total_effect', 100, 2, ' %')} |")
+                       f"{_pm(r, 'nonlinear_effect', 100, 2, ' %')} | {_pm(r, 'total_effect', 100, 2, ' %')} | "
+                       f"{_v(r, 'deformed_gap_min_J')} |")
         unit, scale = "mm", 1e3
     else:
         out += ["| force (N) | w linear (mm) | w neo-Hookean (mm) | linear error |", "|---|---|---|---|"]
