@@ -22,7 +22,11 @@ shape, :class:`fem_reference.small_strain.SmallStrain`), ``F_def(d)``:
 - the material and geometric nonlinearity, ``(F_def - F_nh) / F_nh`` (``nonlinear_effect``;
   the same contact);
 
-which add up to ``total_effect = (F_lin - F_nh) / F_nh``. The relative force error of the
+which add up to ``total_effect = (F_lin - F_nh) / F_nh``. The two Newton solves advance side
+by side, depth by depth. The linear material does not resist inversion: once its deformed
+shape has an element with J <= 0 (:data:`INVERTED_J`) its gap is measured on a shape no body
+takes, and that solve stops (the split ends at that depth, kept and flagged by
+``deformed_gap_min_J``); the neo-Hookean one goes on. The relative force error of the
 linear reference is ``|F_lin(d) - F_nh(d)| / |F_nh(d)|`` per depth (``indent``), or, for
 ``force`` (a dead load, no contact), the relative difference of the displacement under the
 probe's centre. These are the differences on one mesh; a mesh-error estimate of each needs
@@ -40,6 +44,12 @@ iterations and final residual, penetration, min J), ``SCENE_LOAD.json``
 ``SCENE_LOAD.svg``/``.png``/``.pdf`` (force against depth, and the error against depth, with
 the 10 % crossing marked; in the chart style of :mod:`fem_reference.chart_style`) with
 ``SCENE_LOAD_figure.csv``, exactly the points drawn; ``--suffix S`` appends ``S`` to that stem.
+After every depth the files are rewritten and the converged states saved to
+``.cache/large_deformation/STEM.npz`` (``--state-dir``); ``--resume`` continues a study that
+was stopped, from its JSON and states (the same scene, load, mesh and parameters, else it is
+refused). ``python -m fem_reference.hyperelastic convergence A.json B.json [C.json]``
+(:mod:`fem_reference.study_convergence`) estimates the mesh error of every quantity from the
+study on two or three meshes.
 ``python -m fem_reference.hyperelastic replot reports/large_deformation`` redraws every study's
 figure of a folder from its JSON, without solving. ``--shaft`` gives the neo-Hookean
 probe a vertical cylinder of its radius above the sphere's centre (a ball-ended probe, instead
@@ -281,6 +291,12 @@ def crossing(x, err, threshold: float = THRESHOLD):
     return None
 
 
+#: The linear material with the deformed-shape gap (:func:`linear_deformed_indent`) does not
+#: resist inversion: once the smallest Jacobian of its deformed shape is at most this, the gap
+#: is measured on a shape no body takes, and the study stops that solve (the depth where it
+#: happened is kept, flagged by its ``deformed_gap_min_J``).
+INVERTED_J = 0.0
+
 #: Where a study keeps its last converged states (for ``--resume``), relative to the working
 #: directory (git-ignored).
 STATE_DIR = Path(".cache") / "large_deformation"
@@ -396,7 +412,12 @@ def study(scene_path: str, load_name: str, max_fraction: float, steps: int, h_sc
                                            for k, p in paths.items()))
 
         def indent_rows():
-            F_def = [s.share * st.probe_force for st in paths["linear_deformed_gap"].steps]
+            # the deformed-gap solve up to its first inverted depth (kept, flagged by its min J;
+            # a run before the stop was introduced may hold more, in "paths" only)
+            lin_def = paths["linear_deformed_gap"].steps
+            bad = [i for i, st in enumerate(lin_def) if st.min_J <= INVERTED_J]
+            lin_def = lin_def[:bad[0] + 1] if bad else lin_def
+            F_def = [s.share * st.probe_force for st in lin_def]
             nh = paths["neo_hookean"].steps
             rows = []
             for i, d in enumerate(depths):
@@ -420,7 +441,7 @@ def study(scene_path: str, load_name: str, max_fraction: float, steps: int, h_sc
                                contact_nodes=st.contact_nodes, seconds=st.seconds,
                                residual_history=st.residuals)
                 if i < len(F_def):
-                    sd = paths["linear_deformed_gap"].steps[i]
+                    sd = lin_def[i]
                     row.update(deformed_gap_newton_iterations=sum(len(h) - 1 for h in sd.residuals),
                                deformed_gap_final_residual=sd.residuals[-1][-1],
                                deformed_gap_step_cuts=sd.cuts,
@@ -442,12 +463,22 @@ def study(scene_path: str, load_name: str, max_fraction: float, steps: int, h_sc
                        paths={k: p.record() for k, p in paths.items()})
             return indent_rows()
 
+        def stop_if_inverted(path: IndentPath) -> None:
+            last = path.steps[-1] if path.steps else None
+            if path.failure is None and last is not None and last.min_J <= INVERTED_J:
+                path.failure = (f"stopped after depth {last.depth:g} m: the linear material's deformed "
+                                f"shape has inverted elements (min J = {last.min_J:.3g}), so the gap "
+                                "measured on it is not a body's; the split ends here")
+                log(f"  linear, deformed gap: {path.failure}")
+
+        stop_if_inverted(paths["linear_deformed_gap"])
         for d in depths:
             if all(p.failure is not None or p.depth >= d for p in paths.values()):
                 continue  # done before (resumed) or failed
             for path in paths.values():
                 if path.depth < d:
                     path.advance(d)
+            stop_if_inverted(paths["linear_deformed_gap"])
             # write what is done so far: a long study killed midway keeps it, and can resume
             _write(doc, record(False), load, out, skelbench=None)
             save_states({k: p.u for k, p in paths.items() if p.u is not None})
