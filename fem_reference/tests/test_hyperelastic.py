@@ -523,3 +523,23 @@ def test_indent_study_resumes_where_it_was_stopped(tmp_path, monkeypatch):
             print(f"\nd = {a['depth_m']:g} m, {key}: whole run {a[key]:.9g} N, resumed {b[key]:.9g} N "
                   f"(relative {rel:.1e}, bound 1e-9)")
             assert rel <= 1e-9, key
+
+
+def test_deformed_gap_solve_stops_where_its_shape_inverts(tmp_path, monkeypatch):
+    """With the inversion threshold raised above the first depth's min J (J ~ 0.99 at R/200),
+    the deformed-gap linear solve stops after that depth: its row keeps F_def and the split,
+    the next row has the neo-Hookean force and no split, and the failure says why."""
+    import json
+
+    monkeypatch.setattr(ld, "INVERTED_J", 0.99999)
+    R = load_scene(BOX).probe.radius
+    H = load_scene(BOX).solid.size[2]
+    doc = ld.study(str(BOX), "indent_center", (R / 100) / H, 2, H_SCALE, tmp_path, log=lambda *a: None,
+                   state_dir=tmp_path / "state")
+    rows = json.loads((tmp_path / "box_indent_center.json").read_text())["steps"]
+    print(f"\nfailure: {doc['linear_deformed_gap_failure']}; min J at the first depth "
+          f"{rows[0]['deformed_gap_min_J']:.6f}")
+    assert doc["linear_deformed_gap_failure"].startswith("stopped after depth")
+    assert doc["newton_failure"] is None
+    assert "contact_formulation_effect" in rows[0] and rows[0]["deformed_gap_min_J"] <= 0.99999
+    assert "force_neo_hookean_N" in rows[1] and "force_linear_deformed_gap_N" not in rows[1]
