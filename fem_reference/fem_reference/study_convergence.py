@@ -15,14 +15,15 @@ CFD applications", J. Fluids Eng. 130 (2008) 078001:
   \phi_1`, :math:`\varepsilon_{32} = \phi_3 - \phi_2`, :math:`s = \mathrm{sign}(\varepsilon_{32}
   / \varepsilon_{21})`;
 - the observed order :math:`p = |\ln|\varepsilon_{32}/\varepsilon_{21}| + q(p)| / \ln r_{21}`,
-  :math:`q(p) = \ln((r_{21}^p - s)/(r_{32}^p - s))` (fixed-point iteration), taken within
-  ``[P_MIN, P_MAX]``;
+  :math:`q(p) = \ln((r_{21}^p - s)/(r_{32}^p - s))` (fixed-point iteration), at most
+  ``P_MAX`` (a larger p would narrow the bar);
 - the error estimate of the finest value :math:`e = F_s |\varepsilon_{21}| / (r_{21}^p - 1)`
   with :math:`F_s = 1.25`, in the quantity's own unit (absolute, not relative: an effect may
   be near zero).
 
-Where the three values do not converge monotonically (:math:`s < 0`), or only two meshes were
-run, the order is not observed: then :math:`F_s = 3` and :math:`p = P_{MIN}` (Roache's
+Where the three values do not converge monotonically (:math:`s < 0`), converge slower than
+``P_MIN`` (not yet in the asymptotic range), or only two meshes were run, the order is not
+observed: then :math:`F_s = 3` and :math:`p = P_{MIN}` (Roache's
 two-grid safety factor with the lowest order admitted), a deliberately wide bar.
 
 The 10 % point of the linear reference's error :math:`\epsilon(d)` is given on the finest mesh
@@ -103,8 +104,8 @@ def estimate(values: list[float], h: list[float]) -> dict:
     p, fs, observed = P_MIN, FS_ASSUMED, False
     if len(values) >= 3:
         po = observed_order(values[0], values[1], values[2], r21, h[2] / h[1])
-        if po is not None:
-            p, fs, observed = min(max(po, P_MIN), P_MAX), FS_OBSERVED, True
+        if po is not None and po >= P_MIN:  # above P_MAX: P_MAX, the wider bar
+            p, fs, observed = min(po, P_MAX), FS_OBSERVED, True
     e = fs * abs(values[1] - values[0]) / (r21 ** p - 1.0)
     return {"error": e, "order": p, "observed": observed, "safety": fs}
 

@@ -41,12 +41,14 @@ def test_observed_order_and_estimate_recover_a_known_convergence():
 
 
 def test_oscillating_or_two_mesh_values_get_the_wide_bar():
-    """Without a monotone triple the order is not observed: F_s = 3 and p = P_MIN."""
+    """Without a monotone triple converging at least at P_MIN the order is not observed:
+    F_s = 3 and p = P_MIN."""
     two = sc.estimate([1.0, 1.1], [1.0, 1.5])
     osc = sc.estimate([1.0, 1.1, 1.05], [1.0, 1.5, 2.25])
+    slow = sc.estimate([1.0, 1.1, 1.2], [1.0, 1.5, 2.25])  # observed order 0 < P_MIN
     expected = 3.0 * 0.1 / (1.5 ** sc.P_MIN - 1.0)
     print(f"\ntwo meshes {two['error']:.6g}, oscillating {osc['error']:.6g}, expected {expected:.6g}")
-    for e in (two, osc):
+    for e in (two, osc, slow):
         assert not e["observed"] and e["safety"] == 3.0 and e["order"] == sc.P_MIN
         assert math.isclose(e["error"], expected, rel_tol=1e-12)
     with pytest.raises(sc.ConvergenceError):
