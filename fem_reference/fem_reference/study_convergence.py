@@ -177,7 +177,10 @@ def compare(docs: list[dict]) -> dict:
                         "linear_deformed_gap_failure": d.get("linear_deformed_gap_failure")}
                        for d, hh in zip(docs, h)],
             "p_range": [P_MIN, P_MAX], "safety_factors": [FS_OBSERVED, FS_ASSUMED],
-            "crossing": points, "rows": rows}
+            "crossing": points, "rows": rows,
+            # each mesh's whole error curve (also where another mesh did not get)
+            "curves": [{"x": [t[k][par] for k in t if errkey in t[k]],
+                        "error": [t[k][errkey] for k in t if errkey in t[k]]} for t in tables]}
 
 
 def write(result: dict, out: Path, stem: str) -> list[Path]:
@@ -254,16 +257,15 @@ def draw(result: dict):
     pts = [(xx, 100 * r[errkey], 100 * r[f"{errkey}_mesh_error"]) for xx, r in zip(x, rows) if errkey in r]
     _errorbars(a2, data, "error", "linear P2 reference's error (finest mesh)", pts, "reference/linear",
                xunit, "%")
-    for i, m in enumerate(result["meshes"]):
-        key = f"{errkey}@h{i + 1}"
-        xy = [(xx, 100 * r[key]) for xx, r in zip(x, rows) if key in r]
-        if i > 0 and xy:
-            data.plot(a2, "error", f"mesh h{i + 1} ({m['dofs']} DOFs)", [p[0] for p in xy],
-                      [p[1] for p in xy], style_label="reference/linear", x_unit=xunit,
-                      y_unit="%", linestyle=(":" if i == 1 else "-."))
+    xs_scale = 1e3 if kind == "indent" else 1.0
+    for i, (m, cv) in enumerate(zip(result["meshes"], result.get("curves") or [])):
+        data.plot(a2, "error", f"mesh h{i + 1} ({m['dofs']} DOFs), every point solved",
+                  [xs_scale * v for v in cv["x"]], [100 * v for v in cv["error"]],
+                  style_label="reference/linear", x_unit=xunit, y_unit="%",
+                  linestyle=("-", ":", "-.", "--")[i % 4])
     a2.set_xlabel(xlabel)
     a2.set_ylabel("linear reference's error")
-    a2.set_ylim(bottom=0.0)
+    a2.set_ylim(0.0, max(a2.get_ylim()[1], 1.1 * 100 * result["threshold"]))
     thr = 100 * result["threshold"]
     cs.guide(a2, "target", y=thr, label=f"{thr:.0f} % threshold")
     c = result["crossing"]
