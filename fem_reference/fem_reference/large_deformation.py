@@ -187,6 +187,7 @@ class IndentPath:
         self.log = log
         self.u = None  # the converged state at ``self.depth`` (None: undeformed)
         self.depth = 0.0
+        self.before = None  # the converged (u, 0, depth) before it, for the secant predictor
         self.steps = []  # one StepResult per depth reached (``u`` kept on the last only)
         self.failure = None
 
@@ -202,7 +203,8 @@ class IndentPath:
             cur = min(d, cur + min(inc, max(cur, inc / 8)))
             path.append((0.0, cur))
         try:
-            res = solve_path(self.problem, path, u0=self.u, start=(0.0, self.depth), log=self.log)
+            res = solve_path(self.problem, path, u0=self.u, start=(0.0, self.depth), log=self.log,
+                             prev=self.before)
         except NewtonError as e:
             self.failure = f"depth {d:g} m: {e}"
             return None
@@ -211,6 +213,9 @@ class IndentPath:
         last.cuts = sum(r.cuts for r in res)
         last.seconds = sum(r.seconds for r in res)
         self.u, self.depth = last.u, d
+        self.before = last.before  # the predictor's second state for the next depth
+        for r in res:
+            r.before = None
         if self.steps:
             self.steps[-1].u = None  # only the last state is needed to go on
         self.steps.append(last)
@@ -219,13 +224,16 @@ class IndentPath:
     def record(self) -> dict:
         """The steps and failure as JSON-able data (without the states), for :meth:`restore`."""
         return {"failure": self.failure,
+                "before_depth": self.before[2] if self.before is not None else None,
                 "steps": [{"depth": st.depth, "probe_force": st.probe_force,
                            "residuals": st.residuals, "penetration": st.penetration,
                            "contact_nodes": st.contact_nodes, "cuts": st.cuts,
                            "seconds": st.seconds, "min_J": st.min_J} for st in self.steps]}
 
-    def restore(self, record: dict, u: np.ndarray | None) -> None:
-        """Continue from a :meth:`record` and the last step's state ``u`` (full vector, m)."""
+    def restore(self, record: dict, u: np.ndarray | None, before: np.ndarray | None = None) -> None:
+        """Continue from a :meth:`record` and the last step's state ``u`` (full vector, m), with
+        ``before`` the converged state before it (at ``record["before_depth"]``) for the
+        predictor."""
         self.steps = [StepResult(load_factor=0.0, u=None, **st) for st in record["steps"]]
         self.failure = record["failure"]
         if self.steps:
@@ -233,6 +241,8 @@ class IndentPath:
                 raise ValueError("the saved state does not fit this mesh")
             self.steps[-1].u = u
             self.u, self.depth = u, self.steps[-1].depth
+            if before is not None and record.get("before_depth") is not None:
+                self.before = (before, 0.0, record["before_depth"])
 
 
 def neo_indent(s: Setup, depths, penalty: float = PENALTY, log=None,
@@ -406,7 +416,7 @@ def study(scene_path: str, load_name: str, max_fraction: float, steps: int, h_sc
                  "neo_hookean": IndentPath(s, penalty, inc, shaft, None, log)}
         if old is not None:
             for key, path in paths.items():
-                path.restore(old["paths"][key], states.get(key))
+                path.restore(old["paths"][key], states.get(key), states.get(key + "_before"))
             log(f"  resumed: " + ", ".join(f"{k} at {1e3 * p.depth:g} mm" +
                                            (" (failed)" if p.failure else "")
                                            for k, p in paths.items()))
@@ -481,7 +491,10 @@ def study(scene_path: str, load_name: str, max_fraction: float, steps: int, h_sc
             stop_if_inverted(paths["linear_deformed_gap"])
             # write what is done so far: a long study killed midway keeps it, and can resume
             _write(doc, record(False), load, out, skelbench=None)
-            save_states({k: p.u for k, p in paths.items() if p.u is not None})
+            arrays = {k: p.u for k, p in paths.items() if p.u is not None}
+            arrays.update({k + "_before": p.before[0] for k, p in paths.items()
+                           if p.before is not None and p.before[0] is not None})
+            save_states(arrays)
         rows = record(True)
         t_nh = doc["neo_hookean_seconds"]
         failure = doc["newton_failure"]
@@ -536,7 +549,7 @@ def study(scene_path: str, load_name: str, max_fraction: float, steps: int, h_sc
                 failure = f"load factor {a:g}: {e}"
                 break
             u, prev = res.u, a
-            res.u = None
+            res.u = res.before = None
             nh.append(res)
             w_nh.append(float(-u[c]))
             _write(doc, force_rows(False), load, out, skelbench=None)

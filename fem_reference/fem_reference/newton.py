@@ -75,6 +75,7 @@ class StepResult:
     cuts: int = 0
     seconds: float = 0.0
     min_J: float = 1.0
+    before: tuple | None = None  # the converged (u, load factor, depth) before this one
 
 
 def newton_step(problem: Hyperelastic, u: np.ndarray, load_factor: float,
@@ -221,10 +222,15 @@ def _predict(problem: Hyperelastic, u, lf, d, prev, new_lf, new_d) -> np.ndarray
 
 
 def solve_path(problem: Hyperelastic, loads, u0: np.ndarray | None = None,
-               start: tuple | None = None, max_cuts: int = MAX_CUTS, log=None) -> list[StepResult]:
+               start: tuple | None = None, max_cuts: int = MAX_CUTS, log=None,
+               prev: tuple | None = None) -> list[StepResult]:
     """Follow the load path ``loads``, a list of ``(load_factor, depth)`` (depth in m, or None
     without contact), from ``u0`` (default zero) at the load ``start`` (default
     ``(0, 0)``, or ``(0, None)`` without contact), returning one :class:`StepResult` per entry.
+    ``prev`` is the converged state before ``u0``, ``(u, load_factor, depth)``, for the first
+    step's secant predictor (a path continued from an earlier one; default none, the first
+    step starts from ``u0`` itself). The last result's ``before`` is the state before it, the
+    ``prev`` to continue this path with.
 
     Each step that fails to converge is split in halves (recursively, at most ``max_cuts``
     times); the histories of the sub-steps are concatenated into the step's ``residuals``
@@ -233,7 +239,7 @@ def solve_path(problem: Hyperelastic, loads, u0: np.ndarray | None = None,
     """
     u = np.zeros(problem.N) if u0 is None else u0.copy()
     last_lf, last_d = start if start is not None else (0.0, 0.0 if problem.contact is not None else None)
-    prev = None  # the converged state before u and its load parameter, for the predictor
+    # the converged state before u and its load parameter, for the predictor
     out = []
     for lf, d in loads:
         t0 = time.perf_counter()
@@ -261,7 +267,7 @@ def solve_path(problem: Hyperelastic, loads, u0: np.ndarray | None = None,
             prev = (u, cur_lf, cur_d)
             u, cur_lf, cur_d = u_new, tlf, td
         last_lf, last_d = lf, d
-        res = StepResult(load_factor=lf, depth=d, u=u.copy(), residuals=hist,
+        res = StepResult(load_factor=lf, depth=d, u=u.copy(), residuals=hist, before=prev,
                          probe_force=info.get("probe_force", 0.0),
                          penetration=info.get("penetration", 0.0),
                          contact_nodes=info.get("contact_nodes", 0), cuts=cuts,
