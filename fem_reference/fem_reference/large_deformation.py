@@ -438,12 +438,12 @@ def study(scene_path: str, load_name: str, max_fraction: float, steps: int, h_sc
                     st = nh[i]
                     F_nh = s.share * st.probe_force
                     row.update(force_neo_hookean_N=F_nh,
-                               linear_force_error=abs(F_lin[i] - F_nh) / abs(F_nh))
+                               linear_force_error=abs(F_lin[i] - F_nh) / abs(F_nh),
+                               total_effect=(F_lin[i] - F_nh) / F_nh)
                     if i < len(F_def):
-                        # signed, over the neo-Hookean force; they add up to (F_lin - F_nh) / F_nh
+                        # signed, over the neo-Hookean force; they add up to the total
                         row.update(contact_formulation_effect=(F_lin[i] - F_def[i]) / F_nh,
-                                   nonlinear_effect=(F_def[i] - F_nh) / F_nh,
-                                   total_effect=(F_lin[i] - F_nh) / F_nh)
+                                   nonlinear_effect=(F_def[i] - F_nh) / F_nh)
                     row.update(
                                newton_iterations=sum(len(h) - 1 for h in st.residuals),
                                final_residual=st.residuals[-1][-1], step_cuts=st.cuts,
