@@ -383,7 +383,9 @@ def study(scene_path: str, load_name: str, max_fraction: float, steps: int, h_sc
            "probe_radius": scene.probe.radius, "height": Lz, "threshold": THRESHOLD,
            "penalty_factor": penalty, "max_increment_m": increment * s.h_contact,
            "probe_shape": "capsule (sphere and shaft)" if shaft else "sphere",
-           "command": " ".join(["python -m fem_reference.hyperelastic"] + sys.argv[1:])}
+           # the study's command (a resumed run's without --resume: the same study)
+           "command": " ".join(["python -m fem_reference.hyperelastic"]
+                               + [a for a in sys.argv[1:] if a != "--resume"])}
     if load.kind == "indent":
         params = [float(d) for d in np.linspace(max_fraction * Lz / steps, max_fraction * Lz, steps)]
     else:
@@ -393,6 +395,8 @@ def study(scene_path: str, load_name: str, max_fraction: float, steps: int, h_sc
         params = [float(a) for a in np.linspace(top / steps, top, steps)]
     doc["parameters"] = params
     old, states = _resumed(doc, out, state_dir, params) if resume else (None, {})
+    if old is not None:
+        doc["resumed"] = int(old.get("resumed", 0)) + 1  # how many times it was continued
     state_path = state_dir / f"{_stem(doc)}.npz"
 
     def save_states(arrays: dict) -> None:
