@@ -42,7 +42,7 @@ from .neo_hookean import InvertedElement
 #: Newton stops when ||R_free|| <= RTOL * max(||f_ext||, ||f_int||, ||f_contact||).
 RTOL = 1e-9
 #: Newton iterations allowed per load step before the step is halved.
-MAX_ITER = 25
+MAX_ITER = 40
 #: How many times a load step may be halved before :class:`NewtonError`.
 MAX_CUTS = 6
 #: Smallest line-search step before Newton gives up on the step.
