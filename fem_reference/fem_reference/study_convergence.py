@@ -21,7 +21,9 @@ CFD applications", J. Fluids Eng. 130 (2008) 078001:
   with :math:`F_s = 1.25`, in the quantity's own unit (absolute, not relative: an effect may
   be near zero).
 
-Where the three values do not converge monotonically (:math:`s < 0`), converge slower than
+Where the three values do not converge monotonically (:math:`s < 0`), their differences do
+not shrink with h (the fixed point is negative before Celik et al.'s absolute value), converge
+slower than
 ``P_MIN`` (not yet in the asymptotic range), or only two meshes were run, the order is not
 observed: then :math:`F_s = 3` and :math:`p = P_{MIN}` (Roache's
 two-grid safety factor with the lowest order admitted), a deliberately wide bar.
@@ -51,8 +53,11 @@ from pathlib import Path
 
 from .large_deformation import THRESHOLD, crossing
 
-#: Admitted range of the observed order of convergence.
-P_MIN, P_MAX = 1.0, 4.0
+#: Admitted range of the observed order of convergence: below P_MIN the meshes are not taken
+#: as asymptotic (the wide bar); above P_MAX the order is capped there, P2's energy-norm order
+#: on smooth solutions (the contact problem's solution is less regular, so a larger observed
+#: order says that the coarser values are not yet asymptotic, and capping keeps the bar wide).
+P_MIN, P_MAX = 1.0, 2.0
 #: Safety factors of the GCI: three meshes with an observed order, otherwise.
 FS_OBSERVED, FS_ASSUMED = 1.25, 3.0
 
@@ -88,10 +93,14 @@ def observed_order(f1: float, f2: float, f3: float, r21: float, r32: float):
     p = 1.0
     for _ in range(100):
         q = math.log((r21 ** p - s) / (r32 ** p - s))
-        p_new = abs(math.log(abs(e32 / e21)) + q) / math.log(r21)
+        # Celik et al. take the absolute value; a negative value means the differences do not
+        # shrink with h (|e21| too large for any positive order): not converging, no order
+        p_new = (math.log(abs(e32 / e21)) + q) / math.log(r21)
+        if p_new <= 0.0:
+            return None
         if abs(p_new - p) < 1e-10:
             break
-        p = min(max(p_new, 1e-3), 20.0)
+        p = min(p_new, 20.0)
     return p_new
 
 

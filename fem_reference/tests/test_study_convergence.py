@@ -27,7 +27,7 @@ def test_observed_order_and_estimate_recover_a_known_convergence():
     """phi(h) = phi0 + C h^p on h = 1, 1.5, 2.25 x h0 (p = 2) and on h = 1, 1.5, 2 (unequal
     ratios, p = 1.5): the observed order is p to 1e-8, and the estimate is 1.25 x the finest
     value's true error (it bounds it)."""
-    for hs, p in (((1.0, 1.5, 2.25), 2.0), ((1.0, 1.5, 2.0), 1.5)):
+    for hs, p in (((1.0, 1.5, 2.25), 2.0), ((1.0, 1.5, 2.0), 1.5), ((1.0, 1.5, 2.0), 1.2)):
         phi0, C = 0.08, 0.01
         vals = [phi0 + C * h ** p for h in hs]
         po = sc.observed_order(*vals, hs[1] / hs[0], hs[2] / hs[1])
@@ -46,11 +46,15 @@ def test_oscillating_or_two_mesh_values_get_the_wide_bar():
     two = sc.estimate([1.0, 1.1], [1.0, 1.5])
     osc = sc.estimate([1.0, 1.1, 1.05], [1.0, 1.5, 2.25])
     slow = sc.estimate([1.0, 1.1, 1.2], [1.0, 1.5, 2.25])  # observed order 0 < P_MIN
+    # the differences grow as h shrinks (the 6.3 mm total of the box: 9.175, 9.125, 9.106 %)
+    growing = sc.estimate([9.175, 9.125, 9.106], [0.469, 0.625, 0.9375])
+    assert sc.observed_order(9.175, 9.125, 9.106, 0.625 / 0.469, 0.9375 / 0.625) is None
     expected = 3.0 * 0.1 / (1.5 ** sc.P_MIN - 1.0)
     print(f"\ntwo meshes {two['error']:.6g}, oscillating {osc['error']:.6g}, expected {expected:.6g}")
     for e in (two, osc, slow):
         assert not e["observed"] and e["safety"] == 3.0 and e["order"] == sc.P_MIN
         assert math.isclose(e["error"], expected, rel_tol=1e-12)
+    assert not growing["observed"] and growing["safety"] == 3.0
     with pytest.raises(sc.ConvergenceError):
         sc.estimate([1.0], [1.0])
 
@@ -108,3 +112,16 @@ def test_markdown_table_states_values_with_their_bars():
     print("\n" + text)
     assert text.count("\n| ") == 4  # header separator and three depths
     assert "±" in text and "10 % crossing on h1" in text
+
+
+def test_an_order_above_p_max_is_capped_and_the_bar_widens():
+    """phi0 + C h^3 (observed 3 > P_MAX = 2): the estimate uses P_MAX, a wider bar than the
+    observed order would give, and still bounds the true error."""
+    hs, phi0, C = (1.0, 1.5, 2.25), 0.05, 0.01
+    vals = [phi0 + C * h ** 3 for h in hs]
+    est = sc.estimate(vals, list(hs))
+    true = abs(vals[0] - phi0)
+    print(f"\nobserved {sc.observed_order(*vals, 1.5, 1.5):.6f}, used {est['order']}, estimate "
+          f"{est['error']:.4e} against the true error {true:.4e}")
+    assert est["order"] == sc.P_MAX and est["observed"]
+    assert est["error"] > 1.25 * true
