@@ -685,6 +685,7 @@ def _styled(fn):
 
 #: The chart-style labels (crates/report/chart_style.toml) of the two reference solves.
 LINEAR_STYLE, NEO_STYLE = "reference/linear", "reference/neo-hookean"
+DEFORMED_GAP_STYLE = "reference/linear-deformed-gap"
 
 
 def _label_and_draw_error(data, a1, a2, labels, x_mm, error_percent, error_labels) -> None:
@@ -737,6 +738,11 @@ def draw(doc: dict):
                   [r["force_linear_N"] for r in rows], style_label=LINEAR_STYLE, **kw)
         data.plot(a1, "force", "neo-Hookean P2", [1e3 * r["depth_m"] for r in nh],
                   [r["force_neo_hookean_N"] for r in nh], style_label=NEO_STYLE, **kw)
+        dg = [r for r in rows if "force_linear_deformed_gap_N" in r]
+        if dg:
+            data.plot(a1, "force", "linear P2, deformed-shape gap", [1e3 * r["depth_m"] for r in dg],
+                      [r["force_linear_deformed_gap_N"] for r in dg], style_label=DEFORMED_GAP_STYLE,
+                      **kw)
         for name, m in methods.items():
             data.plot(a1, "force", f"skelbench {name}", [1e3 * d for d in m["depths_m"]],
                       m["force_N"], style_label=name, linestyle="--", **kw)

@@ -219,6 +219,32 @@ def _styled(fn):
     return styled(fn)
 
 
+#: The indent figure's effect series: (legend label, key, chart-style label).
+EFFECTS = (("contact formulation (linear: linearised - deformed gap)", "contact_formulation_effect",
+            "reference/linear"),
+           ("nonlinearity (deformed gap: linear - neo-Hookean)", "nonlinear_effect",
+            "reference/linear-deformed-gap"),
+           ("total (linear reference - neo-Hookean)", "total_effect", "reference/neo-hookean"))
+#: The force figure's displacement series: (legend label, key, chart-style label).
+DISPLACEMENTS = (("linear P2 reference", "displacement_linear_m", "reference/linear"),
+                 ("neo-Hookean P2 (dead load)", "displacement_neo_hookean_m", "reference/neo-hookean"))
+#: The error panel's series: the finest mesh's error with its bars, and each mesh's curve.
+ERROR_LABEL, ERROR_STYLE = "linear P2 reference's error (finest mesh)", "reference/linear"
+
+
+def mesh_label(i: int, mesh: dict) -> str:
+    return f"mesh h{i + 1} ({mesh['dofs']} DOFs), every point solved"
+
+
+def series_styles(result: dict) -> dict:
+    """{legend label: chart-style label} of every series :func:`draw` draws (the error bars'
+    ends, ``LABEL -`` and ``LABEL +``, take their series' colour)."""
+    out = {label: style for label, _, style in (EFFECTS if result["kind"] == "indent" else DISPLACEMENTS)}
+    out[ERROR_LABEL] = ERROR_STYLE
+    out.update({mesh_label(i, m): ERROR_STYLE for i, m in enumerate(result["meshes"])})
+    return out
+
+
 @_styled
 def draw(result: dict):
     """The effects (indent) or displacements (force) with their error bars, and the linear
@@ -237,12 +263,7 @@ def draw(result: dict):
     if kind == "indent":
         x = [1e3 * r["depth_m"] for r in rows]
         xlabel, xunit = "depth d (mm)", "mm"
-        series = (("contact formulation (linear: linearised - deformed gap)",
-                   "contact_formulation_effect", "reference/linear"),
-                  ("nonlinearity (deformed gap: linear - neo-Hookean)", "nonlinear_effect",
-                   "reference/linear-deformed-gap"),
-                  ("total (linear reference - neo-Hookean)", "total_effect", "reference/neo-hookean"))
-        for label, key, style in series:
+        for label, key, style in EFFECTS:
             pts = [(xx, 100 * r[key], 100 * r[f"{key}_mesh_error"]) for xx, r in zip(x, rows) if key in r]
             _errorbars(a1, data, "effects", label, pts, style, xunit, "%")
         a1.axhline(0.0, color="0.5", linewidth=0.6)
@@ -255,22 +276,19 @@ def draw(result: dict):
     else:
         x = [r["force_N"] for r in rows]
         xlabel, xunit = "total force |F| (N)", "N"
-        for label, key, style in (("linear P2 reference", "displacement_linear_m", "reference/linear"),
-                                  ("neo-Hookean P2 (dead load)", "displacement_neo_hookean_m",
-                                   "reference/neo-hookean")):
+        for label, key, style in DISPLACEMENTS:
             pts = [(xx, 1e3 * r[key], 1e3 * r[f"{key}_mesh_error"]) for xx, r in zip(x, rows) if key in r]
             _errorbars(a1, data, "displacement", label, pts, style, xunit, "mm")
         a1.set_ylabel("centre displacement w (mm)")
         errkey = "linear_displacement_error"
     a1.set_xlabel(xlabel)
     pts = [(xx, 100 * r[errkey], 100 * r[f"{errkey}_mesh_error"]) for xx, r in zip(x, rows) if errkey in r]
-    _errorbars(a2, data, "error", "linear P2 reference's error (finest mesh)", pts, "reference/linear",
-               xunit, "%")
+    _errorbars(a2, data, "error", ERROR_LABEL, pts, ERROR_STYLE, xunit, "%")
     xs_scale = 1e3 if kind == "indent" else 1.0
     for i, (m, cv) in enumerate(zip(result["meshes"], result.get("curves") or [])):
-        data.plot(a2, "error", f"mesh h{i + 1} ({m['dofs']} DOFs), every point solved",
+        data.plot(a2, "error", mesh_label(i, m),
                   [xs_scale * v for v in cv["x"]], [100 * v for v in cv["error"]],
-                  style_label="reference/linear", x_unit=xunit, y_unit="%",
+                  style_label=ERROR_STYLE, x_unit=xunit, y_unit="%",
                   linestyle=("-", ":", "-.", "--")[i % 4])
     a2.set_xlabel(xlabel)
     a2.set_ylabel("linear reference's error")
@@ -311,8 +329,11 @@ def _errorbars(ax, data, panel, label, pts, style, x_unit, y_unit) -> None:
     xs, ys, es = zip(*pts)
     kw = cs.mpl_style(style)
     data.plot(ax, panel, label, xs, ys, style_label=style, x_unit=x_unit, y_unit=y_unit)
-    ax.errorbar(xs, ys, yerr=es, fmt="none", ecolor=kw["color"], elinewidth=1.0, capsize=3)
-    for sign, name in ((-1, "-"), (1, "+")):
+    bars = ax.errorbar(xs, ys, yerr=es, fmt="none", ecolor=kw["color"], elinewidth=1.0, capsize=3)
+    lower, upper = bars.lines[1]  # the caps: at y - e and y + e
+    for cap, sign, name in ((lower, -1, "-"), (upper, 1, "+")):
+        cap.set_gid(f"series:{panel}:{label} {name}")
+        cap.set_color(kw["color"])
         for a, b, e in pts:
             data.rows.append(data._row(panel, f"{label} {name}", a, b + sign * e, b + sign * e, 0,
                                        x_unit, y_unit))

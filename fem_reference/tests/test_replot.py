@@ -12,12 +12,15 @@ import numpy as np
 import pytest
 
 from fem_reference import chart_style as cs
-from fem_reference import large_deformation, locking
+from fem_reference import large_deformation, locking, study_convergence
 
 REPO = Path(__file__).resolve().parents[2]
 LD = sorted((REPO / "reports" / "large_deformation").glob("*.json"))
 LOCK = REPO / "reports" / "locking" / "lame_locking.json"
-STUDIES = [(large_deformation, p) for p in LD] + [(locking, LOCK)]
+#: every committed figure's JSON with the module that draws it (a study, or the comparison of
+#: a study on several meshes)
+STUDIES = [(study_convergence if "crossing" in json.loads(p.read_text()) else large_deformation, p)
+           for p in LD] + [(locking, LOCK)]
 
 
 def _series_lines(fig):
@@ -67,12 +70,17 @@ def test_series_take_the_shared_chart_style(module, path):
     if module is locking:
         rows = doc["rows"]
         styles = {f"{lab} ({rows[0][dofs]} DOFs)": st for _, dofs, lab, st in locking.SERIES}
+    elif module is study_convergence:
+        styles = study_convergence.series_styles(doc)
+        for label, st in list(styles.items()):  # the error bars' caps: the series' colour
+            styles[f"{label} -"] = styles[f"{label} +"] = st
     else:
         for name in (doc.get("skelbench") or {}).get("methods", {}):
             styles[f"skelbench {name}"] = name
         styles.update({"linear P2 reference": "reference/linear",
                        "neo-Hookean P2": "reference/neo-hookean",
-                       "neo-Hookean P2 (dead load)": "reference/neo-hookean"})
+                       "neo-Hookean P2 (dead load)": "reference/neo-hookean",
+                       "linear P2, deformed-shape gap": large_deformation.DEFORMED_GAP_STYLE})
     seen = 0
     for ln in _series_lines(fig):
         series = ln.get_gid().split(":", 2)[2]
@@ -81,7 +89,10 @@ def test_series_take_the_shared_chart_style(module, path):
             continue
         color, marker = cs.style(styles[series])
         assert ln.get_color() == color, series
-        assert ln.get_marker() == cs.MARKERS[marker], series
+        if series.endswith((" -", " +")):  # an error bar's caps
+            assert ln.get_marker() == "_", series
+        else:
+            assert ln.get_marker() == cs.MARKERS[marker], series
         seen += 1
     assert seen == len({(r["panel"], r["series"]) for r in data.rows})
 
@@ -141,21 +152,21 @@ def test_replot_writes_the_figures_byte_stable_and_leaves_the_data(tmp_path):
     src = REPO / "reports" / "large_deformation"
     d = tmp_path / "ld"
     d.mkdir()
-    for p in src.glob("box_indent_center_shaft.*"):
+    for p in src.glob("box_indent_center_shaft_h3.*"):
         shutil.copy(p, d / p.name)
-    data_csv = (d / "box_indent_center_shaft.csv").read_bytes()
-    data_json = (d / "box_indent_center_shaft.json").read_bytes()
+    data_csv = (d / "box_indent_center_shaft_h3.csv").read_bytes()
+    data_json = (d / "box_indent_center_shaft_h3.json").read_bytes()
     large_deformation.replot(d, log=lambda *_: None)
-    first = {p.name: p.read_bytes() for p in d.glob("box_indent_center_shaft*")}
+    first = {p.name: p.read_bytes() for p in d.glob("box_indent_center_shaft_h3*")}
     large_deformation.replot(d, log=lambda *_: None)
-    second = {p.name: p.read_bytes() for p in d.glob("box_indent_center_shaft*")}
+    second = {p.name: p.read_bytes() for p in d.glob("box_indent_center_shaft_h3*")}
     assert first == second
-    assert (d / "box_indent_center_shaft.csv").read_bytes() == data_csv
-    assert (d / "box_indent_center_shaft.json").read_bytes() == data_json
+    assert (d / "box_indent_center_shaft_h3.csv").read_bytes() == data_csv
+    assert (d / "box_indent_center_shaft_h3.json").read_bytes() == data_json
     for ext in ("svg", "pdf", "png"):
-        assert len(first[f"box_indent_center_shaft.{ext}"]) < 1 << 20
-    assert b"<dc:date>" not in first["box_indent_center_shaft.svg"]
-    assert b"CreationDate" not in first["box_indent_center_shaft.pdf"]
+        assert len(first[f"box_indent_center_shaft_h3.{ext}"]) < 1 << 20
+    assert b"<dc:date>" not in first["box_indent_center_shaft_h3.svg"]
+    assert b"CreationDate" not in first["box_indent_center_shaft_h3.pdf"]
 
 
 def test_replot_entry_points(tmp_path):
