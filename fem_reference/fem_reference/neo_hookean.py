@@ -33,6 +33,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from skfem.models.elasticity import lame_parameters
 
 
 @dataclass(frozen=True)
@@ -52,9 +53,8 @@ class NeoHookean:
 
     @property
     def lame(self) -> tuple[float, float]:
-        """(lambda, mu) (Pa)."""
-        E, nu = self.young, self.poisson
-        return E * nu / ((1.0 + nu) * (1.0 - 2.0 * nu)), E / (2.0 * (1.0 + nu))
+        """(lambda, mu) (Pa), by scikit-fem's ``lame_parameters`` as the linear reference's."""
+        return lame_parameters(self.young, self.poisson)
 
     # Every function takes the displacement gradient H = F - I, not F: at small strain the
     # stress is a difference of O(1) terms (F - F^-T, ln J), and forming F first would leave

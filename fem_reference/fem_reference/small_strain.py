@@ -24,6 +24,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from skfem.models.elasticity import lame_parameters
 
 from .neo_hookean import _det
 
@@ -45,9 +46,8 @@ class SmallStrain:
 
     @property
     def lame(self) -> tuple[float, float]:
-        """(lambda, mu) (Pa)."""
-        E, nu = self.young, self.poisson
-        return E * nu / ((1.0 + nu) * (1.0 - 2.0 * nu)), E / (2.0 * (1.0 + nu))
+        """(lambda, mu) (Pa), by scikit-fem's ``lame_parameters`` as the linear reference's."""
+        return lame_parameters(self.young, self.poisson)
 
     def _strain(self, H):
         return 0.5 * (H + np.swapaxes(H, 0, 1))

@@ -543,3 +543,33 @@ def test_deformed_gap_solve_stops_where_its_shape_inverts(tmp_path, monkeypatch)
     assert doc["newton_failure"] is None
     assert "contact_formulation_effect" in rows[0] and rows[0]["deformed_gap_min_J"] <= 0.99999
     assert "force_neo_hookean_N" in rows[1] and "force_linear_deformed_gap_N" not in rows[1]
+
+
+def test_force_study_resumes_where_it_was_stopped(tmp_path, monkeypatch):
+    """The ``force`` branch stopped after its first load and resumed solves only the second and
+    gives the uninterrupted run's neo-Hookean displacements (to 1e-9)."""
+    quiet = lambda *a: None  # noqa: E731
+    whole = ld.study(str(BOX), "force_center", FORCE_FRACTION, 2, FORCE_H_SCALE, tmp_path / "whole",
+                     log=quiet, state_dir=tmp_path / "s1")
+    real, calls = ld.solve_path, []
+
+    def stopping(*a, **k):
+        if len(calls) == 1:
+            raise _Stop
+        calls.append(1)
+        return real(*a, **k)
+
+    monkeypatch.setattr(ld, "solve_path", stopping)
+    with pytest.raises(_Stop):
+        ld.study(str(BOX), "force_center", FORCE_FRACTION, 2, FORCE_H_SCALE, tmp_path / "cut",
+                 log=quiet, state_dir=tmp_path / "s2")
+    calls.clear()
+    monkeypatch.setattr(ld, "solve_path", lambda *a, **k: calls.append(1) or real(*a, **k))
+    resumed = ld.study(str(BOX), "force_center", FORCE_FRACTION, 2, FORCE_H_SCALE, tmp_path / "cut",
+                       log=quiet, state_dir=tmp_path / "s2", resume=True)
+    assert len(calls) == 1 and resumed["newton_failure"] is None
+    for a, b in zip(whole["steps"], resumed["steps"]):
+        w0, w1 = a["displacement_neo_hookean_m"], b["displacement_neo_hookean_m"]
+        print(f"\nF = {a['force_N']:.4g} N: whole run w_nh {w0:.9e} m, resumed {w1:.9e} m "
+              f"(relative {abs(w1 - w0) / w0:.1e}, bound 1e-9)")
+        assert abs(w1 - w0) <= 1e-9 * abs(w0)
