@@ -24,4 +24,5 @@ pub fn registry() -> Registry {
         .with(skelbench_baselines::HalfSpaceFactory)
         .with(skelbench_baselines::GreenFactory)
         .with(skelbench_baselines::MassSpringFactory)
+        .with(skelbench_subtract::SubtractFactory)
 }

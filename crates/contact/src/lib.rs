@@ -13,6 +13,8 @@
 //!   [`contact_modulus`]. Functions whose formula needs Poisson's ratio beyond that (the radial
 //!   displacements, through `(1 - 2 nu) / (1 - nu)`) take `poisson` as well. Functions fixed
 //!   by geometry alone (the sphere's surface displacements at a given depth) take no modulus.
+//!   The exception is the interior field of the point load ([`point_load`]), which is not a
+//!   function of `e_star` alone and takes Young's modulus and Poisson's ratio.
 //! - Normal displacement `w` (m): positive downward, into the body, in the direction of the
 //!   load; all the `*_deflection` functions return `w >= 0` for a compressive load.
 //! - Radial displacement `u_r` (m): signed, positive outward (away from the load axis). A
@@ -47,11 +49,27 @@
 //!   axisymmetric Boussinesq problem for a punch of arbitrary profile", *Int. J. Eng. Sci.* 3
 //!   (1965); the force and depth formulas as quoted by several atomic-force-microscopy codes
 //!   (e.g. nanite's `hertz_sneddon_spherical_approx` documentation, `Sneddon1965`).
+//! - Boussinesq's interior field ([`point_load`]): the displacement as quoted in the same
+//!   solids4foam benchmark; the stress signs verified by Hooke's law on a finite-difference
+//!   gradient of that displacement, equilibrium and the traction-free surface (tests there).
+//! - Sneddon's sphere beyond the force ([`sneddon_field`]): the surface deflection, the exact
+//!   pressure and the radial displacement from Sneddon's `chi` representation, checked on the
+//!   flat punch and the paraboloid, against 40-digit references and by a two-dimensional
+//!   quadrature of Boussinesq's kernel over the pressure; [`AxisymmetricProfile`] evaluates
+//!   such profiles (and the uniform disc) by a multipole series far from the load.
 //! - Complete elliptic integrals by the arithmetic-geometric mean: M. Abramowitz and I. A.
 //!   Stegun, *Handbook of Mathematical Functions*, section 17.6 (p. 598), tested against
 //!   tabulated values, direct quadrature and Legendre's relation.
 
+pub mod point_load;
 pub mod quadrature;
+pub mod sneddon_field;
+
+pub use point_load::{boussinesq_displacement, boussinesq_stress};
+pub use sneddon_field::{
+    sneddon_sphere_deflection, sneddon_sphere_depth_for_force, sneddon_sphere_pressure,
+    sneddon_sphere_radial_displacement, AxisymmetricProfile,
+};
 
 use std::f64::consts::{FRAC_PI_2, PI};
 
@@ -488,12 +506,12 @@ mod tests {
     const R: f64 = 0.01;
     const D: f64 = 1.0e-4;
 
-    fn rel(x: f64, reference: f64) -> f64 {
+    pub(crate) fn rel(x: f64, reference: f64) -> f64 {
         ((x - reference) / reference).abs()
     }
 
     /// `int_lo^hi f` by an `n`-point Gauss-Legendre rule on each of `panels` equal panels.
-    fn integrate(f: impl Fn(f64) -> f64, lo: f64, hi: f64, n: usize, panels: usize) -> f64 {
+    pub(crate) fn integrate(f: impl Fn(f64) -> f64, lo: f64, hi: f64, n: usize, panels: usize) -> f64 {
         let rule = gauss_legendre(n);
         let width = (hi - lo) / panels as f64;
         let mut sum = 0.0;
@@ -513,7 +531,7 @@ mod tests {
     /// pressure with a square-root edge), the outer over directions. Outside the disc the
     /// directions are `sin(phi') = (a/rho) sin(t)` from the direction of the centre, which
     /// removes the square-root behaviour of the chord length at the tangents.
-    fn kernel_quadrature(pressure: &dyn Fn(f64) -> f64, a: f64, rho: f64, e_star: f64) -> f64 {
+    pub(crate) fn kernel_quadrature(pressure: &dyn Fn(f64) -> f64, a: f64, rho: f64, e_star: f64) -> f64 {
         let chord = |cos_phi: f64, sin_phi: f64| -> f64 {
             // |x + s e|^2 = rho^2 + 2 rho s cos(phi) + s^2 = a^2 at s = m +- h.
             let m = -rho * cos_phi;

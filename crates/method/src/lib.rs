@@ -46,6 +46,19 @@ pub struct ProbeState {
     pub load: ProbeLoad,
 }
 
+/// Which probe states a build must serve at the cost of any other update: the suite asks for
+/// [`Coverage::Everywhere`] when it times the method over its trajectory across the top face,
+/// and for [`Coverage::LoadPoints`] when it only scores the scene's load cases (a sweep point
+/// without timing), so that a method whose precompute grows with the contact points it covers
+/// can limit it to those points.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Coverage {
+    /// Any contact point on the top face.
+    Everywhere,
+    /// The contact points of the scene's load cases (a method may fail elsewhere, saying so).
+    LoadPoints,
+}
+
 /// What one update returns.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Response<'a> {
@@ -133,6 +146,13 @@ pub trait MethodFactory: Send + Sync {
 
     /// Build (precompute) the method of `config` for `scene` and its render mesh.
     fn build(&self, scene: &Scene, mesh: &RenderMesh, config: &str) -> Result<Box<dyn Method>, MethodError>;
+
+    /// Builds `config` for the probe states of `coverage`; the default builds for every
+    /// contact point ([`MethodFactory::build`]), which serves any coverage.
+    fn build_for(&self, scene: &Scene, mesh: &RenderMesh, config: &str, coverage: Coverage) -> Result<Box<dyn Method>, MethodError> {
+        let _ = coverage;
+        self.build(scene, mesh, config)
+    }
 
     /// Whether this family's configurations are fitted to references before they are built:
     /// the suite then calls [`MethodFactory::train`] instead of `build` directly, and leaves

@@ -163,7 +163,8 @@ pub fn measure(cx: &Context, entry: &Entry, factory: &dyn MethodFactory, map: Op
     };
     let before = timing::reset_peak();
     let t0 = Instant::now();
-    let built = catch_unwind(AssertUnwindSafe(|| factory.build(scene, cx.mesh, &entry.config)));
+    let coverage = if settings.timing { skelbench_method::Coverage::Everywhere } else { skelbench_method::Coverage::LoadPoints };
+    let built = catch_unwind(AssertUnwindSafe(|| factory.build_for(scene, cx.mesh, &entry.config, coverage)));
     let seconds = t0.elapsed().as_secs_f64();
     let built: Result<Box<dyn Method>, String> = match built {
         Ok(Ok(m)) => Ok(m),

@@ -1,0 +1,207 @@
+//! The subtraction peer against independent answers. Each test states its bound and prints
+//! what it measured (`cargo test -p skelbench-subtract -- --nocapture`).
+//!
+//! - the correction's compliance at the contact point against the committed references'
+//!   `force` cases (a full P2 solve of the same block under the resolved disc load, by
+//!   scikit-fem on a mesh refined at the probe): the block's mean deflection under the disc
+//!   minus the half-space disc's;
+//! - the correction vanishes on a block much larger than the probe;
+//! - mirror symmetry of the box;
+//! - the cache refuses a stale or damaged file;
+//! - the update allocates nothing.
+
+use std::path::PathBuf;
+
+use nalgebra::{Point2, Vector3};
+use skelbench_method::{ProbeLoad, ProbeState};
+use skelbench_scene::{Reference, RenderMesh, Scene, SceneFiles, VolumeMesh};
+use skelbench_subtract::cache;
+use skelbench_subtract::tables::{ContactGrid, Tables};
+use skelbench_subtract::SubtractFactory;
+
+#[global_allocator]
+static ALLOCATOR: skelbench_suite::CountingAllocator = skelbench_suite::CountingAllocator;
+
+fn meshes() -> PathBuf {
+    std::env::var_os("SKELBENCH_MESHES").map(PathBuf::from).unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../meshes"))
+}
+
+fn scene(name: &str) -> (Scene, SceneFiles, RenderMesh) {
+    let path = meshes().join("scenes").join(format!("{name}.toml"));
+    let scene = Scene::from_path(&path).unwrap_or_else(|e| panic!("{e}"));
+    let files = SceneFiles::new(&path, &scene.name);
+    let mesh = RenderMesh::read_for(&scene, &files).unwrap_or_else(|e| panic!("{e}"));
+    (scene, files, mesh)
+}
+
+/// The grid point nearest `p` and its tables, for `points` around it only.
+fn tables_at(scene: &Scene, files: &SceneFiles, mesh: &RenderMesh, mm: &str, spacing: f64, p: Point2<f64>) -> (Tables, usize) {
+    let volume = VolumeMesh::read_for(scene, files, mm).unwrap_or_else(|e| panic!("{e}"));
+    let grid = ContactGrid::over_top_face(scene, spacing);
+    let points = grid.corners_of(&[p]);
+    let nearest = *points.iter().min_by(|a, b| (grid.point(**a) - p).norm().total_cmp(&(grid.point(**b) - p).norm())).unwrap();
+    let t = Tables::compute(scene, &volume, mesh, grid, Some(&[nearest])).unwrap_or_else(|e| panic!("{e}"));
+    (t, nearest)
+}
+
+/// The finite body's compliance under the footprint disc from the reference: the reference's
+/// mean downward displacement over the render vertices of the top face inside the disc, minus
+/// the half-space uniform disc's at the same vertices, per newton (m/N).
+fn reference_correction(scene: &Scene, files: &SceneFiles, mesh: &RenderMesh, load: &str) -> (f64, Point2<f64>, f64) {
+    let l = scene.loads.iter().find(|l| l.name == load).unwrap();
+    let reference = Reference::read_for(scene, files, load, mesh).unwrap_or_else(|e| panic!("{e}"));
+    let f = -reference.steps[0].force.z;
+    let e_star = skelbench_contact::contact_modulus(scene.material.young, scene.material.poisson);
+    let top = scene.solid.size.z;
+    let r = scene.probe.radius;
+    let (mut block, mut half, mut n) = (0.0, 0.0, 0.0);
+    for (v, p) in mesh.vertices.iter().enumerate() {
+        let rho = (Point2::new(p.x, p.y) - l.point).norm();
+        if (p.z - top).abs() > 1e-9 || rho > 0.8 * r {
+            continue;
+        }
+        block += -reference.steps[0].displacement[v].z;
+        half += skelbench_contact::disc_deflection(e_star, r, f, rho);
+        n += 1.0;
+    }
+    ((block - half) / n / f, l.point, half / n / f)
+}
+
+/// On `box` and `one_square_hole`, the correction's compliance at the `force` cases' contact
+/// point against the reference's (a full P2 solve of the block under the resolved disc): bound
+/// 10 % of the correction, and the right sign (the earlier split, `green/p1-h5mm-hertz`, got
+/// it 12 times too large on `box` and of the wrong sign on `one_square_hole`).
+#[test]
+fn correction_compliance_matches_the_references_full_solve() {
+    let mut worst: f64 = 0.0;
+    for (name, load) in [("box", "force_center"), ("one_square_hole", "force_center"), ("box", "force_edge")] {
+        let (scene, files, mesh) = scene(name);
+        let (c_ref, p, c_half) = reference_correction(&scene, &files, &mesh, load);
+        // The load point lies on the 2.5 mm grid of these scenes.
+        let (t, k) = tables_at(&scene, &files, &mesh, "7", 0.0025, p);
+        assert!((t.grid.point(k) - p).norm() < 1e-9, "{name}/{load}: the load point is not a grid point");
+        let c = t.compliance[t.row_of(k).unwrap()];
+        let rel = (c - c_ref).abs() / c_ref.abs();
+        println!(
+            "{name}/{load}: body compliance {c:.4e} m/N (P2 h7), reference {c_ref:.4e} m/N (half-space disc {c_half:.4e} m/N): {:.1} % of the correction, {:.2} % of the total",
+            100.0 * rel,
+            100.0 * (c - c_ref).abs() / (c_ref + c_half)
+        );
+        assert!(c.signum() == c_ref.signum(), "{name}/{load}: wrong sign");
+        worst = worst.max(rel);
+    }
+    assert!(worst < 0.10, "worst {worst}");
+}
+
+/// The correction of a block much larger than the probe tends to zero: the block's compliance
+/// at the centre of the top face over the half-space's under the footprint disc, for the box
+/// scaled by 1 and by 4 (the same meshes scaled, so only the size changes): it falls as
+/// `1 / L` (bound: the ratio of the two within 5 % of 4), and is below 2 % at the larger.
+#[test]
+fn correction_vanishes_on_a_large_block() {
+    let (scene, files, mesh) = scene("box");
+    let volume = VolumeMesh::read_for(&scene, &files, "10").unwrap();
+    let e_star = skelbench_contact::contact_modulus(scene.material.young, scene.material.poisson);
+    let c_disc = 16.0 / (3.0 * std::f64::consts::PI.powi(2) * scene.probe.radius * e_star);
+    let mut ratios = Vec::new();
+    for s in [1.0, 4.0] {
+        let mut sc = scene.clone();
+        sc.solid.size *= s;
+        let mut vol = volume.clone();
+        vol.nodes.iter_mut().for_each(|p| *p *= s);
+        vol.size *= s;
+        let mut m = mesh.clone();
+        m.vertices.iter_mut().for_each(|p| *p *= s);
+        let grid = ContactGrid::over_top_face(&sc, 0.005 * s);
+        let centre = Point2::new(0.5 * sc.solid.size.x, 0.5 * sc.solid.size.y);
+        let k = grid.corners_of(&[centre])[0];
+        let t = Tables::compute(&sc, &vol, &m, grid, Some(&[k])).unwrap();
+        let c = t.compliance[t.row_of(k).unwrap()];
+        println!("box x{s}: body compliance {c:.4e} m/N at ({:.3}, {:.3}) m, {:.2} % of the half-space disc's {c_disc:.4e} m/N", t.grid.point(k).x, t.grid.point(k).y, 100.0 * c / c_disc);
+        ratios.push(c / c_disc);
+    }
+    let fall = ratios[0] / ratios[1];
+    println!("ratio falls by {fall:.3} from x1 to x4 (1/L: 4)");
+    assert!((fall - 4.0).abs() < 0.2 && ratios[1].abs() < 0.02);
+}
+
+/// `box` is symmetric about `x = Lx/2` and `y = Ly/2`: the compliance at mirrored grid points
+/// agrees to the volume mesh's own asymmetry (bound 2 % of the compliance).
+#[test]
+fn box_is_mirror_symmetric() {
+    let (scene, files, mesh) = scene("box");
+    let volume = VolumeMesh::read_for(&scene, &files, "10").unwrap();
+    let grid = ContactGrid::over_top_face(&scene, 0.005);
+    let (nx, ny) = (grid.count[0], grid.count[1]);
+    let pick = [(3, 2), (nx - 4, 2), (3, ny - 3), (nx - 4, ny - 3)].map(|(i, j)| i + nx * j);
+    let t = Tables::compute(&scene, &volume, &mesh, grid, Some(&pick)).unwrap();
+    let c: Vec<f64> = pick.iter().map(|k| t.compliance[t.row_of(*k).unwrap()]).collect();
+    let spread = (c.iter().copied().fold(f64::NEG_INFINITY, f64::max) - c.iter().copied().fold(f64::INFINITY, f64::min)) / c[0].abs();
+    println!("box: compliance at four mirrored points {c:?} m/N: spread {:.2} % (bound 2 %)", 100.0 * spread);
+    assert!(spread < 0.02);
+}
+
+/// The cache refuses a file of other inputs (stale), a truncated one and one of another grid;
+/// a fresh one reads back exactly.
+#[test]
+fn cache_refuses_stale_and_damaged_files() {
+    let (scene, files, mesh) = scene("box");
+    let volume = VolumeMesh::read_for(&scene, &files, "10").unwrap();
+    let grid = ContactGrid::over_top_face(&scene, 0.005);
+    let pick = grid.corners_of(&[Point2::new(0.05, 0.03)]);
+    let t = Tables::compute(&scene, &volume, &mesh, grid, Some(&pick)).unwrap();
+    let key = cache::key(&scene, &volume, &mesh, "p2-h10mm-g5mm", &grid, Some(&pick)).unwrap();
+    let dir = std::env::temp_dir().join(format!("skelbench-subtract-cache-{}", std::process::id()));
+    let file = dir.join("t.bin");
+    cache::write(&file, &key, &t).unwrap();
+    let back = cache::read(&file, &key, &grid, mesh.vertices.len()).unwrap();
+    assert_eq!(back.response, t.response);
+    assert_eq!(back.compliance, t.compliance);
+    assert!(back.stats.cached);
+    // Another input: Poisson's ratio.
+    let mut other = scene.clone();
+    other.material.poisson = 0.45;
+    let stale = cache::key(&other, &volume, &mesh, "p2-h10mm-g5mm", &grid, Some(&pick)).unwrap();
+    assert_ne!(stale, key);
+    assert_eq!(cache::read(&file, &stale, &grid, mesh.vertices.len()).unwrap_err(), cache::Refused::Stale);
+    let mut g2 = grid;
+    g2.count[0] += 1;
+    assert!(matches!(cache::read(&file, &key, &g2, mesh.vertices.len()), Err(cache::Refused::Invalid(_))));
+    let bytes = std::fs::read(&file).unwrap();
+    std::fs::write(&file, &bytes[..bytes.len() - 3]).unwrap();
+    let e = cache::read(&file, &key, &grid, mesh.vertices.len()).unwrap_err();
+    println!("truncated cache file: {e:?}");
+    assert!(matches!(e, cache::Refused::Invalid(_)));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// Updates allocate nothing once built: the counting allocator's peak does not move over 200
+/// updates of both load kinds at points all over the built cells.
+#[test]
+fn update_allocates_nothing() {
+    let (scene, _, mesh) = scene("box");
+    let points = [Point2::new(0.05, 0.03), Point2::new(0.0512, 0.0317)];
+    let mut sc = scene.clone();
+    sc.loads.truncate(1);
+    sc.loads[0].point = points[0];
+    let mut m = SubtractFactory.build_subtract(&sc, &mesh, "p2-h10mm-g5mm", Some(&points)).unwrap();
+    let probes: Vec<ProbeState> = (0..200)
+        .map(|i| {
+            let t = i as f64 / 200.0;
+            let p = Point2::new(0.05 + 0.0012 * t, 0.03 + 0.0017 * t);
+            let load = if i % 2 == 0 { ProbeLoad::Depth(2.5e-4 + 7.5e-4 * t) } else { ProbeLoad::Force(Vector3::new(0.0, 0.0, -2.0 * t)) };
+            ProbeState { point: p, load }
+        })
+        .collect();
+    use skelbench_method::Method;
+    m.update(&probes[0]).unwrap();
+    let before = skelbench_suite::timing::reset_peak().expect("the counting allocator is installed");
+    let mut total = 0.0;
+    for p in &probes {
+        let r = m.update(p).unwrap();
+        total += r.force.z + r.displacements[0].z;
+    }
+    let peak = skelbench_suite::timing::peak_bytes().unwrap();
+    println!("200 updates: peak heap {peak} bytes against {before} before (0 allocated); checksum {total:e}");
+    assert_eq!(peak, before);
+}
