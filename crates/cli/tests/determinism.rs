@@ -1,7 +1,7 @@
 //! The same run twice gives bit-identical method outputs (issue 6, item 6): two `skelbench run`
 //! processes on the default suite's `box` scene, with one configuration of every method family
 //! (the frame-skeleton, the calibrated frame-skeleton, the Green's functions, the mass-spring
-//! network and the zero baseline), write byte-identical per-vertex displacement files
+//! network, the subtraction peer and the zero baseline), write byte-identical per-vertex displacement files
 //! (`vertices/**.json`, shortest round-trip decimals, so equal bytes are equal bits) and
 //! byte-identical accuracy tables (`metrics.csv`, `anchors.csv`, `calibration.csv`).
 //!
@@ -17,11 +17,12 @@ mod common;
 use common::repo;
 
 /// One configuration of every family of the suite's registry (`skelbench run --method`).
-const METHODS: [&str; 5] = [
+const METHODS: [&str; 6] = [
     "frame/corrected",
     "frame-cal/corrected",
     "green/p1-h10mm",
     "mass-spring/h10mm-cg50",
+    "subtract/p2-h10mm-g5mm",
     "zero/field",
 ];
 

@@ -28,6 +28,15 @@
 //! half its distance from `x_c`, where `sigma_B` varies as `1 / r^2`. The reduced stiffness is
 //! factorised once (faer's sparse Cholesky, AMD ordering) and each contact point costs one
 //! assembly of its boundary data and one forward/back substitution.
+//!
+//! With `curved` ([`CorrectionSystem::new`]) the elements along round-hole walls are
+//! isoparametric ([`QuadraticMesh::from_linear_curved`], [`p2::stiffness_curved`]); the traction
+//! on a curved boundary triangle is integrated on its 6-node isoparametric map `x(l)`, with the
+//! vector area element `n dA = (dx/ds x dx/dt) ds dt` of its tangents
+//! ([`p2::triangle_tangent_cross`], oriented as the linear triangle's vertex order), by the same
+//! rule and subdivision (the sub-triangles' corners mapped by `x(l)`); a point of a curved
+//! element is interpolated at the reference coordinates that Newton's iteration on `x(l)` finds
+//! from the straight element's barycentrics ([`QuadraticInterpolation`]).
 
 use std::time::Instant;
 
@@ -70,6 +79,19 @@ struct TractionTriangle {
     /// Outward unit normal.
     normal: Vector3<f64>,
     area: f64,
+    /// The six node positions of a curved triangle (its isoparametric map), `None` if straight.
+    curved: Option<[Point3<f64>; 6]>,
+}
+
+impl TractionTriangle {
+    /// The point of barycentric coordinates `l`.
+    #[inline]
+    fn at(&self, l: &[f64; 3]) -> Point3<f64> {
+        match &self.curved {
+            None => Point3::from(self.corners[0].coords * l[0] + self.corners[1].coords * l[1] + self.corners[2].coords * l[2]),
+            Some(x) => p2::triangle_map(x, l),
+        }
+    }
 }
 
 /// The assembled and factorised correction problem of one scene on one quadratic mesh.
@@ -106,6 +128,12 @@ pub struct SystemStats {
     pub assembly_seconds: f64,
     /// Seconds to factorise.
     pub factor_seconds: f64,
+    /// Curved (isoparametric) tetrahedra.
+    #[serde(default)]
+    pub curved_elements: usize,
+    /// Curved boundary triangles carrying traction data.
+    #[serde(default)]
+    pub curved_triangles: usize,
 }
 
 impl std::fmt::Debug for CorrectionSystem {
@@ -116,11 +144,12 @@ impl std::fmt::Debug for CorrectionSystem {
 
 impl CorrectionSystem {
     /// Assembles and factorises the correction problem of `scene` on the quadratic mesh made
-    /// from `volume`.
-    pub fn new(scene: &Scene, volume: &VolumeMesh) -> Result<CorrectionSystem, BaselineError> {
+    /// from `volume`: straight-sided, or with `curved` isoparametric elements along the round
+    /// holes' walls ([`QuadraticMesh::from_linear_curved`]).
+    pub fn new(scene: &Scene, volume: &VolumeMesh, curved: bool) -> Result<CorrectionSystem, BaselineError> {
         let t0 = Instant::now();
         let lame = Lame::from(scene.material);
-        let mesh = QuadraticMesh::from_linear(volume);
+        let mesh = if curved { QuadraticMesh::from_linear_curved(volume, scene)? } else { QuadraticMesh::from_linear(volume) };
         let clamped_names: Vec<String> = scene.support.clamped.iter().map(|f| f.surface()).collect();
         for n in &clamped_names {
             if mesh.surface(n).is_empty() {
@@ -140,12 +169,20 @@ impl CorrectionSystem {
         let mut blocks = Vec::with_capacity(mesh.tetrahedra.len());
         let mut lifted = Vec::new();
         for (t, tet) in mesh.tetrahedra.iter().enumerate() {
-            let x = [tet[0], tet[1], tet[2], tet[3]].map(|n| mesh.nodes[n]);
-            let k = p2::stiffness(&x, lame).ok_or_else(|| BaselineError::MeshInvalid {
-                file: volume.path.clone(),
-                field: format!("tetrahedra[{t}]"),
-                message: "degenerate or inverted element".into(),
-            })?;
+            let k = if mesh.curved[t] {
+                p2::stiffness_curved(&tet.map(|n| mesh.nodes[n]), lame).map_err(|message| BaselineError::MeshInvalid {
+                    file: volume.path.clone(),
+                    field: format!("tetrahedra[{t}]"),
+                    message,
+                })?
+            } else {
+                let x = [tet[0], tet[1], tet[2], tet[3]].map(|n| mesh.nodes[n]);
+                p2::stiffness(&x, lame).ok_or_else(|| BaselineError::MeshInvalid {
+                    file: volume.path.clone(),
+                    field: format!("tetrahedra[{t}]"),
+                    message: "degenerate or inverted element".into(),
+                })?
+            };
             if tet.iter().any(|&n| is_clamped[n]) {
                 lifted.push((*tet, Box::new(k)));
             }
@@ -172,7 +209,8 @@ impl CorrectionSystem {
                 if !(area > 0.0) {
                     continue;
                 }
-                traction.push(TractionTriangle { nodes: *t, corners, normal: cross / (2.0 * area), area });
+                let curved = mesh.triangle_is_curved(t).then(|| t.map(|n| mesh.nodes[n]));
+                traction.push(TractionTriangle { nodes: *t, corners, normal: cross / (2.0 * area), area, curved });
             }
         }
         let stats = SystemStats {
@@ -183,6 +221,8 @@ impl CorrectionSystem {
             factor_bytes: cholesky.memory_bytes(),
             assembly_seconds,
             factor_seconds,
+            curved_elements: mesh.curved_count(),
+            curved_triangles: traction.iter().filter(|t| t.curved.is_some()).count(),
         };
         Ok(CorrectionSystem {
             mesh,
@@ -203,23 +243,25 @@ impl CorrectionSystem {
         self.dofs.count
     }
 
-    /// The reduced right-hand side of the correction of a unit load at `xc` into `rhs`
-    /// (`unknowns()` long, overwritten) and the clamped nodes' prescribed values into
-    /// `clamped_values` (`3` per clamped node, in the order of the clamped node list).
-    fn right_hand_side(&self, xc: Point2<f64>, rhs: &mut [f64], clamped_values: &mut [f64]) {
-        rhs.iter_mut().for_each(|r| *r = 0.0);
-        let load = Point3::new(xc.x, xc.y, self.top);
+    /// The consistent nodal loads `f_a = int N_a (-sigma n) dA` (N per newton of the load) of
+    /// the traction `-sigma(x) n` on every triangle carrying traction data (the free faces but
+    /// the top), by the degree-5 rule on triangles subdivided while a triangle's diameter exceeds
+    /// half its distance from `load`; curved triangles on their isoparametric map with
+    /// `n dA = (dx/ds x dx/dt) ds dt`. Each triangle's six loads go to `add(node, f)`.
+    fn traction_loads<S, A>(&self, load: Point3<f64>, stress: S, mut add: A)
+    where
+        S: Fn(&Point3<f64>) -> Matrix3<f64>,
+        A: FnMut(usize, Vector3<f64>),
+    {
         let rule = p2::triangle_degree5();
-        // Traction -sigma_B n on the free faces.
         let mut stack: Vec<([[f64; 3]; 3], usize)> = Vec::new();
         for tri in &self.traction {
             stack.clear();
             stack.push(([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]], 0));
             let mut f = [Vector3::zeros(); 6];
             while let Some((sub, level)) = stack.pop() {
-                // Sub-triangle corners in global space.
-                let at = |l: &[f64; 3]| Point3::from(tri.corners[0].coords * l[0] + tri.corners[1].coords * l[1] + tri.corners[2].coords * l[2]);
-                let c = [at(&sub[0]), at(&sub[1]), at(&sub[2])];
+                // Sub-triangle corners in global space (on the curved map if curved).
+                let c = [tri.at(&sub[0]), tri.at(&sub[1]), tri.at(&sub[2])];
                 let diam = (c[0] - c[1]).norm().max((c[1] - c[2]).norm()).max((c[2] - c[0]).norm());
                 let centroid = Point3::from((c[0].coords + c[1].coords + c[2].coords) / 3.0);
                 let dist = ((centroid - load).norm() - diam).max(0.0);
@@ -232,13 +274,18 @@ impl CorrectionSystem {
                     stack.push(([m01, m12, m20], level + 1));
                     continue;
                 }
-                let sub_area = tri.area / 4f64.powi(level as i32);
+                let shrink = 4f64.powi(level as i32);
+                let sub_area = tri.area / shrink;
                 for (l, w) in &rule {
                     // Parent barycentric coordinates of the rule's point.
                     let lp = [0, 1, 2].map(|k| sub[0][k] * l[0] + sub[1][k] * l[1] + sub[2][k] * l[2]);
-                    let x = at(&lp);
-                    let (_, sigma) = boussinesq_global(self.young, self.poisson, self.top, xc, &x);
-                    let t = -(sigma * tri.normal) * (w * sub_area);
+                    let sigma = stress(&tri.at(&lp));
+                    let t = match &tri.curved {
+                        None => -(sigma * tri.normal) * (w * sub_area),
+                        // n dA = (dx/ds x dx/dt) ds dt; the sub-triangle's parameter area is
+                        // 1/2 / 4^level.
+                        Some(x6) => -(sigma * p2::triangle_tangent_cross(x6, &lp)) * (w * 0.5 / shrink),
+                    };
                     let n = p2::triangle_shape(&lp);
                     for a in 0..6 {
                         f[a] += t * n[a];
@@ -246,13 +293,29 @@ impl CorrectionSystem {
                 }
             }
             for a in 0..6 {
-                for c in 0..3 {
-                    if let Some(i) = self.dofs.get(tri.nodes[a], c) {
-                        rhs[i] += f[a][c];
-                    }
-                }
+                add(tri.nodes[a], f[a]);
             }
         }
+    }
+
+    /// The reduced right-hand side of the correction of a unit load at `xc` into `rhs`
+    /// (`unknowns()` long, overwritten) and the clamped nodes' prescribed values into
+    /// `clamped_values` (`3` per clamped node, in the order of the clamped node list).
+    fn right_hand_side(&self, xc: Point2<f64>, rhs: &mut [f64], clamped_values: &mut [f64]) {
+        rhs.iter_mut().for_each(|r| *r = 0.0);
+        let load = Point3::new(xc.x, xc.y, self.top);
+        // Traction -sigma_B n on the free faces.
+        self.traction_loads(
+            load,
+            |x| boussinesq_global(self.young, self.poisson, self.top, xc, x).1,
+            |node, f| {
+                for c in 0..3 {
+                    if let Some(i) = self.dofs.get(node, c) {
+                        rhs[i] += f[c];
+                    }
+                }
+            },
+        );
         // Dirichlet data -u_B on the clamped nodes, lifted to the right-hand side.
         for (k, &n) in self.clamped.iter().enumerate() {
             let u = -boussinesq_global_displacement(self.young, self.poisson, self.top, xc, &self.mesh.nodes[n]);
@@ -328,7 +391,7 @@ impl CorrectionSystem {
 
     /// Bytes held (the factor, the mesh and the lifted element blocks).
     pub fn memory_bytes(&self) -> usize {
-        self.cholesky.memory_bytes() + self.mesh.memory_bytes() + self.lifted.len() * (900 * 8 + 80) + self.traction.len() * 160
+        self.cholesky.memory_bytes() + self.mesh.memory_bytes() + self.lifted.len() * (900 * 8 + 80) + self.traction.len() * std::mem::size_of::<TractionTriangle>()
     }
 }
 
@@ -346,21 +409,84 @@ pub struct QuadraticInterpolation {
 
 impl QuadraticInterpolation {
     /// Locates `points` in the linear mesh `volume` and takes the quadratic shape functions of
-    /// their tetrahedra in `mesh` (made from `volume`).
+    /// their tetrahedra in `mesh` (made from `volume`). A point located in a curved element of
+    /// `mesh` takes the reference coordinates of Newton's iteration on the isoparametric map
+    /// ([`p2::reference_coordinates`], from the straight barycentrics), in that element or, if
+    /// it lies outside it (the curved elements' shapes differ from the straight ones' by the
+    /// moved midpoints), in the curved element sharing one of its vertices that holds it best
+    /// (largest smallest coordinate); a point outside by more than rounding is projected as
+    /// the straight location does (coordinates clamped at 0 and renormalised), its distance
+    /// recorded. Straight elements keep the straight barycentrics.
     pub fn new(volume: &VolumeMesh, mesh: &QuadraticMesh, points: &[Point3<f64>]) -> Result<QuadraticInterpolation, BaselineError> {
         let loc = VertexLocation::new(volume, points)?;
+        let any_curved = mesh.curved.iter().any(|&c| c);
+        // The curved tetrahedra around each vertex.
+        let mut around: Vec<Vec<usize>> = if any_curved { vec![Vec::new(); mesh.vertices] } else { Vec::new() };
+        for (t, tet) in mesh.tetrahedra.iter().enumerate() {
+            if mesh.curved[t] {
+                for &v in &tet[..4] {
+                    around[v].push(t);
+                }
+            }
+        }
         let mut nodes = Vec::with_capacity(points.len());
         let mut weights = Vec::with_capacity(points.len());
+        let mut max_distance = if any_curved { 0.0f64 } else { loc.max_distance };
+        let mut candidates = Vec::new();
+        let smallest = |l: &[f64; 4]| l.iter().copied().fold(f64::INFINITY, f64::min);
         for (v, (n4, w4)) in loc.nodes.iter().zip(&loc.weights).enumerate() {
             let n10 = mesh.element_of(*n4).ok_or_else(|| BaselineError::MeshInvalid {
                 file: volume.path.clone(),
                 field: format!("tetrahedra (point {v})"),
                 message: "the located element's edges are not in the quadratic mesh".into(),
             })?;
-            nodes.push(n10);
-            weights.push(p2::shape(w4));
+            if !any_curved {
+                nodes.push(n10);
+                weights.push(p2::shape(w4));
+                continue;
+            }
+            let p = points[v];
+            if !mesh.element_is_curved(&n10) {
+                let q = (0..4).fold(Point3::origin(), |acc, a| acc + mesh.nodes[n4[a]].coords * w4[a]);
+                max_distance = max_distance.max((q - p).norm());
+                nodes.push(n10);
+                weights.push(p2::shape(w4));
+                continue;
+            }
+            // The located element first, then the curved ones around its vertices.
+            let newton = |n: &[usize; 10], start: &[f64; 4]| p2::reference_coordinates(&n.map(|k| mesh.nodes[k]), &p, start);
+            let mut best: Option<(f64, [usize; 10], [f64; 4])> = newton(&n10, w4).map(|l| (smallest(&l), n10, l));
+            if best.is_none_or(|(m, _, _)| m < -1e-12) {
+                candidates.clear();
+                candidates.extend(n4.iter().flat_map(|&a| around[a].iter().copied()));
+                candidates.sort_unstable();
+                candidates.dedup();
+                for &t in &candidates {
+                    let n = mesh.tetrahedra[t];
+                    if n == n10 {
+                        continue;
+                    }
+                    let Some(start) = skelbench_baselines::tet::barycentric(&[n[0], n[1], n[2], n[3]].map(|k| mesh.nodes[k]), &p) else { continue };
+                    if let Some(l) = newton(&n, &start) {
+                        let m = smallest(&l);
+                        if best.is_none_or(|(b, _, _)| m > b) {
+                            best = Some((m, n, l));
+                        }
+                    }
+                }
+            }
+            // Newton failed everywhere (not expected): the straight barycentrics.
+            let (n, mut l) = best.map_or((n10, *w4), |(_, n, l)| (n, l));
+            if smallest(&l) < -1e-12 {
+                l.iter_mut().for_each(|w| *w = w.max(0.0));
+                let s: f64 = l.iter().sum();
+                l.iter_mut().for_each(|w| *w /= s);
+            }
+            max_distance = max_distance.max((p2::map(&n.map(|k| mesh.nodes[k]), &l) - p).norm());
+            nodes.push(n);
+            weights.push(p2::shape(&l));
         }
-        Ok(QuadraticInterpolation { nodes, weights, max_distance: loc.max_distance })
+        Ok(QuadraticInterpolation { nodes, weights, max_distance })
     }
 
     /// The field `nodal` (`3` per node) at point `i`.
@@ -371,5 +497,87 @@ impl QuadraticInterpolation {
             u += Vector3::new(nodal[3 * n], nodal[3 * n + 1], nodal[3 * n + 2]) * *w;
         }
         u
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use skelbench_scene::{RenderMesh, SceneFiles};
+
+    fn one_round_hole() -> (Scene, SceneFiles, VolumeMesh) {
+        let meshes = std::env::var_os("SKELBENCH_MESHES")
+            .map(std::path::PathBuf::from)
+            .unwrap_or_else(|| std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../meshes"));
+        let path = meshes.join("scenes/one_round_hole.toml");
+        let scene = Scene::from_path(&path).unwrap_or_else(|e| panic!("{e}"));
+        let files = SceneFiles::new(&path, &scene.name);
+        let volume = VolumeMesh::read_for(&scene, &files, "7").unwrap_or_else(|e| panic!("{e}"));
+        (scene, files, volume)
+    }
+
+    /// The traction quadrature on the free faces, straight and curved, with the stress
+    /// `sigma = -I` (so the traction is `n`): `sum_a f_a . x_a = int x . n dA` over the free
+    /// faces (all but the top and the clamped bottom), which the divergence theorem on the
+    /// mesh's own closed surface makes `3 V_h - Lz Lx Ly` (`V_h` the mesh's volume, `int det J`
+    /// on curved elements; the top contributes `Lz Lx Ly`, the bottom nothing). Bound 1e-12
+    /// relative, with the subdivision near a load on the top face's centre.
+    #[test]
+    fn traction_quadrature_integrates_the_free_faces_exactly() {
+        let (scene, _, volume) = one_round_hole();
+        assert_eq!(scene.support.clamped, vec![Face::Bottom]);
+        let size = scene.solid.size;
+        let load = Point3::new(0.5 * size.x, 0.5 * size.y, size.z);
+        let mut worst: f64 = 0.0;
+        for curved in [false, true] {
+            let system = CorrectionSystem::new(&scene, &volume, curved).unwrap();
+            let mut flux = 0.0;
+            system.traction_loads(load, |_| -Matrix3::identity(), |n, f| flux += f.dot(&system.mesh.nodes[n].coords));
+            let expected = 3.0 * system.mesh.volume() - size.z * size.x * size.y;
+            let rel = (flux - expected).abs() / (3.0 * system.mesh.volume());
+            println!(
+                "{} ({} curved triangles): int x . n dA over the free faces {flux:.12e} m^3 against 3 V_h - Lz Lx Ly {expected:.12e}: {rel:.1e} (bound 1e-12)",
+                if curved { "curved" } else { "straight" },
+                system.stats.curved_triangles
+            );
+            assert_eq!(system.stats.curved_triangles > 0, curved);
+            worst = worst.max(rel);
+        }
+        assert!(worst < 1e-12);
+    }
+
+    /// Interpolation on the curved mesh reproduces a linear field `u = A x + b` (which the
+    /// isoparametric space holds exactly) at every render vertex: bound 1e-12 of the field's
+    /// size, by Newton's reference coordinates; the straight barycentrics on the same curved
+    /// element (what the straight path would take) are printed for comparison.
+    #[test]
+    fn curved_interpolation_reproduces_linear_fields() {
+        let (scene, files, volume) = one_round_hole();
+        let render = RenderMesh::read_for(&scene, &files).unwrap_or_else(|e| panic!("{e}"));
+        let mesh = QuadraticMesh::from_linear_curved(&volume, &scene).unwrap();
+        let a = Matrix3::new(0.3, -0.1, 0.05, 0.2, 0.15, -0.25, 0.0, 0.4, -0.1);
+        let b = Vector3::new(1e-3, -2e-3, 5e-4);
+        let field = |p: &Point3<f64>| a * p.coords + b;
+        let nodal: Vec<f64> = mesh.nodes.iter().flat_map(|p| field(p).iter().copied().collect::<Vec<_>>()).collect();
+        let scale = render.vertices.iter().map(|p| field(p).norm()).fold(0.0, f64::max);
+        let interp = QuadraticInterpolation::new(&volume, &mesh, &render.vertices).unwrap();
+        let loc = VertexLocation::new(&volume, &render.vertices).unwrap();
+        let (mut worst, mut worst_straight, mut in_curved): (f64, f64, usize) = (0.0, 0.0, 0);
+        for (v, p) in render.vertices.iter().enumerate() {
+            worst = worst.max((interp.value(v, &nodal) - field(p)).norm() / scale);
+            let n10 = mesh.element_of(loc.nodes[v]).unwrap();
+            if mesh.element_is_curved(&n10) {
+                in_curved += 1;
+                let w = p2::shape(&loc.weights[v]);
+                let u = n10.iter().zip(&w).fold(Vector3::zeros(), |acc, (n, w)| acc + Vector3::new(nodal[3 * n], nodal[3 * n + 1], nodal[3 * n + 2]) * *w);
+                worst_straight = worst_straight.max((u - field(p)).norm() / scale);
+            }
+        }
+        println!(
+            "linear field at {} render vertices ({in_curved} in curved elements): error {worst:.1e} of its size by Newton's coordinates (bound 1e-12), {worst_straight:.1e} with the straight barycentrics; largest location distance {:.1e} m",
+            render.vertices.len(),
+            interp.max_distance
+        );
+        assert!(in_curved > 0 && worst < 1e-12 && interp.max_distance < 1e-9);
     }
 }

@@ -20,22 +20,49 @@ pub struct SubtractConfiguration {
     pub grid: f64,
     /// Sneddon's exact sphere or Hertz's paraboloid under `indent`.
     pub law: ContactLaw,
+    /// Isoparametric (curved) quadratic elements along the round holes' walls.
+    pub curved: bool,
+    /// The body's compliance averaged over the contact patch (`model::patch_points`).
+    pub patch: bool,
+}
+
+impl SubtractConfiguration {
+    /// The name of its tables (configurations that differ only in the update share them):
+    /// `p2[c]-hXmm-gYmm`.
+    pub fn tables_name(&self) -> String {
+        format!("p2{}-h{}mm-g{}mm", if self.curved { "c" } else { "" }, self.mesh_mm, 1e3 * self.grid)
+    }
 }
 
 const fn config(name: &'static str, mesh_mm: &'static str, grid: f64, law: ContactLaw) -> SubtractConfiguration {
-    SubtractConfiguration { name, mesh_mm, grid, law }
+    SubtractConfiguration { name, mesh_mm, grid, law, curved: false, patch: false }
 }
 
-/// The configurations, default first: `p2-hXmm-gYmm` is the correction on quadratic
-/// tetrahedra of the `hXmm` volume mesh, tabulated on a grid of contact points `Y` mm apart,
-/// with Sneddon's sphere near the probe; `-hertz` takes Hertz's paraboloid instead.
-pub const SUBTRACT_CONFIGURATIONS: [SubtractConfiguration; 6] = [
-    config("p2-h7mm-g2.5mm", "7", 0.0025, ContactLaw::Sneddon),
-    config("p2-h10mm-g5mm", "10", 0.005, ContactLaw::Sneddon),
-    config("p2-h7mm-g5mm", "7", 0.005, ContactLaw::Sneddon),
-    config("p2-h5mm-g2.5mm", "5", 0.0025, ContactLaw::Sneddon),
-    config("p2-h10mm-g2.5mm", "10", 0.0025, ContactLaw::Sneddon),
-    config("p2-h7mm-g2.5mm-hertz", "7", 0.0025, ContactLaw::Hertz),
+const fn curved(c: SubtractConfiguration) -> SubtractConfiguration {
+    SubtractConfiguration { curved: true, ..c }
+}
+
+const fn patch(c: SubtractConfiguration) -> SubtractConfiguration {
+    SubtractConfiguration { patch: true, ..c }
+}
+
+/// The configurations, default first. `p2-hXmm-gYmm`: the correction on quadratic tetrahedra
+/// of the `hXmm` volume mesh, isoparametric (curved) along the round holes' walls, tabulated on a
+/// grid of contact points `Y` mm apart, Sneddon's sphere near the probe. The variants:
+/// `-straight` keeps every element straight (the round holes faceted as the linear mesh has
+/// them), `-hertz` takes Hertz's paraboloid for the sphere, `-patch` averages the body's
+/// compliance over the contact patch (a remedy tried for large contacts, measured worse:
+/// `crates/subtract/README.md`).
+pub const SUBTRACT_CONFIGURATIONS: [SubtractConfiguration; 9] = [
+    curved(config("p2-h7mm-g2.5mm", "7", 0.0025, ContactLaw::Sneddon)),
+    curved(config("p2-h10mm-g5mm", "10", 0.005, ContactLaw::Sneddon)),
+    curved(config("p2-h7mm-g5mm", "7", 0.005, ContactLaw::Sneddon)),
+    curved(config("p2-h5mm-g2.5mm", "5", 0.0025, ContactLaw::Sneddon)),
+    curved(config("p2-h10mm-g2.5mm", "10", 0.0025, ContactLaw::Sneddon)),
+    config("p2-h7mm-g2.5mm-straight", "7", 0.0025, ContactLaw::Sneddon),
+    config("p2-h5mm-g2.5mm-straight", "5", 0.0025, ContactLaw::Sneddon),
+    curved(config("p2-h7mm-g2.5mm-hertz", "7", 0.0025, ContactLaw::Hertz)),
+    patch(curved(config("p2-h5mm-g2.5mm-patch", "5", 0.0025, ContactLaw::Sneddon))),
 ];
 
 /// The near field's radius (m): three probe radii, and at least four grid spacings (beyond
@@ -91,6 +118,26 @@ pub fn load_points(scene: &Scene) -> Vec<Point2<f64>> {
         .collect()
 }
 
+/// The grid points a build for the contact points `points` needs: the corners of every cell
+/// within the probe radius `r` (m) of a point (the contact patch's cells, which the
+/// patch-averaged compliance reads), sorted, without repeats.
+pub fn covering(grid: &ContactGrid, points: &[Point2<f64>], r: f64) -> Vec<usize> {
+    let mut samples = Vec::new();
+    for p in points {
+        let n = (r / grid.step[0].min(grid.step[1])).ceil() as i64 + 1;
+        for i in -n..=n {
+            for j in -n..=n {
+                let q = Point2::new(p.x + i as f64 * grid.step[0], p.y + j as f64 * grid.step[1]);
+                if (q - p).norm() <= r + grid.step[0].hypot(grid.step[1]) {
+                    samples.push(q);
+                }
+            }
+        }
+        samples.push(*p);
+    }
+    grid.corners_of(&samples)
+}
+
 impl SubtractFactory {
     /// Builds the concrete model: the tables over the whole grid (`points = None`) or the
     /// cells of `points`, read from the cache when its key matches, else computed (and
@@ -102,15 +149,16 @@ impl SubtractFactory {
         let volume = VolumeMesh::read_for(scene, &files, c.mesh_mm)
             .map_err(|e| skelbench_baselines::BaselineError::from(e).into_method_error(&name))?;
         let grid = ContactGrid::over_top_face(scene, c.grid);
-        let subset = points.map(|p| grid.corners_of(p));
-        let key = cache::key(scene, &volume, mesh, config, &grid, subset.as_deref())
+        let subset = points.map(|p| covering(&grid, p, scene.probe.radius));
+        let tables_name = c.tables_name();
+        let key = cache::key(scene, &volume, mesh, &tables_name, &grid, subset.as_deref())
             .map_err(|cause| MethodError::Failed { method: name.clone(), cause })?;
-        let file = cache::path(&files, config, &key);
+        let file = cache::path(&files, &tables_name, &key);
         let cached = if cache::enabled() { cache::read(&file, &key, &grid, mesh.vertices.len()).ok() } else { None };
         let tables = match cached {
             Some(t) => t,
             None => {
-                let t = Tables::compute(scene, &volume, mesh, grid, subset.as_deref()).map_err(|e| e.into_method_error(&name))?;
+                let t = Tables::compute(scene, &volume, mesh, grid, subset.as_deref(), c.curved).map_err(|e| e.into_method_error(&name))?;
                 if cache::enabled() {
                     if let Err(e) = cache::write(&file, &key, &t) {
                         eprintln!("{name}: the tables were not cached ({e})");
@@ -119,7 +167,8 @@ impl SubtractFactory {
                 t
             }
         };
-        let model = SubtractModel::new(scene, mesh, tables, near_radius(scene, &grid), c.law);
+        let mut model = SubtractModel::new(scene, mesh, tables, near_radius(scene, &grid), c.law);
+        model.patch_mean = c.patch;
         Ok(SubtractMethod { model, name })
     }
 }
@@ -133,8 +182,8 @@ impl MethodFactory for SubtractFactory {
         SUBTRACT_CONFIGURATIONS.iter().map(|c| c.name.to_string()).collect()
     }
 
-    /// The ladder: quadratic elements of 10, 7 and 5 mm, grids of 5 and 2.5 mm, Sneddon's
-    /// sphere; `--method subtract` adds the Hertz variant and `p2-h10mm-g2.5mm`.
+    /// The ladder: curved quadratic elements of 10, 7 and 5 mm, grids of 5 and 2.5 mm,
+    /// Sneddon's sphere; `--method subtract` adds the variants and `p2-h10mm-g2.5mm`.
     fn suite_configurations(&self) -> Vec<String> {
         ["p2-h7mm-g2.5mm", "p2-h10mm-g5mm", "p2-h7mm-g5mm", "p2-h5mm-g2.5mm"].map(String::from).to_vec()
     }

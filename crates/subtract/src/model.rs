@@ -143,6 +143,26 @@ pub struct SubtractModel {
     out: Vec<Vector3<f64>>,
     /// Vertices that took the exact near field in the last update.
     pub last_near: usize,
+    /// The largest tabulated response component (m/N), for the range check of the load.
+    max_response: f64,
+    /// Whether the body's compliance is averaged over the contact patch ([`patch_points`]).
+    pub patch_mean: bool,
+}
+
+/// Seven points of the contact disc of radius `a` (m) and their weights for the mean of a
+/// smooth function under the contact pressure: the centre (weight 1/7) and six points on the
+/// ring of radius `r1 a`, `r1^2 = (7/6) <rho^2>`, which keeps the pressure's second moment
+/// `<rho^2>` (`2 a^2 / 5` for Hertz's `sqrt(1 - rho^2 / a^2)`, which Sneddon's sphere's
+/// pressure is close to; `a^2 / 2` for the uniform disc). Exact for quadratic functions.
+pub fn patch_points(a: f64, uniform: bool) -> [([f64; 2], f64); 7] {
+    let second = if uniform { 0.5 } else { 0.4 };
+    let r1 = a * (second * 7.0 / 6.0f64).sqrt();
+    let mut out = [([0.0, 0.0], 1.0 / 7.0); 7];
+    for (k, o) in out.iter_mut().enumerate().skip(1) {
+        let t = std::f64::consts::TAU * (k - 1) as f64 / 6.0;
+        o.0 = [r1 * t.cos(), r1 * t.sin()];
+    }
+    out
 }
 
 impl SubtractModel {
@@ -172,6 +192,7 @@ impl SubtractModel {
             }
         }
         let (e, nu) = (scene.material.young, scene.material.poisson);
+        let max_response = tables.response.iter().fold(0.0f64, |m, h| m.max(f64::from(h.abs())));
         SubtractModel {
             floor: kernel_floor(&grid),
             tables,
@@ -189,6 +210,8 @@ impl SubtractModel {
             size: scene.solid.size,
             out: vec![Vector3::zeros(); mesh.vertices.len()],
             last_near: 0,
+            max_response,
+            patch_mean: false,
         }
     }
 
@@ -200,6 +223,23 @@ impl SubtractModel {
     /// The displacements of the last update (m).
     pub fn displacements(&self) -> &[Vector3<f64>] {
         &self.out
+    }
+
+    /// The body's compliance (m/N) averaged over the contact disc of radius `a` at `p` under the
+    /// pressure's weights ([`patch_points`]); points of the disc beyond the grid take the
+    /// grid's nearest point. `None` where a cell corner was not computed.
+    fn patch_compliance(&self, p: Point2<f64>, a: f64, uniform: bool) -> Option<f64> {
+        let g = self.tables.grid;
+        let (lo, hi) = (
+            [g.origin[0], g.origin[1]],
+            [g.origin[0] + g.step[0] * (g.count[0] - 1) as f64, g.origin[1] + g.step[1] * (g.count[1] - 1) as f64],
+        );
+        let mut c = 0.0;
+        for (s, w) in patch_points(a, uniform) {
+            let q = Point2::new((p.x + s[0]).clamp(lo[0], hi[0]), (p.y + s[1]).clamp(lo[1], hi[1]));
+            c += w * self.compliance_at(q)?;
+        }
+        Some(c)
     }
 
     /// The finite body's compliance (m/N) at `p`, interpolated; `None` outside the tables.
@@ -247,13 +287,20 @@ impl SubtractModel {
                     self.out.iter_mut().for_each(|u| *u = Vector3::zeros());
                     return Ok((Vector3::zeros(), 0.0));
                 }
-                let (a, f) = contact_root(self.law, self.e_star, self.radius, c, d)?;
+                let (a, mut f) = contact_root(self.law, self.e_star, self.radius, c, d)?;
+                let mut c = c;
+                if self.patch_mean {
+                    // One fixed-point pass: the compliance under the patch of the first root.
+                    if let Some(cp) = self.patch_compliance(p, a, false) {
+                        c = cp;
+                        f = contact_root(self.law, self.e_star, self.radius, c, d)?.1;
+                    }
+                }
                 let local = d - c * f;
                 let profile = match self.law {
                     ContactLaw::Sneddon => Some(AxisymmetricProfile::sneddon_sphere(self.e_star, self.poisson, self.radius, local)),
                     ContactLaw::Hertz => None,
                 };
-                let _ = a;
                 (Vector3::new(0.0, 0.0, f), d, f, profile.map(NearField::Profile).unwrap_or(NearField::Hertz(local)))
             }
             ProbeLoad::Force(f) => {
@@ -268,10 +315,15 @@ impl SubtractModel {
                     ));
                 }
                 let load = -f.z;
+                let c = if self.patch_mean { self.patch_compliance(p, self.radius, true).unwrap_or(c) } else { c };
                 let profile = AxisymmetricProfile::uniform_disc(self.e_star, self.poisson, self.radius, load);
                 (f, profile.depth() + c * load, load, NearField::Profile(profile))
             }
         };
+        // Outputs stay finite: the largest tabulated response times the load.
+        if !(load.abs() * self.max_response <= 1e300) {
+            return Err(format!("load {load:e} N gives displacements beyond the floating-point range"));
+        }
         // The tabulated response, bilinear between the four grid points.
         let nv = self.vertices.len();
         let r = &self.tables.response;

@@ -142,16 +142,19 @@ pub struct TableStats {
 }
 
 impl Tables {
-    /// Solves the correction at `points` (grid indices; all when `None`) and tabulates it.
+    /// Solves the correction at `points` (grid indices; all when `None`) and tabulates it; with
+    /// `curved`, on isoparametric elements along the round holes' walls
+    /// ([`CorrectionSystem::new`]).
     pub fn compute(
         scene: &Scene,
         volume: &VolumeMesh,
         render: &RenderMesh,
         grid: ContactGrid,
         points: Option<&[usize]>,
+        curved: bool,
     ) -> Result<Tables, BaselineError> {
         let t0 = Instant::now();
-        let system = CorrectionSystem::new(scene, volume)?;
+        let system = CorrectionSystem::new(scene, volume, curved)?;
         let interp = QuadraticInterpolation::new(volume, &system.mesh, &render.vertices)?;
         let all: Vec<usize> = (0..grid.len()).collect();
         let wanted = points.unwrap_or(&all);

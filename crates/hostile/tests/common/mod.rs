@@ -17,7 +17,8 @@ pub fn scene(name: &str) -> (Scene, RenderMesh) {
 }
 
 /// `(label, factory, config)` of the configurations tested: the three frame-skeleton presets,
-/// the coarsest Green's functions and the coarsest, smallest-budget mass-spring network.
+/// the coarsest Green's functions, the coarsest, smallest-budget mass-spring network and the
+/// coarsest rung of the subtraction peer.
 pub fn configurations() -> Vec<(String, Box<dyn MethodFactory>, &'static str)> {
     let mut out: Vec<(String, Box<dyn MethodFactory>, &'static str)> = Vec::new();
     for preset in skelbench_frame::factory::PRESETS {
@@ -25,6 +26,7 @@ pub fn configurations() -> Vec<(String, Box<dyn MethodFactory>, &'static str)> {
     }
     out.push(("green/p1-h10mm".into(), Box::new(skelbench_baselines::GreenFactory), "p1-h10mm"));
     out.push(("mass-spring/h10mm-cg50".into(), Box::new(skelbench_baselines::MassSpringFactory), "h10mm-cg50"));
+    out.push(("subtract/p2-h10mm-g5mm".into(), Box::new(skelbench_subtract::SubtractFactory), "p2-h10mm-g5mm"));
     out
 }
 
