@@ -335,7 +335,7 @@ pub struct MapData {
 pub struct Choice {
     /// The targets.
     pub targets: Targets,
-    /// The cheapest configuration meeting them all (by p99.9 update, then precompute), if any.
+    /// The cheapest configuration meeting them all ([`rank_by_cost`]), if any.
     pub cheapest: Option<String>,
     /// Its worst relative L2 error over the steps.
     pub cheapest_rel_l2: Option<f64>,
@@ -672,8 +672,45 @@ fn judged(m: &MethodResult) -> bool {
     complete(m) && m.loads.iter().all(|l| l.steps.iter().all(|s| s.failure.is_none())) && m.timing.as_ref().is_some_and(|t| t.failed == 0)
 }
 
+/// p99.9 update times within this factor of the smallest count as equal in the verdict: between
+/// six reruns of the suite on one machine a configuration's median moved by up to 1.8 times and
+/// its p99 by up to 2.9 times (`crates/regression/timing_band.json`), so a smaller difference
+/// of p99.9 says nothing about which configuration is cheaper.
+pub const TIMING_TIE: f64 = 3.0;
+
+/// What the verdict ranks a configuration's cost by.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CostKey {
+    /// p99.9 update (s).
+    pub p999: f64,
+    /// Memory of the precomputed state (bytes).
+    pub memory: usize,
+    /// Precompute (s).
+    pub precompute: f64,
+}
+
+/// The order of `keys` from the cheapest: the configurations whose p99.9 is within
+/// [`TIMING_TIE`] of the smallest are tied on time and come first, ordered by memory, then by
+/// precompute, then by p99.9; the others follow by p99.9, then precompute.
+pub fn rank_by_cost(keys: &[CostKey]) -> Vec<usize> {
+    let fastest = keys.iter().map(|k| k.p999).fold(f64::INFINITY, f64::min);
+    let tied = |k: &CostKey| k.p999.is_finite() && k.p999 <= TIMING_TIE * fastest;
+    let mut order: Vec<usize> = (0..keys.len()).collect();
+    order.sort_by(|&a, &b| {
+        let (ka, kb) = (&keys[a], &keys[b]);
+        match (tied(ka), tied(kb)) {
+            (true, false) => std::cmp::Ordering::Less,
+            (false, true) => std::cmp::Ordering::Greater,
+            (true, true) => ka.memory.cmp(&kb.memory).then(ka.precompute.total_cmp(&kb.precompute)).then(ka.p999.total_cmp(&kb.p999)),
+            (false, false) => ka.p999.total_cmp(&kb.p999).then(ka.precompute.total_cmp(&kb.precompute)),
+        }
+    });
+    order
+}
+
 /// The verdict ("no more model than a scene needs"): among the judged configurations (see
-/// [`judged`]), the cheapest by p99.9 update (then precompute) whose relative L2 field error
+/// [`judged`]), the cheapest ([`rank_by_cost`]: p99.9 update within the timing noise
+/// [`TIMING_TIE`], then memory, then precompute) whose relative L2 field error
 /// meets `targets.field` at every step, whose force error meets `targets.force` at every depth
 /// and whose stiffness error meets `targets.stiffness` at every depth interval, and which is
 /// strictly better than predicting no motion on the field at every step (so `zero/field` is
@@ -690,11 +727,16 @@ pub fn choose(methods: &[MethodResult], targets: &Targets) -> Choice {
             && s.stiffness_error_worst.is_none_or(|e| e <= targets.stiffness)
             && informative(m, "rel_l2")
     };
-    let mut meeting: Vec<&MethodResult> = pool.iter().copied().filter(|m| meets(m)).collect();
-    meeting.sort_by(|a, b| {
-        let key = |m: &MethodResult| (m.summary.p999_update.unwrap_or(f64::INFINITY), m.build.map_or(f64::INFINITY, |b| b.seconds));
-        key(a).partial_cmp(&key(b)).unwrap_or(std::cmp::Ordering::Equal)
-    });
+    let candidates: Vec<&MethodResult> = pool.iter().copied().filter(|m| meets(m)).collect();
+    let keys: Vec<CostKey> = candidates
+        .iter()
+        .map(|m| CostKey {
+            p999: m.summary.p999_update.unwrap_or(f64::INFINITY),
+            memory: m.build.map_or(usize::MAX, |b| b.memory_bytes),
+            precompute: m.build.map_or(f64::INFINITY, |b| b.seconds),
+        })
+        .collect();
+    let meeting: Vec<&MethodResult> = rank_by_cost(&keys).into_iter().map(|i| candidates[i]).collect();
     type Worst = fn(&Summary) -> Option<f64>;
     let criteria: [(&str, &str, Worst); 3] = [
         ("field", "rel_l2_mean", |s| s.rel_l2_worst),
@@ -800,6 +842,25 @@ mod tests {
 
     fn probe() -> ProbeState {
         ProbeState { point: nalgebra::Point2::new(0.0, 0.0), load: ProbeLoad::Depth(1e-3) }
+    }
+
+    /// p99.9 times within the timing noise are a tie, decided by memory, then precompute; a
+    /// configuration beyond the noise never wins on memory.
+    #[test]
+    fn verdict_ties_within_the_timing_noise_go_to_the_smaller_precompute() {
+        let k = |p999: f64, mb: usize, s: f64| CostKey { p999: p999 * 1e-6, memory: mb << 20, precompute: s };
+        // 60 and 100 us are tied (within 3x of 60): the 5 MB one wins; 400 us is out.
+        let order = rank_by_cost(&[k(100.0, 40, 3.4), k(60.0, 5, 0.5), k(400.0, 1, 0.01)]);
+        assert_eq!(order, vec![1, 0, 2]);
+        // Equal memory: the smaller precompute, whatever the p99.9 inside the tie.
+        let order = rank_by_cost(&[k(50.0, 5, 1.5), k(90.0, 5, 0.5)]);
+        assert_eq!(order, vec![1, 0]);
+        // Outside the tie the p99.9 decides, not the memory.
+        let order = rank_by_cost(&[k(1000.0, 1, 0.1), k(100.0, 40, 9.0)]);
+        assert_eq!(order, vec![1, 0]);
+        // A configuration without a latency is last.
+        let order = rank_by_cost(&[k(f64::INFINITY, 1, 0.1), k(100.0, 40, 9.0)]);
+        assert_eq!(order, vec![1, 0]);
     }
 
     #[test]
