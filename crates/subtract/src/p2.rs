@@ -64,6 +64,9 @@ pub struct QuadraticMesh {
     /// Per tetrahedron, whether it is curved (a midpoint node moved off the straight edge onto
     /// a round hole's wall): its stiffness and interpolation take the isoparametric map.
     pub curved: Vec<bool>,
+    /// Elements whose midpoints were kept straight because curving them would invert them
+    /// (along a wall thinner than the elements, or a hole smaller than them).
+    pub straightened: usize,
     edges: HashMap<(usize, usize), usize>,
     /// Per node, whether it was moved off its straight position.
     moved: Vec<bool>,
@@ -118,7 +121,7 @@ impl QuadraticMesh {
         }
         let curved = vec![false; tetrahedra.len()];
         let moved = vec![false; nodes.len()];
-        QuadraticMesh { nodes, vertices: mesh.nodes.len(), tetrahedra, surfaces, curved, edges, moved }
+        QuadraticMesh { nodes, vertices: mesh.nodes.len(), tetrahedra, surfaces, curved, straightened: 0, edges, moved }
     }
 
     /// The quadratic mesh of `mesh` with curved elements along the round holes of `scene`: the
@@ -193,11 +196,38 @@ impl QuadraticMesh {
                 q.moved[m] = true;
             }
         }
+        // An element that curving would invert (a sliver along a thin wall, or an element as
+        // large as the hole) keeps its midpoints straight; its neighbours sharing them lose that
+        // part of their curvature. Repeated until no element inverts.
+        let inverted_at = |q: &QuadraticMesh, tet: &[usize; 10]| {
+            let x = tet.map(|n| q.nodes[n]);
+            NODE_BARYCENTRIC.iter().enumerate().map(|(a, l)| (a, jacobian(&x, l).determinant())).find(|(_, d)| !(*d > 0.0))
+        };
+        for _pass in 0..20 {
+            let mut restored = 0;
+            for t in 0..q.tetrahedra.len() {
+                let tet = q.tetrahedra[t];
+                if !tet[4..].iter().any(|&n| q.moved[n]) || inverted_at(&q, &tet).is_none() {
+                    continue;
+                }
+                for (k, [a, b]) in EDGES.iter().enumerate() {
+                    let m = tet[4 + k];
+                    if q.moved[m] {
+                        q.nodes[m] = nalgebra::center(&q.nodes[tet[*a]], &q.nodes[tet[*b]]);
+                        q.moved[m] = false;
+                        restored += 1;
+                    }
+                }
+                q.straightened += 1;
+            }
+            if restored == 0 {
+                break;
+            }
+        }
         for (t, tet) in q.tetrahedra.iter().enumerate() {
             q.curved[t] = tet[4..].iter().any(|&n| q.moved[n]);
             if q.curved[t] {
-                let x = tet.map(|n| q.nodes[n]);
-                if let Some((a, det)) = NODE_BARYCENTRIC.iter().enumerate().map(|(a, l)| (a, jacobian(&x, l).determinant())).find(|(_, d)| !(*d > 0.0)) {
+                if let Some((a, det)) = inverted_at(&q, tet) {
                     return Err(BaselineError::MeshInvalid {
                         file: mesh.path.clone(),
                         field: format!("tetrahedra[{t}]"),

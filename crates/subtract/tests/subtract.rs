@@ -349,3 +349,20 @@ fn update_allocates_nothing() {
     println!("200 updates: peak heap {peak} bytes against {before} before (0 allocated); checksum {total:e}");
     assert_eq!(peak, before);
 }
+
+/// Between two round holes 2 mm apart (`sweeps/spacing`, `spacing_30mm`) the 7 mm mesh has
+/// elements that curving onto both cylinders would invert: they keep their midpoints straight
+/// (before, the build failed there), and every element left curved is valid at its nodes.
+#[test]
+fn curving_that_would_invert_an_element_is_left_out() {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../sweeps/spacing/meshes/scenes/spacing_30mm.toml");
+    let scene = Scene::from_path(&path).unwrap_or_else(|e| panic!("{e}"));
+    let files = SceneFiles::new(&path, &scene.name);
+    let volume = VolumeMesh::read_for(&scene, &files, "7").unwrap_or_else(|e| panic!("{e}"));
+    let q = skelbench_subtract::p2::QuadraticMesh::from_linear_curved(&volume, &scene).unwrap_or_else(|e| panic!("{e}"));
+    let curved = q.curved.iter().filter(|c| **c).count();
+    println!("spacing_30mm, 7 mm: {curved} curved elements, {} kept straight to stay valid", q.straightened);
+    assert!(q.straightened > 0 && curved > 0);
+    let system = skelbench_subtract::correction::CorrectionSystem::new(&scene, &volume, true);
+    assert!(system.is_ok(), "{:?}", system.err());
+}
