@@ -1,8 +1,8 @@
 //! The on-disk cache of the subtraction peer's tables, keyed by the digest of everything they
 //! depend on.
 //!
-//! A file `DIR/NAME/cache/subtract-CONFIG-KEY16.bin` (`DIR/NAME` the scene's generated files,
-//! git-ignored) holds one build's [`Tables`]. Its header records the SHA-256 key of its inputs:
+//! A file `DIR/NAME/cache/subtract-CONFIG.bin` (`DIR/NAME` the scene's generated files,
+//! git-ignored; [`path`]) holds one build's [`Tables`]. Its header records the SHA-256 key of its inputs:
 //! the format and algorithm version ([`ALGORITHM`]), the configuration, the bytes of the volume
 //! mesh file, the render vertices, Young's modulus, Poisson's ratio, the clamped faces, the
 //! block's size and the probe radius (which fix the grid), and the grid points computed. A
@@ -71,10 +71,23 @@ pub fn key(scene: &Scene, volume: &VolumeMesh, render: &RenderMesh, config: &str
     Ok(h.finalize().into())
 }
 
-/// The cache file of `config` with `key` for the scene's files.
-pub fn path(files: &SceneFiles, config: &str, key: &[u8; 32]) -> PathBuf {
-    let hex: String = key[..8].iter().map(|b| format!("{b:02x}")).collect();
-    files.mesh_dir.join("cache").join(format!("subtract-{config}-{hex}.bin"))
+/// The cache file of the tables `config` for the scene's files: one file per tables
+/// configuration over the whole grid (`subtract-CONFIG.bin`), and per set of grid points for a
+/// build of some points only (`subtract-CONFIG-points-HASH.bin`), so that a file made from other
+/// inputs is found, refused as stale and replaced, never left beside its successor.
+pub fn path(files: &SceneFiles, config: &str, points: Option<&[usize]>) -> PathBuf {
+    let name = match points {
+        None => format!("subtract-{config}.bin"),
+        Some(p) => {
+            let mut h = Sha256::new();
+            for k in p {
+                h.update((*k as u64).to_le_bytes());
+            }
+            let hex: String = h.finalize()[..8].iter().map(|b| format!("{b:02x}")).collect();
+            format!("subtract-{config}-points-{hex}.bin")
+        }
+    };
+    files.mesh_dir.join("cache").join(name)
 }
 
 fn put_u64(out: &mut Vec<u8>, v: u64) {

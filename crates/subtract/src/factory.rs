@@ -153,8 +153,23 @@ impl SubtractFactory {
         let tables_name = c.tables_name();
         let key = cache::key(scene, &volume, mesh, &tables_name, &grid, subset.as_deref())
             .map_err(|cause| MethodError::Failed { method: name.clone(), cause })?;
-        let file = cache::path(&files, &tables_name, &key);
-        let cached = if cache::enabled() { cache::read(&file, &key, &grid, mesh.vertices.len()).ok() } else { None };
+        let file = cache::path(&files, &tables_name, subset.as_deref());
+        let cached = if cache::enabled() {
+            match cache::read(&file, &key, &grid, mesh.vertices.len()) {
+                Ok(t) => Some(t),
+                Err(cache::Refused::Missing) => None,
+                Err(cache::Refused::Stale) => {
+                    eprintln!("{name}: {} was made from other inputs; recomputing it", file.display());
+                    None
+                }
+                Err(cache::Refused::Invalid(why)) => {
+                    eprintln!("{name}: {} refused ({why}); recomputing it", file.display());
+                    None
+                }
+            }
+        } else {
+            None
+        };
         let tables = match cached {
             Some(t) => t,
             None => {
