@@ -239,8 +239,11 @@ fn round_holes_straight_against_curved() {
 
 /// The correction of a block much larger than the probe tends to zero: the block's compliance
 /// at the centre of the top face over the half-space's under the footprint disc, for the box
-/// scaled by 1 and by 4 (the same meshes scaled, so only the size changes): it falls as
-/// `1 / L` (bound: the ratio of the two within 5 % of 4), and is below 2 % at the larger.
+/// scaled by 1 and by 4 (the same meshes scaled, the probe kept). By dimensional analysis a
+/// consistent solver gives exactly `1 / L` here, so the test also catches any absolute length
+/// left in the code (the grid, the kernel floor, the quadrature's subdivision, the lift of the
+/// clamped values): bound 1e-6 relative on the ratio 4, and below 1 % of the half-space's at the
+/// larger block.
 #[test]
 fn correction_vanishes_on_a_large_block() {
     let (scene, files, mesh) = scene("box");
@@ -265,8 +268,8 @@ fn correction_vanishes_on_a_large_block() {
         ratios.push(c / c_disc);
     }
     let fall = ratios[0] / ratios[1];
-    println!("ratio falls by {fall:.3} from x1 to x4 (1/L: 4)");
-    assert!((fall - 4.0).abs() < 0.2 && ratios[1].abs() < 0.02);
+    println!("ratio falls by {fall:.9} from x1 to x4 (1/L: 4, bound 1e-6 relative)");
+    assert!((fall / 4.0 - 1.0).abs() < 1e-6 && ratios[1].abs() < 0.01);
 }
 
 /// `box` is symmetric about `x = Lx/2` and `y = Ly/2`: the compliance at mirrored grid points
