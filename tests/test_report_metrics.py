@@ -21,6 +21,15 @@ The definitions recomputed, with `a_v` a third of the areas of the render triang
   stiffness_error |k_M,i - k_R,i| / |k_R,i|, k_i the secant of the normal force f = F . F_R/|F_R|
                   (|F_R| for the reference) over (d_{i-1}, d_i], d_0 = 0, f(0) = 0 (indent steps)
 
+The reference's resolution of each metric (`*_resolution`) is recomputed from the reference's
+own error estimate: with the per-vertex grid convergence index eps_v of `error_estimate`,
+  rel_l2_resolution       sqrt(sum_v a_v eps_v^2 / sum_v a_v |u_R(v)|^2)
+  dent_rel_l2_resolution  the same over D
+  force_resolution        the file's force_rel
+  stiffness_resolution    Roache's index of the secant stiffness, computed on each of the three
+                          levels from their forces, order ln(|k1-k0|/|k2-k1|)/ln(r) clipped to
+                          [0.5, 2], 1.25 |k2 - k1| / (r^p - 1) / |k2|
+
 Predicting no motion (`zero/field`) must score exactly 1 on rel_l2, dent_rel_l2, max_error,
 contact_error, force_error and stiffness_error, both in the report and in this recomputation.
 Each test prints what it measured (the suite runs with -s).
@@ -50,7 +59,9 @@ METRICS_COLUMNS = [
     "far_rel_l2", "dent_vertices", "max_error", "max_error_at", "contact_error", "contact_vertex",
     "anchor_error", "rms_over_peak", "reference_peak_m", "force_x_n", "force_y_n", "force_z_n",
     "reference_force_x_n", "reference_force_y_n", "reference_force_z_n", "force_error",
-    "stiffness_error", "inverted_triangles", "uninformative", "failure", "vertices_file",
+    "stiffness_error", "rel_l2_resolution", "dent_rel_l2_resolution", "force_resolution",
+    "stiffness_resolution", "resolution_basis", "inverted_triangles", "uninformative", "failure",
+    "vertices_file",
 ]
 NO_MODEL_COLUMNS = [
     "scene", "load", "step", "depth_m", "rel_l2", "dent_rel_l2", "far_rel_l2", "max_error",
@@ -106,6 +117,7 @@ class Inputs:
             assert (ref["format"], ref["version"]) == ("skelbench-reference", 2)
             name = ref["load"]["name"]
             self.references[name] = {
+                "estimate": ref["error_estimate"],
                 "kind": ref["load"]["kind"],
                 "depth": [s["depth"] for s in ref["steps"]],
                 "force": np.asarray([s["force"] for s in ref["steps"]], dtype=float),
@@ -413,3 +425,70 @@ def test_no_motion_scores_exactly_100_percent(report, inputs):
     print("\nzero/field, report values (all must be exactly 1):")
     for metric, values in seen.items():
         print(f"  {metric:16s} {len(values)} rows, min {min(values)!r}, max {max(values)!r}")
+
+
+def gci(coarse: float, mid: float, fine: float, ratio: float, safety: float) -> float:
+    """Roache's grid convergence index of `fine`, the observed order clipped to [0.5, 2]."""
+    e1, e0 = abs(mid - coarse), abs(fine - mid)
+    p = 0.5 if e0 == 0.0 or e1 == 0.0 else min(max(math.log(e1 / e0) / math.log(ratio), 0.5), 2.0)
+    return safety * e0 / (ratio ** p - 1.0)
+
+
+def resolution_of(inputs: Inputs, load: str, step: int) -> dict[str, float | None]:
+    """The reference's resolution of each metric at one step, from its error estimate."""
+    ref = inputs.references[load]
+    est = ref["estimate"]
+    e = est["steps"][step]
+    u_r = ref["displacement"][step]
+    r2 = np.einsum("ij,ij->i", u_r, u_r)
+    dent = np.sqrt(r2) >= DENT_FRACTION * np.sqrt(r2.max())
+    eps2 = np.asarray(e["displacement_error"], dtype=float) ** 2
+    out = {
+        "rel_l2_resolution": math.sqrt(np.dot(inputs.areas, eps2) / np.dot(inputs.areas, r2)),
+        "dent_rel_l2_resolution": math.sqrt(np.dot(inputs.areas[dent], eps2[dent]) / np.dot(inputs.areas[dent], r2[dent])),
+        "force_resolution": None,
+        "stiffness_resolution": None,
+    }
+    if ref["kind"] == "indent":
+        out["force_resolution"] = e["force_rel"]
+        order = sorted(range(len(ref["depth"])), key=lambda i: ref["depth"][i])
+        k = order.index(step)
+        d1, f1 = ref["depth"][order[k]], est["steps"][order[k]]["level_forces"]
+        d0, f0 = (0.0, [0.0, 0.0, 0.0]) if k == 0 else (ref["depth"][order[k - 1]], est["steps"][order[k - 1]]["level_forces"])
+        secants = [(b - a) / (d1 - d0) for a, b in zip(f0, f1)]
+        out["stiffness_resolution"] = gci(*secants, est["ratio"], est["safety_factor"]) / abs(secants[2])
+    return out
+
+
+def test_the_resolution_agrees_with_a_recomputation_from_the_reference(report, inputs):
+    """The `*_resolution` columns of every step, recomputed from the committed references'
+    error estimates (the per-vertex index, force_rel and the levels' forces), the same for
+    every method; by hand for one step: box, indent_center, the deepest."""
+    _, rows = read_csv(report / "metrics.csv")
+    rows = [r for r in rows if r["scene"] == SCENE]
+    disc = Discrepancy()
+    for row in rows:
+        load, s = row["load"], int(row["step"])
+        assert row["resolution_basis"] == "per_vertex", (load, s, row["resolution_basis"])
+        for column, want in resolution_of(inputs, load, s).items():
+            disc.check(column, f"{row['method']} {load} step {s}", num(row[column]), want)
+    disc.print("resolution columns of metrics.csv")
+    assert not disc.bad, "\n".join(disc.bad)
+
+    # One step by hand, in loops, with nothing shared with resolution_of above.
+    ref = inputs.references["indent_center"]
+    s = len(ref["depth"]) - 1
+    u, eps, a = ref["displacement"][s], ref["estimate"]["steps"][s]["displacement_error"], inputs.areas
+    num_sum = sum(a[v] * eps[v] ** 2 for v in range(len(a)))
+    den_sum = sum(a[v] * float(u[v] @ u[v]) for v in range(len(a)))
+    by_hand = math.sqrt(num_sum / den_sum)
+    lf = [ref["estimate"]["steps"][i]["level_forces"] for i in (s - 1, s)]
+    dd = ref["depth"][s] - ref["depth"][s - 1]
+    k = [(lf[1][i] - lf[0][i]) / dd for i in range(3)]
+    p = min(max(math.log(abs(k[1] - k[0]) / abs(k[2] - k[1])) / math.log(math.sqrt(2.0)), 0.5), 2.0)
+    stiff_by_hand = 1.25 * abs(k[2] - k[1]) / (math.sqrt(2.0) ** p - 1.0) / abs(k[2])
+    row = next(r for r in rows if r["load"] == "indent_center" and int(r["step"]) == s)
+    print(f"box/indent_center step {s}: rel_l2 resolution by hand {by_hand:.6e}, report {row['rel_l2_resolution']}; "
+          f"stiffness resolution by hand {stiff_by_hand:.6e}, report {row['stiffness_resolution']}")
+    assert abs(num(row["rel_l2_resolution"]) - by_hand) <= 1e-9 * by_hand
+    assert abs(num(row["stiffness_resolution"]) - stiff_by_hand) <= 1e-9 * stiff_by_hand

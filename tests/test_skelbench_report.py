@@ -1,24 +1,37 @@
-"""The report reader `python/skelbench_report` against the committed example report.
+"""The report reader `python/skelbench_report` against the committed example report and against
+a report written now by the debug `skelbench` binary.
 
 Checked: every table has one row per data line of its CSV file; values equal the raw CSV text
 read independently here (split by hand, converted with `float`/`int`); empty cells are `None`;
-`run.json` becomes a `Run`; the reader knows every column of the committed tables and reads
-the format version the Rust writer writes; and it refuses, with one line naming the file, a
-folder without `COMPLETE`, of another format or version, with a missing file or column or with
-a cell that does not parse. The DataFrame tests skip where pandas is not installed.
+`run.json` becomes a `Run`; the reader's columns are the ones the Rust writer writes
+(`crates/report/src/report.rs`) and those of a report it writes now, per scene and use in
+`verdict.csv`, per use in `summary.csv`, with the reference's resolution in `metrics.csv`; the
+committed report is read in whichever layout of version 2 it has; the reader reads the format
+version the writer writes; and it refuses, with one line naming the file, a folder without
+`COMPLETE`, of another format or version, with a missing file or column or with a cell that
+does not parse, but not a calibration table without fitted values (a run without a family that
+trains). The DataFrame tests skip where pandas is not installed.
+
+The fresh report is of the scene `box` of `SKELBENCH_TEST_ROOT` (another checkout, as for the
+Rust tests) or of this checkout.
 """
 
 from __future__ import annotations
 
 import json
+import os
 import re
 import shutil
+import subprocess
 from pathlib import Path
 
 import pytest
 
 REPO = Path(__file__).resolve().parents[1]
 REPORT = REPO / "reports" / "default-suite"
+ROOT = Path(os.environ.get("SKELBENCH_TEST_ROOT", REPO))
+FRESH_METHODS = ["zero", "frame/corrected", "frame-cal/stiffness"]
+USES = ("hand", "eye", "both")
 
 try:
     import skelbench_report
@@ -34,6 +47,46 @@ from skelbench_report import ReportError
 @pytest.fixture(scope="module")
 def report():
     return skelbench_report.read(REPORT)
+
+
+@pytest.fixture(scope="module")
+def fresh_dir(skelbench, tmp_path_factory) -> Path:
+    """A report written now: `skelbench run` of `FRESH_METHODS` on `box` (1,000 timed updates,
+    no charts, no vertex files: the reader needs neither)."""
+    out = tmp_path_factory.mktemp("fresh") / "report"
+    cmd = [str(skelbench), "run", "--root", str(ROOT), "--scene", "box"]
+    for m in FRESH_METHODS:
+        cmd += ["--method", m]
+    cmd += ["--updates", "1000", "--warmup", "0", "--no-charts", "--no-vertices", "--quiet", "--out", str(out)]
+    done = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True, timeout=3600)
+    assert done.returncode == 0, f"{' '.join(cmd)} exited {done.returncode}:\n{done.stdout}\n{done.stderr}"
+    return out
+
+
+@pytest.fixture(scope="module")
+def fresh(fresh_dir):
+    return skelbench_report.read(fresh_dir)
+
+
+def header_of(folder: Path, name: str) -> list[str]:
+    return (folder / f"{name}.csv").read_text(encoding="utf-8").splitlines()[0].split(",")
+
+
+def raw_rows(folder: Path, name: str) -> list[dict[str, str]]:
+    """Every data line of a table whose cells hold no quotes or commas, split by hand."""
+    lines = (folder / f"{name}.csv").read_text(encoding="utf-8").splitlines()
+    assert all('"' not in line for line in lines), f"{name}.csv has quoted cells"
+    header = lines[0].split(",")
+    return [dict(zip(header, line.split(","))) for line in lines[1:]]
+
+
+def rust_columns(const: str) -> list[str]:
+    """The column names of the array `const` of `crates/report/src/report.rs`."""
+    source = (REPO / "crates" / "report" / "src" / "report.rs").read_text()
+    body = re.search(rf"pub const {const}: \[&str; (\d+)\] = \[(.*?)\];", source, re.S)
+    names = re.findall(r'"([^"]*)"', body.group(2))
+    assert len(names) == int(body.group(1)), const
+    return names
 
 
 def raw_lines(name: str) -> list[str]:
@@ -59,8 +112,26 @@ def test_row_count_equals_csv_lines(report, name):
 @pytest.mark.parametrize("name", list(skelbench_report.SCHEMAS))
 def test_reader_knows_every_column(report, name):
     header = raw_lines(name)[0].split(",") if name != "calibration" else list(report.calibration.columns)
-    assert list(report.tables()[name].columns) == header
-    assert list(skelbench_report.SCHEMAS[name]) == header, f"{name}.csv has columns the reader does not type"
+    table = report.tables()[name]
+    print(f"\n{name}.csv of the committed report: layout {table.layout}")
+    assert list(table.columns) == header
+    assert list(skelbench_report.LAYOUTS[table.layout][name]) == header, f"{name}.csv has columns the reader does not type"
+
+
+@pytest.mark.parametrize("name", list(skelbench_report.SCHEMAS))
+def test_reader_knows_every_column_of_a_report_written_now(fresh, fresh_dir, name):
+    header = header_of(fresh_dir, name) if name != "calibration" else list(fresh.calibration.columns)
+    table = fresh.tables()[name]
+    assert table.layout == skelbench_report.CURRENT
+    assert list(table.columns) == header
+    assert list(skelbench_report.SCHEMAS[name]) == header, f"{name}.csv: the reader's columns are not the writer's"
+    assert len(table) == len((fresh_dir / f"{name}.csv").read_text(encoding="utf-8").splitlines()) - 1
+
+
+@pytest.mark.parametrize("name,const", [("metrics", "METRICS_COLUMNS"), ("summary", "SUMMARY_COLUMNS"),
+                                        ("verdict", "VERDICT_COLUMNS"), ("cost", "COST_COLUMNS")])
+def test_the_schemas_are_the_writers_columns(name, const):
+    assert list(skelbench_report.SCHEMAS[name]) == rust_columns(const)
 
 
 def test_metrics_row_matches_raw_text(report):
@@ -102,10 +173,71 @@ def test_cost_row_matches_raw_text(report):
 def test_summary_and_verdict_types(report):
     raw = raw_row("summary", 1)
     row = report.summary.rows[1]
-    assert row["built"] is (raw["built"] == "true") and row["meets_targets"] is (raw["meets_targets"] == "true")
+    meets = ["meets_hand", "meets_eye", "meets_both"] if report.summary.layout == skelbench_report.CURRENT else ["meets_targets"]
+    assert row["built"] is (raw["built"] == "true")
+    assert all(row[m] is (raw[m] == "true") for m in meets)
     assert row["rel_l2_mean"] == float(raw["rel_l2_mean"])
     assert report.verdict.column("scene") == [line.split(",")[0] for line in raw_lines("verdict")[1:]]
     assert all(isinstance(j, int) for j in report.verdict.column("judged"))
+
+
+def test_a_verdict_per_scene_and_use(fresh, fresh_dir):
+    raw = raw_rows(fresh_dir, "verdict")
+    assert [(r["scene"], r["use"]) for r in fresh.verdict] == [("box", u) for u in USES]
+    for row, text in zip(fresh.verdict, raw):
+        assert row["budget_s"] == float(text["budget_s"]) and isinstance(row["budget_s"], float)
+        assert row["judged"] == int(text["judged"]) and row["meeting"] == int(text["meeting"])
+        assert isinstance(row["judged"], int) and isinstance(row["meeting"], int)
+        # The targets of the metrics the use judges, and none of the others.
+        judged = {"hand": {"force", "stiffness"}, "eye": {"field", "dent"}, "both": {"field", "dent", "force", "stiffness"}}[row["use"]]
+        for name in ("field", "dent", "force", "stiffness"):
+            assert (row[f"{name}_target"] is not None) == (name in judged), (row["use"], name)
+            if name in judged:
+                assert row[f"{name}_target"] == float(text[f"{name}_target"])
+        # Lists as tuples of names, None when empty; a chosen configuration or none.
+        assert row["at_target"] == (tuple(text["at_target"].split(";")) if text["at_target"] else None)
+        for name in ("field", "dent", "force", "stiffness"):
+            tied = text[f"nearest_{name}_tied"]
+            assert row[f"nearest_{name}_tied"] == (tuple(tied.split(";")) if tied else None)
+            assert row[f"nearest_{name}_worst"] == (float(text[f"nearest_{name}_worst"]) if text[f"nearest_{name}_worst"] else None)
+        assert (row["cheapest"] is None) == (row["meeting"] == 0)
+        assert (row["cheapest_memory_bytes"] is None) == (row["cheapest"] is None)
+        print(f"\nbox {row['use']}: chosen {row['cheapest']}, {row['meeting']} of {row['judged']} judged meet; "
+              f"nearest on force {row['nearest_force']} ({row['nearest_force_worst']})")
+
+
+def test_summary_meets_a_column_per_use(fresh, fresh_dir):
+    raw = raw_rows(fresh_dir, "summary")
+    assert [r["method"] for r in fresh.summary] == [r["method"] for r in raw]
+    for row, text in zip(fresh.summary, raw):
+        for u in USES:
+            assert row[f"meets_{u}"] is {"true": True, "false": False}[text[f"meets_{u}"]]
+    # zero/field beats no motion nowhere, so it meets no use.
+    zero = next(r for r in fresh.summary if r["method"] == "zero/field")
+    assert not any(zero[f"meets_{u}"] for u in USES)
+    # What a use's verdict counts as meeting is what summary.csv says meets it.
+    for v in fresh.verdict:
+        assert v["meeting"] == sum(r[f"meets_{v['use']}"] for r in fresh.summary if r["scene"] == v["scene"])
+
+
+def test_metrics_carry_the_references_resolution(fresh, fresh_dir):
+    raw = [line.split(",") for line in (fresh_dir / "metrics.csv").read_text(encoding="utf-8").splitlines()]
+    header = raw[0]
+    columns = ["rel_l2_resolution", "dent_rel_l2_resolution", "force_resolution", "stiffness_resolution", "resolution_basis"]
+    assert header[header.index("stiffness_error") + 1:header.index("stiffness_error") + 6] == columns
+    unquoted = [i for i, line in enumerate(raw[1:]) if len(line) == len(header)]
+    assert unquoted, "every metrics.csv line is quoted"
+    for i in unquoted:
+        row, text = fresh.metrics.rows[i], dict(zip(header, raw[1 + i]))
+        for c in columns[:4]:
+            assert row[c] == (float(text[c]) if text[c] else None), (i, c)
+        # Every step with a reference has a field resolution; the force only at indentations.
+        assert isinstance(row["rel_l2_resolution"], float) and row["rel_l2_resolution"] > 0
+        assert row["resolution_basis"] in ("per_vertex", "max_bound")
+        if row["kind"] == "force":
+            assert row["force_resolution"] is None and row["stiffness_resolution"] is None
+        else:
+            assert isinstance(row["force_resolution"], float)
 
 
 def test_quoted_cells_are_read_whole(report):
@@ -188,6 +320,42 @@ def test_refuses_a_missing_column(copy):
     assert "verdict.csv: no column judged" in refusal(copy)
 
 
+@pytest.fixture
+def fresh_copy(fresh_dir, tmp_path):
+    folder = tmp_path / "fresh"
+    shutil.copytree(fresh_dir, folder)
+    return folder
+
+
+def drop_column(path: Path, column: str) -> None:
+    lines = path.read_text(encoding="utf-8").splitlines()
+    header = lines[0].split(",")
+    k = header.index(column)
+    assert all('"' not in line for line in lines), f"{path.name} has quoted cells"
+    path.write_text("\n".join(",".join(c for j, c in enumerate(line.split(",")) if j != k) for line in lines) + "\n")
+
+
+def test_refuses_a_missing_column_of_the_current_layout(fresh_copy):
+    text = (fresh_copy / "verdict.csv").read_text().replace(",judged,", ",judges,", 1)
+    (fresh_copy / "verdict.csv").write_text(text)
+    assert "verdict.csv: no column judged (" in refusal(fresh_copy)
+
+
+def test_a_current_table_missing_a_resolution_is_not_read_as_the_older_layout(fresh_copy):
+    drop_column(fresh_copy / "metrics.csv", "resolution_basis")
+    message = refusal(fresh_copy)
+    assert "metrics.csv: no column resolution_basis (" in message
+
+
+def test_reads_a_calibration_table_without_fitted_values(fresh_copy):
+    # A run without a family that trains writes calibration.csv without the fitted columns.
+    path = fresh_copy / "calibration.csv"
+    lines = path.read_text(encoding="utf-8").splitlines()
+    path.write_text(",".join(c for c in lines[0].split(",") if c not in skelbench_report.OPTIONAL["calibration"]) + "\n")
+    r = skelbench_report.read(fresh_copy)
+    assert len(r.calibration) == 0 and "scene" in r.calibration.columns and "w0^2 (1/s^2)" not in r.calibration.columns
+
+
 def test_refuses_a_bad_number_naming_line_and_column(copy):
     lines = (copy / "no_model.csv").read_text().splitlines()
     cells = lines[3].split(",")
@@ -225,3 +393,14 @@ def test_dataframes(report):
     assert str(frames["cost"]["within_1khz_p999"].dtype) == "boolean"
     assert frames["run"].loc[0, "git_revision"] == report.run.git_revision
     print(f"\nDataFrames: {', '.join(f'{k} {len(v)}' for k, v in frames.items())}")
+
+
+def test_dataframes_of_the_new_columns(fresh, fresh_dir):
+    pytest.importorskip("pandas", reason="pandas not installed (pip install -r tests/requirements.txt)")
+    frames = skelbench_report.to_dataframes(fresh_dir)
+    v, s, m = frames["verdict"], frames["summary"], frames["metrics"]
+    assert str(v["use"].dtype) == "string" and str(v["budget_s"].dtype) == "Float64" and str(v["meeting"].dtype) == "Int64"
+    assert list(v["use"]) == list(USES)
+    assert all(str(s[f"meets_{u}"].dtype) == "boolean" for u in USES)
+    assert str(m["rel_l2_resolution"].dtype) == "Float64" and str(m["resolution_basis"].dtype) == "string"
+    assert m["force_resolution"][m["kind"] == "force"].isna().all()

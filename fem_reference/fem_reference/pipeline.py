@@ -404,6 +404,15 @@ def grid_convergence_index(mid, fine, ratio: float, order: float | None, norm: s
     return SAFETY * _vdist(fine, mid, norm) / (ratio ** q - 1.0)
 
 
+def grid_convergence_field(mid, fine, ratio: float, order: float | None) -> np.ndarray:
+    """The grid convergence index of ``fine`` vertex by vertex: ``Fs |fine(v) - mid(v)| /
+    (ratio^q - 1)`` (m), with ``q`` clipped as in :func:`grid_convergence_index`, whose max and
+    RMS over the vertices are this field's."""
+    q = ORDER_MIN if order is None else min(max(order, ORDER_MIN), ORDER_MAX)
+    d = np.linalg.norm(np.asarray(fine, dtype=float) - np.asarray(mid, dtype=float), axis=-1)
+    return SAFETY * d / (ratio ** q - 1.0)
+
+
 def combine(scene, load, level_files: list[Path], root: Path) -> Path:
     """Write ``reference/LOAD.json`` from the cached levels (coarsest first, finest last)."""
     import gmsh
@@ -439,6 +448,10 @@ def combine(scene, load, level_files: list[Path], root: Path) -> Path:
         e_max = grid_convergence_index(lv[1], lv[2], ratio, p, "max")
         e_rms = grid_convergence_index(lv[1], lv[2], ratio, p, "rms")
         entry = {"displacement_max": e_max,
+                 # the same estimate vertex by vertex (m): the skelbench metrics take its
+                 # area-weighted norms over the surface and the dent (their resolution)
+                 "displacement_error": [float(f"{e:.4g}") for e in
+                                        grid_convergence_field(lv[1], lv[2], ratio, p)],
                  "displacement_rel": e_max / peak if peak > 0 else None,
                  "displacement_rms": e_rms,
                  "displacement_rms_rel": e_rms / peak if peak > 0 else None,

@@ -44,7 +44,7 @@ def expected_message(path: Path) -> str | None:
 
 def test_there_are_enough_fixtures():
     assert len(BAD) >= 35
-    assert GOOD and len(SUITE) == 5
+    assert GOOD and len(SUITE) == 7
 
 
 @pytest.mark.parametrize("path", BAD, ids=lambda p: p.stem)
@@ -124,7 +124,7 @@ def test_good_scene_parses(path: Path):
 
 
 def test_default_suite_resolves_documented_defaults():
-    counts = {"box": 8, "one_square_hole": 16, "one_round_hole": 16, "two_square_holes": 24, "two_round_holes": 24}
+    counts = {"box": 8, "thick_block": 8, "thin_roof": 16, "one_square_hole": 16, "one_round_hole": 16, "two_square_holes": 24, "two_round_holes": 24}
     for path in SUITE:
         s = load_scene(path)
         assert s.name == path.stem
@@ -133,7 +133,8 @@ def test_default_suite_resolves_documented_defaults():
         assert s.material.density == 1100.0 and s.probe.mass == 1.0
         assert s.support.clamped == ("bottom",)
         assert s.reference.h_probe == s.probe.radius / 8
-        assert s.reference.h_wall == s.solid.min_wall / 4
+        # the default, except where the scene refines it (thin_roof's roof: 0.8 mm)
+        assert s.reference.h_wall == (0.0008 if s.name == "thin_roof" else s.solid.min_wall / 4)
         assert s.reference.grading == 0.2
         assert s.reference.h_max == min(s.solid.size) / 10
         assert s.description

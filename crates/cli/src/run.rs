@@ -64,13 +64,18 @@ pub struct RunArgs {
     /// The probe's contact point moves every N updates of the trajectory (each move rebuilds).
     #[arg(long, default_value_t = 10, value_name = "N")]
     hold: usize,
-    /// A target of the verdict, NAME=FRACTION (repeatable): field (relative L2 field error at
-    /// every load step, default 0.10), force (force error at every depth, default 0.07, the
-    /// force JND) or stiffness (secant stiffness error, default 0.20, the stiffness JND). A
-    /// bare FRACTION sets field. The report names the cheapest configuration (by p99.9 update)
-    /// that meets all three.
+    /// A target of the verdicts, NAME=FRACTION (repeatable): field (relative L2 field error at
+    /// every load step, default 0.10), dent (the dent's relative L2 error, default 0.15), force
+    /// (force error at every depth, default 0.07, the force JND) or stiffness (secant stiffness
+    /// error, default 0.20, the stiffness JND). A bare FRACTION sets field. The report names,
+    /// per use, the cheapest configuration that meets the use's targets: hand (force,
+    /// stiffness), eye (field, dent), both (all four).
     #[arg(long = "target", value_name = "NAME=FRACTION")]
     target: Vec<String>,
+    /// The p99.9 update budget of a use, USE=SECONDS (repeatable): hand (default 0.001, a 1 kHz
+    /// haptic loop), eye (default 0.016667, a 60 Hz display) or both (default 0.001).
+    #[arg(long = "budget", value_name = "USE=SECONDS")]
+    budget: Vec<String>,
     /// Relative L2 field error above which a step is recorded as a failure (1 = as large as
     /// the field itself, what predicting no motion scores).
     #[arg(long, default_value_t = 1.0, value_name = "FRACTION")]
@@ -150,22 +155,69 @@ pub fn parse_targets(values: &[String]) -> Result<suite::Targets> {
     Ok(t)
 }
 
-/// One line of the verdict on a scene, as `run` prints it.
-pub fn verdict_line(scene: &str, c: &suite::Choice) -> String {
-    let pct = |x: f64| format!("{}%", format!("{:.3}", 100.0 * x).trim_end_matches('0').trim_end_matches('.'));
-    let targets = format!("field {} / force {} / stiffness {}", pct(c.targets.field), pct(c.targets.force), pct(c.targets.stiffness));
-    match &c.cheapest {
-        Some(m) => format!("{scene}: cheapest meeting every target ({targets}): {m}"),
+/// `--budget` values: `USE=SECONDS`.
+pub fn parse_budgets(values: &[String]) -> Result<suite::Budgets> {
+    let mut b = suite::Budgets::default();
+    for v in values {
+        let Some((name, value)) = v.split_once('=') else {
+            bail!("--budget {v}: expected USE=SECONDS (hand, eye or both), e.g. eye=0.0333");
+        };
+        let x: f64 = value.trim().parse().map_err(|_| anyhow::anyhow!("--budget {v}: {value:?} is not a number of seconds (USE=SECONDS, e.g. hand=0.001)"))?;
+        b.set(name.trim(), x).map_err(|e| anyhow::anyhow!("--budget {v}: {e}"))?;
+    }
+    Ok(b)
+}
+
+/// The lines of the verdicts on a scene, one per use, as `run` prints them.
+pub fn verdict_lines(scene: &str, verdicts: &[suite::Verdict]) -> Vec<String> {
+    verdicts.iter().map(|v| verdict_line(scene, v)).collect()
+}
+
+fn pct(x: f64) -> String {
+    let digits = if x.abs() >= 0.1 { 1 } else if x.abs() >= 0.01 { 2 } else { 3 };
+    format!("{:.*}%", digits, 100.0 * x)
+}
+
+fn time(s: f64) -> String {
+    if s >= 1e-3 { format!("{:.3} ms", 1e3 * s) } else { format!("{:.1} us", 1e6 * s) }
+}
+
+/// One line of the verdict of one use on a scene: the chosen configuration with its binding
+/// margin and the runner-up, or "none" with the nearest per metric.
+pub fn verdict_line(scene: &str, v: &suite::Verdict) -> String {
+    use skelbench_suite::verdict::Metric;
+    let targets: Vec<String> = v.use_.metrics().iter().map(|&m| format!("{} {}", m.name(), pct(v.targets.of(m)))).collect();
+    let head = format!("{scene} [{}: {}, p99.9 <= {}]", v.use_.name(), targets.join(", "), time(v.budget));
+    let margin = |a: &skelbench_suite::verdict::Assessment| match a.binding() {
+        Some((m, g)) => format!("{} margin {} points", m.name(), format!("{:.2}", 100.0 * g)),
+        None => "no margin".into(),
+    };
+    let at_target = if v.at_target.is_empty() {
+        String::new()
+    } else {
+        format!("; at the target within the reference's resolution: {}", v.at_target.join(", "))
+    };
+    match &v.chosen {
+        Some(c) => {
+            let runner = match &v.runner_up {
+                Some(r) => format!("; runner-up {} ({}, p99.9 {})", r.label, margin(r), r.p999.map_or("-".into(), time)),
+                None => "; no runner-up".into(),
+            };
+            format!("{head}: {} ({}, p99.9 {}){runner}{at_target}", c.label, margin(c), c.p999.map_or("-".into(), time))
+        }
         None => {
-            let near: Vec<String> = c
+            let near: Vec<String> = v
                 .nearest
                 .iter()
-                .map(|(n, b)| match b {
-                    Some((l, e)) => format!("{n} {l} (worst {:.1}%)", 100.0 * e),
-                    None => format!("{n} none better than no model"),
+                .map(|(m, n): &(Metric, _)| match n {
+                    Some(n) => {
+                        let tied = if n.tied_with.is_empty() { String::new() } else { format!(", tied with {} within the resolution", n.tied_with.len()) };
+                        format!("{} {} (worst {}{tied})", m.name(), n.label, pct(n.worst))
+                    }
+                    None => format!("{} none better than no model", m.name()),
                 })
                 .collect();
-            format!("{scene}: no configuration meets every target ({targets}); nearest: {}", near.join(", "))
+            format!("{head}: none; nearest: {}{at_target}", near.join(", "))
         }
     }
 }
@@ -184,6 +236,7 @@ pub fn run(args: RunArgs) -> Result<Outcome> {
         bail!("--fail-above {}: must be a positive finite fraction (1 = an error as large as the field)", args.fail_above);
     }
     let targets = parse_targets(&args.target)?;
+    let budgets = parse_budgets(&args.budget)?;
     // The comparison flags are checked even without --baseline: a bad one is never ignored.
     let judge = args.judge.options()?;
     let root = match (&args.root, &args.scenes) {
@@ -239,6 +292,7 @@ pub fn run(args: RunArgs) -> Result<Outcome> {
     let settings = Settings {
         trajectory: TrajectorySpec { updates: args.updates, warmup: args.warmup, hold: args.hold.max(1) },
         targets,
+        budgets,
         fail_above: args.fail_above,
         train: args.train.clone(),
         map_load: args.map_load.clone(),
@@ -265,7 +319,9 @@ pub fn run(args: RunArgs) -> Result<Outcome> {
     println!();
     print!("{}", headline_text(&result));
     for s in &result.scenes {
-        println!("{}", verdict_line(&s.scene, &s.choice));
+        for line in verdict_lines(&s.scene, &s.verdicts) {
+            println!("{line}");
+        }
     }
     let failures = result.failures().len();
     println!("{failures} failures recorded; report: {}", out.join("index.html").display());

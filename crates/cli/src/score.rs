@@ -8,7 +8,7 @@ use anyhow::{bail, Result};
 use clap::Args;
 use nalgebra::Vector3;
 use serde::Deserialize;
-use skelbench_report::report::{metrics_row, METRICS_COLUMNS};
+use skelbench_report::report::{self as report, metrics_row_resolved, METRICS_COLUMNS};
 use skelbench_suite::score::{Answer, Scorer};
 use skelbench_suite::suite::{self, MethodResult, Summary};
 use skelbench_scene::{Load, LoadKind, Scene};
@@ -217,7 +217,7 @@ pub fn score(args: ScoreArgs) -> Result<Outcome> {
         let mut w = csv::Writer::from_writer(Vec::new());
         w.write_record(METRICS_COLUMNS)?;
         for st in &mr.loads[0].steps {
-            w.write_record(metrics_row(&scene.name, &mr.label, &mr.loads[0], st))?;
+            w.write_record(metrics_row_resolved(&scene.name, &mr.label, &mr.loads[0], st, report::resolution_at(&scorer.resolution, &load.name, st.step)))?;
         }
         let bytes = w.into_inner().map_err(|e| anyhow::anyhow!("{}: {}", out.display(), e.error()))?;
         skelbench_scene::files::write_atomic(out, &bytes)?;

@@ -101,7 +101,7 @@ fn the_report_page_is_navigable_and_its_tables_compile() {
 
     // The figures first (the pooled Pareto charts before any table), the tables after.
     assert!(first_figure < html.find("<table").unwrap(), "a table before the first figure");
-    assert!(html[first_figure..].starts_with("<figure id=\"fig-pareto-field-pooled\""), "the pooled Pareto chart is the first figure");
+    assert!(html[first_figure..].starts_with("<figure id=\"fig-profile-hand\""), "the hand's data profile is the first figure");
     let tables_at = html.find("<h2 id=\"tables\"").expect("a Tables section");
     assert!(html.rfind("<figure").unwrap() < tables_at, "a figure after the tables' section");
     let verdict_at = html.find("id=\"verdict-per-scene").expect("the verdict section");

@@ -317,6 +317,8 @@ impl Latency {
 /// - **contact point**: `|u_M(A) - u_R(A)| / |u_R(A)|`.
 ///
 /// The parts are not additive (norms of differences), so a report shows them side by side.
+pub mod resolution;
+
 pub mod budget {
     use serde::Serialize;
 

@@ -6,6 +6,8 @@
 //! - [`sweep_page::write`]: the sweep report of `skelbench sweep`.
 //! - [`charts`], [`chart_axes`], [`chart_data`], [`chart_style`], [`sweep_charts`]: every chart in
 //!   one style (`chart_style.toml`), as PNG, vector PDF and the CSV of the plotted data.
+//! - [`profile`]: the data profiles per use (after Moré and Wild 2009), their definition and
+//!   chart.
 //! - [`html`], [`tex`], [`units`]: the pages, tables as LaTeX, one unit per column.
 //! - [`vtu`]: meshes and per-vertex fields as VTK XML (`.vtu`, `.pvd`) for ParaView and meshio.
 //! - [`run_info`]: `run.json`, the machine and tree a run was made on (written and read here).
@@ -18,10 +20,13 @@ pub mod chart_style;
 pub mod charts;
 pub mod folder;
 pub mod html;
+pub mod profile;
 pub mod report;
 pub mod run_info;
 pub mod sweep_charts;
 pub mod sweep_page;
 pub mod tex;
+#[cfg(test)]
+mod testing;
 pub mod units;
 pub mod vtu;

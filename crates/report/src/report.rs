@@ -2,18 +2,19 @@
 //!
 //! | file | what |
 //! |---|---|
-//! | `index.html` | one page ([`crate::html`]): contents, the pooled Pareto charts, the verdict per scene, the error budgets, the charts per scene, then the tables |
+//! | `index.html` | one page ([`crate::html`]): contents, the data profiles per use, the pooled Pareto charts, the verdicts per scene and use, the error budgets, the charts per scene, then the tables |
 //! | `summary.md` | the same, in Markdown, with the same units |
 //! | `tables/NAME.tex` | each table as booktabs LaTeX ([`crate::tex`]) |
 //! | `results.json` | everything, format `skelbench-report` version 2 |
 //! | `run.json` | command line, machine, git revision, start time |
-//! | `summary.csv` | per scene and method: the headline figures |
-//! | `metrics.csv` | per scene, load, step and method: vertex, anchor and force errors |
+//! | `summary.csv` | per scene and method: the headline figures, whether it meets each use ([`SUMMARY_COLUMNS`]) |
+//! | `metrics.csv` | per scene, load, step and method: vertex, anchor and force errors, the reference's resolution ([`METRICS_COLUMNS`]) |
+//! | `verdict.csv` | per scene and use: the verdict ([`VERDICT_COLUMNS`]) |
 //! | `anchors.csv` | per anchor of every step and method: its error |
 //! | `cost.csv` | per scene and method: precompute time and memory, update latency, rate |
 //! | `calibration.csv` | the fitted coefficients and their training / held-out errors |
 //! | `failures.csv` | every failure with its cause |
-//! | `charts/*` | Pareto (per scene and pooled), error budgets, force-depth, error maps ([`crate::charts::render`]) |
+//! | `charts/*` | data profiles per use ([`crate::profile`]), Pareto (per scene and pooled), error budgets, force-depth, error maps ([`crate::charts::render`]) |
 //! | `vertices/SCENE/LOAD/FAMILY-CONFIG.json` | per-vertex displacements of every run |
 //! | `COMPLETE` | the completion marker, written last ([`crate::folder`]) |
 
@@ -27,8 +28,10 @@ use skelbench_scene::files::{write_atomic, WriteError};
 
 use crate::charts::{self, ErrorMap, ForceDepth, ForcePanel, MapPanel, Pareto, ParetoPoint};
 use crate::run_info::RunInfo;
+use skelbench_metrics::resolution::StepResolution;
 use skelbench_metrics::BUDGET;
 use skelbench_suite::suite::{MethodResult, SceneResult, SuiteResult};
+use skelbench_suite::verdict::{self, Assessment, Metric, Use, Verdict};
 use crate::units::{Quantity, Unit, PERCENT};
 
 /// A table rendered both as Markdown and as HTML.
@@ -157,7 +160,7 @@ pub fn headline(result: &SuiteResult) -> Table {
             "1 kHz at p99.9".into(),
             pre.head("precompute"),
             mem.head("memory"),
-            "meets targets".into(),
+            "meets (hand / eye / both)".into(),
         ],
         rows: Vec::new(),
     };
@@ -177,7 +180,7 @@ pub fn headline(result: &SuiteResult) -> Table {
                 s.scene.clone(),
                 m.label.clone(),
                 pct_mark(sm.rel_l2_mean, u("rel_l2")),
-                pc(sm.rel_l2_worst),
+                within_or(sm.rel_l2_worst, worst_at(m, Metric::Field, &s.resolution).map_or(0.0, |w| w.1), false),
                 pct_mark(sm.dent_rel_l2_mean, u("dent_rel_l2")),
                 pct_mark(sm.force_error_mean, u("force_error")),
                 pct_mark(sm.stiffness_error_mean, u("stiffness_error")),
@@ -186,80 +189,150 @@ pub fn headline(result: &SuiteResult) -> Table {
                 lat.map_or("-".into(), |l| yes_no(l.within_budget())),
                 pre.cell(m.build.map(|b| b.seconds)),
                 mem.cell(m.build.map(|b| b.memory_bytes as f64)),
-                if s.choice.cheapest.as_deref() == Some(m.label.as_str()) {
-                    "chosen".into()
-                } else {
-                    yes_no(meets_all(m, &s.choice))
-                },
+                meets_cell(result, s, m),
             ]);
         }
     }
     t
 }
 
-/// Whether `m` meets every target of `choice` (the verdict's rule without the cost ranking).
-pub fn meets_all(m: &MethodResult, choice: &skelbench_suite::suite::Choice) -> bool {
-    skelbench_suite::suite::choose(std::slice::from_ref(m), &choice.targets).cheapest.is_some()
+/// The verdict of `use_` on `s` (the scene's verdicts are in [`Use::ALL`] order, but looked up
+/// by use).
+pub fn verdict_of(s: &SceneResult, use_: Use) -> Option<&Verdict> {
+    s.verdicts.iter().find(|v| v.use_ == use_)
 }
 
-/// The verdict per scene.
-fn choice_table(result: &SuiteResult) -> Table {
-    let cost = Unit::of(Quantity::Seconds, result.scenes.iter().filter_map(|s| s.choice.cheapest_p999));
-    let mut t = Table {
-        header: vec![
-            "scene".into(),
-            "field target (%)".into(),
-            "force target (%)".into(),
-            "stiffness target (%)".into(),
-            "cheapest meeting all".into(),
-            "its rel. L2, worst (%)".into(),
-            "its force error, worst (%)".into(),
-            "its stiffness error, worst (%)".into(),
-            cost.head("its p99.9 update"),
-            "judged".into(),
-            "nearest on field (worst, mean in %)".into(),
-            "nearest on force (worst, mean in %)".into(),
-            "nearest on stiffness (worst, mean in %)".into(),
-        ],
-        rows: Vec::new(),
-    };
+/// `m` on `s` against `use_`: the verdict's rule without the cost ranking, with the run's
+/// targets and budgets ([`verdict::assess`]).
+pub fn assessment(result: &SuiteResult, s: &SceneResult, m: &MethodResult, use_: Use) -> Assessment {
+    let targets = verdict_of(s, use_).map_or(result.settings.targets, |v| v.targets);
+    verdict::assess(m, use_, &targets, &result.settings.budgets, &s.resolution)
+}
+
+/// Whether `m` meets every target of `use_` on `s` within its budget.
+pub fn meets(result: &SuiteResult, s: &SceneResult, m: &MethodResult, use_: Use) -> bool {
+    assessment(result, s, m, use_).meets()
+}
+
+/// The headline's "meets (hand / eye / both)" cell: per use `chosen` where `m` is the use's
+/// verdict, else `yes` or `no`.
+fn meets_cell(result: &SuiteResult, s: &SceneResult, m: &MethodResult) -> String {
+    Use::ALL
+        .iter()
+        .map(|&u| {
+            if verdict_of(s, u).and_then(|v| v.chosen.as_ref()).is_some_and(|c| c.label == m.label) {
+                "chosen".to_string()
+            } else {
+                yes_no(meets(result, s, m, u))
+            }
+        })
+        .collect::<Vec<_>>()
+        .join(" / ")
+}
+
+/// The text of an error below twice the reference's resolution.
+pub const WITHIN: &str = "within ref. res.";
+
+/// An error cell of a human table: [`WITHIN`] `(≤ X %)` with `X` twice `resolution` (the
+/// reference's resolution of that metric at that step) when `x` is below it, else the
+/// percentage ([`pct_mark`]).
+pub fn within_or(x: Option<f64>, resolution: f64, uninformative: bool) -> String {
+    match x {
+        Some(v) if v.is_finite() && resolution > 0.0 && v < 2.0 * resolution => format!("{WITHIN} (≤ {} %)", PERCENT.cell(Some(2.0 * resolution))),
+        _ => pct_mark(x, uninformative),
+    }
+}
+
+/// The resolution record of `load`'s step `step` among `resolution`.
+pub fn resolution_at<'a>(resolution: &'a [StepResolution], load: &str, step: usize) -> Option<&'a StepResolution> {
+    resolution.iter().find(|r| r.load == load && r.step == step)
+}
+
+/// The largest value of `metric` over `m`'s steps where it applies, with the reference's
+/// resolution of the metric at that step.
+pub fn worst_at(m: &MethodResult, metric: Metric, resolution: &[StepResolution]) -> Option<(f64, f64)> {
+    let mut worst: Option<(f64, f64)> = None;
+    for l in m.loads.iter().filter(|l| metric.applies(l.kind == "indent")) {
+        for st in &l.steps {
+            if let Some(v) = metric.value(st) {
+                if worst.is_none_or(|(w, _)| v > w) {
+                    worst = Some((v, metric.resolution(resolution_at(resolution, &l.load, st.step))));
+                }
+            }
+        }
+    }
+    worst
+}
+
+/// A margin (fraction) in percentage points.
+fn points(x: Option<f64>) -> String {
+    x.map_or("-".into(), |g| crate::units::number(100.0 * g))
+}
+
+/// The short name of a metric in the verdict table.
+fn metric_title(m: Metric) -> &'static str {
+    match m {
+        Metric::Field => "rel. L2",
+        Metric::Dent => "dent",
+        Metric::Force => "force",
+        Metric::Stiffness => "stiffness",
+    }
+}
+
+/// The verdict table: one row per scene and use ([`Use::ALL`] order).
+fn verdict_table(result: &SuiteResult) -> Table {
+    let verdicts = || result.scenes.iter().flat_map(|s| s.verdicts.iter());
+    let budget = Unit::of(Quantity::Seconds, verdicts().map(|v| v.budget));
+    let cost = Unit::of(Quantity::Seconds, verdicts().flat_map(|v| [&v.chosen, &v.runner_up]).filter_map(|a| a.as_ref().and_then(|a| a.p999)));
+    let mut header = vec!["scene".to_string(), "use".into(), budget.head("budget, p99.9"), "targets judged (%)".into(), "chosen".into(), cost.head("its p99.9")];
+    header.extend(Metric::ALL.iter().map(|&m| format!("its worst {} (%)", metric_title(m))));
+    header.extend(["binding metric", "binding margin (pp)", "runner-up", "runner-up's binding metric", "runner-up's binding margin (pp)"].map(String::from));
+    header.push(cost.head("runner-up's p99.9"));
+    header.extend(["at the target within the reference's resolution", "nearest per metric when none is chosen (worst in %)"].map(String::from));
+    let mut t = Table { header, rows: Vec::new() };
     for s in &result.scenes {
-        let c = &s.choice;
-        let near = |name: &str| {
-            c.nearest.iter().find(|(n, _)| n == name).and_then(|(_, b)| b.as_ref()).map_or("none better than no model".into(), |(l, e)| {
-                let m = s.methods.iter().find(|m| &m.label == l);
-                let mean = m.and_then(|m| match name {
-                    "field" => m.summary.rel_l2_mean,
-                    "force" => m.summary.force_error_mean,
-                    _ => m.summary.stiffness_error_mean,
-                });
-                let failures = m.map_or(0, |m| m.failures.len());
-                format!(
-                    "{l} (worst {}, mean {}{})",
-                    pc(Some(*e)),
-                    pc(mean),
-                    if failures > 0 { format!("; {failures} failures") } else { String::new() }
-                )
-            })
-        };
-        let chosen = c.cheapest.is_some();
-        t.rows.push(vec![
-            s.scene.clone(),
-            pc(Some(c.targets.field)),
-            pc(Some(c.targets.force)),
-            pc(Some(c.targets.stiffness)),
-            c.cheapest.clone().unwrap_or_else(|| "none".into()),
-            if chosen { pc(c.cheapest_rel_l2) } else { "-".into() },
-            if chosen { pc(c.cheapest_force) } else { "-".into() },
-            if chosen { pc(c.cheapest_stiffness) } else { "-".into() },
-            cost.cell(c.cheapest_p999),
-            c.judged.to_string(),
-            near("field"),
-            near("force"),
-            near("stiffness"),
-        ]);
+        for v in &s.verdicts {
+            let targets: Vec<String> = v.use_.metrics().iter().map(|&m| format!("{} {}", metric_title(m), pc(Some(v.targets.of(m))))).collect();
+            let mut row = vec![s.scene.clone(), v.use_.name().into(), budget.cell(Some(v.budget)), targets.join(", ")];
+            let c = v.chosen.as_ref();
+            row.push(c.map_or_else(|| "none".into(), |c| c.label.clone()));
+            row.push(cost.cell(c.and_then(|c| c.p999)));
+            for m in Metric::ALL {
+                let mm = c.and_then(|c| c.metrics.iter().find(|x| x.metric == m));
+                row.push(mm.map_or("-".into(), |mm| within_or(mm.worst, mm.worst_resolution, false)));
+            }
+            let binding = c.and_then(Assessment::binding);
+            row.push(binding.map_or("-".into(), |(m, _)| metric_title(m).into()));
+            row.push(points(binding.map(|b| b.1)));
+            let r = v.runner_up.as_ref();
+            let r_binding = r.and_then(Assessment::binding);
+            row.push(r.map_or("-".into(), |r| r.label.clone()));
+            row.push(r_binding.map_or("-".into(), |(m, _)| metric_title(m).into()));
+            row.push(points(r_binding.map(|b| b.1)));
+            row.push(cost.cell(r.and_then(|r| r.p999)));
+            row.push(if v.at_target.is_empty() { "-".into() } else { v.at_target.join(", ") });
+            row.push(if c.is_some() { "-".into() } else { nearest_cell(v) });
+            t.rows.push(row);
+        }
     }
     t
+}
+
+/// The nearest configuration per metric of a verdict that chose none: `metric: label (worst X;
+/// tied with a, b)`, `none better than no model` where none beats predicting no motion.
+fn nearest_cell(v: &Verdict) -> String {
+    v.nearest
+        .iter()
+        .map(|(m, n)| match n {
+            None => format!("{}: none better than no model", metric_title(*m)),
+            Some(n) => {
+                let worst = within_or(Some(n.worst), n.resolution, false);
+                let tied = if n.tied_with.is_empty() { String::new() } else { format!("; tied with {}", n.tied_with.join(", ")) };
+                format!("{}: {} (worst {worst}{tied})", metric_title(*m), n.label)
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("; ")
 }
 
 /// Update latency per scene and method; the rate in kHz or MHz and the 1 kHz verdict (p99.9
@@ -438,22 +511,24 @@ fn detail_table(result: &SuiteResult) -> Table {
                     let fz = |f: [f64; 3]| format!("{:.4}", (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt() * f[2].signum());
                     let u = |name: &str| st.uninformative.iter().any(|x| x == name);
                     let f = st.field;
+                    let res = resolution_at(&s.resolution, load, st.step);
+                    let within = |metric: Metric| within_or(metric.value(st), metric.resolution(res), u(metric.column()));
                     t.rows.push(vec![
                         s.scene.clone(),
                         load.clone(),
                         step_cell(st.depth),
                         m.label.clone(),
                         lr.role.clone(),
-                        pct_mark(f.map(|v| v.rel_l2), u("rel_l2")),
-                        pct_mark(f.map(|v| v.dent_rel_l2), u("dent_rel_l2")),
+                        within(Metric::Field),
+                        within(Metric::Dent),
                         pct_mark(f.map(|v| v.far_rel_l2), u("far_rel_l2")),
                         pct_mark(f.map(|v| v.max), u("max_error")),
                         pct_mark(f.and_then(|v| v.contact), u("contact_error")),
                         pct_mark(st.anchor_error, u("anchor_error")),
                         st.force.map_or("-".into(), fz),
                         fz(st.reference_force),
-                        pct_mark(st.force_error, u("force_error")),
-                        pct_mark(st.stiffness_error, u("stiffness_error")),
+                        within(Metric::Force),
+                        within(Metric::Stiffness),
                         pc(f.map(|v| v.rms_over_peak)),
                         st.failure.clone().unwrap_or_default(),
                     ]);
@@ -482,17 +557,19 @@ fn budget_table(result: &SuiteResult) -> Table {
     ]);
     for s in &result.scenes {
         for b in &s.budget {
+            let res = resolution_at(&s.resolution, &b.load, b.step);
+            let (l2, dent) = (Metric::Field.resolution(res), Metric::Dent.resolution(res));
             t.rows.push(vec![
                 s.scene.clone(),
                 b.method.clone(),
                 b.load.clone(),
                 step_cell(b.depth),
-                pc(Some(b.model.rel_l2)),
-                pc(Some(b.model.dent_rel_l2)),
-                pc(b.reference_force.map(|p| p.rel_l2)),
-                pc(b.reference_force.map(|p| p.dent_rel_l2)),
-                pc(Some(b.floor.rel_l2)),
-                pc(Some(b.floor.dent_rel_l2)),
+                within_or(Some(b.model.rel_l2), l2, false),
+                within_or(Some(b.model.dent_rel_l2), dent, false),
+                within_or(b.reference_force.map(|p| p.rel_l2), l2, false),
+                within_or(b.reference_force.map(|p| p.dent_rel_l2), dent, false),
+                within_or(Some(b.floor.rel_l2), l2, false),
+                within_or(Some(b.floor.dent_rel_l2), dent, false),
                 pc(Some(b.skeleton)),
                 pc(b.skeleton_reference_force),
                 pc(b.contact),
@@ -557,14 +634,39 @@ fn failure_table(result: &SuiteResult) -> Table {
 }
 
 /// The columns of `metrics.csv` (documented in `reports/README.md`).
-pub const METRICS_COLUMNS: [&str; 31] = [
+pub const METRICS_COLUMNS: [&str; 36] = [
     "scene", "load", "kind", "step", "depth_m", "method", "role", "rel_l2", "dent_rel_l2", "far_rel_l2", "dent_vertices", "max_error",
     "max_error_at", "contact_error", "contact_vertex", "anchor_error", "rms_over_peak", "reference_peak_m", "force_x_n", "force_y_n",
     "force_z_n", "reference_force_x_n", "reference_force_y_n", "reference_force_z_n", "force_error", "stiffness_error",
+    "rel_l2_resolution", "dent_rel_l2_resolution", "force_resolution", "stiffness_resolution", "resolution_basis",
     "inverted_triangles", "settle_ticks", "uninformative", "failure", "vertices_file",
 ];
 
-/// The `metrics.csv` row ([`METRICS_COLUMNS`]) of step `st` of load case `lr` of the method
+/// The columns of `summary.csv` (documented in `reports/README.md`).
+pub const SUMMARY_COLUMNS: [&str; 27] = [
+    "scene", "method", "built", "steps_evaluated", "steps_total", "rel_l2_mean", "rel_l2_worst", "dent_rel_l2_mean", "dent_rel_l2_worst",
+    "far_rel_l2_mean", "max_error_mean", "contact_error_mean", "anchor_error_mean", "force_error_mean", "force_error_worst",
+    "stiffness_error_mean", "stiffness_error_worst", "rms_over_peak_mean", "median_update_s", "p999_update_s", "held_out_rel_l2",
+    "held_out_force_error", "meets_hand", "meets_eye", "meets_both", "uninformative", "first_failure",
+];
+
+/// The columns of `verdict.csv`, one row per scene and use (documented in `reports/README.md`,
+/// "Verdicts per use"): the use, its budget and targets (empty where the use does not judge
+/// the metric), the counts, the chosen configuration (`cheapest`) with its cost, per metric its
+/// worst error, the reference's resolution at that step and its margin, the binding metric,
+/// the runner-up, the configurations at the target within the reference's resolution, and per
+/// metric the nearest configuration.
+pub const VERDICT_COLUMNS: [&str; 48] = [
+    "scene", "use", "budget_s", "field_target", "dent_target", "force_target", "stiffness_target", "judged", "meeting", "cheapest",
+    "cheapest_p999_s", "cheapest_memory_bytes", "cheapest_precompute_s", "rel_l2_worst", "rel_l2_resolution", "rel_l2_margin",
+    "dent_rel_l2_worst", "dent_rel_l2_resolution", "dent_rel_l2_margin", "force_error_worst", "force_error_resolution", "force_error_margin",
+    "stiffness_error_worst", "stiffness_error_resolution", "stiffness_error_margin", "binding_metric", "binding_margin", "runner_up",
+    "runner_up_p999_s", "runner_up_binding_metric", "runner_up_binding_margin", "at_target", "nearest_field", "nearest_field_worst",
+    "nearest_field_resolution", "nearest_field_tied", "nearest_dent", "nearest_dent_worst", "nearest_dent_resolution", "nearest_dent_tied",
+    "nearest_force", "nearest_force_worst", "nearest_force_resolution", "nearest_force_tied", "nearest_stiffness", "nearest_stiffness_worst",
+    "nearest_stiffness_resolution", "nearest_stiffness_tied",
+];
+
 /// The columns of `cost.csv`, in order (their meaning: reports/README.md, "Columns"), read
 /// back by `skelbench compare` under the same names.
 pub const COST_COLUMNS: [&str; 20] = [
@@ -573,8 +675,23 @@ pub const COST_COLUMNS: [&str; 20] = [
     "rate_hz", "over_1ms", "within_1khz_p999",
 ];
 
-/// `label` on `scene`.
+/// The `metrics.csv` row ([`METRICS_COLUMNS`]) of step `st` of load case `lr` of the method
+/// `label` on `scene`, without the reference's resolution (its columns empty; see
+/// [`metrics_row_resolved`]).
 pub fn metrics_row(scene: &str, label: &str, lr: &skelbench_suite::suite::LoadResult, st: &skelbench_suite::suite::StepResult) -> Vec<String> {
+    metrics_row_resolved(scene, label, lr, st, None)
+}
+
+/// The `metrics.csv` row ([`METRICS_COLUMNS`]) of step `st` of load case `lr` of the method
+/// `label` on `scene`, with the reference's resolution `resolution` at that step (empty cells
+/// where there is none).
+pub fn metrics_row_resolved(
+    scene: &str,
+    label: &str,
+    lr: &skelbench_suite::suite::LoadResult,
+    st: &skelbench_suite::suite::StepResult,
+    resolution: Option<&StepResolution>,
+) -> Vec<String> {
     let f = |v: Option<[f64; 3]>, k: usize| v.map_or(String::new(), |v| format!("{:e}", v[k]));
     let fe = st.field;
     vec![
@@ -604,12 +721,56 @@ pub fn metrics_row(scene: &str, label: &str, lr: &skelbench_suite::suite::LoadRe
         f(Some(st.reference_force), 2),
         num(st.force_error),
         num(st.stiffness_error),
+        num(resolution.map(|r| r.rel_l2)),
+        num(resolution.map(|r| r.dent_rel_l2)),
+        num(resolution.and_then(|r| r.force)),
+        num(resolution.and_then(|r| r.stiffness)),
+        resolution.map_or(String::new(), |r| r.basis.name().to_owned()),
         st.inverted_triangles.to_string(),
         st.settle_ticks.map_or(String::new(), |t| t.to_string()),
         st.uninformative.join(";"),
         st.failure.clone().unwrap_or_default(),
         lr.vertices_file.clone().unwrap_or_default(),
     ]
+}
+
+/// The `verdict.csv` row ([`VERDICT_COLUMNS`]) of the verdict `v` on scene `s`.
+pub fn verdict_row(s: &SceneResult, v: &Verdict) -> Vec<String> {
+    let judges = |m: Metric| v.use_.metrics().contains(&m);
+    let c = v.chosen.as_ref();
+    let chosen = c.and_then(|c| s.methods.iter().find(|m| m.label == c.label));
+    let mut row = vec![s.scene.clone(), v.use_.name().to_owned(), num(Some(v.budget))];
+    row.extend(Metric::ALL.map(|m| num(judges(m).then(|| v.targets.of(m)))));
+    row.push(v.judged.to_string());
+    row.push(v.meeting.len().to_string());
+    row.push(c.map_or(String::new(), |c| c.label.clone()));
+    row.push(num(c.and_then(|c| c.p999)));
+    row.push(chosen.and_then(|m| m.build).map_or(String::new(), |b| b.memory_bytes.to_string()));
+    row.push(num(chosen.and_then(|m| m.build).map(|b| b.seconds)));
+    for m in Metric::ALL {
+        let mm = c.and_then(|c| c.metrics.iter().find(|x| x.metric == m));
+        row.push(num(mm.and_then(|x| x.worst)));
+        row.push(num(mm.and_then(|x| x.worst.map(|_| x.worst_resolution))));
+        row.push(num(mm.and_then(|x| x.margin)));
+    }
+    let binding = c.and_then(Assessment::binding);
+    row.push(binding.map_or(String::new(), |b| b.0.name().to_owned()));
+    row.push(num(binding.map(|b| b.1)));
+    let r = v.runner_up.as_ref();
+    let r_binding = r.and_then(Assessment::binding);
+    row.push(r.map_or(String::new(), |r| r.label.clone()));
+    row.push(num(r.and_then(|r| r.p999)));
+    row.push(r_binding.map_or(String::new(), |b| b.0.name().to_owned()));
+    row.push(num(r_binding.map(|b| b.1)));
+    row.push(v.at_target.join(";"));
+    for m in Metric::ALL {
+        let n = v.nearest.iter().find(|(k, _)| *k == m).and_then(|(_, n)| n.as_ref());
+        row.push(n.map_or(String::new(), |n| n.label.clone()));
+        row.push(num(n.map(|n| n.worst)));
+        row.push(num(n.map(|n| n.resolution)));
+        row.push(n.map_or(String::new(), |n| n.tied_with.join(";")));
+    }
+    row
 }
 
 /// Writes a CSV table to `path` through a temporary file ([`write_atomic`]); a failure is a
@@ -699,6 +860,16 @@ fn write_charts(dir: &Path, result: &SuiteResult) -> Result<Vec<(String, String)
     let mut out = Vec::new();
     let chart_err = |e: Box<dyn std::error::Error>| ReportError::render("chart", e);
     const LINES: &str = "Orange dotted: the 1 kHz haptic budget (1 ms at p99.9); green dashed: the target; grey dashed: what predicting no motion scores (100 %), so a point on or above it is no better than no model; black: the Pareto front.";
+    // The data profiles, one per use with a case.
+    for u in Use::ALL {
+        let p = crate::profile::profile(result, u);
+        if p.cases == 0 {
+            continue;
+        }
+        let stem = crate::profile::stem(u);
+        charts::render(&p, dir, &stem).map_err(chart_err)?;
+        out.push((stem, p.caption()));
+    }
     for axis in [ParetoAxis::Field, ParetoAxis::Force] {
         let pooled = pooled_points(result, axis);
         if !pooled.is_empty() {
@@ -925,7 +1096,9 @@ pub fn write(dir: &Path, result: &SuiteResult, info: &RunInfo, problems: &[Strin
                 num(sm.p999_update),
                 num(sm.held_out_rel_l2),
                 num(sm.held_out_force_error),
-                meets_all(m, &s.choice).to_string(),
+                meets(result, s, m, Use::Hand).to_string(),
+                meets(result, s, m, Use::Eye).to_string(),
+                meets(result, s, m, Use::Both).to_string(),
                 sm.uninformative.join(";"),
                 first_cause(m),
             ]);
@@ -955,7 +1128,7 @@ pub fn write(dir: &Path, result: &SuiteResult, info: &RunInfo, problems: &[Strin
             ]);
             for lr in &m.loads {
                 for st in &lr.steps {
-                    metric_rows.push(metrics_row(&s.scene, &m.label, lr, st));
+                    metric_rows.push(metrics_row_resolved(&s.scene, &m.label, lr, st, resolution_at(&s.resolution, &lr.load, st.step)));
                     for a in &st.anchors {
                         anchor_rows.push(vec![
                             s.scene.clone(),
@@ -978,37 +1151,11 @@ pub fn write(dir: &Path, result: &SuiteResult, info: &RunInfo, problems: &[Strin
             row.extend(no_model_values(z).map(num));
             zero_rows.push(row);
         }
-        let c = &s.choice;
-        let near = |name: &str| c.nearest.iter().find(|(n, _)| n == name).and_then(|(_, b)| b.clone());
-        let mut row = vec![
-            s.scene.clone(),
-            num(Some(c.targets.field)),
-            num(Some(c.targets.force)),
-            num(Some(c.targets.stiffness)),
-            c.cheapest.clone().unwrap_or_default(),
-            num(c.cheapest_rel_l2),
-            num(c.cheapest_force),
-            num(c.cheapest_stiffness),
-            num(c.cheapest_p999),
-            c.judged.to_string(),
-        ];
-        for name in ["field", "force", "stiffness"] {
-            let n = near(name);
-            row.push(n.as_ref().map_or(String::new(), |(l, _)| l.clone()));
-            row.push(num(n.map(|(_, e)| e)));
+        for v in &s.verdicts {
+            verdict_rows.push(verdict_row(s, v));
         }
-        verdict_rows.push(row);
     }
-    write_csv(
-        &dir.join("summary.csv"),
-        &[
-            "scene", "method", "built", "steps_evaluated", "steps_total", "rel_l2_mean", "rel_l2_worst", "dent_rel_l2_mean", "dent_rel_l2_worst",
-            "far_rel_l2_mean", "max_error_mean", "contact_error_mean", "anchor_error_mean", "force_error_mean", "force_error_worst",
-            "stiffness_error_mean", "stiffness_error_worst", "rms_over_peak_mean", "median_update_s", "p999_update_s", "held_out_rel_l2",
-            "held_out_force_error", "meets_targets", "uninformative", "first_failure",
-        ],
-        summary_rows,
-    )?;
+    write_csv(&dir.join("summary.csv"), &SUMMARY_COLUMNS, summary_rows)?;
     write_csv(
         &dir.join("metrics.csv"),
         &METRICS_COLUMNS,
@@ -1059,15 +1206,7 @@ pub fn write(dir: &Path, result: &SuiteResult, info: &RunInfo, problems: &[Strin
         &["scene", "load", "step", "depth_m", "rel_l2", "dent_rel_l2", "far_rel_l2", "max_error", "contact_error", "anchor_error", "force_error", "stiffness_error"],
         zero_rows,
     )?;
-    write_csv(
-        &dir.join("verdict.csv"),
-        &[
-            "scene", "field_target", "force_target", "stiffness_target", "cheapest", "rel_l2_worst", "force_error_worst", "stiffness_error_worst",
-            "p999_s", "judged", "nearest_field", "nearest_field_error", "nearest_force", "nearest_force_error", "nearest_stiffness",
-            "nearest_stiffness_error",
-        ],
-        verdict_rows,
-    )?;
+    write_csv(&dir.join("verdict.csv"), &VERDICT_COLUMNS, verdict_rows)?;
     let cal = calibration_table(result);
     write_csv(&dir.join("calibration.csv"), &cal.header.iter().map(String::as_str).collect::<Vec<_>>(), cal.rows.clone())?;
     let fails = failure_table(result);
@@ -1076,14 +1215,14 @@ pub fn write(dir: &Path, result: &SuiteResult, info: &RunInfo, problems: &[Strin
     let charts = if charts_on { write_charts(&dir.join("charts"), result)? } else { Vec::new() };
 
     // The tables of the page, the summary and tables/*.tex: (file name, title, note, table).
-    let choice = choice_table(result);
+    let choice = verdict_table(result);
     let head = headline(result);
     let budget = budget_table(result);
     let zero = no_model_table(result);
     let cal_page = calibration_page_table(result);
     let lat = latency_table(result);
     let detail = detail_table(result);
-    let verdict_entry = ("verdict", "Verdict per scene: no more model than a scene needs", CHOICE_NOTE, &choice);
+    let verdict_entry = ("verdict", "Verdict per scene and use: no more model than a use needs", CHOICE_NOTE, &choice);
     let tables: [(&str, &str, &str, &Table); 7] = [
         ("headline", "Headline", HEADLINE_NOTE, &head),
         ("budget", "Error budget of the frame-skeleton", BUDGET_NOTE, &budget),
@@ -1091,7 +1230,7 @@ pub fn write(dir: &Path, result: &SuiteResult, info: &RunInfo, problems: &[Strin
         ("calibration", "Calibration", CALIBRATION_NOTE, &cal_page),
         ("latency", "Update latency", LATENCY_NOTE, &lat),
         ("failures", "Failures", "Every failure of the run with its cause.", &fails),
-        ("steps", "Every load step", "Per scene, load step and method. A value marked * is no better than predicting no motion and no force scores at that step.", &detail),
+        ("steps", "Every load step", STEPS_NOTE, &detail),
     ];
     let tex: Vec<(String, String, &Table)> =
         std::iter::once(&verdict_entry).chain(tables.iter()).map(|(name, title, _, t)| (name.to_string(), format!("skelbench: {title}"), *t)).collect();
@@ -1100,6 +1239,7 @@ pub fn write(dir: &Path, result: &SuiteResult, info: &RunInfo, problems: &[Strin
     // The charts in the page's order: pooled, the error budgets, then per scene.
     let caption = |stem: &str| charts.iter().find(|(s, _)| s == stem).map(|(_, c)| c.as_str());
     let pooled: Vec<&(String, String)> = charts.iter().filter(|(s, _)| s.ends_with("_pooled")).collect();
+    let profiles: Vec<&(String, String)> = charts.iter().filter(|(s, _)| s.starts_with(crate::profile::STEM_PREFIX)).collect();
     let budgets: Vec<String> = result.scenes.iter().map(|s| format!("budget_{}", s.scene)).filter(|s| caption(s).is_some()).collect();
     let per_scene: Vec<(&str, Vec<String>)> = result
         .scenes
@@ -1123,6 +1263,12 @@ pub fn write(dir: &Path, result: &SuiteResult, info: &RunInfo, problems: &[Strin
             let _ = write!(md, "\n![{stem}](charts/{stem}.png)\n\n{} (files: {})\n", caption(stem).unwrap_or(""), files.join(", "));
         }
     };
+    if !profiles.is_empty() {
+        let _ = write!(md, "\n## Data profiles\n{PROFILE_NOTE}\n");
+        for (stem, _) in &profiles {
+            md_chart(&mut md, stem);
+        }
+    }
     if !pooled.is_empty() {
         md += "\n## All scenes pooled\n";
         for (stem, _) in &pooled {
@@ -1154,6 +1300,13 @@ pub fn write(dir: &Path, result: &SuiteResult, info: &RunInfo, problems: &[Strin
     page.link_existing(dir, &[("sweep report", "../sweeps/index.html"), ("trend across reports", "../trend/index.html")]);
     page.section(2, "Run");
     page.list(&intro);
+    if !profiles.is_empty() {
+        page.section(2, "Data profiles");
+        page.paragraph(PROFILE_NOTE);
+        for (stem, caption) in &profiles {
+            page.figure(dir, "charts", stem, caption, false);
+        }
+    }
     if !pooled.is_empty() {
         page.section(2, "All scenes pooled: error against update cost");
         for (stem, caption) in &pooled {
@@ -1193,9 +1346,11 @@ pub fn write(dir: &Path, result: &SuiteResult, info: &RunInfo, problems: &[Strin
     Ok(charts.into_iter().map(|c| c.0).collect())
 }
 
-const HEADLINE_NOTE: &str = "Field errors are area-weighted over the render surface (vertex weight: a third of the adjacent triangles' areas). Relative L2: sqrt(sum a |u_M - u_R|^2 / sum a |u_R|^2), so that predicting no motion scores exactly 100 %; dent: the same over the vertices where |u_R| is at least 10 % of its peak (the part of the surface a user sees move); both averaged over the scene's load steps (worst step beside). Force error: |F_M - F_R| / |F_R| per indentation depth; stiffness error: the secant stiffness (F(d_k) - F(d_k-1)) / (d_k - d_k-1) from d_0 = 0 against the reference's, per depth interval; both averaged. A value marked * is not below what predicting no motion and no force scores over the same steps (the No model table). Update times are over the succeeded updates of the fixed-length scripted trajectory (rebuilds included); the 1 kHz budget is judged on the p99.9; precompute is the wall time of build; memory what the method reports holding. The first version's metric, the unweighted vertex RMS over the peak, is in the last table (RMS / peak (v1)): the far field dominates it and predicting no motion scores 4-7 % on it.";
-const CHOICE_NOTE: &str = "For each scene, the cheapest configuration that meets every target together (cheapest: the smallest p99.9 update time, where p99.9 times within 3 times the smallest count as equal, the timing noise between reruns, and the tie goes to the smaller memory, then the shorter precompute): relative L2 field error at every load step, force error at every indentation depth and stiffness error at every depth interval, with no failed step or update, and below predicting no motion on the field at every step (so zero/field is never chosen where the reference moves). Targets: field 10 % (the project's declared target), force 7 % and stiffness 20 % (just-noticeable differences; sources in reports/README.md, Targets); each overridable with --target NAME=VALUE. Where none meets them, per target the configuration with the smallest worst error among those with a figure at every step whose mean beats no model on it (failures allowed, and counted in the cell).";
-const BUDGET_NOTE: &str = "The frame-skeleton's error split into its parts by oracle substitution, each through the same metrics (crates/frame/src/budget.rs): the model as it runs; the same with the reference's force in place of eq. 1's (indent steps: what the force law costs); the interpolation floor, the reference's own displacements at the key points (every anchor and A) through the reading's interpolation (the best the segmentation and weights can do); the skeleton, the frames' node displacements against the reference's at the anchors off the clamped faces, relative L2 over them (under eq. 1's force, and under the reference's); the contact point's error. Dent: over the vertices where |u_R| is at least 10 % of its peak. The parts are norms of differences and do not add up.";
+const HEADLINE_NOTE: &str = "Field errors are area-weighted over the render surface (vertex weight: a third of the adjacent triangles' areas). Relative L2: sqrt(sum a |u_M - u_R|^2 / sum a |u_R|^2), so that predicting no motion scores exactly 100 %; dent: the same over the vertices where |u_R| is at least 10 % of its peak (the part of the surface a user sees move); both averaged over the scene's load steps (worst step beside). Force error: |F_M - F_R| / |F_R| per indentation depth; stiffness error: the secant stiffness (F(d_k) - F(d_k-1)) / (d_k - d_k-1) from d_0 = 0 against the reference's, per depth interval; both averaged. A value marked * is not below what predicting no motion and no force scores over the same steps (the No model table). Update times are over the succeeded updates of the fixed-length scripted trajectory (rebuilds included); the 1 kHz budget is judged on the p99.9; precompute is the wall time of build; memory what the method reports holding. The first version's metric, the unweighted vertex RMS over the peak, is in the last table (RMS / peak (v1)): the far field dominates it and predicting no motion scores 4-7 % on it. Meets (hand / eye / both): per use, chosen where the configuration is that use's verdict on the scene, yes where it meets the use's targets within its budget (the verdict's rule without the cost ranking), else no. The worst step's relative L2 error is shown as within ref. res. (≤ X %) where it is below twice the reference's resolution at that same step (X twice that resolution); the means are shown as numbers.";
+const CHOICE_NOTE: &str = "One verdict per scene and use (crates/suite/src/verdict.rs): the cheapest configuration that meets every target of the use at every load step within the use's update budget. Three uses: hand, a haptic loop, judges the force error (7 %) and the secant stiffness error (20 %), the just-noticeable differences, with the p99.9 update within 1 ms (1 kHz); eye, a visual display, judges the relative L2 field error (10 %) and the dent's (15 %), the project's declared targets, within 16.7 ms (60 Hz); both judges all four within 1 ms (the force and the field from one update). Targets and budgets are these by default, overridable with --target NAME=VALUE and --budget USE=SECONDS; the table shows those of the run. A target is met at a step only when the error is below the target minus the reference's resolution of that metric at that step; an error within the resolution of the target is at the target within the reference's resolution, which does not count as met. Only a judged configuration counts (built, a figure at every step, no failed step or update, timed), and it must beat predicting no motion on each of the use's metrics at every step, so zero/field is never chosen where the reference moves. Cheapest: the smallest p99.9 update, where p99.9 times within 3 times the smallest are tied (the timing noise between reruns) and the tie goes to the smaller memory, then the shorter precompute; the next in that order is the runner-up. A metric's margin is the smallest headroom over the steps, target minus error minus resolution, in percentage points; the binding metric is the one with the least margin relative to its target. Where none is chosen, per metric the configuration with the smallest worst error among those with a figure at every step whose mean beats no model on it (failed steps allowed); two whose worst errors differ by less than the reference's resolution are tied, and the cheaper is named. A worst error below twice the reference's resolution at its step is shown as within ref. res. with that bound. Sources of the targets and the rule: reports/README.md, Verdicts per use.";
+const STEPS_NOTE: &str = "Per scene, load step and method. A value marked * is no better than predicting no motion and no force scores at that step. A relative L2, dent, force or stiffness error below twice the reference's resolution of that metric at that step is shown as within ref. res. (≤ X %), X being twice the resolution: the reference cannot tell it from a smaller error (metrics.csv has the resolutions, reports/README.md, The reference's resolution).";
+const PROFILE_NOTE: &str = "Data profiles (after Moré and Wild 2009, Benchmarking derivative-free optimization algorithms, SIAM J. Optim. 20(1)), one per use: the cases of a use are every load step of every scene with a reference at which one of its metrics applies (hand: the indentation steps; eye and both: every step). A configuration meets a case when it is judged on that scene (built, a figure at every step, no failed step or update, timed) and each of the use's metrics that applies there is below its target by more than the reference's resolution at that step, and better than predicting no motion; a stiffness without a figure where the reference's secant is zero does not apply there, as in the verdict. Each curve is the fraction of the cases a configuration meets with its p99.9 update on that scene within the update budget on the x axis, so it rises where a scene's p99.9 is reached and ends at the share of the cases it meets at any cost. One curve per method family: its configuration that meets the most cases, a tie going to the one whose largest p99.9 over the scenes is the smallest. The dashed line is the use's budget: the height of a curve there is the share of the cases that configuration meets in time.";
+const BUDGET_NOTE: &str = "The frame-skeleton's error split into its parts by oracle substitution, each through the same metrics (crates/frame/src/budget.rs): the model as it runs; the same with the reference's force in place of eq. 1's (indent steps: what the force law costs); the interpolation floor, the reference's own displacements at the key points (every anchor and A) through the reading's interpolation (the best the segmentation and weights can do); the skeleton, the frames' node displacements against the reference's at the anchors off the clamped faces, relative L2 over them (under eq. 1's force, and under the reference's); the contact point's error. Dent: over the vertices where |u_R| is at least 10 % of its peak. The parts are norms of differences and do not add up. A relative L2 or dent error below twice the reference's resolution at that step is shown as within ref. res. (≤ X %), X twice the resolution.";
 const NO_MODEL_NOTE: &str = "What predicting no motion and no force (zero/field) scores at each load step, computed from the reference alone: 100 % on every relative metric, and on the far field the share of the field's norm outside the dent. Every chart draws it as the no-model line.";
 const CALIBRATION_NOTE: &str = "frame-cal fits, per scene, the Duffing coefficients (linear least squares on the training indent loads' reference force-depth pairs) and a factor s on the modulus the skeleton sees (an effective section stiffness, least squares on the training loads' displacements), for the corrected and stiffness readings. Training loads are those whose name contains the --train text; the error columns are over the held-out loads only.";
 const LATENCY_NOTE: &str = "Each update timed alone with a monotonic clock after a warm-up; the probe follows a Lissajous path over the top face whose point moves every few updates (each move is a rebuild) while the depth goes up and down between the scene's smallest and largest indentation depths. The trajectory has a fixed length in updates; a configuration that declares a prefix (its updates cost milliseconds) is timed over that prefix alone. Failed updates are counted apart and kept out of the percentiles.";
@@ -1246,10 +1401,14 @@ fn intro_lines(result: &SuiteResult, info: &RunInfo, problems: &[String]) -> Vec
             time(Some(BUDGET))
         ),
         format!(
-            "Targets: field (relative L2) {}, force {}, stiffness {}",
+            "Targets: field (relative L2) {}, dent {}, force {}, stiffness {}; p99.9 update budgets: hand {}, eye {}, both {}",
             pct(Some(result.settings.targets.field)),
+            pct(Some(result.settings.targets.dent)),
             pct(Some(result.settings.targets.force)),
-            pct(Some(result.settings.targets.stiffness))
+            pct(Some(result.settings.targets.stiffness)),
+            time(Some(result.settings.budgets.hand)),
+            time(Some(result.settings.budgets.eye)),
+            time(Some(result.settings.budgets.both))
         ),
         format!(
             "Scenes: {}; methods: {}",
@@ -1271,4 +1430,170 @@ fn short_load(load: &str) -> String {
 /// The chart stems a report of `result` holds (for tests and the README).
 pub fn chart_stems(result: &SceneResult) -> [String; 4] {
     [format!("pareto_field_{}", result.scene), format!("pareto_force_{}", result.scene), format!("force_{}", result.scene), format!("map_{}", result.scene)]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::testing::{force_load, indent_load, method, resolution, scene, suite, StepSpec};
+
+    const GOOD: StepSpec = StepSpec { rel_l2: 0.05, dent: 0.08, force: Some(0.02), stiffness: Some(0.05) };
+
+    /// Scene `a`: fam/fast (10 µs) and fam/slow (10 ms) meet every target; other/near (200 µs)
+    /// has its field at 9.5 %, below the 10 % target by less than the 1 % resolution; other/far
+    /// (500 µs) misses the force (50 %). Scene `c`: no configuration meets the force target;
+    /// fam/fast's and other/near's worst force errors (30 %, 30.2 %) are within the 0.5 %
+    /// resolution of each other; exact/x has a field error of 1.5 %, below twice the 1 %
+    /// resolution.
+    fn small() -> SuiteResult {
+        let at_target = StepSpec { rel_l2: 0.095, ..GOOD };
+        let far = StepSpec { force: Some(0.5), stiffness: Some(0.9), ..GOOD };
+        let a = |label: &str, p999: f64, spec: StepSpec| method(label, p999, vec![indent_load("indent", &[spec, spec]), force_load("push", spec)]);
+        let scene_a = scene(
+            "a",
+            vec![a("fam/fast", 1e-5, GOOD), a("fam/slow", 1e-2, GOOD), a("other/near", 2e-4, at_target), a("other/far", 5e-4, far)],
+            resolution(&[("indent", 0, true), ("indent", 1, true), ("push", 0, false)]),
+        );
+        let c = |label: &str, p999: f64, spec: StepSpec| method(label, p999, vec![indent_load("indent", &[spec])]);
+        let scene_c = scene(
+            "c",
+            vec![
+                c("fam/fast", 1e-5, StepSpec { force: Some(0.3), ..GOOD }),
+                c("other/near", 2e-4, StepSpec { force: Some(0.302), ..GOOD }),
+                c("exact/x", 3e-3, StepSpec { rel_l2: 0.015, force: Some(0.4), ..GOOD }),
+            ],
+            resolution(&[("indent", 0, true)]),
+        );
+        suite(vec![scene_a, scene_c])
+    }
+
+    fn read_csv(path: &Path) -> (Vec<String>, Vec<BTreeMap<String, String>>) {
+        let mut r = csv::Reader::from_path(path).unwrap();
+        let header: Vec<String> = r.headers().unwrap().iter().map(String::from).collect();
+        let rows = r.records().map(|x| header.iter().cloned().zip(x.unwrap().iter().map(String::from)).collect()).collect();
+        (header, rows)
+    }
+
+    fn f(cell: &str) -> f64 {
+        cell.parse().unwrap_or_else(|_| panic!("{cell:?} is not a number"))
+    }
+
+    #[test]
+    fn the_report_has_a_verdict_row_per_scene_and_use_and_the_resolutions() {
+        let dir = std::env::temp_dir().join(format!("skelbench-report-unit-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let result = small();
+        let stems = write(&dir, &result, &RunInfo::default(), &[], true).unwrap();
+        for u in ["hand", "eye", "both"] {
+            let stem = format!("profile_{u}");
+            assert!(stems.contains(&stem), "{stem} not written: {stems:?}");
+            for ext in ["svg", "png", "pdf", "csv"] {
+                assert!(dir.join("charts").join(format!("{stem}.{ext}")).is_file(), "{stem}.{ext}");
+            }
+        }
+
+        // verdict.csv: three rows per scene, the uses in order.
+        let (header, rows) = read_csv(&dir.join("verdict.csv"));
+        assert_eq!(header, VERDICT_COLUMNS);
+        let keys: Vec<(&str, &str)> = rows.iter().map(|r| (r["scene"].as_str(), r["use"].as_str())).collect();
+        assert_eq!(keys, [("a", "hand"), ("a", "eye"), ("a", "both"), ("c", "hand"), ("c", "eye"), ("c", "both")]);
+        let row = |scene: &str, u: &str| rows.iter().find(|r| r["scene"] == scene && r["use"] == u).unwrap();
+        // Hand on a: fam/fast and other/near meet (fam/slow is over the 1 ms budget, far
+        // misses the force); near's 200 µs is beyond three times fast's 10 µs.
+        let h = row("a", "hand");
+        assert_eq!((h["cheapest"].as_str(), h["runner_up"].as_str(), h["meeting"].as_str(), h["judged"].as_str()), ("fam/fast", "other/near", "2", "4"));
+        assert_eq!((f(&h["budget_s"]), h["field_target"].as_str(), h["dent_target"].as_str(), f(&h["force_target"]), f(&h["stiffness_target"])), (1e-3, "", "", 0.07, 0.2));
+        assert_eq!((f(&h["cheapest_p999_s"]), h["cheapest_memory_bytes"].as_str(), f(&h["cheapest_precompute_s"])), (1e-5, "1000000", 0.1));
+        // Its force: worst 2 %, resolution 0.5 %, margin 7 - 2 - 0.5 = 4.5 points (64 % of the
+        // target, against the stiffness's 20 - 5 - 2 = 13 points, 65 %): binding.
+        assert_eq!((f(&h["force_error_worst"]), f(&h["force_error_resolution"])), (0.02, 0.005));
+        assert!((f(&h["force_error_margin"]) - 0.045).abs() < 1e-12 && (f(&h["stiffness_error_margin"]) - 0.13).abs() < 1e-12);
+        assert_eq!((h["binding_metric"].as_str(), h["rel_l2_worst"].as_str(), h["rel_l2_margin"].as_str()), ("force", "", ""));
+        assert!((f(&h["binding_margin"]) - 0.045).abs() < 1e-12);
+        assert_eq!((h["runner_up_binding_metric"].as_str(), f(&h["runner_up_p999_s"])), ("force", 2e-4));
+        // The nearest per metric is written whether or not one is chosen (the table shows it
+        // only when none is): the three at 2 % are tied and the cheapest named.
+        assert_eq!((h["at_target"].as_str(), h["nearest_force"].as_str(), h["nearest_force_tied"].as_str(), h["nearest_field"].as_str()), ("", "fam/fast", "other/near;fam/slow", ""));
+        // Eye on a: near is at the target within the resolution; far meets the field and dent.
+        let e = row("a", "eye");
+        assert_eq!((e["cheapest"].as_str(), e["runner_up"].as_str(), e["at_target"].as_str(), e["meeting"].as_str()), ("fam/fast", "other/far", "other/near", "3"));
+        assert_eq!((e["force_target"].as_str(), f(&e["field_target"]), f(&e["dent_target"]), f(&e["budget_s"])), ("", 0.1, 0.15, 1.0 / 60.0));
+        // Both on a: fam/fast alone.
+        let b = row("a", "both");
+        assert_eq!((b["cheapest"].as_str(), b["runner_up"].as_str(), b["meeting"].as_str(), b["at_target"].as_str()), ("fam/fast", "", "1", "other/near"));
+        // Hand on c: none; the nearest on the force is fam/fast, tied with near (0.2 points
+        // apart, within the 0.5 % resolution); on the stiffness all three are tied at 5 %.
+        let n = row("c", "hand");
+        assert_eq!((n["cheapest"].as_str(), n["binding_metric"].as_str(), n["force_error_worst"].as_str()), ("", "", ""));
+        assert_eq!((n["nearest_force"].as_str(), f(&n["nearest_force_worst"]), f(&n["nearest_force_resolution"]), n["nearest_force_tied"].as_str()), ("fam/fast", 0.3, 0.005, "other/near"));
+        assert_eq!((n["nearest_stiffness"].as_str(), n["nearest_stiffness_tied"].as_str()), ("fam/fast", "other/near;exact/x"));
+        assert_eq!((n["nearest_field"].as_str(), n["nearest_dent"].as_str()), ("", ""));
+
+        // summary.csv: a column per use.
+        let (header, rows) = read_csv(&dir.join("summary.csv"));
+        assert_eq!(header, SUMMARY_COLUMNS);
+        let near = rows.iter().find(|r| r["scene"] == "a" && r["method"] == "other/near").unwrap();
+        assert_eq!((near["meets_hand"].as_str(), near["meets_eye"].as_str(), near["meets_both"].as_str()), ("true", "false", "false"));
+        let slow = rows.iter().find(|r| r["scene"] == "a" && r["method"] == "fam/slow").unwrap();
+        assert_eq!((slow["meets_hand"].as_str(), slow["meets_eye"].as_str(), slow["meets_both"].as_str()), ("false", "true", "false"));
+
+        // metrics.csv: the resolution of each step.
+        let (header, rows) = read_csv(&dir.join("metrics.csv"));
+        assert_eq!(header, METRICS_COLUMNS);
+        for r in &rows {
+            assert_eq!((f(&r["rel_l2_resolution"]), f(&r["dent_rel_l2_resolution"]), r["resolution_basis"].as_str()), (0.01, 0.01, "per_vertex"));
+            if r["kind"] == "indent" {
+                assert_eq!((f(&r["force_resolution"]), f(&r["stiffness_resolution"])), (0.005, 0.02));
+            } else {
+                assert_eq!((r["force_resolution"].as_str(), r["stiffness_resolution"].as_str()), ("", ""));
+            }
+        }
+
+        // The human tables: the headline's meets column, the verdict table, errors within the
+        // resolution.
+        let md = std::fs::read_to_string(dir.join("summary.md")).unwrap();
+        let line = |scene: &str, label: &str| md.lines().find(|l| l.starts_with(&format!("| {scene} | {label} |"))).unwrap_or_else(|| panic!("no headline row {label}")).to_owned();
+        assert!(line("a", "fam/fast").ends_with("| chosen / chosen / chosen |"), "{}", line("a", "fam/fast"));
+        assert!(line("a", "other/near").ends_with("| yes / no / no |"), "{}", line("a", "other/near"));
+        assert!(line("a", "fam/slow").ends_with("| no / yes / no |"), "{}", line("a", "fam/slow"));
+        let exact = md.lines().find(|l| l.starts_with("| c | indent | 1.000 | exact/x |")).expect("exact/x's step");
+        assert!(exact.contains("| within ref. res. (≤ 2.00 %) |"), "{exact}");
+        assert!(md.contains("force: fam/fast (worst 30.0; tied with other/near)"), "the nearest cell");
+        let verdict_row = md.lines().find(|l| l.starts_with("| a | eye |")).unwrap();
+        assert!(verdict_row.contains("| fam/fast |") && verdict_row.contains("| other/far |") && verdict_row.contains("| other/near |"), "{verdict_row}");
+        assert!(std::fs::read_to_string(dir.join("tables/verdict.tex")).unwrap().contains("within the reference"));
+
+        // The data profiles come first among the results, on the page and in the summary.
+        let html = std::fs::read_to_string(dir.join("index.html")).unwrap();
+        let at = |id: &str| html.find(&format!("<h2 id=\"{id}")).unwrap_or_else(|| panic!("no section {id}"));
+        assert!(at("run") < at("data-profiles") && at("data-profiles") < at("all-scenes-pooled") && at("all-scenes-pooled") < at("verdict-per-scene"));
+        assert!(html[at("data-profiles")..].find("<figure").unwrap() < html[at("data-profiles")..].find("fig-pareto").unwrap());
+        assert!(html.contains("<figure id=\"fig-profile-hand\"") && html.contains("<figure id=\"fig-profile-both\""));
+        assert!(md.find("## Data profiles").unwrap() < md.find("## All scenes pooled").unwrap());
+        assert!(md.contains("![profile_eye](charts/profile_eye.png)"));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn an_error_below_twice_the_resolution_is_shown_as_within_it() {
+        assert_eq!(within_or(Some(0.009), 0.005, false), "within ref. res. (≤ 1.00 %)");
+        assert_eq!(within_or(Some(0.01), 0.005, false), "1.00");
+        assert_eq!(within_or(Some(0.0), 0.005, false), "within ref. res. (≤ 1.00 %)");
+        // No resolution, no value: as before.
+        assert_eq!(within_or(Some(0.001), 0.0, false), "0.100");
+        assert_eq!(within_or(None, 0.005, false), "-");
+        assert_eq!(within_or(Some(1.0), 0.005, true), "100 *");
+    }
+
+    #[test]
+    fn the_worst_step_carries_its_own_resolution() {
+        let mut m = method("f/x", 1e-5, vec![indent_load("indent", &[GOOD, StepSpec { force: Some(0.06), ..GOOD }])]);
+        let mut res = resolution(&[("indent", 0, true), ("indent", 1, true)]);
+        res[1].force = Some(0.04);
+        assert_eq!(worst_at(&m, Metric::Force, &res), Some((0.06, 0.04)));
+        // A force load has no force error.
+        m.loads.push(force_load("push", GOOD));
+        assert_eq!(worst_at(&m, Metric::Force, &res), Some((0.06, 0.04)));
+        assert_eq!(worst_at(&m, Metric::Field, &[]), Some((0.05, 0.0)));
+    }
 }

@@ -225,12 +225,23 @@ pub struct StepError {
     pub displacement_max: f64,
     /// The same divided by the step's `peak_displacement`.
     pub displacement_rel: f64,
+    /// Estimated error of the displacement in the RMS norm over the render vertices (m; absent
+    /// in the oldest files).
+    #[serde(default)]
+    pub displacement_rms: Option<f64>,
+    /// The same estimate at each render vertex (m), in render-mesh order: the grid convergence
+    /// index of `|u_fine(v) - u_mid(v)|` (absent in files written before the key existed).
+    #[serde(default)]
+    pub displacement_error: Option<Vec<f64>>,
     /// Estimated relative error of the force magnitude (indent only).
     #[serde(default)]
     pub force_rel: Option<f64>,
     /// Observed convergence order of the refinement study.
     #[serde(default)]
     pub observed_order: Option<f64>,
+    /// The force's z component (N) at each level, coarsest first (indent only).
+    #[serde(default)]
+    pub level_forces: Option<Vec<f64>>,
 }
 
 /// The reference's estimate of its own error.
@@ -238,6 +249,12 @@ pub struct StepError {
 pub struct ErrorEstimate {
     /// How it was obtained (`richardson`).
     pub method: String,
+    /// The grid convergence index's safety factor.
+    #[serde(default)]
+    pub safety_factor: Option<f64>,
+    /// The refinement ratio between consecutive levels.
+    #[serde(default)]
+    pub ratio: Option<f64>,
     /// The refinement levels, finest last.
     #[serde(default)]
     pub levels: Vec<Level>,
@@ -542,6 +559,29 @@ impl Reference {
             if !finite || e.displacement_max < 0.0 || e.displacement_rel < 0.0 {
                 return Err(invalid(format!("error_estimate.steps[{s}]"), "must be finite and >= 0".into()));
             }
+            if e.displacement_rms.is_some_and(|x| !(x.is_finite() && x >= 0.0)) {
+                return Err(invalid(format!("error_estimate.steps[{s}].displacement_rms"), "must be finite and >= 0".into()));
+            }
+            if let Some(field) = &e.displacement_error {
+                if field.len() != self.steps[s].displacement.len() {
+                    return Err(invalid(
+                        format!("error_estimate.steps[{s}].displacement_error"),
+                        format!("{} entries for {} render vertices", field.len(), self.steps[s].displacement.len()),
+                    ));
+                }
+                if let Some(v) = field.iter().position(|x| !(x.is_finite() && *x >= 0.0)) {
+                    return Err(invalid(format!("error_estimate.steps[{s}].displacement_error[{v}]"), "must be finite and >= 0".into()));
+                }
+            }
+            if let Some(f) = &e.level_forces {
+                if f.is_empty() || f.iter().any(|x| !x.is_finite()) {
+                    return Err(invalid(format!("error_estimate.steps[{s}].level_forces"), "must be one finite force (N) per level".into()));
+                }
+            }
+        }
+        let positive = |x: Option<f64>| x.is_none_or(|x| x.is_finite() && x > 0.0);
+        if !positive(self.error_estimate.safety_factor) || !self.error_estimate.ratio.is_none_or(|r| r.is_finite() && r > 1.0) {
+            return Err(invalid("error_estimate".into(), "safety_factor must be finite and > 0, ratio finite and > 1".into()));
         }
         Ok(())
     }

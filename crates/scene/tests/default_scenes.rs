@@ -12,8 +12,10 @@ fn scene(name: &str) -> Scene {
     Scene::from_path(&path).unwrap_or_else(|e| panic!("{e}"))
 }
 
-const SUITE: [(&str, usize, usize); 5] = [
+const SUITE: [(&str, usize, usize); 7] = [
     ("box", 0, 8),
+    ("thick_block", 0, 8),
+    ("thin_roof", 1, 16),
     ("one_square_hole", 1, 16),
     ("one_round_hole", 1, 16),
     ("two_square_holes", 2, 24),
@@ -33,9 +35,12 @@ fn every_default_scene_parses_with_its_defaults() {
         assert_eq!(s.probe.mass, 1.0);
         assert_eq!(s.clamped_faces(), &[Face::Bottom]);
         assert_relative_eq!(s.reference.h_probe, s.probe.radius / 8.0);
-        assert_relative_eq!(s.reference.h_wall, s.solid.min_wall / 4.0);
+        // The default, min_wall / 4, except where the scene refines it (thin_roof's roof: 0.8 mm).
+        let h_wall = if name == "thin_roof" { 0.0008 } else { s.solid.min_wall / 4.0 };
+        assert_relative_eq!(s.reference.h_wall, h_wall);
         assert_relative_eq!(s.reference.grading, 0.2);
-        assert_relative_eq!(s.reference.h_max, 0.06 / 10.0);
+        // The documented default, min(Lx, Ly, Lz) / 10: 6 mm, 10 mm on thick_block.
+        assert_relative_eq!(s.reference.h_max, s.solid.size.min() / 10.0);
         assert_eq!(s.sha256, sha256_hex(&std::fs::read(&s.path).unwrap()));
     }
 }
@@ -43,7 +48,7 @@ fn every_default_scene_parses_with_its_defaults() {
 #[test]
 fn render_vertex_targets_match_the_schema_table() {
     let targets: Vec<u32> = SUITE.iter().map(|(n, _, _)| scene(n).render.vertices).collect();
-    assert_eq!(targets, [2000, 2800, 1608, 4200, 2502]);
+    assert_eq!(targets, [2000, 2500, 2000, 2800, 1608, 4200, 2502]);
 }
 
 #[test]

@@ -22,6 +22,7 @@ pub mod stages;
 pub mod suite;
 pub mod sweep;
 pub mod timing;
+pub mod verdict;
 
 pub use registry::{Entry, Registry};
 pub use suite::{run, select, SceneInput, Settings, SuiteResult};

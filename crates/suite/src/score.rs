@@ -8,6 +8,7 @@
 use nalgebra::Vector3;
 use skelbench_scene::{Load, LoadKind, Reference, RenderMesh, Scene};
 
+use skelbench_metrics::resolution::{self, StepResolution};
 use skelbench_metrics::{self as metrics, FieldError};
 use crate::suite::{Failure, LoadResult, NoModel, StepResult};
 
@@ -42,6 +43,9 @@ pub struct Scorer<'a> {
     /// What predicting no motion (and no force) scores at every step of `cases` whose
     /// reference moves, in case and step order.
     pub no_model: Vec<NoModel>,
+    /// The reference's resolution of every metric at the same steps
+    /// ([`skelbench_metrics::resolution`]).
+    pub resolution: Vec<StepResolution>,
 }
 
 impl<'a> Scorer<'a> {
@@ -50,8 +54,9 @@ impl<'a> Scorer<'a> {
     pub fn new(scene: &'a Scene, mesh: &'a RenderMesh, cases: &[(&Load, &Reference)], fail_above: f64) -> Scorer<'a> {
         let anchors = mesh.features.iter().enumerate().map(|(i, f)| (i, f.vertex, f.kind.name().to_owned(), f.hole)).collect();
         let areas = metrics::vertex_areas(&mesh.vertices, &mesh.triangles);
-        let mut scorer = Scorer { scene, mesh, areas, anchors, fail_above, no_model: Vec::new() };
+        let mut scorer = Scorer { scene, mesh, areas, anchors, fail_above, no_model: Vec::new(), resolution: Vec::new() };
         for (load, reference) in cases {
+            scorer.resolution.extend(resolution_of(load, reference, &scorer.areas));
             let contact = mesh.load_point_vertex(&load.name);
             let indent = matches!(load.kind, LoadKind::Indent { .. });
             for (s, rstep) in reference.steps.iter().enumerate() {
@@ -165,6 +170,53 @@ impl<'a> Scorer<'a> {
         }
         ScoredLoad { result: lr, failures, fields }
     }
+}
+
+/// The reference's resolution of every metric at each step of `load` whose reference moves
+/// ([`skelbench_metrics::resolution`]): the field's from the per-vertex estimate (or the
+/// max-norm bound where the file has none), the force's the file's `force_rel`, the
+/// stiffness's from the levels' forces (the refinement ratio and safety factor of the file,
+/// else the pipeline's `sqrt 2` and 1.25).
+pub fn resolution_of(load: &Load, reference: &Reference, areas: &[f64]) -> Vec<StepResolution> {
+    let est = &reference.error_estimate;
+    let ratio = est.ratio.unwrap_or(std::f64::consts::SQRT_2);
+    let safety = est.safety_factor.unwrap_or(1.25);
+    let indent = matches!(load.kind, LoadKind::Indent { .. });
+    // The stiffness intervals run by increasing depth from 0, as the metric's do.
+    let mut order: Vec<usize> = (0..reference.steps.len()).collect();
+    order.sort_by(|&a, &b| reference.steps[a].depth.unwrap_or(0.0).total_cmp(&reference.steps[b].depth.unwrap_or(0.0)));
+    let stiffness = if indent {
+        let depths: Vec<f64> = order.iter().map(|&i| reference.steps[i].depth.unwrap_or(0.0)).collect();
+        let forces: Vec<Option<&[f64]>> = order.iter().map(|&i| est.steps.get(i).and_then(|e| e.level_forces.as_deref())).collect();
+        let by_order = resolution::stiffness_resolution(&depths, &forces, ratio, safety);
+        let mut out = vec![None; reference.steps.len()];
+        for (k, &i) in order.iter().enumerate() {
+            out[i] = by_order[k];
+        }
+        out
+    } else {
+        vec![None; reference.steps.len()]
+    };
+    reference
+        .steps
+        .iter()
+        .enumerate()
+        .filter(|(_, r)| r.displacement.len() == areas.len() && metrics::peak(&r.displacement) > 0.0)
+        .map(|(s, r)| {
+            let e = &est.steps[s];
+            let (rel_l2, dent_rel_l2, basis) = resolution::field_resolution(e.displacement_error.as_deref(), e.displacement_max, &r.displacement, areas);
+            StepResolution {
+                load: load.name.clone(),
+                step: s,
+                depth: r.depth,
+                rel_l2,
+                dent_rel_l2,
+                basis,
+                force: if indent { e.force_rel } else { None },
+                stiffness: stiffness[s],
+            }
+        })
+        .collect()
 }
 
 /// The secant stiffness errors of an indent load's steps, by increasing depth from 0.

@@ -21,6 +21,8 @@ use skelbench_metrics::budget::BudgetRow;
 use skelbench_metrics::{self as metrics, AnchorError, FieldError, Latency};
 
 use crate::score::Scorer;
+pub use crate::verdict::{decide, decide_all, rank_by_cost, Budgets, CostKey, Targets, Use, Verdict, TIMING_TIE};
+use skelbench_metrics::resolution::StepResolution;
 use crate::stages;
 use crate::registry::{Entry, Registry, SelectError};
 use crate::timing::{self, Timing, TrajectorySpec};
@@ -56,8 +58,10 @@ impl SceneInput {
 pub struct Settings {
     /// The latency trajectory.
     pub trajectory: TrajectorySpec,
-    /// The targets a configuration must meet together to count as good enough for a scene.
+    /// The targets of the verdicts ([`Targets`]).
     pub targets: Targets,
+    /// The p99.9 update budget of each use ([`Budgets`]).
+    pub budgets: Budgets,
     /// Relative L2 field error above which a step is recorded as a failure (1 = an error as
     /// large as the reference field itself, which is what predicting no motion scores).
     pub fail_above: f64,
@@ -84,6 +88,7 @@ impl Default for Settings {
         Settings {
             trajectory: TrajectorySpec::default(),
             targets: Targets::default(),
+            budgets: Budgets::default(),
             fail_above: 1.0,
             train: "center".into(),
             map_load: None,
@@ -92,50 +97,6 @@ impl Default for Settings {
             vertices_dir: None,
             progress: true,
         }
-    }
-}
-
-/// The named targets of the verdict, each a fraction, each overridable (`--target NAME=VALUE`).
-///
-/// `force` and `stiffness` are perception thresholds, the just-noticeable differences of force
-/// and stiffness of the haptics literature (sources in `reports/README.md`, "Targets"): a force
-/// error below about 7 % (Jones 1989; Pang, Tan and Durlach 1991 report roughly 7 % for active
-/// finger squeezing) and a stiffness error below about 20 % (Jones and Hunter 1990 report a
-/// Weber fraction of 23 %) are not felt. `field`
-/// is the project's declared target for the relative L2 error of the surface field (10 %: no
-/// psychophysical threshold of seen deformation is established).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct Targets {
-    /// Relative L2 error of the surface field, every load step.
-    pub field: f64,
-    /// `|F_M - F_R| / |F_R|`, every indentation depth.
-    pub force: f64,
-    /// Secant stiffness error, every depth interval.
-    pub stiffness: f64,
-}
-
-impl Default for Targets {
-    fn default() -> Targets {
-        Targets { field: 0.10, force: 0.07, stiffness: 0.20 }
-    }
-}
-
-impl Targets {
-    /// The target names, as `--target NAME=VALUE` takes them.
-    pub const NAMES: [&'static str; 3] = ["field", "force", "stiffness"];
-
-    /// Sets the target `name` (one of [`Targets::NAMES`]) to `value` (a finite fraction > 0).
-    pub fn set(&mut self, name: &str, value: f64) -> Result<(), String> {
-        if !(value > 0.0 && value.is_finite()) {
-            return Err(format!("target {name}={value}: must be a positive finite fraction (0.1 = 10%)"));
-        }
-        match name {
-            "field" => self.field = value,
-            "force" => self.force = value,
-            "stiffness" => self.stiffness = value,
-            _ => return Err(format!("unknown target {name:?} (known: {})", Targets::NAMES.join(", "))),
-        }
-        Ok(())
     }
 }
 
@@ -330,29 +291,6 @@ pub struct MapData {
     pub methods: Vec<(String, Vec<Vector3<f64>>)>,
 }
 
-/// The verdict on a scene: the cheapest configuration that meets every target together.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Choice {
-    /// The targets.
-    pub targets: Targets,
-    /// The cheapest configuration meeting them all ([`rank_by_cost`]), if any.
-    pub cheapest: Option<String>,
-    /// Its worst relative L2 error over the steps.
-    pub cheapest_rel_l2: Option<f64>,
-    /// Its worst force error over the depths.
-    pub cheapest_force: Option<f64>,
-    /// Its worst stiffness error over the depth intervals.
-    pub cheapest_stiffness: Option<f64>,
-    /// Its p99.9 update (s).
-    pub cheapest_p999: Option<f64>,
-    /// Configurations that were judged (built, every step evaluated, no failure, timed).
-    pub judged: usize,
-    /// Per criterion (`field`, `force`, `stiffness`): the configuration with the smallest worst
-    /// error among those with a figure at every step whose mean is below the no-model value
-    /// (failures allowed), and that worst error.
-    pub nearest: Vec<(String, Option<(String, f64)>)>,
-}
-
 /// One scene's results.
 #[derive(Debug, Clone, Serialize)]
 pub struct SceneResult {
@@ -374,10 +312,12 @@ pub struct SceneResult {
     /// What the configurations that train ([`MethodFactory::train`], the calibrated
     /// frame-skeleton) fitted on this scene.
     pub calibrations: Vec<Training>,
-    /// The verdict.
-    pub choice: Choice,
+    /// The verdicts, one per use ([`Use::ALL`] order).
+    pub verdicts: Vec<Verdict>,
     /// What predicting no motion scores at each load step.
     pub no_model: Vec<NoModel>,
+    /// The reference's resolution of each metric at each load step.
+    pub resolution: Vec<StepResolution>,
     /// The error budgets ([`MethodFactory::error_budget`], `skelbench_metrics::budget`) of the
     /// configurations that offer one.
     pub budget: Vec<BudgetRow>,
@@ -396,7 +336,7 @@ pub struct SceneResult {
 
 impl SceneResult {
     /// The result of `scene` before anything ran.
-    pub fn empty(scene: &Scene, targets: &Targets) -> SceneResult {
+    pub fn empty(scene: &Scene, targets: &Targets, budgets: &Budgets) -> SceneResult {
         SceneResult {
             scene: scene.name.clone(),
             path: scene.path.display().to_string(),
@@ -406,8 +346,9 @@ impl SceneResult {
             reference_sha256: BTreeMap::new(),
             methods: Vec::new(),
             calibrations: Vec::new(),
-            choice: choose(&[], targets),
+            verdicts: decide_all(&[], targets, budgets, &[]),
             no_model: Vec::new(),
+            resolution: Vec::new(),
             budget: Vec::new(),
             failures: Vec::new(),
             map: None,
@@ -557,7 +498,7 @@ pub fn run(inputs: &[SceneInput], entries: &[Entry], settings: &Settings) -> Sui
 
 fn run_scene(input: &SceneInput, entries: &[Entry], settings: &Settings, bar: &ProgressBar) -> SceneResult {
     let scene = &input.scene;
-    let mut result = SceneResult::empty(scene, &settings.targets);
+    let mut result = SceneResult::empty(scene, &settings.targets, &settings.budgets);
     let Some((mesh, cases)) = stages::inputs(input, &mut result) else {
         return result;
     };
@@ -575,6 +516,7 @@ fn run_scene(input: &SceneInput, entries: &[Entry], settings: &Settings, bar: &P
     // scoring of every method's answers against the references.
     let scorer = Scorer::new(scene, &mesh, &cases, settings.fail_above);
     result.no_model = scorer.no_model.clone();
+    result.resolution = scorer.resolution.clone();
     let context = stages::Context { scene, mesh: &mesh, cases: &cases, settings, scorer: &scorer, path: &path };
     for entry in entries {
         bar.set_message(format!("{} {}", scene.name, entry.label()));
@@ -592,7 +534,7 @@ fn run_scene(input: &SceneInput, entries: &[Entry], settings: &Settings, bar: &P
         result.methods.push(mr);
         bar.inc(1);
     }
-    result.choice = choose(&result.methods, &settings.targets);
+    result.verdicts = decide_all(&result.methods, &settings.targets, &settings.budgets, &result.resolution);
     stages::error_budgets(scene, &mesh, &cases, entries, bar, &mut result);
     result.map = map;
     result.mesh = Some(mesh);
@@ -656,114 +598,6 @@ pub fn summarize(mr: &MethodResult, cases: &[(&Load, &Reference)], no_model: &[N
         held_out_rel_l2: mean(held.iter().filter_map(|s| s.field.map(|v| v.rel_l2))),
         held_out_force_error: mean(held.iter().filter_map(|s| s.force_error)),
         uninformative,
-    }
-}
-
-/// Whether `m` was built, has an accuracy figure at every step and a latency: only such a
-/// configuration can be named nearest to a target.
-fn complete(m: &MethodResult) -> bool {
-    m.build.is_some() && m.summary.steps_total > 0 && m.summary.steps_evaluated == m.summary.steps_total && m.timing.as_ref().is_some_and(|t| t.latency.is_some())
-}
-
-/// Whether `m` is [`complete`] without a failed step (inverted triangles, an error above the
-/// failure threshold) or a failed update: only such a configuration is judged against the
-/// targets.
-fn judged(m: &MethodResult) -> bool {
-    complete(m) && m.loads.iter().all(|l| l.steps.iter().all(|s| s.failure.is_none())) && m.timing.as_ref().is_some_and(|t| t.failed == 0)
-}
-
-/// p99.9 update times within this factor of the smallest count as equal in the verdict: between
-/// six reruns of the suite on one machine a configuration's median moved by up to 1.8 times and
-/// its p99 by up to 2.9 times (`crates/regression/timing_band.json`), so a smaller difference
-/// of p99.9 says nothing about which configuration is cheaper.
-pub const TIMING_TIE: f64 = 3.0;
-
-/// What the verdict ranks a configuration's cost by.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct CostKey {
-    /// p99.9 update (s).
-    pub p999: f64,
-    /// Memory of the precomputed state (bytes).
-    pub memory: usize,
-    /// Precompute (s).
-    pub precompute: f64,
-}
-
-/// The order of `keys` from the cheapest: the configurations whose p99.9 is within
-/// [`TIMING_TIE`] of the smallest are tied on time and come first, ordered by memory, then by
-/// precompute, then by p99.9; the others follow by p99.9, then precompute.
-pub fn rank_by_cost(keys: &[CostKey]) -> Vec<usize> {
-    let fastest = keys.iter().map(|k| k.p999).fold(f64::INFINITY, f64::min);
-    let tied = |k: &CostKey| k.p999.is_finite() && k.p999 <= TIMING_TIE * fastest;
-    let mut order: Vec<usize> = (0..keys.len()).collect();
-    order.sort_by(|&a, &b| {
-        let (ka, kb) = (&keys[a], &keys[b]);
-        match (tied(ka), tied(kb)) {
-            (true, false) => std::cmp::Ordering::Less,
-            (false, true) => std::cmp::Ordering::Greater,
-            (true, true) => ka.memory.cmp(&kb.memory).then(ka.precompute.total_cmp(&kb.precompute)).then(ka.p999.total_cmp(&kb.p999)),
-            (false, false) => ka.p999.total_cmp(&kb.p999).then(ka.precompute.total_cmp(&kb.precompute)),
-        }
-    });
-    order
-}
-
-/// The verdict ("no more model than a scene needs"): among the judged configurations (see
-/// [`judged`]), the cheapest ([`rank_by_cost`]: p99.9 update within the timing noise
-/// [`TIMING_TIE`], then memory, then precompute) whose relative L2 field error
-/// meets `targets.field` at every step, whose force error meets `targets.force` at every depth
-/// and whose stiffness error meets `targets.stiffness` at every depth interval, and which is
-/// strictly better than predicting no motion on the field at every step (so `zero/field` is
-/// never chosen for a scene whose reference moves, whatever the targets). Without one, per
-/// criterion, the configuration with the smallest worst error among the [`complete`] ones
-/// (failures allowed) whose mean on it is below predicting no motion.
-pub fn choose(methods: &[MethodResult], targets: &Targets) -> Choice {
-    let pool: Vec<&MethodResult> = methods.iter().filter(|m| judged(m)).collect();
-    let informative = |m: &MethodResult, metric: &str| m.loads.iter().all(|l| l.steps.iter().all(|s| !s.uninformative.iter().any(|u| u == metric)));
-    let meets = |m: &MethodResult| {
-        let s = &m.summary;
-        s.rel_l2_worst.is_some_and(|e| e <= targets.field)
-            && s.force_error_worst.is_none_or(|e| e <= targets.force)
-            && s.stiffness_error_worst.is_none_or(|e| e <= targets.stiffness)
-            && informative(m, "rel_l2")
-    };
-    let candidates: Vec<&MethodResult> = pool.iter().copied().filter(|m| meets(m)).collect();
-    let keys: Vec<CostKey> = candidates
-        .iter()
-        .map(|m| CostKey {
-            p999: m.summary.p999_update.unwrap_or(f64::INFINITY),
-            memory: m.build.map_or(usize::MAX, |b| b.memory_bytes),
-            precompute: m.build.map_or(f64::INFINITY, |b| b.seconds),
-        })
-        .collect();
-    let meeting: Vec<&MethodResult> = rank_by_cost(&keys).into_iter().map(|i| candidates[i]).collect();
-    type Worst = fn(&Summary) -> Option<f64>;
-    let criteria: [(&str, &str, Worst); 3] = [
-        ("field", "rel_l2_mean", |s| s.rel_l2_worst),
-        ("force", "force_error_mean", |s| s.force_error_worst),
-        ("stiffness", "stiffness_error_mean", |s| s.stiffness_error_worst),
-    ];
-    let nearest = criteria
-        .iter()
-        .map(|(name, mean_metric, worst)| {
-            let best = methods
-                .iter()
-                .filter(|m| complete(m) && !m.summary.uninformative.iter().any(|u| u == mean_metric))
-                .filter_map(|m| worst(&m.summary).map(|e| (m.label.clone(), e)))
-                .min_by(|a, b| a.1.total_cmp(&b.1));
-            (name.to_string(), best)
-        })
-        .collect();
-    let first = meeting.first();
-    Choice {
-        targets: *targets,
-        cheapest: first.map(|m| m.label.clone()),
-        cheapest_rel_l2: first.and_then(|m| m.summary.rel_l2_worst),
-        cheapest_force: first.and_then(|m| m.summary.force_error_worst),
-        cheapest_stiffness: first.and_then(|m| m.summary.stiffness_error_worst),
-        cheapest_p999: first.and_then(|m| m.summary.p999_update),
-        judged: pool.len(),
-        nearest,
     }
 }
 
@@ -842,25 +676,6 @@ mod tests {
 
     fn probe() -> ProbeState {
         ProbeState { point: nalgebra::Point2::new(0.0, 0.0), load: ProbeLoad::Depth(1e-3) }
-    }
-
-    /// p99.9 times within the timing noise are a tie, decided by memory, then precompute; a
-    /// configuration beyond the noise never wins on memory.
-    #[test]
-    fn verdict_ties_within_the_timing_noise_go_to_the_smaller_precompute() {
-        let k = |p999: f64, mb: usize, s: f64| CostKey { p999: p999 * 1e-6, memory: mb << 20, precompute: s };
-        // 60 and 100 us are tied (within 3x of 60): the 5 MB one wins; 400 us is out.
-        let order = rank_by_cost(&[k(100.0, 40, 3.4), k(60.0, 5, 0.5), k(400.0, 1, 0.01)]);
-        assert_eq!(order, vec![1, 0, 2]);
-        // Equal memory: the smaller precompute, whatever the p99.9 inside the tie.
-        let order = rank_by_cost(&[k(50.0, 5, 1.5), k(90.0, 5, 0.5)]);
-        assert_eq!(order, vec![1, 0]);
-        // Outside the tie the p99.9 decides, not the memory.
-        let order = rank_by_cost(&[k(1000.0, 1, 0.1), k(100.0, 40, 9.0)]);
-        assert_eq!(order, vec![1, 0]);
-        // A configuration without a latency is last.
-        let order = rank_by_cost(&[k(f64::INFINITY, 1, 0.1), k(100.0, 40, 9.0)]);
-        assert_eq!(order, vec![1, 0]);
     }
 
     #[test]

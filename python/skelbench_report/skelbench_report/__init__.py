@@ -11,10 +11,10 @@ units are described in `reports/README.md`.
 """
 
 from .report import COMPLETE, REPORT_FORMAT, REPORT_VERSION, Machine, Report, Run, check_report, read, read_run, to_dataframes
-from .tables import SCHEMAS, ReportError, Table, read_table
+from .tables import CURRENT, LAYOUTS, OPTIONAL, SCHEMAS, SINGLE_VERDICT, ReportError, Table, read_table
 
 __all__ = [
-    "COMPLETE", "REPORT_FORMAT", "REPORT_VERSION", "SCHEMAS", "Machine", "Report", "ReportError", "Run", "Table",
-    "check_report", "read", "read_run", "read_table", "to_dataframes",
+    "COMPLETE", "CURRENT", "LAYOUTS", "OPTIONAL", "REPORT_FORMAT", "REPORT_VERSION", "SCHEMAS", "SINGLE_VERDICT", "Machine",
+    "Report", "ReportError", "Run", "Table", "check_report", "read", "read_run", "read_table", "to_dataframes",
 ]
 __version__ = "0.1.0"

@@ -5,6 +5,13 @@ The columns are those of report format `skelbench-report` version 2 (`reports/RE
 (shortest round trip, `2.5e-4`), which `float` reads back exactly; an empty cell means no value
 and is read as `None`. Quantities are in SI units as the column names say (`_s` seconds, `_m`
 metres, `_n` newtons, `_bytes` bytes, `_hz` hertz); the error columns are ratios (1 = 100 %).
+
+Two layouts of version 2 are read (`LAYOUTS`): `current`, with one verdict per scene and use
+(`verdict.csv`), `meets_hand`/`meets_eye`/`meets_both` in `summary.csv` and the reference's
+resolution in `metrics.csv`; and `single-verdict`, the reports written before (one verdict per
+scene, `meets_targets`, no resolution columns). Each table is read in the layout its header
+matches; `Table.layout` says which. A header with a column of the current layout only is read
+as the current layout, so a damaged current file is refused rather than read as the older one.
 """
 
 from __future__ import annotations
@@ -65,6 +72,9 @@ def _floats(*names: str) -> dict[str, str]:
 
 
 _FIELD = ("rel_l2", "dent_rel_l2", "far_rel_l2", "max_error", "contact_error", "anchor_error")
+# The metrics a verdict judges, as metrics.csv names them, and their targets' names.
+_METRICS = ("rel_l2", "dent_rel_l2", "force_error", "stiffness_error")
+_TARGETS = ("field", "dent", "force", "stiffness")
 
 # Every table of a version-2 report folder: file stem -> {column: type}, in the file's order.
 SCHEMAS: dict[str, dict[str, str]] = {
@@ -74,8 +84,12 @@ SCHEMAS: dict[str, dict[str, str]] = {
         "max_error_at": INT, "contact_error": FLOAT, "contact_vertex": INT, "anchor_error": FLOAT,
         "rms_over_peak": FLOAT, "reference_peak_m": FLOAT,
         **_floats("force_x_n", "force_y_n", "force_z_n", "reference_force_x_n", "reference_force_y_n", "reference_force_z_n"),
-        "force_error": FLOAT, "stiffness_error": FLOAT, "inverted_triangles": INT, "settle_ticks": INT,
-        "uninformative": LIST, "failure": STR, "vertices_file": STR,
+        "force_error": FLOAT, "stiffness_error": FLOAT,
+        # The reference's resolution of each metric at the step (reports/README.md, "The
+        # reference's resolution"); `resolution_basis` is `per_vertex` or `max_bound`.
+        **_floats("rel_l2_resolution", "dent_rel_l2_resolution", "force_resolution", "stiffness_resolution"),
+        "resolution_basis": STR,
+        "inverted_triangles": INT, "settle_ticks": INT, "uninformative": LIST, "failure": STR, "vertices_file": STR,
     },
     "summary": {
         "scene": STR, "method": STR, "built": BOOL, "steps_evaluated": INT, "steps_total": INT,
@@ -85,7 +99,7 @@ SCHEMAS: dict[str, dict[str, str]] = {
             "stiffness_error_worst", "rms_over_peak_mean", "median_update_s", "p999_update_s", "held_out_rel_l2",
             "held_out_force_error",
         ),
-        "meets_targets": BOOL, "uninformative": LIST, "first_failure": STR,
+        "meets_hand": BOOL, "meets_eye": BOOL, "meets_both": BOOL, "uninformative": LIST, "first_failure": STR,
     },
     "no_model": {
         "scene": STR, "load": STR, "step": INT, "depth_m": FLOAT, **_floats(*_FIELD, "force_error", "stiffness_error"),
@@ -100,11 +114,25 @@ SCHEMAS: dict[str, dict[str, str]] = {
         "warmup_updates": INT, "succeeded_updates": INT, "failed_updates": INT, "contact_moves": INT,
         **_floats("median_s", "p99_s", "p999_s", "max_s", "rate_hz"), "over_1ms": INT, "within_1khz_p999": BOOL,
     },
+    # One row per scene and use (`hand`, `eye`, `both`; reports/README.md, "Verdicts per use"):
+    # a target is empty where the use does not judge the metric; `cheapest` is the chosen
+    # configuration (empty where none meets the use); the `{metric}_*` columns are the chosen
+    # one's worst error, the resolution at that step and its margin; `at_target` and
+    # `nearest_*_tied` list configurations.
     "verdict": {
-        "scene": STR, **_floats("field_target", "force_target", "stiffness_target"), "cheapest": STR,
-        **_floats("rel_l2_worst", "force_error_worst", "stiffness_error_worst", "p999_s"), "judged": INT,
-        "nearest_field": STR, "nearest_field_error": FLOAT, "nearest_force": STR, "nearest_force_error": FLOAT,
-        "nearest_stiffness": STR, "nearest_stiffness_error": FLOAT,
+        "scene": STR, "use": STR, "budget_s": FLOAT,
+        **_floats("field_target", "dent_target", "force_target", "stiffness_target"),
+        "judged": INT, "meeting": INT, "cheapest": STR, "cheapest_p999_s": FLOAT, "cheapest_memory_bytes": INT,
+        "cheapest_precompute_s": FLOAT,
+        **{f"{m}_{part}": FLOAT for m in _METRICS for part in ("worst", "resolution", "margin")},
+        "binding_metric": STR, "binding_margin": FLOAT, "runner_up": STR, "runner_up_p999_s": FLOAT,
+        "runner_up_binding_metric": STR, "runner_up_binding_margin": FLOAT, "at_target": LIST,
+        **{
+            column: kind
+            for name in _TARGETS
+            for column, kind in ((f"nearest_{name}", STR), (f"nearest_{name}_worst", FLOAT),
+                                 (f"nearest_{name}_resolution", FLOAT), (f"nearest_{name}_tied", LIST))
+        },
     },
     "budget": {
         "scene": STR, "method": STR, "load": STR, "kind": STR, "step": INT, "depth_m": FLOAT,
@@ -124,6 +152,36 @@ SCHEMAS: dict[str, dict[str, str]] = {
 }
 
 
+CURRENT = "current"
+SINGLE_VERDICT = "single-verdict"
+
+
+def _single_verdict() -> dict[str, dict[str, str]]:
+    """The tables of the `single-verdict` layout that differ from the current one."""
+    metrics = {c: t for c, t in SCHEMAS["metrics"].items() if not c.endswith("_resolution") and c != "resolution_basis"}
+    summary = {}
+    for c, t in SCHEMAS["summary"].items():
+        if c == "meets_hand":
+            summary["meets_targets"] = BOOL
+        elif c not in ("meets_eye", "meets_both"):
+            summary[c] = t
+    verdict = {
+        "scene": STR, **_floats("field_target", "force_target", "stiffness_target"), "cheapest": STR,
+        **_floats("rel_l2_worst", "force_error_worst", "stiffness_error_worst", "p999_s"), "judged": INT,
+        "nearest_field": STR, "nearest_field_error": FLOAT, "nearest_force": STR, "nearest_force_error": FLOAT,
+        "nearest_stiffness": STR, "nearest_stiffness_error": FLOAT,
+    }
+    return {"metrics": metrics, "summary": summary, "verdict": verdict}
+
+
+# Every layout of version 2: layout name -> file stem -> {column: type}, in the file's order.
+LAYOUTS: dict[str, dict[str, dict[str, str]]] = {CURRENT: SCHEMAS, SINGLE_VERDICT: {**SCHEMAS, **_single_verdict()}}
+
+# Columns written only when the run had something to put in them: calibration.csv's fitted
+# values are those of the families that trained in the run (none without one).
+OPTIONAL: dict[str, frozenset[str]] = {"calibration": frozenset({"w0^2 (1/s^2)", "b (1/(m^2 s^2))", "modulus factor s"})}
+
+
 class ReportError(Exception):
     """A report folder that cannot be read: the message is one line naming the file."""
 
@@ -132,12 +190,14 @@ class ReportError(Exception):
 class Table:
     """One CSV table of a report: `columns` in the file's order, `types` their types (`str`,
     `float`, `int`, `bool`, `list`, `float-or-dash`), `rows` one dict per data line with the
-    parsed values (`None` for an empty cell)."""
+    parsed values (`None` for an empty cell), `layout` the layout of version 2 its header
+    matched (`CURRENT` or `SINGLE_VERDICT`, see `LAYOUTS`)."""
 
     name: str
     columns: tuple[str, ...]
     types: dict[str, str]
     rows: tuple[dict[str, Any], ...]
+    layout: str = CURRENT
 
     def __len__(self) -> int:
         return len(self.rows)
@@ -155,11 +215,11 @@ class Table:
 def read_table(path: Path, name: str) -> Table:
     """Reads the CSV table `name` (a key of `SCHEMAS`) from `path`.
 
-    Every column of the schema must be in the header; a column the schema does not list (one a
-    later writer added) is kept as text. Fails with `ReportError`, one line naming the file,
-    the line and the column of a bad cell.
+    Every column of the schema of one layout (`LAYOUTS`) must be in the header, but for the
+    `OPTIONAL` ones; a column the schema does not list (one a later writer added) is kept as
+    text. Fails with `ReportError`, one line naming the file, the line and the column of a bad
+    cell.
     """
-    schema = SCHEMAS[name]
     try:
         text = path.read_text(encoding="utf-8")
     except FileNotFoundError:
@@ -170,7 +230,16 @@ def read_table(path: Path, name: str) -> Table:
     header = next(reader, None)
     if header is None:
         raise ReportError(f"{path}: empty (no header line)")
-    missing = [c for c in schema if c not in header]
+    optional = OPTIONAL.get(name, frozenset())
+    current_only = [c for c in SCHEMAS[name] if all(c not in LAYOUTS[k][name] for k in LAYOUTS if k != CURRENT)]
+    candidates = [(k, LAYOUTS[k][name]) for k in LAYOUTS if k == CURRENT or not any(c in header for c in current_only)]
+
+    def missing_of(schema: dict[str, str]) -> list[str]:
+        return [c for c in schema if c not in header and c not in optional]
+
+    # The layout the header matches best (the current one on a tie).
+    layout, schema = min(candidates, key=lambda c: len(missing_of(c[1])))
+    missing = missing_of(schema)
     if missing:
         raise ReportError(f"{path}: no column {', '.join(missing)} (not a version-2 {path.name})")
     if len(set(header)) != len(header):
@@ -189,4 +258,4 @@ def read_table(path: Path, name: str) -> Table:
             except ValueError as e:
                 raise ReportError(f"{path}: line {line}, column {column}: {e}") from None
         rows.append(row)
-    return Table(name, tuple(header), types, tuple(rows))
+    return Table(name, tuple(header), types, tuple(rows), layout)
