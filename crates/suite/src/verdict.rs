@@ -419,19 +419,40 @@ impl CostKey {
     }
 }
 
+/// Precompute times below this (s) are not told apart by the verdict: a user does not wait for
+/// them, and timing them is noise (the half-space's 12 to 53 us between two configurations of
+/// identical work).
+pub const PRECOMPUTE_FLOOR: f64 = 0.01;
+
+/// The precompute as the verdict compares it: 0 below [`PRECOMPUTE_FLOOR`], else its
+/// half-decade (10 ms to 31.6 ms is 1, 31.6 ms to 100 ms 2, ...), so that two runs of one
+/// configuration on a loaded machine rarely rank it differently.
+pub fn precompute_class(seconds: f64) -> i64 {
+    if !seconds.is_finite() {
+        i64::MAX
+    } else if seconds < PRECOMPUTE_FLOOR {
+        0
+    } else {
+        1 + (2.0 * (seconds / PRECOMPUTE_FLOOR).log10()).floor() as i64
+    }
+}
+
 /// The order of `keys` from the cheapest: the configurations whose p99.9 is within
 /// [`TIMING_TIE`] of the smallest are tied on time and come first, ordered by memory, then by
-/// precompute, then by p99.9; the others follow by p99.9, then precompute.
+/// precompute class ([`precompute_class`]), then in the given order (the registry's), since
+/// inside the tie neither p99.9 nor a precompute of the same class says which is cheaper; the
+/// others follow by p99.9, then precompute.
 pub fn rank_by_cost(keys: &[CostKey]) -> Vec<usize> {
     let fastest = keys.iter().map(|k| k.p999).fold(f64::INFINITY, f64::min);
     let tied = |k: &CostKey| k.p999.is_finite() && k.p999 <= TIMING_TIE * fastest;
     let mut order: Vec<usize> = (0..keys.len()).collect();
+    // A stable sort: equal keys keep the given order.
     order.sort_by(|&a, &b| {
         let (ka, kb) = (&keys[a], &keys[b]);
         match (tied(ka), tied(kb)) {
             (true, false) => std::cmp::Ordering::Less,
             (false, true) => std::cmp::Ordering::Greater,
-            (true, true) => ka.memory.cmp(&kb.memory).then(ka.precompute.total_cmp(&kb.precompute)).then(ka.p999.total_cmp(&kb.p999)),
+            (true, true) => ka.memory.cmp(&kb.memory).then(precompute_class(ka.precompute).cmp(&precompute_class(kb.precompute))),
             (false, false) => ka.p999.total_cmp(&kb.p999).then(ka.precompute.total_cmp(&kb.precompute)),
         }
     });
@@ -548,9 +569,16 @@ mod tests {
         // 60 and 100 us are tied (within 3x of 60): the 5 MB one wins; 400 us is out.
         let order = rank_by_cost(&[k(100.0, 40, 3.4), k(60.0, 5, 0.5), k(400.0, 1, 0.01)]);
         assert_eq!(order, vec![1, 0, 2]);
-        // Equal memory: the smaller precompute, whatever the p99.9 inside the tie.
-        let order = rank_by_cost(&[k(50.0, 5, 1.5), k(90.0, 5, 0.5)]);
+        // Equal memory: the smaller precompute class, whatever the p99.9 inside the tie.
+        let order = rank_by_cost(&[k(50.0, 5, 1.5), k(90.0, 5, 0.1)]);
         assert_eq!(order, vec![1, 0]);
+        // Precomputes below 10 ms, or of one half-decade, are equal: the given order decides,
+        // not the noise of the p99.9 or of a 12 vs 53 us precompute.
+        let order = rank_by_cost(&[k(108.0, 5, 53e-6), k(102.0, 5, 12e-6)]);
+        assert_eq!(order, vec![0, 1]);
+        let order = rank_by_cost(&[k(80.0, 5, 2.1), k(50.0, 5, 1.7)]);
+        assert_eq!(order, vec![0, 1]);
+        assert_eq!((precompute_class(0.009), precompute_class(0.011), precompute_class(0.05), precompute_class(1.7), precompute_class(2.1)), (0, 1, 2, 5, 5));
         // Outside the tie the p99.9 decides, not the memory.
         let order = rank_by_cost(&[k(1000.0, 1, 0.1), k(100.0, 40, 9.0)]);
         assert_eq!(order, vec![1, 0]);
