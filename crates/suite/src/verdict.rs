@@ -437,14 +437,24 @@ pub fn precompute_class(seconds: f64) -> i64 {
     }
 }
 
-/// The order of `keys` from the cheapest: the configurations whose p99.9 is within
-/// [`TIMING_TIE`] of the smallest are tied on time and come first, ordered by memory, then by
-/// precompute class ([`precompute_class`]), then in the given order (the registry's), since
+/// p99.9 update times below this share of a use's budget count as equal in the verdict: such an
+/// update leaves three quarters of the loop to the rest of the application whatever its exact
+/// time, and between reruns the p99.9 of configurations of 40-130 us moved by up to three
+/// times, so that a tie relative to the fastest alone cut the same group differently in two
+/// runs (the half-space's p99.9 of 69-123 us fell on either side of three times the
+/// subtraction peer's 37 us).
+pub const BUDGET_SHARE_TIE: f64 = 0.25;
+
+/// The order of `keys` from the cheapest for a use whose budget is `budget` (s): the
+/// configurations whose p99.9 is within [`TIMING_TIE`] of the smallest, or below
+/// [`BUDGET_SHARE_TIE`] of the budget, are tied on time and come first, ordered by memory, then
+/// by precompute class ([`precompute_class`]), then in the given order (the registry's), since
 /// inside the tie neither p99.9 nor a precompute of the same class says which is cheaper; the
 /// others follow by p99.9, then precompute.
-pub fn rank_by_cost(keys: &[CostKey]) -> Vec<usize> {
+pub fn rank_by_cost(keys: &[CostKey], budget: f64) -> Vec<usize> {
     let fastest = keys.iter().map(|k| k.p999).fold(f64::INFINITY, f64::min);
-    let tied = |k: &CostKey| k.p999.is_finite() && k.p999 <= TIMING_TIE * fastest;
+    let bar = (TIMING_TIE * fastest).max(BUDGET_SHARE_TIE * budget);
+    let tied = |k: &CostKey| k.p999.is_finite() && k.p999 <= bar;
     let mut order: Vec<usize> = (0..keys.len()).collect();
     // A stable sort: equal keys keep the given order.
     order.sort_by(|&a, &b| {
@@ -508,8 +518,8 @@ pub fn decide(methods: &[MethodResult], use_: Use, targets: &Targets, budgets: &
     let assessed: Vec<Assessment> = methods.iter().map(|m| assess(m, use_, targets, budgets, resolution)).collect();
     let meeting: Vec<usize> = (0..methods.len()).filter(|&i| assessed[i].meets()).collect();
     let keys: Vec<CostKey> = meeting.iter().map(|&i| CostKey::of(&methods[i])).collect();
-    let ranked: Vec<usize> = rank_by_cost(&keys).into_iter().map(|k| meeting[k]).collect();
-    let nearest = use_.metrics().iter().map(|&metric| (metric, nearest(methods, &assessed, metric))).collect();
+    let ranked: Vec<usize> = rank_by_cost(&keys, budgets.of(use_)).into_iter().map(|k| meeting[k]).collect();
+    let nearest = use_.metrics().iter().map(|&metric| (metric, nearest(methods, &assessed, metric, budgets.of(use_)))).collect();
     Verdict {
         use_,
         budget: budgets.of(use_),
@@ -531,7 +541,7 @@ pub fn decide_all(methods: &[MethodResult], targets: &Targets, budgets: &Budgets
 /// The nearest configuration on `metric`: the smallest worst error among the [`complete`]
 /// configurations whose mean beats predicting no motion; every configuration whose worst error
 /// is within the leader's resolution of it is tied, and the cheapest of the tied is named.
-fn nearest(methods: &[MethodResult], assessed: &[Assessment], metric: Metric) -> Option<Nearest> {
+fn nearest(methods: &[MethodResult], assessed: &[Assessment], metric: Metric, budget: f64) -> Option<Nearest> {
     let mean_flag = format!("{}_mean", metric.column());
     let pool: Vec<(usize, f64, f64)> = methods
         .iter()
@@ -545,7 +555,7 @@ fn nearest(methods: &[MethodResult], assessed: &[Assessment], metric: Metric) ->
     let &(_, best, best_res) = pool.iter().min_by(|a, b| a.1.total_cmp(&b.1))?;
     let tied: Vec<usize> = pool.iter().filter(|(_, w, r)| *w - best <= best_res.max(*r)).map(|p| p.0).collect();
     let keys: Vec<CostKey> = tied.iter().map(|&i| CostKey::of(&methods[i])).collect();
-    let order = rank_by_cost(&keys);
+    let order = rank_by_cost(&keys, budget);
     let named = tied[order[0]];
     let (_, worst, resolution) = *pool.iter().find(|p| p.0 == named).expect("named from the pool");
     Some(Nearest {
@@ -567,24 +577,30 @@ mod tests {
     fn verdict_ties_within_the_timing_noise_go_to_the_smaller_precompute() {
         let k = |p999: f64, mb: usize, s: f64| CostKey { p999: p999 * 1e-6, memory: mb << 20, precompute: s };
         // 60 and 100 us are tied (within 3x of 60): the 5 MB one wins; 400 us is out.
-        let order = rank_by_cost(&[k(100.0, 40, 3.4), k(60.0, 5, 0.5), k(400.0, 1, 0.01)]);
+        let order = rank_by_cost(&[k(100.0, 40, 3.4), k(60.0, 5, 0.5), k(400.0, 1, 0.01)], 0.0);
         assert_eq!(order, vec![1, 0, 2]);
         // Equal memory: the smaller precompute class, whatever the p99.9 inside the tie.
-        let order = rank_by_cost(&[k(50.0, 5, 1.5), k(90.0, 5, 0.1)]);
+        let order = rank_by_cost(&[k(50.0, 5, 1.5), k(90.0, 5, 0.1)], 0.0);
         assert_eq!(order, vec![1, 0]);
         // Precomputes below 10 ms, or of one half-decade, are equal: the given order decides,
         // not the noise of the p99.9 or of a 12 vs 53 us precompute.
-        let order = rank_by_cost(&[k(108.0, 5, 53e-6), k(102.0, 5, 12e-6)]);
+        let order = rank_by_cost(&[k(108.0, 5, 53e-6), k(102.0, 5, 12e-6)], 0.0);
         assert_eq!(order, vec![0, 1]);
-        let order = rank_by_cost(&[k(80.0, 5, 2.1), k(50.0, 5, 1.7)]);
+        let order = rank_by_cost(&[k(80.0, 5, 2.1), k(50.0, 5, 1.7)], 0.0);
         assert_eq!(order, vec![0, 1]);
         assert_eq!((precompute_class(0.009), precompute_class(0.011), precompute_class(0.05), precompute_class(1.7), precompute_class(2.1)), (0, 1, 2, 5, 5));
         // Outside the tie the p99.9 decides, not the memory.
-        let order = rank_by_cost(&[k(1000.0, 1, 0.1), k(100.0, 40, 9.0)]);
+        let order = rank_by_cost(&[k(1000.0, 1, 0.1), k(100.0, 40, 9.0)], 0.0);
         assert_eq!(order, vec![1, 0]);
         // A configuration without a latency is last.
-        let order = rank_by_cost(&[k(f64::INFINITY, 1, 0.1), k(100.0, 40, 9.0)]);
+        let order = rank_by_cost(&[k(f64::INFINITY, 1, 0.1), k(100.0, 40, 9.0)], 0.0);
         assert_eq!(order, vec![1, 0]);
+        // Below a quarter of a 1 ms budget every p99.9 is tied: 37 and 123 us go by memory.
+        let order = rank_by_cost(&[k(37.0, 5, 0.4), k(123.0, 1, 1e-5)], 1e-3);
+        assert_eq!(order, vec![1, 0]);
+        // ... and above it the p99.9 decides again.
+        let order = rank_by_cost(&[k(37.0, 5, 0.4), k(300.0, 1, 1e-5)], 1e-3);
+        assert_eq!(order, vec![0, 1]);
     }
 
 
