@@ -437,13 +437,17 @@ pub fn precompute_class(seconds: f64) -> i64 {
     }
 }
 
-/// p99.9 update times below this share of a use's budget count as equal in the verdict: such an
-/// update leaves three quarters of the loop to the rest of the application whatever its exact
-/// time, and between reruns the p99.9 of configurations of 40-130 us moved by up to three
-/// times, so that a tie relative to the fastest alone cut the same group differently in two
-/// runs (the half-space's p99.9 of 69-123 us fell on either side of three times the
-/// subtraction peer's 37 us).
-pub const BUDGET_SHARE_TIE: f64 = 0.25;
+/// p99.9 update times within this share of a use's budget count as equal in the verdict: the
+/// whole budget, so that time is the use's constraint and does not rank the configurations that
+/// keep to it. Between two quiet runs of one revision on the 2-core machine, the p99.9 of
+/// configurations of 40-250 us moved by up to 1.7 times (`halfspace/hertz` on
+/// `two_square_holes`: 123 and 209 us; `frame/contact` on `one_square_hole` came within and went
+/// out of a tie at a quarter of the budget), and a tie relative to the fastest alone cut one
+/// group differently in two runs (the half-space's 69-123 us on either side of three times the
+/// subtraction peer's 37 us): an order by time inside the budget would not survive another job
+/// running. Where the p99.9 lies near the budget itself (the mass-spring networks' 0.7-1.1 ms at
+/// 7 mm), the verdict is the machine's, and the report says so.
+pub const BUDGET_SHARE_TIE: f64 = 1.0;
 
 /// The order of `keys` from the cheapest for a use whose budget is `budget` (s): the
 /// configurations whose p99.9 is within [`TIMING_TIE`] of the smallest, or below
@@ -595,11 +599,11 @@ mod tests {
         // A configuration without a latency is last.
         let order = rank_by_cost(&[k(f64::INFINITY, 1, 0.1), k(100.0, 40, 9.0)], 0.0);
         assert_eq!(order, vec![1, 0]);
-        // Below a quarter of a 1 ms budget every p99.9 is tied: 37 and 123 us go by memory.
-        let order = rank_by_cost(&[k(37.0, 5, 0.4), k(123.0, 1, 1e-5)], 1e-3);
+        // Within a 1 ms budget every p99.9 is tied: 37 and 900 us go by memory.
+        let order = rank_by_cost(&[k(37.0, 5, 0.4), k(900.0, 1, 1e-5)], 1e-3);
         assert_eq!(order, vec![1, 0]);
-        // ... and above it the p99.9 decides again.
-        let order = rank_by_cost(&[k(37.0, 5, 0.4), k(300.0, 1, 1e-5)], 1e-3);
+        // ... and beyond it (here: more than three times the fastest) the p99.9 decides again.
+        let order = rank_by_cost(&[k(37.0, 5, 0.4), k(1200.0, 1, 1e-5)], 1e-3);
         assert_eq!(order, vec![0, 1]);
     }
 
