@@ -1499,7 +1499,7 @@ mod tests {
         assert_eq!(keys, [("a", "hand"), ("a", "eye"), ("a", "both"), ("c", "hand"), ("c", "eye"), ("c", "both")]);
         let row = |scene: &str, u: &str| rows.iter().find(|r| r["scene"] == scene && r["use"] == u).unwrap();
         // Hand on a: fam/fast and other/near meet (fam/slow is over the 1 ms budget, far
-        // misses the force); near's 200 µs is beyond three times fast's 10 µs.
+        // misses the force); inside the budget the p99.9 does not rank, the memory does.
         let h = row("a", "hand");
         assert_eq!((h["cheapest"].as_str(), h["runner_up"].as_str(), h["meeting"].as_str(), h["judged"].as_str()), ("fam/fast", "other/near", "2", "4"));
         assert_eq!((f(&h["budget_s"]), h["field_target"].as_str(), h["dent_target"].as_str(), f(&h["force_target"]), f(&h["stiffness_target"])), (1e-3, "", "", 0.07, 0.2));
@@ -1514,9 +1514,11 @@ mod tests {
         // The nearest per metric is written whether or not one is chosen (the table shows it
         // only when none is): the three at 2 % are tied and the cheapest named.
         assert_eq!((h["at_target"].as_str(), h["nearest_force"].as_str(), h["nearest_force_tied"].as_str(), h["nearest_field"].as_str()), ("", "fam/fast", "other/near;fam/slow", ""));
-        // Eye on a: near is at the target within the resolution; far meets the field and dent.
+        // Eye on a: near is at the target within the resolution; slow (within the 16.7 ms
+        // budget) and far meet the field and dent; equal in memory and precompute, the given
+        // order makes slow the runner-up.
         let e = row("a", "eye");
-        assert_eq!((e["cheapest"].as_str(), e["runner_up"].as_str(), e["at_target"].as_str(), e["meeting"].as_str()), ("fam/fast", "other/far", "other/near", "3"));
+        assert_eq!((e["cheapest"].as_str(), e["runner_up"].as_str(), e["at_target"].as_str(), e["meeting"].as_str()), ("fam/fast", "fam/slow", "other/near", "3"));
         assert_eq!((e["force_target"].as_str(), f(&e["field_target"]), f(&e["dent_target"]), f(&e["budget_s"])), ("", 0.1, 0.15, 1.0 / 60.0));
         // Both on a: fam/fast alone.
         let b = row("a", "both");
@@ -1560,7 +1562,7 @@ mod tests {
         assert!(exact.contains("| within ref. res. (≤ 2.00 %) |"), "{exact}");
         assert!(md.contains("force: fam/fast (worst 30.0; tied with other/near)"), "the nearest cell");
         let verdict_row = md.lines().find(|l| l.starts_with("| a | eye |")).unwrap();
-        assert!(verdict_row.contains("| fam/fast |") && verdict_row.contains("| other/far |") && verdict_row.contains("| other/near |"), "{verdict_row}");
+        assert!(verdict_row.contains("| fam/fast |") && verdict_row.contains("| fam/slow |") && verdict_row.contains("| other/near |"), "{verdict_row}");
         assert!(std::fs::read_to_string(dir.join("tables/verdict.tex")).unwrap().contains("within the reference"));
 
         // The data profiles come first among the results, on the page and in the summary.
