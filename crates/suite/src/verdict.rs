@@ -439,14 +439,14 @@ pub fn precompute_class(seconds: f64) -> i64 {
 
 /// p99.9 update times within this share of a use's budget count as equal in the verdict: the
 /// whole budget, so that time is the use's constraint and does not rank the configurations that
-/// keep to it. Between two quiet runs of one revision on the 2-core machine, the p99.9 of
-/// configurations of 40-250 us moved by up to 1.7 times (`halfspace/hertz` on
-/// `two_square_holes`: 123 and 209 us; `frame/contact` on `one_square_hole` came within and went
-/// out of a tie at a quarter of the budget), and a tie relative to the fastest alone cut one
-/// group differently in two runs (the half-space's 69-123 us on either side of three times the
-/// subtraction peer's 37 us): an order by time inside the budget would not survive another job
-/// running. Where the p99.9 lies near the budget itself (the mass-spring networks' 0.7-1.1 ms at
-/// 7 mm), the verdict is the machine's, and the report says so.
+/// keep to it. Between three quiet runs of the suite on the 2-core machine (revisions differing
+/// only in this rule), `halfspace/hertz`'s p99.9 on `two_square_holes` was 123, 209 and 129 us,
+/// and `frame/contact`'s on `one_square_hole` 217 and 362 us in the last two: a tie at a quarter
+/// of the budget (250 us) took it into the hand's verdict in one run and out in the next, and a
+/// threefold tie around the fastest has the same kind of edge. An order by time inside the
+/// budget would not survive another job running. Where the p99.9 lies near the budget itself (the
+/// mass-spring networks at 7 mm), whether it keeps to it is the machine's answer; no
+/// such configuration meets an accuracy target of the suite.
 pub const BUDGET_SHARE_TIE: f64 = 1.0;
 
 /// The order of `keys` from the cheapest for a use whose budget is `budget` (s): the
