@@ -442,7 +442,8 @@ pub fn precompute_class(seconds: f64) -> i64 {
 /// keep to it. Between three quiet runs of the suite on the 2-core machine (revisions differing
 /// only in this rule), `halfspace/hertz`'s p99.9 on `two_square_holes` was 123, 209 and 129 us,
 /// and `frame/contact`'s on `one_square_hole` 217 and 362 us in the last two: a tie at a quarter
-/// of the budget (250 us) took it into the hand's verdict in one run and out in the next, and a
+/// of the budget (250 us) took it into the hand's verdict in one run and would have left it out
+/// in the next, and a
 /// threefold tie around the fastest has the same kind of edge. An order by time inside the
 /// budget would not survive another job running. Where the p99.9 lies near the budget itself (the
 /// mass-spring networks at 7 mm), whether it keeps to it is the machine's answer; no
