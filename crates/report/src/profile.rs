@@ -96,7 +96,7 @@ fn step_of<'a>(m: &'a MethodResult, case: &Case) -> Option<&'a StepResult> {
 /// reference's `resolution` of the scene (the judged test is the caller's).
 pub fn meets_case(m: &MethodResult, case: &Case, use_: Use, targets: &Targets, resolution: &[StepResolution]) -> bool {
     let Some(st) = step_of(m, case) else { return false };
-    let res = resolution.iter().find(|r| r.load == case.load && r.step == case.step);
+    let res = verdict::resolution_of(resolution, &case.load, case.step);
     use_.metrics().iter().filter(|k| k.applies(case.indent)).all(|&k| match k.value(st) {
         Some(v) => v.is_finite() && verdict::step_meets(v, targets.of(k), k.resolution(res)) && !st.uninformative.iter().any(|u| u == k.column()),
         None => k == Metric::Stiffness && st.field.is_some(),

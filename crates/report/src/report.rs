@@ -243,10 +243,9 @@ pub fn within_or(x: Option<f64>, resolution: f64, uninformative: bool) -> String
     }
 }
 
-/// The resolution record of `load`'s step `step` among `resolution`.
-pub fn resolution_at<'a>(resolution: &'a [StepResolution], load: &str, step: usize) -> Option<&'a StepResolution> {
-    resolution.iter().find(|r| r.load == load && r.step == step)
-}
+/// The resolution record of `load`'s step `step` among `resolution`
+/// ([`skelbench_suite::verdict::resolution_of`]).
+pub use skelbench_suite::verdict::resolution_of as resolution_at;
 
 /// The largest value of `metric` over `m`'s steps where it applies, with the reference's
 /// resolution of the metric at that step.

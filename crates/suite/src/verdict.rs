@@ -306,8 +306,9 @@ impl Assessment {
     }
 }
 
-/// The resolution record of `load`'s step `step`, if any.
-fn resolution_of<'a>(resolution: &'a [StepResolution], load: &str, step: usize) -> Option<&'a StepResolution> {
+/// The resolution record of `load`'s step `step` among `resolution`, if any: the one lookup of
+/// the verdict, the report and the data profiles.
+pub fn resolution_of<'a>(resolution: &'a [StepResolution], load: &str, step: usize) -> Option<&'a StepResolution> {
     resolution.iter().find(|r| r.load == load && r.step == step)
 }
 
