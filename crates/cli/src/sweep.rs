@@ -106,8 +106,6 @@ fn top_face(scene: &Scene) -> TopFace {
     }
 }
 
-/// The frame readings a sweep runs unless `--method` names others.
-pub const SWEEP_FRAME_READINGS: [&str; 4] = ["corrected", "paper", "legacy", "contact"];
 
 pub fn sweep(args: SweepArgs) -> Result<Outcome> {
     if !(args.fail_above > 0.0 && args.fail_above.is_finite()) {
@@ -127,10 +125,9 @@ pub fn sweep(args: SweepArgs) -> Result<Outcome> {
         .collect::<Result<_, _>>()?;
     let mut entries = suite::select(&registry(), &args.method, &args.reading)?;
     if args.method.is_empty() {
-        // frame-cal needs training loads a sweep point lacks; of the frame readings, the
-        // default, the literal text, the earlier default and the local-contact variant (the
-        // others, one reading changed each, are in the suite's report).
-        entries.retain(|e| !e.factory.needs_training() && (e.family() != "frame" || SWEEP_FRAME_READINGS.contains(&e.config.as_str())));
+        // A family that trains needs training loads a sweep point lacks; of the others, the
+        // configurations each family runs in a sweep.
+        entries.retain(|e| !e.factory.needs_training() && e.factory.sweep_configurations().contains(&e.config));
     }
     let info = skelbench_report::run_info::RunInfo::collect(&std::env::args().collect::<Vec<_>>(), &root);
     let out = match &args.out {

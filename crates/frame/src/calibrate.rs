@@ -247,9 +247,13 @@ impl Calibration {
             held_out: self.held_out.clone(),
             seconds: self.seconds,
             detail: serde_json::to_value(self).expect("a calibration serializes"),
+            note: NOTE.into(),
         }
     }
 }
+
+/// What the calibration fits, for the note under the report's calibration tables.
+pub const NOTE: &str = "frame-cal fits, per scene, the Duffing coefficients (linear least squares on the training indent loads' reference force-depth pairs) and a factor s on the modulus the skeleton sees (an effective section stiffness, least squares on the training loads' displacements), for the corrected and stiffness readings. Training loads are those whose name contains the --train text; the error columns are over the held-out loads only.";
 
 /// The family name of the calibrated frame-skeleton.
 pub const FAMILY: &str = "frame-cal";

@@ -28,6 +28,9 @@ use crate::options::Options;
 /// | `contact` | `corrected` with a local contact field from contact mechanics around `A` ([`Options::contact`]) |
 pub const PRESETS: [&str; 11] = ["corrected", "paper", "stiffness", "legacy", "summed", "minwall", "slab", "frame-a", "disc", "per-region", "contact"];
 
+/// The readings a parameter sweep runs ([`MethodFactory::sweep_configurations`]).
+pub const SWEEP_READINGS: [&str; 4] = ["corrected", "paper", "legacy", "contact"];
+
 /// The options of a named preset, if it is one.
 pub fn preset(name: &str) -> Option<Options> {
     use crate::options::{Blend, Combine, ContactMotion, ProbeSurface, SectionChoice};
@@ -107,14 +110,24 @@ impl MethodFactory for FrameFactory {
         Ok(Box::new(FrameMethod { model, config: name }))
     }
 
+    /// The sweep's frame readings: the default, the literal text, the earlier default and the
+    /// local-contact variant (the others, one reading changed each, are in the suite's report).
+    fn sweep_configurations(&self) -> Vec<String> {
+        SWEEP_READINGS.iter().map(|s| s.to_string()).collect()
+    }
+
     /// The error budget ([`crate::budget`]) of the readings in [`crate::budget::BUDGET_READINGS`].
-    fn error_budget(
+    fn tables(
         &self,
         scene: &Scene,
         mesh: &RenderMesh,
         config: &str,
         cases: &[(&skelbench_scene::Load, &skelbench_scene::Reference)],
-    ) -> Option<Result<Vec<skelbench_metrics::budget::BudgetRow>, String>> {
-        crate::budget::BUDGET_READINGS.contains(&config).then(|| crate::budget::budget(scene, mesh, config, cases))
+    ) -> Result<Vec<skelbench_method::MethodTable>, MethodError> {
+        if !crate::budget::BUDGET_READINGS.contains(&config) {
+            return Ok(Vec::new());
+        }
+        let rows = crate::budget::budget(scene, mesh, config, cases)?;
+        Ok(vec![crate::budget::table(config, &rows)])
     }
 }

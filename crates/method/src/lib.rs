@@ -16,17 +16,24 @@
 //!   says so with [`MethodFactory::needs_training`]; the suite then trains it on the load cases
 //!   the run names as training, reports the [`Training`] record, and scores the trained method
 //!   on every load, marking each as `train` or `held-out`;
-//! - **error budget** ([`MethodFactory::error_budget`]): the field error split into its parts by
-//!   oracle substitution (`skelbench_metrics::budget`).
+//! - **tables** ([`MethodFactory::tables`]): the family's own analysis of a configuration for
+//!   the report, as titled generic tables ([`table`]); the frame-skeleton's error budget, its
+//!   field error split into its parts by oracle substitution, is one.
+//!
+//! Two more let the runner treat every family alike: [`MethodFactory::sweep_configurations`]
+//! (which configurations a parameter sweep runs by default) and [`Method::reset`] (back to the
+//! rest state before each load case).
 //!
 //! Units are SI (m, N, s); z is up and the probe touches the top face `z = Lz`.
 
 use nalgebra::{Point2, Vector3};
 use serde::Serialize;
-use skelbench_metrics::budget::BudgetRow;
 use skelbench_scene::{Load, Reference, RenderMesh, Scene};
 
+pub mod table;
 pub mod zero;
+
+pub use table::{ColumnKind, MethodTable, TableChart, TableColumn, TableRow, TableValue};
 
 /// What the probe applies, one of the scene files' two load kinds.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -117,6 +124,12 @@ pub trait Method: Send {
     fn time_step(&self) -> Option<f64> {
         None
     }
+
+    /// Returns the method to its rest state, as built: the suite calls it before each load
+    /// case, so that a load case's result does not depend on the ones before it. A static
+    /// method (whose every update is a fresh solution) has nothing to reset, the default; a
+    /// time-stepped one zeroes its displacements and velocities.
+    fn reset(&mut self) {}
 }
 
 /// Builds a [`Method`] for a scene; one per method family (for example `frame`, `green`,
@@ -134,6 +147,13 @@ pub trait MethodFactory: Send + Sync {
     /// (`--method FAMILY/CONFIG`) reaches every one.
     fn suite_configurations(&self) -> Vec<String> {
         self.configurations()
+    }
+
+    /// The configurations a parameter sweep (`skelbench sweep` without `--method`) runs at
+    /// every point: by default those of the suite. A family with many readings that differ in
+    /// one choice each lists the few that carry a sweep's finding here.
+    fn sweep_configurations(&self) -> Vec<String> {
+        self.suite_configurations()
     }
 
     /// How many updates of the suite's timed trajectory `config` is timed over, if not all of
@@ -177,18 +197,12 @@ pub trait MethodFactory: Send + Sync {
         Err(MethodError::NotApplicable { method: format!("{}/{config}", self.name()), cause: "the family does not train".into() })
     }
 
-    /// The error budget of `config` over `cases` (`skelbench_metrics::budget`), if the family
-    /// offers one for this configuration: `None` (the default) for none, `Some(Err(cause))` when
-    /// it could not be made.
-    fn error_budget(
-        &self,
-        scene: &Scene,
-        mesh: &RenderMesh,
-        config: &str,
-        cases: &[(&Load, &Reference)],
-    ) -> Option<Result<Vec<BudgetRow>, String>> {
+    /// The family's own tables of `config` over `cases` for the report ([`table`]): the
+    /// frame-skeleton's error budget, for example. Default: none. An error is reported as a
+    /// failure of the run's `tables` stage with its cause; the rest of the run goes on.
+    fn tables(&self, scene: &Scene, mesh: &RenderMesh, config: &str, cases: &[(&Load, &Reference)]) -> Result<Vec<MethodTable>, MethodError> {
         let _ = (scene, mesh, config, cases);
-        None
+        Ok(Vec::new())
     }
 }
 
@@ -229,6 +243,8 @@ pub struct Training {
     pub seconds: f64,
     /// The family's own record of the fit (its coefficients, as it names them).
     pub detail: serde_json::Value,
+    /// What the family fits and on what, for the note under the calibration tables.
+    pub note: String,
 }
 
 /// One fitted value, as the calibration tables show it.

@@ -301,73 +301,7 @@ impl Latency {
     }
 }
 
-/// The error budget of a method's field (the benchmark's own contribution): the field error split
-/// into its parts by oracle substitution, each part run through the same metrics
-/// ([`field_error`]). A method family that can substitute the reference into its own stages
-/// offers it through `skelbench_method::MethodFactory::error_budget`; the frame-skeleton's
-/// (`skelbench_frame::budget`) defines the parts for its model:
-/// - **model**: the configuration as it runs;
-/// - **interpolation floor**: the reference's own displacements at the model's key points fed
-///   into its interpolation: the best field its segmentation and weights can make;
-/// - **with the reference force** (`indent` steps): the reference's `|F_R|` in place of the
-///   model's force law, everything else as the model;
-/// - **skeleton**: the model's node displacements against the reference's at its anchors,
-///   `sqrt(sum_k |u_M(k) - u_R(k)|^2 / sum_k |u_R(k)|^2)` (100 % for no motion), under the
-///   model's force and under the reference's;
-/// - **contact point**: `|u_M(A) - u_R(A)| / |u_R(A)|`.
-///
-/// The parts are not additive (norms of differences), so a report shows them side by side.
 pub mod resolution;
-
-pub mod budget {
-    use serde::Serialize;
-
-    use crate::FieldError;
-
-    /// The relative L2 errors of one field over the surface, the dent and the far field.
-    #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-    pub struct Parts {
-        /// Relative L2 over the surface.
-        pub rel_l2: f64,
-        /// Relative L2 over the dent.
-        pub dent_rel_l2: f64,
-        /// Far field over the whole field's norm.
-        pub far_rel_l2: f64,
-    }
-
-    impl From<FieldError> for Parts {
-        fn from(e: FieldError) -> Parts {
-            Parts { rel_l2: e.rel_l2, dent_rel_l2: e.dent_rel_l2, far_rel_l2: e.far_rel_l2 }
-        }
-    }
-
-    /// One step's budget.
-    #[derive(Debug, Clone, PartialEq, Serialize)]
-    pub struct BudgetRow {
-        /// `family/CONFIG`.
-        pub method: String,
-        /// Load name.
-        pub load: String,
-        /// `force` or `indent`.
-        pub kind: String,
-        /// Step.
-        pub step: usize,
-        /// Depth (m) of an indent step.
-        pub depth: Option<f64>,
-        /// The model as it runs.
-        pub model: Parts,
-        /// The reference's key-point displacements through the interpolation.
-        pub floor: Parts,
-        /// The reference's force in place of the model's (indent steps).
-        pub reference_force: Option<Parts>,
-        /// The model's anchors against the reference's, under the model's force.
-        pub skeleton: f64,
-        /// The same under the reference's force (indent steps).
-        pub skeleton_reference_force: Option<f64>,
-        /// The contact point's error, `|u_M(A) - u_R(A)| / |u_R(A)|`.
-        pub contact: Option<f64>,
-    }
-}
 
 #[cfg(test)]
 mod tests {

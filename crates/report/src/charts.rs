@@ -766,11 +766,14 @@ impl Figure for ErrorMap {
 }
 
 /// Grouped bars on a log axis in percent: one group per load step, one bar per part of the
-/// error budget ([`skelbench_metrics::budget`]), with the no-model line at 100 %. A part's colour is the
-/// style table's `budget/NAME`; a zero part is drawn as ▼ at the axis floor.
+/// error budget (a method table's chart, [`skelbench_method::TableChart`]), with the no-model
+/// line at 100 %. A part's colour is the style table's `PREFIX/NAME`; a zero part is drawn as ▼
+/// at the axis floor.
 pub struct BudgetChart {
     /// Caption.
     pub title: String,
+    /// The style table's prefix of the series' colours (the method table's id).
+    pub style_prefix: String,
     /// The names of the bars of a group (the budget's parts), in order.
     pub series: Vec<String>,
     /// `(group label, one value per series: a fraction, or None)`.
@@ -806,7 +809,7 @@ impl BudgetChart {
     }
 
     fn colour(&self, j: usize) -> RGBColor {
-        chart_style::style(&format!("budget/{}", self.series[j])).color
+        chart_style::style(&format!("{}/{}", self.style_prefix, self.series[j])).color
     }
 }
 

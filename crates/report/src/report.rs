@@ -30,6 +30,7 @@ use crate::charts::{self, ErrorMap, ForceDepth, ForcePanel, MapPanel, Pareto, Pa
 use crate::run_info::RunInfo;
 use skelbench_metrics::resolution::StepResolution;
 use skelbench_metrics::BUDGET;
+use skelbench_method::{ColumnKind, MethodTable, TableColumn, TableRow, TableValue};
 use skelbench_suite::suite::{MethodResult, SceneResult, SuiteResult};
 use skelbench_suite::verdict::{self, Assessment, Metric, Use, Verdict};
 use crate::units::{Quantity, Unit, PERCENT};
@@ -538,44 +539,70 @@ fn detail_table(result: &SuiteResult) -> Table {
     t
 }
 
-fn budget_table(result: &SuiteResult) -> Table {
-    let mut t = Table::new(&[
-        "scene",
-        "reading",
-        "load",
-        "depth (mm)",
-        "model: rel. L2 (%)",
-        "model: dent (%)",
-        "with the reference force: rel. L2 (%)",
-        "with the reference force: dent (%)",
-        "interpolation floor: rel. L2 (%)",
-        "interpolation floor: dent (%)",
-        "skeleton, anchors (%)",
-        "skeleton, reference force (%)",
-        "contact point (%)",
-    ]);
+/// The method tables of the run ([`skelbench_method::MethodTable`]) grouped by id, in the order
+/// of first appearance: each id's first table (its title, note and columns) and every row of
+/// every table of that id with its scene.
+pub fn method_table_groups(result: &SuiteResult) -> Vec<(&MethodTable, Vec<(&SceneResult, &TableRow)>)> {
+    let mut groups: Vec<(&MethodTable, Vec<(&SceneResult, &TableRow)>)> = Vec::new();
     for s in &result.scenes {
-        for b in &s.budget {
-            let res = resolution_at(&s.resolution, &b.load, b.step);
-            let (l2, dent) = (Metric::Field.resolution(res), Metric::Dent.resolution(res));
-            t.rows.push(vec![
-                s.scene.clone(),
-                b.method.clone(),
-                b.load.clone(),
-                step_cell(b.depth),
-                within_or(Some(b.model.rel_l2), l2, false),
-                within_or(Some(b.model.dent_rel_l2), dent, false),
-                within_or(b.reference_force.map(|p| p.rel_l2), l2, false),
-                within_or(b.reference_force.map(|p| p.dent_rel_l2), dent, false),
-                within_or(Some(b.floor.rel_l2), l2, false),
-                within_or(Some(b.floor.dent_rel_l2), dent, false),
-                pc(Some(b.skeleton)),
-                pc(b.skeleton_reference_force),
-                pc(b.contact),
-            ]);
+        for t in &s.tables {
+            let k = match groups.iter().position(|(g, _)| g.id == t.id) {
+                Some(k) => k,
+                None => {
+                    groups.push((t, Vec::new()));
+                    groups.len() - 1
+                }
+            };
+            groups[k].1.extend(t.rows.iter().map(|r| (s, r)));
         }
     }
+    groups
+}
+
+/// A method table's page cell: errors within the reference's resolution at the row's step.
+fn method_page_cell(kind: ColumnKind, value: &TableValue, res: Option<&StepResolution>) -> String {
+    match (kind, value) {
+        (_, TableValue::Text(t)) => t.clone(),
+        (ColumnKind::Depth, TableValue::Number(v)) => step_cell(*v),
+        (ColumnKind::FieldError, TableValue::Number(v)) => within_or(*v, Metric::Field.resolution(res), false),
+        (ColumnKind::DentError, TableValue::Number(v)) => within_or(*v, Metric::Dent.resolution(res), false),
+        (ColumnKind::Fraction | ColumnKind::Text, TableValue::Number(v)) => pc(*v),
+    }
+}
+
+/// The page table of one method-table group: `scene`, then the page columns.
+fn method_page_table(group: &(&MethodTable, Vec<(&SceneResult, &TableRow)>)) -> Table {
+    let (first, rows) = group;
+    let cols: Vec<(usize, &TableColumn)> = first.columns.iter().enumerate().filter(|(_, c)| c.page.is_some()).collect();
+    let mut t = Table { header: std::iter::once("scene".to_string()).chain(cols.iter().map(|(_, c)| c.page.clone().unwrap_or_default())).collect(), rows: Vec::new() };
+    for (s, r) in rows {
+        let res = resolution_at(&s.resolution, &r.load, r.step);
+        let mut row = vec![s.scene.clone()];
+        row.extend(cols.iter().map(|(k, c)| r.values.get(*k).map_or("-".into(), |v| method_page_cell(c.kind, v, res))));
+        t.rows.push(row);
+    }
     t
+}
+
+/// The CSV header and rows of one method-table group (`{id}.csv`): `scene`, then the CSV
+/// columns; numbers as `{:e}`, empty for none.
+fn method_csv(group: &(&MethodTable, Vec<(&SceneResult, &TableRow)>)) -> (Vec<String>, Vec<Vec<String>>) {
+    let (first, rows) = group;
+    let cols: Vec<usize> = first.columns.iter().enumerate().filter(|(_, c)| c.csv.is_some()).map(|(k, _)| k).collect();
+    let header = std::iter::once("scene".to_string()).chain(cols.iter().map(|k| first.columns[*k].csv.clone().unwrap_or_default())).collect();
+    let body = rows
+        .iter()
+        .map(|(s, r)| {
+            let mut row = vec![s.scene.clone()];
+            row.extend(cols.iter().map(|k| match r.values.get(*k) {
+                Some(TableValue::Text(t)) => t.clone(),
+                Some(TableValue::Number(v)) => num(*v),
+                None => String::new(),
+            }));
+            row
+        })
+        .collect();
+    (header, body)
 }
 
 /// What no model scores at one step, in the no-model tables' column order: relative L2, dent,
@@ -921,29 +948,32 @@ fn write_charts(dir: &Path, result: &SuiteResult) -> Result<Vec<(String, String)
                 ),
             ));
         }
-        // The error budget of the default reading.
-        let rows: Vec<&skelbench_metrics::budget::BudgetRow> = s.budget.iter().filter(|b| b.method == "frame/corrected").collect();
-        if !rows.is_empty() {
+        // The charts the method tables ask for (the frame-skeleton's error budget).
+        for t in s.tables.iter().filter(|t| !t.rows.is_empty()) {
+            let Some(c) = &t.chart else { continue };
             let fig = charts::BudgetChart {
-                title: format!("{}: error budget of frame/corrected", s.scene),
-                series: vec!["the model".into(), "with the reference force".into(), "interpolation floor".into(), "skeleton (anchors)".into(), "the model, dent only".into()],
-                groups: rows
+                title: format!("{}: {}", s.scene, c.title),
+                style_prefix: t.id.clone(),
+                series: c.series.iter().map(|(name, _)| name.clone()).collect(),
+                groups: t
+                    .rows
                     .iter()
-                    .map(|b| {
-                        let label = b.depth.map_or(format!("{} F", short_load(&b.load)), |d| format!("{} {:.2}", short_load(&b.load), d * 1e3));
-                        (label, vec![Some(b.model.rel_l2), b.reference_force.map(|p| p.rel_l2), Some(b.floor.rel_l2), Some(b.skeleton), Some(b.model.dent_rel_l2)])
+                    .map(|r| {
+                        let label = r.depth.map_or(format!("{} F", short_load(&r.load)), |d| format!("{} {:.2}", short_load(&r.load), d * 1e3));
+                        let value = |k: usize| match r.values.get(k) {
+                            Some(TableValue::Number(v)) => *v,
+                            _ => None,
+                        };
+                        (label, c.series.iter().map(|(_, k)| value(*k)).collect())
                     })
                     .collect(),
             };
-            let stem = format!("budget_{}", s.scene);
+            let stem = format!("{}_{}", t.id, s.scene);
+            if out.iter().any(|(o, _)| *o == stem) {
+                continue;
+            }
             charts::render(&fig, dir, &stem).map_err(chart_err)?;
-            out.push((
-                stem,
-                format!(
-                    "{}: where frame/corrected's error comes from, per load step (F: the force load; numbers: the depth in mm; c: centre, e: edge). Bars: the model's relative L2 field error; the same with the reference's force in place of eq. 1's; the interpolation floor, the reference's own displacements at the key points (anchors and A) through the interpolation; the skeleton, the frames' anchor displacements against the reference's (relative L2 over the anchors); the model's error over the dent alone. The parts are norms of differences and do not add up; grey dashed: predicting no motion.",
-                    s.scene
-                ),
-            ));
+            out.push((stem, format!("{}: {}", s.scene, c.caption)));
         }
         // Force against depth.
         let mut panels = Vec::new();
@@ -1166,40 +1196,11 @@ pub fn write(dir: &Path, result: &SuiteResult, info: &RunInfo, problems: &[Strin
         &COST_COLUMNS,
         cost_rows,
     )?;
-    let mut budget_rows = Vec::new();
-    for s in &result.scenes {
-        for b in &s.budget {
-            budget_rows.push(vec![
-                s.scene.clone(),
-                b.method.clone(),
-                b.load.clone(),
-                b.kind.clone(),
-                b.step.to_string(),
-                num(b.depth),
-                num(Some(b.model.rel_l2)),
-                num(Some(b.model.dent_rel_l2)),
-                num(Some(b.model.far_rel_l2)),
-                num(b.reference_force.map(|p| p.rel_l2)),
-                num(b.reference_force.map(|p| p.dent_rel_l2)),
-                num(b.reference_force.map(|p| p.far_rel_l2)),
-                num(Some(b.floor.rel_l2)),
-                num(Some(b.floor.dent_rel_l2)),
-                num(Some(b.floor.far_rel_l2)),
-                num(Some(b.skeleton)),
-                num(b.skeleton_reference_force),
-                num(b.contact),
-            ]);
-        }
+    let groups = method_table_groups(result);
+    for g in &groups {
+        let (header, rows) = method_csv(g);
+        write_csv(&dir.join(format!("{}.csv", g.0.id)), &header.iter().map(String::as_str).collect::<Vec<_>>(), rows)?;
     }
-    write_csv(
-        &dir.join("budget.csv"),
-        &[
-            "scene", "method", "load", "kind", "step", "depth_m", "model_rel_l2", "model_dent_rel_l2", "model_far_rel_l2", "reference_force_rel_l2",
-            "reference_force_dent_rel_l2", "reference_force_far_rel_l2", "floor_rel_l2", "floor_dent_rel_l2", "floor_far_rel_l2", "skeleton",
-            "skeleton_reference_force", "contact_error",
-        ],
-        budget_rows,
-    )?;
     write_csv(
         &dir.join("no_model.csv"),
         &["scene", "load", "step", "depth_m", "rel_l2", "dent_rel_l2", "far_rel_l2", "max_error", "contact_error", "anchor_error", "force_error", "stiffness_error"],
@@ -1216,21 +1217,23 @@ pub fn write(dir: &Path, result: &SuiteResult, info: &RunInfo, problems: &[Strin
     // The tables of the page, the summary and tables/*.tex: (file name, title, note, table).
     let choice = verdict_table(result);
     let head = headline(result);
-    let budget = budget_table(result);
+    let method_pages: Vec<(String, String, String, Table)> =
+        groups.iter().map(|g| (g.0.id.clone(), g.0.title.clone(), g.0.note.clone(), method_page_table(g))).collect();
     let zero = no_model_table(result);
     let cal_page = calibration_page_table(result);
     let lat = latency_table(result);
     let detail = detail_table(result);
     let verdict_entry = ("verdict", "Verdict per scene and use: no more model than a use needs", CHOICE_NOTE, &choice);
-    let tables: [(&str, &str, &str, &Table); 7] = [
-        ("headline", "Headline", HEADLINE_NOTE, &head),
-        ("budget", "Error budget of the frame-skeleton", BUDGET_NOTE, &budget),
+    let calibration_note = calibration_note(result);
+    let mut tables: Vec<(&str, &str, &str, &Table)> = vec![("headline", "Headline", HEADLINE_NOTE, &head)];
+    tables.extend(method_pages.iter().map(|(id, title, note, t)| (id.as_str(), title.as_str(), note.as_str(), t)));
+    tables.extend([
         ("no_model", "No model", NO_MODEL_NOTE, &zero),
-        ("calibration", "Calibration", CALIBRATION_NOTE, &cal_page),
+        ("calibration", "Calibration", calibration_note.as_str(), &cal_page),
         ("latency", "Update latency", LATENCY_NOTE, &lat),
         ("failures", "Failures", "Every failure of the run with its cause.", &fails),
         ("steps", "Every load step", STEPS_NOTE, &detail),
-    ];
+    ]);
     let tex: Vec<(String, String, &Table)> =
         std::iter::once(&verdict_entry).chain(tables.iter()).map(|(name, title, _, t)| (name.to_string(), format!("skelbench: {title}"), *t)).collect();
     crate::tex::write_tables(&dir.join("tables"), &tex)?;
@@ -1239,7 +1242,15 @@ pub fn write(dir: &Path, result: &SuiteResult, info: &RunInfo, problems: &[Strin
     let caption = |stem: &str| charts.iter().find(|(s, _)| s == stem).map(|(_, c)| c.as_str());
     let pooled: Vec<&(String, String)> = charts.iter().filter(|(s, _)| s.ends_with("_pooled")).collect();
     let profiles: Vec<&(String, String)> = charts.iter().filter(|(s, _)| s.starts_with(crate::profile::STEM_PREFIX)).collect();
-    let budgets: Vec<String> = result.scenes.iter().map(|s| format!("budget_{}", s.scene)).filter(|s| caption(s).is_some()).collect();
+    // Per method-table chart: (heading, intro, the stems of its scenes).
+    let method_charts: Vec<(&str, &str, Vec<String>)> = groups
+        .iter()
+        .filter_map(|(t, _)| {
+            let c = result.scenes.iter().flat_map(|s| &s.tables).filter(|u| u.id == t.id).find_map(|u| u.chart.as_ref())?;
+            let stems: Vec<String> = result.scenes.iter().map(|s| format!("{}_{}", t.id, s.scene)).filter(|s| caption(s).is_some()).collect();
+            (!stems.is_empty()).then_some((c.heading.as_str(), c.intro.as_str(), stems))
+        })
+        .collect();
     let per_scene: Vec<(&str, Vec<String>)> = result
         .scenes
         .iter()
@@ -1275,9 +1286,9 @@ pub fn write(dir: &Path, result: &SuiteResult, info: &RunInfo, problems: &[Strin
         }
     }
     let _ = write!(md, "\n## {}\n{}\n\n{}", verdict_entry.1, verdict_entry.2, choice.markdown());
-    if !budgets.is_empty() {
-        md += "\n## Error budget\n";
-        for stem in &budgets {
+    for (heading, intro, stems) in &method_charts {
+        let _ = write!(md, "\n## {heading}\n{intro}\n");
+        for stem in stems {
             md_chart(&mut md, stem);
         }
     }
@@ -1316,10 +1327,10 @@ pub fn write(dir: &Path, result: &SuiteResult, info: &RunInfo, problems: &[Strin
     page.paragraph(CHOICE_NOTE);
     page.table(&choice);
     page.raw("<p>LaTeX: <a href=\"tables/verdict.tex\">tables/verdict.tex</a></p>\n");
-    if !budgets.is_empty() {
-        page.section(2, "Error budget of the frame-skeleton");
-        page.paragraph("Per scene, where frame/corrected's error comes from; the numbers are in the Error budget table below.");
-        for stem in &budgets {
+    for (heading, intro, stems) in &method_charts {
+        page.section(2, heading);
+        page.paragraph(intro);
+        for stem in stems {
             page.figure(dir, "charts", stem, caption(stem).unwrap_or(""), false);
         }
     }
@@ -1349,9 +1360,18 @@ const HEADLINE_NOTE: &str = "Field errors are area-weighted over the render surf
 const CHOICE_NOTE: &str = "One verdict per scene and use (crates/suite/src/verdict.rs): the cheapest configuration that meets every target of the use at every load step within the use's update budget. Three uses: hand, a haptic loop, judges the force error (7 %) and the secant stiffness error (20 %), the just-noticeable differences, with the p99.9 update within 1 ms (1 kHz); eye, a visual display, judges the relative L2 field error (10 %) and the dent's (15 %), the project's declared targets, within 16.7 ms (60 Hz); both judges all four within 1 ms (the force and the field from one update). Targets and budgets are these by default, overridable with --target NAME=VALUE and --budget USE=SECONDS; the table shows those of the run. A target is met at a step only when the error is below the target minus the reference's resolution of that metric at that step; an error within the resolution of the target is at the target within the reference's resolution, which does not count as met. Only a judged configuration counts (built, a figure at every step, no failed step or update, timed), and it must beat predicting no motion on each of the use's metrics at every step, so zero/field is never chosen where the reference moves. Cheapest: within the use's budget the p99.9 does not rank (it moves between runs by more than the differences, reports/README.md): the smaller memory, then the shorter precompute by half-decades (below 10 ms all equal), then the registry order; the next in that order is the runner-up. A metric's margin is the smallest headroom over the steps, target minus error minus resolution, in percentage points; the binding metric is the one with the least margin relative to its target. Where none is chosen, per metric the configuration with the smallest worst error among those with a figure at every step whose mean beats no model on it (failed steps allowed); two whose worst errors differ by less than the reference's resolution are tied, and the cheaper is named. A worst error below twice the reference's resolution at its step is shown as within ref. res. with that bound. Sources of the targets and the rule: reports/README.md, Verdicts per use.";
 const STEPS_NOTE: &str = "Per scene, load step and method. A value marked * is no better than predicting no motion and no force scores at that step. A relative L2, dent, force or stiffness error below twice the reference's resolution of that metric at that step is shown as within ref. res. (≤ X %), X being twice the resolution: the reference cannot tell it from a smaller error (metrics.csv has the resolutions, reports/README.md, The reference's resolution).";
 const PROFILE_NOTE: &str = "Data profiles (after Moré and Wild 2009, Benchmarking derivative-free optimization algorithms, SIAM J. Optim. 20(1)), one per use: the cases of a use are every load step of every scene with a reference at which one of its metrics applies (hand: the indentation steps; eye and both: every step). A configuration meets a case when it is judged on that scene (built, a figure at every step, no failed step or update, timed) and each of the use's metrics that applies there is below its target by more than the reference's resolution at that step, and better than predicting no motion; a stiffness without a figure where the reference's secant is zero does not apply there, as in the verdict. Each curve is the fraction of the cases a configuration meets with its p99.9 update on that scene within the update budget on the x axis, so it rises where a scene's p99.9 is reached and ends at the share of the cases it meets at any cost. One curve per method family: its configuration that meets the most cases, a tie going to the one whose largest p99.9 over the scenes is the smallest. The dashed line is the use's budget: the height of a curve there is the share of the cases that configuration meets in time.";
-const BUDGET_NOTE: &str = "The frame-skeleton's error split into its parts by oracle substitution, each through the same metrics (crates/frame/src/budget.rs): the model as it runs; the same with the reference's force in place of eq. 1's (indent steps: what the force law costs); the interpolation floor, the reference's own displacements at the key points (every anchor and A) through the reading's interpolation (the best the segmentation and weights can do); the skeleton, the frames' node displacements against the reference's at the anchors off the clamped faces, relative L2 over them (under eq. 1's force, and under the reference's); the contact point's error. Dent: over the vertices where |u_R| is at least 10 % of its peak. The parts are norms of differences and do not add up. A relative L2 or dent error below twice the reference's resolution at that step is shown as within ref. res. (≤ X %), X twice the resolution.";
 const NO_MODEL_NOTE: &str = "What predicting no motion and no force (zero/field) scores at each load step, computed from the reference alone: 100 % on every relative metric, and on the far field the share of the field's norm outside the dent. Every chart draws it as the no-model line.";
-const CALIBRATION_NOTE: &str = "frame-cal fits, per scene, the Duffing coefficients (linear least squares on the training indent loads' reference force-depth pairs) and a factor s on the modulus the skeleton sees (an effective section stiffness, least squares on the training loads' displacements), for the corrected and stiffness readings. Training loads are those whose name contains the --train text; the error columns are over the held-out loads only.";
+/// The note under the calibration tables: what the trained families fit, in their words
+/// ([`skelbench_method::Training::note`]).
+fn calibration_note(result: &SuiteResult) -> String {
+    let mut notes: Vec<&str> = Vec::new();
+    for c in result.scenes.iter().flat_map(|s| &s.calibrations) {
+        if !notes.contains(&c.note.as_str()) {
+            notes.push(&c.note);
+        }
+    }
+    if notes.is_empty() { "No configuration of the run trains.".into() } else { notes.join(" ") }
+}
 const LATENCY_NOTE: &str = "Each update timed alone with a monotonic clock after a warm-up; the probe follows a Lissajous path over the top face whose point moves every few updates (each move is a rebuild) while the depth goes up and down between the scene's smallest and largest indentation depths. The trajectory has a fixed length in updates; a configuration that declares a prefix (its updates cost milliseconds) is timed over that prefix alone. Failed updates are counted apart and kept out of the percentiles.";
 
 /// The configurations timed over a declared prefix, with its length.

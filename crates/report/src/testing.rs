@@ -170,7 +170,7 @@ pub fn scene(name: &str, methods: Vec<MethodResult>, resolution: Vec<StepResolut
         verdicts,
         no_model,
         resolution,
-        budget: Vec::new(),
+        tables: Vec::new(),
         failures: Vec::new(),
         map: None,
         mesh: None,

@@ -5,8 +5,8 @@
 //! 3. [`measure`], per configuration: build (precompute, timed, its heap measured), the static
 //!    answer at every load step scored ([`crate::score`]), the force-depth curves, and the
 //!    latency over the scripted trajectory ([`crate::timing`]);
-//! 4. [`error_budgets`]: the error budget of every configuration that offers one
-//!    ([`MethodFactory::error_budget`]).
+//! 4. [`method_tables`]: the tables of every configuration whose family offers some (the
+//!    frame-skeleton's error budget; [`MethodFactory::tables`]).
 //!
 //! A panic in a method is caught and recorded as that stage's failure; the run goes on.
 
@@ -296,8 +296,8 @@ fn latency(cx: &Context, entry: &Entry, factory: &dyn MethodFactory, method: &mu
     }
 }
 
-/// The error budget of every entry whose family offers one for its configuration.
-pub fn error_budgets(
+/// The tables of every entry whose family offers some ([`MethodFactory::tables`]).
+pub fn method_tables(
     scene: &Scene,
     mesh: &RenderMesh,
     cases: &[(&Load, &Reference)],
@@ -307,17 +307,16 @@ pub fn error_budgets(
 ) {
     for entry in entries {
         let label = entry.label();
-        bar.set_message(format!("{} error budget of {label}", scene.name));
-        let cause = match catch_unwind(AssertUnwindSafe(|| entry.factory.error_budget(scene, mesh, &entry.config, cases))) {
-            Ok(None) => continue,
-            Ok(Some(Ok(rows))) => {
-                result.budget.extend(rows);
+        bar.set_message(format!("{} tables of {label}", scene.name));
+        let cause = match catch_unwind(AssertUnwindSafe(|| entry.factory.tables(scene, mesh, &entry.config, cases))) {
+            Ok(Ok(tables)) => {
+                result.tables.extend(tables);
                 continue;
             }
-            Ok(Some(Err(cause))) => cause,
+            Ok(Err(e)) => e.to_string(),
             Err(p) => panic_message(p),
         };
-        let f = result.failure("budget", None, format!("{label}: {cause}"));
+        let f = result.failure("tables", None, cause);
         result.failures.push(f);
     }
 }

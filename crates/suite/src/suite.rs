@@ -17,7 +17,7 @@ use skelbench_scene::files::WriteError;
 use skelbench_scene::{Load, LoadKind, Reference, ReferenceError, RenderMesh, RenderMeshError, Scene, SceneFiles};
 
 use skelbench_method::Training;
-use skelbench_metrics::budget::BudgetRow;
+use skelbench_method::MethodTable;
 use skelbench_metrics::{self as metrics, AnchorError, FieldError, Latency};
 
 use crate::score::Scorer;
@@ -318,9 +318,9 @@ pub struct SceneResult {
     pub no_model: Vec<NoModel>,
     /// The reference's resolution of each metric at each load step.
     pub resolution: Vec<StepResolution>,
-    /// The error budgets ([`MethodFactory::error_budget`], `skelbench_metrics::budget`) of the
-    /// configurations that offer one.
-    pub budget: Vec<BudgetRow>,
+    /// The tables the configurations' families add to the report ([`MethodFactory::tables`]:
+    /// the frame-skeleton's error budget).
+    pub tables: Vec<MethodTable>,
     /// Failures not tied to a method (missing mesh or reference).
     pub failures: Vec<Failure>,
     /// Error-map data (not serialized).
@@ -349,7 +349,7 @@ impl SceneResult {
             verdicts: decide_all(&[], targets, budgets, &[]),
             no_model: Vec::new(),
             resolution: Vec::new(),
-            budget: Vec::new(),
+            tables: Vec::new(),
             failures: Vec::new(),
             map: None,
             mesh: None,
@@ -535,7 +535,7 @@ fn run_scene(input: &SceneInput, entries: &[Entry], settings: &Settings, bar: &P
         bar.inc(1);
     }
     result.verdicts = decide_all(&result.methods, &settings.targets, &settings.budgets, &result.resolution);
-    stages::error_budgets(scene, &mesh, &cases, entries, bar, &mut result);
+    stages::method_tables(scene, &mesh, &cases, entries, bar, &mut result);
     result.map = map;
     result.mesh = Some(mesh);
     result
