@@ -27,7 +27,7 @@
 //! Units are SI (m, N, s); z is up and the probe touches the top face `z = Lz`.
 
 use nalgebra::{Point2, Vector3};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use skelbench_scene::{Load, Reference, RenderMesh, Scene};
 
 pub mod table;
@@ -224,7 +224,7 @@ pub struct Trained {
 }
 
 /// What one training fitted: the report's calibration table and `results.json`.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Training {
     /// The scene.
     pub scene: String,
@@ -248,7 +248,7 @@ pub struct Training {
 }
 
 /// One fitted value, as the calibration tables show it.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Parameter {
     /// Column header, with its unit (`w0^2 (1/s^2)`).
     pub name: String,
@@ -261,7 +261,7 @@ pub struct Parameter {
 }
 
 /// A cell of the calibration page table.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub enum Cell {
     /// A number, written in the page's number format.
     Number(f64),

@@ -10,10 +10,10 @@
 //! twice the resolution), a fraction in percent, a depth in mm, text as it is. The CSV cells
 //! are the numbers in SI units and fractions (`{:e}`), empty for no value.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// How the report shows a column.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum ColumnKind {
     /// Text, as it is.
     Text,
@@ -29,7 +29,7 @@ pub enum ColumnKind {
 }
 
 /// One column of a [`MethodTable`].
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TableColumn {
     /// The header in `{id}.csv` (snake case, units in the name); `None`: not a CSV column.
     pub csv: Option<String>,
@@ -52,7 +52,7 @@ impl TableColumn {
 }
 
 /// A cell of a [`MethodTable`].
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub enum TableValue {
     /// Text (a name, a count).
     Text(String),
@@ -61,7 +61,7 @@ pub enum TableValue {
 }
 
 /// One row: one load step of one configuration.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TableRow {
     /// `family/config` of the configuration the row is about.
     pub method: String,
@@ -78,7 +78,7 @@ pub struct TableRow {
 
 /// A grouped bar chart of a table's rows: one group per row (labelled by its load and depth),
 /// one bar per series.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TableChart {
     /// The page's section heading over the charts (`Error budget of the frame-skeleton`).
     pub heading: String,
@@ -94,7 +94,7 @@ pub struct TableChart {
 }
 
 /// A titled table of one configuration on one scene.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MethodTable {
     /// The file stem and anchor (`budget`: `budget.csv`, `tables/budget.tex`,
     /// `charts/budget_{scene}.*`); tables of one id from several configurations and scenes are

@@ -24,7 +24,7 @@
 //! interval ([`stiffness_errors`]).
 
 use nalgebra::{Point3, Vector3};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// The dent: the vertices whose reference displacement is at least this fraction of its peak.
 pub const DENT_FRACTION: f64 = 0.10;
@@ -37,7 +37,7 @@ pub fn vertex_areas(vertices: &[Point3<f64>], triangles: &[[usize; 3]]) -> Vec<f
 
 /// Error of one displacement field against the reference, every figure dimensionless (see the
 /// module documentation for the formulas).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct FieldError {
     /// Relative L2 error over the surface, `e_L2`.
     pub rel_l2: f64,
@@ -166,7 +166,7 @@ pub fn stiffness_errors(depths: &[f64], method: &[Option<Vector3<f64>>], referen
 }
 
 /// The error at one anchor (a feature vertex of the render mesh).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct AnchorError {
     /// Index into the render mesh's features.
     pub feature: usize,
@@ -240,7 +240,7 @@ pub fn inverted_triangles(vertices: &[Point3<f64>], triangles: &[[usize; 3]], u:
 }
 
 /// Latency statistics of a set of per-update durations (s).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Latency {
     /// Number of timed updates.
     pub updates: usize,

@@ -21,7 +21,7 @@
 //! reference's own discretisation error.
 
 use nalgebra::Vector3;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::DENT_FRACTION;
 
@@ -33,7 +33,7 @@ pub const ORDER_MIN: f64 = 0.5;
 pub const ORDER_MAX: f64 = 2.0;
 
 /// What a field resolution was derived from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Basis {
     /// The per-vertex estimated error field.
@@ -124,7 +124,7 @@ pub fn stiffness_resolution(depths: &[f64], level_forces: &[Option<&[f64]>], rat
 }
 
 /// The reference's resolution of every metric at one load step.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct StepResolution {
     /// Load name.
     pub load: String,

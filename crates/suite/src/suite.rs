@@ -11,7 +11,7 @@ use std::time::Instant;
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use nalgebra::Vector3;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use skelbench_method::{Method, MethodFactory, ProbeLoad, ProbeState};
 use skelbench_scene::files::WriteError;
 use skelbench_scene::{Load, LoadKind, Reference, ReferenceError, RenderMesh, RenderMeshError, Scene, SceneFiles};
@@ -54,7 +54,7 @@ impl SceneInput {
 }
 
 /// What a run does besides the defaults.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Settings {
     /// The latency trajectory.
     pub trajectory: TrajectorySpec,
@@ -101,7 +101,7 @@ impl Default for Settings {
 }
 
 /// A recorded failure.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Failure {
     /// The scene.
     pub scene: String,
@@ -118,7 +118,7 @@ pub struct Failure {
 }
 
 /// One load step of one method.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct StepResult {
     /// Step index (0 for a force load).
     pub step: usize,
@@ -152,7 +152,7 @@ pub struct StepResult {
 }
 
 /// One load case of one method.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct LoadResult {
     /// Load name.
     pub load: String,
@@ -167,7 +167,7 @@ pub struct LoadResult {
 }
 
 /// A force-depth sweep of one indent load.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ForceCurve {
     /// Load name.
     pub load: String,
@@ -176,7 +176,7 @@ pub struct ForceCurve {
 }
 
 /// The cost of the precompute.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct BuildCost {
     /// Wall time of `build` (s).
     pub seconds: f64,
@@ -189,7 +189,7 @@ pub struct BuildCost {
 }
 
 /// One method configuration on one scene.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MethodResult {
     /// `family/config`.
     pub label: String,
@@ -212,7 +212,7 @@ pub struct MethodResult {
 }
 
 /// Per (scene, method): the figures of the headline table.
-#[derive(Debug, Clone, PartialEq, Serialize, Default)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 pub struct Summary {
     /// Steps with an accuracy figure.
     pub steps_evaluated: usize,
@@ -259,7 +259,7 @@ pub struct Summary {
 
 /// What predicting no motion (and no force) scores at one load step: the "no model" line of
 /// every chart and the bar every method must pass to count as informative.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct NoModel {
     /// Load name.
     pub load: String,
@@ -292,7 +292,7 @@ pub struct MapData {
 }
 
 /// One scene's results.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct SceneResult {
     /// Scene name.
     pub scene: String,
@@ -364,7 +364,7 @@ impl SceneResult {
 }
 
 /// The whole run.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct SuiteResult {
     /// Settings used.
     pub settings: Settings,

@@ -285,7 +285,7 @@ impl Manifest {
 }
 
 /// One method at one point.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MethodPoint {
     /// `family/config`.
     pub method: String,
@@ -312,7 +312,7 @@ pub struct MethodPoint {
 }
 
 /// One point's outcome.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PointResult {
     /// The point as given.
     #[serde(flatten)]
@@ -332,7 +332,7 @@ pub struct PointResult {
 }
 
 /// A whole sweep's outcome.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct SweepResult {
     /// The manifest.
     pub manifest: Manifest,
@@ -425,7 +425,7 @@ pub fn evaluate(manifest: &Manifest, path: &Path, suite: &SuiteResult, fail_abov
 
 /// The holes of a map sweep's scene seen from above: the face's size and each hole's x range
 /// (m). Set by the caller, which has the scene.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TopFace {
     /// `[Lx, Ly]` (m).
     pub size: [f64; 2],

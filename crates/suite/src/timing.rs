@@ -7,7 +7,7 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::Instant;
 
 use nalgebra::Point2;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use skelbench_method::{Method, ProbeLoad, ProbeState};
 use skelbench_scene::{LoadKind, Scene};
 
@@ -15,7 +15,7 @@ use skelbench_metrics::Latency;
 
 /// How the trajectory is scripted. Its length is fixed in updates, never cut by wall time, so
 /// that two runs time (and count failures over) the same updates.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct TrajectorySpec {
     /// Timed updates (at least 1,000), unless a configuration declares a shorter prefix
     /// ([`skelbench_method::MethodFactory::timed_prefix`]).
@@ -83,7 +83,7 @@ pub fn trajectory(scene: &Scene, spec: &TrajectorySpec) -> Vec<ProbeState> {
 }
 
 /// What a timed trajectory gave.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Timing {
     /// Latency of the updates that succeeded (failed ones are counted in `failed`, never mixed
     /// into the percentiles); `None` when none succeeded.

@@ -19,7 +19,7 @@
 //! names its nearest configuration, where two whose worst errors differ by less than the
 //! reference's resolution are tied and the cheaper is named.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use skelbench_metrics::resolution::StepResolution;
 
 use crate::suite::{MethodResult, StepResult};
@@ -33,7 +33,7 @@ use crate::suite::{MethodResult, StepResult};
 /// Weber fraction of 23 %) are not felt. `field` and `dent` are the project's declared targets
 /// for the relative L2 error of the surface field (10 %) and of the dent (15 %): no
 /// psychophysical threshold of seen deformation is established.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Targets {
     /// Relative L2 error of the surface field, every load step.
     pub field: f64,
@@ -82,7 +82,7 @@ impl Targets {
 }
 
 /// The p99.9 update budget (s) of each use, each overridable (`--budget USE=SECONDS`).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Budgets {
     /// A haptic loop at 1 kHz.
     pub hand: f64,
@@ -124,7 +124,7 @@ impl Budgets {
 }
 
 /// A metric a verdict judges.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Metric {
     /// The relative L2 field error.
@@ -190,7 +190,7 @@ impl Metric {
 }
 
 /// A use of a model.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Use {
     /// A haptic loop: force and stiffness.
@@ -225,7 +225,7 @@ impl Use {
 }
 
 /// Where one metric stands against its target over a configuration's steps.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Standing {
     /// Below the target by more than the resolution at every step.
@@ -249,7 +249,7 @@ impl Standing {
 }
 
 /// One metric of one configuration against its target.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MetricMargin {
     /// The metric.
     pub metric: Metric,
@@ -267,7 +267,7 @@ pub struct MetricMargin {
 }
 
 /// One configuration against one use.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Assessment {
     /// `family/config`.
     pub label: String,
@@ -476,7 +476,7 @@ pub fn rank_by_cost(keys: &[CostKey], budget: f64) -> Vec<usize> {
 }
 
 /// The configuration nearest to one metric's target when none meets the use.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Nearest {
     /// The metric.
     pub metric: Metric,
@@ -492,7 +492,7 @@ pub struct Nearest {
 }
 
 /// The verdict of one use on one scene.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Verdict {
     /// The use.
     #[serde(rename = "use")]
