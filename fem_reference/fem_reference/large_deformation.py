@@ -72,8 +72,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .elasticity import (assemble_stiffness, clamped_dofs, component_dofs, make_contact_solver,
-                         make_solver, rigid_body_modes, vector_p2_basis)
+from .elasticity import assemble_stiffness, clamped_dofs, component_dofs, rigid_body_modes, vector_p2_basis
+from .solver import make_contact_solver, make_solver
 from .hyperelastic import Hyperelastic
 from .neo_hookean import NeoHookean
 from .small_strain import SmallStrain

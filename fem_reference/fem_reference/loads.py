@@ -194,7 +194,7 @@ def indent(solver, surface: ContactSurface, radius: float, depth: float,
     ----------
     solver : CondensedCholesky, CholeskySolver or DirichletSolver
         The stiffness (N/m) of the modelled domain with its DOFs held at zero (clamped faces,
-        symmetry planes). A :class:`~fem_reference.elasticity.CondensedCholesky` condensed on
+        symmetry planes). A :class:`~fem_reference.solver.CondensedCholesky` condensed on
         (at least) the candidates' z DOFs solves every active set on its dense Schur
         complement and expands only the final one to the whole mesh; the others prescribe the
         active DOFs with ``solve_with`` on the whole mesh for every active set. Both give the
@@ -277,7 +277,7 @@ class _FullState:
 
 class _CondensedState:
     """Each active set solved on the Schur complement :math:`S` of a
-    :class:`~fem_reference.elasticity.CondensedCholesky` whose condensed DOFs include the
+    :class:`~fem_reference.solver.CondensedCholesky` whose condensed DOFs include the
     candidates' z DOFs: with the held candidates :math:`h` at :math:`v` and the others
     :math:`o` (candidates and any other condensed DOFs) unloaded,
     :math:`S_{oo} u_o = -S_{oh} v`, reactions :math:`S u`; only the final state is expanded to
@@ -295,7 +295,7 @@ class _CondensedState:
         self.solves = []
 
     def solve(self, cons: np.ndarray, vals: np.ndarray):
-        from .elasticity import SolveInfo
+        from .solver import SolveInfo
 
         t0 = time.perf_counter()
         S = self.cond.S

@@ -27,8 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from .atomic import atomic_write_json, atomic_savez, replace
-from .elasticity import (RTOL, make_contact_solver, make_solver, assemble_stiffness, clamped_dofs,
-                         component_dofs, rigid_body_modes, vector_p2_basis)
+from .elasticity import assemble_stiffness, clamped_dofs, component_dofs, rigid_body_modes, vector_p2_basis
 from .geometry import HoleGeometry, SolidGeometry
 from . import inputs
 from .identity import IdentityError, check_level, check_render_mesh, level_stamp
@@ -37,6 +36,7 @@ from .loads import DEFAULT_RULE, ContactError, ContactSurface, contact_surface, 
 from . import meshing
 from .meshing import MeshSizes, render_mesh, volume_mesh
 from .probe import PointLocator
+from .solver import RTOL, make_contact_solver, make_solver
 
 #: Refinement levels: element-size multipliers, coarsest first, finest (committed) last.
 LEVELS = (2.0, math.sqrt(2.0), 1.0)

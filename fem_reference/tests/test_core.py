@@ -13,17 +13,17 @@ import pytest
 import skfem
 
 from fem_reference import atomic
-from fem_reference.elasticity import (RTOL, CholeskySolver, CondensedCholesky, DirichletSolver,
-                                      assemble_stiffness, make_contact_solver, make_solver,
-                                      assemble_stiffness_skfem, clamped_dofs, component_dofs,
-                                      dof_components, rigid_body_modes, vector_p2_basis)
+from fem_reference.elasticity import (assemble_stiffness, assemble_stiffness_skfem, clamped_dofs,
+                                      component_dofs, dof_components, rigid_body_modes,
+                                      vector_p2_basis)
 from fem_reference.geometry import SolidGeometry, build_solid
 from fem_reference.loads import ContactSurface, contact_surface, indent, traction_load
 from fem_reference.meshing import MeshSizes, gmsh_session, render_mesh, volume_mesh
 from fem_reference.mesh import mesh_from_gmsh
 from fem_reference.pipeline import grid_convergence_index, observed_order, solid_of
 from fem_reference.scene import load_scene
-from fem_reference.solver import direct_solver_available
+from fem_reference.solver import (RTOL, CholeskySolver, CondensedCholesky, DirichletSolver,
+                                  direct_solver_available, make_contact_solver, make_solver)
 from fem_reference.probe import PointLocator
 
 E, NU = 3.0e6, 0.47

@@ -86,7 +86,7 @@ def direct_solve(K, fixed: np.ndarray, f: np.ndarray) -> np.ndarray:
     """Solve ``K u = f`` with ``u = 0`` on ``fixed`` by sparse LU (SuperLU,
     :func:`fem_reference.solver.solve_clamped`), for small systems.
 
-    Used where :class:`fem_reference.elasticity.DirichletSolver`'s AMG-CG does not converge: on
+    Used where :class:`fem_reference.solver.DirichletSolver`'s AMG-CG does not converge: on
     the slender cantilever (L/h = 10, 20k DOFs) at nu = 0.47 it stagnates near 1e-6 relative
     residual and ends at 2e16 after its 2000 iterations (two-level hierarchy, 660 coarse
     unknowns), while LU of a system that size is cheap.

@@ -69,7 +69,8 @@ import time
 import numpy as np
 import skfem
 
-from ..elasticity import make_solver, rigid_body_modes
+from ..elasticity import rigid_body_modes
+from ..solver import make_solver
 from . import boundary_facets_on, dofs_where, quarter_ring
 
 #: Relative error bound on the end deflection.

@@ -50,7 +50,8 @@ import time
 
 import numpy as np
 
-from ..elasticity import assemble_stiffness, make_solver, rigid_body_modes, vector_p2_basis
+from ..elasticity import assemble_stiffness, rigid_body_modes, vector_p2_basis
+from ..solver import make_solver
 from ..loads import DEFAULT_RULE, contact_surface, indent
 from ..meshing import gmsh_session, second_order_mesh
 from . import dofs_where, relative_error

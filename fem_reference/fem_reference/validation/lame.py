@@ -44,7 +44,8 @@ import numpy as np
 import skfem
 from skfem.helpers import dot
 
-from ..elasticity import make_solver, rigid_body_modes
+from ..elasticity import rigid_body_modes
+from ..solver import make_solver
 from . import boundary_facets_on, dofs_where, quarter_ring
 
 #: Relative error bound on u_r at r = a and r = b.
