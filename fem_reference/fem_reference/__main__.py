@@ -3,14 +3,18 @@
 from __future__ import annotations
 
 import os
+import sys
 
-# One BLAS/OpenMP thread per worker process: parallelism comes from running jobs side by side.
-for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
-    os.environ.setdefault(_var, "1")
 
-import sys  # noqa: E402
+def _one_thread_per_process() -> None:
+    """One BLAS/OpenMP thread per worker process: parallelism comes from running jobs side by
+    side. Set (where not set already) before NumPy and the solvers are imported."""
+    for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ.setdefault(var, "1")
 
-from .cli import main  # noqa: E402
 
 if __name__ == "__main__":
+    _one_thread_per_process()
+    from .cli import main
+
     sys.exit(main())

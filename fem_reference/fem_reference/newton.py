@@ -54,7 +54,10 @@ CONTACT_PREDICTIONS = 6
 #: while the relative residual is above this, and takes it in below (quadratic convergence).
 CURVATURE_SWITCH = 1e-3
 
-_DEBUG = bool(os.environ.get("HYPER_DEBUG"))
+
+def _debug() -> bool:
+    """Whether to print every line-search trial (``HYPER_DEBUG`` set; read at run time)."""
+    return bool(os.environ.get("HYPER_DEBUG"))
 
 
 class NewtonError(RuntimeError):
@@ -87,6 +90,7 @@ def newton_step(problem: Hyperelastic, u: np.ndarray, load_factor: float,
     (``f_int`` over all DOFs, reactions included; ``f_c`` the contact forces), the last one
     below ``rtol``."""
     free = problem.free
+    debug = _debug()
     u = u.copy()
     jump = load_factor * problem.fixed_values - u[problem.fixed]
     if np.any(jump):
@@ -138,7 +142,7 @@ def newton_step(problem: Hyperelastic, u: np.ndarray, load_factor: float,
                 ok = bool(np.isfinite(rt) and (armijo or rt < rn))
             except InvertedElement:
                 ok = False  # some J <= 0: shorten the step
-            if _DEBUG:
+            if debug:
                 print(f"      it {it} alpha {alpha:g} ok {ok} "
                       f"dE {(t.energy - st.energy) if t else float('nan'):.3e} rn {rn:.3e} rt {rt:.3e}")
             if ok or alpha <= MIN_STEP:

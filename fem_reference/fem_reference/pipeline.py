@@ -21,6 +21,7 @@ import math
 import os
 import platform
 import time
+from dataclasses import dataclass
 from datetime import datetime, timezone
 from pathlib import Path
 
@@ -42,20 +43,36 @@ from .solver import RTOL, make_contact_solver, make_solver
 LEVELS = (2.0, math.sqrt(2.0), 1.0)
 #: Version of the result files (fem_reference/RESULTS.md).
 FORMAT_VERSION = 2
-#: The contact rule of ``indent`` loads (``loads.indent``): ``"nodal"`` (node-wise on every P2
-#: node, the default) or ``"p1"`` (active set on the corner nodes, lumped reactions);
-#: ``SKELBENCH_CONTACT_RULE`` chooses. A non-default rule has cache files of its own.
-CONTACT_RULE = os.environ.get("SKELBENCH_CONTACT_RULE", DEFAULT_RULE)
 #: Contact candidates of an ``indent`` load: the top-face nodes within this multiple of Hertz's
 #: contact radius ``sqrt(r d)`` of the deepest step (capped at the probe radius); nodes beyond
 #: it are checked for penetration after each step.
 CANDIDATE_FACTOR = 1.3
-#: Whether ``indent`` meshes resolve the smallest depth's Hertz contact radius
-#: ``sqrt(r d_min)`` (``meshing.CONTACT_ELEMENTS`` elements across it).
-CONTACT_ZONE = os.environ.get("SKELBENCH_CONTACT_ZONE", "1") != "0"
 #: Version of the cached per-level files; bump when the solution or the cached metadata changes
 #: (not for changes of the solver that leave the solution the same to its tolerance).
 CACHE_VERSION = 7
+
+
+@dataclass(frozen=True)
+class Settings:
+    """The choices of a run that the environment makes, read by :meth:`from_env` when a run (or
+    a job) starts, never on import. A non-default choice has cache files of its own
+    (:func:`cache_path`)."""
+
+    #: The contact rule of ``indent`` loads (``loads.indent``): ``"nodal"`` (node-wise on every
+    #: P2 node, the default) or ``"p1"`` (active set on the corner nodes, lumped reactions);
+    #: ``SKELBENCH_CONTACT_RULE`` chooses.
+    contact_rule: str = DEFAULT_RULE
+    #: Whether ``indent`` meshes resolve the smallest depth's Hertz contact radius
+    #: ``sqrt(r d_min)`` (``meshing.CONTACT_ELEMENTS`` elements across it);
+    #: ``SKELBENCH_CONTACT_ZONE=0`` turns it off.
+    contact_zone: bool = True
+
+    @classmethod
+    def from_env(cls, environ=None) -> "Settings":
+        """The settings of ``environ`` (default ``os.environ``, read now)."""
+        env = os.environ if environ is None else environ
+        return cls(contact_rule=env.get("SKELBENCH_CONTACT_RULE", DEFAULT_RULE),
+                   contact_zone=env.get("SKELBENCH_CONTACT_ZONE", "1") != "0")
 
 
 def solid_of(scene) -> SolidGeometry:
@@ -155,10 +172,14 @@ def read_render_mesh(path: Path, scene=None) -> dict:
 # one job
 
 
-def cache_path(scene, load, h_scale: float, root: Path) -> Path:
+def cache_path(scene, load, h_scale: float, root: Path, settings: Settings | None = None) -> Path:
+    """The cached level ``h_scale`` of ``load`` of ``scene`` under ``root``, for ``settings``
+    (default :meth:`Settings.from_env`)."""
+    settings = Settings.from_env() if settings is None else settings
     rule = ""
     if load.kind == "indent":
-        rule = (f".{CONTACT_RULE}" if CONTACT_RULE != DEFAULT_RULE else "") + ("" if CONTACT_ZONE else ".nozone")
+        rule = ((f".{settings.contact_rule}" if settings.contact_rule != DEFAULT_RULE else "")
+                + ("" if settings.contact_zone else ".nozone"))
     return (paths_of(scene, root)["cache"]
             / f"{inputs.key(scene, inputs.REFERENCE_INPUTS, load)[:16]}.{load.name}{rule}"
               f".h{h_scale:.4f}.v{CACHE_VERSION}.npz")
@@ -198,12 +219,15 @@ def cached_level_usable(path: Path, render_sha: str, scene, load, h_scale: float
     return got is None or got == render_sha
 
 
-def solve_job(scene, load, h_scale: float, root: Path, vtu: bool = False) -> Path:
+def solve_job(scene, load, h_scale: float, root: Path, vtu: bool = False,
+              settings: Settings | None = None) -> Path:
     """Solve one load case at one refinement level and cache the result; return its path.
 
     A cached result for the same scene hash, load, level and cache version is reused.
+    ``settings`` default to :meth:`Settings.from_env`, read when the job starts.
     """
-    out = cache_path(scene, load, h_scale, root)
+    settings = Settings.from_env() if settings is None else settings
+    out = cache_path(scene, load, h_scale, root, settings)
     if out.exists():
         current = read_render_mesh(paths_of(scene, root)["render"], scene)["_sha256"]
         if cached_level_usable(out, current, scene, load, h_scale):
@@ -218,7 +242,7 @@ def solve_job(scene, load, h_scale: float, root: Path, vtu: bool = False) -> Pat
 
     t0 = time.perf_counter()
     contact = None
-    if load.kind == "indent" and CONTACT_ZONE:
+    if load.kind == "indent" and settings.contact_zone:
         contact = (math.sqrt(r * min(load.depths)), math.sqrt(r * max(load.depths)))
     tm = volume_mesh(solid, tuple(load.point), r, sizes_of(scene).scaled(h_scale),
                      scene.solid.min_wall, half=half, clamped=tuple(scene.support.clamped),
@@ -275,7 +299,7 @@ def solve_job(scene, load, h_scale: float, root: Path, vtu: bool = False) -> Pat
         watched = contact_surface(vb, load.point, 0.98 * r, Lz, tol)
         reach = min(0.98 * r, CANDIDATE_FACTOR * math.sqrt(r * max(load.depths)))
         surface = contact_surface(vb, load.point, reach, Lz, tol)
-        if CONTACT_RULE == "nodal":
+        if settings.contact_rule == "nodal":
             surface = ContactSurface.nodal(surface.zdofs, surface.rho)
         outside = ~np.isin(watched.zdofs, surface.zdofs)
         g_out = r - np.sqrt(r ** 2 - watched.rho[outside] ** 2)
@@ -290,7 +314,7 @@ def solve_job(scene, load, h_scale: float, root: Path, vtu: bool = False) -> Pat
             if active is not None:
                 # predict the contact radius from the last depth's by Hertz's a ~ sqrt(d)
                 active = rc <= rc[active].max() * math.sqrt(d / prev)
-            res = indent(solver, surface, r, d, u0=u0, active0=active, rule=CONTACT_RULE)
+            res = indent(solver, surface, r, d, u0=u0, active0=active, rule=settings.contact_rule)
             over = res.u[watched.zdofs[outside]] - (g_out - d)
             if over.size and over.max() > 1e-6 * d:
                 raise ContactError(f"{load.name}: at depth {d:g} m a top-face node beyond the "
@@ -314,7 +338,7 @@ def solve_job(scene, load, h_scale: float, root: Path, vtu: bool = False) -> Pat
         zone = None if contact is None else {
             "radii": list(contact), "elements_per_radius": meshing.CONTACT_ELEMENTS,
             "ball": meshing.CONTACT_BALL, "growth": meshing.CONTACT_GROWTH}
-        extra = {"contact_rule": CONTACT_RULE, "contact_zone": zone,
+        extra = {"contact_rule": settings.contact_rule, "contact_zone": zone,
                  "contact_candidates": int(surface.zdofs.size)}
     t_solve = time.perf_counter() - t0
     factorisations = getattr(solver, "factorisations", None)
