@@ -14,12 +14,17 @@ import os
 import sys
 import time
 import traceback
+from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from .executor import open_executor
 from .identity import IdentityError, check_reference, check_render_mesh, check_volume_mesh
 from .inputs import OldFormat
 from .scene import SceneError, load_scene
+
+if TYPE_CHECKING:
+    from .pipeline import Settings
 
 
 def _root_of(scene_path: Path, override: str | None) -> Path:
@@ -54,22 +59,6 @@ def _load_all(paths: list[str]):
             print(f"error: {p}: {e.strerror}", file=sys.stderr)
             raise SystemExit(2)
     return scenes
-
-
-# -- worker entry points (module-level so that they pickle) --------------------------------------
-
-def _render_worker(scene_path: str, root: str) -> str:
-    from .pipeline import write_render_mesh
-
-    return str(write_render_mesh(load_scene(scene_path), Path(root)))
-
-
-def _solve_worker(scene_path: str, load_name: str, h_scale: float, root: str, vtu: bool) -> str:
-    from .pipeline import solve_job
-
-    scene = load_scene(scene_path)
-    load = next(l for l in scene.loads if l.name == load_name)
-    return str(solve_job(scene, load, h_scale, Path(root), vtu=vtu))
 
 
 class _Progress:
@@ -115,8 +104,88 @@ def _refused(e: IdentityError | OldFormat, identity_fix: str, format_fix: str) -
     return 2
 
 
-def cmd_run(args) -> int:
-    from .pipeline import LEVELS, cache_path, cached_level_usable, combine, paths_of, read_render_mesh
+# -- run: plan, execute, combine ------------------------------------------------------------------
+
+
+@dataclass
+class RunPlan:
+    """What a ``run`` does, decided before any job starts (:func:`plan_run`)."""
+
+    scenes: list  # every scene of the run, in the order given
+    roots: dict  # scene name -> its repository root
+    only: set  # the load cases of ``--load`` (empty: all)
+    kept: set  # (scene name, load name) of the references kept as they are
+    need: list  # the scenes whose render mesh is (re)generated
+    todo: list  # (scene, load, h_scale) of the levels to solve
+    jobs: int  # parallel jobs
+    settings: Settings  # of the pipeline, read from the environment once, when the run is planned
+
+
+@dataclass
+class RunOutcome:
+    """What the jobs of a run left (:func:`execute_run`)."""
+
+    failures: list = field(default_factory=list)  # one message per failed job
+    bad_scenes: set = field(default_factory=set)  # the scenes whose render mesh failed
+
+
+def _share_cores(jobs: int) -> None:
+    """Each worker's MKL (the Cholesky solver) and OpenMP get an equal share of the cores."""
+    share = str(max(1, multiprocessing.cpu_count() // jobs))
+    for var in ("MKL_NUM_THREADS", "OMP_NUM_THREADS"):
+        os.environ.setdefault(var, share)
+
+
+def _render_fresh(s, root: Path, force: bool) -> bool:
+    """Whether the render mesh of ``s`` under ``root`` is kept; raises for one of another case
+    or of an old format (:func:`_cached_fresh`)."""
+    from .pipeline import paths_of, read_render_mesh
+
+    rp = paths_of(s, root)["render"]
+    return (rp.exists() and not force
+            and _cached_fresh(lambda: check_render_mesh(read_render_mesh(rp), rp, s)))
+
+
+def _reference_fresh(s, load, root: Path, force: bool, need: list) -> bool:
+    """Whether the reference of ``load`` is kept as it is: its inputs (inputs.REFERENCE_INPUTS
+    and the render mesh) are unchanged; a material change recomputes every reference of the
+    scene, a changed depth only that load's."""
+    from .pipeline import paths_of, read_render_mesh
+
+    if force or s in need:
+        return False
+    p = paths_of(s, root)["reference"] / f"{load.name}.json"
+    if not p.exists():
+        return False
+
+    def check():
+        render = read_render_mesh(paths_of(s, root)["render"])
+        return check_reference(json.loads(p.read_bytes()), p, s, load, root, render)
+
+    return _cached_fresh(check)
+
+
+def _level_usable(s, load, h: float, root: Path, force: bool, need: list, settings) -> bool:
+    """Whether a cached level counts: it is the level of this case and was probed on the render
+    mesh now on disk (one that is about to be regenerated, or was regenerated since,
+    invalidates it)."""
+    from .pipeline import cache_path, cached_level_usable, paths_of, read_render_mesh
+
+    if force or s in need:
+        return False
+    try:
+        current = read_render_mesh(paths_of(s, root)["render"])["_sha256"]
+    except (ValueError, KeyError, TypeError, RecursionError, OSError):
+        return False
+    return cached_level_usable(cache_path(s, load, h, root, settings), current, s, load, h)
+
+
+def plan_run(args) -> RunPlan:
+    """The scenes, load cases and levels that ``run`` solves, and the render meshes it
+    regenerates. Everything the run reads from earlier runs is checked here, before any job
+    starts: a render mesh, reference or cached level that records another case is refused
+    (``SystemExit(2)``), a stale one recomputed."""
+    from .pipeline import LEVELS, Settings
 
     paths = args.scenes or None
     root_hint = Path(args.root).resolve() if args.root else Path.cwd()
@@ -124,7 +193,7 @@ def cmd_run(args) -> int:
         paths = [str(p) for p in _default_scenes(root_hint)]
         if not paths:
             print(f"error: no scene files in {root_hint / 'meshes' / 'scenes'}", file=sys.stderr)
-            return 2
+            raise SystemExit(2)
     scenes = _load_all(paths)
     roots = {s.name: _root_of(s.path, args.root) for s in scenes}
     only = set(args.load or [])
@@ -132,43 +201,20 @@ def cmd_run(args) -> int:
     if unknown:
         print(f"error: --load {', '.join(sorted(unknown))}: no such load case in the given scenes",
               file=sys.stderr)
-        return 2
+        raise SystemExit(2)
     levels = LEVELS[len(LEVELS) - args.levels:]
     jobs = args.jobs or max(1, multiprocessing.cpu_count())
+    _share_cores(jobs)
+    settings = Settings.from_env()
 
-    # each worker's MKL (the Cholesky solver) and OpenMP get an equal share of the cores
-    share = str(max(1, multiprocessing.cpu_count() // jobs))
-    for var in ("MKL_NUM_THREADS", "OMP_NUM_THREADS"):
-        os.environ.setdefault(var, share)
-
-    # Everything the run reads from earlier runs is checked before any job starts: a render mesh
-    # or a cached level that records another case is refused (exit 2), a stale one recomputed.
     need = []
     for s in scenes:
-        rp = paths_of(s, roots[s.name])["render"]
         try:
-            fresh = (rp.exists() and not args.force
-                     and _cached_fresh(lambda: check_render_mesh(read_render_mesh(rp), rp, s)))
+            fresh = _render_fresh(s, roots[s.name], args.force)
         except (IdentityError, OldFormat) as e:
-            return _refused(e, "overwrite", "recompute")
+            raise SystemExit(_refused(e, "overwrite", "recompute"))
         if not fresh:
             need.append(s)
-    # A reference whose inputs (inputs.REFERENCE_INPUTS and the render mesh) are unchanged is
-    # kept as it is: a material change recomputes every reference of the scene, a changed depth
-    # only that load's.
-    def reference_fresh(s, load):
-        if args.force or s in need:
-            return False
-        root = roots[s.name]
-        p = paths_of(s, root)["reference"] / f"{load.name}.json"
-        if not p.exists():
-            return False
-
-        def check():
-            render = read_render_mesh(paths_of(s, root)["render"])
-            return check_reference(json.loads(p.read_bytes()), p, s, load, root, render)
-
-        return _cached_fresh(check)
 
     plan, kept = [], set()
     try:
@@ -176,113 +222,140 @@ def cmd_run(args) -> int:
             for load in s.loads:
                 if only and load.name not in only:
                     continue
-                if reference_fresh(s, load):
+                if _reference_fresh(s, load, roots[s.name], args.force, need):
                     kept.add((s.name, load.name))
                     continue
                 for h in levels:
                     plan.append((s, load, h))
     except (IdentityError, OldFormat) as e:
-        return _refused(e, "recompute", "recompute")
+        raise SystemExit(_refused(e, "recompute", "recompute"))
     # said once every reference was read: a refused one is then the run's only line
     for s in scenes:
         for load in s.loads:
             if (s.name, load.name) in kept:
                 print(f"{s.name}/{load.name}: reference fresh, kept", file=sys.stderr)
 
-    # A cached level counts when it is the level of this case and was probed on the render mesh
-    # now on disk (one that is about to be regenerated, or was regenerated since, invalidates it).
-    def usable(s, l, h):
-        if args.force or s in need:
-            return False
-        try:
-            current = read_render_mesh(paths_of(s, roots[s.name])["render"])["_sha256"]
-        except (ValueError, KeyError, TypeError, RecursionError, OSError):
-            return False
-        return cached_level_usable(cache_path(s, l, h, roots[s.name]), current, s, l, h)
-
     try:
-        todo = [(s, l, h) for (s, l, h) in plan if not usable(s, l, h)]
+        todo = [(s, l, h) for (s, l, h) in plan
+                if not _level_usable(s, l, h, roots[s.name], args.force, need, settings)]
     except IdentityError as e:
         print(f"error: {e} (delete it, or rerun with --force to recompute it)", file=sys.stderr)
-        return 2
+        raise SystemExit(2)
+    return RunPlan(scenes=scenes, roots=roots, only=only, kept=kept, need=need, todo=todo,
+                   jobs=jobs, settings=settings)
 
-    failures = []
-    identity_failures = 0
+
+def _run_renders(pool, plan: RunPlan, progress: _Progress, outcome: RunOutcome) -> None:
+    """The render-mesh jobs of ``plan``; a scene whose render mesh fails is left out after."""
+    futs = {pool.render(str(s.path), str(plan.roots[s.name])): s for s in plan.need}
+    for f in pool.as_completed(futs):
+        s = futs[f]
+        try:
+            f.result()
+            progress.step(f"{s.name} render mesh")
+        except Exception as e:  # noqa: BLE001 - reported, the run goes on
+            outcome.bad_scenes.add(s.name)
+            outcome.failures.append(f"{s.name}: render mesh: {e}")
+            progress.step(f"{s.name} render mesh", ok=False)
+
+
+def _run_solves(pool, plan: RunPlan, progress: _Progress, outcome: RunOutcome, args) -> None:
+    """The level jobs of ``plan`` (every planned level's cache file removed first), finest
+    (slowest) first for load balance; those of a scene whose render mesh failed are not run."""
+    from .pipeline import LEVELS, cache_path
+
+    for (s, l, h) in plan.todo:
+        cache_path(s, l, h, plan.roots[s.name], plan.settings).unlink(missing_ok=True)
+    todo = [t for t in plan.todo if t[0].name not in outcome.bad_scenes]
+    todo.sort(key=lambda t: t[2])
+    futs = {pool.solve(str(s.path), l.name, h, str(plan.roots[s.name]),
+                       (h == LEVELS[-1]) and not args.no_vtu): (s, l, h)
+            for (s, l, h) in todo}
+    for f in pool.as_completed(futs):
+        s, l, h = futs[f]
+        try:
+            f.result()
+            progress.step(f"{s.name}/{l.name} h_scale={h:.3g}")
+        except Exception as e:  # noqa: BLE001
+            outcome.failures.append(f"{s.name}/{l.name} h_scale={h:.3g}: {type(e).__name__}: {e}")
+            if args.verbose:
+                traceback.print_exception(e)
+            progress.step(f"{s.name}/{l.name} h_scale={h:.3g}", ok=False)
+
+
+def execute_run(plan: RunPlan, args) -> RunOutcome:
+    """Run the planned jobs on the executor of ``args`` (a local pool, or ``--scheduler``):
+    1. the render meshes, 2. the levels. A job that fails is reported in the outcome and the
+    run goes on; an unreachable scheduler is ``SystemExit(2)``."""
     try:
-        executor = open_executor(jobs, args.scheduler, timeout=args.scheduler_timeout)
+        executor = open_executor(plan.jobs, args.scheduler, timeout=args.scheduler_timeout)
     except (OSError, TimeoutError) as e:
         print(f"error: --scheduler {args.scheduler}: cannot reach the Dask scheduler "
               f"({type(e).__name__}: {e})", file=sys.stderr)
-        return 2
+        raise SystemExit(2)
+    outcome = RunOutcome()
     with executor as pool:
-        progress = _Progress(len(need) + len(todo))
+        progress = _Progress(len(plan.need) + len(plan.todo))
         if args.scheduler:
-            print(f"{len(need) + len(todo)} jobs on the Dask scheduler {args.scheduler}",
+            print(f"{len(plan.need) + len(plan.todo)} jobs on the Dask scheduler {args.scheduler}",
                   file=sys.stderr)
-        futs = {pool.render(str(s.path), str(roots[s.name])): s for s in need}
-        bad_scenes = set()
-        for f in pool.as_completed(futs):
-            s = futs[f]
-            try:
-                f.result()
-                progress.step(f"{s.name} render mesh")
-            except Exception as e:  # noqa: BLE001 - reported, the run goes on
-                bad_scenes.add(s.name)
-                failures.append(f"{s.name}: render mesh: {e}")
-                progress.step(f"{s.name} render mesh", ok=False)
-        for (s, l, h) in todo:
-            cache_path(s, l, h, roots[s.name]).unlink(missing_ok=True)
-        # 2. solves, finest (slowest) first for load balance
-        todo = [t for t in todo if t[0].name not in bad_scenes]
-        todo.sort(key=lambda t: t[2])
-        futs = {pool.solve(str(s.path), l.name, h, str(roots[s.name]),
-                           (h == LEVELS[-1]) and not args.no_vtu): (s, l, h)
-                for (s, l, h) in todo}
-        for f in pool.as_completed(futs):
-            s, l, h = futs[f]
-            try:
-                f.result()
-                progress.step(f"{s.name}/{l.name} h_scale={h:.3g}")
-            except Exception as e:  # noqa: BLE001
-                failures.append(f"{s.name}/{l.name} h_scale={h:.3g}: {type(e).__name__}: {e}")
-                if args.verbose:
-                    traceback.print_exception(e)
-                progress.step(f"{s.name}/{l.name} h_scale={h:.3g}", ok=False)
+        _run_renders(pool, plan, progress, outcome)
+        _run_solves(pool, plan, progress, outcome, args)
+    return outcome
 
-    # 3. combine the levels of every complete load case
-    for s in scenes:
-        if s.name in bad_scenes:
+
+def _result_line(name: str, doc: dict) -> str:
+    """The one line that sums up a written reference ``doc`` of the load case ``name``."""
+    last = doc["steps"][-1]
+    est = doc["error_estimate"]["steps"][-1]
+    force = f", force {last['force'][2]:.4g} N (est. {100 * est['force_rel']:.2f}%)" \
+        if est["force_rel"] is not None else ""
+    return (f"{name}: {doc['provenance']['dofs']} DOFs, "
+            f"{doc['provenance']['solve_seconds']:.1f} s, peak "
+            f"{1e3 * last['peak_displacement']:.4g} mm (est. error "
+            f"{100 * est['displacement_rel']:.2f}% of peak){force}")
+
+
+def combine_run(plan: RunPlan, outcome: RunOutcome) -> int:
+    """3. Combine the levels of every complete load case into its reference file, and print a
+    line per load case and the failures; the run's exit status (2 a level of another case, 1 a
+    failure, else 0)."""
+    from .pipeline import LEVELS, cache_path, combine
+
+    failures = outcome.failures
+    identity_failures = 0
+    for s in plan.scenes:
+        if s.name in outcome.bad_scenes:
             continue
+        root = plan.roots[s.name]
         for load in s.loads:
-            if (only and load.name not in only) or (s.name, load.name) in kept:
+            if (plan.only and load.name not in plan.only) or (s.name, load.name) in plan.kept:
                 continue
-            files = [cache_path(s, load, h, roots[s.name]) for h in LEVELS]
-            if all(p.exists() for p in files):
-                try:
-                    out = combine(s, load, files, roots[s.name])
-                except IdentityError as e:
-                    failures.append(str(e))
-                    identity_failures += 1
-                    continue
-                except Exception as e:  # noqa: BLE001 - reported, the other load cases go on
-                    failures.append(f"{s.name}/{load.name}: combining the levels: {type(e).__name__}: {e}")
-                    continue
-                doc = json.loads(out.read_text())
-                last = doc["steps"][-1]
-                est = doc["error_estimate"]["steps"][-1]
-                force = f", force {last['force'][2]:.4g} N (est. {100 * est['force_rel']:.2f}%)" \
-                    if est["force_rel"] is not None else ""
-                print(f"{s.name}/{load.name}: {doc['provenance']['dofs']} DOFs, "
-                      f"{doc['provenance']['solve_seconds']:.1f} s, peak "
-                      f"{1e3 * last['peak_displacement']:.4g} mm (est. error "
-                      f"{100 * est['displacement_rel']:.2f}% of peak){force}")
-            else:
+            files = [cache_path(s, load, h, root, plan.settings) for h in LEVELS]
+            if not all(p.exists() for p in files):
                 have = sum(p.exists() for p in files)
                 print(f"{s.name}/{load.name}: {have} of {len(files)} levels cached, no result "
                       f"written (a run without --levels computes the others)", file=sys.stderr)
+                continue
+            try:
+                out = combine(s, load, files, root)
+            except IdentityError as e:
+                failures.append(str(e))
+                identity_failures += 1
+                continue
+            except Exception as e:  # noqa: BLE001 - reported, the other load cases go on
+                failures.append(f"{s.name}/{load.name}: combining the levels: {type(e).__name__}: {e}")
+                continue
+            print(_result_line(f"{s.name}/{load.name}", json.loads(out.read_text())))
     for msg in failures:
         print(f"error: {msg}", file=sys.stderr)
     return 2 if identity_failures else 1 if failures else 0
+
+
+def cmd_run(args) -> int:
+    """``run``: :func:`plan_run`, :func:`execute_run`, :func:`combine_run`."""
+    plan = plan_run(args)
+    return combine_run(plan, execute_run(plan, args))
 
 
 def cmd_check(args) -> int:
