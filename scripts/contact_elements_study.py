@@ -1,5 +1,5 @@
 """The three-level refinement study of one indent load case with a given number of elements per
-contact radius (``fem_reference.meshing.CONTACT_ELEMENTS``), in a scratch root, printing each
+contact radius (``fem_reference.reference.meshing.CONTACT_ELEMENTS``), in a scratch root, printing each
 depth's force and estimated errors and each level's DOFs and seconds:
 
     .venv/bin/python scripts/contact_elements_study.py ELEMENTS SCRATCH_DIR SCENE LOAD
@@ -15,7 +15,7 @@ import sys
 import time
 from pathlib import Path
 
-from fem_reference import meshing, pipeline
+from fem_reference.reference import meshing, pipeline
 from fem_reference.scene import load_scene
 
 REPO = Path(__file__).resolve().parents[1]

@@ -19,12 +19,12 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from .executor import open_executor
-from .identity import IdentityError, check_reference, check_render_mesh, check_volume_mesh
+from .reference.identity import IdentityError, check_reference, check_render_mesh, check_volume_mesh
 from .inputs import OldFormat
 from .scene import SceneError, load_scene
 
 if TYPE_CHECKING:
-    from .pipeline import Settings
+    from .reference.pipeline import Settings
 
 
 def _root_of(scene_path: Path, override: str | None) -> Path:
@@ -139,7 +139,7 @@ def _share_cores(jobs: int) -> None:
 def _render_fresh(s, root: Path, force: bool) -> bool:
     """Whether the render mesh of ``s`` under ``root`` is kept; raises for one of another case
     or of an old format (:func:`_cached_fresh`)."""
-    from .pipeline import paths_of, read_render_mesh
+    from .reference.pipeline import paths_of, read_render_mesh
 
     rp = paths_of(s, root)["render"]
     return (rp.exists() and not force
@@ -150,7 +150,7 @@ def _reference_fresh(s, load, root: Path, force: bool, need: list) -> bool:
     """Whether the reference of ``load`` is kept as it is: its inputs (inputs.REFERENCE_INPUTS
     and the render mesh) are unchanged; a material change recomputes every reference of the
     scene, a changed depth only that load's."""
-    from .pipeline import paths_of, read_render_mesh
+    from .reference.pipeline import paths_of, read_render_mesh
 
     if force or s in need:
         return False
@@ -169,7 +169,7 @@ def _level_usable(s, load, h: float, root: Path, force: bool, need: list, settin
     """Whether a cached level counts: it is the level of this case and was probed on the render
     mesh now on disk (one that is about to be regenerated, or was regenerated since,
     invalidates it)."""
-    from .pipeline import cache_path, cached_level_usable, paths_of, read_render_mesh
+    from .reference.pipeline import cache_path, cached_level_usable, paths_of, read_render_mesh
 
     if force or s in need:
         return False
@@ -185,7 +185,7 @@ def plan_run(args) -> RunPlan:
     regenerates. Everything the run reads from earlier runs is checked here, before any job
     starts: a render mesh, reference or cached level that records another case is refused
     (``SystemExit(2)``), a stale one recomputed."""
-    from .pipeline import LEVELS, Settings
+    from .reference.pipeline import LEVELS, Settings
 
     paths = args.scenes or None
     root_hint = Path(args.root).resolve() if args.root else Path.cwd()
@@ -262,7 +262,7 @@ def _run_renders(pool, plan: RunPlan, progress: _Progress, outcome: RunOutcome) 
 def _run_solves(pool, plan: RunPlan, progress: _Progress, outcome: RunOutcome, args) -> None:
     """The level jobs of ``plan`` (every planned level's cache file removed first), finest
     (slowest) first for load balance; those of a scene whose render mesh failed are not run."""
-    from .pipeline import LEVELS, cache_path
+    from .reference.pipeline import LEVELS, cache_path
 
     for (s, l, h) in plan.todo:
         cache_path(s, l, h, plan.roots[s.name], plan.settings).unlink(missing_ok=True)
@@ -320,7 +320,7 @@ def combine_run(plan: RunPlan, outcome: RunOutcome) -> int:
     """3. Combine the levels of every complete load case into its reference file, and print a
     line per load case and the failures; the run's exit status (2 a level of another case, 1 a
     failure, else 0)."""
-    from .pipeline import LEVELS, cache_path, combine
+    from .reference.pipeline import LEVELS, cache_path, combine
 
     failures = outcome.failures
     identity_failures = 0
@@ -375,7 +375,7 @@ def _current_render(scene, root: Path):
     """The render mesh of ``scene`` now on disk, checked to be ``scene``'s (``None`` if there is
     none; :class:`IdentityError` if it records another scene; ``ValueError`` if unreadable). A
     stale render mesh is returned as it is: the references compare their own hash with it."""
-    from .pipeline import paths_of, read_render_mesh
+    from .reference.pipeline import paths_of, read_render_mesh
 
     rp = paths_of(scene, root)["render"]
     if not rp.exists():
@@ -395,7 +395,7 @@ def _current_render(scene, root: Path):
 def _reference_state(scene, load, root: Path, render) -> tuple[str, dict | None]:
     """``("fresh" | "stale: why" | "missing", doc)`` of the reference of ``load``; raises
     :class:`IdentityError` for a file of another case and ``ValueError`` for an unreadable one."""
-    from .pipeline import paths_of
+    from .reference.pipeline import paths_of
 
     p = paths_of(scene, root)["reference"] / f"{load.name}.json"
     if not p.exists():
@@ -430,8 +430,8 @@ def _scene_renders(args):
 def cmd_status(args) -> int:
     """One line per load case (fresh, stale or missing) and per volume mesh; a file that records
     another case than the one it is read for, or cannot be read, is an error (exit 2)."""
-    from .identity import volume_size_of
-    from .pipeline import paths_of, regenerate_command
+    from .reference.identity import volume_size_of
+    from .reference.pipeline import paths_of, regenerate_command
 
     bad = unreadable = 0
     for s, root, render, err in _scene_renders(args):
@@ -531,9 +531,9 @@ def _report_rows(scene: str, load: str, doc) -> list[str]:
 def cmd_volume(args) -> int:
     """Write the load-independent linear tetrahedral meshes the Rust baselines read; a mesh
     whose geometry input is unchanged is kept (``--force`` rewrites it)."""
-    from .identity import volume_size_of
-    from .pipeline import paths_of
-    from .volume_export import DEFAULT_SIZES, write_volume_meshes
+    from .reference.identity import volume_size_of
+    from .reference.pipeline import paths_of
+    from .reference.volume_export import DEFAULT_SIZES, write_volume_meshes
 
     sizes = tuple(args.size) if args.size else None
     for s in _load_all(_scene_paths(args)):

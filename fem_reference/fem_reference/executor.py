@@ -108,7 +108,7 @@ class DaskExecutor(Executor):
 
     def solve(self, scene_path: str, load: str, h: float, root: str, vtu: bool):
         from .scene import load_scene
-        from .pipeline import paths_of
+        from .reference.pipeline import paths_of
 
         scene = load_scene(Path(scene_path))
         render = paths_of(scene, Path(root))["render"].read_bytes()

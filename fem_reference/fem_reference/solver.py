@@ -189,8 +189,8 @@ class TangentSolver:
     fill-reducing ordering and symbolic factorisation (phase 11) only when the pattern
     changes, and only the numeric factorisation and solve (phase 23) otherwise.
 
-    Newton's method (:mod:`fem_reference.newton`) factors up to
-    1 + :data:`~fem_reference.newton.CONTACT_PREDICTIONS` tangents of one fixed pattern per
+    Newton's method (:mod:`fem_reference.large_deformation.newton`) factors up to
+    1 + :data:`~fem_reference.large_deformation.newton.CONTACT_PREDICTIONS` tangents of one fixed pattern per
     iteration; the analysis is a large share of a fresh ``pypardiso.spsolve``, so keeping it
     roughly halves the cost of an iteration (measured in ``reports/large_deformation/README.md``,
     "What the solver change was and what it costs"). The ordering depends on the pattern

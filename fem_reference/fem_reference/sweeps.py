@@ -370,7 +370,7 @@ def check_points(root: Path, names=None) -> int:
     import tomllib
 
     from .cli import _current_render, _reference_state
-    from .identity import IdentityError, show
+    from .reference.identity import IdentityError, show
     from .scene import SceneError, load_scene
 
     bad = broken = 0

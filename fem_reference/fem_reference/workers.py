@@ -71,7 +71,7 @@ def watch_parent(parent: int) -> None:
 
 def render_local(scene_path: str, root: str) -> str:
     """Write the render mesh of the scene file ``scene_path`` under ``root``; its path."""
-    from .pipeline import write_render_mesh
+    from .reference.pipeline import write_render_mesh
     from .scene import load_scene
 
     return str(write_render_mesh(load_scene(scene_path), Path(root)))
@@ -80,7 +80,7 @@ def render_local(scene_path: str, root: str) -> str:
 def solve_local(scene_path: str, load_name: str, h_scale: float, root: str, vtu: bool) -> str:
     """Solve the load case ``load_name`` at the level ``h_scale`` under ``root``; the cached
     level's path."""
-    from .pipeline import solve_job
+    from .reference.pipeline import solve_job
     from .scene import load_scene
 
     scene = load_scene(scene_path)
@@ -101,7 +101,7 @@ def _scratch(scene_name: str, scene_bytes: bytes, render: bytes | None):
     scene_file.write_bytes(scene_bytes)
     if render is not None:
         from .scene import load_scene
-        from .pipeline import paths_of
+        from .reference.pipeline import paths_of
 
         rp = paths_of(load_scene(scene_file), root)["render"]
         rp.parent.mkdir(parents=True, exist_ok=True)
@@ -111,7 +111,7 @@ def _scratch(scene_name: str, scene_bytes: bytes, render: bytes | None):
 
 def render_remote(scene_name: str, scene_bytes: bytes) -> dict:
     """The render mesh of a scene file given as bytes, as ``{relative path: bytes}``."""
-    from .pipeline import write_render_mesh
+    from .reference.pipeline import write_render_mesh
     from .scene import load_scene
 
     tmp, root, scene_file = _scratch(scene_name, scene_bytes, None)
@@ -124,7 +124,7 @@ def solve_remote(scene_name: str, scene_bytes: bytes, render: bytes, load_name: 
                  h: float, vtu: bool) -> dict:
     """One load case at one level of a scene file and its render mesh given as bytes, as
     ``{relative path: bytes}``, the cached level first (then its volume solution with ``vtu``)."""
-    from .pipeline import paths_of, solve_job
+    from .reference.pipeline import paths_of, solve_job
     from .scene import load_scene
 
     tmp, root, scene_file = _scratch(scene_name, scene_bytes, render)

@@ -16,15 +16,15 @@ from fem_reference import atomic
 from fem_reference.elasticity import (assemble_stiffness, assemble_stiffness_skfem, clamped_dofs,
                                       component_dofs, dof_components, rigid_body_modes,
                                       vector_p2_basis)
-from fem_reference.geometry import SolidGeometry, build_solid
-from fem_reference.loads import ContactSurface, contact_surface, indent, traction_load
-from fem_reference.meshing import MeshSizes, gmsh_session, render_mesh, volume_mesh
-from fem_reference.mesh import mesh_from_gmsh
-from fem_reference.pipeline import grid_convergence_index, observed_order, solid_of
+from fem_reference.reference.geometry import SolidGeometry, build_solid
+from fem_reference.reference.loads import ContactSurface, contact_surface, indent, traction_load
+from fem_reference.reference.meshing import MeshSizes, gmsh_session, render_mesh, volume_mesh
+from fem_reference.reference.mesh import mesh_from_gmsh
+from fem_reference.reference.pipeline import grid_convergence_index, observed_order, solid_of
 from fem_reference.scene import load_scene
 from fem_reference.solver import (RTOL, CholeskySolver, CondensedCholesky, DirichletSolver,
                                   direct_solver_available, make_contact_solver, make_solver)
-from fem_reference.probe import PointLocator
+from fem_reference.reference.probe import PointLocator
 
 E, NU = 3.0e6, 0.47
 SCENE = load_scene(Path(__file__).resolve().parents[2] / "tests" / "fixtures" / "good_scenes" / "tiny.toml")
@@ -167,7 +167,7 @@ def test_traction_load_splits_a_chunk_whose_inverse_map_fails(holed_mesh, monkey
     stop is summed over the chunk), the chunk is split and the load is unchanged: the same
     vector and area as without a failure, to 1e-11 relative (the inverse map's points are
     converged to 1e-12 in reference coordinates, differently in differently grouped chunks)."""
-    from fem_reference import loads
+    from fem_reference.reference import loads
 
     m = holed_mesh.mesh
     vb = vector_p2_basis(m)

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from fem_reference.cli import main
-from fem_reference.pipeline import LEVELS, cache_path
+from fem_reference.reference.pipeline import LEVELS, cache_path
 from fem_reference.scene import load_scene
 
 distributed = pytest.importorskip("distributed")
@@ -86,7 +86,7 @@ def test_a_job_failing_on_the_workers_is_reported_and_lands_nothing(tmp_path, cl
     on the worker (after its one retry); the run reports each one, exits 1, and writes no
     result, no cached level and no temporary file."""
     from fem_reference import inputs
-    from fem_reference.pipeline import FORMAT_VERSION
+    from fem_reference.reference.pipeline import FORMAT_VERSION
 
     root, scene_file = _root(tmp_path, "broken")
     scene = load_scene(scene_file)

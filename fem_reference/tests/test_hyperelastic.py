@@ -1,4 +1,4 @@
-"""Validation of the neo-Hookean solver (``fem_reference/hyperelastic.py`` with ``neo_hookean.py``,
+"""Validation of the neo-Hookean solver (``fem_reference/large_deformation/hyperelastic.py`` with ``neo_hookean.py``,
 ``sphere_contact.py``, ``newton.py`` and ``solver.py``).
 
 Each test prints what it measured and asserts a stated bound. Run from the repository root:
@@ -17,12 +17,12 @@ import scipy.optimize
 import skfem
 
 from fem_reference.elasticity import component_dofs
-from fem_reference.hyperelastic import Hyperelastic
-from fem_reference.neo_hookean import NeoHookean
-from fem_reference.newton import NewtonError, newton_step, solve_path
-from fem_reference.small_strain import SmallStrain
+from fem_reference.large_deformation.hyperelastic import Hyperelastic
+from fem_reference.large_deformation.neo_hookean import NeoHookean
+from fem_reference.large_deformation.newton import NewtonError, newton_step, solve_path
+from fem_reference.large_deformation.small_strain import SmallStrain
 from fem_reference.elasticity import assemble_stiffness
-from fem_reference import large_deformation as ld
+from fem_reference.large_deformation import study as ld
 from fem_reference.scene import load_scene
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -297,7 +297,7 @@ def test_tangent_solver_reuses_the_analysis_and_matches_spsolve():
     import scipy.sparse as sp
     import scipy.sparse.linalg as sla
 
-    from fem_reference.newton import _add_in_pattern
+    from fem_reference.large_deformation.newton import _add_in_pattern
     from fem_reference.solver import TangentSolver
 
     m = _cube()
@@ -358,7 +358,7 @@ def test_force_study_end_to_end(tmp_path):
     radius)."""
     import json
 
-    from fem_reference.newton import RTOL
+    from fem_reference.large_deformation.newton import RTOL
 
     doc = ld.study(str(BOX), "force_center", FORCE_FRACTION, 2, FORCE_H_SCALE, tmp_path,
                    log=lambda *a: None)
@@ -424,7 +424,7 @@ def test_contact_gradient_and_hessian(shaft):
     energy and gradient, at penetrating nodes below and (with the shaft) above the sphere's
     centre, where the gap is measured from the axis (:math:`g = \rho - r`, horizontal normal),
     and the probe force :math:`F_z = \sum k g n_z` with no z part from the shaft."""
-    from fem_reference.sphere_contact import SphereContact
+    from fem_reference.large_deformation.sphere_contact import SphereContact
 
     r, top, d = 0.005, 0.06, 0.007  # d > r: the centre is 2 mm below the undeformed top face
     rng = np.random.default_rng(3)

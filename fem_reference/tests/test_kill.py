@@ -25,7 +25,7 @@ import pytest
 psutil = pytest.importorskip("psutil")
 
 from fem_reference.cli import main  # noqa: E402
-from fem_reference.pipeline import LEVELS, cache_path  # noqa: E402
+from fem_reference.reference.pipeline import LEVELS, cache_path  # noqa: E402
 from fem_reference.scene import load_scene  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[2]

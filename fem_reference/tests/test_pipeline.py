@@ -13,7 +13,7 @@ import pytest
 
 from fem_reference import inputs
 from fem_reference.cli import main
-from fem_reference.pipeline import FORMAT_VERSION, LEVELS, cache_path
+from fem_reference.reference.pipeline import FORMAT_VERSION, LEVELS, cache_path
 from fem_reference.scene import load_scene
 
 REPO = Path(__file__).resolve().parents[2]
@@ -109,7 +109,7 @@ def test_a_level_probed_on_another_render_mesh_is_recomputed(tiny_run, tmp_path)
     by name when the levels are combined."""
     import shutil
 
-    from fem_reference.pipeline import cached_render_sha, combine, read_render_mesh
+    from fem_reference.reference.pipeline import cached_render_sha, combine, read_render_mesh
 
     src, scene_path, _ = tiny_run
     root = tmp_path / "root"
@@ -177,8 +177,8 @@ def test_committed_references_are_fresh_and_bounded():
     estimated error in the RMS norm over the render vertices is below 1% of its peak
     displacement. The max-norm and force estimates are printed (the project's target for them
     is also 1%; fem_reference/README.md and the top-level README list which cases meet it)."""
-    from fem_reference.identity import check_reference
-    from fem_reference.pipeline import read_render_mesh
+    from fem_reference.reference.identity import check_reference
+    from fem_reference.reference.pipeline import read_render_mesh
 
     scenes = sorted((REPO / "meshes" / "scenes").glob("*.toml"))
     assert scenes
@@ -477,8 +477,8 @@ def test_run_refuses_a_cached_level_of_another_case(tiny_run, tmp_path, capsys):
     """A cached level copied over another one (another load case or level) is refused by `run`
     before any job starts, naming the file, the field, expected and found; the cache is left as
     it was. `combine` refuses it too."""
-    from fem_reference.identity import IdentityError
-    from fem_reference.pipeline import combine
+    from fem_reference.reference.identity import IdentityError
+    from fem_reference.reference.pipeline import combine
 
     root, scene_path = _copy_run(tiny_run, tmp_path)
     scene = load_scene(scene_path)

@@ -12,7 +12,9 @@ import numpy as np
 import pytest
 
 from fem_reference import chart_style as cs
-from fem_reference import large_deformation, locking, study_convergence
+from fem_reference import locking
+from fem_reference.large_deformation import study as large_deformation
+from fem_reference.large_deformation import study_convergence
 
 REPO = Path(__file__).resolve().parents[2]
 LD = sorted((REPO / "reports" / "large_deformation").glob("*.json"))

@@ -1,11 +1,12 @@
-"""The grid convergence index of the large-deformation study (fem_reference.study_convergence)
-on values of known convergence, and its refusals."""
+"""The grid convergence index of the large-deformation study
+(fem_reference.large_deformation.study_convergence) on values of known convergence, and its
+refusals."""
 
 import math
 
 import pytest
 
-from fem_reference import study_convergence as sc
+from fem_reference.large_deformation import study_convergence as sc
 
 
 def _doc(h, depths, err, **over):

@@ -10,8 +10,8 @@ import meshio
 import numpy as np
 import pytest
 
-from fem_reference import vtk_output
-from fem_reference.pipeline import is_symmetric, solve_job, write_render_mesh
+from fem_reference.reference import vtk_output
+from fem_reference.reference.pipeline import is_symmetric, solve_job, write_render_mesh
 from fem_reference.scene import load_scene
 
 

@@ -1,7 +1,7 @@
 """Validations of the reference solver against closed-form solutions of linear elasticity.
 
 One module per case; each builds its own gmsh OpenCASCADE geometry, meshes it with quadratic
-tetrahedra, solves with :mod:`fem_reference.elasticity` (and :mod:`fem_reference.loads` for the
+tetrahedra, solves with :mod:`fem_reference.elasticity` (and :mod:`fem_reference.reference.loads` for the
 contact case) and returns a dict with the measured value, the analytic value and the relative
 error. ``tests/test_validation.py`` asserts the bound stated in each module's docstring.
 
@@ -27,7 +27,7 @@ import numpy as np
 import skfem
 
 from ..elasticity import assemble_stiffness, component_dofs, vector_p2_basis
-from ..mesh import TetMesh
+from ..reference.mesh import TetMesh
 from ..solver import solve_clamped
 from .gmsh_util import quarter_ring_mesh
 

@@ -58,9 +58,9 @@ import numpy as np
 import skfem
 
 from ..elasticity import assemble_stiffness, clamped_dofs, vector_p2_basis
-from ..loads import traction_load
-from ..meshing import gmsh_session
-from ..probe import PointLocator
+from ..reference.loads import traction_load
+from ..reference.meshing import gmsh_session
+from ..reference.probe import PointLocator
 from . import boundary_facets_on, direct_solve, relative_error
 from .gmsh_util import uniform_mesh
 

@@ -1,16 +1,16 @@
 """gmsh geometry and meshing shared by the validation cases.
 
 Each case builds its solid with gmsh's OpenCASCADE kernel in a fresh session
-(:func:`fem_reference.meshing.gmsh_session`) and meshes it with quadratic tetrahedra whose
-edge nodes lie on the CAD surfaces (:func:`fem_reference.meshing.second_order_mesh`).
+(:func:`fem_reference.reference.meshing.gmsh_session`) and meshes it with quadratic tetrahedra whose
+edge nodes lie on the CAD surfaces (:func:`fem_reference.reference.meshing.second_order_mesh`).
 """
 
 from __future__ import annotations
 
 import math
 
-from ..mesh import TetMesh
-from ..meshing import gmsh_session, second_order_mesh
+from ..reference.mesh import TetMesh
+from ..reference.meshing import gmsh_session, second_order_mesh
 
 
 def uniform_mesh(gmsh, h: float) -> TetMesh:

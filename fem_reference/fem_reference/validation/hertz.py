@@ -8,7 +8,7 @@ Problem
     :math:`x = 0`, :math:`u_y = 0` on :math:`y = 0`; the bottom :math:`z = 0` is clamped, the
     other faces are free. The mesh is graded from :math:`h_0 = a/6` under the contact.
     The contact is solved by the pipeline's own active-set solver
-    (:func:`fem_reference.loads.indent`) on the top-face nodes within :math:`2a` of the axis.
+    (:func:`fem_reference.reference.loads.indent`) on the top-face nodes within :math:`2a` of the axis.
 
 Closed form
     Hertz's force on an elastic half-space (Johnson, *Contact Mechanics*, 1985, §4.2, eqs.
@@ -52,8 +52,8 @@ import numpy as np
 
 from ..elasticity import assemble_stiffness, rigid_body_modes, vector_p2_basis
 from ..solver import make_solver
-from ..loads import DEFAULT_RULE, contact_surface, indent
-from ..meshing import gmsh_session, second_order_mesh
+from ..reference.loads import DEFAULT_RULE, contact_surface, indent
+from ..reference.meshing import gmsh_session, second_order_mesh
 from . import dofs_where, relative_error
 
 #: Relative error bound on the indentation force.

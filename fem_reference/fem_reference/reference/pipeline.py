@@ -27,17 +27,17 @@ from pathlib import Path
 
 import numpy as np
 
-from .atomic import atomic_write_json, atomic_savez, replace
-from .elasticity import assemble_stiffness, clamped_dofs, component_dofs, rigid_body_modes, vector_p2_basis
+from ..atomic import atomic_write_json, atomic_savez, replace
+from ..elasticity import assemble_stiffness, clamped_dofs, component_dofs, rigid_body_modes, vector_p2_basis
 from .geometry import HoleGeometry, SolidGeometry
-from . import inputs
+from .. import inputs
 from .identity import IdentityError, check_level, check_render_mesh, level_stamp
-from .inputs import OldFormat, old_format_message
+from ..inputs import OldFormat, old_format_message
 from .loads import DEFAULT_RULE, ContactError, ContactSurface, contact_surface, disc_facets, indent, traction_load
 from . import meshing
 from .meshing import MeshSizes, render_mesh, volume_mesh
 from .probe import PointLocator
-from .solver import RTOL, make_contact_solver, make_solver
+from ..solver import RTOL, make_contact_solver, make_solver
 
 #: Refinement levels: element-size multipliers, coarsest first, finest (committed) last.
 LEVELS = (2.0, math.sqrt(2.0), 1.0)

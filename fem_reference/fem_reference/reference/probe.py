@@ -15,7 +15,7 @@ import numpy as np
 import skfem
 from scipy.spatial import cKDTree
 
-from .elasticity import component_dofs
+from ..elasticity import component_dofs
 
 
 def _p2_shape(X: np.ndarray):

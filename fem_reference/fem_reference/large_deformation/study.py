@@ -1,21 +1,21 @@
 r"""Where the linear reference leaves the truth: force against depth, linear P2 and neo-Hookean.
 
 For a scene and one of its load cases this builds one quadratic volume mesh (the pipeline's
-:func:`fem_reference.meshing.volume_mesh`, element sizes times ``--h-scale``; the half model
+:func:`fem_reference.reference.meshing.volume_mesh`, element sizes times ``--h-scale``; the half model
 ``y <= Ly/2`` with ``u_y = 0`` on the cut where the load is symmetric, as in
-:mod:`fem_reference.pipeline`), and solves on that *same* mesh
+:mod:`fem_reference.reference.pipeline`), and solves on that *same* mesh
 
 - the linear reference: small-strain P2 elasticity, the rigid sphere by the pipeline's
-  node-wise active set on the linearised gap (:func:`fem_reference.loads.indent`), or the
+  node-wise active set on the linearised gap (:func:`fem_reference.reference.loads.indent`), or the
   traction disc;
-- the compressible neo-Hookean solid of :mod:`fem_reference.hyperelastic` (the same E, nu in
+- the compressible neo-Hookean solid of :mod:`fem_reference.large_deformation.hyperelastic` (the same E, nu in
   its small-strain limit; Newton with load stepping; the sphere by penalty on the exact gap,
   the traction as a dead load),
 
 so that their difference is not discretisation. Under ``indent`` it is two effects, which the
 study separates with a third solve on the same mesh, the linear material with the
 neo-Hookean solve's contact (:func:`linear_deformed_indent`: penalty on the gap in the deformed
-shape, :class:`fem_reference.small_strain.SmallStrain`), ``F_def(d)``:
+shape, :class:`fem_reference.large_deformation.small_strain.SmallStrain`), ``F_def(d)``:
 
 - the contact formulation, ``(F_lin - F_def) / F_nh`` (``contact_formulation_effect``;
   linearised gap and active set against the deformed gap and penalty, the same linear material);
@@ -34,7 +34,7 @@ the study on two meshes.
 
 Command::
 
-    python -m fem_reference.hyperelastic study meshes/scenes/box.toml --load indent_center \
+    python -m fem_reference.large_deformation study meshes/scenes/box.toml --load indent_center \
         --max-depth-fraction 0.3 --steps 12 --h-scale 2 --out reports/large_deformation/
 
 writes ``SCENE_LOAD.csv`` (depth (m), depth / height, F_linear (N), F_linear with the deformed
@@ -47,13 +47,13 @@ the 10 % crossing marked; in the chart style of :mod:`fem_reference.chart_style`
 After every depth the files are rewritten and the converged states saved to
 ``.cache/large_deformation/STEM.npz`` (``--state-dir``); ``--resume`` continues a study that
 was stopped, from its JSON and states (the same scene, load, mesh and parameters, else it is
-refused). ``python -m fem_reference.hyperelastic convergence A.json B.json [C.json]``
-(:mod:`fem_reference.study_convergence`) estimates the mesh error of every quantity from the
+refused). ``python -m fem_reference.large_deformation convergence A.json B.json [C.json]``
+(:mod:`fem_reference.large_deformation.study_convergence`) estimates the mesh error of every quantity from the
 study on two or three meshes.
-``python -m fem_reference.hyperelastic replot reports/large_deformation`` redraws every study's
+``python -m fem_reference.large_deformation replot reports/large_deformation`` redraws every study's
 figure of a folder from its JSON, without solving. ``--shaft`` gives the neo-Hookean
 probe a vertical cylinder of its radius above the sphere's centre (a ball-ended probe, instead
-of a free sphere that the material could close over once d > r). ``--skelbench BIN`` (or afterwards ``python -m fem_reference.hyperelastic
+of a free sphere that the material could close over once d > r). ``--skelbench BIN`` (or afterwards ``python -m fem_reference.large_deformation
 methods reports/large_deformation/SCENE_LOAD.json --skelbench BIN``) adds the forces of
 skelbench's methods (:data:`SKELBENCH_METHODS`) at the depths a scene file accepts, at most the
 probe radius, to the figure and to ``SCENE_LOAD_methods.csv``.
@@ -72,17 +72,17 @@ from pathlib import Path
 
 import numpy as np
 
-from .elasticity import assemble_stiffness, clamped_dofs, component_dofs, rigid_body_modes, vector_p2_basis
-from .solver import make_contact_solver, make_solver
+from ..elasticity import assemble_stiffness, clamped_dofs, component_dofs, rigid_body_modes, vector_p2_basis
+from ..solver import make_contact_solver, make_solver
 from .hyperelastic import Hyperelastic
 from .neo_hookean import NeoHookean
 from .small_strain import SmallStrain
 from .newton import NewtonError, StepResult, solve_path
 from .sphere_contact import PENALTY, sphere_contact
-from .loads import ContactSurface, contact_surface, disc_facets, indent, traction_load
-from .meshing import volume_mesh
-from .pipeline import is_symmetric, sizes_of, solid_of
-from .scene import load_scene
+from ..reference.loads import ContactSurface, contact_surface, disc_facets, indent, traction_load
+from ..reference.meshing import volume_mesh
+from ..reference.pipeline import is_symmetric, sizes_of, solid_of
+from ..scene import load_scene
 
 #: The linear reference's force error that counts as "leaving the truth".
 THRESHOLD = 0.10
@@ -108,7 +108,7 @@ class Setup:
 
 def setup(scene, load, h_scale: float) -> Setup:
     """Mesh ``load``'s scene at ``h_scale`` times the finest reference sizes; clamped and
-    symmetry DOFs as in :func:`fem_reference.pipeline.solve_job`."""
+    symmetry DOFs as in :func:`fem_reference.reference.pipeline.solve_job`."""
     solid = solid_of(scene)
     Lx, Ly, Lz = solid.size
     half = is_symmetric(scene, load)
@@ -170,7 +170,7 @@ class IndentPath:
     continued by a vertical cylinder of its radius above its centre (a ball-ended probe), which
     matters only past d = r, where the contact reaches the sphere's equator. ``material`` is the
     neo-Hookean law of the scene's E and nu by default;
-    :class:`fem_reference.small_strain.SmallStrain` gives the linear material with the gap in
+    :class:`fem_reference.large_deformation.small_strain.SmallStrain` gives the linear material with the gap in
     the deformed shape (:func:`linear_deformed_indent`)."""
 
     def __init__(self, s: Setup, penalty: float = PENALTY, max_increment: float | None = None,
@@ -263,7 +263,7 @@ def neo_indent(s: Setup, depths, penalty: float = PENALTY, log=None,
 def linear_deformed_indent(s: Setup, depths, **kwargs):
     """The linear material's step results at each depth (m) with the sphere's gap taken in the
     deformed shape (the contact of :func:`neo_indent`, the law of
-    :class:`fem_reference.small_strain.SmallStrain`): what separates the linear reference
+    :class:`fem_reference.large_deformation.small_strain.SmallStrain`): what separates the linear reference
     (:func:`linear_indent`, gap linearised at the undeformed surface) from the neo-Hookean
     solve is split into the contact formulation (this against :func:`linear_indent`) and the
     material and geometric nonlinearity (:func:`neo_indent` against this)."""
@@ -384,7 +384,7 @@ def study(scene_path: str, load_name: str, max_fraction: float, steps: int, h_sc
            "penalty_factor": penalty, "max_increment_m": increment * s.h_contact,
            "probe_shape": "capsule (sphere and shaft)" if shaft else "sphere",
            # the study's command (a resumed run's without --resume: the same study)
-           "command": " ".join(["python -m fem_reference.hyperelastic"]
+           "command": " ".join(["python -m fem_reference.large_deformation"]
                                + [a for a in sys.argv[1:] if a != "--resume"])}
     if load.kind == "indent":
         params = [float(d) for d in np.linspace(max_fraction * Lz / steps, max_fraction * Lz, steps)]
@@ -678,7 +678,7 @@ def add_methods(json_path: Path, binary: str, root: Path, log=print) -> dict:
 
 
 def _styled(fn):
-    from .chart_style import styled
+    from ..chart_style import styled
 
     return styled(fn)
 
@@ -715,7 +715,7 @@ def draw(doc: dict):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from . import chart_style as cs
+    from .. import chart_style as cs
 
     data = cs.FigureData()
     rows = doc["steps"]
@@ -793,7 +793,7 @@ def draw(doc: dict):
 def figure(doc: dict, stem: Path) -> list[Path]:
     """The study's figure (:func:`draw`) as ``STEM.svg``, ``.png``, ``.pdf`` and the plotted
     points as ``STEM_figure.csv`` (``STEM.csv`` is the study's data)."""
-    from . import chart_style as cs
+    from .. import chart_style as cs
 
     fig, data = draw(doc)
     return cs.save(fig, Path(stem), data)
@@ -805,7 +805,7 @@ def replot(directory: Path, log=print) -> list[Path]:
     for path in sorted(Path(directory).glob("*.json")):
         doc = json.loads(path.read_text())
         if isinstance(doc, dict) and "rows" in doc and "crossing" in doc:
-            from . import chart_style as cs
+            from .. import chart_style as cs
             from .study_convergence import draw as draw_convergence
 
             fig, data = draw_convergence(doc)
@@ -824,7 +824,7 @@ def replot(directory: Path, log=print) -> list[Path]:
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(prog="python -m fem_reference.hyperelastic",
+    p = argparse.ArgumentParser(prog="python -m fem_reference.large_deformation",
                                 description="Large-deformation (neo-Hookean) studies")
     sub = p.add_subparsers(dest="cmd", required=True)
     q = sub.add_parser("study", help="force against depth, linear P2 and neo-Hookean")
@@ -876,7 +876,7 @@ def main(argv=None) -> int:
             print(f"error: {e}", file=sys.stderr)
             return 2
     if a.cmd == "replot":
-        from .chart_style import replot_command
+        from ..chart_style import replot_command
 
         return replot_command(replot, a.folder)
     if a.cmd == "methods":
@@ -894,6 +894,3 @@ def main(argv=None) -> int:
         add_methods(stem, a.skelbench, Path("."))
     return 0
 
-
-if __name__ == "__main__":
-    raise SystemExit(main())

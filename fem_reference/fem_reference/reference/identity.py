@@ -34,9 +34,9 @@ import math
 import os
 from pathlib import Path
 
-from . import inputs
-from .inputs import OldFormat, old_format_message
-from .scene import format_float, format_str
+from .. import inputs
+from ..inputs import OldFormat, old_format_message
+from ..scene import format_float, format_str
 
 #: Version of the result files this module reads (render mesh, reference, volume mesh).
 VERSION = 2

@@ -295,7 +295,7 @@ class _CondensedState:
         self.solves = []
 
     def solve(self, cons: np.ndarray, vals: np.ndarray):
-        from .solver import SolveInfo
+        from ..solver import SolveInfo
 
         t0 = time.perf_counter()
         S = self.cond.S

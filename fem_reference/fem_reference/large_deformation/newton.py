@@ -1,5 +1,5 @@
 r"""Newton's method with load stepping for the large-deformation reference
-(:class:`fem_reference.hyperelastic.Hyperelastic`).
+(:class:`fem_reference.large_deformation.hyperelastic.Hyperelastic`).
 
 Load stepping and Newton iteration
     Each load step (load factor :math:`\lambda_L` or depth :math:`d`) starts from the secant
@@ -50,7 +50,7 @@ MIN_STEP = 1e-4
 #: Linear solves per Newton step to settle the predicted contact set.
 CONTACT_PREDICTIONS = 6
 #: Newton leaves the contact Hessian's curvature term out (see
-#: :meth:`fem_reference.sphere_contact.SphereContact.evaluate`)
+#: :meth:`fem_reference.large_deformation.sphere_contact.SphereContact.evaluate`)
 #: while the relative residual is above this, and takes it in below (quadratic convergence).
 CURVATURE_SWITCH = 1e-3
 
@@ -165,7 +165,7 @@ def newton_step(problem: Hyperelastic, u: np.ndarray, load_factor: float,
 def _newton_direction(problem: Hyperelastic, u: np.ndarray, st: State) -> np.ndarray:
     """The Newton step (full vector, m): ``K_T du = -R`` on the free DOFs, where with contact
     the nodes that the step would push into the sphere join the model (their linearised gap
-    penalised, :meth:`~fem_reference.sphere_contact.SphereContact.predicted_blocks`) until that
+    penalised, :meth:`~fem_reference.large_deformation.sphere_contact.SphereContact.predicted_blocks`) until that
     set settles (at most :data:`CONTACT_PREDICTIONS` solves)."""
     free = problem.free
     du = np.zeros(problem.N)

@@ -34,7 +34,7 @@ the depths, as :func:`fem_reference.large_deformation.crossing`), and on every m
 
 Command::
 
-    python -m fem_reference.hyperelastic convergence reports/large_deformation/box_indent_center_shaft_h3.json \
+    python -m fem_reference.large_deformation convergence reports/large_deformation/box_indent_center_shaft_h3.json \
         reports/large_deformation/box_indent_center_shaft_h2.json ... --out reports/large_deformation/
 
 writes ``STEM_convergence.csv`` (one row per depth or force: every quantity on the finest mesh,
@@ -51,7 +51,7 @@ import json
 import math
 from pathlib import Path
 
-from .large_deformation import THRESHOLD, crossing
+from .study import THRESHOLD, crossing
 
 #: Admitted range of the observed order of convergence: below P_MIN the meshes are not taken
 #: as asymptotic (the wide bar); above P_MAX the order is capped there, P2's energy-norm order
@@ -207,14 +207,14 @@ def write(result: dict, out: Path, stem: str) -> list[Path]:
             w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else ("" if v is None else v))
                         for k, v in r.items()})
     json_file.write_text(json.dumps(result, indent=1))
-    from . import chart_style as cs
+    from .. import chart_style as cs
 
     fig, data = draw(result)
     return [csv_file, json_file] + cs.save(fig, base, data)
 
 
 def _styled(fn):
-    from .chart_style import styled
+    from ..chart_style import styled
 
     return styled(fn)
 
@@ -254,7 +254,7 @@ def draw(result: dict):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from . import chart_style as cs
+    from .. import chart_style as cs
 
     data = cs.FigureData()
     rows = result["rows"]
@@ -322,7 +322,7 @@ def draw(result: dict):
 def _errorbars(ax, data, panel, label, pts, style, x_unit, y_unit) -> None:
     """The series ``pts`` = [(x, y, e)] with error bars of half-width e; the bars' ends are
     recorded in the figure CSV as the series ``LABEL -`` and ``LABEL +``."""
-    from . import chart_style as cs
+    from .. import chart_style as cs
 
     if not pts:
         return

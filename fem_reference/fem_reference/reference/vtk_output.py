@@ -1,7 +1,7 @@
 r"""The reference's volume solution as VTK files for ParaView: the full solid, one file per step.
 
 Where a load case is mirror-symmetric about :math:`y = L_y/2` the pipeline solves the half model
-:math:`y \le L_y/2` with :math:`u_y = 0` on the cut (:func:`fem_reference.pipeline.solve_job`).
+:math:`y \le L_y/2` with :math:`u_y = 0` on the cut (:func:`fem_reference.reference.pipeline.solve_job`).
 This module writes the *full* solid: every node :math:`\mathbf x = (x, y, z)` off the plane gets
 an image :math:`\mathbf x' = (x, L_y - y, z)` with the displacement mirrored,
 :math:`\mathbf u' = (u_x, -u_y, u_z)`; the nodes on the plane are shared by both halves (not
@@ -161,7 +161,7 @@ def write_reference(scene, load, vb, fields, forces, root: Path, half: bool) -> 
     """
     import skfem
 
-    from .elasticity import component_dofs
+    from ..elasticity import component_dofs
     from .pipeline import paths_of
 
     sb = skfem.Basis(vb.mesh, skfem.ElementTetP2(), intorder=1)

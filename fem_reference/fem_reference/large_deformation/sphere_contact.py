@@ -1,5 +1,5 @@
 r"""Node-wise penalty contact of a rigid sphere (or ball-ended probe) on the deformed surface,
-the ``indent`` load of the large-deformation reference (:mod:`fem_reference.hyperelastic`).
+the ``indent`` load of the large-deformation reference (:mod:`fem_reference.large_deformation.hyperelastic`).
 
 Contact on the deformed gap
     A rigid frictionless sphere of radius :math:`r` (m), centre
@@ -26,7 +26,7 @@ Contact on the deformed gap
     the tangent indefinite - the Newton step then threw rim nodes of the box by millimetres
     and inverted elements, and the line search stalled. Newton therefore uses the
     Gauss-Newton Hessian :math:`k w_i n_i n_i^T` while the relative residual is above
-    :data:`fem_reference.newton.CURVATURE_SWITCH` and the exact one below it (the residual,
+    :data:`fem_reference.large_deformation.newton.CURVATURE_SWITCH` and the exact one below it (the residual,
     hence the solution, is the same). The force on the probe is
     :math:`F_z = \sum_i k w_i\,g_i\,n_{i,z}` (N, +z). With a *shaft*
     (:meth:`SphereContact._offset`) the probe is the sphere's lower half continued by a
@@ -48,7 +48,7 @@ from dataclasses import dataclass
 import numpy as np
 import skfem
 
-from .elasticity import component_dofs
+from ..elasticity import component_dofs
 
 #: Dimensionless penalty factor kappa: the node-wise contact stiffness is kappa * E * h_c.
 PENALTY = 1e3

@@ -12,12 +12,12 @@ Problem (total Lagrangian, SI units)
     :math:`F = I + \nabla u` (the deformation gradient, gradients in the reference
     configuration), :math:`P` the first Piola-Kirchhoff stress (Pa) of the compressible
     neo-Hookean stored energy :math:`\psi` (J/m^3) and tangent :math:`\mathbb A` (Pa)
-    (:mod:`fem_reference.neo_hookean`), :math:`\Pi_c` (J) the penalty contact energy of the
+    (:mod:`fem_reference.large_deformation.neo_hookean`), :math:`\Pi_c` (J) the penalty contact energy of the
     ``indent`` load on the candidate nodes :math:`\mathcal C`
-    (:mod:`fem_reference.sphere_contact`), :math:`t_0` (Pa) the dead traction of the
+    (:mod:`fem_reference.large_deformation.sphere_contact`), :math:`t_0` (Pa) the dead traction of the
     ``force`` load at load factor :math:`\lambda_L = 1`. This module assembles :math:`R` (N)
     and its tangent :math:`K_T = \partial R/\partial u` (N/m); the load stepping and Newton's
-    method are :mod:`fem_reference.newton`. ``python -m fem_reference.hyperelastic`` runs the
+    method are :mod:`fem_reference.large_deformation.newton`. ``python -m fem_reference.large_deformation`` runs the
     study of :mod:`fem_reference.large_deformation`.
 
 Discretisation
@@ -31,7 +31,7 @@ Discretisation
 ``force`` load: a **dead load**
     The traction :math:`t_0 = F_{tot}/|S|` (Pa) is uniform over the footprint disc :math:`S`
     *of the reference configuration* and keeps its direction and its total
-    (:func:`fem_reference.loads.traction_load`): a dead load, not a follower (pressure) load.
+    (:func:`fem_reference.reference.loads.traction_load`): a dead load, not a follower (pressure) load.
     The total force is exactly the applied one at every step; it is what a probe pushing with
     a prescribed force on a glued pad would apply, and it needs no load-stiffness term.
 """
@@ -44,9 +44,9 @@ import numpy as np
 import scipy.sparse as sp
 import skfem
 
-from .elasticity import vector_p2_basis
+from ..elasticity import vector_p2_basis
 from .neo_hookean import NeoHookean
-from .solver import TangentSolver
+from ..solver import TangentSolver
 from .sphere_contact import SphereContact
 
 
@@ -150,7 +150,7 @@ class Hyperelastic:
 
     def residual(self, u: np.ndarray, load_factor: float, tangent: bool = True):
         """The :class:`State` at ``u`` (full vector, m) and ``load_factor``; raises
-        :class:`~fem_reference.neo_hookean.InvertedElement` where some J <= 0."""
+        :class:`~fem_reference.large_deformation.neo_hookean.InvertedElement` where some J <= 0."""
         f_int = np.zeros(self.N)
         vals = [] if tangent else None
         jmin = np.inf
@@ -200,8 +200,3 @@ class Hyperelastic:
         return State(R=R, K=K, scale=scale, energy=energy, probe_force=Fz, penetration=pen,
                      contact_nodes=ncon, min_J=jmin)
 
-
-if __name__ == "__main__":
-    from .large_deformation import main
-
-    raise SystemExit(main())

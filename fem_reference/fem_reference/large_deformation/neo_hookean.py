@@ -1,5 +1,5 @@
 r"""The compressible neo-Hookean material of the large-deformation reference
-(:mod:`fem_reference.hyperelastic`), SI units.
+(:mod:`fem_reference.large_deformation.hyperelastic`), SI units.
 
 Material law
     :math:`F = I + \nabla u` (the deformation gradient, gradients in the reference

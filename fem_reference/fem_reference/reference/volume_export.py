@@ -25,8 +25,8 @@ from pathlib import Path
 
 import numpy as np
 
-from . import inputs
-from .atomic import atomic_write_json
+from .. import inputs
+from ..atomic import atomic_write_json
 
 FORMAT = "skelbench-volume-mesh"
 VERSION = 2

@@ -1,6 +1,6 @@
 r"""The small-strain linear-elastic material in the interface of
-:class:`fem_reference.neo_hookean.NeoHookean`, so that the large-deformation solver
-(:class:`fem_reference.hyperelastic.Hyperelastic` with :mod:`fem_reference.sphere_contact`)
+:class:`fem_reference.large_deformation.neo_hookean.NeoHookean`, so that the large-deformation solver
+(:class:`fem_reference.large_deformation.hyperelastic.Hyperelastic` with :mod:`fem_reference.large_deformation.sphere_contact`)
 can solve the *linear* material with the sphere's gap taken in the deformed shape.
 
 Material law (Hooke's, SI units): with the displacement gradient :math:`H = \nabla u` and the
@@ -13,7 +13,7 @@ and the constant tangent (Pa)
 :math:`\mathbb A_{iJkL} = \lambda\,\delta_{iJ}\delta_{kL} + \mu(\delta_{ik}\delta_{JL} + \delta_{iL}\delta_{Jk})`,
 with the Lamé parameters :math:`\lambda = E\nu/((1+\nu)(1-2\nu))`, :math:`\mu = E/(2(1+\nu))`
 of the scene's :math:`E` (Pa) and :math:`\nu`. This is the tangent of
-:class:`~fem_reference.neo_hookean.NeoHookean` at :math:`H = 0`, so the assembled stiffness is
+:class:`~fem_reference.large_deformation.neo_hookean.NeoHookean` at :math:`H = 0`, so the assembled stiffness is
 the linear reference's (:mod:`fem_reference.elasticity`); with a fixed contact set the problem
 is linear and Newton converges in one step. Small strain has no inversion: ``J`` is
 :math:`\det(I + H)` for the record only, never refused.
