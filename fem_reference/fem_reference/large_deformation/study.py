@@ -355,6 +355,214 @@ def _resumed(doc: dict, out: Path, state_dir: Path, params: list[float]):
     return old, states
 
 
+def _study_doc(scene, load, s: Setup, h_scale: float, penalty: float, increment: float,
+               shaft: bool, suffix: str) -> dict:
+    """The head of a study's JSON: its case, mesh and parameters, and the command that ran it."""
+    return {"scene": scene.name, "load": load.name, "kind": load.kind, "h_scale": h_scale,
+            "suffix": suffix, "h_contact_m": s.h_contact, "mesh_fingerprint": mesh_fingerprint(s.mesh),
+            "nodes": s.nodes, "elements": s.elements, "dofs": int(s.vb.N), "half_model": s.half,
+            "young": scene.material.young, "poisson": scene.material.poisson,
+            "probe_radius": scene.probe.radius, "height": scene.solid.size[2], "threshold": THRESHOLD,
+            "penalty_factor": penalty, "max_increment_m": increment * s.h_contact,
+            "probe_shape": "capsule (sphere and shaft)" if shaft else "sphere",
+            # the study's command (a resumed run's without --resume: the same study)
+            "command": " ".join(["python -m fem_reference.large_deformation"]
+                                + [a for a in sys.argv[1:] if a != "--resume"])}
+
+
+def _study_parameters(s: Setup, load, max_fraction: float, steps: int,
+                      max_force: float | None) -> list[float]:
+    """The depths (m) of an ``indent`` study, or the load factors of a ``force`` study (see
+    :func:`study`)."""
+    Lz = s.scene.solid.size[2]
+    if load.kind == "indent":
+        return [float(d) for d in np.linspace(max_fraction * Lz / steps, max_fraction * Lz, steps)]
+    w1, _ = linear_force(s, [1.0])
+    top = (max_force / float(np.linalg.norm(load.force)) if max_force is not None
+           else max_fraction * Lz / w1[0])
+    return [float(a) for a in np.linspace(top / steps, top, steps)]
+
+
+def _state_saver(state_path: Path):
+    """``save_states(arrays)``: the converged states, saved atomically at ``state_path``."""
+    def save_states(arrays: dict) -> None:
+        state_path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = state_path.with_name(state_path.name + ".tmp.npz")
+        np.savez(tmp, **arrays)
+        tmp.replace(state_path)  # atomic: a run killed while saving keeps the previous states
+
+    return save_states
+
+
+def _indent_rows(s: Setup, paths: dict, depths: list[float], F_lin) -> list:
+    """The rows of an ``indent`` study: per depth the linear force, and where solved the
+    deformed-gap and neo-Hookean forces, the effects and the Newton solves' figures."""
+    Lz = s.scene.solid.size[2]
+    # the deformed-gap solve up to its first inverted depth (kept, flagged by its min J;
+    # a run before the stop was introduced may hold more, in "paths" only)
+    lin_def = paths["linear_deformed_gap"].steps
+    bad = [i for i, st in enumerate(lin_def) if st.min_J <= INVERTED_J]
+    lin_def = lin_def[:bad[0] + 1] if bad else lin_def
+    F_def = [s.share * st.probe_force for st in lin_def]
+    nh = paths["neo_hookean"].steps
+    rows = []
+    for i, d in enumerate(depths):
+        row = {"depth_m": d, "depth_fraction": d / Lz, "force_linear_N": F_lin[i]}
+        if i < len(F_def):
+            row["force_linear_deformed_gap_N"] = F_def[i]
+        if i < len(nh):
+            st = nh[i]
+            F_nh = s.share * st.probe_force
+            row.update(force_neo_hookean_N=F_nh,
+                       linear_force_error=abs(F_lin[i] - F_nh) / abs(F_nh),
+                       total_effect=(F_lin[i] - F_nh) / F_nh)
+            if i < len(F_def):
+                # signed, over the neo-Hookean force; they add up to the total
+                row.update(contact_formulation_effect=(F_lin[i] - F_def[i]) / F_nh,
+                           nonlinear_effect=(F_def[i] - F_nh) / F_nh)
+            row.update(
+                       newton_iterations=sum(len(h) - 1 for h in st.residuals),
+                       final_residual=st.residuals[-1][-1], step_cuts=st.cuts,
+                       penetration_rel=st.penetration / d, min_J=st.min_J,
+                       contact_nodes=st.contact_nodes, seconds=st.seconds,
+                       residual_history=st.residuals)
+        if i < len(F_def):
+            sd = lin_def[i]
+            row.update(deformed_gap_newton_iterations=sum(len(h) - 1 for h in sd.residuals),
+                       deformed_gap_final_residual=sd.residuals[-1][-1],
+                       deformed_gap_step_cuts=sd.cuts,
+                       deformed_gap_penetration_rel=sd.penetration / d,
+                       # the linear material does not resist inversion: where this is
+                       # <= 0 the deformed shape its gap is measured on is not a body's
+                       deformed_gap_min_J=sd.min_J)
+        rows.append(row)
+    return rows
+
+
+def _indent_study(s: Setup, depths: list[float], doc: dict, old, states: dict, out: Path,
+                  penalty: float, increment: float, shaft: bool, log, save_states):
+    """The solves of an ``indent`` study (see the module docstring), written after every
+    depth; returns ``(rows, linear seconds, neo-Hookean seconds, Newton failure)``."""
+    scene, load = s.scene, s.load
+    t1 = time.perf_counter()
+    F_lin = linear_indent(s, depths)
+    t_lin = time.perf_counter() - t1
+    log(f"  linear reference: {t_lin:.1f} s")
+    # Two Newton solves side by side, depth by depth: the neo-Hookean one and the linear
+    # material with its contact (gap in the deformed shape), which separates the contact
+    # formulation from the nonlinearity (the effects in the rows).
+    inc = increment * s.h_contact
+    paths = {"linear_deformed_gap": IndentPath(s, penalty, inc, shaft, SmallStrain(
+                 scene.material.young, scene.material.poisson), log),
+             "neo_hookean": IndentPath(s, penalty, inc, shaft, None, log)}
+    if old is not None:
+        for key, path in paths.items():
+            path.restore(old["paths"][key], states.get(key), states.get(key + "_before"))
+        log(f"  resumed: " + ", ".join(f"{k} at {1e3 * p.depth:g} mm" +
+                                       (" (failed)" if p.failure else "")
+                                       for k, p in paths.items()))
+
+    def record(finished: bool) -> list:
+        lp, nh = paths["linear_deformed_gap"], paths["neo_hookean"]
+        doc.update(linear_seconds=t_lin,
+                   neo_hookean_seconds=sum(st.seconds for st in nh.steps),
+                   linear_deformed_gap_seconds=sum(st.seconds for st in lp.steps),
+                   newton_failure=nh.failure if finished or nh.failure else "(unfinished)",
+                   linear_deformed_gap_failure=lp.failure if finished or lp.failure
+                   else "(unfinished)",
+                   paths={k: p.record() for k, p in paths.items()})
+        return _indent_rows(s, paths, depths, F_lin)
+
+    def stop_if_inverted(path: IndentPath) -> None:
+        last = path.steps[-1] if path.steps else None
+        if path.failure is None and last is not None and last.min_J <= INVERTED_J:
+            path.failure = (f"stopped after depth {last.depth:g} m: the linear material's deformed "
+                            f"shape has inverted elements (min J = {last.min_J:.3g}), so the gap "
+                            "measured on it is not a body's; the split ends here")
+            log(f"  linear, deformed gap: {path.failure}")
+
+    stop_if_inverted(paths["linear_deformed_gap"])
+    for d in depths:
+        if all(p.failure is not None or p.depth >= d for p in paths.values()):
+            continue  # done before (resumed) or failed
+        for path in paths.values():
+            if path.depth < d:
+                path.advance(d)
+        stop_if_inverted(paths["linear_deformed_gap"])
+        # write what is done so far: a long study killed midway keeps it, and can resume
+        _write(doc, record(False), load, out, skelbench=None)
+        arrays = {k: p.u for k, p in paths.items() if p.u is not None}
+        arrays.update({k + "_before": p.before[0] for k, p in paths.items()
+                       if p.before is not None and p.before[0] is not None})
+        save_states(arrays)
+    rows = record(True)
+    return rows, t_lin, doc["neo_hookean_seconds"], doc["newton_failure"]
+
+
+def _force_study(s: Setup, factors: list[float], doc: dict, old, states: dict, out: Path, log,
+                 save_states):
+    """The solves of a ``force`` study (a dead load; see the module docstring), written after
+    every load; returns ``(rows, linear seconds, neo-Hookean seconds, Newton failure)``."""
+    scene, load = s.scene, s.load
+    Lz = scene.solid.size[2]
+    t1 = time.perf_counter()
+    w_lin, _ = linear_force(s, factors)
+    t_lin = time.perf_counter() - t1
+    mat = NeoHookean(scene.material.young, scene.material.poisson)
+    prob = Hyperelastic(s.mesh, mat, s.fixed, f_ext=force_vector(s))
+    c = centre_dof(s)
+    nh, failure, u, prev = [], None, None, 0.0
+    if old is not None:
+        rec = old["paths"]["neo_hookean"]
+        nh = [StepResult(load_factor=st["load_factor"], depth=None, u=None,
+                         residuals=st["residuals"], cuts=st["cuts"], seconds=st["seconds"],
+                         min_J=st["min_J"]) for st in rec["steps"]]
+        failure = rec["failure"]
+        if nh:
+            u, prev = states["neo_hookean"], nh[-1].load_factor
+        log(f"  resumed at load factor {prev:g}" + (" (failed)" if failure else ""))
+    Ftot = float(np.linalg.norm(load.force))
+    w_nh = list(old["paths"]["neo_hookean"]["w_m"]) if old is not None else []
+
+    def force_rows(finished: bool) -> list:
+        doc.update(linear_seconds=t_lin, neo_hookean_seconds=sum(st.seconds for st in nh),
+                   newton_failure=failure if finished or failure else "(unfinished)",
+                   paths={"neo_hookean": {"failure": failure, "w_m": w_nh, "steps": [
+                       {"load_factor": st.load_factor, "residuals": st.residuals,
+                        "cuts": st.cuts, "seconds": st.seconds, "min_J": st.min_J}
+                       for st in nh]}})
+        rows = []
+        for i, a in enumerate(factors):
+            row = {"force_N": a * Ftot, "load_factor": a, "displacement_linear_m": w_lin[i],
+                   "depth_fraction_linear": w_lin[i] / Lz}
+            if i < len(nh):
+                st = nh[i]
+                row.update(displacement_neo_hookean_m=w_nh[i],
+                           linear_displacement_error=abs(w_lin[i] - w_nh[i]) / abs(w_nh[i]),
+                           newton_iterations=sum(len(h) - 1 for h in st.residuals),
+                           final_residual=st.residuals[-1][-1], step_cuts=st.cuts,
+                           min_J=st.min_J, seconds=st.seconds, residual_history=st.residuals)
+            rows.append(row)
+        return rows
+
+    for a in factors[len(nh):]:
+        if failure is not None:
+            break
+        try:
+            res = solve_path(prob, [(a, None)], u0=u, start=(prev, None), log=log)[0]
+        except NewtonError as e:
+            failure = f"load factor {a:g}: {e}"
+            break
+        u, prev = res.u, a
+        res.u = res.before = None
+        nh.append(res)
+        w_nh.append(float(-u[c]))
+        _write(doc, force_rows(False), load, out, skelbench=None)
+        save_states({"neo_hookean": u})
+    rows = force_rows(True)
+    return rows, t_lin, doc["neo_hookean_seconds"], failure
+
+
 def study(scene_path: str, load_name: str, max_fraction: float, steps: int, h_scale: float,
           out: Path, skelbench: str | None = None, log=print, penalty: float = PENALTY,
           increment: float = 1.0, shaft: bool = False, suffix: str = "",
@@ -371,195 +579,23 @@ def study(scene_path: str, load_name: str, max_fraction: float, steps: int, h_sc
     :class:`ResumeError`)."""
     scene = load_scene(scene_path)
     load = scene.load(load_name)
-    Lz = scene.solid.size[2]
     t0 = time.perf_counter()
     s = setup(scene, load, h_scale)
     log(f"{scene.name}/{load.name}: {s.nodes} nodes, {s.elements} elements, {s.vb.N} DOFs "
         f"({'half' if s.half else 'whole'} model), mesh {s.mesh_seconds:.1f} s")
-    doc = {"scene": scene.name, "load": load.name, "kind": load.kind, "h_scale": h_scale,
-           "suffix": suffix, "h_contact_m": s.h_contact, "mesh_fingerprint": mesh_fingerprint(s.mesh),
-           "nodes": s.nodes, "elements": s.elements, "dofs": int(s.vb.N), "half_model": s.half,
-           "young": scene.material.young, "poisson": scene.material.poisson,
-           "probe_radius": scene.probe.radius, "height": Lz, "threshold": THRESHOLD,
-           "penalty_factor": penalty, "max_increment_m": increment * s.h_contact,
-           "probe_shape": "capsule (sphere and shaft)" if shaft else "sphere",
-           # the study's command (a resumed run's without --resume: the same study)
-           "command": " ".join(["python -m fem_reference.large_deformation"]
-                               + [a for a in sys.argv[1:] if a != "--resume"])}
-    if load.kind == "indent":
-        params = [float(d) for d in np.linspace(max_fraction * Lz / steps, max_fraction * Lz, steps)]
-    else:
-        w1, _ = linear_force(s, [1.0])
-        top = (max_force / float(np.linalg.norm(load.force)) if max_force is not None
-               else max_fraction * Lz / w1[0])
-        params = [float(a) for a in np.linspace(top / steps, top, steps)]
+    doc = _study_doc(scene, load, s, h_scale, penalty, increment, shaft, suffix)
+    params = _study_parameters(s, load, max_fraction, steps, max_force)
     doc["parameters"] = params
     old, states = _resumed(doc, out, state_dir, params) if resume else (None, {})
     if old is not None:
         doc["resumed"] = int(old.get("resumed", 0)) + 1  # how many times it was continued
-    state_path = state_dir / f"{_stem(doc)}.npz"
-
-    def save_states(arrays: dict) -> None:
-        state_dir.mkdir(parents=True, exist_ok=True)
-        tmp = state_path.with_name(state_path.name + ".tmp.npz")
-        np.savez(tmp, **arrays)
-        tmp.replace(state_path)  # atomic: a run killed while saving keeps the previous states
-
+    save_states = _state_saver(state_dir / f"{_stem(doc)}.npz")
     if load.kind == "indent":
-        depths = params
-        t1 = time.perf_counter()
-        F_lin = linear_indent(s, depths)
-        t_lin = time.perf_counter() - t1
-        log(f"  linear reference: {t_lin:.1f} s")
-        # Two Newton solves side by side, depth by depth: the neo-Hookean one and the linear
-        # material with its contact (gap in the deformed shape), which separates the contact
-        # formulation from the nonlinearity (the effects in the rows).
-        inc = increment * s.h_contact
-        paths = {"linear_deformed_gap": IndentPath(s, penalty, inc, shaft, SmallStrain(
-                     scene.material.young, scene.material.poisson), log),
-                 "neo_hookean": IndentPath(s, penalty, inc, shaft, None, log)}
-        if old is not None:
-            for key, path in paths.items():
-                path.restore(old["paths"][key], states.get(key), states.get(key + "_before"))
-            log(f"  resumed: " + ", ".join(f"{k} at {1e3 * p.depth:g} mm" +
-                                           (" (failed)" if p.failure else "")
-                                           for k, p in paths.items()))
-
-        def indent_rows():
-            # the deformed-gap solve up to its first inverted depth (kept, flagged by its min J;
-            # a run before the stop was introduced may hold more, in "paths" only)
-            lin_def = paths["linear_deformed_gap"].steps
-            bad = [i for i, st in enumerate(lin_def) if st.min_J <= INVERTED_J]
-            lin_def = lin_def[:bad[0] + 1] if bad else lin_def
-            F_def = [s.share * st.probe_force for st in lin_def]
-            nh = paths["neo_hookean"].steps
-            rows = []
-            for i, d in enumerate(depths):
-                row = {"depth_m": d, "depth_fraction": d / Lz, "force_linear_N": F_lin[i]}
-                if i < len(F_def):
-                    row["force_linear_deformed_gap_N"] = F_def[i]
-                if i < len(nh):
-                    st = nh[i]
-                    F_nh = s.share * st.probe_force
-                    row.update(force_neo_hookean_N=F_nh,
-                               linear_force_error=abs(F_lin[i] - F_nh) / abs(F_nh),
-                               total_effect=(F_lin[i] - F_nh) / F_nh)
-                    if i < len(F_def):
-                        # signed, over the neo-Hookean force; they add up to the total
-                        row.update(contact_formulation_effect=(F_lin[i] - F_def[i]) / F_nh,
-                                   nonlinear_effect=(F_def[i] - F_nh) / F_nh)
-                    row.update(
-                               newton_iterations=sum(len(h) - 1 for h in st.residuals),
-                               final_residual=st.residuals[-1][-1], step_cuts=st.cuts,
-                               penetration_rel=st.penetration / d, min_J=st.min_J,
-                               contact_nodes=st.contact_nodes, seconds=st.seconds,
-                               residual_history=st.residuals)
-                if i < len(F_def):
-                    sd = lin_def[i]
-                    row.update(deformed_gap_newton_iterations=sum(len(h) - 1 for h in sd.residuals),
-                               deformed_gap_final_residual=sd.residuals[-1][-1],
-                               deformed_gap_step_cuts=sd.cuts,
-                               deformed_gap_penetration_rel=sd.penetration / d,
-                               # the linear material does not resist inversion: where this is
-                               # <= 0 the deformed shape its gap is measured on is not a body's
-                               deformed_gap_min_J=sd.min_J)
-                rows.append(row)
-            return rows
-
-        def record(finished: bool) -> list:
-            lp, nh = paths["linear_deformed_gap"], paths["neo_hookean"]
-            doc.update(linear_seconds=t_lin,
-                       neo_hookean_seconds=sum(st.seconds for st in nh.steps),
-                       linear_deformed_gap_seconds=sum(st.seconds for st in lp.steps),
-                       newton_failure=nh.failure if finished or nh.failure else "(unfinished)",
-                       linear_deformed_gap_failure=lp.failure if finished or lp.failure
-                       else "(unfinished)",
-                       paths={k: p.record() for k, p in paths.items()})
-            return indent_rows()
-
-        def stop_if_inverted(path: IndentPath) -> None:
-            last = path.steps[-1] if path.steps else None
-            if path.failure is None and last is not None and last.min_J <= INVERTED_J:
-                path.failure = (f"stopped after depth {last.depth:g} m: the linear material's deformed "
-                                f"shape has inverted elements (min J = {last.min_J:.3g}), so the gap "
-                                "measured on it is not a body's; the split ends here")
-                log(f"  linear, deformed gap: {path.failure}")
-
-        stop_if_inverted(paths["linear_deformed_gap"])
-        for d in depths:
-            if all(p.failure is not None or p.depth >= d for p in paths.values()):
-                continue  # done before (resumed) or failed
-            for path in paths.values():
-                if path.depth < d:
-                    path.advance(d)
-            stop_if_inverted(paths["linear_deformed_gap"])
-            # write what is done so far: a long study killed midway keeps it, and can resume
-            _write(doc, record(False), load, out, skelbench=None)
-            arrays = {k: p.u for k, p in paths.items() if p.u is not None}
-            arrays.update({k + "_before": p.before[0] for k, p in paths.items()
-                           if p.before is not None and p.before[0] is not None})
-            save_states(arrays)
-        rows = record(True)
-        t_nh = doc["neo_hookean_seconds"]
-        failure = doc["newton_failure"]
+        rows, t_lin, t_nh, failure = _indent_study(s, params, doc, old, states, out, penalty,
+                                                   increment, shaft, log, save_states)
     else:
-        factors = params
-        t1 = time.perf_counter()
-        w_lin, _ = linear_force(s, factors)
-        t_lin = time.perf_counter() - t1
-        mat = NeoHookean(scene.material.young, scene.material.poisson)
-        prob = Hyperelastic(s.mesh, mat, s.fixed, f_ext=force_vector(s))
-        c = centre_dof(s)
-        nh, failure, u, prev = [], None, None, 0.0
-        if old is not None:
-            rec = old["paths"]["neo_hookean"]
-            nh = [StepResult(load_factor=st["load_factor"], depth=None, u=None,
-                             residuals=st["residuals"], cuts=st["cuts"], seconds=st["seconds"],
-                             min_J=st["min_J"]) for st in rec["steps"]]
-            failure = rec["failure"]
-            if nh:
-                u, prev = states["neo_hookean"], nh[-1].load_factor
-            log(f"  resumed at load factor {prev:g}" + (" (failed)" if failure else ""))
-        Ftot = float(np.linalg.norm(load.force))
-        w_nh = list(old["paths"]["neo_hookean"]["w_m"]) if old is not None else []
-
-        def force_rows(finished: bool) -> list:
-            doc.update(linear_seconds=t_lin, neo_hookean_seconds=sum(st.seconds for st in nh),
-                       newton_failure=failure if finished or failure else "(unfinished)",
-                       paths={"neo_hookean": {"failure": failure, "w_m": w_nh, "steps": [
-                           {"load_factor": st.load_factor, "residuals": st.residuals,
-                            "cuts": st.cuts, "seconds": st.seconds, "min_J": st.min_J}
-                           for st in nh]}})
-            rows = []
-            for i, a in enumerate(factors):
-                row = {"force_N": a * Ftot, "load_factor": a, "displacement_linear_m": w_lin[i],
-                       "depth_fraction_linear": w_lin[i] / Lz}
-                if i < len(nh):
-                    st = nh[i]
-                    row.update(displacement_neo_hookean_m=w_nh[i],
-                               linear_displacement_error=abs(w_lin[i] - w_nh[i]) / abs(w_nh[i]),
-                               newton_iterations=sum(len(h) - 1 for h in st.residuals),
-                               final_residual=st.residuals[-1][-1], step_cuts=st.cuts,
-                               min_J=st.min_J, seconds=st.seconds, residual_history=st.residuals)
-                rows.append(row)
-            return rows
-
-        for a in factors[len(nh):]:
-            if failure is not None:
-                break
-            try:
-                res = solve_path(prob, [(a, None)], u0=u, start=(prev, None), log=log)[0]
-            except NewtonError as e:
-                failure = f"load factor {a:g}: {e}"
-                break
-            u, prev = res.u, a
-            res.u = res.before = None
-            nh.append(res)
-            w_nh.append(float(-u[c]))
-            _write(doc, force_rows(False), load, out, skelbench=None)
-            save_states({"neo_hookean": u})
-        rows = force_rows(True)
-        t_nh = doc["neo_hookean_seconds"]
+        rows, t_lin, t_nh, failure = _force_study(s, params, doc, old, states, out, log,
+                                                  save_states)
     doc.update(linear_seconds=t_lin, neo_hookean_seconds=t_nh,
                total_seconds=time.perf_counter() - t0, newton_failure=failure)
     _write(doc, rows, load, out, skelbench)

@@ -21,7 +21,7 @@ import math
 import os
 import platform
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from datetime import datetime, timezone
 from pathlib import Path
 
@@ -219,21 +219,27 @@ def cached_level_usable(path: Path, render_sha: str, scene, load, h_scale: float
     return got is None or got == render_sha
 
 
-def solve_job(scene, load, h_scale: float, root: Path, vtu: bool = False,
-              settings: Settings | None = None) -> Path:
-    """Solve one load case at one refinement level and cache the result; return its path.
+@dataclass
+class _Level:
+    """One load case at one refinement level, meshed and assembled (:func:`_level_problem`)."""
 
-    A cached result for the same scene hash, load, level and cache version is reused.
-    ``settings`` default to :meth:`Settings.from_env`, read when the job starts.
-    """
-    settings = Settings.from_env() if settings is None else settings
-    out = cache_path(scene, load, h_scale, root, settings)
-    if out.exists():
-        current = read_render_mesh(paths_of(scene, root)["render"], scene)["_sha256"]
-        if cached_level_usable(out, current, scene, load, h_scale):
-            return out
-        out.unlink()  # probed on another render mesh, or recording no case
-    t_start = time.perf_counter()
+    solid: SolidGeometry
+    half: bool  # the half model y <= Ly/2 with u_y = 0 on the cut
+    share: float  # the modelled domain carries 1/share of the load
+    tol: float  # distance (m) within which a node counts as on a face
+    contact: tuple | None  # the Hertz contact radii the mesh resolves (indent)
+    tm: object  # the volume mesh (meshing.volume_mesh)
+    vb: object  # its vector P2 basis
+    K: object  # the stiffness (N/m)
+    B: np.ndarray  # the rigid-body modes
+    fixed: np.ndarray  # the clamped (and symmetry) DOFs
+    t_mesh: float
+    t_asm: float
+
+
+def _level_problem(scene, load, h_scale: float, settings: Settings) -> _Level:
+    """Mesh ``load``'s scene at ``h_scale`` times the finest sizes and assemble its stiffness,
+    with the clamped and (half model) symmetry DOFs."""
     solid = solid_of(scene)
     Lx, Ly, Lz = solid.size
     r = scene.probe.radius
@@ -259,106 +265,161 @@ def solve_job(scene, load, h_scale: float, root: Path, vtu: bool = False,
         on_plane = np.abs(vb.doflocs[1] - 0.5 * Ly) <= tol
         ydofs = component_dofs(vb, 1)
         fixed = np.union1d(fixed, ydofs[on_plane[ydofs]])
-    share = 2.0 if half else 1.0  # the modelled domain carries 1/share of the load
+    return _Level(solid=solid, half=half, share=2.0 if half else 1.0, tol=tol, contact=contact,
+                  tm=tm, vb=vb, K=K, B=B, fixed=fixed, t_mesh=t_mesh, t_asm=t_asm)
 
+
+def _render_probe(scene, root: Path, lv: _Level):
+    """The render mesh now on disk, the locator of its vertices in the volume mesh (mirrored
+    into the half model), and ``at_vertices(u)``: the displacement ``u`` at every vertex."""
+    Ly = lv.solid.size[1]
     rm = read_render_mesh(paths_of(scene, root)["render"], scene)
     V = np.asarray(rm["vertices"])
-    mirrored = half & (V[:, 1] > 0.5 * Ly)
+    mirrored = lv.half & (V[:, 1] > 0.5 * Ly)
     Q = V.copy()
     Q[mirrored, 1] = Ly - Q[mirrored, 1]
-    loc = PointLocator(m, Q.T)
+    loc = PointLocator(lv.tm.mesh, Q.T)
     bad = loc.outside > 1e-6
     if np.any(bad):
         raise RuntimeError(f"{int(bad.sum())} render vertices lie outside the volume mesh "
                            f"(worst {loc.outside.max():.2e} in reference coordinates)")
 
     def at_vertices(u):
-        w = loc.evaluate(vb, u)
+        w = loc.evaluate(lv.vb, u)
         w[mirrored, 1] *= -1.0
         return w
 
-    forces, disps, contact_nodes, solver_log = [], [], [], []
-    t0 = time.perf_counter()
-    if load.kind == "force":
-        fac = disc_facets(m, load.point, r, Lz, tol)
-        F = np.asarray(load.force, dtype=float)
-        f, area = traction_load(vb, fac, F / share)
-        solver = make_solver(K, B, fixed)
-        u, info = solver.solve(f)
-        solver_log.append({"iterations": info.iterations, "residual": info.residual,
+    return rm, loc, at_vertices
+
+
+@dataclass
+class _Solved:
+    """The solution of one level at every step (:func:`_solve_force`, :func:`_solve_indent`)."""
+
+    solver: object
+    forces: list = field(default_factory=list)  # probe force (N) per step
+    disps: list = field(default_factory=list)  # displacement at the render vertices per step
+    contact_nodes: list = field(default_factory=list)
+    solver_log: list = field(default_factory=list)
+    fields: list = field(default_factory=list)  # the full solution vector per step
+    extra: dict = field(default_factory=dict)  # the load kind's metadata
+
+
+def _solve_force(scene, load, lv: _Level, at_vertices) -> _Solved:
+    """The ``force`` load: the traction disc under the probe, one solve."""
+    m, r, Lz = lv.tm.mesh, scene.probe.radius, lv.solid.size[2]
+    fac = disc_facets(m, load.point, r, Lz, lv.tol)
+    F = np.asarray(load.force, dtype=float)
+    f, area = traction_load(lv.vb, fac, F / lv.share)
+    out = _Solved(solver=make_solver(lv.K, lv.B, lv.fixed))
+    u, info = out.solver.solve(f)
+    out.solver_log.append({"iterations": info.iterations, "residual": info.residual,
                            "setup_seconds": info.setup_seconds, "solve_seconds": info.solve_seconds})
-        forces.append(F)
-        disps.append(at_vertices(u))
-        contact_nodes.append(0)
-        fields = [u]
-        extra = {"disc_area": area * share, "disc_area_exact": math.pi * r * r}
-    else:
-        # every top-face node under the probe is watched for penetration; the candidates of
-        # the active set are those within CANDIDATE_FACTOR times Hertz's contact radius of the
-        # deepest step, and the solver is condensed on them
-        watched = contact_surface(vb, load.point, 0.98 * r, Lz, tol)
-        reach = min(0.98 * r, CANDIDATE_FACTOR * math.sqrt(r * max(load.depths)))
-        surface = contact_surface(vb, load.point, reach, Lz, tol)
-        if settings.contact_rule == "nodal":
-            surface = ContactSurface.nodal(surface.zdofs, surface.rho)
-        outside = ~np.isin(watched.zdofs, surface.zdofs)
-        g_out = r - np.sqrt(r ** 2 - watched.rho[outside] ** 2)
-        solver = make_contact_solver(K, B, fixed, surface.zdofs)
-        u = None
-        prev = None
-        fields = []
-        active = None
-        rc = surface.corner_rho
-        for d in load.depths:
-            u0 = None if u is None else u * (d / prev)
-            if active is not None:
-                # predict the contact radius from the last depth's by Hertz's a ~ sqrt(d)
-                active = rc <= rc[active].max() * math.sqrt(d / prev)
-            res = indent(solver, surface, r, d, u0=u0, active0=active, rule=settings.contact_rule)
-            over = res.u[watched.zdofs[outside]] - (g_out - d)
-            if over.size and over.max() > 1e-6 * d:
-                raise ContactError(f"{load.name}: at depth {d:g} m a top-face node beyond the "
-                                   f"contact candidates (rho >= {reach:g} m) penetrates the probe by "
-                                   f"{over.max():.3g} m; raise CANDIDATE_FACTOR")
-            # (with the nodal rule every candidate node is a "corner" of ``surface``)
-            active = np.zeros(surface.n_corners, dtype=bool)
-            active[res.active] = True
-            u, prev = res.u, d
-            solver_log.append({"depth": d, "active_set_iterations": res.iterations,
+    out.forces.append(F)
+    out.disps.append(at_vertices(u))
+    out.contact_nodes.append(0)
+    out.fields = [u]
+    out.extra = {"disc_area": area * lv.share, "disc_area_exact": math.pi * r * r}
+    return out
+
+
+def _solve_indent(scene, load, lv: _Level, at_vertices, settings: Settings) -> _Solved:
+    """The ``indent`` load: the rigid sphere's active set at every depth."""
+    vb, r, tol, half = lv.vb, scene.probe.radius, lv.tol, lv.half
+    Ly, Lz = lv.solid.size[1], lv.solid.size[2]
+    share = lv.share
+    # every top-face node under the probe is watched for penetration; the candidates of
+    # the active set are those within CANDIDATE_FACTOR times Hertz's contact radius of the
+    # deepest step, and the solver is condensed on them
+    watched = contact_surface(vb, load.point, 0.98 * r, Lz, tol)
+    reach = min(0.98 * r, CANDIDATE_FACTOR * math.sqrt(r * max(load.depths)))
+    surface = contact_surface(vb, load.point, reach, Lz, tol)
+    if settings.contact_rule == "nodal":
+        surface = ContactSurface.nodal(surface.zdofs, surface.rho)
+    outside = ~np.isin(watched.zdofs, surface.zdofs)
+    g_out = r - np.sqrt(r ** 2 - watched.rho[outside] ** 2)
+    out = _Solved(solver=make_contact_solver(lv.K, lv.B, lv.fixed, surface.zdofs))
+    u = None
+    prev = None
+    active = None
+    rc = surface.corner_rho
+    for d in load.depths:
+        u0 = None if u is None else u * (d / prev)
+        if active is not None:
+            # predict the contact radius from the last depth's by Hertz's a ~ sqrt(d)
+            active = rc <= rc[active].max() * math.sqrt(d / prev)
+        res = indent(out.solver, surface, r, d, u0=u0, active0=active, rule=settings.contact_rule)
+        over = res.u[watched.zdofs[outside]] - (g_out - d)
+        if over.size and over.max() > 1e-6 * d:
+            raise ContactError(f"{load.name}: at depth {d:g} m a top-face node beyond the "
+                               f"contact candidates (rho >= {reach:g} m) penetrates the probe by "
+                               f"{over.max():.3g} m; raise CANDIDATE_FACTOR")
+        # (with the nodal rule every candidate node is a "corner" of ``surface``)
+        active = np.zeros(surface.n_corners, dtype=bool)
+        active[res.active] = True
+        u, prev = res.u, d
+        out.solver_log.append({"depth": d, "active_set_iterations": res.iterations,
                                "iterations": [s.iterations for s in res.solves],
                                "residuals": [s.residual for s in res.solves],
                                "seconds": sum(s.solve_seconds for s in res.solves),
                                "edge_penetration": res.edge_penetration})
-            forces.append(np.array([0.0, 0.0, share * res.force_z]))
-            disps.append(at_vertices(u))
-            # count active corner nodes on the whole (mirrored) footprint
-            on_plane = np.abs(vb.doflocs[1, surface.zdofs[res.active]] - 0.5 * Ly) <= tol
-            contact_nodes.append(int(res.active.size * share - (on_plane.sum() if half else 0)))
-            fields.append(u)
-        zone = None if contact is None else {
-            "radii": list(contact), "elements_per_radius": meshing.CONTACT_ELEMENTS,
-            "ball": meshing.CONTACT_BALL, "growth": meshing.CONTACT_GROWTH}
-        extra = {"contact_rule": settings.contact_rule, "contact_zone": zone,
+        out.forces.append(np.array([0.0, 0.0, share * res.force_z]))
+        out.disps.append(at_vertices(u))
+        # count active corner nodes on the whole (mirrored) footprint
+        on_plane = np.abs(vb.doflocs[1, surface.zdofs[res.active]] - 0.5 * Ly) <= tol
+        out.contact_nodes.append(int(res.active.size * share - (on_plane.sum() if half else 0)))
+        out.fields.append(u)
+    zone = None if lv.contact is None else {
+        "radii": list(lv.contact), "elements_per_radius": meshing.CONTACT_ELEMENTS,
+        "ball": meshing.CONTACT_BALL, "growth": meshing.CONTACT_GROWTH}
+    out.extra = {"contact_rule": settings.contact_rule, "contact_zone": zone,
                  "contact_candidates": int(surface.zdofs.size)}
+    return out
+
+
+def solve_job(scene, load, h_scale: float, root: Path, vtu: bool = False,
+              settings: Settings | None = None) -> Path:
+    """Solve one load case at one refinement level and cache the result; return its path.
+
+    A cached result for the same scene hash, load, level and cache version is reused.
+    ``settings`` default to :meth:`Settings.from_env`, read when the job starts.
+    """
+    settings = Settings.from_env() if settings is None else settings
+    out = cache_path(scene, load, h_scale, root, settings)
+    if out.exists():
+        current = read_render_mesh(paths_of(scene, root)["render"], scene)["_sha256"]
+        if cached_level_usable(out, current, scene, load, h_scale):
+            return out
+        out.unlink()  # probed on another render mesh, or recording no case
+    t_start = time.perf_counter()
+    lv = _level_problem(scene, load, h_scale, settings)
+    rm, loc, at_vertices = _render_probe(scene, root, lv)
+
+    t0 = time.perf_counter()
+    if load.kind == "force":
+        sol = _solve_force(scene, load, lv, at_vertices)
+    else:
+        sol = _solve_indent(scene, load, lv, at_vertices, settings)
     t_solve = time.perf_counter() - t0
+    solver = sol.solver
     factorisations = getattr(solver, "factorisations", None)
     if hasattr(solver, "release"):
         solver.release()  # the worker process runs further jobs
 
     if vtu:
         from .vtk_output import write_reference
-        write_reference(scene, load, vb, fields, forces, root, half)
+        write_reference(scene, load, lv.vb, sol.fields, sol.forces, root, lv.half)
 
     meta = {
-        "h_scale": h_scale, "nodes": tm.nodes, "elements": tm.elements, "dofs": int(vb.N),
-        "half_model": bool(half), "mesh_seconds": t_mesh, "assembly_seconds": t_asm,
+        "h_scale": h_scale, "nodes": lv.tm.nodes, "elements": lv.tm.elements, "dofs": int(lv.vb.N),
+        "half_model": bool(lv.half), "mesh_seconds": lv.t_mesh, "assembly_seconds": lv.t_asm,
         "solve_seconds": t_solve, "total_seconds": time.perf_counter() - t_start,
-        "solver": solver_log, "solver_method": solver.method,
+        "solver": sol.solver_log, "solver_method": solver.method,
         "factorisations": factorisations, "locate_max_residual": float(loc.residual.max()),
-        "render_sha256": rm["_sha256"], "identity": level_stamp(scene, load, h_scale), **extra,
+        "render_sha256": rm["_sha256"], "identity": level_stamp(scene, load, h_scale), **sol.extra,
     }
-    atomic_savez(out, forces=np.array(forces), displacements=np.array(disps),
-                 contact_nodes=np.array(contact_nodes), meta=json.dumps(meta))
+    atomic_savez(out, forces=np.array(sol.forces), displacements=np.array(sol.disps),
+                 contact_nodes=np.array(sol.contact_nodes), meta=json.dumps(meta))
     return out
 
 
