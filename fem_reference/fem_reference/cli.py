@@ -2,7 +2,7 @@
 
 Exit status: 0 success; 1 a job failed or a result is stale/missing (``status``); 2 bad input
 (a scene file that does not validate, an unknown option, a result file that records another case
-than the one it is read for: ``identity.py``, refused before any job runs).
+than the one it is read for: ``reference/identity.py``, refused before any job runs).
 """
 
 from __future__ import annotations

@@ -1,5 +1,5 @@
-"""Validation of the neo-Hookean solver (``fem_reference/large_deformation/hyperelastic.py`` with ``neo_hookean.py``,
-``sphere_contact.py``, ``newton.py`` and ``solver.py``).
+"""Validation of the neo-Hookean solver (``fem_reference/large_deformation/hyperelastic.py`` with
+``neo_hookean.py``, ``sphere_contact.py``, ``newton.py``, and ``fem_reference/solver.py``).
 
 Each test prints what it measured and asserts a stated bound. Run from the repository root:
 ``PYTHONPATH=fem_reference python -m pytest fem_reference/tests/test_hyperelastic.py -s``.

@@ -49,7 +49,7 @@ def test_run_writes_the_documented_files(tiny_run):
             assert u.shape == (nv, 3) and np.all(np.isfinite(u))
             assert step["peak_displacement"] == pytest.approx(np.linalg.norm(u, axis=1).max())
             assert est["displacement_max"] >= 0
-        # the full solid's solution, one VTU per step in a ParaView collection (vtk_output.py)
+        # the full solid's solution, one VTU per step in a ParaView collection (reference/vtk_output.py)
         ref = root / "meshes" / "tiny" / "reference"
         assert (ref / f"{name}.pvd").exists()
         assert [(ref / f"{name}-step{k}.vtu").exists() for k in range(nsteps)] == [True] * nsteps
