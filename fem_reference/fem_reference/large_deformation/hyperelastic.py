@@ -12,13 +12,14 @@ Problem (total Lagrangian, SI units)
     :math:`F = I + \nabla u` (the deformation gradient, gradients in the reference
     configuration), :math:`P` the first Piola-Kirchhoff stress (Pa) of the compressible
     neo-Hookean stored energy :math:`\psi` (J/m^3) and tangent :math:`\mathbb A` (Pa)
-    (:mod:`fem_reference.large_deformation.neo_hookean`), :math:`\Pi_c` (J) the penalty contact energy of the
-    ``indent`` load on the candidate nodes :math:`\mathcal C`
-    (:mod:`fem_reference.large_deformation.sphere_contact`), :math:`t_0` (Pa) the dead traction of the
-    ``force`` load at load factor :math:`\lambda_L = 1`. This module assembles :math:`R` (N)
-    and its tangent :math:`K_T = \partial R/\partial u` (N/m); the load stepping and Newton's
-    method are :mod:`fem_reference.large_deformation.newton`. ``python -m fem_reference.large_deformation`` runs the
-    study of :mod:`fem_reference.large_deformation`.
+    (:mod:`fem_reference.large_deformation.neo_hookean`), :math:`\Pi_c` (J) the penalty
+    contact energy of the ``indent`` load on the candidate nodes :math:`\mathcal C`
+    (:mod:`fem_reference.large_deformation.sphere_contact`), :math:`t_0` (Pa) the dead
+    traction of the ``force`` load at load factor :math:`\lambda_L = 1`. This module
+    assembles :math:`R` (N) and its tangent :math:`K_T = \partial R/\partial u` (N/m); the
+    load stepping and Newton's method are :mod:`fem_reference.large_deformation.newton`.
+    ``python -m fem_reference.large_deformation`` runs the study of
+    :mod:`fem_reference.large_deformation.study`.
 
 Discretisation
     The same vector P2 space on isoparametric 10-node tetrahedra as the linear reference
@@ -31,7 +32,8 @@ Discretisation
 ``force`` load: a **dead load**
     The traction :math:`t_0 = F_{tot}/|S|` (Pa) is uniform over the footprint disc :math:`S`
     *of the reference configuration* and keeps its direction and its total
-    (:func:`fem_reference.reference.loads.traction_load`): a dead load, not a follower (pressure) load.
+    (:func:`fem_reference.reference.loads.traction_load`): a dead load, not a follower
+    (pressure) load.
     The total force is exactly the applied one at every step; it is what a probe pushing with
     a prescribed force on a glued pad would apply, and it needs no load-stiffness term.
 """
