@@ -1,21 +1,21 @@
 r"""Where the linear reference leaves the truth: force against depth, linear P2 and neo-Hookean.
 
 For a scene and one of its load cases this builds one quadratic volume mesh (the pipeline's
-:func:`fem_reference.meshing.volume_mesh`, element sizes times ``--h-scale``; the half model
+:func:`fem_reference.reference.meshing.volume_mesh`, element sizes times ``--h-scale``; the half model
 ``y <= Ly/2`` with ``u_y = 0`` on the cut where the load is symmetric, as in
-:mod:`fem_reference.pipeline`), and solves on that *same* mesh
+:mod:`fem_reference.reference.pipeline`), and solves on that *same* mesh
 
 - the linear reference: small-strain P2 elasticity, the rigid sphere by the pipeline's
-  node-wise active set on the linearised gap (:func:`fem_reference.loads.indent`), or the
+  node-wise active set on the linearised gap (:func:`fem_reference.reference.loads.indent`), or the
   traction disc;
-- the compressible neo-Hookean solid of :mod:`fem_reference.hyperelastic` (the same E, nu in
+- the compressible neo-Hookean solid of :mod:`fem_reference.large_deformation.hyperelastic` (the same E, nu in
   its small-strain limit; Newton with load stepping; the sphere by penalty on the exact gap,
   the traction as a dead load),
 
 so that their difference is not discretisation. Under ``indent`` it is two effects, which the
 study separates with a third solve on the same mesh, the linear material with the
 neo-Hookean solve's contact (:func:`linear_deformed_indent`: penalty on the gap in the deformed
-shape, :class:`fem_reference.small_strain.SmallStrain`), ``F_def(d)``:
+shape, :class:`fem_reference.large_deformation.small_strain.SmallStrain`), ``F_def(d)``:
 
 - the contact formulation, ``(F_lin - F_def) / F_nh`` (``contact_formulation_effect``;
   linearised gap and active set against the deformed gap and penalty, the same linear material);
@@ -34,7 +34,7 @@ the study on two meshes.
 
 Command::
 
-    python -m fem_reference.hyperelastic study meshes/scenes/box.toml --load indent_center \
+    python -m fem_reference.large_deformation study meshes/scenes/box.toml --load indent_center \
         --max-depth-fraction 0.3 --steps 12 --h-scale 2 --out reports/large_deformation/
 
 writes ``SCENE_LOAD.csv`` (depth (m), depth / height, F_linear (N), F_linear with the deformed
@@ -47,13 +47,13 @@ the 10 % crossing marked; in the chart style of :mod:`fem_reference.chart_style`
 After every depth the files are rewritten and the converged states saved to
 ``.cache/large_deformation/STEM.npz`` (``--state-dir``); ``--resume`` continues a study that
 was stopped, from its JSON and states (the same scene, load, mesh and parameters, else it is
-refused). ``python -m fem_reference.hyperelastic convergence A.json B.json [C.json]``
-(:mod:`fem_reference.study_convergence`) estimates the mesh error of every quantity from the
+refused). ``python -m fem_reference.large_deformation convergence A.json B.json [C.json]``
+(:mod:`fem_reference.large_deformation.study_convergence`) estimates the mesh error of every quantity from the
 study on two or three meshes.
-``python -m fem_reference.hyperelastic replot reports/large_deformation`` redraws every study's
+``python -m fem_reference.large_deformation replot reports/large_deformation`` redraws every study's
 figure of a folder from its JSON, without solving. ``--shaft`` gives the neo-Hookean
 probe a vertical cylinder of its radius above the sphere's centre (a ball-ended probe, instead
-of a free sphere that the material could close over once d > r). ``--skelbench BIN`` (or afterwards ``python -m fem_reference.hyperelastic
+of a free sphere that the material could close over once d > r). ``--skelbench BIN`` (or afterwards ``python -m fem_reference.large_deformation
 methods reports/large_deformation/SCENE_LOAD.json --skelbench BIN``) adds the forces of
 skelbench's methods (:data:`SKELBENCH_METHODS`) at the depths a scene file accepts, at most the
 probe radius, to the figure and to ``SCENE_LOAD_methods.csv``.
@@ -72,17 +72,17 @@ from pathlib import Path
 
 import numpy as np
 
-from .elasticity import (assemble_stiffness, clamped_dofs, component_dofs, make_contact_solver,
-                         make_solver, rigid_body_modes, vector_p2_basis)
+from ..elasticity import assemble_stiffness, clamped_dofs, component_dofs, rigid_body_modes, vector_p2_basis
+from ..solver import make_contact_solver, make_solver
 from .hyperelastic import Hyperelastic
 from .neo_hookean import NeoHookean
 from .small_strain import SmallStrain
 from .newton import NewtonError, StepResult, solve_path
 from .sphere_contact import PENALTY, sphere_contact
-from .loads import ContactSurface, contact_surface, disc_facets, indent, traction_load
-from .meshing import volume_mesh
-from .pipeline import is_symmetric, sizes_of, solid_of
-from .scene import load_scene
+from ..reference.loads import ContactSurface, contact_surface, disc_facets, indent, traction_load
+from ..reference.meshing import volume_mesh
+from ..reference.pipeline import is_symmetric, sizes_of, solid_of
+from ..scene import load_scene
 
 #: The linear reference's force error that counts as "leaving the truth".
 THRESHOLD = 0.10
@@ -108,7 +108,7 @@ class Setup:
 
 def setup(scene, load, h_scale: float) -> Setup:
     """Mesh ``load``'s scene at ``h_scale`` times the finest reference sizes; clamped and
-    symmetry DOFs as in :func:`fem_reference.pipeline.solve_job`."""
+    symmetry DOFs as in :func:`fem_reference.reference.pipeline.solve_job`."""
     solid = solid_of(scene)
     Lx, Ly, Lz = solid.size
     half = is_symmetric(scene, load)
@@ -170,7 +170,7 @@ class IndentPath:
     continued by a vertical cylinder of its radius above its centre (a ball-ended probe), which
     matters only past d = r, where the contact reaches the sphere's equator. ``material`` is the
     neo-Hookean law of the scene's E and nu by default;
-    :class:`fem_reference.small_strain.SmallStrain` gives the linear material with the gap in
+    :class:`fem_reference.large_deformation.small_strain.SmallStrain` gives the linear material with the gap in
     the deformed shape (:func:`linear_deformed_indent`)."""
 
     def __init__(self, s: Setup, penalty: float = PENALTY, max_increment: float | None = None,
@@ -263,7 +263,7 @@ def neo_indent(s: Setup, depths, penalty: float = PENALTY, log=None,
 def linear_deformed_indent(s: Setup, depths, **kwargs):
     """The linear material's step results at each depth (m) with the sphere's gap taken in the
     deformed shape (the contact of :func:`neo_indent`, the law of
-    :class:`fem_reference.small_strain.SmallStrain`): what separates the linear reference
+    :class:`fem_reference.large_deformation.small_strain.SmallStrain`): what separates the linear reference
     (:func:`linear_indent`, gap linearised at the undeformed surface) from the neo-Hookean
     solve is split into the contact formulation (this against :func:`linear_indent`) and the
     material and geometric nonlinearity (:func:`neo_indent` against this)."""
@@ -355,6 +355,214 @@ def _resumed(doc: dict, out: Path, state_dir: Path, params: list[float]):
     return old, states
 
 
+def _study_doc(scene, load, s: Setup, h_scale: float, penalty: float, increment: float,
+               shaft: bool, suffix: str) -> dict:
+    """The head of a study's JSON: its case, mesh and parameters, and the command that ran it."""
+    return {"scene": scene.name, "load": load.name, "kind": load.kind, "h_scale": h_scale,
+            "suffix": suffix, "h_contact_m": s.h_contact, "mesh_fingerprint": mesh_fingerprint(s.mesh),
+            "nodes": s.nodes, "elements": s.elements, "dofs": int(s.vb.N), "half_model": s.half,
+            "young": scene.material.young, "poisson": scene.material.poisson,
+            "probe_radius": scene.probe.radius, "height": scene.solid.size[2], "threshold": THRESHOLD,
+            "penalty_factor": penalty, "max_increment_m": increment * s.h_contact,
+            "probe_shape": "capsule (sphere and shaft)" if shaft else "sphere",
+            # the study's command (a resumed run's without --resume: the same study)
+            "command": " ".join(["python -m fem_reference.large_deformation"]
+                                + [a for a in sys.argv[1:] if a != "--resume"])}
+
+
+def _study_parameters(s: Setup, load, max_fraction: float, steps: int,
+                      max_force: float | None) -> list[float]:
+    """The depths (m) of an ``indent`` study, or the load factors of a ``force`` study (see
+    :func:`study`)."""
+    Lz = s.scene.solid.size[2]
+    if load.kind == "indent":
+        return [float(d) for d in np.linspace(max_fraction * Lz / steps, max_fraction * Lz, steps)]
+    w1, _ = linear_force(s, [1.0])
+    top = (max_force / float(np.linalg.norm(load.force)) if max_force is not None
+           else max_fraction * Lz / w1[0])
+    return [float(a) for a in np.linspace(top / steps, top, steps)]
+
+
+def _state_saver(state_path: Path):
+    """``save_states(arrays)``: the converged states, saved atomically at ``state_path``."""
+    def save_states(arrays: dict) -> None:
+        state_path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = state_path.with_name(state_path.name + ".tmp.npz")
+        np.savez(tmp, **arrays)
+        tmp.replace(state_path)  # atomic: a run killed while saving keeps the previous states
+
+    return save_states
+
+
+def _indent_rows(s: Setup, paths: dict, depths: list[float], F_lin) -> list:
+    """The rows of an ``indent`` study: per depth the linear force, and where solved the
+    deformed-gap and neo-Hookean forces, the effects and the Newton solves' figures."""
+    Lz = s.scene.solid.size[2]
+    # the deformed-gap solve up to its first inverted depth (kept, flagged by its min J;
+    # a run before the stop was introduced may hold more, in "paths" only)
+    lin_def = paths["linear_deformed_gap"].steps
+    bad = [i for i, st in enumerate(lin_def) if st.min_J <= INVERTED_J]
+    lin_def = lin_def[:bad[0] + 1] if bad else lin_def
+    F_def = [s.share * st.probe_force for st in lin_def]
+    nh = paths["neo_hookean"].steps
+    rows = []
+    for i, d in enumerate(depths):
+        row = {"depth_m": d, "depth_fraction": d / Lz, "force_linear_N": F_lin[i]}
+        if i < len(F_def):
+            row["force_linear_deformed_gap_N"] = F_def[i]
+        if i < len(nh):
+            st = nh[i]
+            F_nh = s.share * st.probe_force
+            row.update(force_neo_hookean_N=F_nh,
+                       linear_force_error=abs(F_lin[i] - F_nh) / abs(F_nh),
+                       total_effect=(F_lin[i] - F_nh) / F_nh)
+            if i < len(F_def):
+                # signed, over the neo-Hookean force; they add up to the total
+                row.update(contact_formulation_effect=(F_lin[i] - F_def[i]) / F_nh,
+                           nonlinear_effect=(F_def[i] - F_nh) / F_nh)
+            row.update(
+                       newton_iterations=sum(len(h) - 1 for h in st.residuals),
+                       final_residual=st.residuals[-1][-1], step_cuts=st.cuts,
+                       penetration_rel=st.penetration / d, min_J=st.min_J,
+                       contact_nodes=st.contact_nodes, seconds=st.seconds,
+                       residual_history=st.residuals)
+        if i < len(F_def):
+            sd = lin_def[i]
+            row.update(deformed_gap_newton_iterations=sum(len(h) - 1 for h in sd.residuals),
+                       deformed_gap_final_residual=sd.residuals[-1][-1],
+                       deformed_gap_step_cuts=sd.cuts,
+                       deformed_gap_penetration_rel=sd.penetration / d,
+                       # the linear material does not resist inversion: where this is
+                       # <= 0 the deformed shape its gap is measured on is not a body's
+                       deformed_gap_min_J=sd.min_J)
+        rows.append(row)
+    return rows
+
+
+def _indent_study(s: Setup, depths: list[float], doc: dict, old, states: dict, out: Path,
+                  penalty: float, increment: float, shaft: bool, log, save_states):
+    """The solves of an ``indent`` study (see the module docstring), written after every
+    depth; returns ``(rows, linear seconds, neo-Hookean seconds, Newton failure)``."""
+    scene, load = s.scene, s.load
+    t1 = time.perf_counter()
+    F_lin = linear_indent(s, depths)
+    t_lin = time.perf_counter() - t1
+    log(f"  linear reference: {t_lin:.1f} s")
+    # Two Newton solves side by side, depth by depth: the neo-Hookean one and the linear
+    # material with its contact (gap in the deformed shape), which separates the contact
+    # formulation from the nonlinearity (the effects in the rows).
+    inc = increment * s.h_contact
+    paths = {"linear_deformed_gap": IndentPath(s, penalty, inc, shaft, SmallStrain(
+                 scene.material.young, scene.material.poisson), log),
+             "neo_hookean": IndentPath(s, penalty, inc, shaft, None, log)}
+    if old is not None:
+        for key, path in paths.items():
+            path.restore(old["paths"][key], states.get(key), states.get(key + "_before"))
+        log(f"  resumed: " + ", ".join(f"{k} at {1e3 * p.depth:g} mm" +
+                                       (" (failed)" if p.failure else "")
+                                       for k, p in paths.items()))
+
+    def record(finished: bool) -> list:
+        lp, nh = paths["linear_deformed_gap"], paths["neo_hookean"]
+        doc.update(linear_seconds=t_lin,
+                   neo_hookean_seconds=sum(st.seconds for st in nh.steps),
+                   linear_deformed_gap_seconds=sum(st.seconds for st in lp.steps),
+                   newton_failure=nh.failure if finished or nh.failure else "(unfinished)",
+                   linear_deformed_gap_failure=lp.failure if finished or lp.failure
+                   else "(unfinished)",
+                   paths={k: p.record() for k, p in paths.items()})
+        return _indent_rows(s, paths, depths, F_lin)
+
+    def stop_if_inverted(path: IndentPath) -> None:
+        last = path.steps[-1] if path.steps else None
+        if path.failure is None and last is not None and last.min_J <= INVERTED_J:
+            path.failure = (f"stopped after depth {last.depth:g} m: the linear material's deformed "
+                            f"shape has inverted elements (min J = {last.min_J:.3g}), so the gap "
+                            "measured on it is not a body's; the split ends here")
+            log(f"  linear, deformed gap: {path.failure}")
+
+    stop_if_inverted(paths["linear_deformed_gap"])
+    for d in depths:
+        if all(p.failure is not None or p.depth >= d for p in paths.values()):
+            continue  # done before (resumed) or failed
+        for path in paths.values():
+            if path.depth < d:
+                path.advance(d)
+        stop_if_inverted(paths["linear_deformed_gap"])
+        # write what is done so far: a long study killed midway keeps it, and can resume
+        _write(doc, record(False), load, out, skelbench=None)
+        arrays = {k: p.u for k, p in paths.items() if p.u is not None}
+        arrays.update({k + "_before": p.before[0] for k, p in paths.items()
+                       if p.before is not None and p.before[0] is not None})
+        save_states(arrays)
+    rows = record(True)
+    return rows, t_lin, doc["neo_hookean_seconds"], doc["newton_failure"]
+
+
+def _force_study(s: Setup, factors: list[float], doc: dict, old, states: dict, out: Path, log,
+                 save_states):
+    """The solves of a ``force`` study (a dead load; see the module docstring), written after
+    every load; returns ``(rows, linear seconds, neo-Hookean seconds, Newton failure)``."""
+    scene, load = s.scene, s.load
+    Lz = scene.solid.size[2]
+    t1 = time.perf_counter()
+    w_lin, _ = linear_force(s, factors)
+    t_lin = time.perf_counter() - t1
+    mat = NeoHookean(scene.material.young, scene.material.poisson)
+    prob = Hyperelastic(s.mesh, mat, s.fixed, f_ext=force_vector(s))
+    c = centre_dof(s)
+    nh, failure, u, prev = [], None, None, 0.0
+    if old is not None:
+        rec = old["paths"]["neo_hookean"]
+        nh = [StepResult(load_factor=st["load_factor"], depth=None, u=None,
+                         residuals=st["residuals"], cuts=st["cuts"], seconds=st["seconds"],
+                         min_J=st["min_J"]) for st in rec["steps"]]
+        failure = rec["failure"]
+        if nh:
+            u, prev = states["neo_hookean"], nh[-1].load_factor
+        log(f"  resumed at load factor {prev:g}" + (" (failed)" if failure else ""))
+    Ftot = float(np.linalg.norm(load.force))
+    w_nh = list(old["paths"]["neo_hookean"]["w_m"]) if old is not None else []
+
+    def force_rows(finished: bool) -> list:
+        doc.update(linear_seconds=t_lin, neo_hookean_seconds=sum(st.seconds for st in nh),
+                   newton_failure=failure if finished or failure else "(unfinished)",
+                   paths={"neo_hookean": {"failure": failure, "w_m": w_nh, "steps": [
+                       {"load_factor": st.load_factor, "residuals": st.residuals,
+                        "cuts": st.cuts, "seconds": st.seconds, "min_J": st.min_J}
+                       for st in nh]}})
+        rows = []
+        for i, a in enumerate(factors):
+            row = {"force_N": a * Ftot, "load_factor": a, "displacement_linear_m": w_lin[i],
+                   "depth_fraction_linear": w_lin[i] / Lz}
+            if i < len(nh):
+                st = nh[i]
+                row.update(displacement_neo_hookean_m=w_nh[i],
+                           linear_displacement_error=abs(w_lin[i] - w_nh[i]) / abs(w_nh[i]),
+                           newton_iterations=sum(len(h) - 1 for h in st.residuals),
+                           final_residual=st.residuals[-1][-1], step_cuts=st.cuts,
+                           min_J=st.min_J, seconds=st.seconds, residual_history=st.residuals)
+            rows.append(row)
+        return rows
+
+    for a in factors[len(nh):]:
+        if failure is not None:
+            break
+        try:
+            res = solve_path(prob, [(a, None)], u0=u, start=(prev, None), log=log)[0]
+        except NewtonError as e:
+            failure = f"load factor {a:g}: {e}"
+            break
+        u, prev = res.u, a
+        res.u = res.before = None
+        nh.append(res)
+        w_nh.append(float(-u[c]))
+        _write(doc, force_rows(False), load, out, skelbench=None)
+        save_states({"neo_hookean": u})
+    rows = force_rows(True)
+    return rows, t_lin, doc["neo_hookean_seconds"], failure
+
+
 def study(scene_path: str, load_name: str, max_fraction: float, steps: int, h_scale: float,
           out: Path, skelbench: str | None = None, log=print, penalty: float = PENALTY,
           increment: float = 1.0, shaft: bool = False, suffix: str = "",
@@ -371,195 +579,23 @@ def study(scene_path: str, load_name: str, max_fraction: float, steps: int, h_sc
     :class:`ResumeError`)."""
     scene = load_scene(scene_path)
     load = scene.load(load_name)
-    Lz = scene.solid.size[2]
     t0 = time.perf_counter()
     s = setup(scene, load, h_scale)
     log(f"{scene.name}/{load.name}: {s.nodes} nodes, {s.elements} elements, {s.vb.N} DOFs "
         f"({'half' if s.half else 'whole'} model), mesh {s.mesh_seconds:.1f} s")
-    doc = {"scene": scene.name, "load": load.name, "kind": load.kind, "h_scale": h_scale,
-           "suffix": suffix, "h_contact_m": s.h_contact, "mesh_fingerprint": mesh_fingerprint(s.mesh),
-           "nodes": s.nodes, "elements": s.elements, "dofs": int(s.vb.N), "half_model": s.half,
-           "young": scene.material.young, "poisson": scene.material.poisson,
-           "probe_radius": scene.probe.radius, "height": Lz, "threshold": THRESHOLD,
-           "penalty_factor": penalty, "max_increment_m": increment * s.h_contact,
-           "probe_shape": "capsule (sphere and shaft)" if shaft else "sphere",
-           # the study's command (a resumed run's without --resume: the same study)
-           "command": " ".join(["python -m fem_reference.hyperelastic"]
-                               + [a for a in sys.argv[1:] if a != "--resume"])}
-    if load.kind == "indent":
-        params = [float(d) for d in np.linspace(max_fraction * Lz / steps, max_fraction * Lz, steps)]
-    else:
-        w1, _ = linear_force(s, [1.0])
-        top = (max_force / float(np.linalg.norm(load.force)) if max_force is not None
-               else max_fraction * Lz / w1[0])
-        params = [float(a) for a in np.linspace(top / steps, top, steps)]
+    doc = _study_doc(scene, load, s, h_scale, penalty, increment, shaft, suffix)
+    params = _study_parameters(s, load, max_fraction, steps, max_force)
     doc["parameters"] = params
     old, states = _resumed(doc, out, state_dir, params) if resume else (None, {})
     if old is not None:
         doc["resumed"] = int(old.get("resumed", 0)) + 1  # how many times it was continued
-    state_path = state_dir / f"{_stem(doc)}.npz"
-
-    def save_states(arrays: dict) -> None:
-        state_dir.mkdir(parents=True, exist_ok=True)
-        tmp = state_path.with_name(state_path.name + ".tmp.npz")
-        np.savez(tmp, **arrays)
-        tmp.replace(state_path)  # atomic: a run killed while saving keeps the previous states
-
+    save_states = _state_saver(state_dir / f"{_stem(doc)}.npz")
     if load.kind == "indent":
-        depths = params
-        t1 = time.perf_counter()
-        F_lin = linear_indent(s, depths)
-        t_lin = time.perf_counter() - t1
-        log(f"  linear reference: {t_lin:.1f} s")
-        # Two Newton solves side by side, depth by depth: the neo-Hookean one and the linear
-        # material with its contact (gap in the deformed shape), which separates the contact
-        # formulation from the nonlinearity (the effects in the rows).
-        inc = increment * s.h_contact
-        paths = {"linear_deformed_gap": IndentPath(s, penalty, inc, shaft, SmallStrain(
-                     scene.material.young, scene.material.poisson), log),
-                 "neo_hookean": IndentPath(s, penalty, inc, shaft, None, log)}
-        if old is not None:
-            for key, path in paths.items():
-                path.restore(old["paths"][key], states.get(key), states.get(key + "_before"))
-            log(f"  resumed: " + ", ".join(f"{k} at {1e3 * p.depth:g} mm" +
-                                           (" (failed)" if p.failure else "")
-                                           for k, p in paths.items()))
-
-        def indent_rows():
-            # the deformed-gap solve up to its first inverted depth (kept, flagged by its min J;
-            # a run before the stop was introduced may hold more, in "paths" only)
-            lin_def = paths["linear_deformed_gap"].steps
-            bad = [i for i, st in enumerate(lin_def) if st.min_J <= INVERTED_J]
-            lin_def = lin_def[:bad[0] + 1] if bad else lin_def
-            F_def = [s.share * st.probe_force for st in lin_def]
-            nh = paths["neo_hookean"].steps
-            rows = []
-            for i, d in enumerate(depths):
-                row = {"depth_m": d, "depth_fraction": d / Lz, "force_linear_N": F_lin[i]}
-                if i < len(F_def):
-                    row["force_linear_deformed_gap_N"] = F_def[i]
-                if i < len(nh):
-                    st = nh[i]
-                    F_nh = s.share * st.probe_force
-                    row.update(force_neo_hookean_N=F_nh,
-                               linear_force_error=abs(F_lin[i] - F_nh) / abs(F_nh),
-                               total_effect=(F_lin[i] - F_nh) / F_nh)
-                    if i < len(F_def):
-                        # signed, over the neo-Hookean force; they add up to the total
-                        row.update(contact_formulation_effect=(F_lin[i] - F_def[i]) / F_nh,
-                                   nonlinear_effect=(F_def[i] - F_nh) / F_nh)
-                    row.update(
-                               newton_iterations=sum(len(h) - 1 for h in st.residuals),
-                               final_residual=st.residuals[-1][-1], step_cuts=st.cuts,
-                               penetration_rel=st.penetration / d, min_J=st.min_J,
-                               contact_nodes=st.contact_nodes, seconds=st.seconds,
-                               residual_history=st.residuals)
-                if i < len(F_def):
-                    sd = lin_def[i]
-                    row.update(deformed_gap_newton_iterations=sum(len(h) - 1 for h in sd.residuals),
-                               deformed_gap_final_residual=sd.residuals[-1][-1],
-                               deformed_gap_step_cuts=sd.cuts,
-                               deformed_gap_penetration_rel=sd.penetration / d,
-                               # the linear material does not resist inversion: where this is
-                               # <= 0 the deformed shape its gap is measured on is not a body's
-                               deformed_gap_min_J=sd.min_J)
-                rows.append(row)
-            return rows
-
-        def record(finished: bool) -> list:
-            lp, nh = paths["linear_deformed_gap"], paths["neo_hookean"]
-            doc.update(linear_seconds=t_lin,
-                       neo_hookean_seconds=sum(st.seconds for st in nh.steps),
-                       linear_deformed_gap_seconds=sum(st.seconds for st in lp.steps),
-                       newton_failure=nh.failure if finished or nh.failure else "(unfinished)",
-                       linear_deformed_gap_failure=lp.failure if finished or lp.failure
-                       else "(unfinished)",
-                       paths={k: p.record() for k, p in paths.items()})
-            return indent_rows()
-
-        def stop_if_inverted(path: IndentPath) -> None:
-            last = path.steps[-1] if path.steps else None
-            if path.failure is None and last is not None and last.min_J <= INVERTED_J:
-                path.failure = (f"stopped after depth {last.depth:g} m: the linear material's deformed "
-                                f"shape has inverted elements (min J = {last.min_J:.3g}), so the gap "
-                                "measured on it is not a body's; the split ends here")
-                log(f"  linear, deformed gap: {path.failure}")
-
-        stop_if_inverted(paths["linear_deformed_gap"])
-        for d in depths:
-            if all(p.failure is not None or p.depth >= d for p in paths.values()):
-                continue  # done before (resumed) or failed
-            for path in paths.values():
-                if path.depth < d:
-                    path.advance(d)
-            stop_if_inverted(paths["linear_deformed_gap"])
-            # write what is done so far: a long study killed midway keeps it, and can resume
-            _write(doc, record(False), load, out, skelbench=None)
-            arrays = {k: p.u for k, p in paths.items() if p.u is not None}
-            arrays.update({k + "_before": p.before[0] for k, p in paths.items()
-                           if p.before is not None and p.before[0] is not None})
-            save_states(arrays)
-        rows = record(True)
-        t_nh = doc["neo_hookean_seconds"]
-        failure = doc["newton_failure"]
+        rows, t_lin, t_nh, failure = _indent_study(s, params, doc, old, states, out, penalty,
+                                                   increment, shaft, log, save_states)
     else:
-        factors = params
-        t1 = time.perf_counter()
-        w_lin, _ = linear_force(s, factors)
-        t_lin = time.perf_counter() - t1
-        mat = NeoHookean(scene.material.young, scene.material.poisson)
-        prob = Hyperelastic(s.mesh, mat, s.fixed, f_ext=force_vector(s))
-        c = centre_dof(s)
-        nh, failure, u, prev = [], None, None, 0.0
-        if old is not None:
-            rec = old["paths"]["neo_hookean"]
-            nh = [StepResult(load_factor=st["load_factor"], depth=None, u=None,
-                             residuals=st["residuals"], cuts=st["cuts"], seconds=st["seconds"],
-                             min_J=st["min_J"]) for st in rec["steps"]]
-            failure = rec["failure"]
-            if nh:
-                u, prev = states["neo_hookean"], nh[-1].load_factor
-            log(f"  resumed at load factor {prev:g}" + (" (failed)" if failure else ""))
-        Ftot = float(np.linalg.norm(load.force))
-        w_nh = list(old["paths"]["neo_hookean"]["w_m"]) if old is not None else []
-
-        def force_rows(finished: bool) -> list:
-            doc.update(linear_seconds=t_lin, neo_hookean_seconds=sum(st.seconds for st in nh),
-                       newton_failure=failure if finished or failure else "(unfinished)",
-                       paths={"neo_hookean": {"failure": failure, "w_m": w_nh, "steps": [
-                           {"load_factor": st.load_factor, "residuals": st.residuals,
-                            "cuts": st.cuts, "seconds": st.seconds, "min_J": st.min_J}
-                           for st in nh]}})
-            rows = []
-            for i, a in enumerate(factors):
-                row = {"force_N": a * Ftot, "load_factor": a, "displacement_linear_m": w_lin[i],
-                       "depth_fraction_linear": w_lin[i] / Lz}
-                if i < len(nh):
-                    st = nh[i]
-                    row.update(displacement_neo_hookean_m=w_nh[i],
-                               linear_displacement_error=abs(w_lin[i] - w_nh[i]) / abs(w_nh[i]),
-                               newton_iterations=sum(len(h) - 1 for h in st.residuals),
-                               final_residual=st.residuals[-1][-1], step_cuts=st.cuts,
-                               min_J=st.min_J, seconds=st.seconds, residual_history=st.residuals)
-                rows.append(row)
-            return rows
-
-        for a in factors[len(nh):]:
-            if failure is not None:
-                break
-            try:
-                res = solve_path(prob, [(a, None)], u0=u, start=(prev, None), log=log)[0]
-            except NewtonError as e:
-                failure = f"load factor {a:g}: {e}"
-                break
-            u, prev = res.u, a
-            res.u = res.before = None
-            nh.append(res)
-            w_nh.append(float(-u[c]))
-            _write(doc, force_rows(False), load, out, skelbench=None)
-            save_states({"neo_hookean": u})
-        rows = force_rows(True)
-        t_nh = doc["neo_hookean_seconds"]
+        rows, t_lin, t_nh, failure = _force_study(s, params, doc, old, states, out, log,
+                                                  save_states)
     doc.update(linear_seconds=t_lin, neo_hookean_seconds=t_nh,
                total_seconds=time.perf_counter() - t0, newton_failure=failure)
     _write(doc, rows, load, out, skelbench)
@@ -678,7 +714,7 @@ def add_methods(json_path: Path, binary: str, root: Path, log=print) -> dict:
 
 
 def _styled(fn):
-    from .chart_style import styled
+    from ..chart_style import styled
 
     return styled(fn)
 
@@ -715,7 +751,7 @@ def draw(doc: dict):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from . import chart_style as cs
+    from .. import chart_style as cs
 
     data = cs.FigureData()
     rows = doc["steps"]
@@ -793,7 +829,7 @@ def draw(doc: dict):
 def figure(doc: dict, stem: Path) -> list[Path]:
     """The study's figure (:func:`draw`) as ``STEM.svg``, ``.png``, ``.pdf`` and the plotted
     points as ``STEM_figure.csv`` (``STEM.csv`` is the study's data)."""
-    from . import chart_style as cs
+    from .. import chart_style as cs
 
     fig, data = draw(doc)
     return cs.save(fig, Path(stem), data)
@@ -805,7 +841,7 @@ def replot(directory: Path, log=print) -> list[Path]:
     for path in sorted(Path(directory).glob("*.json")):
         doc = json.loads(path.read_text())
         if isinstance(doc, dict) and "rows" in doc and "crossing" in doc:
-            from . import chart_style as cs
+            from .. import chart_style as cs
             from .study_convergence import draw as draw_convergence
 
             fig, data = draw_convergence(doc)
@@ -824,7 +860,7 @@ def replot(directory: Path, log=print) -> list[Path]:
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(prog="python -m fem_reference.hyperelastic",
+    p = argparse.ArgumentParser(prog="python -m fem_reference.large_deformation",
                                 description="Large-deformation (neo-Hookean) studies")
     sub = p.add_subparsers(dest="cmd", required=True)
     q = sub.add_parser("study", help="force against depth, linear P2 and neo-Hookean")
@@ -876,7 +912,7 @@ def main(argv=None) -> int:
             print(f"error: {e}", file=sys.stderr)
             return 2
     if a.cmd == "replot":
-        from .chart_style import replot_command
+        from ..chart_style import replot_command
 
         return replot_command(replot, a.folder)
     if a.cmd == "methods":
@@ -894,6 +930,3 @@ def main(argv=None) -> int:
         add_methods(stem, a.skelbench, Path("."))
     return 0
 
-
-if __name__ == "__main__":
-    raise SystemExit(main())

@@ -1,5 +1,5 @@
 r"""Newton's method with load stepping for the large-deformation reference
-(:class:`fem_reference.hyperelastic.Hyperelastic`).
+(:class:`fem_reference.large_deformation.hyperelastic.Hyperelastic`).
 
 Load stepping and Newton iteration
     Each load step (load factor :math:`\lambda_L` or depth :math:`d`) starts from the secant
@@ -50,11 +50,14 @@ MIN_STEP = 1e-4
 #: Linear solves per Newton step to settle the predicted contact set.
 CONTACT_PREDICTIONS = 6
 #: Newton leaves the contact Hessian's curvature term out (see
-#: :meth:`fem_reference.sphere_contact.SphereContact.evaluate`)
+#: :meth:`fem_reference.large_deformation.sphere_contact.SphereContact.evaluate`)
 #: while the relative residual is above this, and takes it in below (quadratic convergence).
 CURVATURE_SWITCH = 1e-3
 
-_DEBUG = bool(os.environ.get("HYPER_DEBUG"))
+
+def _debug() -> bool:
+    """Whether to print every line-search trial (``HYPER_DEBUG`` set; read at run time)."""
+    return bool(os.environ.get("HYPER_DEBUG"))
 
 
 class NewtonError(RuntimeError):
@@ -87,6 +90,7 @@ def newton_step(problem: Hyperelastic, u: np.ndarray, load_factor: float,
     (``f_int`` over all DOFs, reactions included; ``f_c`` the contact forces), the last one
     below ``rtol``."""
     free = problem.free
+    debug = _debug()
     u = u.copy()
     jump = load_factor * problem.fixed_values - u[problem.fixed]
     if np.any(jump):
@@ -138,7 +142,7 @@ def newton_step(problem: Hyperelastic, u: np.ndarray, load_factor: float,
                 ok = bool(np.isfinite(rt) and (armijo or rt < rn))
             except InvertedElement:
                 ok = False  # some J <= 0: shorten the step
-            if _DEBUG:
+            if debug:
                 print(f"      it {it} alpha {alpha:g} ok {ok} "
                       f"dE {(t.energy - st.energy) if t else float('nan'):.3e} rn {rn:.3e} rt {rt:.3e}")
             if ok or alpha <= MIN_STEP:
@@ -161,7 +165,7 @@ def newton_step(problem: Hyperelastic, u: np.ndarray, load_factor: float,
 def _newton_direction(problem: Hyperelastic, u: np.ndarray, st: State) -> np.ndarray:
     """The Newton step (full vector, m): ``K_T du = -R`` on the free DOFs, where with contact
     the nodes that the step would push into the sphere join the model (their linearised gap
-    penalised, :meth:`~fem_reference.sphere_contact.SphereContact.predicted_blocks`) until that
+    penalised, :meth:`~fem_reference.large_deformation.sphere_contact.SphereContact.predicted_blocks`) until that
     set settles (at most :data:`CONTACT_PREDICTIONS` solves)."""
     free = problem.free
     du = np.zeros(problem.N)
