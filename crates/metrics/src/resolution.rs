@@ -26,7 +26,7 @@ use serde::{Deserialize, Serialize};
 use crate::DENT_FRACTION;
 
 /// The observed order is clipped to `[ORDER_MIN, ORDER_MAX]`, as the reference pipeline does
-/// (`fem_reference/pipeline.py`): never more than P2's second order, never less than half an
+/// (`fem_reference/reference/pipeline.py`): never more than P2's second order, never less than half an
 /// order where the levels are not in the asymptotic range (no observable order: `ORDER_MIN`).
 pub const ORDER_MIN: f64 = 0.5;
 /// See [`ORDER_MIN`].
@@ -93,7 +93,7 @@ pub fn field_resolution(error: Option<&[f64]>, error_max: f64, reference: &[Vect
 /// The grid convergence index of the finest of three values `(coarse, mid, fine)` of one
 /// quantity on levels refined by `ratio`: `F_s |fine - mid| / (ratio^q - 1)` with `q = ln(|mid -
 /// coarse| / |fine - mid|) / ln(ratio)` clipped to `[ORDER_MIN, ORDER_MAX]` (`ORDER_MIN` when
-/// two levels agree exactly), as `fem_reference/pipeline.py` computes it.
+/// two levels agree exactly), as `fem_reference/reference/pipeline.py` computes it.
 pub fn grid_convergence_index(coarse: f64, mid: f64, fine: f64, ratio: f64, safety: f64) -> f64 {
     let (e1, e0) = ((mid - coarse).abs(), (fine - mid).abs());
     let p = if e0 == 0.0 || e1 == 0.0 { None } else { Some((e1 / e0).ln() / ratio.ln()) };
