@@ -4,13 +4,17 @@ a report written now by the debug `skelbench` binary.
 Checked: every table has one row per data line of its CSV file; values equal the raw CSV text
 read independently here (split by hand, converted with `float`/`int`); empty cells are `None`;
 `run.json` becomes a `Run`; the reader's columns are the ones the Rust writer writes
-(`crates/report/src/report.rs`) and those of a report it writes now, per scene and use in
+(`columns.json`, generated from `crates/report/src/csv_files.rs`), the ones `reports/README.md`
+documents and those of a report it writes now, per scene and use in
 `verdict.csv`, per use in `summary.csv`, with the reference's resolution in `metrics.csv`; the
 committed report is read in whichever layout of version 2 it has; the reader reads the format
 version the writer writes; and it refuses, with one line naming the file, a folder without
 `COMPLETE`, of another format or version, with a missing file or column or with a cell that
 does not parse, but not a calibration table without fitted values (a run without a family that
-trains). The DataFrame tests skip where pandas is not installed.
+trains). Every report a run can write is read: the committed example, a `--scene` subset and a
+`--method` subset written now (the latter without any method table), the committed sweep report
+and a trend page written now over two reports. The DataFrame tests skip where pandas is not
+installed.
 
 The fresh report is of the scene `box` of `SKELBENCH_TEST_ROOT` (another checkout, as for the
 Rust tests) or of this checkout.
@@ -89,6 +93,14 @@ def rust_columns(const: str) -> list[str]:
     return names
 
 
+def readme_columns(name: str) -> list[str]:
+    """The columns `reports/README.md` lists for `name.csv` ("Columns": `name.csv`, ...: `a, b, ...`.)."""
+    text = (REPO / "reports" / "README.md").read_text(encoding="utf-8")
+    body = re.search(rf"^`{name}\.csv`[^:]*:\n?(.*?)\.(?:\n|$)", text, re.S | re.M)
+    assert body, f"reports/README.md lists no columns of {name}.csv"
+    return [c.strip().strip("`") for c in body.group(1).replace("\n", " ").split(",")]
+
+
 def raw_lines(name: str) -> list[str]:
     return (REPORT / f"{name}.csv").read_text(encoding="utf-8").splitlines()
 
@@ -128,10 +140,28 @@ def test_reader_knows_every_column_of_a_report_written_now(fresh, fresh_dir, nam
     assert len(table) == len((fresh_dir / f"{name}.csv").read_text(encoding="utf-8").splitlines()) - 1
 
 
-@pytest.mark.parametrize("name,const", [("metrics", "METRICS_COLUMNS"), ("summary", "SUMMARY_COLUMNS"),
-                                        ("verdict", "VERDICT_COLUMNS"), ("cost", "COST_COLUMNS")])
-def test_the_schemas_are_the_writers_columns(name, const):
-    assert list(skelbench_report.SCHEMAS[name]) == rust_columns(const)
+@pytest.mark.parametrize("name", ["metrics", "summary", "verdict", "cost", "no_model", "anchors"])
+def test_the_schemas_are_the_writers_columns(name):
+    # columns.json is generated from the writer's typed rows (a Rust test holds it to them):
+    # the reader's columns are its, and the documented ones.
+    assert list(skelbench_report.SCHEMAS[name]) == skelbench_report.COLUMNS["run"]["tables"][name]["columns"]
+    assert list(skelbench_report.SCHEMAS[name]) == readme_columns(name)
+
+
+def test_metrics_columns_of_the_score_command_are_the_writers():
+    # `skelbench score --csv` writes metrics.csv rows under report.rs METRICS_COLUMNS.
+    assert rust_columns("METRICS_COLUMNS") == skelbench_report.COLUMNS["run"]["tables"]["metrics"]["columns"]
+
+
+def test_columns_json_lists_every_file_of_the_committed_reports():
+    # Every file at the top of the committed reports is one columns.json names, but the method
+    # tables (named by results.json) and the documentation committed beside them.
+    run = skelbench_report.COLUMNS["run"]
+    ids = skelbench_report.method_table_ids(json.loads((REPORT / "results.json").read_text(encoding="utf-8")))
+    own = set(run["files"]) | {f"{i}.csv" for i in ids} | {"README.md"}
+    assert {f.name for f in REPORT.iterdir() if f.is_file()} <= own
+    sweep = REPO / "reports" / "sweeps"
+    assert {f.name for f in sweep.iterdir() if f.is_file()} <= set(skelbench_report.COLUMNS["sweep"]["files"]) | {"README.md"}
 
 
 def test_metrics_row_matches_raw_text(report):
@@ -404,3 +434,86 @@ def test_dataframes_of_the_new_columns(fresh, fresh_dir):
     assert all(str(s[f"meets_{u}"].dtype) == "boolean" for u in USES)
     assert str(m["rel_l2_resolution"].dtype) == "Float64" and str(m["resolution_basis"].dtype) == "string"
     assert m["force_resolution"][m["kind"] == "force"].isna().all()
+
+
+# Every report a run can write: a --method subset (no method table, no fitted values), a
+# --scene subset, the sweep report, and a trend page over reports.
+@pytest.fixture(scope="module")
+def method_subset_dir(skelbench, tmp_path_factory) -> Path:
+    """`skelbench run --scene box --method zero`: a report without any method table
+    (`budget.csv`) and without fitted values in `calibration.csv`."""
+    out = tmp_path_factory.mktemp("subset") / "zero"
+    cmd = [str(skelbench), "run", "--root", str(ROOT), "--scene", "box", "--method", "zero", "--updates", "1000", "--warmup", "0",
+           "--no-charts", "--no-vertices", "--quiet", "--out", str(out)]
+    done = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True, timeout=3600)
+    assert done.returncode == 0, f"{' '.join(cmd)} exited {done.returncode}:\n{done.stdout}\n{done.stderr}"
+    return out
+
+
+def test_reads_a_method_subset(method_subset_dir):
+    assert not (method_subset_dir / "budget.csv").exists()
+    r = skelbench_report.read(method_subset_dir)
+    assert r.method_tables == {} and r.budget is None
+    assert set(r.summary.column("method")) == {"zero/field"}
+    assert list(r.calibration.columns) == [*skelbench_report.COLUMNS["run"]["calibration"]["leading"],
+                                           *skelbench_report.COLUMNS["run"]["calibration"]["trailing"]]
+    assert len(r.calibration) == 0
+    for name, table in r.tables().items():
+        assert list(table.columns) == header_of(method_subset_dir, name), name
+        assert len(table) == len((method_subset_dir / f"{name}.csv").read_text(encoding="utf-8").splitlines()) - 1, name
+
+
+def test_reads_a_scene_subset_with_its_method_tables(fresh, fresh_dir):
+    # `--scene box` with frame/corrected: the error budget is a method table of the run.
+    assert set(fresh.summary.column("scene")) == {"box"}
+    ids = skelbench_report.method_table_ids(fresh.results)
+    assert "budget" in ids and set(fresh.method_tables) == set(ids)
+    assert list(fresh.budget.columns) == header_of(fresh_dir, "budget")
+    assert fresh.budget.types["model_rel_l2"] == "float" and all(v is None or isinstance(v, float) for v in fresh.budget.column("model_rel_l2"))
+
+
+def test_reads_the_method_tables_of_the_committed_report(report):
+    assert list(report.method_tables) == ["budget"]
+    assert len(report.budget) == len(raw_lines("budget")) - 1
+    assert list(report.budget.columns) == raw_lines("budget")[0].split(",") == readme_columns("budget")
+
+
+def test_reads_the_committed_sweep_report():
+    folder = REPO / "reports" / "sweeps"
+    s = skelbench_report.read_sweep(folder)
+    for name, table in s.tables().items():
+        lines = (folder / f"{name}.csv").read_text(encoding="utf-8").splitlines()
+        assert list(table.columns) == lines[0].split(",") == list(skelbench_report.SWEEP_SCHEMAS[name]), name
+        assert len(table) == len(lines) - 1, name
+    assert s.sweeps["format"] == "skelbench-sweep-report" and s.run.git_revision
+    row = s.points.rows[0]
+    assert isinstance(row["point"], int) and isinstance(row["failed"], bool) and (row["rel_l2"] is None or isinstance(row["rel_l2"], float))
+    assert {r["sweep"] for r in s.points} == {sw["manifest"]["name"] for sw in s.sweeps["sweeps"]}
+
+
+def test_refuses_a_sweep_report_as_a_run_report_and_the_reverse(report):
+    with pytest.raises(ReportError, match="not a skelbench-report file"):
+        skelbench_report.read(REPO / "reports" / "sweeps")
+    with pytest.raises(ReportError, match="sweeps.json: missing"):
+        skelbench_report.read_sweep(REPORT)
+
+
+def test_reads_a_trend(skelbench, fresh_dir, method_subset_dir, tmp_path):
+    reports = tmp_path / "reports"
+    reports.mkdir()
+    shutil.copytree(fresh_dir, reports / "a")
+    shutil.copytree(method_subset_dir, reports / "b")
+    out = tmp_path / "trend"
+    cmd = [str(skelbench), "trend", str(reports), "--out", str(out)]
+    done = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, f"{' '.join(cmd)} exited {done.returncode}:\n{done.stdout}\n{done.stderr}"
+    t = skelbench_report.read_trend(out)
+    assert list(t.charts) == ["box"]
+    chart = t.charts["box"]
+    assert list(chart.columns) == skelbench_report.COLUMNS["trend"]["chart_columns"]
+    lines = (out / "trend_box.csv").read_text(encoding="utf-8").splitlines()
+    assert len(chart) == len(lines) - 1 > 0
+    assert {r["method"] for r in chart} <= {*skelbench_report.read(fresh_dir).summary.column("method"), "zero/field"}
+    assert all(isinstance(r["value"], float) and isinstance(r["drawn_at_floor"], bool) for r in chart)
+    with pytest.raises(ReportError, match="not a trend page"):
+        skelbench_report.read_trend(fresh_dir)

@@ -10,9 +10,20 @@ use std::path::{Path, PathBuf};
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use skelbench_regression::compare::{self, Options, ReportData, TimingBand, Tolerance, TIMING_METRICS};
+use skelbench_regression::error::RegressionError;
 
 use crate::outcome::Outcome;
 use crate::table;
+
+/// The error of the regression crate as the binary reports it: a file that could not be
+/// written stays a [`skelbench_scene::files::WriteError`] (exit 4), every other one is bad
+/// input (exit 2).
+pub fn from_regression(e: RegressionError) -> anyhow::Error {
+    match e {
+        RegressionError::Write(w) => w.into(),
+        e => e.into(),
+    }
+}
 
 /// How changes are judged (shared by `compare` and `run --baseline`).
 #[derive(Debug, Clone, Args)]
@@ -46,7 +57,7 @@ impl JudgeArgs {
             bail!("--abs-tol {} --rel-tol {}: tolerances must be finite and non-negative", self.abs_tol, self.rel_tol);
         }
         let mut band = match &self.band_file {
-            Some(p) => TimingBand::read(p)?,
+            Some(p) => TimingBand::read(p).map_err(from_regression)?,
             None => TimingBand::measured(),
         };
         for spec in &self.timing_band {
@@ -102,9 +113,9 @@ pub fn compare(args: CompareArgs) -> Result<Outcome> {
         if args.reports.len() < 2 {
             bail!("--measure-band: give two or more report folders (reruns of the same suite)");
         }
-        let reports: Vec<ReportData> = args.reports.iter().map(|d| ReportData::read(d)).collect::<Result<_>>()?;
+        let reports: Vec<ReportData> = args.reports.iter().map(|d| ReportData::read(d).map_err(from_regression)).collect::<Result<_>>()?;
         let command = std::env::args().collect::<Vec<_>>().join(" ");
-        let band = TimingBand::measure(&reports, &command)?;
+        let band = TimingBand::measure(&reports, &command).map_err(from_regression)?;
         let json = serde_json::to_string_pretty(&band)? + "\n";
         match &args.out {
             Some(p) => {
@@ -136,7 +147,7 @@ pub fn compare(args: CompareArgs) -> Result<Outcome> {
         bail!("compare takes two report folders, OLD_REPORT NEW_REPORT (got {})", args.reports.len());
     };
     let options = args.judge.options()?;
-    let (old, new) = (ReportData::read(old)?, ReportData::read(new)?);
+    let (old, new) = (ReportData::read(old).map_err(from_regression)?, ReportData::read(new).map_err(from_regression)?);
     let out = args.out.clone().unwrap_or_else(|| new.dir.clone());
     compare_and_write(&old, &new, &options, &out, &out)
 }

@@ -23,7 +23,7 @@ pub struct TrendArgs {
 
 pub fn trend(args: TrendArgs) -> Result<Outcome> {
     let out = args.out.clone().unwrap_or_else(|| args.reports.join("trend"));
-    let page = skelbench_regression::trend::write(&args.reports, &out)?;
+    let page = skelbench_regression::trend::write(&args.reports, &out).map_err(crate::compare::from_regression)?;
     println!(
         "trend of {} reports ({} scenes): {}",
         page.reports.len(),

@@ -6,7 +6,9 @@
 //!   regression in `skelbench compare`.
 //! - [`trend`]: the headline metrics across a folder of reports, as a page and charts
 //!   ([`trend_chart`]).
+//! - [`error`]: [`error::RegressionError`], why a report could not be read or the output written.
 
 pub mod compare;
+pub mod error;
 pub mod trend;
 pub mod trend_chart;

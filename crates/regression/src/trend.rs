@@ -19,25 +19,33 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use anyhow::{bail, Context, Result};
-
 use skelbench_report::charts;
-use crate::compare::{read_results, REPORT_VERSION};
+use skelbench_report::csv_files::{CsvRow, SummaryRow};
+use skelbench_report::html::Page;
 use skelbench_report::run_info::RunInfo;
-use skelbench_report::report::Table;
-use crate::trend_chart::{TrendChart, TrendPanel};
+use skelbench_report::table::Table;
 use skelbench_report::units::{Quantity, Unit};
 
-/// The headline metrics of the trend: `(summary.csv column, axis title)`.
-pub const HEADLINE_METRICS: [(&str, &str); 4] = [
-    ("rel_l2_mean", "relative L2 field error"),
-    ("force_error_mean", "force error (indent)"),
-    ("stiffness_error_mean", "stiffness error (indent)"),
-    ("p999_update_s", "p99.9 update (s)"),
+use crate::compare::{check_complete, check_report_format, read_run, read_table};
+use crate::error::{RegressionError, Result};
+use crate::trend_chart::{TrendChart, TrendPanel};
+
+/// A headline metric of the trend: its `summary.csv` column, axis title and field.
+pub type HeadlineMetric = (&'static str, &'static str, fn(&SummaryRow) -> Option<f64>);
+
+/// The headline metrics of the trend: `(summary.csv column, axis title, field)`.
+pub const HEADLINE_METRICS: [HeadlineMetric; 4] = [
+    ("rel_l2_mean", "relative L2 field error", |r| r.rel_l2_mean),
+    ("force_error_mean", "force error (indent)", |r| r.force_error_mean),
+    ("stiffness_error_mean", "stiffness error (indent)", |r| r.stiffness_error_mean),
+    ("p999_update_s", "p99.9 update (s)", |r| r.p999_update),
 ];
 
 /// The time columns of [`HEADLINE_METRICS`] (the others are fractions, shown in percent).
 const TIME_METRICS: [&str; 1] = ["p999_update_s"];
+
+/// The files a folder needs to be a point of the trend.
+const TREND_FILES: [&str; 3] = ["run.json", SummaryRow::FILE, "results.json"];
 
 /// A sub-folder that [`collect`] skipped, and why (one line).
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -64,64 +72,28 @@ pub struct TrendPoint {
     pub regression: Option<bool>,
 }
 
-type Rows = (BTreeMap<(String, String), BTreeMap<String, Option<f64>>>, Vec<(String, String)>);
-
-fn read_summary(path: &Path) -> Result<Rows> {
-    let bytes = crate::compare::read_report_file(path)?;
-    let mut r = csv::Reader::from_reader(bytes.as_slice());
-    let header = r.headers().with_context(|| format!("{}: no header line", path.display()))?.clone();
-    let col = |name: &str| header.iter().position(|h| h == name).with_context(|| format!("{}: no column {name}", path.display()));
-    let (scene, method) = (col("scene")?, col("method")?);
-    let cols: Vec<(&str, usize)> = HEADLINE_METRICS.iter().map(|(c, _)| Ok((*c, col(c)?))).collect::<Result<_>>()?;
-    let mut out = BTreeMap::new();
-    let mut order = Vec::new();
-    for (n, rec) in r.records().enumerate() {
-        let rec = rec.with_context(|| format!("{}: line {}: not CSV", path.display(), n + 2))?;
-        let mut row = BTreeMap::new();
-        for (c, i) in &cols {
-            let cell = rec.get(*i).unwrap_or("").trim();
-            let v = if cell.is_empty() {
-                None
-            } else {
-                Some(cell.parse::<f64>().with_context(|| format!("{}: line {}: column {c}: {cell:?} is not a number", path.display(), n + 2))?)
-            };
-            row.insert(c.to_string(), v);
-        }
-        let key = (rec.get(scene).unwrap_or("").to_string(), rec.get(method).unwrap_or("").to_string());
-        order.push(key.clone());
-        out.insert(key, row);
-    }
-    Ok((out, order))
-}
-
 impl TrendPoint {
-    /// Reads the report in `dir`; `Ok(Err(reason))` if the folder is not a report (a file
-    /// missing) or is a report of another format version than [`REPORT_VERSION`] (the reason
-    /// names its version).
-    pub fn read(dir: &Path) -> Result<std::result::Result<TrendPoint, String>> {
-        let (run_path, summary) = (dir.join("run.json"), dir.join("summary.csv"));
-        for f in ["run.json", "summary.csv", "results.json"] {
+    /// Reads the report in `dir`. A folder that is not a report (a file missing), is a report
+    /// of another format version than [`crate::compare::REPORT_VERSION`], or lacks the
+    /// completion marker fails with an error whose [`RegressionError::skip_reason`] says why
+    /// [`collect`] skips it.
+    pub fn read(dir: &Path) -> Result<TrendPoint> {
+        for f in TREND_FILES {
             if !dir.join(f).exists() {
-                return Ok(Err(format!("not a report folder (no {f})")));
+                return Err(RegressionError::NotReport { dir: dir.to_owned(), file: f.into() });
             }
         }
-        if let Err(reason) = read_results(dir)? {
-            return Ok(Err(reason));
-        }
-        if !skelbench_report::folder::is_complete(dir) {
-            return Ok(Err(format!(
-                "not a complete report (no {} marker: its run was interrupted or failed before finishing)",
-                skelbench_report::folder::COMPLETE
-            )));
-        }
-        let run: RunInfo = serde_json::from_slice(&crate::compare::read_report_file(&run_path)?)
-            .with_context(|| format!("{}: not a skelbench run.json", run_path.display()))?;
+        check_report_format(dir)?;
+        check_complete(dir)?;
+        let run = read_run(dir)?;
         let regression = crate::compare::read_report_file(&dir.join("compare.json"))
             .ok()
             .and_then(|b| serde_json::from_slice::<crate::compare::Comparison>(&b).ok())
             .map(|c| c.is_regression());
-        let (values, order) = read_summary(&summary)?;
-        Ok(Ok(TrendPoint { dir: dir.to_path_buf(), run, values, order, regression }))
+        let rows: Vec<SummaryRow> = read_table(dir)?;
+        let order: Vec<(String, String)> = rows.iter().map(|r| (r.scene.clone(), r.method.clone())).collect();
+        let values = rows.iter().map(|r| ((r.scene.clone(), r.method.clone()), HEADLINE_METRICS.iter().map(|(c, _, get)| (c.to_string(), get(r))).collect())).collect();
+        Ok(TrendPoint { dir: dir.to_path_buf(), run, values, order, regression })
     }
 }
 
@@ -130,20 +102,20 @@ impl TrendPoint {
 /// returned second, with the reason.
 pub fn collect(dir: &Path) -> Result<(Vec<TrendPoint>, Vec<Skipped>)> {
     if !dir.is_dir() {
-        bail!("{}: no such folder of reports", dir.display());
+        return Err(RegressionError::NoReports(dir.to_owned()));
     }
-    let mut subdirs: Vec<PathBuf> = std::fs::read_dir(dir)
-        .with_context(|| format!("cannot list {}", dir.display()))?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.is_dir())
-        .collect();
+    let list = |e: std::io::Error| RegressionError::List { dir: dir.to_owned(), reason: e.to_string() };
+    let mut subdirs: Vec<PathBuf> = std::fs::read_dir(dir).map_err(list)?.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.is_dir()).collect();
     subdirs.sort();
     let mut points = Vec::new();
     let mut skipped = Vec::new();
     for d in subdirs {
-        match TrendPoint::read(&d)? {
+        match TrendPoint::read(&d) {
             Ok(p) => points.push(p),
-            Err(reason) => skipped.push(Skipped { dir: d, reason }),
+            Err(e) => match e.skip_reason() {
+                Some(reason) => skipped.push(Skipped { dir: d, reason }),
+                None => return Err(e),
+            },
         }
     }
     points.sort_by(|a, b| (&a.run.started, &a.dir).cmp(&(&b.run.started, &b.dir)));
@@ -163,60 +135,37 @@ pub struct TrendPage {
     pub index: PathBuf,
 }
 
-/// Reads every report under `reports_dir` and writes the trend page into `out`: `index.html`
-/// and `trend_SCENE.svg` / `.png` per scene. The folder `out` itself is skipped if it is under
-/// `reports_dir`.
-pub fn write(reports_dir: &Path, out: &Path) -> Result<TrendPage> {
-    let (points, mut skipped) = collect(reports_dir)?;
-    let out_abs = std::fs::canonicalize(out).ok();
-    skipped.retain(|s| std::fs::canonicalize(&s.dir).ok() != out_abs || out_abs.is_none());
-    if points.is_empty() {
-        // One line; where a folder was skipped for its format version, the first such reason.
-        let version = skipped.iter().find(|s| s.reason.contains("report format version"));
-        match version {
-            Some(s) => bail!(
-                "{}: no report folder of format version {REPORT_VERSION} in it ({} skipped; {})",
-                reports_dir.display(),
-                skipped.len(),
-                s.reason
-            ),
-            None => bail!("{}: no report folders in it (a report folder holds run.json, summary.csv and results.json)", reports_dir.display()),
-        }
-    }
-    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
-    // Scenes and methods in first-seen order, oldest report first.
+/// The scenes and method configurations of `points` in first-seen order, oldest report first.
+fn scenes_and_labels(points: &[TrendPoint]) -> (Vec<String>, Vec<String>) {
     let mut scenes: Vec<String> = Vec::new();
     let mut labels: Vec<String> = Vec::new();
-    for p in &points {
-        for (scene, method) in &p.order {
-            if !scenes.contains(scene) {
-                scenes.push(scene.clone());
-            }
-            if !labels.contains(method) {
-                labels.push(method.clone());
-            }
+    for (scene, method) in points.iter().flat_map(|p| &p.order) {
+        if !scenes.contains(scene) {
+            scenes.push(scene.clone());
+        }
+        if !labels.contains(method) {
+            labels.push(method.clone());
         }
     }
-    let latest = points.last().expect("non-empty");
-    let runs: Vec<String> = (1..=points.len()).map(|k| format!("#{k}")).collect();
-    // The folders as shown: relative to the page, never a path of the machine.
-    let shown = |d: &Path| skelbench_report::html::relative_href(out, d).unwrap_or_else(|| skelbench_report::html::shown_path(&d.display().to_string()));
-    let reports_shown = shown(reports_dir);
-    let mut page = skelbench_report::html::Page::new("skelbench trend");
-    let sweeps = reports_dir.join("sweeps").join("index.html");
-    if sweeps.is_file() {
-        if let Some(href) = skelbench_report::html::relative_href(out, &sweeps) {
-            page.link("sweep report", &href);
-        }
-    }
-    let suite = reports_dir.join("default-suite").join("index.html");
-    if suite.is_file() {
-        if let Some(href) = skelbench_report::html::relative_href(out, &suite) {
-            page.link("suite report (committed example)", &href);
+    (scenes, labels)
+}
+
+/// The folder `d` as shown on the page in `out`: relative to it, never a path of the machine.
+fn shown(out: &Path, d: &Path) -> String {
+    skelbench_report::html::relative_href(out, d).unwrap_or_else(|| skelbench_report::html::shown_path(&d.display().to_string()))
+}
+
+/// The page's links to the sweep and suite reports beside the reports, and its list of
+/// reports with their compare verdicts.
+fn reports_section(page: &mut Page, reports_dir: &Path, out: &Path, points: &[TrendPoint]) {
+    for (title, folder) in [("sweep report", "sweeps"), ("suite report (committed example)", "default-suite")] {
+        let index = reports_dir.join(folder).join("index.html");
+        if let Some(href) = index.is_file().then(|| skelbench_report::html::relative_href(out, &index)).flatten() {
+            page.link(title, &href);
         }
     }
     page.section(2, "Reports");
-    page.paragraph(&format!("{} reports in `{}`, oldest first, ordered by the start time in their `run.json`. Per scene: the mean relative L2 field error over the load steps, the mean force error and the mean stiffness error over the indentation depths, and the p99.9 update time of every method configuration, log scale; a gap where a report lacks the value (a failed build or a method not run). In the tables, errors in percent and times in the unit of the column head.", points.len(), reports_shown));
+    page.paragraph(&format!("{} reports in `{}`, oldest first, ordered by the start time in their `run.json`. Per scene: the mean relative L2 field error over the load steps, the mean force error and the mean stiffness error over the indentation depths, and the p99.9 update time of every method configuration, log scale; a gap where a report lacks the value (a failed build or a method not run). In the tables, errors in percent and times in the unit of the column head.", points.len(), shown(out, reports_dir)));
     let mut t = Table { header: ["#", "started (UTC)", "report", "git revision", "compare"].iter().map(|s| s.to_string()).collect(), rows: Vec::new() };
     let mut links = Vec::new();
     for (k, p) in points.iter().enumerate() {
@@ -241,59 +190,88 @@ pub fn write(reports_dir: &Path, out: &Path) -> Result<TrendPage> {
         let items: Vec<String> = links.iter().map(|(n, h)| format!("<a href=\"{}\">{}</a>", skelbench_report::html::escape(h), skelbench_report::html::escape(n))).collect();
         page.raw(&format!("<p>Pages of the reports: {}</p>\n", items.join(", ")));
     }
+}
+
+/// The value of `column` for `(scene, m)` in the report `p`.
+fn value_of(p: &TrendPoint, scene: &str, m: &str, column: &str) -> Option<f64> {
+    p.values.get(&(scene.to_string(), m.to_string())).and_then(|r| r.get(column).copied().flatten())
+}
+
+/// The table of one scene: per method its latest value of each headline metric beside the
+/// previous report's, one unit per metric.
+fn latest_table(points: &[TrendPoint], scene: &str, methods: &[&String]) -> Table {
+    let latest = points.last().expect("non-empty");
+    let prev = (points.len() > 1).then(|| &points[points.len() - 2]);
+    let unit_of = |column: &str| {
+        if TIME_METRICS.contains(&column) {
+            let values = methods.iter().flat_map(|m| std::iter::once(value_of(latest, scene, m, column)).chain(prev.map(|p| value_of(p, scene, m, column)))).flatten();
+            Unit::of(Quantity::Seconds, values)
+        } else {
+            skelbench_report::units::PERCENT
+        }
+    };
+    let units: Vec<Unit> = HEADLINE_METRICS.iter().map(|(c, _, _)| unit_of(c)).collect();
+    let mut header = vec!["method".to_string()];
+    for ((_, desc, _), u) in HEADLINE_METRICS.iter().zip(&units) {
+        let name = desc.split(" (").next().unwrap_or(desc);
+        header.push(u.head(&format!("{name}: latest")));
+        header.push(u.head("previous"));
+    }
+    let mut t = Table { header, rows: Vec::new() };
+    for m in methods {
+        let mut row = vec![(*m).clone()];
+        for ((column, _, _), u) in HEADLINE_METRICS.iter().zip(&units) {
+            row.push(u.cell(value_of(latest, scene, m, column)));
+            row.push(prev.map_or("-".into(), |p| u.cell(value_of(p, scene, m, column))));
+        }
+        t.rows.push(row);
+    }
+    t
+}
+
+/// The chart and table of one scene.
+fn scene_section(page: &mut Page, out: &Path, points: &[TrendPoint], scene: &str, labels: &[String]) -> Result<()> {
+    let methods: Vec<&String> = labels.iter().filter(|m| points.iter().any(|p| p.values.contains_key(&(scene.to_string(), (*m).clone())))).collect();
+    let panels: Vec<TrendPanel> = HEADLINE_METRICS
+        .iter()
+        .map(|(column, desc, _)| TrendPanel {
+            y_desc: desc.to_string(),
+            series: methods.iter().map(|m| ((*m).clone(), points.iter().map(|p| value_of(p, scene, m, column)).collect())).collect(),
+        })
+        .collect();
+    let runs: Vec<String> = (1..=points.len()).map(|k| format!("#{k}")).collect();
+    let fig = TrendChart { title: format!("{scene}: headline metrics across the reports"), runs, panels, labels: labels.to_vec() };
+    let stem = format!("trend_{scene}");
+    charts::render(&fig, out, &stem).map_err(|e| RegressionError::Chart { stem: stem.clone(), reason: e.to_string() })?;
+    page.section(2, scene);
+    page.figure(out, "", &stem, &format!("{scene}: relative L2 field error, force error, stiffness error and p99.9 update per method configuration across the reports."), false);
+    page.table(&latest_table(points, scene, &methods));
+    Ok(())
+}
+
+/// Reads every report under `reports_dir` and writes the trend page into `out`: `index.html`
+/// and `trend_SCENE.svg` / `.png` per scene. The folder `out` itself is skipped if it is under
+/// `reports_dir`.
+pub fn write(reports_dir: &Path, out: &Path) -> Result<TrendPage> {
+    let (points, mut skipped) = collect(reports_dir)?;
+    let out_abs = std::fs::canonicalize(out).ok();
+    skipped.retain(|s| std::fs::canonicalize(&s.dir).ok() != out_abs || out_abs.is_none());
+    if points.is_empty() {
+        // One line; where a folder was skipped for its format version, the first such reason.
+        let version = skipped.iter().find(|s| s.reason.contains("report format version")).map(|s| s.reason.clone());
+        return Err(RegressionError::NoTrend { dir: reports_dir.to_owned(), skipped: skipped.len(), reason: version });
+    }
+    std::fs::create_dir_all(out).map_err(|e| skelbench_scene::files::WriteError::new(out, e))?;
+    let (scenes, labels) = scenes_and_labels(&points);
+    let mut page = Page::new("skelbench trend");
+    reports_section(&mut page, reports_dir, out, &points);
     for scene in &scenes {
-        let methods: Vec<&String> = labels.iter().filter(|m| points.iter().any(|p| p.values.contains_key(&(scene.clone(), (*m).clone())))).collect();
-        let panels: Vec<TrendPanel> = HEADLINE_METRICS
-            .iter()
-            .map(|(column, desc)| TrendPanel {
-                y_desc: desc.to_string(),
-                series: methods
-                    .iter()
-                    .map(|m| {
-                        let key = (scene.clone(), (*m).clone());
-                        ((*m).clone(), points.iter().map(|p| p.values.get(&key).and_then(|r| r.get(*column).copied().flatten())).collect())
-                    })
-                    .collect(),
-            })
-            .collect();
-        let fig = TrendChart { title: format!("{scene}: headline metrics across the reports"), runs: runs.clone(), panels, labels: labels.clone() };
-        let stem = format!("trend_{scene}");
-        charts::render(&fig, out, &stem).map_err(|e| anyhow::anyhow!("chart {stem}: {e}"))?;
-        page.section(2, scene);
-        page.figure(out, "", &stem, &format!("{scene}: relative L2 field error, force error, stiffness error and p99.9 update per method configuration across the reports."), false);
-        let prev = (points.len() > 1).then(|| &points[points.len() - 2]);
-        let get = |p: &TrendPoint, m: &String, column: &str| p.values.get(&(scene.clone(), m.clone())).and_then(|r| r.get(column).copied().flatten());
-        // One unit per metric, shared by its latest and previous columns.
-        let unit_of = |column: &str| {
-            if TIME_METRICS.contains(&column) {
-                let values = methods.iter().flat_map(|m| std::iter::once(get(latest, m, column)).chain(prev.map(|p| get(p, m, column)))).flatten();
-                Unit::of(Quantity::Seconds, values)
-            } else {
-                skelbench_report::units::PERCENT
-            }
-        };
-        let units: Vec<Unit> = HEADLINE_METRICS.iter().map(|(c, _)| unit_of(c)).collect();
-        let mut header = vec!["method".to_string()];
-        for ((_, desc), u) in HEADLINE_METRICS.iter().zip(&units) {
-            let name = desc.split(" (").next().unwrap_or(desc);
-            header.push(u.head(&format!("{name}: latest")));
-            header.push(u.head("previous"));
-        }
-        let mut t = Table { header, rows: Vec::new() };
-        for m in &methods {
-            let mut row = vec![(*m).clone()];
-            for ((column, _), u) in HEADLINE_METRICS.iter().zip(&units) {
-                row.push(u.cell(get(latest, m, column)));
-                row.push(prev.map_or("-".into(), |p| u.cell(get(p, m, column))));
-            }
-            t.rows.push(row);
-        }
-        page.table(&t);
+        scene_section(&mut page, out, &points, scene, &labels)?;
     }
     if !skipped.is_empty() {
         page.section(2, "Skipped");
-        let abs = reports_dir.display().to_string();
-        let items: Vec<String> = skipped.iter().map(|s| format!("`{}`: {}", shown(&s.dir), s.reason.replace(&abs, &reports_shown))).collect();
+        let (abs, reports_shown) = (reports_dir.display().to_string(), shown(out, reports_dir));
+        let items: Vec<String> = skipped.iter().map(|s| format!("`{}`: {}", shown(out, &s.dir), s.reason.replace(&abs, &reports_shown))).collect();
         page.list(&items);
     }
     let index = out.join("index.html");
@@ -314,9 +292,20 @@ mod tests {
         std::fs::write(dir.join("results.json"), serde_json::to_vec(&results).unwrap()).unwrap();
         std::fs::write(dir.join("run.json"), format!("{{\"started\": \"{started}\"}}")).unwrap();
         let summary = if version == Some(2) {
-            "scene,method,built,rel_l2_mean,force_error_mean,stiffness_error_mean,median_update_s,p999_update_s\nbox,zero/field,true,1,1,1,1e-9,2e-9\n"
+            let row = SummaryRow {
+                scene: "box".into(),
+                method: "zero/field".into(),
+                built: true,
+                rel_l2_mean: Some(1.0),
+                force_error_mean: Some(1.0),
+                stiffness_error_mean: Some(1.0),
+                median_update: Some(1e-9),
+                p999_update: Some(2e-9),
+                ..SummaryRow::default()
+            };
+            String::from_utf8(skelbench_report::csv_files::to_csv(&[row]).unwrap()).unwrap()
         } else {
-            "scene,method,built,vertex_rms_mean,force_error_mean,median_update_s\nbox,zero/field,true,1,1,1e-9\n"
+            "scene,method,built,vertex_rms_mean,force_error_mean,median_update_s\nbox,zero/field,true,1,1,1e-9\n".to_string()
         };
         std::fs::write(dir.join("summary.csv"), summary).unwrap();
         std::fs::write(dir.join(skelbench_report::folder::COMPLETE), skelbench_report::folder::COMPLETE_TEXT).unwrap();
@@ -351,7 +340,7 @@ mod tests {
 
         // Nothing but reports of another version: one line naming the version.
         std::fs::remove_dir_all(d.join("new")).unwrap();
-        let e = format!("{:#}", write(&d, &d.join("page")).unwrap_err());
+        let e = write(&d, &d.join("page")).unwrap_err().to_string();
         assert_eq!(e.lines().count(), 1, "{e}");
         assert!(e.contains("no report folder of format version 2") && e.contains("report format version 1; this skelbench reads version 2"), "{e}");
         let _ = std::fs::remove_dir_all(&d);

@@ -177,7 +177,7 @@ impl Figure for TrendChart {
     }
 
     fn data(&self) -> ChartData {
-        let mut d = ChartData::new(&["metric", "method", "report", "value", "drawn_at_floor"]);
+        let mut d = ChartData::new(&skelbench_report::columns::TREND_CHART_COLUMNS);
         for r in self.rows() {
             d.push(vec![Self::y_title(&self.panels[r.panel]), r.label.into(), self.runs.get(r.report).cloned().unwrap_or_default(), num(Some(r.value)), flag(r.at_floor)]);
         }

@@ -36,9 +36,10 @@ pub const COMPLETE_TEXT: &str = "skelbench report complete: every file of this f
 /// How many foreign names [`FolderError::Foreign`] lists before "and N more".
 const NAMES_SHOWN: usize = 5;
 
-/// The files and folders skelbench writes into a report folder (`skelbench run`, `sweep`,
-/// `compare`): top-level names, and the subfolders whose content it writes.
-const OWN_FILES: [&str; 18] = [
+/// The files skelbench writes into a report folder (`skelbench run`, `sweep`, `compare`):
+/// top-level names; beside them the subfolders whose content it writes and the method tables'
+/// `{id}.csv` that the folder's `results.json` names ([`method_table_files`]).
+const OWN_FILES: [&str; 17] = [
     COMPLETE,
     "results.json",
     "run.json",
@@ -52,7 +53,6 @@ const OWN_FILES: [&str; 18] = [
     "cost.csv",
     "no_model.csv",
     "verdict.csv",
-    "budget.csv",
     "calibration.csv",
     "failures.csv",
     "sweeps.json",
@@ -126,9 +126,40 @@ pub fn is_complete(dir: &Path) -> bool {
     std::fs::symlink_metadata(dir.join(COMPLETE)).is_ok_and(|m| m.is_file())
 }
 
+/// The method tables' files (`{id}.csv`, [`crate::csv_files::method_csv_file`]) of the report in
+/// `dir`: those of the tables its `results.json` holds (none where it has none or cannot be
+/// read).
+pub fn method_table_files(dir: &Path) -> Vec<String> {
+    #[derive(serde::Deserialize)]
+    struct Results {
+        #[serde(default)]
+        scenes: Vec<Scene>,
+    }
+    #[derive(serde::Deserialize)]
+    struct Scene {
+        #[serde(default)]
+        tables: Vec<Id>,
+    }
+    #[derive(serde::Deserialize)]
+    struct Id {
+        id: String,
+    }
+    let Ok(bytes) = skelbench_scene::files::read_bounded(&dir.join("results.json"), skelbench_scene::files::MAX_REPORT_FILE_BYTES) else {
+        return Vec::new();
+    };
+    let Ok(results) = serde_json::from_slice::<Results>(&bytes) else {
+        return Vec::new();
+    };
+    let mut files: Vec<String> = results.scenes.iter().flat_map(|s| &s.tables).map(|t| format!("{}.csv", t.id)).collect();
+    files.sort();
+    files.dedup();
+    files
+}
+
 /// The files under `dir` (relative paths, sorted) that skelbench does not write into a report
-/// folder: anything but [`OWN_FILES`], `charts/*.svg|png|pdf|csv` (each figure, its vector PDF
-/// and the CSV of its data), `tables/*.tex` and `vertices/**/*.json|vtu`.
+/// folder: anything but [`OWN_FILES`], the method tables' files its `results.json` names
+/// ([`method_table_files`]), `charts/*.svg|png|pdf|csv` (each figure, its vector PDF and the
+/// CSV of its data), `tables/*.tex` and `vertices/**/*.json|vtu`.
 pub fn foreign_files(dir: &Path) -> Vec<String> {
     fn walk(dir: &Path, rel: &str, ext: &[&str], out: &mut Vec<String>) {
         let Ok(entries) = std::fs::read_dir(dir) else {
@@ -149,6 +180,7 @@ pub fn foreign_files(dir: &Path) -> Vec<String> {
     let Ok(entries) = std::fs::read_dir(dir) else {
         return out;
     };
+    let tables = method_table_files(dir);
     for e in entries.filter_map(Result::ok) {
         let name = e.file_name().to_string_lossy().into_owned();
         let t = e.file_type().ok();
@@ -158,7 +190,7 @@ pub fn foreign_files(dir: &Path) -> Vec<String> {
             "charts" if is_dir => walk(&e.path(), "charts", &[".svg", ".png", ".pdf", ".csv"], &mut out),
             "vertices" if is_dir => walk(&e.path(), "vertices", &[".json", ".vtu"], &mut out),
             "tables" if is_dir => walk(&e.path(), "tables", &[".tex"], &mut out),
-            n if is_file && (OWN_FILES.contains(&n) || CARRIED.contains(&n)) => {}
+            n if is_file && (OWN_FILES.contains(&n) || CARRIED.contains(&n) || tables.iter().any(|t| t == n)) => {}
             _ => out.push(if is_dir { format!("{name}/") } else { name }),
         }
     }

@@ -12,7 +12,7 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use crate::report::Table;
+use crate::table::Table;
 
 /// Tables longer than this are folded into `<details>`.
 pub const FOLD_ROWS: usize = 30;

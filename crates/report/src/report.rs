@@ -2,73 +2,42 @@
 //!
 //! | file | what |
 //! |---|---|
-//! | `index.html` | one page ([`crate::html`]): contents, the data profiles per use, the pooled Pareto charts, the verdicts per scene and use, the error budgets, the charts per scene, then the tables |
-//! | `summary.md` | the same, in Markdown, with the same units |
+//! | `index.html` | one page ([`crate::page`], [`crate::html`]): contents, the data profiles per use, the pooled Pareto charts, the verdicts per scene and use, the error budgets, the charts per scene, then the tables |
+//! | `summary.md` | the same, in Markdown, with the same units ([`crate::markdown`]) |
 //! | `tables/NAME.tex` | each table as booktabs LaTeX ([`crate::tex`]) |
-//! | `results.json` | everything, format `skelbench-report` version 2 |
-//! | `run.json` | command line, machine, git revision, start time |
-//! | `summary.csv` | per scene and method: the headline figures, whether it meets each use ([`SUMMARY_COLUMNS`]) |
-//! | `metrics.csv` | per scene, load, step and method: vertex, anchor and force errors, the reference's resolution ([`METRICS_COLUMNS`]) |
-//! | `verdict.csv` | per scene and use: the verdict ([`VERDICT_COLUMNS`]) |
-//! | `anchors.csv` | per anchor of every step and method: its error |
-//! | `cost.csv` | per scene and method: precompute time and memory, update latency, rate |
-//! | `calibration.csv` | the fitted coefficients and their training / held-out errors |
-//! | `failures.csv` | every failure with its cause |
-//! | `charts/*` | data profiles per use ([`crate::profile`]), Pareto (per scene and pooled), error budgets, force-depth, error maps ([`crate::charts::render`]) |
+//! | `results.json` | everything, format `skelbench-report` version 2 ([`ReportFile`]) |
+//! | `run.json` | command line, machine, git revision, start time ([`RunInfo`]) |
+//! | `summary.csv`, `metrics.csv`, `verdict.csv`, `anchors.csv`, `cost.csv`, `no_model.csv`, `failures.csv` | one typed row per file ([`crate::csv_files`]) |
+//! | `calibration.csv` | the fitted coefficients and their training / held-out errors ([`crate::csv_files::CalibrationTable`]) |
+//! | `{id}.csv` | each method table's rows (the frame-skeleton's `budget.csv`; [`crate::csv_files::method_csv`]) |
+//! | `charts/*` | data profiles per use ([`crate::profile`]), Pareto (per scene and pooled), error budgets, force-depth, error maps ([`crate::report_charts`]) |
 //! | `vertices/SCENE/LOAD/FAMILY-CONFIG.json` | per-vertex displacements of every run |
 //! | `COMPLETE` | the completion marker, written last ([`crate::folder`]) |
+//!
+//! This file holds the human tables of the page, the summary and the LaTeX files (headline,
+//! verdict, latency, calibration, every step, method tables, no model, failures), the
+//! `results.json` wrapper and [`write`].
 
-use std::collections::BTreeMap;
-use std::fmt::Write as _;
+use std::borrow::Cow;
 use std::path::Path;
 
-use crate::error::{ReportError, Result};
-use serde::Serialize;
+use crate::error::Result;
+use serde::{Deserialize, Serialize};
 use skelbench_scene::files::{write_atomic, WriteError};
 
-use crate::charts::{self, ErrorMap, ForceDepth, ForcePanel, MapPanel, Pareto, ParetoPoint};
+use crate::contents::Contents;
+use crate::csv_files::{CalibrationRow, CalibrationTable, MethodTableGroup, MetricsRow, RunTables};
 use crate::run_info::RunInfo;
 use skelbench_metrics::resolution::StepResolution;
 use skelbench_metrics::BUDGET;
-use skelbench_method::{ColumnKind, MethodTable, TableColumn, TableRow, TableValue};
-use skelbench_suite::suite::{MethodResult, SceneResult, SuiteResult};
+use skelbench_method::{ColumnKind, TableColumn, TableValue};
+use skelbench_suite::suite::{Failure, MethodResult, SceneResult, SuiteResult};
 use skelbench_suite::verdict::{self, Assessment, Metric, Use, Verdict};
 use crate::units::{Quantity, Unit, PERCENT};
 
-/// A table rendered both as Markdown and as HTML.
-#[derive(Debug, Clone, Default)]
-pub struct Table {
-    /// Column heads.
-    pub header: Vec<String>,
-    /// Rows of cells.
-    pub rows: Vec<Vec<String>>,
-}
+pub use crate::report_charts::{chart_stems, pooled_points, ParetoAxis};
+pub use crate::table::Table;
 
-impl Table {
-    pub(crate) fn new(header: &[&str]) -> Table {
-        Table { header: header.iter().map(|s| s.to_string()).collect(), rows: Vec::new() }
-    }
-
-    /// Markdown (GitHub pipe table).
-    pub fn markdown(&self) -> String {
-        let esc = |c: &str| c.replace('|', "\\|");
-        let mut s = format!("| {} |\n|{}|\n", self.header.iter().map(|h| esc(h)).collect::<Vec<_>>().join(" | "), vec!["---"; self.header.len()].join("|"));
-        for r in &self.rows {
-            let _ = writeln!(s, "| {} |", r.iter().map(|c| esc(c)).collect::<Vec<_>>().join(" | "));
-        }
-        s
-    }
-
-    /// HTML `<table>` ([`crate::html::table`]: numeric columns right-aligned, `code` spans).
-    pub fn html(&self) -> String {
-        crate::html::table(self)
-    }
-
-    /// A booktabs LaTeX table ([`crate::tex::table`]).
-    pub fn latex(&self, caption: &str, label: &str) -> String {
-        crate::tex::table(self, caption, label)
-    }
-}
 
 /// A fraction as a percentage with three significant digits.
 pub fn pct(x: Option<f64>) -> String {
@@ -105,7 +74,7 @@ pub fn time(x: Option<f64>) -> String {
     }
 }
 
-fn first_cause(m: &MethodResult) -> String {
+pub(crate) fn first_cause(m: &MethodResult) -> String {
     m.failures.first().map_or_else(String::new, |f| f.cause.clone())
 }
 
@@ -280,7 +249,7 @@ fn metric_title(m: Metric) -> &'static str {
 }
 
 /// The verdict table: one row per scene and use ([`Use::ALL`] order).
-fn verdict_table(result: &SuiteResult) -> Table {
+pub(crate) fn verdict_table(result: &SuiteResult) -> Table {
     let verdicts = || result.scenes.iter().flat_map(|s| s.verdicts.iter());
     let budget = Unit::of(Quantity::Seconds, verdicts().map(|v| v.budget));
     let cost = Unit::of(Quantity::Seconds, verdicts().flat_map(|v| [&v.chosen, &v.runner_up]).filter_map(|a| a.as_ref().and_then(|a| a.p999)));
@@ -337,7 +306,7 @@ fn nearest_cell(v: &Verdict) -> String {
 
 /// Update latency per scene and method; the rate in kHz or MHz and the 1 kHz verdict (p99.9
 /// within 1 ms) in its own column.
-fn latency_table(result: &SuiteResult) -> Table {
+pub(crate) fn latency_table(result: &SuiteResult) -> Table {
     let lats = || result.scenes.iter().flat_map(|s| s.methods.iter()).filter_map(|m| m.timing.as_ref().and_then(|t| t.latency));
     let unit = |f: fn(&skelbench_metrics::Latency) -> f64| Unit::of(Quantity::Seconds, lats().map(|l| f(&l)));
     let (median, p99, p999, max) = (unit(|l| l.median), unit(|l| l.p99), unit(|l| l.p999), unit(|l| l.max));
@@ -427,30 +396,29 @@ fn trainings(s: &SceneResult) -> impl Iterator<Item = (&skelbench_method::Traini
     })
 }
 
-/// The calibration table of `calibration.csv` (its columns: reports/README.md): per trained
-/// configuration its fitted values as the family writes them for the file.
-fn calibration_table(result: &SuiteResult) -> Table {
+/// `calibration.csv` (its columns: reports/README.md): per trained configuration its fitted
+/// values as the family writes them for the file.
+pub fn calibration_csv(result: &SuiteResult) -> CalibrationTable {
     let csv = |p: &skelbench_method::Parameter| p.csv.clone();
-    let columns = parameter_columns(result, csv);
-    let mut header = vec!["scene".to_string(), "calibrated".into()];
-    header.extend(columns.iter().cloned());
-    header.extend(["train loads", "held-out rel. L2: base / calibrated", "held-out force error: base / calibrated"].map(String::from));
-    let mut t = Table::new(&header.iter().map(String::as_str).collect::<Vec<_>>());
+    let parameters = parameter_columns(result, csv);
+    let mut rows = Vec::new();
     for s in &result.scenes {
         for (c, base, cal) in trainings(s) {
-            let mut row = vec![s.scene.clone(), c.method.clone()];
-            row.extend(columns.iter().map(|n| parameter_cell(c, n, csv, |v| v)));
-            row.push(c.train.join(", "));
-            row.push(format!("{} / {}", pct(held_out(c, base, false)), pct(held_out(c, cal, false))));
-            row.push(format!("{} / {}", pct(held_out(c, base, true)), pct(held_out(c, cal, true))));
-            t.rows.push(row);
+            rows.push(CalibrationRow {
+                scene: s.scene.clone(),
+                calibrated: c.method.clone(),
+                parameters: parameters.iter().map(|n| parameter_cell(c, n, csv, |v| v)).collect(),
+                train_loads: c.train.join(", "),
+                held_out_rel_l2: format!("{} / {}", pct(held_out(c, base, false)), pct(held_out(c, cal, false))),
+                held_out_force_error: format!("{} / {}", pct(held_out(c, base, true)), pct(held_out(c, cal, true))),
+            });
         }
     }
-    t
+    CalibrationTable { parameters, rows }
 }
 
 /// The calibration table of the page, the summary and the LaTeX file: one number per cell.
-fn calibration_page_table(result: &SuiteResult) -> Table {
+pub(crate) fn calibration_page_table(result: &SuiteResult) -> Table {
     let page = |p: &skelbench_method::Parameter| p.page.clone();
     let show = |cell: skelbench_method::Cell| match cell {
         skelbench_method::Cell::Number(x) => crate::units::number(x),
@@ -483,7 +451,7 @@ fn calibration_page_table(result: &SuiteResult) -> Table {
     t
 }
 
-fn detail_table(result: &SuiteResult) -> Table {
+pub(crate) fn detail_table(result: &SuiteResult) -> Table {
     let mut t = Table::new(&[
         "scene",
         "load",
@@ -542,8 +510,8 @@ fn detail_table(result: &SuiteResult) -> Table {
 /// The method tables of the run ([`skelbench_method::MethodTable`]) grouped by id, in the order
 /// of first appearance: each id's first table (its title, note and columns) and every row of
 /// every table of that id with its scene.
-pub fn method_table_groups(result: &SuiteResult) -> Vec<(&MethodTable, Vec<(&SceneResult, &TableRow)>)> {
-    let mut groups: Vec<(&MethodTable, Vec<(&SceneResult, &TableRow)>)> = Vec::new();
+pub fn method_table_groups(result: &SuiteResult) -> Vec<MethodTableGroup<'_>> {
+    let mut groups: Vec<MethodTableGroup> = Vec::new();
     for s in &result.scenes {
         for t in &s.tables {
             let k = match groups.iter().position(|(g, _)| g.id == t.id) {
@@ -571,7 +539,7 @@ fn method_page_cell(kind: ColumnKind, value: &TableValue, res: Option<&StepResol
 }
 
 /// The page table of one method-table group: `scene`, then the page columns.
-fn method_page_table(group: &(&MethodTable, Vec<(&SceneResult, &TableRow)>)) -> Table {
+pub(crate) fn method_page_table(group: &MethodTableGroup) -> Table {
     let (first, rows) = group;
     let cols: Vec<(usize, &TableColumn)> = first.columns.iter().enumerate().filter(|(_, c)| c.page.is_some()).collect();
     let mut t = Table { header: std::iter::once("scene".to_string()).chain(cols.iter().map(|(_, c)| c.page.clone().unwrap_or_default())).collect(), rows: Vec::new() };
@@ -584,30 +552,9 @@ fn method_page_table(group: &(&MethodTable, Vec<(&SceneResult, &TableRow)>)) -> 
     t
 }
 
-/// The CSV header and rows of one method-table group (`{id}.csv`): `scene`, then the CSV
-/// columns; numbers as `{:e}`, empty for none.
-fn method_csv(group: &(&MethodTable, Vec<(&SceneResult, &TableRow)>)) -> (Vec<String>, Vec<Vec<String>>) {
-    let (first, rows) = group;
-    let cols: Vec<usize> = first.columns.iter().enumerate().filter(|(_, c)| c.csv.is_some()).map(|(k, _)| k).collect();
-    let header = std::iter::once("scene".to_string()).chain(cols.iter().map(|k| first.columns[*k].csv.clone().unwrap_or_default())).collect();
-    let body = rows
-        .iter()
-        .map(|(s, r)| {
-            let mut row = vec![s.scene.clone()];
-            row.extend(cols.iter().map(|k| match r.values.get(*k) {
-                Some(TableValue::Text(t)) => t.clone(),
-                Some(TableValue::Number(v)) => num(*v),
-                None => String::new(),
-            }));
-            row
-        })
-        .collect();
-    (header, body)
-}
-
 /// What no model scores at one step, in the no-model tables' column order: relative L2, dent,
 /// far field, max, contact point, anchors, force, stiffness (fractions).
-fn no_model_values(z: &skelbench_suite::suite::NoModel) -> [Option<f64>; 8] {
+pub(crate) fn no_model_values(z: &skelbench_suite::suite::NoModel) -> [Option<f64>; 8] {
     [
         Some(z.field.rel_l2),
         Some(z.field.dent_rel_l2),
@@ -620,7 +567,7 @@ fn no_model_values(z: &skelbench_suite::suite::NoModel) -> [Option<f64>; 8] {
     ]
 }
 
-fn no_model_table(result: &SuiteResult) -> Table {
+pub(crate) fn no_model_table(result: &SuiteResult) -> Table {
     let mut t = Table::new(&[
         "scene",
         "load",
@@ -644,7 +591,7 @@ fn no_model_table(result: &SuiteResult) -> Table {
     t
 }
 
-fn failure_table(result: &SuiteResult) -> Table {
+pub(crate) fn failure_table(result: &SuiteResult) -> Table {
     let mut t = Table::new(&["scene", "method", "stage", "load", "step", "cause"]);
     for f in result.failures() {
         t.rows.push(vec![
@@ -659,7 +606,8 @@ fn failure_table(result: &SuiteResult) -> Table {
     t
 }
 
-/// The columns of `metrics.csv` (documented in `reports/README.md`).
+/// The columns of `metrics.csv` ([`MetricsRow`], whose header a test holds this to), for
+/// writers of `metrics.csv` rows outside a report (`skelbench score --csv`).
 pub const METRICS_COLUMNS: [&str; 36] = [
     "scene", "load", "kind", "step", "depth_m", "method", "role", "rel_l2", "dent_rel_l2", "far_rel_l2", "dent_vertices", "max_error",
     "max_error_at", "contact_error", "contact_vertex", "anchor_error", "rms_over_peak", "reference_peak_m", "force_x_n", "force_y_n",
@@ -668,49 +616,8 @@ pub const METRICS_COLUMNS: [&str; 36] = [
     "inverted_triangles", "settle_ticks", "uninformative", "failure", "vertices_file",
 ];
 
-/// The columns of `summary.csv` (documented in `reports/README.md`).
-pub const SUMMARY_COLUMNS: [&str; 27] = [
-    "scene", "method", "built", "steps_evaluated", "steps_total", "rel_l2_mean", "rel_l2_worst", "dent_rel_l2_mean", "dent_rel_l2_worst",
-    "far_rel_l2_mean", "max_error_mean", "contact_error_mean", "anchor_error_mean", "force_error_mean", "force_error_worst",
-    "stiffness_error_mean", "stiffness_error_worst", "rms_over_peak_mean", "median_update_s", "p999_update_s", "held_out_rel_l2",
-    "held_out_force_error", "meets_hand", "meets_eye", "meets_both", "uninformative", "first_failure",
-];
-
-/// The columns of `verdict.csv`, one row per scene and use (documented in `reports/README.md`,
-/// "Verdicts per use"): the use, its budget and targets (empty where the use does not judge
-/// the metric), the counts, the chosen configuration (`cheapest`) with its cost, per metric its
-/// worst error, the reference's resolution at that step and its margin, the binding metric,
-/// the runner-up, the configurations at the target within the reference's resolution, and per
-/// metric the nearest configuration.
-pub const VERDICT_COLUMNS: [&str; 48] = [
-    "scene", "use", "budget_s", "field_target", "dent_target", "force_target", "stiffness_target", "judged", "meeting", "cheapest",
-    "cheapest_p999_s", "cheapest_memory_bytes", "cheapest_precompute_s", "rel_l2_worst", "rel_l2_resolution", "rel_l2_margin",
-    "dent_rel_l2_worst", "dent_rel_l2_resolution", "dent_rel_l2_margin", "force_error_worst", "force_error_resolution", "force_error_margin",
-    "stiffness_error_worst", "stiffness_error_resolution", "stiffness_error_margin", "binding_metric", "binding_margin", "runner_up",
-    "runner_up_p999_s", "runner_up_binding_metric", "runner_up_binding_margin", "at_target", "nearest_field", "nearest_field_worst",
-    "nearest_field_resolution", "nearest_field_tied", "nearest_dent", "nearest_dent_worst", "nearest_dent_resolution", "nearest_dent_tied",
-    "nearest_force", "nearest_force_worst", "nearest_force_resolution", "nearest_force_tied", "nearest_stiffness", "nearest_stiffness_worst",
-    "nearest_stiffness_resolution", "nearest_stiffness_tied",
-];
-
-/// The columns of `cost.csv`, in order (their meaning: reports/README.md, "Columns"), read
-/// back by `skelbench compare` under the same names.
-pub const COST_COLUMNS: [&str; 20] = [
-    "scene", "method", "precompute_s", "memory_bytes", "heap_retained_bytes", "heap_peak_bytes", "trajectory_updates", "timed_updates",
-    "timed_prefix", "warmup_updates", "succeeded_updates", "failed_updates", "contact_moves", "median_s", "p99_s", "p999_s", "max_s",
-    "rate_hz", "over_1ms", "within_1khz_p999",
-];
-
-/// The `metrics.csv` row ([`METRICS_COLUMNS`]) of step `st` of load case `lr` of the method
-/// `label` on `scene`, without the reference's resolution (its columns empty; see
-/// [`metrics_row_resolved`]).
-pub fn metrics_row(scene: &str, label: &str, lr: &skelbench_suite::suite::LoadResult, st: &skelbench_suite::suite::StepResult) -> Vec<String> {
-    metrics_row_resolved(scene, label, lr, st, None)
-}
-
-/// The `metrics.csv` row ([`METRICS_COLUMNS`]) of step `st` of load case `lr` of the method
-/// `label` on `scene`, with the reference's resolution `resolution` at that step (empty cells
-/// where there is none).
+/// The cells of the `metrics.csv` row ([`MetricsRow::of`]) of step `st` of load case `lr` of
+/// the method `label` on `scene`, with the reference's resolution `resolution` at that step.
 pub fn metrics_row_resolved(
     scene: &str,
     label: &str,
@@ -718,350 +625,7 @@ pub fn metrics_row_resolved(
     st: &skelbench_suite::suite::StepResult,
     resolution: Option<&StepResolution>,
 ) -> Vec<String> {
-    let f = |v: Option<[f64; 3]>, k: usize| v.map_or(String::new(), |v| format!("{:e}", v[k]));
-    let fe = st.field;
-    vec![
-        scene.to_owned(),
-        lr.load.clone(),
-        lr.kind.clone(),
-        st.step.to_string(),
-        num(st.depth),
-        label.to_owned(),
-        lr.role.clone(),
-        num(fe.map(|v| v.rel_l2)),
-        num(fe.map(|v| v.dent_rel_l2)),
-        num(fe.map(|v| v.far_rel_l2)),
-        fe.map_or(String::new(), |v| v.dent_vertices.to_string()),
-        num(fe.map(|v| v.max)),
-        fe.map_or(String::new(), |v| v.max_vertex.to_string()),
-        num(fe.and_then(|v| v.contact)),
-        fe.and_then(|v| v.contact_vertex).map_or(String::new(), |c| c.to_string()),
-        num(st.anchor_error),
-        num(fe.map(|v| v.rms_over_peak)),
-        num(fe.map(|v| v.peak)),
-        f(st.force, 0),
-        f(st.force, 1),
-        f(st.force, 2),
-        f(Some(st.reference_force), 0),
-        f(Some(st.reference_force), 1),
-        f(Some(st.reference_force), 2),
-        num(st.force_error),
-        num(st.stiffness_error),
-        num(resolution.map(|r| r.rel_l2)),
-        num(resolution.map(|r| r.dent_rel_l2)),
-        num(resolution.and_then(|r| r.force)),
-        num(resolution.and_then(|r| r.stiffness)),
-        resolution.map_or(String::new(), |r| r.basis.name().to_owned()),
-        st.inverted_triangles.to_string(),
-        st.settle_ticks.map_or(String::new(), |t| t.to_string()),
-        st.uninformative.join(";"),
-        st.failure.clone().unwrap_or_default(),
-        lr.vertices_file.clone().unwrap_or_default(),
-    ]
-}
-
-/// The `verdict.csv` row ([`VERDICT_COLUMNS`]) of the verdict `v` on scene `s`.
-pub fn verdict_row(s: &SceneResult, v: &Verdict) -> Vec<String> {
-    let judges = |m: Metric| v.use_.metrics().contains(&m);
-    let c = v.chosen.as_ref();
-    let chosen = c.and_then(|c| s.methods.iter().find(|m| m.label == c.label));
-    let mut row = vec![s.scene.clone(), v.use_.name().to_owned(), num(Some(v.budget))];
-    row.extend(Metric::ALL.map(|m| num(judges(m).then(|| v.targets.of(m)))));
-    row.push(v.judged.to_string());
-    row.push(v.meeting.len().to_string());
-    row.push(c.map_or(String::new(), |c| c.label.clone()));
-    row.push(num(c.and_then(|c| c.p999)));
-    row.push(chosen.and_then(|m| m.build).map_or(String::new(), |b| b.memory_bytes.to_string()));
-    row.push(num(chosen.and_then(|m| m.build).map(|b| b.seconds)));
-    for m in Metric::ALL {
-        let mm = c.and_then(|c| c.metrics.iter().find(|x| x.metric == m));
-        row.push(num(mm.and_then(|x| x.worst)));
-        row.push(num(mm.and_then(|x| x.worst.map(|_| x.worst_resolution))));
-        row.push(num(mm.and_then(|x| x.margin)));
-    }
-    let binding = c.and_then(Assessment::binding);
-    row.push(binding.map_or(String::new(), |b| b.0.name().to_owned()));
-    row.push(num(binding.map(|b| b.1)));
-    let r = v.runner_up.as_ref();
-    let r_binding = r.and_then(Assessment::binding);
-    row.push(r.map_or(String::new(), |r| r.label.clone()));
-    row.push(num(r.and_then(|r| r.p999)));
-    row.push(r_binding.map_or(String::new(), |b| b.0.name().to_owned()));
-    row.push(num(r_binding.map(|b| b.1)));
-    row.push(v.at_target.join(";"));
-    for m in Metric::ALL {
-        let n = v.nearest.iter().find(|(k, _)| *k == m).and_then(|(_, n)| n.as_ref());
-        row.push(n.map_or(String::new(), |n| n.label.clone()));
-        row.push(num(n.map(|n| n.worst)));
-        row.push(num(n.map(|n| n.resolution)));
-        row.push(n.map_or(String::new(), |n| n.tied_with.join(";")));
-    }
-    row
-}
-
-/// Writes a CSV table to `path` through a temporary file ([`write_atomic`]); a failure is a
-/// [`skelbench_scene::files::WriteError`] naming the file.
-pub(crate) fn write_csv(path: &Path, header: &[&str], rows: impl IntoIterator<Item = Vec<String>>) -> Result<()> {
-    let what = || path.display().to_string();
-    let mut w = csv::Writer::from_writer(Vec::new());
-    w.write_record(header).map_err(|e| ReportError::render(what(), e))?;
-    for r in rows {
-        w.write_record(&r).map_err(|e| ReportError::render(what(), e))?;
-    }
-    let bytes = w.into_inner().map_err(|e| ReportError::render(what(), e.error()))?;
-    write_atomic(path, &bytes)?;
-    Ok(())
-}
-
-pub(crate) fn num(x: Option<f64>) -> String {
-    x.map_or(String::new(), |x| format!("{x:e}"))
-}
-
-/// Which error a Pareto chart plots against the p99.9 update.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ParetoAxis {
-    /// The mean relative L2 field error over the load steps.
-    Field,
-    /// The mean force error over the indentation depths.
-    Force,
-}
-
-impl ParetoAxis {
-    fn of(self, m: &MethodResult) -> Option<f64> {
-        match self {
-            ParetoAxis::Field => m.summary.rel_l2_mean,
-            ParetoAxis::Force => m.summary.force_error_mean,
-        }
-    }
-    fn stem(self) -> &'static str {
-        match self {
-            ParetoAxis::Field => "field",
-            ParetoAxis::Force => "force",
-        }
-    }
-    fn y_label(self) -> &'static str {
-        match self {
-            ParetoAxis::Field => "relative L2 field error (%)",
-            ParetoAxis::Force => "force error (%)",
-        }
-    }
-    fn target(self, r: &SuiteResult) -> (f64, String) {
-        let t = &r.settings.targets;
-        match self {
-            ParetoAxis::Field => (t.field, format!("field target {}", pct(Some(t.field)))),
-            ParetoAxis::Force => (t.force, format!("force JND {}", pct(Some(t.force)))),
-        }
-    }
-}
-
-/// The pooled Pareto points: per method, the mean over the scenes where it ran of its `axis`
-/// error, and the median over them of its p99.9 update time.
-pub fn pooled_points(result: &SuiteResult, axis: ParetoAxis) -> Vec<(ParetoPoint, usize)> {
-    let mut by: BTreeMap<&str, (Vec<f64>, Vec<f64>)> = BTreeMap::new();
-    for s in &result.scenes {
-        for m in &s.methods {
-            if let (Some(e), Some(c)) = (axis.of(m), m.summary.p999_update) {
-                let entry = by.entry(&m.label).or_default();
-                entry.0.push(e);
-                entry.1.push(c);
-            }
-        }
-    }
-    let mut out = Vec::new();
-    for label in &result.methods {
-        if let Some((e, c)) = by.get(label.as_str()) {
-            let mut c = c.clone();
-            c.sort_by(f64::total_cmp);
-            let n = c.len();
-            let median = if n % 2 == 1 { c[n / 2] } else { 0.5 * (c[n / 2 - 1] + c[n / 2]) };
-            out.push((ParetoPoint { label: label.clone(), cost: median, error: e.iter().sum::<f64>() / e.len() as f64 }, e.len()));
-        }
-    }
-    out
-}
-
-/// The charts of one scene and the pooled ones; returns `(file stem, caption)` pairs.
-fn write_charts(dir: &Path, result: &SuiteResult) -> Result<Vec<(String, String)>> {
-    let labels = &result.methods;
-    let mut out = Vec::new();
-    let chart_err = |e: Box<dyn std::error::Error>| ReportError::render("chart", e);
-    const LINES: &str = "Orange dotted: the 1 kHz haptic budget (1 ms at p99.9); green dashed: the target; grey dashed: what predicting no motion scores (100 %), so a point on or above it is no better than no model; black: the Pareto front.";
-    // The data profiles, one per use with a case.
-    for u in Use::ALL {
-        let p = crate::profile::profile(result, u);
-        if p.cases == 0 {
-            continue;
-        }
-        let stem = crate::profile::stem(u);
-        charts::render(&p, dir, &stem).map_err(chart_err)?;
-        out.push((stem, p.caption()));
-    }
-    for axis in [ParetoAxis::Field, ParetoAxis::Force] {
-        let pooled = pooled_points(result, axis);
-        if !pooled.is_empty() {
-            let fig = Pareto {
-                title: format!("all scenes: {} against update cost", if axis == ParetoAxis::Field { "field error" } else { "force error" }),
-                x_label: "p99.9 update time (s)".into(),
-                y_label: axis.y_label().into(),
-                points: pooled.iter().map(|p| p.0.clone()).collect(),
-                labels: labels.clone(),
-                target: Some(axis.target(result)),
-                no_model: Some(1.0),
-            };
-            let stem = format!("pareto_{}_pooled", axis.stem());
-            charts::render(&fig, dir, &stem).map_err(chart_err)?;
-            out.push((
-                stem,
-                format!(
-                    "All scenes pooled: mean over the scenes (where the method applies) of the mean {} against the median over the scenes of the p99.9 update time. {LINES}",
-                    if axis == ParetoAxis::Field { "relative L2 field error over the load steps" } else { "force error over the indentation depths" }
-                ),
-            ));
-        }
-    }
-    for s in &result.scenes {
-        for axis in [ParetoAxis::Field, ParetoAxis::Force] {
-            let points: Vec<ParetoPoint> =
-                s.methods.iter().filter_map(|m| Some(ParetoPoint { label: m.label.clone(), cost: m.summary.p999_update?, error: axis.of(m)? })).collect();
-            if points.is_empty() {
-                continue;
-            }
-            let fig = Pareto {
-                title: format!("{}: {} against update cost", s.scene, if axis == ParetoAxis::Field { "field error" } else { "force error" }),
-                x_label: "p99.9 update time (s)".into(),
-                y_label: axis.y_label().into(),
-                points,
-                labels: labels.clone(),
-                target: Some(axis.target(result)),
-                no_model: Some(1.0),
-            };
-            let stem = format!("pareto_{}_{}", axis.stem(), s.scene);
-            charts::render(&fig, dir, &stem).map_err(chart_err)?;
-            let missing: Vec<&str> = s.methods.iter().filter(|m| m.summary.p999_update.is_none() || axis.of(m).is_none()).map(|m| m.label.as_str()).collect();
-            out.push((
-                stem,
-                format!(
-                    "{}: mean {} against the p99.9 update time. {LINES}{}",
-                    s.scene,
-                    if axis == ParetoAxis::Field { "relative L2 field error over the load steps" } else { "force error over the indentation depths" },
-                    if missing.is_empty() { String::new() } else { format!(" Not shown (failed or not timed): {}.", missing.join(", ")) }
-                ),
-            ));
-        }
-        // The charts the method tables ask for (the frame-skeleton's error budget).
-        for t in s.tables.iter().filter(|t| !t.rows.is_empty()) {
-            let Some(c) = &t.chart else { continue };
-            let fig = charts::BudgetChart {
-                title: format!("{}: {}", s.scene, c.title),
-                style_prefix: t.id.clone(),
-                series: c.series.iter().map(|(name, _)| name.clone()).collect(),
-                groups: t
-                    .rows
-                    .iter()
-                    .map(|r| {
-                        let label = r.depth.map_or(format!("{} F", short_load(&r.load)), |d| format!("{} {:.2}", short_load(&r.load), d * 1e3));
-                        let value = |k: usize| match r.values.get(k) {
-                            Some(TableValue::Number(v)) => *v,
-                            _ => None,
-                        };
-                        (label, c.series.iter().map(|(_, k)| value(*k)).collect())
-                    })
-                    .collect(),
-            };
-            let stem = format!("{}_{}", t.id, s.scene);
-            if out.iter().any(|(o, _)| *o == stem) {
-                continue;
-            }
-            charts::render(&fig, dir, &stem).map_err(chart_err)?;
-            out.push((stem, format!("{}: {}", s.scene, c.caption)));
-        }
-        // Force against depth.
-        let mut panels = Vec::new();
-        for load in &s.loads {
-            let Some(r) = s.references.get(load) else { continue };
-            if r.steps.iter().any(|st| st.depth.is_none()) {
-                continue;
-            }
-            let reference: Vec<(f64, f64)> = r.steps.iter().filter_map(|st| st.depth.map(|d| (d, st.force.norm()))).collect();
-            let methods: Vec<(String, Vec<(f64, f64)>)> = s
-                .methods
-                .iter()
-                .filter_map(|m| m.force_curves.iter().find(|c| &c.load == load).map(|c| (m.label.clone(), c.points.clone())))
-                .collect();
-            panels.push(ForcePanel { load: load.clone(), reference, methods });
-        }
-        if !panels.is_empty() {
-            let stem = format!("force_{}", s.scene);
-            charts::render(&ForceDepth { title: format!("{}: force against depth", s.scene), panels, labels: labels.clone() }, dir, &stem)
-                .map_err(chart_err)?;
-            out.push((stem, format!("{}: |force| on the probe against indentation depth, log-log; dots: the reference at its depths, lines: each method's sweep.", s.scene)));
-        }
-        // Error map.
-        if let (Some(map), Some(mesh)) = (&s.map, &s.mesh) {
-            if !map.methods.is_empty() {
-                let peak = skelbench_metrics::peak(&map.reference);
-                let areas = skelbench_metrics::vertex_areas(&mesh.vertices, &mesh.triangles);
-                let contact = mesh.load_point_vertex(&map.load);
-                let mut panels = vec![MapPanel {
-                    title: "reference (colour: |u_R|, 0 to peak)".into(),
-                    displacement: map.reference.clone(),
-                    value: map.reference.iter().map(|u| u.norm() / peak).collect(),
-                    own_scale: true,
-                }];
-                let mut all_errors = Vec::new();
-                for (label, u) in &map.methods {
-                    let e: Vec<f64> = u.iter().zip(&map.reference).map(|(a, b)| (a - b).norm() / peak).collect();
-                    let ve = skelbench_metrics::field_error(u, &map.reference, &areas, contact);
-                    // The colour scale is set by the methods worth reading: those better than
-                    // predicting no motion (relative L2 below 100 %).
-                    if ve.rel_l2 < 1.0 {
-                        all_errors.extend(e.iter().copied());
-                    }
-                    panels.push(MapPanel {
-                        title: format!("{label}: rel. L2 {}, dent {}", pct(Some(ve.rel_l2)), pct(Some(ve.dent_rel_l2))),
-                        displacement: u.clone(),
-                        value: e,
-                        own_scale: false,
-                    });
-                }
-                all_errors.sort_by(f64::total_cmp);
-                // The 98th percentile of those methods' vertex errors, rounded up to 1-2-5 and
-                // at most 100 %: larger errors saturate and are outlined.
-                let vmax = charts::map_top(&all_errors);
-                let size = mesh.vertices.iter().fold(0.0f64, |m, p| m.max(p.z));
-                let magnification = 0.12 * size / peak;
-                let step = &s.references[&map.load].steps[map.step];
-                let what = step.depth.map_or("force".to_string(), |d| format!("d = {:.2} mm", d * 1e3));
-                let fig = ErrorMap {
-                    title: format!("{}: {} {}, displacements x{:.0}; colour: |u_M - u_R| / peak", s.scene, map.load, what, magnification),
-                    vertices: mesh.vertices.clone(),
-                    triangles: mesh.triangles.clone(),
-                    magnification,
-                    vmax,
-                    colorbar_label: "of peak".into(),
-                    panels,
-                };
-                let stem = format!("map_{}", s.scene);
-                charts::render(&fig, dir, &stem).map_err(chart_err)?;
-                let absent: Vec<&str> =
-                    s.methods.iter().filter(|m| !map.methods.iter().any(|(l, _)| l == &m.label)).map(|m| m.label.as_str()).collect();
-                let absent = if absent.is_empty() { String::new() } else { format!(" Not shown (failed on this step): {}.", absent.join(", ")) };
-                out.push((
-                    stem,
-                    format!(
-                        "{}: the render mesh deformed by each method at {} {} (displacements magnified {:.0} times), coloured by the vertex error |u_M - u_R| over the reference peak; the colour scale ends at {} (the 98th percentile of the vertex errors of the methods better than no model, rounded up to 1, 2 or 5 times a power of ten, at most 100 %; larger errors take its top colour, their regions outlined in red). First panel: the reference, coloured by |u_R| from 0 to its peak.{}",
-                        s.scene,
-                        map.load,
-                        what,
-                        magnification,
-                        pct(Some(fig.top())),
-                        absent
-                    ),
-                ));
-            }
-        }
-    }
-    Ok(out)
+    crate::csv_files::cells(&MetricsRow::of(scene, label, lr, st, resolution))
 }
 
 /// The version of the `skelbench-report` format this writer writes (2: relative L2 field
@@ -1072,15 +636,39 @@ pub const REPORT_VERSION: u32 = 2;
 /// The `format` of `results.json`.
 pub const REPORT_FORMAT: &str = "skelbench-report";
 
-#[derive(Serialize)]
-struct ReportFile<'a> {
-    format: &'static str,
-    version: u32,
-    run: &'a RunInfo,
-    problems: &'a [String],
+/// `results.json`: the format and version, the run, the input problems, the suite's result
+/// (its `settings`, `methods`, `scenes` and `seconds` at the top level) and every failure.
+/// Written borrowing the run's data; read owning it (`ReportFile<'static>`).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct ReportFile<'a> {
+    /// [`REPORT_FORMAT`].
+    pub format: Cow<'a, str>,
+    /// [`REPORT_VERSION`].
+    pub version: u32,
+    /// The run (`run.json`).
+    pub run: Cow<'a, RunInfo>,
+    /// The input problems of the run (missing or stale references).
+    pub problems: Cow<'a, [String]>,
+    /// The suite's result.
     #[serde(flatten)]
-    result: &'a SuiteResult,
-    failures: Vec<&'a skelbench_suite::suite::Failure>,
+    pub result: Cow<'a, SuiteResult>,
+    /// Every failure of the run ([`SuiteResult::failures`]).
+    pub failures: Cow<'a, [Failure]>,
+}
+
+impl<'a> ReportFile<'a> {
+    /// The file of `result`, run `info` with `problems`.
+    pub fn new(result: &'a SuiteResult, info: &'a RunInfo, problems: &'a [String]) -> ReportFile<'a> {
+        let failures: Vec<Failure> = result.failures().into_iter().cloned().collect();
+        ReportFile {
+            format: Cow::Borrowed(REPORT_FORMAT),
+            version: REPORT_VERSION,
+            run: Cow::Borrowed(info),
+            problems: Cow::Borrowed(problems),
+            result: Cow::Borrowed(result),
+            failures: Cow::Owned(failures),
+        }
+    }
 }
 
 /// Writes the report of `result` into `dir` (created if needed): see the module documentation.
@@ -1088,282 +676,28 @@ struct ReportFile<'a> {
 /// Returns the chart stems written.
 pub fn write(dir: &Path, result: &SuiteResult, info: &RunInfo, problems: &[String], charts_on: bool) -> Result<Vec<String>> {
     std::fs::create_dir_all(dir).map_err(|e| WriteError::new(dir, e))?;
-    let file = ReportFile { format: REPORT_FORMAT, version: REPORT_VERSION, run: info, problems, result, failures: result.failures() };
-    write_atomic(&dir.join("results.json"), &serde_json::to_vec(&file)?)?;
+    write_atomic(&dir.join("results.json"), &serde_json::to_vec(&ReportFile::new(result, info, problems))?)?;
     write_atomic(&dir.join("run.json"), &serde_json::to_vec_pretty(info)?)?;
-
-    // CSV tables (columns: reports/README.md).
-    let mut summary_rows = Vec::new();
-    let mut metric_rows = Vec::new();
-    let mut anchor_rows = Vec::new();
-    let mut cost_rows = Vec::new();
-    let mut zero_rows = Vec::new();
-    let mut verdict_rows = Vec::new();
-    for s in &result.scenes {
-        for m in &s.methods {
-            let sm = &m.summary;
-            summary_rows.push(vec![
-                s.scene.clone(),
-                m.label.clone(),
-                m.build.is_some().to_string(),
-                sm.steps_evaluated.to_string(),
-                sm.steps_total.to_string(),
-                num(sm.rel_l2_mean),
-                num(sm.rel_l2_worst),
-                num(sm.dent_rel_l2_mean),
-                num(sm.dent_rel_l2_worst),
-                num(sm.far_rel_l2_mean),
-                num(sm.max_error_mean),
-                num(sm.contact_error_mean),
-                num(sm.anchor_mean),
-                num(sm.force_error_mean),
-                num(sm.force_error_worst),
-                num(sm.stiffness_error_mean),
-                num(sm.stiffness_error_worst),
-                num(sm.rms_over_peak_mean),
-                num(sm.median_update),
-                num(sm.p999_update),
-                num(sm.held_out_rel_l2),
-                num(sm.held_out_force_error),
-                meets(result, s, m, Use::Hand).to_string(),
-                meets(result, s, m, Use::Eye).to_string(),
-                meets(result, s, m, Use::Both).to_string(),
-                sm.uninformative.join(";"),
-                first_cause(m),
-            ]);
-            let t = m.timing.as_ref();
-            let l = t.and_then(|t| t.latency);
-            cost_rows.push(vec![
-                s.scene.clone(),
-                m.label.clone(),
-                num(m.build.map(|b| b.seconds)),
-                m.build.map_or(String::new(), |b| b.memory_bytes.to_string()),
-                m.build.and_then(|b| b.heap_retained_bytes).map_or(String::new(), |b| b.to_string()),
-                m.build.and_then(|b| b.heap_peak_bytes).map_or(String::new(), |b| b.to_string()),
-                t.map_or(String::new(), |t| t.trajectory.to_string()),
-                t.map_or(String::new(), |t| t.timed.to_string()),
-                t.and_then(|t| t.prefix).map_or(String::new(), |p| p.to_string()),
-                t.map_or(String::new(), |t| t.warmup.to_string()),
-                t.map_or(String::new(), |_| l.map_or(0, |l| l.updates).to_string()),
-                t.map_or(String::new(), |t| t.failed.to_string()),
-                t.map_or(String::new(), |t| t.moves.to_string()),
-                num(l.map(|l| l.median)),
-                num(l.map(|l| l.p99)),
-                num(l.map(|l| l.p999)),
-                num(l.map(|l| l.max)),
-                num(l.map(|l| l.rate)),
-                l.map_or(String::new(), |l| l.over_budget.to_string()),
-                l.map_or(String::new(), |l| l.within_budget().to_string()),
-            ]);
-            for lr in &m.loads {
-                for st in &lr.steps {
-                    metric_rows.push(metrics_row_resolved(&s.scene, &m.label, lr, st, resolution_at(&s.resolution, &lr.load, st.step)));
-                    for a in &st.anchors {
-                        anchor_rows.push(vec![
-                            s.scene.clone(),
-                            lr.load.clone(),
-                            st.step.to_string(),
-                            m.label.clone(),
-                            a.feature.to_string(),
-                            a.vertex.to_string(),
-                            a.kind.clone(),
-                            a.hole.map_or(String::new(), |h| h.to_string()),
-                            format!("{:e}", a.error),
-                            format!("{:e}", a.reference),
-                        ]);
-                    }
-                }
-            }
-        }
-        for z in &s.no_model {
-            let mut row = vec![s.scene.clone(), z.load.clone(), z.step.to_string(), num(z.depth)];
-            row.extend(no_model_values(z).map(num));
-            zero_rows.push(row);
-        }
-        for v in &s.verdicts {
-            verdict_rows.push(verdict_row(s, v));
-        }
-    }
-    write_csv(&dir.join("summary.csv"), &SUMMARY_COLUMNS, summary_rows)?;
-    write_csv(
-        &dir.join("metrics.csv"),
-        &METRICS_COLUMNS,
-        metric_rows,
-    )?;
-    write_csv(&dir.join("anchors.csv"), &["scene", "load", "step", "method", "feature", "vertex", "kind", "hole", "error", "reference_m"], anchor_rows)?;
-    write_csv(
-        &dir.join("cost.csv"),
-        &COST_COLUMNS,
-        cost_rows,
-    )?;
+    RunTables::of(result).write(dir)?;
     let groups = method_table_groups(result);
-    for g in &groups {
-        let (header, rows) = method_csv(g);
-        write_csv(&dir.join(format!("{}.csv", g.0.id)), &header.iter().map(String::as_str).collect::<Vec<_>>(), rows)?;
-    }
-    write_csv(
-        &dir.join("no_model.csv"),
-        &["scene", "load", "step", "depth_m", "rel_l2", "dent_rel_l2", "far_rel_l2", "max_error", "contact_error", "anchor_error", "force_error", "stiffness_error"],
-        zero_rows,
-    )?;
-    write_csv(&dir.join("verdict.csv"), &VERDICT_COLUMNS, verdict_rows)?;
-    let cal = calibration_table(result);
-    write_csv(&dir.join("calibration.csv"), &cal.header.iter().map(String::as_str).collect::<Vec<_>>(), cal.rows.clone())?;
-    let fails = failure_table(result);
-    write_csv(&dir.join("failures.csv"), &fails.header.iter().map(String::as_str).collect::<Vec<_>>(), fails.rows.clone())?;
-
-    let charts = if charts_on { write_charts(&dir.join("charts"), result)? } else { Vec::new() };
-
-    // The tables of the page, the summary and tables/*.tex: (file name, title, note, table).
-    let choice = verdict_table(result);
-    let head = headline(result);
-    let method_pages: Vec<(String, String, String, Table)> =
-        groups.iter().map(|g| (g.0.id.clone(), g.0.title.clone(), g.0.note.clone(), method_page_table(g))).collect();
-    let zero = no_model_table(result);
-    let cal_page = calibration_page_table(result);
-    let lat = latency_table(result);
-    let detail = detail_table(result);
-    let verdict_entry = ("verdict", "Verdict per scene and use: no more model than a use needs", CHOICE_NOTE, &choice);
-    let calibration_note = calibration_note(result);
-    let mut tables: Vec<(&str, &str, &str, &Table)> = vec![("headline", "Headline", HEADLINE_NOTE, &head)];
-    tables.extend(method_pages.iter().map(|(id, title, note, t)| (id.as_str(), title.as_str(), note.as_str(), t)));
-    tables.extend([
-        ("no_model", "No model", NO_MODEL_NOTE, &zero),
-        ("calibration", "Calibration", calibration_note.as_str(), &cal_page),
-        ("latency", "Update latency", LATENCY_NOTE, &lat),
-        ("failures", "Failures", "Every failure of the run with its cause.", &fails),
-        ("steps", "Every load step", STEPS_NOTE, &detail),
-    ]);
-    let tex: Vec<(String, String, &Table)> =
-        std::iter::once(&verdict_entry).chain(tables.iter()).map(|(name, title, _, t)| (name.to_string(), format!("skelbench: {title}"), *t)).collect();
-    crate::tex::write_tables(&dir.join("tables"), &tex)?;
-
-    // The charts in the page's order: pooled, the error budgets, then per scene.
-    let caption = |stem: &str| charts.iter().find(|(s, _)| s == stem).map(|(_, c)| c.as_str());
-    let pooled: Vec<&(String, String)> = charts.iter().filter(|(s, _)| s.ends_with("_pooled")).collect();
-    let profiles: Vec<&(String, String)> = charts.iter().filter(|(s, _)| s.starts_with(crate::profile::STEM_PREFIX)).collect();
-    // Per method-table chart: (heading, intro, the stems of its scenes).
-    let method_charts: Vec<(&str, &str, Vec<String>)> = groups
-        .iter()
-        .filter_map(|(t, _)| {
-            let c = result.scenes.iter().flat_map(|s| &s.tables).filter(|u| u.id == t.id).find_map(|u| u.chart.as_ref())?;
-            let stems: Vec<String> = result.scenes.iter().map(|s| format!("{}_{}", t.id, s.scene)).filter(|s| caption(s).is_some()).collect();
-            (!stems.is_empty()).then_some((c.heading.as_str(), c.intro.as_str(), stems))
-        })
-        .collect();
-    let per_scene: Vec<(&str, Vec<String>)> = result
-        .scenes
-        .iter()
-        .map(|s| (s.scene.as_str(), ["pareto_field", "pareto_force", "force", "map"].iter().map(|p| format!("{p}_{}", s.scene)).filter(|c| caption(c).is_some()).collect()))
-        .collect();
-    let intro = intro_lines(result, info, problems);
-
-    // Markdown: the same order and tables.
-    let mut md = String::from("# skelbench report\n\n");
-    for l in &intro {
-        let _ = writeln!(md, "- {l}");
-    }
-    let md_chart = |md: &mut String, stem: &str| {
-        let files: Vec<String> = crate::html::CHART_FILES
-            .iter()
-            .filter(|(ext, _)| dir.join("charts").join(format!("{stem}.{ext}")).is_file())
-            .map(|(ext, name)| format!("[{name}](charts/{stem}.{ext})"))
-            .collect();
-        if dir.join("charts").join(format!("{stem}.png")).is_file() {
-            let _ = write!(md, "\n![{stem}](charts/{stem}.png)\n\n{} (files: {})\n", caption(stem).unwrap_or(""), files.join(", "));
-        }
-    };
-    if !profiles.is_empty() {
-        let _ = write!(md, "\n## Data profiles\n{PROFILE_NOTE}\n");
-        for (stem, _) in &profiles {
-            md_chart(&mut md, stem);
-        }
-    }
-    if !pooled.is_empty() {
-        md += "\n## All scenes pooled\n";
-        for (stem, _) in &pooled {
-            md_chart(&mut md, stem);
-        }
-    }
-    let _ = write!(md, "\n## {}\n{}\n\n{}", verdict_entry.1, verdict_entry.2, choice.markdown());
-    for (heading, intro, stems) in &method_charts {
-        let _ = write!(md, "\n## {heading}\n{intro}\n");
-        for stem in stems {
-            md_chart(&mut md, stem);
-        }
-    }
-    for (scene, stems) in &per_scene {
-        if !stems.is_empty() {
-            let _ = writeln!(md, "\n## Charts: {scene}");
-            for stem in stems {
-                md_chart(&mut md, stem);
-            }
-        }
-    }
-    for (name, title, note, table) in &tables {
-        let _ = write!(md, "\n## {title}\n{note}\n\n{}\nLaTeX: [tables/{name}.tex](tables/{name}.tex)\n", table.markdown());
-    }
-    write_atomic(&dir.join("summary.md"), md.as_bytes())?;
-
-    // HTML: contents, the headline figures, the tables.
-    let mut page = crate::html::Page::new("skelbench report");
-    page.link_existing(dir, &[("sweep report", "../sweeps/index.html"), ("trend across reports", "../trend/index.html")]);
-    page.section(2, "Run");
-    page.list(&intro);
-    if !profiles.is_empty() {
-        page.section(2, "Data profiles");
-        page.paragraph(PROFILE_NOTE);
-        for (stem, caption) in &profiles {
-            page.figure(dir, "charts", stem, caption, false);
-        }
-    }
-    if !pooled.is_empty() {
-        page.section(2, "All scenes pooled: error against update cost");
-        for (stem, caption) in &pooled {
-            page.figure(dir, "charts", stem, caption, false);
-        }
-    }
-    page.section(2, verdict_entry.1);
-    page.paragraph(CHOICE_NOTE);
-    page.table(&choice);
-    page.raw("<p>LaTeX: <a href=\"tables/verdict.tex\">tables/verdict.tex</a></p>\n");
-    for (heading, intro, stems) in &method_charts {
-        page.section(2, heading);
-        page.paragraph(intro);
-        for stem in stems {
-            page.figure(dir, "charts", stem, caption(stem).unwrap_or(""), false);
-        }
-    }
-    if per_scene.iter().any(|(_, v)| !v.is_empty()) {
-        page.section(2, "Charts per scene");
-        for (scene, stems) in per_scene.iter().filter(|(_, v)| !v.is_empty()) {
-            page.section(3, &format!("Charts: {scene}"));
-            for stem in stems {
-                // The error maps' SVGs are large: the page shows their PNG.
-                page.figure(dir, "charts", stem, caption(stem).unwrap_or(""), stem.starts_with("map_"));
-            }
-        }
-    }
-    page.section(2, "Tables");
-    page.paragraph("Each table is also in tables/ as a booktabs LaTeX table (\\usepackage{booktabs}; the long ones also \\usepackage{longtable}), in the same units. Errors are in percent; each time, size or rate column is in the one unit named in its head.");
-    for (name, title, note, table) in &tables {
-        page.section(3, title);
-        page.paragraph(note);
-        page.table(table);
-        page.raw(&format!("<p>LaTeX: <a href=\"tables/{name}.tex\">tables/{name}.tex</a></p>\n"));
-    }
-    write_atomic(&dir.join("index.html"), page.finish().as_bytes())?;
-    Ok(charts.into_iter().map(|c| c.0).collect())
+    crate::csv_files::write_method_tables(dir, &groups)?;
+    calibration_csv(result).write(dir)?;
+    let charts = if charts_on { crate::report_charts::write(&dir.join("charts"), result)? } else { Vec::new() };
+    let contents = Contents::of(result, info, problems, &groups, charts);
+    contents.write_latex(&dir.join("tables"))?;
+    crate::markdown::write(dir, &contents)?;
+    crate::page::write(dir, &contents)?;
+    Ok(contents.charts.into_iter().map(|c| c.0).collect())
 }
 
-const HEADLINE_NOTE: &str = "Field errors are area-weighted over the render surface (vertex weight: a third of the adjacent triangles' areas). Relative L2: sqrt(sum a |u_M - u_R|^2 / sum a |u_R|^2), so that predicting no motion scores exactly 100 %; dent: the same over the vertices where |u_R| is at least 10 % of its peak (the part of the surface a user sees move); both averaged over the scene's load steps (worst step beside). Force error: |F_M - F_R| / |F_R| per indentation depth; stiffness error: the secant stiffness (F(d_k) - F(d_k-1)) / (d_k - d_k-1) from d_0 = 0 against the reference's, per depth interval; both averaged. A value marked * is not below what predicting no motion and no force scores over the same steps (the No model table). Update times are over the succeeded updates of the fixed-length scripted trajectory (rebuilds included); the 1 kHz budget is judged on the p99.9; precompute is the wall time of build; memory what the method reports holding. The first version's metric, the unweighted vertex RMS over the peak, is in the last table (RMS / peak (v1)): the far field dominates it and predicting no motion scores 4-7 % on it. Meets (hand / eye / both): per use, chosen where the configuration is that use's verdict on the scene, yes where it meets the use's targets within its budget (the verdict's rule without the cost ranking), else no. The worst step's relative L2 error is shown as within ref. res. (≤ X %) where it is below twice the reference's resolution at that same step (X twice that resolution); the means are shown as numbers.";
-const CHOICE_NOTE: &str = "One verdict per scene and use (crates/suite/src/verdict.rs): the cheapest configuration that meets every target of the use at every load step within the use's update budget. Three uses: hand, a haptic loop, judges the force error (7 %) and the secant stiffness error (20 %), the just-noticeable differences, with the p99.9 update within 1 ms (1 kHz); eye, a visual display, judges the relative L2 field error (10 %) and the dent's (15 %), the project's declared targets, within 16.7 ms (60 Hz); both judges all four within 1 ms (the force and the field from one update). Targets and budgets are these by default, overridable with --target NAME=VALUE and --budget USE=SECONDS; the table shows those of the run. A target is met at a step only when the error is below the target minus the reference's resolution of that metric at that step; an error within the resolution of the target is at the target within the reference's resolution, which does not count as met. Only a judged configuration counts (built, a figure at every step, no failed step or update, timed), and it must beat predicting no motion on each of the use's metrics at every step, so zero/field is never chosen where the reference moves. Cheapest: within the use's budget the p99.9 does not rank (it moves between runs by more than the differences, reports/README.md): the smaller memory, then the shorter precompute by half-decades (below 10 ms all equal), then the registry order; the next in that order is the runner-up. A metric's margin is the smallest headroom over the steps, target minus error minus resolution, in percentage points; the binding metric is the one with the least margin relative to its target. Where none is chosen, per metric the configuration with the smallest worst error among those with a figure at every step whose mean beats no model on it (failed steps allowed); two whose worst errors differ by less than the reference's resolution are tied, and the cheaper is named. A worst error below twice the reference's resolution at its step is shown as within ref. res. with that bound. Sources of the targets and the rule: reports/README.md, Verdicts per use.";
-const STEPS_NOTE: &str = "Per scene, load step and method. A value marked * is no better than predicting no motion and no force scores at that step. A relative L2, dent, force or stiffness error below twice the reference's resolution of that metric at that step is shown as within ref. res. (≤ X %), X being twice the resolution: the reference cannot tell it from a smaller error (metrics.csv has the resolutions, reports/README.md, The reference's resolution).";
-const PROFILE_NOTE: &str = "Data profiles (after Moré and Wild 2009, Benchmarking derivative-free optimization algorithms, SIAM J. Optim. 20(1)), one per use: the cases of a use are every load step of every scene with a reference at which one of its metrics applies (hand: the indentation steps; eye and both: every step). A configuration meets a case when it is judged on that scene (built, a figure at every step, no failed step or update, timed) and each of the use's metrics that applies there is below its target by more than the reference's resolution at that step, and better than predicting no motion; a stiffness without a figure where the reference's secant is zero does not apply there, as in the verdict. Each curve is the fraction of the cases a configuration meets with its p99.9 update on that scene within the update budget on the x axis, so it rises where a scene's p99.9 is reached and ends at the share of the cases it meets at any cost. One curve per method family: its configuration that meets the most cases, a tie going to the one whose largest p99.9 over the scenes is the smallest. The dashed line is the use's budget: the height of a curve there is the share of the cases that configuration meets in time.";
-const NO_MODEL_NOTE: &str = "What predicting no motion and no force (zero/field) scores at each load step, computed from the reference alone: 100 % on every relative metric, and on the far field the share of the field's norm outside the dent. Every chart draws it as the no-model line.";
+pub(crate) const HEADLINE_NOTE: &str = "Field errors are area-weighted over the render surface (vertex weight: a third of the adjacent triangles' areas). Relative L2: sqrt(sum a |u_M - u_R|^2 / sum a |u_R|^2), so that predicting no motion scores exactly 100 %; dent: the same over the vertices where |u_R| is at least 10 % of its peak (the part of the surface a user sees move); both averaged over the scene's load steps (worst step beside). Force error: |F_M - F_R| / |F_R| per indentation depth; stiffness error: the secant stiffness (F(d_k) - F(d_k-1)) / (d_k - d_k-1) from d_0 = 0 against the reference's, per depth interval; both averaged. A value marked * is not below what predicting no motion and no force scores over the same steps (the No model table). Update times are over the succeeded updates of the fixed-length scripted trajectory (rebuilds included); the 1 kHz budget is judged on the p99.9; precompute is the wall time of build; memory what the method reports holding. The first version's metric, the unweighted vertex RMS over the peak, is in the last table (RMS / peak (v1)): the far field dominates it and predicting no motion scores 4-7 % on it. Meets (hand / eye / both): per use, chosen where the configuration is that use's verdict on the scene, yes where it meets the use's targets within its budget (the verdict's rule without the cost ranking), else no. The worst step's relative L2 error is shown as within ref. res. (≤ X %) where it is below twice the reference's resolution at that same step (X twice that resolution); the means are shown as numbers.";
+pub(crate) const CHOICE_NOTE: &str = "One verdict per scene and use (crates/suite/src/verdict.rs): the cheapest configuration that meets every target of the use at every load step within the use's update budget. Three uses: hand, a haptic loop, judges the force error (7 %) and the secant stiffness error (20 %), the just-noticeable differences, with the p99.9 update within 1 ms (1 kHz); eye, a visual display, judges the relative L2 field error (10 %) and the dent's (15 %), the project's declared targets, within 16.7 ms (60 Hz); both judges all four within 1 ms (the force and the field from one update). Targets and budgets are these by default, overridable with --target NAME=VALUE and --budget USE=SECONDS; the table shows those of the run. A target is met at a step only when the error is below the target minus the reference's resolution of that metric at that step; an error within the resolution of the target is at the target within the reference's resolution, which does not count as met. Only a judged configuration counts (built, a figure at every step, no failed step or update, timed), and it must beat predicting no motion on each of the use's metrics at every step, so zero/field is never chosen where the reference moves. Cheapest: within the use's budget the p99.9 does not rank (it moves between runs by more than the differences, reports/README.md): the smaller memory, then the shorter precompute by half-decades (below 10 ms all equal), then the registry order; the next in that order is the runner-up. A metric's margin is the smallest headroom over the steps, target minus error minus resolution, in percentage points; the binding metric is the one with the least margin relative to its target. Where none is chosen, per metric the configuration with the smallest worst error among those with a figure at every step whose mean beats no model on it (failed steps allowed); two whose worst errors differ by less than the reference's resolution are tied, and the cheaper is named. A worst error below twice the reference's resolution at its step is shown as within ref. res. with that bound. Sources of the targets and the rule: reports/README.md, Verdicts per use.";
+pub(crate) const STEPS_NOTE: &str = "Per scene, load step and method. A value marked * is no better than predicting no motion and no force scores at that step. A relative L2, dent, force or stiffness error below twice the reference's resolution of that metric at that step is shown as within ref. res. (≤ X %), X being twice the resolution: the reference cannot tell it from a smaller error (metrics.csv has the resolutions, reports/README.md, The reference's resolution).";
+pub(crate) const PROFILE_NOTE: &str = "Data profiles (after Moré and Wild 2009, Benchmarking derivative-free optimization algorithms, SIAM J. Optim. 20(1)), one per use: the cases of a use are every load step of every scene with a reference at which one of its metrics applies (hand: the indentation steps; eye and both: every step). A configuration meets a case when it is judged on that scene (built, a figure at every step, no failed step or update, timed) and each of the use's metrics that applies there is below its target by more than the reference's resolution at that step, and better than predicting no motion; a stiffness without a figure where the reference's secant is zero does not apply there, as in the verdict. Each curve is the fraction of the cases a configuration meets with its p99.9 update on that scene within the update budget on the x axis, so it rises where a scene's p99.9 is reached and ends at the share of the cases it meets at any cost. One curve per method family: its configuration that meets the most cases, a tie going to the one whose largest p99.9 over the scenes is the smallest. The dashed line is the use's budget: the height of a curve there is the share of the cases that configuration meets in time.";
+pub(crate) const NO_MODEL_NOTE: &str = "What predicting no motion and no force (zero/field) scores at each load step, computed from the reference alone: 100 % on every relative metric, and on the far field the share of the field's norm outside the dent. Every chart draws it as the no-model line.";
 /// The note under the calibration tables: what the trained families fit, in their words
 /// ([`skelbench_method::Training::note`]).
-fn calibration_note(result: &SuiteResult) -> String {
+pub(crate) fn calibration_note(result: &SuiteResult) -> String {
     let mut notes: Vec<&str> = Vec::new();
     for c in result.scenes.iter().flat_map(|s| &s.calibrations) {
         if !notes.contains(&c.note.as_str()) {
@@ -1372,7 +706,7 @@ fn calibration_note(result: &SuiteResult) -> String {
     }
     if notes.is_empty() { "No configuration of the run trains.".into() } else { notes.join(" ") }
 }
-const LATENCY_NOTE: &str = "Each update timed alone with a monotonic clock after a warm-up; the probe follows a Lissajous path over the top face whose point moves every few updates (each move is a rebuild) while the depth goes up and down between the scene's smallest and largest indentation depths. The trajectory has a fixed length in updates; a configuration that declares a prefix (its updates cost milliseconds) is timed over that prefix alone. Failed updates are counted apart and kept out of the percentiles.";
+pub(crate) const LATENCY_NOTE: &str = "Each update timed alone with a monotonic clock after a warm-up; the probe follows a Lissajous path over the top face whose point moves every few updates (each move is a rebuild) while the depth goes up and down between the scene's smallest and largest indentation depths. The trajectory has a fixed length in updates; a configuration that declares a prefix (its updates cost milliseconds) is timed over that prefix alone. Failed updates are counted apart and kept out of the percentiles.";
 
 /// The configurations timed over a declared prefix, with its length.
 fn prefixed(result: &SuiteResult) -> String {
@@ -1390,7 +724,7 @@ fn prefixed(result: &SuiteResult) -> String {
     if v.is_empty() { "none".into() } else { v.join(", ") }
 }
 
-fn intro_lines(result: &SuiteResult, info: &RunInfo, problems: &[String]) -> Vec<String> {
+pub(crate) fn intro_lines(result: &SuiteResult, info: &RunInfo, problems: &[String]) -> Vec<String> {
     let m = &info.machine;
     let mut v = vec![
         format!("Command: `{}`", crate::html::shown_command(&info.command)),
@@ -1441,19 +775,10 @@ fn intro_lines(result: &SuiteResult, info: &RunInfo, problems: &[String]) -> Vec
     v
 }
 
-/// `indent_center` -> `ic`, `force_edge` -> `fe`: the load's initials, for chart labels.
-fn short_load(load: &str) -> String {
-    load.split('_').filter_map(|w| w.chars().next()).collect()
-}
-
-/// The chart stems a report of `result` holds (for tests and the README).
-pub fn chart_stems(result: &SceneResult) -> [String; 4] {
-    [format!("pareto_field_{}", result.scene), format!("pareto_force_{}", result.scene), format!("force_{}", result.scene), format!("map_{}", result.scene)]
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::collections::BTreeMap;
     use crate::testing::{force_load, indent_load, method, resolution, scene, suite, StepSpec};
 
     const GOOD: StepSpec = StepSpec { rel_l2: 0.05, dent: 0.08, force: Some(0.02), stiffness: Some(0.05) };
@@ -1513,7 +838,7 @@ mod tests {
 
         // verdict.csv: three rows per scene, the uses in order.
         let (header, rows) = read_csv(&dir.join("verdict.csv"));
-        assert_eq!(header, VERDICT_COLUMNS);
+        assert_eq!(header, crate::csv_files::header::<crate::csv_files::VerdictRow>());
         let keys: Vec<(&str, &str)> = rows.iter().map(|r| (r["scene"].as_str(), r["use"].as_str())).collect();
         assert_eq!(keys, [("a", "hand"), ("a", "eye"), ("a", "both"), ("c", "hand"), ("c", "eye"), ("c", "both")]);
         let row = |scene: &str, u: &str| rows.iter().find(|r| r["scene"] == scene && r["use"] == u).unwrap();
@@ -1552,7 +877,7 @@ mod tests {
 
         // summary.csv: a column per use.
         let (header, rows) = read_csv(&dir.join("summary.csv"));
-        assert_eq!(header, SUMMARY_COLUMNS);
+        assert_eq!(header, crate::csv_files::header::<crate::csv_files::SummaryRow>());
         let near = rows.iter().find(|r| r["scene"] == "a" && r["method"] == "other/near").unwrap();
         assert_eq!((near["meets_hand"].as_str(), near["meets_eye"].as_str(), near["meets_both"].as_str()), ("true", "false", "false"));
         let slow = rows.iter().find(|r| r["scene"] == "a" && r["method"] == "fam/slow").unwrap();
@@ -1560,7 +885,7 @@ mod tests {
 
         // metrics.csv: the resolution of each step.
         let (header, rows) = read_csv(&dir.join("metrics.csv"));
-        assert_eq!(header, METRICS_COLUMNS);
+        assert_eq!(header, crate::csv_files::header::<crate::csv_files::MetricsRow>());
         for r in &rows {
             assert_eq!((f(&r["rel_l2_resolution"]), f(&r["dent_rel_l2_resolution"]), r["resolution_basis"].as_str()), (0.01, 0.01, "per_vertex"));
             if r["kind"] == "indent" {

@@ -7,12 +7,15 @@ use std::path::Path;
 
 use crate::error::{ReportError, Result};
 use serde::Serialize;
+use skelbench_method::zero::ZeroFactory;
+use skelbench_method::MethodFactory;
 use skelbench_metrics::BUDGET;
 use skelbench_scene::files::write_atomic;
 use skelbench_suite::sweep::{Manifest, MethodPoint, PointResult, SweepKind, SweepResult, TopFace};
 
 use crate::charts;
-use crate::report::{num, write_csv, Table};
+use crate::csv_files::{write_rows, PointRow, SweepFailureRow};
+use crate::table::Table;
 use crate::run_info::RunInfo;
 use crate::sweep_charts::{Cell, CurvePanel, CurveSeries, MapPanel, SweepCurves, SweepMap, XAxis};
 use crate::units::PERCENT;
@@ -77,6 +80,55 @@ fn point_table(r: &SweepResult, quantity: &str, get: impl Fn(&MethodPoint) -> Op
 
 /// Points where `method` was evaluated and its relative L2 field error is no smaller than that
 /// of predicting no motion at all, which is exactly 1 by definition.
+/// The rows of `points.csv` and `failures.csv`: every point and method, and those that failed.
+fn point_rows(results: &[SweepResult]) -> (Vec<PointRow>, Vec<SweepFailureRow>) {
+    let mut rows = Vec::new();
+    let mut fails = Vec::new();
+    for r in results {
+        for (i, p) in r.points.iter().enumerate() {
+            for m in &p.methods {
+                rows.push(PointRow {
+                    sweep: r.manifest.name.clone(),
+                    point: i,
+                    scene: p.spec.scene.clone(),
+                    load: p.spec.load.clone(),
+                    step: p.spec.step,
+                    value: p.spec.value,
+                    x: p.spec.x,
+                    y: p.spec.y,
+                    depth: p.depth,
+                    reference_peak: p.reference_peak,
+                    reference_force: p.reference_force,
+                    reference_error: p.reference_error,
+                    reference_force_error: p.reference_force_error,
+                    method: m.method.clone(),
+                    rel_l2: m.rel_l2,
+                    dent_rel_l2: m.dent_rel_l2,
+                    max_error: m.max_error,
+                    anchor_error: m.anchor,
+                    force_error: m.force_error,
+                    inverted_triangles: m.inverted_triangles,
+                    median_update: m.median_update,
+                    p999_update: m.p999_update,
+                    failed: m.failed,
+                    cause: m.cause.clone().unwrap_or_default(),
+                });
+                if m.failed {
+                    fails.push(SweepFailureRow {
+                        sweep: r.manifest.name.clone(),
+                        point: i,
+                        scene: p.spec.scene.clone(),
+                        load: p.spec.load.clone(),
+                        method: m.method.clone(),
+                        cause: m.cause.clone().unwrap_or_default(),
+                    });
+                }
+            }
+        }
+    }
+    (rows, fails)
+}
+
 fn no_better_than_zero(r: &SweepResult, method: &str) -> usize {
     r.points
         .iter()
@@ -84,14 +136,19 @@ fn no_better_than_zero(r: &SweepResult, method: &str) -> usize {
         .count()
 }
 
-/// The floor every method is compared with.
-const ZERO: &str = "zero/field";
+/// The floor every method is compared with: predicting no motion ([`ZeroFactory`]).
+fn zero_label() -> String {
+    let zero = ZeroFactory;
+    let config = zero.configurations().into_iter().next().unwrap_or_default();
+    format!("{}/{config}", zero.name())
+}
 
 fn failure_summary(r: &SweepResult) -> Table {
-    let mut t = Table::new(&["method", "points failed", "of", "no better than zero/field", "causes"]);
+    let zero_label = zero_label();
+    let mut t = Table::new(&["method", "points failed", "of", &format!("no better than {zero_label}"), "causes"]);
     for label in &r.methods {
         let (n, c) = causes(r, label);
-        let zero = if label == ZERO { "-".to_owned() } else { no_better_than_zero(r, label).to_string() };
+        let zero = if *label == zero_label { "-".to_owned() } else { no_better_than_zero(r, label).to_string() };
         t.rows.push(vec![label.clone(), n.to_string(), r.points.len().to_string(), zero, c.join("; ")]);
     }
     t
@@ -222,6 +279,12 @@ struct SweepFile<'a> {
     sweeps: &'a [SweepResult],
 }
 
+/// The `format` of `sweeps.json`.
+pub const SWEEP_FORMAT: &str = "skelbench-sweep-report";
+
+/// The version of the sweep report format this writer writes.
+pub const SWEEP_VERSION: u32 = 2;
+
 /// Writes the sweep report into `dir`: `sweeps.json` (format `skelbench-sweep-report` version
 /// 2), `points.csv` (every point and method), `failures.csv`, `run.json`, `summary.md`,
 /// `index.html` and `charts/` (curves, or maps for a map sweep). Version 2: relative L2 field
@@ -229,52 +292,12 @@ struct SweepFile<'a> {
 /// each map sweep (by sweep name). Returns the chart stems.
 pub fn write(dir: &Path, results: &[SweepResult], tops: &[(String, TopFace)], info: &RunInfo, problems: &[String], charts_on: bool) -> Result<Vec<String>> {
     std::fs::create_dir_all(dir).map_err(|e| skelbench_scene::files::WriteError::new(dir, e))?;
-    let file = SweepFile { format: "skelbench-sweep-report", version: 2, run: info, problems, sweeps: results };
+    let file = SweepFile { format: SWEEP_FORMAT, version: SWEEP_VERSION, run: info, problems, sweeps: results };
     write_atomic(&dir.join("sweeps.json"), &serde_json::to_vec(&file)?)?;
     write_atomic(&dir.join("run.json"), &serde_json::to_vec_pretty(info)?)?;
-    let mut rows = Vec::new();
-    let mut fails = Vec::new();
-    for r in results {
-        for (i, p) in r.points.iter().enumerate() {
-            for m in &p.methods {
-                rows.push(vec![
-                    r.manifest.name.clone(),
-                    i.to_string(),
-                    p.spec.scene.clone(),
-                    p.spec.load.clone(),
-                    p.spec.step.to_string(),
-                    num(p.spec.value),
-                    num(p.spec.x),
-                    num(p.spec.y),
-                    num(p.depth),
-                    num(p.reference_peak),
-                    num(p.reference_force),
-                    num(p.reference_error),
-                    num(p.reference_force_error),
-                    m.method.clone(),
-                    num(m.rel_l2),
-                    num(m.dent_rel_l2),
-                    num(m.max_error),
-                    num(m.anchor),
-                    num(m.force_error),
-                    m.inverted_triangles.to_string(),
-                    num(m.median_update),
-                    num(m.p999_update),
-                    m.failed.to_string(),
-                    m.cause.clone().unwrap_or_default(),
-                ]);
-                if m.failed {
-                    fails.push(vec![r.manifest.name.clone(), i.to_string(), p.spec.scene.clone(), p.spec.load.clone(), m.method.clone(), m.cause.clone().unwrap_or_default()]);
-                }
-            }
-        }
-    }
-    write_csv(
-        &dir.join("points.csv"),
-        &["sweep", "point", "scene", "load", "step", "value", "x_m", "y_m", "depth_m", "reference_peak_m", "reference_force_n", "reference_error", "reference_force_error", "method", "rel_l2", "dent_rel_l2", "max_error", "anchor_error", "force_error", "inverted_triangles", "median_update_s", "p999_update_s", "failed", "cause"],
-        rows,
-    )?;
-    write_csv(&dir.join("failures.csv"), &["sweep", "point", "scene", "load", "method", "cause"], fails)?;
+    let (rows, fails) = point_rows(results);
+    write_rows(dir, &rows)?;
+    write_rows(dir, &fails)?;
 
     let mut md = String::from("# skelbench sweeps\n\n");
     let mut page = crate::html::Page::new("skelbench sweeps");

@@ -14,7 +14,7 @@ use crate::error::Result;
 use skelbench_scene::files::write_atomic;
 
 use crate::html::{numeric_columns, FOLD_ROWS};
-use crate::report::Table;
+use crate::table::Table;
 
 /// `s` escaped for LaTeX text mode; a span between backticks in `\texttt`.
 pub fn escape(s: &str) -> String {

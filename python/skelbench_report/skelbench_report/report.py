@@ -16,12 +16,16 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from .tables import SCHEMAS, ReportError, Table, read_table
+from .tables import (
+    COLUMNS, METHOD_TABLE_TYPES, SCHEMAS, SWEEP_SCHEMAS, TREND_SCHEMA, ReportError, Table, read_table, read_typed,
+)
 
-REPORT_FORMAT = "skelbench-report"
-# The report format version read here (`results.json` "version"; crates/report/src/report.rs
-# REPORT_VERSION).
-REPORT_VERSION = 2
+# The report format and version read here (`results.json` "format" and "version"; from
+# columns.json: crates/report/src/report.rs REPORT_FORMAT, REPORT_VERSION).
+REPORT_FORMAT = COLUMNS["format"]
+REPORT_VERSION = COLUMNS["version"]
+SWEEP_FORMAT = COLUMNS["sweep"]["format"]
+SWEEP_VERSION = COLUMNS["sweep"]["version"]
 COMPLETE = "COMPLETE"
 
 
@@ -56,9 +60,11 @@ class Run:
 
 @dataclass(frozen=True)
 class Report:
-    """A report folder read whole: `run`, `results` (the parsed `results.json`) and one
-    `Table` per CSV file (`metrics`, `summary`, `no_model`, `anchors`, `cost`, `verdict`,
-    `budget`, `calibration`, `failures`)."""
+    """A report folder read whole: `run`, `results` (the parsed `results.json`), one `Table`
+    per CSV file every report has (`metrics`, `summary`, `no_model`, `anchors`, `cost`,
+    `verdict`, `calibration`, `failures`), and `method_tables`, the tables of the method
+    families that ran (`{id}.csv`, by id: the frame-skeleton's error budget is `budget`; a run
+    without them has none)."""
 
     folder: Path
     run: Run
@@ -69,13 +75,18 @@ class Report:
     anchors: Table
     cost: Table
     verdict: Table
-    budget: Table
     calibration: Table
     failures: Table
+    method_tables: dict[str, Table] = field(default_factory=dict)
+
+    @property
+    def budget(self) -> Table | None:
+        """The frame-skeleton's error budget (`budget.csv`), where the run has it."""
+        return self.method_tables.get("budget")
 
     def tables(self) -> dict[str, Table]:
-        """Every CSV table by name, in `SCHEMAS` order."""
-        return {name: getattr(self, name) for name in SCHEMAS}
+        """Every CSV table by name: those of `SCHEMAS` in order, then the method tables."""
+        return {**{name: getattr(self, name) for name in SCHEMAS}, **self.method_tables}
 
 
 def _json(path: Path) -> Any:
@@ -112,10 +123,9 @@ def read_run(path: Path) -> Run:
     return Run(machine=Machine(**machine, extra=machine_extra), **known, extra=extra)
 
 
-def check_report(folder: Path) -> dict[str, Any]:
-    """Checks that `folder` is a complete report of format version `REPORT_VERSION` and
-    returns its parsed `results.json`; raises `ReportError` (one line) otherwise."""
-    folder = Path(folder)
+def _check_folder(folder: Path, name: str, fmt: str, version_read: int) -> dict[str, Any]:
+    """Checks that `folder` is complete and that its JSON file `name` is of format `fmt` and
+    version `version_read`; returns the parsed file."""
     if not folder.is_dir():
         raise ReportError(f"{folder}: not a folder")
     if not (folder / COMPLETE).is_file():
@@ -123,18 +133,35 @@ def check_report(folder: Path) -> dict[str, Any]:
             f"{folder}: not a complete report (no {COMPLETE} marker: the run that wrote it was interrupted "
             "or failed before finishing)"
         )
-    path = folder / "results.json"
+    path = folder / name
     results = _json(path)
-    if not isinstance(results, dict) or results.get("format") != REPORT_FORMAT:
-        raise ReportError(f"{path}: not a {REPORT_FORMAT} file")
+    if not isinstance(results, dict) or results.get("format") != fmt:
+        raise ReportError(f"{path}: not a {fmt} file")
     version = results.get("version")
     if version is None:
-        raise ReportError(f"{path}: no report format version; this reader reads version {REPORT_VERSION}")
+        raise ReportError(f"{path}: no report format version; this reader reads version {version_read}")
     if not isinstance(version, int) or isinstance(version, bool):
         raise ReportError(f"{path}: report format version {json.dumps(version)} is not an integer")
-    if version != REPORT_VERSION:
-        raise ReportError(f"{path}: report format version {version}; this reader reads version {REPORT_VERSION}")
+    if version != version_read:
+        raise ReportError(f"{path}: report format version {version}; this reader reads version {version_read}")
     return results
+
+
+def check_report(folder: Path) -> dict[str, Any]:
+    """Checks that `folder` is a complete report of format version `REPORT_VERSION` and
+    returns its parsed `results.json`; raises `ReportError` (one line) otherwise."""
+    return _check_folder(Path(folder), "results.json", REPORT_FORMAT, REPORT_VERSION)
+
+
+def method_table_ids(results: dict[str, Any]) -> list[str]:
+    """The ids of the method tables of a run (`results.json` `scenes[].tables[].id`), in order of
+    first appearance: the report has one `{id}.csv` per id."""
+    ids: list[str] = []
+    for scene in results.get("scenes", []) or []:
+        for t in scene.get("tables", []) or []:
+            if isinstance(t, dict) and isinstance(t.get("id"), str) and t["id"] not in ids:
+                ids.append(t["id"])
+    return ids
 
 
 def read(folder: str | Path) -> Report:
@@ -162,7 +189,63 @@ def read(folder: str | Path) -> Report:
     results = check_report(folder)
     run = read_run(folder / "run.json")
     tables = {name: read_table(folder / f"{name}.csv", name) for name in SCHEMAS}
-    return Report(folder=folder, run=run, results=results, **tables)
+    methods = {
+        i: read_typed(folder / f"{i}.csv", i, METHOD_TABLE_TYPES.get(i, {}), strict=False) for i in method_table_ids(results)
+    }
+    return Report(folder=folder, run=run, results=results, **tables, method_tables=methods)
+
+
+@dataclass(frozen=True)
+class SweepReport:
+    """A sweep report folder (`skelbench sweep`, e.g. `reports/sweeps`): `run`, `sweeps` (the
+    parsed `sweeps.json`), `points` (every point and method) and `failures`."""
+
+    folder: Path
+    run: Run
+    sweeps: dict[str, Any]
+    points: Table
+    failures: Table
+
+    def tables(self) -> dict[str, Table]:
+        """Every CSV table by name, in `SWEEP_SCHEMAS` order."""
+        return {name: getattr(self, name) for name in SWEEP_SCHEMAS}
+
+
+def read_sweep(folder: str | Path) -> SweepReport:
+    """Reads the sweep report folder `folder` (written by `skelbench sweep`): complete, its
+    `sweeps.json` of format `SWEEP_FORMAT` version `SWEEP_VERSION`, `points.csv` and
+    `failures.csv` in the columns of `columns.json`; `ReportError` (one line) otherwise."""
+    folder = Path(folder)
+    sweeps = _check_folder(folder, "sweeps.json", SWEEP_FORMAT, SWEEP_VERSION)
+    run = read_run(folder / "run.json")
+    tables = {name: read_typed(folder / COLUMNS["sweep"]["tables"][name]["file"], name, schema) for name, schema in SWEEP_SCHEMAS.items()}
+    return SweepReport(folder=folder, run=run, sweeps=sweeps, **tables)
+
+
+@dataclass(frozen=True)
+class Trend:
+    """A trend page folder (`skelbench trend`): its `index.html` and, per scene, the data of
+    its chart (`trend_SCENE.csv`: per metric, method configuration and report, the value)."""
+
+    folder: Path
+    index: Path
+    charts: dict[str, Table]
+
+
+def read_trend(folder: str | Path) -> Trend:
+    """Reads the trend page folder `folder` (written by `skelbench trend`): `index.html` and
+    every `trend_SCENE.csv` in the columns of `columns.json`; `ReportError` (one line)
+    otherwise."""
+    folder = Path(folder)
+    if not folder.is_dir():
+        raise ReportError(f"{folder}: not a folder")
+    index = folder / "index.html"
+    if not index.is_file():
+        raise ReportError(f"{folder}: not a trend page (no index.html)")
+    charts = {p.stem[len("trend_"):]: read_typed(p, p.stem, TREND_SCHEMA) for p in sorted(folder.glob("trend_*.csv"))}
+    if not charts:
+        raise ReportError(f"{folder}: not a trend page (no trend_SCENE.csv)")
+    return Trend(folder=folder, index=index, charts=charts)
 
 
 _DTYPES = {"str": "string", "float": "Float64", "int": "Int64", "bool": "boolean", "list": "object", "float-or-dash": "Float64"}

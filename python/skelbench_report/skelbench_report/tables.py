@@ -1,7 +1,10 @@
 """The CSV tables of a report folder and the type of each of their columns.
 
 The columns are those of report format `skelbench-report` version 2 (`reports/README.md`,
-"Columns"; written by `crates/report/src/report.rs`). Numbers are written in Rust's `{:e}`
+"Columns"), in the order of `columns.json` beside this file: generated from the Rust writer's
+typed rows (`crates/report/src/csv_files.rs`, `crates/report/src/columns.rs`; a Rust test holds the
+committed file to them, `SKELBENCH_BLESS=1 cargo test -p skelbench-report columns` rewrites it).
+This module adds only each column's type. Numbers are written in Rust's `{:e}`
 (shortest round trip, `2.5e-4`), which `float` reads back exactly; an empty cell means no value
 and is read as `None`. Quantities are in SI units as the column names say (`_s` seconds, `_m`
 metres, `_n` newtons, `_bytes` bytes, `_hz` hertz); the error columns are ratios (1 = 100 %).
@@ -18,6 +21,7 @@ from __future__ import annotations
 
 import csv
 import io
+import json
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable, Iterator
@@ -76,8 +80,11 @@ _FIELD = ("rel_l2", "dent_rel_l2", "far_rel_l2", "max_error", "contact_error", "
 _METRICS = ("rel_l2", "dent_rel_l2", "force_error", "stiffness_error")
 _TARGETS = ("field", "dent", "force", "stiffness")
 
-# Every table of a version-2 report folder: file stem -> {column: type}, in the file's order.
-SCHEMAS: dict[str, dict[str, str]] = {
+# The files and columns of every report the writer writes (generated from the Rust definitions).
+COLUMNS: dict[str, Any] = json.loads((Path(__file__).parent / "columns.json").read_text(encoding="utf-8"))
+
+# The type of each column of each table of a version-2 report folder: file stem -> {column: type}.
+_TYPES: dict[str, dict[str, str]] = {
     "metrics": {
         "scene": STR, "load": STR, "kind": STR, "step": INT, "depth_m": FLOAT, "method": STR, "role": STR,
         "rel_l2": FLOAT, "dent_rel_l2": FLOAT, "far_rel_l2": FLOAT, "dent_vertices": INT, "max_error": FLOAT,
@@ -134,6 +141,20 @@ SCHEMAS: dict[str, dict[str, str]] = {
                                  (f"nearest_{name}_resolution", FLOAT), (f"nearest_{name}_tied", LIST))
         },
     },
+    "failures": {"scene": STR, "method": STR, "stage": STR, "load": STR, "step": INT, "cause": STR},
+}
+
+_CALIBRATION = COLUMNS["run"]["calibration"]
+# calibration.csv: its fixed columns (a table for reading: the held-out columns are text such as
+# `740% / 763%`), and the types of the fitted values the built-in families write between them
+# (any other fitted-value column is read as text).
+CALIBRATION_LEADING: tuple[str, ...] = tuple(_CALIBRATION["leading"])
+CALIBRATION_TRAILING: tuple[str, ...] = tuple(_CALIBRATION["trailing"])
+PARAMETER_TYPES: dict[str, str] = {"w0^2 (1/s^2)": FLOAT_OR_DASH, "b (1/(m^2 s^2))": STR, "modulus factor s": FLOAT}
+
+# The method tables (`{id}.csv`, their columns from the method family): the types of the columns
+# of the built-in ones; another column is read as text.
+METHOD_TABLE_TYPES: dict[str, dict[str, str]] = {
     "budget": {
         "scene": STR, "method": STR, "load": STR, "kind": STR, "step": INT, "depth_m": FLOAT,
         **_floats(
@@ -142,14 +163,44 @@ SCHEMAS: dict[str, dict[str, str]] = {
             "floor_far_rel_l2", "skeleton", "skeleton_reference_force", "contact_error",
         ),
     },
-    # A table for reading (its held-out columns are text such as `740% / 763%`).
-    "calibration": {
-        "scene": STR, "calibrated": STR, "w0^2 (1/s^2)": FLOAT_OR_DASH, "b (1/(m^2 s^2))": STR,
-        "modulus factor s": FLOAT, "train loads": STR, "held-out rel. L2: base / calibrated": STR,
-        "held-out force error: base / calibrated": STR,
-    },
-    "failures": {"scene": STR, "method": STR, "stage": STR, "load": STR, "step": INT, "cause": STR},
 }
+
+# The sweep report's tables (`reports/sweeps`): the type of each column.
+SWEEP_TYPES: dict[str, dict[str, str]] = {
+    "points": {
+        "sweep": STR, "point": INT, "scene": STR, "load": STR, "step": INT,
+        **_floats("value", "x_m", "y_m", "depth_m", "reference_peak_m", "reference_force_n", "reference_error", "reference_force_error"),
+        "method": STR, **_floats("rel_l2", "dent_rel_l2", "max_error", "anchor_error", "force_error"),
+        "inverted_triangles": INT, **_floats("median_update_s", "p999_update_s"), "failed": BOOL, "cause": STR,
+    },
+    "failures": {"sweep": STR, "point": INT, "scene": STR, "load": STR, "method": STR, "cause": STR},
+}
+
+# A trend page's chart data (`trend_SCENE.csv` of `skelbench trend`).
+TREND_TYPES: dict[str, str] = {"metric": STR, "method": STR, "report": STR, "value": FLOAT, "drawn_at_floor": BOOL}
+
+
+def _ordered(columns: list[str], types: dict[str, str], what: str) -> dict[str, str]:
+    missing = [c for c in columns if c not in types]
+    if missing:
+        raise ImportError(f"skelbench_report: no type for column {', '.join(missing)} of {what} (columns.json is newer than the reader)")
+    return {c: types[c] for c in columns}
+
+
+# Every table of a version-2 report folder: file stem -> {column: type}, in the file's order
+# (`columns.json`); calibration.csv with the built-in families' fitted values.
+SCHEMAS: dict[str, dict[str, str]] = {
+    **{stem: _ordered(t["columns"], _TYPES[stem], t["file"]) for stem, t in COLUMNS["run"]["tables"].items()},
+    "calibration": {
+        **{c: STR for c in CALIBRATION_LEADING}, **PARAMETER_TYPES, **{c: STR for c in CALIBRATION_TRAILING},
+    },
+}
+
+# The sweep report's tables in the file's order.
+SWEEP_SCHEMAS: dict[str, dict[str, str]] = {
+    stem: _ordered(t["columns"], SWEEP_TYPES[stem], t["file"]) for stem, t in COLUMNS["sweep"]["tables"].items()
+}
+TREND_SCHEMA: dict[str, str] = _ordered(COLUMNS["trend"]["chart_columns"], TREND_TYPES, "trend_SCENE.csv")
 
 
 CURRENT = "current"
@@ -179,7 +230,7 @@ LAYOUTS: dict[str, dict[str, dict[str, str]]] = {CURRENT: SCHEMAS, SINGLE_VERDIC
 
 # Columns written only when the run had something to put in them: calibration.csv's fitted
 # values are those of the families that trained in the run (none without one).
-OPTIONAL: dict[str, frozenset[str]] = {"calibration": frozenset({"w0^2 (1/s^2)", "b (1/(m^2 s^2))", "modulus factor s"})}
+OPTIONAL: dict[str, frozenset[str]] = {"calibration": frozenset(PARAMETER_TYPES)}
 
 
 class ReportError(Exception):
@@ -212,14 +263,8 @@ class Table:
         return [r[name] for r in self.rows]
 
 
-def read_table(path: Path, name: str) -> Table:
-    """Reads the CSV table `name` (a key of `SCHEMAS`) from `path`.
-
-    Every column of the schema of one layout (`LAYOUTS`) must be in the header, but for the
-    `OPTIONAL` ones; a column the schema does not list (one a later writer added) is kept as
-    text. Fails with `ReportError`, one line naming the file, the line and the column of a bad
-    cell.
-    """
+def _open(path: Path) -> tuple[Any, list[str]]:
+    """The CSV reader of `path` past its header, and the header."""
     try:
         text = path.read_text(encoding="utf-8")
     except FileNotFoundError:
@@ -230,21 +275,12 @@ def read_table(path: Path, name: str) -> Table:
     header = next(reader, None)
     if header is None:
         raise ReportError(f"{path}: empty (no header line)")
-    optional = OPTIONAL.get(name, frozenset())
-    current_only = [c for c in SCHEMAS[name] if all(c not in LAYOUTS[k][name] for k in LAYOUTS if k != CURRENT)]
-    candidates = [(k, LAYOUTS[k][name]) for k in LAYOUTS if k == CURRENT or not any(c in header for c in current_only)]
-
-    def missing_of(schema: dict[str, str]) -> list[str]:
-        return [c for c in schema if c not in header and c not in optional]
-
-    # The layout the header matches best (the current one on a tie).
-    layout, schema = min(candidates, key=lambda c: len(missing_of(c[1])))
-    missing = missing_of(schema)
-    if missing:
-        raise ReportError(f"{path}: no column {', '.join(missing)} (not a version-2 {path.name})")
     if len(set(header)) != len(header):
         raise ReportError(f"{path}: a column name appears twice in the header")
-    types = {c: schema.get(c, STR) for c in header}
+    return reader, header
+
+
+def _rows(path: Path, reader: Any, header: list[str], types: dict[str, str]) -> tuple[dict[str, Any], ...]:
     parsers = [PARSERS[types[c]] for c in header]
     rows = []
     for cells in reader:
@@ -258,4 +294,59 @@ def read_table(path: Path, name: str) -> Table:
             except ValueError as e:
                 raise ReportError(f"{path}: line {line}, column {column}: {e}") from None
         rows.append(row)
-    return Table(name, tuple(header), types, tuple(rows), layout)
+    return tuple(rows)
+
+
+def read_table(path: Path, name: str) -> Table:
+    """Reads the CSV table `name` (a key of `SCHEMAS`) from `path`.
+
+    Every column of the schema of one layout (`LAYOUTS`) must be in the header, but for the
+    `OPTIONAL` ones; a column the schema does not list (one a later writer added) is kept as
+    text. `calibration` is read by `read_calibration`. Fails with `ReportError`, one line naming
+    the file, the line and the column of a bad cell.
+    """
+    if name == "calibration":
+        return read_calibration(path)
+    reader, header = _open(path)
+    optional = OPTIONAL.get(name, frozenset())
+    current_only = [c for c in SCHEMAS[name] if all(c not in LAYOUTS[k][name] for k in LAYOUTS if k != CURRENT)]
+    candidates = [(k, LAYOUTS[k][name]) for k in LAYOUTS if k == CURRENT or not any(c in header for c in current_only)]
+
+    def missing_of(schema: dict[str, str]) -> list[str]:
+        return [c for c in schema if c not in header and c not in optional]
+
+    # The layout the header matches best (the current one on a tie).
+    layout, schema = min(candidates, key=lambda c: len(missing_of(c[1])))
+    missing = missing_of(schema)
+    if missing:
+        raise ReportError(f"{path}: no column {', '.join(missing)} (not a version-2 {path.name})")
+    types = {c: schema.get(c, STR) for c in header}
+    return Table(name, tuple(header), types, _rows(path, reader, header, types), layout)
+
+
+def read_calibration(path: Path) -> Table:
+    """Reads `calibration.csv`: its fixed columns first and last (`CALIBRATION_LEADING`,
+    `CALIBRATION_TRAILING`), between them one column per fitted value of the families that
+    trained in the run, whatever they are (none where no configuration trained); the built-in
+    ones typed by `PARAMETER_TYPES`, any other read as text."""
+    reader, header = _open(path)
+    lead, trail = len(CALIBRATION_LEADING), len(CALIBRATION_TRAILING)
+    missing = [c for c in (*CALIBRATION_LEADING, *CALIBRATION_TRAILING) if c not in header]
+    if missing:
+        raise ReportError(f"{path}: no column {', '.join(missing)} (not a version-2 {path.name})")
+    if tuple(header[:lead]) != CALIBRATION_LEADING or tuple(header[len(header) - trail:]) != CALIBRATION_TRAILING:
+        raise ReportError(f"{path}: the header must begin with {', '.join(CALIBRATION_LEADING)} and end with {', '.join(CALIBRATION_TRAILING)}")
+    types = {c: PARAMETER_TYPES.get(c, STR) for c in header}
+    return Table("calibration", tuple(header), types, _rows(path, reader, header, types))
+
+
+def read_typed(path: Path, name: str, schema: dict[str, str], strict: bool = True) -> Table:
+    """Reads the CSV table `name` from `path` with the column types `schema`: every column of
+    `schema` must be in the header where `strict` (a method table, whose columns its family
+    chooses, is read with `strict=False`); a column it does not list is read as text."""
+    reader, header = _open(path)
+    missing = [c for c in schema if c not in header] if strict else []
+    if missing:
+        raise ReportError(f"{path}: no column {', '.join(missing)} (not a version-2 {path.name})")
+    types = {c: schema.get(c, STR) for c in header}
+    return Table(name, tuple(header), types, _rows(path, reader, header, types))

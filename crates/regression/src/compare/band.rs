@@ -5,11 +5,11 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use anyhow::{bail, Context, Result};
 use serde::{Deserialize, Serialize};
 use skelbench_report::run_info::Machine;
 
 use super::*;
+use crate::error::{RegressionError, Result};
 
 /// The measured spread of one timing metric between reruns (over every row, or over the rows
 /// of one method family).
@@ -197,15 +197,15 @@ impl TimingBand {
 
     /// Reads a band file.
     pub fn read(path: &Path) -> Result<TimingBand> {
-        let band: TimingBand = serde_json::from_slice(&read_report_file(path)?)
-            .with_context(|| format!("{}: not a skelbench-timing-band file", path.display()))?;
+        let band: TimingBand = serde_json::from_slice(&read_report_file(path)?).map_err(|e| RegressionError::json(path, "a skelbench-timing-band file", e))?;
+        let wrong = |what: String| RegressionError::Band { file: path.to_owned(), what };
         if band.format != "skelbench-timing-band" {
-            bail!("{}: format {:?}, not skelbench-timing-band", path.display(), band.format);
+            return Err(wrong(format!("format {:?}, not skelbench-timing-band", band.format)));
         }
         for m in TIMING_METRICS {
             match band.metrics.get(m) {
                 Some(b) if b.factor >= 1.0 && b.factor.is_finite() => {}
-                _ => bail!("{}: no factor >= 1 for {m}", path.display()),
+                _ => return Err(wrong(format!("no factor >= 1 for {m} (measure it with skelbench compare --measure-band)"))),
             }
         }
         Ok(band)
@@ -261,7 +261,7 @@ impl TimingBand {
     /// of its accuracy values between any two runs.
     pub fn measure(reports: &[ReportData], command: &str) -> Result<TimingBand> {
         if reports.len() < 2 {
-            bail!("measuring the timing band needs at least two runs, got {}", reports.len());
+            return Err(RegressionError::Measure(format!("measuring the timing band needs at least two runs, got {}", reports.len())));
         }
         let pairs: Vec<(usize, usize)> = (0..reports.len()).flat_map(|i| (i + 1..reports.len()).map(move |j| (i, j))).collect();
         let every: Vec<usize> = (0..reports.len()).collect();
@@ -270,12 +270,12 @@ impl TimingBand {
         for m in TIMING_METRICS {
             let ratios = log_ratios(reports, &every, m);
             if ratios.is_empty() {
-                bail!("no row has {m} in two of the runs");
+                return Err(RegressionError::Measure(format!("no row has {m} in two of the runs")));
             }
             let (floor, _) = log_bands(reports, &every, m);
             let margin = margin_of(reports, m);
             if !margin.is_finite() {
-                bail!("{m}: a family's rows agree exactly in every run but one, which no band can cover; measure with more runs");
+                return Err(RegressionError::Measure(format!("{m}: a family's rows agree exactly in every run but one, which no band can cover; measure with more runs")));
             }
             let mut by_family: BTreeMap<String, Vec<(f64, String)>> = BTreeMap::new();
             for (f, v, d) in &ratios {

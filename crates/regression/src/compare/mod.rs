@@ -43,6 +43,7 @@
 //! `output.rs` (the comparison as JSON and Markdown).
 
 use serde::{Deserialize, Serialize};
+use skelbench_report::csv_files::{CostRow, CsvRow, MetricsRow};
 
 mod band;
 mod judge;
@@ -51,7 +52,7 @@ mod read;
 
 pub use band::{power_of_ten_above, AccuracySpread, BandMeasure, TimingBand, MEASURED_BAND_JSON};
 pub use judge::{compare, judge, Change, Comparison, Tolerance, Verdict};
-pub use read::{check_complete, check_report_format, read_report_file, read_results, ReportData, REPORT_FORMAT, REPORT_VERSION, REQUIRED_FILES};
+pub use read::{check_complete, check_report_format, read_report_file, read_run, read_table, ReportData, ResultsView, SceneView, TrainedView, REPORT_FORMAT, REPORT_VERSION, REQUIRED_FILES};
 
 /// Which kind of metric: decides how a change is judged.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
@@ -63,36 +64,72 @@ pub enum MetricKind {
     Timing,
 }
 
+/// Where a compared value is read: a typed row of `metrics.csv` or of `cost.csv`.
+#[derive(Debug, Clone, Copy)]
+pub enum Source {
+    /// A value of a [`MetricsRow`].
+    Metrics(fn(&MetricsRow) -> Option<f64>),
+    /// A value of a [`CostRow`].
+    Cost(fn(&CostRow) -> Option<f64>),
+}
+
 /// One compared column of a report table. Every one is "lower is better".
 #[derive(Debug, Clone, Copy)]
 pub struct MetricSpec {
     /// The CSV file of the report.
     pub file: &'static str,
-    /// Its column.
+    /// Its column (the name in the file and in `compare.json`).
     pub column: &'static str,
     /// How a change is judged.
     pub kind: MetricKind,
+    /// The field of the typed row that holds it.
+    pub source: Source,
 }
 
-/// The compared metrics: columns of the writer's tables
-/// ([`skelbench_report::report::METRICS_COLUMNS`], [`skelbench_report::report::COST_COLUMNS`];
-/// a test holds them to it).
+impl MetricSpec {
+    /// The field of a `metrics.csv` row, if it is one.
+    pub fn metrics(&self) -> Option<fn(&MetricsRow) -> Option<f64>> {
+        match self.source {
+            Source::Metrics(f) => Some(f),
+            Source::Cost(_) => None,
+        }
+    }
+
+    /// The field of a `cost.csv` row, if it is one.
+    pub fn cost(&self) -> Option<fn(&CostRow) -> Option<f64>> {
+        match self.source {
+            Source::Cost(f) => Some(f),
+            Source::Metrics(_) => None,
+        }
+    }
+}
+
+const fn m(column: &'static str, get: fn(&MetricsRow) -> Option<f64>) -> MetricSpec {
+    MetricSpec { file: MetricsRow::FILE, column, kind: MetricKind::Accuracy, source: Source::Metrics(get) }
+}
+
+const fn c(column: &'static str, kind: MetricKind, get: fn(&CostRow) -> Option<f64>) -> MetricSpec {
+    MetricSpec { file: CostRow::FILE, column, kind, source: Source::Cost(get) }
+}
+
+/// The compared metrics: fields of the writer's typed rows ([`MetricsRow`], [`CostRow`]) under
+/// their column names (a test holds each name to the field it reads).
 pub const METRICS: [MetricSpec; 15] = [
-    MetricSpec { file: "metrics.csv", column: "rel_l2", kind: MetricKind::Accuracy },
-    MetricSpec { file: "metrics.csv", column: "dent_rel_l2", kind: MetricKind::Accuracy },
-    MetricSpec { file: "metrics.csv", column: "far_rel_l2", kind: MetricKind::Accuracy },
-    MetricSpec { file: "metrics.csv", column: "max_error", kind: MetricKind::Accuracy },
-    MetricSpec { file: "metrics.csv", column: "contact_error", kind: MetricKind::Accuracy },
-    MetricSpec { file: "metrics.csv", column: "anchor_error", kind: MetricKind::Accuracy },
-    MetricSpec { file: "metrics.csv", column: "rms_over_peak", kind: MetricKind::Accuracy },
-    MetricSpec { file: "metrics.csv", column: "force_error", kind: MetricKind::Accuracy },
-    MetricSpec { file: "metrics.csv", column: "stiffness_error", kind: MetricKind::Accuracy },
-    MetricSpec { file: "metrics.csv", column: "inverted_triangles", kind: MetricKind::Accuracy },
-    MetricSpec { file: "cost.csv", column: "memory_bytes", kind: MetricKind::Accuracy },
-    MetricSpec { file: "cost.csv", column: "failed_updates", kind: MetricKind::Accuracy },
-    MetricSpec { file: "cost.csv", column: "median_s", kind: MetricKind::Timing },
-    MetricSpec { file: "cost.csv", column: "p99_s", kind: MetricKind::Timing },
-    MetricSpec { file: "cost.csv", column: "precompute_s", kind: MetricKind::Timing },
+    m("rel_l2", |r| r.rel_l2),
+    m("dent_rel_l2", |r| r.dent_rel_l2),
+    m("far_rel_l2", |r| r.far_rel_l2),
+    m("max_error", |r| r.max_error),
+    m("contact_error", |r| r.contact_error),
+    m("anchor_error", |r| r.anchor_error),
+    m("rms_over_peak", |r| r.rms_over_peak),
+    m("force_error", |r| r.force_error),
+    m("stiffness_error", |r| r.stiffness_error),
+    m("inverted_triangles", |r| Some(r.inverted_triangles as f64)),
+    c("memory_bytes", MetricKind::Accuracy, |r| r.memory_bytes.map(|b| b as f64)),
+    c("failed_updates", MetricKind::Accuracy, |r| r.failed_updates.map(|b| b as f64)),
+    c("median_s", MetricKind::Timing, |r| r.median),
+    c("p99_s", MetricKind::Timing, |r| r.p99),
+    c("precompute_s", MetricKind::Timing, |r| r.precompute),
 ];
 
 /// The timing metrics, in [`METRICS`] order: the ones the committed band measures (`p999_s`
@@ -153,15 +190,29 @@ mod tests {
 
     use skelbench_report::run_info::RunInfo;
 
+    /// Each compared metric reads the field of the column it is named after: its value, on
+    /// every row of the committed example report, is the number in that column's cell.
     #[test]
     fn every_compared_column_is_one_the_report_writes() {
-        for m in METRICS {
-            let written: &[&str] = match m.file {
-                "metrics.csv" => &skelbench_report::report::METRICS_COLUMNS,
-                "cost.csv" => &skelbench_report::report::COST_COLUMNS,
-                other => panic!("{other}: a table compare does not read"),
-            };
-            assert!(written.contains(&m.column), "{}: no column {} in what the report writes", m.file, m.column);
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../reports/default-suite");
+        for file in [MetricsRow::FILE, CostRow::FILE] {
+            let bytes = std::fs::read(dir.join(file)).unwrap();
+            let mut raw = csv::Reader::from_reader(bytes.as_slice());
+            let header: Vec<String> = raw.headers().unwrap().iter().map(String::from).collect();
+            let cells: Vec<Vec<String>> = raw.records().map(|r| r.unwrap().iter().map(String::from).collect()).collect();
+            let metrics: Vec<MetricsRow> = skelbench_report::csv_files::read_rows(&dir.join(file), &bytes).unwrap_or_default();
+            let cost: Vec<CostRow> = skelbench_report::csv_files::read_rows(&dir.join(file), &bytes).unwrap_or_default();
+            for spec in METRICS.iter().filter(|s| s.file == file) {
+                let k = header.iter().position(|h| h == spec.column).unwrap_or_else(|| panic!("{file}: no column {}", spec.column));
+                for (n, row) in cells.iter().enumerate() {
+                    let cell: Option<f64> = (!row[k].is_empty()).then(|| row[k].parse().unwrap());
+                    let typed = match spec.source {
+                        Source::Metrics(f) => f(&metrics[n]),
+                        Source::Cost(f) => f(&cost[n]),
+                    };
+                    assert_eq!(typed.map(f64::to_bits), cell.map(f64::to_bits), "{file} line {}: {}", n + 2, spec.column);
+                }
+            }
         }
         for m in TIMING_METRICS {
             assert!(METRICS.iter().any(|s| s.column == m && s.kind == MetricKind::Timing), "{m}");
@@ -290,7 +341,7 @@ mod tests {
             ("text", Some(serde_json::json!("2")), "report format version \"2\"; this skelbench reads version 2"),
         ] {
             let d = folder_of_version(name, version);
-            let e = format!("{:#}", ReportData::read(&d).unwrap_err());
+            let e = ReportData::read(&d).unwrap_err().to_string();
             assert_eq!(e.lines().count(), 1, "{e}");
             assert!(e.starts_with(&format!("{}: ", d.join("results.json").display())), "{e}");
             assert!(e.contains(says), "{name}: {e}");
@@ -299,11 +350,11 @@ mod tests {
         // version 2 passes the check (and then reads its tables: these are the first format's)
         let d = folder_of_version("v2", Some(serde_json::json!(2)));
         assert!(check_report_format(&d).is_ok());
-        let e = format!("{:#}", ReportData::read(&d).unwrap_err());
-        assert!(e.contains("no column rel_l2"), "{e}");
+        let e = ReportData::read(&d).unwrap_err().to_string();
+        assert!(e.starts_with(&format!("{}: no column ", d.join("metrics.csv").display())) && e.contains(" rel_l2,"), "{e}");
         // Without its completion marker it is refused before its tables are read.
         std::fs::remove_file(d.join(skelbench_report::folder::COMPLETE)).unwrap();
-        let e = format!("{:#}", ReportData::read(&d).unwrap_err());
+        let e = ReportData::read(&d).unwrap_err().to_string();
         assert_eq!(e, format!("{}: not a complete report (no COMPLETE marker: the run that wrote it was interrupted or failed before finishing); rerun skelbench run", d.display()));
         let _ = std::fs::remove_dir_all(&d);
     }

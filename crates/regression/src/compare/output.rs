@@ -3,7 +3,6 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use anyhow::Result;
 
 use super::*;
 
@@ -184,8 +183,8 @@ impl Comparison {
     }
 
     /// Writes `compare.json` and `compare.md` into `dir`.
-    pub fn write(&self, dir: &Path) -> Result<()> {
-        skelbench_scene::files::write_atomic(&dir.join("compare.json"), &serde_json::to_vec_pretty(self)?)?;
+    pub fn write(&self, dir: &Path) -> Result<(), skelbench_scene::files::WriteError> {
+        skelbench_scene::files::write_atomic(&dir.join("compare.json"), &serde_json::to_vec_pretty(self).expect("a comparison serializes"))?;
         skelbench_scene::files::write_atomic(&dir.join("compare.md"), self.markdown().as_bytes())?;
         Ok(())
     }

@@ -4,10 +4,12 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
-use anyhow::{bail, Context, Result};
+use serde::Deserialize;
+use skelbench_report::csv_files::{read_rows, CostRow, CsvRow, MetricsRow};
 use skelbench_report::run_info::RunInfo;
 
 use super::*;
+use crate::error::{RegressionError, Result};
 
 /// A report folder as read for comparison: per metric, per row, the value (`None` for an
 /// empty cell: the step or build failed).
@@ -17,7 +19,8 @@ pub struct ReportData {
     pub dir: PathBuf,
     /// Its `run.json`.
     pub run: RunInfo,
-    /// The run's settings (`results.json` `settings`), if there.
+    /// The run's settings (`results.json` `settings`), if there: kept as JSON, so that the
+    /// settings of reports of other revisions compare field by field.
     pub settings: Option<serde_json::Value>,
     /// `metric column -> row -> value`.
     pub values: BTreeMap<&'static str, BTreeMap<RowKey, Option<f64>>>,
@@ -31,7 +34,7 @@ pub struct ReportData {
 }
 
 /// The files a folder needs to be read as a report.
-pub const REQUIRED_FILES: [&str; 4] = ["run.json", "results.json", "metrics.csv", "cost.csv"];
+pub const REQUIRED_FILES: [&str; 4] = ["run.json", "results.json", MetricsRow::FILE, CostRow::FILE];
 
 /// The format tag of a report's `results.json`.
 pub const REPORT_FORMAT: &str = skelbench_report::report::REPORT_FORMAT;
@@ -40,33 +43,65 @@ pub const REPORT_FORMAT: &str = skelbench_report::report::REPORT_FORMAT;
 /// columns of its CSV tables are those of this version).
 pub const REPORT_VERSION: u64 = skelbench_report::report::REPORT_VERSION as u64;
 
-/// Reads `results.json` of the report folder `dir` and checks that it is a `skelbench-report`
-/// of version [`REPORT_VERSION`]; returns its contents. Fails with one line naming the file
-/// and, for another version (or none), that version and the one read here, e.g.
-/// `OLD/results.json: report format version 1; this skelbench reads version 2 (regenerate the
-/// report with skelbench run)`.
-pub fn check_report_format(dir: &Path) -> Result<serde_json::Value> {
-    read_results(dir)?.map_err(anyhow::Error::msg)
+/// The format and version of a `results.json`, read before the rest (any JSON value, so that
+/// another format or version is told as such).
+#[derive(Debug, Deserialize)]
+struct FormatTag {
+    format: Option<serde_json::Value>,
+    version: Option<serde_json::Value>,
 }
 
-/// [`check_report_format`], telling apart a file that cannot be read or is not JSON (`Err`)
-/// from a readable one of another format or version (`Ok(Err(line))`, the one-line reason).
-pub fn read_results(dir: &Path) -> Result<std::result::Result<serde_json::Value, String>> {
+/// What compare reads of `results.json` ([`skelbench_report::report::ReportFile`]): the
+/// settings, and per scene its references' digests and trained configurations.
+#[derive(Debug, Default, Deserialize)]
+pub struct ResultsView {
+    /// `settings`.
+    #[serde(default)]
+    pub settings: Option<serde_json::Value>,
+    /// `scenes`.
+    #[serde(default)]
+    pub scenes: Vec<SceneView>,
+}
+
+/// A scene of [`ResultsView`].
+#[derive(Debug, Default, Deserialize)]
+pub struct SceneView {
+    /// `scene`.
+    #[serde(default)]
+    pub scene: String,
+    /// `reference_sha256`: load case -> SHA-256.
+    #[serde(default)]
+    pub reference_sha256: BTreeMap<String, String>,
+    /// `calibrations`: the trained configurations.
+    #[serde(default)]
+    pub calibrations: Vec<TrainedView>,
+}
+
+/// A trained configuration of [`SceneView`].
+#[derive(Debug, Default, Deserialize)]
+pub struct TrainedView {
+    /// `method`.
+    pub method: String,
+}
+
+/// Reads `results.json` of the report folder `dir` and checks that it is a `skelbench-report`
+/// of version [`REPORT_VERSION`]; returns what compare reads of it. Fails with one line naming
+/// the file and, for another version (or none), that version and the one read here, e.g.
+/// `OLD/results.json: report format version 1; this skelbench reads version 2 (regenerate the
+/// report with skelbench run)` ([`RegressionError::Version`]).
+pub fn check_report_format(dir: &Path) -> Result<ResultsView> {
     let path = dir.join("results.json");
     let bytes = read_report_file(&path)?;
-    let v: serde_json::Value = serde_json::from_slice(&bytes).with_context(|| format!("{}: not JSON", path.display()))?;
-    if v.get("format").and_then(|f| f.as_str()) != Some(REPORT_FORMAT) {
-        return Ok(Err(format!("{}: not a {REPORT_FORMAT} file", path.display())));
+    let tag: FormatTag = serde_json::from_slice(&bytes).map_err(|e| RegressionError::json(&path, "JSON", e))?;
+    if tag.format.as_ref().and_then(|f| f.as_str()) != Some(REPORT_FORMAT) {
+        return Err(RegressionError::NotReportFormat(path));
     }
-    let reads = format!("this skelbench reads version {REPORT_VERSION}");
-    Ok(match v.get("version") {
-        Some(x) if x.as_u64() == Some(REPORT_VERSION) => Ok(v),
-        Some(x) if x.as_u64().is_some_and(|n| n > REPORT_VERSION) => {
-            Err(format!("{}: report format version {x}; {reads} (a newer skelbench wrote it)", path.display()))
-        }
-        Some(x) => Err(format!("{}: report format version {x}; {reads} (regenerate the report with skelbench run)", path.display())),
-        None => Err(format!("{}: no report format version; {reads} (regenerate the report with skelbench run)", path.display())),
-    })
+    match &tag.version {
+        Some(x) if x.as_u64() == Some(REPORT_VERSION) => {}
+        Some(x) => return Err(RegressionError::Version { file: path, found: Some(x.to_string()), newer: x.as_u64().is_some_and(|n| n > REPORT_VERSION) }),
+        None => return Err(RegressionError::Version { file: path, found: None, newer: false }),
+    }
+    serde_json::from_slice(&bytes).map_err(|e| RegressionError::json(&path, "a skelbench results.json", e))
 }
 
 /// Reads a file of a report folder: a regular file of at most
@@ -75,52 +110,42 @@ pub fn read_report_file(path: &Path) -> Result<Vec<u8>> {
     Ok(skelbench_scene::files::read_bounded(path, skelbench_scene::files::MAX_REPORT_FILE_BYTES)?)
 }
 
+/// Reads `dir/T::FILE` as typed rows ([`skelbench_report::csv_files::read_rows`]).
+pub fn read_table<T: CsvRow>(dir: &Path) -> Result<Vec<T>> {
+    let path = dir.join(T::FILE);
+    Ok(read_rows(&path, &read_report_file(&path)?)?)
+}
+
+/// Reads `run.json` of `dir`.
+pub fn read_run(dir: &Path) -> Result<RunInfo> {
+    let path = dir.join("run.json");
+    serde_json::from_slice(&read_report_file(&path)?).map_err(|e| RegressionError::json(&path, "a skelbench run.json", e))
+}
+
 /// Fails with one line unless the report folder `dir` carries the completion marker
 /// ([`skelbench_report::folder::COMPLETE`]): a folder without it is a run that was killed or failed
 /// before it finished (or one written before the marker existed), whose files may come from
 /// different runs.
 pub fn check_complete(dir: &Path) -> Result<()> {
     if !skelbench_report::folder::is_complete(dir) {
-        bail!(
-            "{}: not a complete report (no {} marker: the run that wrote it was interrupted or failed before finishing); rerun skelbench run",
-            dir.display(),
-            skelbench_report::folder::COMPLETE
-        );
+        return Err(RegressionError::Incomplete(dir.to_owned()));
     }
     Ok(())
 }
 
-fn parse_cell(cell: &str, path: &Path, line: usize, column: &str) -> Result<Option<f64>> {
-    let cell = cell.trim();
-    if cell.is_empty() {
-        return Ok(None);
-    }
-    cell.parse::<f64>().map(Some).with_context(|| format!("{}: line {line}: column {column}: {cell:?} is not a number", path.display()))
-}
-
-fn read_table(path: &Path, columns: &[&'static str], key_columns: &[&str]) -> Result<BTreeMap<&'static str, BTreeMap<RowKey, Option<f64>>>> {
-    let bytes = read_report_file(path)?;
-    let mut r = csv::Reader::from_reader(bytes.as_slice());
-    let header = r.headers().with_context(|| format!("{}: no header line", path.display()))?.clone();
-    let index = |name: &str| -> Result<usize> {
-        header.iter().position(|h| h == name).with_context(|| format!("{}: no column {name}", path.display()))
-    };
-    let keys: Vec<usize> = key_columns.iter().map(|k| index(k)).collect::<Result<_>>()?;
-    let cols: Vec<usize> = columns.iter().map(|c| index(c)).collect::<Result<_>>()?;
-    let mut out: BTreeMap<&'static str, BTreeMap<RowKey, Option<f64>>> = columns.iter().map(|c| (*c, BTreeMap::new())).collect();
-    for (n, rec) in r.records().enumerate() {
-        let line = n + 2;
-        let rec = rec.with_context(|| format!("{}: line {line}: not CSV", path.display()))?;
-        let get = |i: usize| rec.get(i).unwrap_or("").to_string();
-        let key = if keys.len() == 4 {
-            RowKey { scene: get(keys[0]), load: get(keys[1]), step: get(keys[2]), method: get(keys[3]) }
-        } else {
-            RowKey { scene: get(keys[0]), load: "-".into(), step: "-".into(), method: get(keys[1]) }
-        };
-        for (c, &i) in columns.iter().zip(&cols) {
-            let v = parse_cell(rec.get(i).unwrap_or(""), path, line, c)?;
-            if out.get_mut(c).expect("every column").insert(key.clone(), v).is_some() {
-                bail!("{}: line {line}: row {key} appears twice", path.display());
+/// The compared values of typed rows: per metric of `specs`, per row key, its value.
+fn values_of<T>(
+    file: &Path,
+    rows: &[T],
+    key: impl Fn(&T) -> RowKey,
+    specs: impl Iterator<Item = (&'static str, fn(&T) -> Option<f64>)> + Clone,
+) -> Result<BTreeMap<&'static str, BTreeMap<RowKey, Option<f64>>>> {
+    let mut out: BTreeMap<&'static str, BTreeMap<RowKey, Option<f64>>> = specs.clone().map(|(c, _)| (c, BTreeMap::new())).collect();
+    for (n, row) in rows.iter().enumerate() {
+        let k = key(row);
+        for (column, get) in specs.clone() {
+            if out.get_mut(column).expect("every column").insert(k.clone(), get(row)).is_some() {
+                return Err(RegressionError::Duplicate { file: file.to_owned(), line: n + 2, key: k.to_string() });
             }
         }
     }
@@ -133,9 +158,6 @@ impl ReportData {
     /// version than [`REPORT_VERSION`] ([`check_report_format`]), or when it lacks the
     /// completion marker ([`check_complete`]).
     pub fn read(dir: &Path) -> Result<ReportData> {
-        if !dir.is_dir() {
-            bail!("{}: no such report folder", dir.display());
-        }
         ReportData::read_with(dir, true)
     }
 
@@ -147,7 +169,7 @@ impl ReportData {
 
     fn read_with(dir: &Path, complete: bool) -> Result<ReportData> {
         if !dir.is_dir() {
-            bail!("{}: no such report folder", dir.display());
+            return Err(RegressionError::NoFolder(dir.to_owned()));
         }
         // The format version is checked before the tables: a report of another version has
         // other columns, and the version is what to tell.
@@ -156,7 +178,7 @@ impl ReportData {
             // `exists`: a required file that is not a regular file is refused by its read,
             // naming what it is.
             if !dir.join(f).exists() {
-                bail!("{}: not a skelbench report folder (no {f})", dir.display());
+                return Err(RegressionError::NotReport { dir: dir.to_owned(), file: f.into() });
             }
             if f == "results.json" {
                 results = Some(check_report_format(dir)?);
@@ -166,32 +188,20 @@ impl ReportData {
         if complete {
             check_complete(dir)?;
         }
-        let run_path = dir.join("run.json");
-        let run: RunInfo = serde_json::from_slice(&read_report_file(&run_path)?)
-            .with_context(|| format!("{}: not a skelbench run.json", run_path.display()))?;
+        let run = read_run(dir)?;
         let mut references = BTreeMap::new();
         let mut trained = BTreeSet::new();
-        for sc in results.get("scenes").and_then(|x| x.as_array()).into_iter().flatten() {
-            let name = sc.get("scene").and_then(|x| x.as_str()).unwrap_or_default();
-            for c in sc.get("calibrations").and_then(|x| x.as_array()).into_iter().flatten() {
-                if let Some(method) = c.get("method").and_then(|x| x.as_str()) {
-                    trained.insert((name.to_string(), method.to_string()));
-                }
-            }
-            for (load, sha) in sc.get("reference_sha256").and_then(|x| x.as_object()).into_iter().flatten() {
-                if let Some(sha) = sha.as_str() {
-                    references.insert((name.to_string(), load.clone()), sha.to_string());
-                }
-            }
+        for sc in &results.scenes {
+            trained.extend(sc.calibrations.iter().map(|c| (sc.scene.clone(), c.method.clone())));
+            references.extend(sc.reference_sha256.iter().map(|(load, sha)| ((sc.scene.clone(), load.clone()), sha.clone())));
         }
-        let settings = results.get("settings").cloned();
-        let mut values = BTreeMap::new();
-        for file in ["metrics.csv", "cost.csv"] {
-            let columns: Vec<&'static str> = METRICS.iter().filter(|m| m.file == file).map(|m| m.column).collect();
-            let keys: &[&str] = if file == "metrics.csv" { &["scene", "load", "step", "method"] } else { &["scene", "method"] };
-            values.extend(read_table(&dir.join(file), &columns, keys)?);
-        }
-        Ok(ReportData { dir: dir.to_path_buf(), run, settings, values, references, trained })
+        let metrics: Vec<MetricsRow> = read_table(dir)?;
+        let metric_key = |r: &MetricsRow| RowKey { scene: r.scene.clone(), load: r.load.clone(), step: r.step.to_string(), method: r.method.clone() };
+        let mut values = values_of(&dir.join(MetricsRow::FILE), &metrics, metric_key, METRICS.iter().filter_map(|m| m.metrics().map(|f| (m.column, f))))?;
+        let cost: Vec<CostRow> = read_table(dir)?;
+        let cost_key = |r: &CostRow| RowKey { scene: r.scene.clone(), load: "-".into(), step: "-".into(), method: r.method.clone() };
+        values.extend(values_of(&dir.join(CostRow::FILE), &cost, cost_key, METRICS.iter().filter_map(|m| m.cost().map(|f| (m.column, f))))?);
+        Ok(ReportData { dir: dir.to_path_buf(), run, settings: results.settings, values, references, trained })
     }
 
     /// Every row key of the report.
