@@ -492,7 +492,7 @@ def test_reads_the_committed_sweep_report():
 
 
 def test_refuses_a_sweep_report_as_a_run_report_and_the_reverse(report):
-    with pytest.raises(ReportError, match="not a skelbench-report file"):
+    with pytest.raises(ReportError, match="sweeps/results.json: missing"):
         skelbench_report.read(REPO / "reports" / "sweeps")
     with pytest.raises(ReportError, match="sweeps.json: missing"):
         skelbench_report.read_sweep(REPORT)

@@ -128,7 +128,8 @@ pub fn is_complete(dir: &Path) -> bool {
 
 /// The method tables' files (`{id}.csv`, [`crate::csv_files::method_csv_file`]) of the report in
 /// `dir`: those of the tables its `results.json` holds (none where it has none or cannot be
-/// read).
+/// read). A report written before the method tables holds the frame-skeleton's error budget
+/// as each scene's `budget`: its file is `budget.csv`.
 pub fn method_table_files(dir: &Path) -> Vec<String> {
     #[derive(serde::Deserialize)]
     struct Results {
@@ -139,6 +140,8 @@ pub fn method_table_files(dir: &Path) -> Vec<String> {
     struct Scene {
         #[serde(default)]
         tables: Vec<Id>,
+        #[serde(default)]
+        budget: Option<serde::de::IgnoredAny>,
     }
     #[derive(serde::Deserialize)]
     struct Id {
@@ -151,6 +154,9 @@ pub fn method_table_files(dir: &Path) -> Vec<String> {
         return Vec::new();
     };
     let mut files: Vec<String> = results.scenes.iter().flat_map(|s| &s.tables).map(|t| format!("{}.csv", t.id)).collect();
+    if results.scenes.iter().any(|s| s.budget.is_some()) {
+        files.push("budget.csv".into());
+    }
     files.sort();
     files.dedup();
     files
@@ -363,6 +369,25 @@ mod tests {
         let _ = std::fs::remove_dir_all(&d);
         std::fs::create_dir_all(&d).unwrap();
         d
+    }
+
+    #[test]
+    fn the_method_tables_of_a_report_are_its_own_files() {
+        // The committed example, written before the method tables: its scenes' `budget`.
+        let example = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../reports/default-suite");
+        assert_eq!(method_table_files(&example), ["budget.csv"]);
+        assert!(foreign_files(&example).is_empty(), "{:?}", foreign_files(&example));
+        // A report of now names its tables; another CSV file stays foreign.
+        let d = std::env::temp_dir().join(format!("skelbench-folder-tables-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        std::fs::write(d.join("results.json"), r#"{"scenes": [{"tables": [{"id": "errors"}]}, {"tables": [{"id": "errors"}, {"id": "b"}]}]}"#).unwrap();
+        for f in ["errors.csv", "b.csv", "budget.csv", "mine.csv"] {
+            std::fs::write(d.join(f), "scene\n").unwrap();
+        }
+        assert_eq!(method_table_files(&d), ["b.csv", "errors.csv"]);
+        assert_eq!(foreign_files(&d), ["budget.csv", "mine.csv"]);
+        let _ = std::fs::remove_dir_all(&d);
     }
 
     #[test]

@@ -451,26 +451,12 @@ pub(crate) fn calibration_page_table(result: &SuiteResult) -> Table {
     t
 }
 
+/// The heads of the field and anchor errors of a step, in the tables of every step and of no
+/// model.
+const FIELD_HEADS: [&str; 6] = ["rel. L2 (%)", "dent rel. L2 (%)", "far field (%)", "max / peak (%)", "contact (%)", "anchor (%)"];
+
 pub(crate) fn detail_table(result: &SuiteResult) -> Table {
-    let mut t = Table::new(&[
-        "scene",
-        "load",
-        "depth (mm)",
-        "method",
-        "role",
-        "rel. L2 (%)",
-        "dent rel. L2 (%)",
-        "far field (%)",
-        "max / peak (%)",
-        "contact (%)",
-        "anchor (%)",
-        "force (N)",
-        "reference force (N)",
-        "force error (%)",
-        "stiffness error (%)",
-        "RMS / peak, v1 (%)",
-        "note",
-    ]);
+    let mut t = Table::new(&[&["scene", "load", "depth (mm)", "method", "role"][..], &FIELD_HEADS, &["force (N)", "reference force (N)", "force error (%)", "stiffness error (%)", "RMS / peak, v1 (%)", "note"]].concat());
     for s in &result.scenes {
         for load in &s.loads {
             for m in &s.methods {
@@ -568,19 +554,7 @@ pub(crate) fn no_model_values(z: &skelbench_suite::suite::NoModel) -> [Option<f6
 }
 
 pub(crate) fn no_model_table(result: &SuiteResult) -> Table {
-    let mut t = Table::new(&[
-        "scene",
-        "load",
-        "depth (mm)",
-        "rel. L2 (%)",
-        "dent rel. L2 (%)",
-        "far field (%)",
-        "max / peak (%)",
-        "contact (%)",
-        "anchor (%)",
-        "force error (%)",
-        "stiffness error (%)",
-    ]);
+    let mut t = Table::new(&[&["scene", "load", "depth (mm)"][..], &FIELD_HEADS, &["force error (%)", "stiffness error (%)"]].concat());
     for s in &result.scenes {
         for z in &s.no_model {
             let mut row = vec![s.scene.clone(), z.load.clone(), step_cell(z.depth)];

@@ -155,12 +155,15 @@ def check_report(folder: Path) -> dict[str, Any]:
 
 def method_table_ids(results: dict[str, Any]) -> list[str]:
     """The ids of the method tables of a run (`results.json` `scenes[].tables[].id`), in order of
-    first appearance: the report has one `{id}.csv` per id."""
+    first appearance: the report has one `{id}.csv` per id. A report written before the method
+    tables holds the frame-skeleton's error budget as each scene's `budget`: its id is
+    `budget`."""
     ids: list[str] = []
     for scene in results.get("scenes", []) or []:
-        for t in scene.get("tables", []) or []:
-            if isinstance(t, dict) and isinstance(t.get("id"), str) and t["id"] not in ids:
-                ids.append(t["id"])
+        found = [t["id"] for t in scene.get("tables", []) or [] if isinstance(t, dict) and isinstance(t.get("id"), str)]
+        if scene.get("budget") is not None:
+            found.append("budget")
+        ids.extend(i for i in found if i not in ids)
     return ids
 
 
