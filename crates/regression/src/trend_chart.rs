@@ -111,9 +111,7 @@ impl Figure for TrendChart {
     where
         DB::ErrorType: 'static,
     {
-        let titled = root.margin((10.0 * s) as u32, 0, 0, 0).titled(&self.title, font(19.0, s))?;
-        let (plots, legend_area) = titled.split_horizontally((TREND_PANEL_W as f64 * self.panels.len().max(1) as f64 * s) as u32);
-        let areas = plots.split_evenly((1, self.panels.len().max(1)));
+        let (areas, legend_area) = skelbench_report::charts::panels_and_legend(root, &self.title, TREND_PANEL_W, self.panels.len(), s)?;
         let n = self.runs.len().max(1);
         let runs = self.runs.clone();
         let tick = move |x: &f64| -> String {

@@ -126,6 +126,21 @@ pub fn font(size: f64, s: f64) -> TextStyle<'static> {
     (FONT, size * s).into_font().into()
 }
 
+/// The areas of a chart of `panels` panels side by side, `panel_w` pixels wide each at scale 1,
+/// under `title`, and of the legend to their right.
+pub type Panels<DB> = (Vec<DrawingArea<DB, Shift>>, DrawingArea<DB, Shift>);
+
+/// Splits `root` into `title` above `panels` panels of `panel_w` pixels (at scale `s`) side by
+/// side, and the legend to their right (the trend and sweep-curve charts' layout).
+pub fn panels_and_legend<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, title: &str, panel_w: u32, panels: usize, s: f64) -> Result<Panels<DB>, Box<dyn std::error::Error>>
+where
+    DB::ErrorType: 'static,
+{
+    let titled = root.margin((10.0 * s) as u32, 0, 0, 0).titled(title, font(19.0, s))?;
+    let (plots, legend_area) = titled.split_horizontally((panel_w as f64 * panels.max(1) as f64 * s) as u32);
+    Ok((plots.split_evenly((1, panels.max(1))), legend_area))
+}
+
 /// The label of a log axis's tick at `v = log10(value)` (see [`chart_axes::log_label`]).
 fn log_tick(v: &f64) -> String {
     log_label(*v)

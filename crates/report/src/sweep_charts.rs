@@ -238,9 +238,7 @@ impl Figure for SweepCurves {
     where
         DB::ErrorType: 'static,
     {
-        let titled = root.margin((10.0 * s) as u32, 0, 0, 0).titled(&self.title, font(19.0, s))?;
-        let (plots, legend_area) = titled.split_horizontally((CURVES_PANEL_W as f64 * self.panels.len().max(1) as f64 * s) as u32);
-        let areas = plots.split_evenly((1, self.panels.len().max(1)));
+        let (areas, legend_area) = crate::charts::panels_and_legend(root, &self.title, CURVES_PANEL_W, self.panels.len(), s)?;
         let (x0, x1) = self.x_range();
         let ax = self.x_axis;
         let r = (5.0 * s) as i32;
