@@ -185,12 +185,13 @@ pub fn read_rows<T: CsvRow>(path: &Path, bytes: &[u8]) -> std::result::Result<Ve
         let line = n as u64 + 2;
         let rec = rec.map_err(|e| syntax(format!("line {line}: not CSV ({e})")))?;
         let row = rec.deserialize::<T>(Some(&names)).map_err(|e| match e.kind() {
-            csv::ErrorKind::Deserialize { err, .. } => CsvError::Cell {
-                file: path.to_owned(),
-                line,
-                column: err.field().and_then(|k| found.get(k as usize)).cloned().unwrap_or_else(|| "?".into()),
-                what: err.kind().to_string(),
-            },
+            csv::ErrorKind::Deserialize { err, .. } => {
+                let what = err.kind().to_string();
+                // The cell functions of this module ([`sci`]) name the cell, not its column: the
+                // column is the first whose cell the message names.
+                let k = err.field().map(|k| k as usize).or_else(|| rec.iter().position(|c| what == format!("{:?} is not a number", c.trim())));
+                CsvError::Cell { file: path.to_owned(), line, column: k.and_then(|k| found.get(k)).cloned().unwrap_or_else(|| "?".into()), what }
+            }
             _ => syntax(format!("line {line}: {e}")),
         })?;
         out.push(row);
@@ -1034,4 +1035,64 @@ pub fn write_method_tables(dir: &Path, groups: &[MethodTableGroup]) -> Result<()
 /// A number cell: `{:e}`, empty for none.
 pub fn num(x: Option<f64>) -> String {
     x.map_or(String::new(), |x| format!("{x:e}"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn committed(report: &str, file: &str) -> (PathBuf, Vec<u8>) {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../reports").join(report).join(file);
+        let bytes = std::fs::read(&path).unwrap();
+        (path, bytes)
+    }
+
+    /// Read through its typed rows and written again, each committed CSV file is the same bytes.
+    fn round_trip<T: CsvRow + std::fmt::Debug>(report: &str) {
+        let (path, bytes) = committed(report, T::FILE);
+        let rows: Vec<T> = read_rows(&path, &bytes).unwrap_or_else(|e| panic!("{e}"));
+        assert!(!rows.is_empty() || T::FILE == "calibration.csv", "{}", path.display());
+        assert!(to_csv(&rows).unwrap() == bytes, "{} does not write back byte for byte", path.display());
+    }
+
+    #[test]
+    fn the_committed_reports_read_and_write_back_byte_for_byte() {
+        round_trip::<SummaryRow>("default-suite");
+        round_trip::<MetricsRow>("default-suite");
+        round_trip::<NoModelRow>("default-suite");
+        round_trip::<AnchorRow>("default-suite");
+        round_trip::<CostRow>("default-suite");
+        round_trip::<VerdictRow>("default-suite");
+        round_trip::<FailureRow>("default-suite");
+        round_trip::<PointRow>("sweeps");
+        round_trip::<SweepFailureRow>("sweeps");
+        let (path, bytes) = committed("default-suite", CalibrationTable::FILE);
+        let cal = CalibrationTable::read(&path, &bytes).unwrap();
+        assert_eq!(cal.parameters, ["w0^2 (1/s^2)", "b (1/(m^2 s^2))", "modulus factor s"]);
+        assert!(cells_to_csv("calibration.csv", &cal.header(), &cal.cells()).unwrap() == bytes);
+    }
+
+    #[test]
+    fn a_missing_column_and_a_bad_cell_are_named() {
+        let p = Path::new("r/no_model.csv");
+        let header = header::<NoModelRow>();
+        let without: Vec<&str> = header.iter().map(String::as_str).filter(|c| *c != "far_rel_l2").collect();
+        let e = read_rows::<NoModelRow>(p, format!("{}\n", without.join(",")).as_bytes()).unwrap_err();
+        assert_eq!(e.to_string(), "r/no_model.csv: no column far_rel_l2 (not a version-2 no_model.csv; regenerate the report with skelbench run)");
+        let mut cells = vec!["box", "l", "0", "", "1.0x"];
+        cells.resize(header.len(), "");
+        let e = read_rows::<NoModelRow>(p, format!("{}\n{}\n", header.join(","), cells.join(",")).as_bytes()).unwrap_err();
+        assert_eq!(e.to_string(), "r/no_model.csv: line 2: column rel_l2: \"1.0x\" is not a number");
+        // A column added later is read as empty where an older file lacks it.
+        let older: Vec<&str> = super::header::<MetricsRow>().leak().iter().map(String::as_str).filter(|c| !MetricsRow::ADDED_LATER.contains(c)).collect();
+        assert!(read_rows::<MetricsRow>(Path::new("m.csv"), format!("{}\n", older.join(",")).as_bytes()).unwrap().is_empty());
+    }
+
+    #[test]
+    fn numbers_are_written_shortest_round_trip_and_none_as_empty() {
+        let row = NoModelRow { scene: "a,b".into(), rel_l2: Some(2.5e-4), dent_rel_l2: Some(1.0), force_error: None, ..NoModelRow::default() };
+        assert_eq!(cells(&row)[..7], ["a,b", "", "0", "", "2.5e-4", "1e0", ""]);
+        let back: Vec<NoModelRow> = read_rows(Path::new("x.csv"), &to_csv(&[row.clone()]).unwrap()).unwrap();
+        assert_eq!(back, [row]);
+    }
 }
