@@ -895,6 +895,24 @@ mod tests {
     }
 
     #[test]
+    fn results_json_reads_back_as_the_report_file_it_was_written_from() {
+        let dir = std::env::temp_dir().join(format!("skelbench-report-json-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let result = small();
+        let info = RunInfo { command: "skelbench run".into(), ..RunInfo::default() };
+        write(&dir, &result, &info, &["a problem".to_string()], false).unwrap();
+        let bytes = std::fs::read(dir.join("results.json")).unwrap();
+        let file: ReportFile<'static> = serde_json::from_slice(&bytes).unwrap();
+        assert_eq!((file.format.as_ref(), file.version, file.run.command.as_str()), (REPORT_FORMAT, REPORT_VERSION, "skelbench run"));
+        assert_eq!(file.problems.as_ref(), ["a problem".to_string()]);
+        assert_eq!(file.result.scenes.len(), 2);
+        assert_eq!(file.failures.len(), result.failures().len());
+        // Owned, it writes the same bytes again.
+        assert!(serde_json::to_vec(&file).unwrap() == bytes);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
     fn an_error_below_twice_the_resolution_is_shown_as_within_it() {
         assert_eq!(within_or(Some(0.009), 0.005, false), "within ref. res. (≤ 1.00 %)");
         assert_eq!(within_or(Some(0.01), 0.005, false), "1.00");
