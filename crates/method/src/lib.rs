@@ -243,7 +243,9 @@ pub struct Training {
     pub seconds: f64,
     /// The family's own record of the fit (its coefficients, as it names them).
     pub detail: serde_json::Value,
-    /// What the family fits and on what, for the note under the calibration tables.
+    /// What the family fits and on what, for the note under the calibration tables (empty in
+    /// reports written before the field existed).
+    #[serde(default)]
     pub note: String,
 }
 
