@@ -362,10 +362,19 @@ impl TimeSteppedSpring {
         &self.mass
     }
 
-    /// Back to rest (zero displacement and velocity).
+    /// Back to the rest state it has after [`TimeSteppedSpring::new`]: zero displacement and
+    /// velocity, and no contact point, contact rows or contact solution kept from the last
+    /// tick (the scratch vectors are overwritten by every tick and need nothing).
     pub fn reset(&mut self) {
         self.u.fill(0.0);
         self.v.fill(0.0);
+        self.weights.clear();
+        self.weights_point = None;
+        self.rows.clear();
+        self.face = None;
+        self.penetration.clear();
+        self.contact = ContactSolution::default();
+        self.out.fill(Vector3::zeros());
     }
 
     fn write_output(&mut self) {
