@@ -2,16 +2,18 @@
 //! (format `skelbench-displacements`, version 2) and as one binary VTU per step with a `.pvd`
 //! collection of the steps (timestep = step index), for ParaView.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use nalgebra::Vector3;
-use skelbench_suite::score::Scorer;
+use skelbench_method::{MethodFactory, Trained, TrainingCase};
 use skelbench_report::vtu::{self, FieldValue, Grid};
-use skelbench_suite::{suite, SceneInput};
-use skelbench_method::{MethodFactory, TrainingCase};
-use skelbench_scene::{Load, LoadKind, ReferenceError, RenderMeshError, Scene};
+use skelbench_scene::{Load, LoadKind, Reference, ReferenceError, RenderMesh, RenderMeshError, Scene};
+use skelbench_suite::result::Role;
+use skelbench_suite::score::{Answer, Scorer};
+use skelbench_suite::vertices::{DisplacementStep, Displacements};
+use skelbench_suite::{stages, suite, Entry, Registry, SceneInput, Settings};
 
 use crate::outcome::Outcome;
 use crate::root::{find_root, SCENES_DIR};
@@ -24,17 +26,17 @@ pub struct DeformArgs {
     /// The load case.
     #[arg(long, value_name = "NAME")]
     load: String,
-    /// The method: FAMILY/CONFIG, or FAMILY for its default configuration (e.g. frame/paper,
-    /// frame-cal/corrected).
-    #[arg(long, value_name = "SPEC", default_value = "frame")]
-    method: String,
+    /// The method: FAMILY/CONFIG, or FAMILY for its default configuration (its first). Default:
+    /// the first registered family's default configuration.
+    #[arg(long, value_name = "SPEC")]
+    method: Option<String>,
     /// Output folder (default: ROOT/reports/deform).
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
     /// Repository root (default: found upwards from the current folder).
     #[arg(long, value_name = "DIR")]
     root: Option<PathBuf>,
-    /// Calibration training set for frame-cal: the load cases whose name contains TEXT.
+    /// Training set of a family that trains: the load cases whose name contains TEXT.
     #[arg(long, default_value = "center", value_name = "TEXT")]
     train: String,
 }
@@ -96,35 +98,16 @@ pub fn deform(args: DeformArgs) -> Result<Outcome> {
         eprintln!("{e} (writing the method's displacements without the reference)");
     }
     let registry = crate::run::registry();
-    let spec = if args.method.contains('/') {
-        args.method.clone()
-    } else {
-        let fam = suite::select(&registry, std::slice::from_ref(&args.method), &[])?;
-        fam.first().map(|e| e.label()).context("no configuration")?
-    };
-    let entry = suite::select(&registry, std::slice::from_ref(&spec), &[])?.remove(0);
-    // A family that trains (frame-cal) is fitted first on the load cases named by --train.
+    let entry = entry_of(&registry, args.method.as_deref())?;
+    // A family that trains is fitted first on the load cases named by --train.
     let trained;
     let factory: &dyn MethodFactory = if entry.factory.needs_training() {
-        let cases: Vec<TrainingCase> = scene
-            .loads
-            .iter()
-            .zip(&input.references)
-            .filter(|(l, _)| l.name.contains(args.train.as_str()))
-            .filter_map(|(l, r)| r.as_ref().ok().map(|r| TrainingCase { load: l, reference: r }))
-            .collect();
-        let held: Vec<String> = scene.loads.iter().filter(|l| !l.name.contains(args.train.as_str())).map(|l| l.name.clone()).collect();
-        match entry.factory.train(scene, mesh, &entry.config, &cases, &held) {
-            Ok(t) => {
-                let fitted: Vec<String> = t.record.parameters.iter().filter_map(|p| p.value.map(|v| format!("{} = {v:.4e}", p.name))).collect();
-                eprintln!("calibrated {}: {}", entry.label(), fitted.join(", "));
+        match fit(&input, &entry, &args.train) {
+            Some(t) => {
                 trained = t;
                 trained.factory.as_ref()
             }
-            Err(e) => {
-                eprintln!("{} does not apply: calibration failed: {}", entry.label(), e.cause());
-                return Ok(Outcome::BadInput);
-            }
+            None => return Ok(Outcome::BadInput),
         }
     } else {
         entry.factory.as_ref()
@@ -142,9 +125,9 @@ pub fn deform(args: DeformArgs) -> Result<Outcome> {
     };
     std::fs::create_dir_all(&out).map_err(|e| skelbench_scene::files::WriteError::new(&out, e))?;
     let stem = format!("{}-{}-{}-{}", scene.name, load.name, entry.family(), entry.config);
-    // The static answer at every step, in step order, scored through the run's scoring code
-    // where the reference exists.
-    let answers: Vec<skelbench_suite::score::Answer> = (0..load.kind.steps()).map(|s| suite::settle(method.as_mut(), &suite::probe_of(&load, s))).collect();
+    // The static answer at every step from the method's rest state, as the run computes it,
+    // scored through the run's scoring code where the reference exists.
+    let answers: Vec<Answer> = stages::static_answers(method.as_mut(), &load, load.kind.steps());
     let mut failed = false;
     for (s, a) in answers.iter().enumerate() {
         if let Err(cause) = a {
@@ -154,80 +137,124 @@ pub fn deform(args: DeformArgs) -> Result<Outcome> {
     }
     let scored = reference.map(|r| {
         let cases = [(&load, r)];
-        Scorer::new(scene, mesh, &cases, suite::Settings::default().fail_above).score_load(&load, r, &entry.label(), "-", answers.clone()).result
+        Scorer::new(scene, mesh, &cases, Settings::default().fail_above).score_load(&load, r, &entry.label(), Role::None.name(), answers.clone()).result
     });
-    let units = "SI: positions and displacements in m, forces in N, depth in m";
-    let mut steps_json = Vec::new();
+    let case = Case { scene, mesh, load: &load, reference, label: entry.label() };
+    let mut steps = Vec::new();
     let mut datasets = Vec::new();
     for (s, answer) in answers.iter().enumerate() {
         let Ok((force, u, _)) = answer else { continue };
-        let rstep = reference.map(|r| &r.steps[s]);
-        let error: Option<Vec<Vector3<f64>>> = rstep.map(|r| u.iter().zip(&r.displacement).map(|(a, b)| a - b).collect());
-        let mut point_vectors: Vec<(&str, &[Vector3<f64>])> = vec![("displacement", u)];
-        if let (Some(r), Some(e)) = (rstep, &error) {
-            point_vectors.push(("reference_displacement", &r.displacement));
-            point_vectors.push(("error", e));
-        }
-        let norms: Vec<f64> = error.as_ref().map_or_else(Vec::new, |e| e.iter().map(|x| x.norm()).collect());
-        let point_scalars: Vec<(&str, &[f64])> = if norms.is_empty() { Vec::new() } else { vec![("error_norm", &norms)] };
-        let depth = match &load.kind {
-            LoadKind::Indent { depths } => Some(depths[s]),
-            LoadKind::Force { .. } => None,
-        };
-        let mut field = vec![
-            ("scene".to_string(), FieldValue::Text(scene.name.clone())),
-            ("load".to_string(), FieldValue::Text(load.name.clone())),
-            ("method".to_string(), FieldValue::Text(entry.label())),
-            ("units".to_string(), FieldValue::Text(units.into())),
-            ("step".to_string(), FieldValue::Integers(vec![s as i64])),
-            ("force_n".to_string(), FieldValue::Reals { values: vec![force.x, force.y, force.z], components: 3 }),
-        ];
-        match &load.kind {
-            LoadKind::Indent { depths } => field.push(("depth_m".into(), FieldValue::Reals { values: vec![depths[s]], components: 1 })),
-            LoadKind::Force { force: f } => field.push(("applied_force_n".into(), FieldValue::Reals { values: vec![f.x, f.y, f.z], components: 3 })),
-        }
-        if let Some(r) = rstep {
-            field.push(("reference_force_n".into(), FieldValue::Reals { values: vec![r.force.x, r.force.y, r.force.z], components: 3 }));
-        }
-        field.push(vtu::surface_names(&mesh.surfaces));
-        let grid = Grid {
-            points: &mesh.vertices,
-            triangles: &mesh.triangles,
-            point_vectors,
-            point_scalars,
-            cell_integers: vec![("surface_id", mesh.triangle_surface.iter().map(|&k| k as i32).collect())],
-            field,
-            ..Grid::default()
-        };
         let vtu_name = format!("{stem}-step{s}.vtu");
-        skelbench_scene::files::write_atomic(&out.join(&vtu_name), &vtu::write_vtu(&grid))?;
-        println!("wrote {}", out.join(&vtu_name).display());
+        write_step_vtu(&case, s, force, u, &out.join(&vtu_name))?;
         datasets.push((s as f64, vtu_name.clone()));
-        let metrics = scored.as_ref().map(|lr| &lr.steps[s]);
-        steps_json.push(serde_json::json!({
-            "step": s,
-            "depth": depth,
-            "applied_force": match &load.kind { LoadKind::Force { force: f } => Some([f.x, f.y, f.z]), LoadKind::Indent { .. } => None },
-            "force": [force.x, force.y, force.z],
-            "displacement": u.iter().map(|x| [x.x, x.y, x.z]).collect::<Vec<_>>(),
-            "reference_force": rstep.map(|r| [r.force.x, r.force.y, r.force.z]),
-            "metrics": metrics,
-            "vtu": vtu_name,
-        }));
+        let mut step = DisplacementStep::new(&load, s, force, u);
+        step.reference_force = reference.map(|r| [r.steps[s].force.x, r.steps[s].force.y, r.steps[s].force.z]);
+        step.metrics = scored.as_ref().map(|lr| lr.steps[s].clone());
+        step.vtu = Some(vtu_name);
+        steps.push(step);
     }
     let pvd_path = out.join(format!("{stem}.pvd"));
     let listed: Vec<(f64, &str)> = datasets.iter().map(|(t, f)| (*t, f.as_str())).collect();
     skelbench_scene::files::write_atomic(&pvd_path, &vtu::write_pvd(&listed))?;
     println!("wrote {}", pvd_path.display());
-    // Format skelbench-displacements, version 2 (reports/README.md, "Scoring your own
-    // displacements"): `skelbench score` reads it back when every step succeeded.
-    let json = serde_json::json!({
-        "format": "skelbench-displacements", "version": 2,
-        "scene": scene.name, "render_mesh_sha256": mesh.sha256, "load": load.name, "method": entry.label(),
-        "steps": steps_json,
-    });
+    // `skelbench score` reads it back when every step succeeded.
     let json_path = out.join(format!("{stem}.json"));
-    skelbench_scene::files::write_atomic(&json_path, &serde_json::to_vec(&json)?)?;
+    Displacements::new(scene, &mesh.sha256, &load, &entry.label(), steps).write(&json_path)?;
     println!("wrote {}", json_path.display());
     Ok(if failed { Outcome::BadInput } else { Outcome::Ok })
 }
+
+/// The entry of `--method`: `FAMILY/CONFIG`, or a family's first configuration, the
+/// registry's first family when none is given.
+fn entry_of(registry: &Registry, method: Option<&str>) -> Result<Entry> {
+    let families = registry.families();
+    let spec = method.map(str::to_owned).or_else(|| families.first().cloned()).context("no method family is registered")?;
+    let spec = if spec.contains('/') {
+        spec
+    } else {
+        let fam = suite::select(registry, std::slice::from_ref(&spec), &[])?;
+        fam.first().map(|e| e.label()).context("no configuration")?
+    };
+    Ok(suite::select(registry, std::slice::from_ref(&spec), &[])?.remove(0))
+}
+
+/// `entry`'s family fitted on the load cases of `input` whose name contains `train` (said on
+/// stderr), or `None` when the training failed (said on stderr).
+fn fit(input: &SceneInput, entry: &Entry, train: &str) -> Option<Trained> {
+    let (scene, mesh) = (&input.scene, input.mesh.as_ref().expect("open_case checks the render mesh"));
+    let cases: Vec<TrainingCase> = scene
+        .loads
+        .iter()
+        .zip(&input.references)
+        .filter(|(l, _)| l.name.contains(train))
+        .filter_map(|(l, r)| r.as_ref().ok().map(|r| TrainingCase { load: l, reference: r }))
+        .collect();
+    let held: Vec<String> = scene.loads.iter().filter(|l| !l.name.contains(train)).map(|l| l.name.clone()).collect();
+    match entry.factory.train(scene, mesh, &entry.config, &cases, &held) {
+        Ok(t) => {
+            let fitted: Vec<String> = t.record.parameters.iter().filter_map(|p| p.value.map(|v| format!("{} = {v:.4e}", p.name))).collect();
+            eprintln!("calibrated {}: {}", entry.label(), fitted.join(", "));
+            Some(t)
+        }
+        Err(e) => {
+            eprintln!("{} does not apply: calibration failed: {}", entry.label(), e.cause());
+            None
+        }
+    }
+}
+
+/// What every step's VTU file of one `deform` shares.
+struct Case<'a> {
+    scene: &'a Scene,
+    mesh: &'a RenderMesh,
+    load: &'a Load,
+    reference: Option<&'a Reference>,
+    label: String,
+}
+
+/// Writes step `s`'s VTU file to `path`: the render mesh with the method's displacement
+/// `u` (m), and where the reference exists its displacement, the error and its norm; the
+/// scene, load, method, units, step, forces (N) and depth (m) as field data.
+fn write_step_vtu(case: &Case, s: usize, force: &Vector3<f64>, u: &[Vector3<f64>], path: &Path) -> Result<()> {
+    let (mesh, load) = (case.mesh, case.load);
+    let rstep = case.reference.map(|r| &r.steps[s]);
+    let error: Option<Vec<Vector3<f64>>> = rstep.map(|r| u.iter().zip(&r.displacement).map(|(a, b)| a - b).collect());
+    let mut point_vectors: Vec<(&str, &[Vector3<f64>])> = vec![("displacement", u)];
+    if let (Some(r), Some(e)) = (rstep, &error) {
+        point_vectors.push(("reference_displacement", &r.displacement));
+        point_vectors.push(("error", e));
+    }
+    let norms: Vec<f64> = error.as_ref().map_or_else(Vec::new, |e| e.iter().map(|x| x.norm()).collect());
+    let point_scalars: Vec<(&str, &[f64])> = if norms.is_empty() { Vec::new() } else { vec![("error_norm", &norms)] };
+    let mut field = vec![
+        ("scene".to_string(), FieldValue::Text(case.scene.name.clone())),
+        ("load".to_string(), FieldValue::Text(load.name.clone())),
+        ("method".to_string(), FieldValue::Text(case.label.clone())),
+        ("units".to_string(), FieldValue::Text(UNITS.into())),
+        ("step".to_string(), FieldValue::Integers(vec![s as i64])),
+        ("force_n".to_string(), FieldValue::Reals { values: vec![force.x, force.y, force.z], components: 3 }),
+    ];
+    match &load.kind {
+        LoadKind::Indent { depths } => field.push(("depth_m".into(), FieldValue::Reals { values: vec![depths[s]], components: 1 })),
+        LoadKind::Force { force: f } => field.push(("applied_force_n".into(), FieldValue::Reals { values: vec![f.x, f.y, f.z], components: 3 })),
+    }
+    if let Some(r) = rstep {
+        field.push(("reference_force_n".into(), FieldValue::Reals { values: vec![r.force.x, r.force.y, r.force.z], components: 3 }));
+    }
+    field.push(vtu::surface_names(&mesh.surfaces));
+    let grid = Grid {
+        points: &mesh.vertices,
+        triangles: &mesh.triangles,
+        point_vectors,
+        point_scalars,
+        cell_integers: vec![("surface_id", mesh.triangle_surface.iter().map(|&k| k as i32).collect())],
+        field,
+        ..Grid::default()
+    };
+    skelbench_scene::files::write_atomic(path, &vtu::write_vtu(&grid))?;
+    println!("wrote {}", path.display());
+    Ok(())
+}
+
+/// The units of every VTU file's numbers.
+const UNITS: &str = "SI: positions and displacements in m, forces in N, depth in m";

@@ -10,6 +10,7 @@ mod compare;
 mod deform;
 mod export;
 mod outcome;
+mod progress;
 mod reference;
 mod root;
 mod run;

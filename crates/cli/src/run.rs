@@ -33,12 +33,11 @@ pub struct RunArgs {
     /// Only these scenes (by name; repeatable). Default: every scene in the folder.
     #[arg(long = "scene", value_name = "NAME")]
     scene: Vec<String>,
-    /// Only these methods: FAMILY (all its configurations) or FAMILY/CONFIG (repeatable), e.g.
-    /// frame, frame/paper, frame-cal/corrected. Default: every registered method.
+    /// Only these methods: FAMILY (all its configurations) or FAMILY/CONFIG (repeatable).
+    /// Default: every registered family's suite configurations.
     #[arg(long = "method", value_name = "SPEC")]
     method: Vec<String>,
-    /// Only these readings (configuration names, repeatable), e.g. paper, corrected,
-    /// stiffness.
+    /// Only these readings (configuration names, repeatable).
     #[arg(long = "reading", value_name = "CONFIG")]
     reading: Vec<String>,
     /// Report folder (default: ROOT/reports/run-TIMESTAMP, a new folder; `--example` writes
@@ -53,8 +52,8 @@ pub struct RunArgs {
     #[arg(long)]
     example: bool,
     /// Timed updates of the latency trajectory (1,000 to 1,000,000; a fixed count, never cut
-    /// by wall time). Configurations that declare a prefix (the static mass-spring ones and
-    /// mass-spring/h5mm-ie) are timed over its first 1,000.
+    /// by wall time). A configuration whose family declares a timed prefix (an update that
+    /// costs milliseconds) is timed over that prefix of the trajectory only.
     #[arg(long, default_value_t = 10_000, value_name = "N")]
     updates: usize,
     /// Untimed warm-up updates before them (at most 100,000; min(N, prefix / 20) for a
@@ -300,7 +299,7 @@ pub fn run(args: RunArgs) -> Result<Outcome> {
         progress: !args.quiet,
         ..Settings::default()
     };
-    let result = suite::run(&inputs, &entries, &settings);
+    let result = suite::run_observed(&inputs, &entries, &settings, &crate::progress::Bar::new(settings.progress));
     if let Some(f) = result.failures().into_iter().find(|f| f.stage == suite::IO_STAGE) {
         return Err(io_failure(&f.cause).into());
     }

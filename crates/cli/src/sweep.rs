@@ -6,11 +6,13 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
 use clap::Args;
-use skelbench_suite::sweep::{self, Manifest, TopFace};
-use skelbench_suite::{suite, Settings, TrajectorySpec};
-use skelbench_scene::Scene;
+use skelbench_suite::observer::Observer;
+use skelbench_suite::sweep::{Manifest, SweepError, SweepResult, TopFace};
+use skelbench_suite::sweep_run::{self, SweepOptions};
+use skelbench_suite::SceneInput;
 
 use crate::outcome::Outcome;
+use crate::progress::Bar;
 use crate::root::find_root;
 use crate::run::{check_inputs, registry, scene_paths, Checked};
 
@@ -35,8 +37,9 @@ pub struct SweepArgs {
     #[arg(long)]
     example: bool,
     /// Only these methods: FAMILY (all its configurations) or FAMILY/CONFIG (repeatable).
-    /// Default: the configurations `skelbench run` runs, but frame-cal, whose calibration needs
-    /// training loads that a sweep point lacks (a fit on the point itself would be in-sample).
+    /// Default: each family's sweep configurations, but none of a family that trains, whose
+    /// training needs load cases a sweep point lacks (a fit on the point itself would be
+    /// in-sample).
     #[arg(long = "method", value_name = "SPEC")]
     method: Vec<String>,
     /// Only these readings (configuration names, repeatable).
@@ -99,14 +102,6 @@ fn sweep_dirs(root: &Path, named: &[String]) -> Result<Vec<PathBuf>> {
         .collect()
 }
 
-fn top_face(scene: &Scene) -> TopFace {
-    TopFace {
-        size: [scene.solid.size.x, scene.solid.size.y],
-        holes: scene.solid.holes.iter().map(|h| [h.center.x - h.half_width(), h.center.x + h.half_width()]).collect(),
-    }
-}
-
-
 pub fn sweep(args: SweepArgs) -> Result<Outcome> {
     if !(args.fail_above > 0.0 && args.fail_above.is_finite()) {
         bail!("--fail-above {}: must be a positive finite fraction (1 = an error as large as the field)", args.fail_above);
@@ -123,12 +118,7 @@ pub fn sweep(args: SweepArgs) -> Result<Outcome> {
             Manifest::read(&path).map(|m| (d.clone(), m))
         })
         .collect::<Result<_, _>>()?;
-    let mut entries = suite::select(&registry(), &args.method, &args.reading)?;
-    if args.method.is_empty() {
-        // A family that trains needs training loads a sweep point lacks; of the others, the
-        // configurations each family runs in a sweep.
-        entries.retain(|e| !e.factory.needs_training() && e.factory.sweep_configurations().contains(&e.config));
-    }
+    let entries = sweep_run::select(&registry(), &args.method, &args.reading)?;
     let info = skelbench_report::run_info::RunInfo::collect(&std::env::args().collect::<Vec<_>>(), &root);
     let out = match &args.out {
         Some(out) => out.clone(),
@@ -144,55 +134,92 @@ pub fn sweep(args: SweepArgs) -> Result<Outcome> {
     // Written into a partial folder and renamed into place once complete
     // (skelbench_report::folder), under the lock of --out.
     let staging = skelbench_report::folder::Staging::begin(&out, args.force)?;
-
-    let mut worst = Outcome::Ok;
-    let mut results = Vec::new();
-    let mut tops = Vec::new();
-    let mut all_problems = Vec::new();
-    for (dir, manifest) in &manifests {
-        let scenes_dir = dir.join("meshes").join("scenes");
-        println!("== sweep {} ({} points): {}", manifest.name, manifest.points.len(), scenes_dir.display());
-        let paths = scene_paths(&scenes_dir, &manifest.scenes())
-            .with_context(|| format!("sweep {}: its scene files (regenerate with: python -m fem_reference.sweeps generate {})", manifest.name, manifest.name))?;
-        let Checked { inputs, problems, commands, worst: w, misfiled } = check_inputs(&paths);
-        if misfiled > 0 {
-            eprintln!("{misfiled} result file(s) record another case than the one they are filed under; nothing measured, no report written");
-            return Ok(w.max(Outcome::BadInput));
-        }
-        let scenes: Vec<&Scene> = inputs.iter().map(|i| &i.scene).collect();
-        manifest.check_points(&dir.join("sweep.toml"), &scenes)?;
-        if !commands.is_empty() {
-            eprintln!("or, for the whole sweep: python -m fem_reference.sweeps references {}", manifest.name);
-        }
-        worst = worst.max(w);
-        all_problems.extend(problems);
-        let timing = if args.no_timing { false } else { args.timing || manifest.timing };
-        let settings = Settings {
-            trajectory: TrajectorySpec { updates: args.updates, ..TrajectorySpec::default() },
-            fail_above: args.fail_above,
-            timing,
-            vertices_dir: None,
-            progress: !args.quiet,
-            ..Settings::default()
-        };
-        let result = suite::run(&inputs, &entries, &settings);
-        let evaluated = sweep::evaluate(manifest, &dir.join("sweep.toml"), &result, args.fail_above);
-        if manifest.kind == sweep::SweepKind::Map {
-            if let Some(input) = inputs.first() {
-                tops.push((manifest.name.clone(), top_face(&input.scene)));
-            }
-        }
-        for label in &evaluated.methods {
-            println!("  {label:<28} {:>3} of {} points failed", evaluated.failures_of(label), evaluated.points.len());
-        }
-        results.push(evaluated);
-    }
-    skelbench_report::sweep_page::write(staging.dir(), &results, &tops, &info, &all_problems, !args.no_charts)
+    let options = SweepOptions {
+        fail_above: args.fail_above,
+        updates: args.updates,
+        timing: if args.no_timing { Some(false) } else { args.timing.then_some(true) },
+    };
+    let mut reader = Reader { worst: Outcome::Ok, problems: Vec::new() };
+    let observer = Printer { bar: Bar::new(!args.quiet) };
+    let runs = match sweep_run::run_sweeps(&manifests, &entries, &options, &observer, |dir, manifest| reader.inputs(dir, manifest)) {
+        Ok(runs) => runs,
+        Err(Stop::Outcome(outcome)) => return Ok(outcome),
+        Err(Stop::Error(e)) => return Err(e),
+    };
+    let results: Vec<SweepResult> = runs.iter().map(|r| r.result.clone()).collect();
+    let tops: Vec<(String, TopFace)> = runs.into_iter().filter_map(|r| r.top_face).collect();
+    skelbench_report::sweep_page::write(staging.dir(), &results, &tops, &info, &reader.problems, !args.no_charts)
         .map_err(|e| crate::run::as_write_error(e, staging.dir()))?;
     if let skelbench_report::folder::Previous::Kept(p) = staging.commit(&info.started)? {
         println!("the previous content of {} (files skelbench did not write among them) is kept in {}", out.display(), p.display());
     }
     println!("failure threshold: relative L2 field error above {:.0}% (100% = predicting no motion), or any build/update failure, non-finite output or inverted triangle", 100.0 * args.fail_above);
     println!("report: {}", out.join("index.html").display());
-    Ok(worst)
+    Ok(reader.worst)
+}
+
+/// Why the sweeps stop before their report: an outcome to exit with (said on stderr), or an
+/// error.
+enum Stop {
+    Outcome(Outcome),
+    Error(anyhow::Error),
+}
+
+impl From<SweepError> for Stop {
+    fn from(e: SweepError) -> Stop {
+        Stop::Error(e.into())
+    }
+}
+
+/// Reads each sweep's scenes, printing their references' table and problems as `run` does;
+/// the worst outcome and every problem kept for the report.
+struct Reader {
+    worst: Outcome,
+    problems: Vec<String>,
+}
+
+impl Reader {
+    fn inputs(&mut self, dir: &Path, manifest: &Manifest) -> Result<Vec<SceneInput>, Stop> {
+        let scenes_dir = dir.join("meshes").join("scenes");
+        println!("== sweep {} ({} points): {}", manifest.name, manifest.points.len(), scenes_dir.display());
+        let paths = scene_paths(&scenes_dir, &manifest.scenes())
+            .with_context(|| format!("sweep {}: its scene files (regenerate with: python -m fem_reference.sweeps generate {})", manifest.name, manifest.name))
+            .map_err(Stop::Error)?;
+        let Checked { inputs, problems, commands, worst, misfiled } = check_inputs(&paths);
+        if misfiled > 0 {
+            eprintln!("{misfiled} result file(s) record another case than the one they are filed under; nothing measured, no report written");
+            return Err(Stop::Outcome(worst.max(Outcome::BadInput)));
+        }
+        if !commands.is_empty() {
+            eprintln!("or, for the whole sweep: python -m fem_reference.sweeps references {}", manifest.name);
+        }
+        self.worst = self.worst.max(worst);
+        self.problems.extend(problems);
+        Ok(inputs)
+    }
+}
+
+/// The progress bar of each suite run, and each sweep's failures per method on stdout.
+struct Printer {
+    bar: Bar,
+}
+
+impl Observer for Printer {
+    fn started(&self, total: u64) {
+        self.bar.started(total);
+    }
+    fn working_on(&self, what: &str) {
+        self.bar.working_on(what);
+    }
+    fn measured(&self) {
+        self.bar.measured();
+    }
+    fn finished(&self) {
+        self.bar.finished();
+    }
+    fn sweep_evaluated(&self, result: &SweepResult) {
+        for label in &result.methods {
+            println!("  {label:<28} {:>3} of {} points failed", result.failures_of(label), result.points.len());
+        }
+    }
 }

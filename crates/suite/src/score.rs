@@ -1,7 +1,7 @@
 //! The scoring of one method's answers on one load case against the reference: the per-step
 //! field, anchor, force and stiffness errors, the failures (non-finite output, wrong vertex
 //! count, inverted triangles, an error above the failure threshold) and the "uninformative"
-//! flags against predicting no motion. [`crate::suite::run`] scores every method through it,
+//! flags against predicting no motion. [`crate::engine::run`] scores every method through it,
 //! and `skelbench score` scores a displacement file written by any tool through it, so that a
 //! metric is computed in one place only.
 
@@ -10,12 +10,15 @@ use skelbench_scene::{Load, LoadKind, Reference, RenderMesh, Scene};
 
 use skelbench_metrics::resolution::{self, StepResolution};
 use skelbench_metrics::{self as metrics, FieldError};
-use crate::suite::{Failure, LoadResult, NoModel, StepResult};
+use crate::result::{Failure, LoadResult, NoModel, Stage, StepMetric, StepResult};
 
 /// A method's static answer at one load step: its force (N), its displacement of every render
 /// vertex (m) and, for a time-stepped method, the ticks it took to come to rest; or why it gave
 /// none.
 pub type Answer = Result<(Vector3<f64>, Vec<Vector3<f64>>, Option<usize>), String>;
+
+/// `(step, depth m, force N, displacements m)` of one step with a field error.
+pub type ScoredField = (usize, Option<f64>, Vector3<f64>, Vec<Vector3<f64>>);
 
 /// The scored answers of one load case.
 #[derive(Debug, Clone)]
@@ -26,7 +29,7 @@ pub struct ScoredLoad {
     pub failures: Vec<Failure>,
     /// `(step, depth m, force N, displacements m)` of each step with a field error, in step
     /// order: what the run writes as the per-vertex output.
-    pub fields: Vec<(usize, Option<f64>, Vector3<f64>, Vec<Vector3<f64>>)>,
+    pub fields: Vec<ScoredField>,
 }
 
 /// What scoring needs of one scene: its render mesh's vertex areas and feature vertices, the
@@ -87,16 +90,7 @@ impl<'a> Scorer<'a> {
         let mut lr = LoadResult { load: load.name.clone(), kind: load.kind.name().into(), role: role.into(), steps: Vec::new(), vertices_file: None };
         let mut failures = Vec::new();
         let mut fields = Vec::new();
-        let mut fail = |stage: &str, step: usize, cause: &str| {
-            failures.push(Failure {
-                scene: self.scene.name.clone(),
-                method: label.to_owned(),
-                stage: stage.into(),
-                load: Some(load.name.clone()),
-                step: Some(step),
-                cause: cause.to_owned(),
-            })
-        };
+        let mut fail = |stage: Stage, step: usize, cause: &str| failures.push(Failure::new(&self.scene.name, label, stage, Some(&load.name), Some(step), cause));
         let contact = self.mesh.load_point_vertex(&load.name);
         for ((s, rstep), answer) in reference.steps.iter().enumerate().zip(answers) {
             let mut sr = StepResult {
@@ -116,7 +110,7 @@ impl<'a> Scorer<'a> {
             };
             match answer {
                 Err(cause) => {
-                    fail("update", s, &cause);
+                    fail(Stage::Update, s, &cause);
                     sr.failure = Some(cause);
                 }
                 Ok((force, u, ticks)) => {
@@ -131,7 +125,7 @@ impl<'a> Scorer<'a> {
                         None
                     };
                     if let Some(cause) = refused {
-                        fail("accuracy", s, &cause);
+                        fail(Stage::Accuracy, s, &cause);
                         sr.failure = Some(cause);
                     } else {
                         let ve = metrics::field_error(&u, &rstep.displacement, &self.areas, contact);
@@ -145,12 +139,12 @@ impl<'a> Scorer<'a> {
                         sr.inverted_triangles = metrics::inverted_triangles(&self.mesh.vertices, &self.mesh.triangles, &u).len();
                         if sr.inverted_triangles > 0 {
                             let cause = format!("{} inverted surface triangles", sr.inverted_triangles);
-                            fail("accuracy", s, &cause);
+                            fail(Stage::Accuracy, s, &cause);
                             sr.failure = Some(cause);
                         }
                         if ve.rel_l2 > self.fail_above {
                             let cause = format!("relative L2 field error {} above the declared threshold {}", ve.rel_l2, self.fail_above);
-                            fail("accuracy", s, &cause);
+                            fail(Stage::Accuracy, s, &cause);
                             sr.failure.get_or_insert(cause);
                         }
                         sr.field = Some(ve);
@@ -238,18 +232,18 @@ fn step_uninformative(sr: &StepResult, zero: &NoModel) -> Vec<String> {
     let Some(f) = sr.field else { return Vec::new() };
     let not_below = |m: Option<f64>, z: Option<f64>| matches!((m, z), (Some(m), Some(z)) if !(m < z * (1.0 - 1e-12)));
     let mut out = Vec::new();
-    for (name, m, z) in [
-        ("rel_l2", Some(f.rel_l2), Some(zero.field.rel_l2)),
-        ("dent_rel_l2", Some(f.dent_rel_l2), Some(zero.field.dent_rel_l2)),
-        ("far_rel_l2", Some(f.far_rel_l2), Some(zero.field.far_rel_l2)),
-        ("max_error", Some(f.max), Some(zero.field.max)),
-        ("contact_error", f.contact, zero.field.contact),
-        ("anchor_error", sr.anchor_error, Some(zero.anchor_error)),
-        ("force_error", sr.force_error, zero.force_error),
-        ("stiffness_error", sr.stiffness_error, zero.stiffness_error),
+    for (metric, m, z) in [
+        (StepMetric::RelL2, Some(f.rel_l2), Some(zero.field.rel_l2)),
+        (StepMetric::DentRelL2, Some(f.dent_rel_l2), Some(zero.field.dent_rel_l2)),
+        (StepMetric::FarRelL2, Some(f.far_rel_l2), Some(zero.field.far_rel_l2)),
+        (StepMetric::MaxError, Some(f.max), Some(zero.field.max)),
+        (StepMetric::ContactError, f.contact, zero.field.contact),
+        (StepMetric::AnchorError, sr.anchor_error, Some(zero.anchor_error)),
+        (StepMetric::ForceError, sr.force_error, zero.force_error),
+        (StepMetric::StiffnessError, sr.stiffness_error, zero.stiffness_error),
     ] {
         if not_below(m, z) {
-            out.push(name.to_owned());
+            out.push(metric.column().to_owned());
         }
     }
     out

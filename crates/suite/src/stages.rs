@@ -1,4 +1,4 @@
-//! The stages of one scene's run ([`crate::suite::run`]), each a function of its own:
+//! The stages of one scene's run ([`crate::engine::run`]), each a function of its own:
 //! 1. [`inputs`]: the render mesh and the load cases with a usable reference;
 //! 2. [`train`]: the configurations that train ([`MethodFactory::needs_training`]) fitted on
 //!    the training load cases (those whose name contains `Settings::train`);
@@ -8,24 +8,27 @@
 //! 4. [`method_tables`]: the tables of every configuration whose family offers some (the
 //!    frame-skeleton's error budget; [`MethodFactory::tables`]).
 //!
-//! A panic in a method is caught and recorded as that stage's failure; the run goes on.
+//! A panic in a method is caught ([`crate::guard`]) and recorded as that stage's failure; the
+//! run goes on. Every load case, force-depth curve and the timed trajectory starts from the
+//! method's rest state ([`Method::reset`]), so that no result depends on the ones before it.
 
 use std::collections::BTreeMap;
-use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::Arc;
 use std::time::Instant;
 
-use indicatif::ProgressBar;
 use skelbench_method::{Method, MethodError, MethodFactory, ProbeLoad, ProbeState, Trained, TrainingCase};
 use skelbench_scene::{Load, LoadKind, Reference, RenderMesh, Scene};
 
+use crate::guard::{guarded, guarded_result};
+use crate::input::{SceneInput, Settings};
+use crate::observer::Observer;
 use crate::registry::Entry;
-use crate::score::{Answer, Scorer};
-use crate::suite::{
-    evaluate, panic_message, probe_of, settle, summarize, write_vertices, BuildCost, Failure, ForceCurve, MapData, MethodResult,
-    SceneInput, SceneResult, Settings, Summary, IO_STAGE,
-};
+use crate::result::{BuildCost, Failure, ForceCurve, MapData, MethodResult, Role, SceneResult, Stage, StepResult, Summary};
+use crate::score::{Answer, ScoredField, ScoredLoad, Scorer};
+use crate::settle::{evaluate, probe_of, settle};
+use crate::summary::summarize;
 use crate::timing::{self, time_updates};
+use crate::vertices::{DisplacementStep, Displacements};
 
 /// The render mesh and the load cases with a usable reference of `input`, recorded in
 /// `result` (a missing reference is a failure of the scene); `None` without a render mesh.
@@ -33,7 +36,7 @@ pub fn inputs<'a>(input: &'a SceneInput, result: &mut SceneResult) -> Option<(Ar
     let mesh = match &input.mesh {
         Ok(m) => Arc::new(m.clone()),
         Err(e) => {
-            let f = result.failure("reference", None, e.to_string());
+            let f = result.failure(Stage::Reference, None, e.to_string());
             result.failures.push(f);
             return None;
         }
@@ -49,7 +52,7 @@ pub fn inputs<'a>(input: &'a SceneInput, result: &mut SceneResult) -> Option<(Ar
                 result.loads.push(load.name.clone());
             }
             Err(e) => {
-                let f = result.failure("reference", Some(&load.name), e.to_string());
+                let f = result.failure(Stage::Reference, Some(&load.name), e.to_string());
                 result.failures.push(f);
             }
         }
@@ -67,7 +70,7 @@ pub fn train(
     cases: &[(&Load, &Reference)],
     entries: &[Entry],
     settings: &Settings,
-    bar: &ProgressBar,
+    observer: &dyn Observer,
     result: &mut SceneResult,
 ) -> BTreeMap<String, Result<Trained, String>> {
     let is_train = |name: &str| name.contains(settings.train.as_str());
@@ -76,22 +79,11 @@ pub fn train(
     let mut out = BTreeMap::new();
     for entry in entries.iter().filter(|e| e.factory.needs_training()) {
         let label = entry.label();
-        bar.set_message(format!("{} calibrating {label}", scene.name));
-        let trained = match catch_unwind(AssertUnwindSafe(|| entry.factory.train(scene, mesh, &entry.config, &train, &held))) {
-            Ok(Ok(t)) => Ok(t),
-            Ok(Err(e)) => Err(e.cause()),
-            Err(p) => Err(panic_message(p)),
-        };
+        observer.working_on(&format!("{} calibrating {label}", scene.name));
+        let trained = guarded_result(|| entry.factory.train(scene, mesh, &entry.config, &train, &held), |e| e.cause());
         match &trained {
             Ok(t) => result.calibrations.push(t.record.clone()),
-            Err(cause) => result.failures.push(Failure {
-                scene: scene.name.clone(),
-                method: label.clone(),
-                stage: "calibration".into(),
-                load: None,
-                step: None,
-                cause: cause.clone(),
-            }),
+            Err(cause) => result.failures.push(Failure::new(&scene.name, &label, Stage::Calibration, None, None, cause.clone())),
         }
         out.insert(label, trained);
     }
@@ -153,28 +145,15 @@ pub fn measure(cx: &Context, entry: &Entry, factory: &dyn MethodFactory, map: Op
         failures: Vec::new(),
         summary: Summary::default(),
     };
-    let failure = |stage: &str, load: Option<&str>, step: Option<usize>, cause: String| Failure {
-        scene: scene.name.clone(),
-        method: label.clone(),
-        stage: stage.into(),
-        load: load.map(str::to_owned),
-        step,
-        cause,
-    };
     let before = timing::reset_peak();
     let t0 = Instant::now();
     let coverage = if settings.timing { skelbench_method::Coverage::Everywhere } else { skelbench_method::Coverage::LoadPoints };
-    let built = catch_unwind(AssertUnwindSafe(|| factory.build_for(scene, cx.mesh, &entry.config, coverage)));
+    let built = guarded_result(|| factory.build_for(scene, cx.mesh, &entry.config, coverage), |e| e.to_string());
     let seconds = t0.elapsed().as_secs_f64();
-    let built: Result<Box<dyn Method>, String> = match built {
-        Ok(Ok(m)) => Ok(m),
-        Ok(Err(e)) => Err(e.to_string()),
-        Err(p) => Err(panic_message(p)),
-    };
     let mut method = match built {
         Ok(m) => m,
         Err(cause) => {
-            mr.failures.push(failure("build", None, None, cause));
+            mr.failures.push(Failure::new(&scene.name, &label, Stage::Build, None, None, cause));
             mr.summary.steps_total = cx.cases.iter().map(|(_, r)| r.steps.len()).sum();
             return mr;
         }
@@ -195,46 +174,59 @@ pub fn measure(cx: &Context, entry: &Entry, factory: &dyn MethodFactory, map: Op
     mr
 }
 
-/// The static answer at every step of every load case, in step order (a time-stepped method
-/// starts each step from the rest state of the one before), scored; the fields dumped under
+/// The static answer at every step of every load case, in step order (each load case from the
+/// method's rest state, [`Method::reset`]; a time-stepped method starts each later step from
+/// the rest state of the one before), scored; the fields written under
 /// `settings.vertices_dir` when set.
 fn accuracy(cx: &Context, entry: &Entry, method: &mut dyn Method, mr: &mut MethodResult, mut map: Option<&mut MapData>) {
     let label = entry.label();
     let trains = entry.factory.needs_training();
     for (load, reference) in cx.cases {
-        let role = if !trains {
-            "-"
-        } else if load.name.contains(cx.settings.train.as_str()) {
-            "train"
-        } else {
-            "held-out"
-        };
-        let answers: Vec<Answer> = (0..reference.steps.len()).map(|s| settle(method, &probe_of(load, s))).collect();
-        let scored = cx.scorer.score_load(load, reference, &label, role, answers);
-        mr.failures.extend(scored.failures);
-        let mut lr = scored.result;
+        let role = Role::of(&load.name, trains, &cx.settings.train);
+        let answers = static_answers(method, load, reference.steps.len());
+        let scored = cx.scorer.score_load(load, reference, &label, role.name(), answers);
+        let ScoredLoad { result: mut lr, failures, fields } = scored;
+        mr.failures.extend(failures);
         if let Some(m) = map.as_deref_mut() {
-            if let Some((_, _, _, u)) = scored.fields.iter().find(|(s, ..)| m.load == load.name && *s == m.step) {
+            if let Some((_, _, _, u)) = fields.iter().find(|(s, ..)| m.load == load.name && *s == m.step) {
                 m.methods.push((label.clone(), u.clone()));
             }
         }
         if let Some(dir) = &cx.settings.vertices_dir {
             let rel = format!("vertices/{}/{}/{}-{}.json", cx.scene.name, load.name, entry.family(), entry.config);
-            match write_vertices(dir, &rel, cx.scene, &load.name, &label, &scored.fields) {
+            match displacements_of(cx, load, &label, &fields, &lr.steps).write(&dir.join(&rel)) {
                 Ok(()) => lr.vertices_file = Some(rel),
                 // skelbench's own failure, not the method's: the run stops on it.
-                Err(e) => mr.failures.push(Failure {
-                    scene: cx.scene.name.clone(),
-                    method: label.clone(),
-                    stage: IO_STAGE.into(),
-                    load: Some(load.name.clone()),
-                    step: None,
-                    cause: e.to_string(),
-                }),
+                Err(e) => mr.failures.push(Failure::new(&cx.scene.name, &label, Stage::Io, Some(&load.name), None, e.to_string())),
             }
         }
         mr.loads.push(lr);
     }
+}
+
+/// The static answer ([`settle`]) of `method` at the first `steps` steps of `load`, in step
+/// order, from the method's rest state ([`Method::reset`]): what `skelbench run` scores and
+/// `skelbench deform` writes, so that both give the same field.
+pub fn static_answers(method: &mut dyn Method, load: &Load, steps: usize) -> Vec<Answer> {
+    method.reset();
+    (0..steps).map(|s| settle(method, &probe_of(load, s))).collect()
+}
+
+/// The displacement file of `label`'s scored answers on `load`: every step with a field
+/// error (`fields`, as [`ScoredLoad::fields`]), with its reference force and metrics (from
+/// `scored`, the steps' results).
+fn displacements_of(cx: &Context, load: &Load, label: &str, fields: &[ScoredField], scored: &[StepResult]) -> Displacements {
+    let steps = fields
+        .iter()
+        .map(|(s, _, force, u)| {
+            let mut step = DisplacementStep::new(load, *s, force, u);
+            let metrics = scored.iter().find(|st| st.step == *s);
+            step.reference_force = metrics.map(|st| st.reference_force);
+            step.metrics = metrics.cloned();
+            step
+        })
+        .collect();
+    Displacements::new(cx.scene, &cx.mesh.sha256, load, label, steps)
 }
 
 /// The force-depth curve of every indentation load: `points` depths spaced logarithmically
@@ -246,6 +238,7 @@ fn force_curves(cases: &[(&Load, &Reference)], points: usize, method: &mut dyn M
             let hi = depths.iter().copied().fold(0.0, f64::max);
             let lo = 0.5 * depths.iter().copied().fold(f64::INFINITY, f64::min);
             let n = points.max(2);
+            method.reset();
             let mut curve = Vec::new();
             for k in 0..n {
                 let d = lo * (hi / lo).powf(k as f64 / (n - 1) as f64);
@@ -262,35 +255,26 @@ fn force_curves(cases: &[(&Load, &Reference)], points: usize, method: &mut dyn M
     out
 }
 
-/// Latency over the trajectory: a fixed number of updates (a declared prefix for slow
-/// configurations), failed updates counted apart.
+/// Latency over the trajectory from the method's rest state: a fixed number of updates (a
+/// declared prefix for slow configurations), failed updates counted apart.
 fn latency(cx: &Context, entry: &Entry, factory: &dyn MethodFactory, method: &mut dyn Method, mr: &mut MethodResult) {
     if !cx.settings.timing {
         return;
     }
     let prefix = factory.timed_prefix(&entry.config);
     let (n, warm) = cx.settings.trajectory.plan(prefix);
-    let failure = |stage: &str, cause: String| Failure {
-        scene: cx.scene.name.clone(),
-        method: mr.label.clone(),
-        stage: stage.into(),
-        load: None,
-        step: None,
-        cause,
-    };
-    match catch_unwind(AssertUnwindSafe(|| time_updates(method, cx.path, warm, n, prefix))) {
+    let failure = |cause: String| Failure::new(&cx.scene.name, &mr.label, Stage::Trajectory, None, None, cause);
+    method.reset();
+    match guarded(|| time_updates(method, cx.path, warm, n, prefix)) {
         Ok(t) => {
             if t.failed > 0 {
-                let f = failure(
-                    "trajectory",
-                    format!("{} of {} timed updates failed; first: {}", t.failed, t.timed, t.first_failure.clone().unwrap_or_default()),
-                );
-                mr.failures.push(f);
+                let cause = format!("{} of {} timed updates failed; first: {}", t.failed, t.timed, t.first_failure.clone().unwrap_or_default());
+                mr.failures.push(failure(cause));
             }
             mr.timing = Some(t);
         }
-        Err(p) => {
-            let f = failure("trajectory", panic_message(p));
+        Err(cause) => {
+            let f = failure(cause);
             mr.failures.push(f);
         }
     }
@@ -302,21 +286,18 @@ pub fn method_tables(
     mesh: &RenderMesh,
     cases: &[(&Load, &Reference)],
     entries: &[Entry],
-    bar: &ProgressBar,
+    observer: &dyn Observer,
     result: &mut SceneResult,
 ) {
     for entry in entries {
         let label = entry.label();
-        bar.set_message(format!("{} tables of {label}", scene.name));
-        let cause = match catch_unwind(AssertUnwindSafe(|| entry.factory.tables(scene, mesh, &entry.config, cases))) {
-            Ok(Ok(tables)) => {
-                result.tables.extend(tables);
-                continue;
+        observer.working_on(&format!("{} tables of {label}", scene.name));
+        match guarded_result(|| entry.factory.tables(scene, mesh, &entry.config, cases), |e| e.to_string()) {
+            Ok(tables) => result.tables.extend(tables),
+            Err(cause) => {
+                let f = result.failure(Stage::Tables, None, cause);
+                result.failures.push(f);
             }
-            Ok(Err(e)) => e.to_string(),
-            Err(p) => panic_message(p),
-        };
-        let f = result.failure("tables", None, cause);
-        result.failures.push(f);
+        }
     }
 }

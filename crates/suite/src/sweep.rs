@@ -8,7 +8,7 @@
 //! `sweep.toml` read here (format `skelbench-sweep`, version 1, written by
 //! `python -m fem_reference.sweeps generate`; fields in [`Manifest`]). Each point of the manifest
 //! names a scene, a load case and a load step; its figures are that step's, from an ordinary
-//! [`crate::suite::run`] over the sweep's scenes.
+//! [`crate::engine::run`] over the sweep's scenes ([`crate::sweep_run`]).
 //!
 //! **What counts as a failure at a point** (the same rule as the report of `skelbench run`): the
 //! method's build failed, or its update at that step returned an error, panicked, returned a
@@ -22,7 +22,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-use crate::suite::{MethodResult, SuiteResult};
+use crate::result::{latency_of, MethodResult, Stage, SuiteResult};
 
 /// The largest manifest read (bytes).
 pub const MAX_MANIFEST_BYTES: u64 = skelbench_scene::files::MAX_MANIFEST_BYTES;
@@ -356,7 +356,7 @@ impl SweepResult {
 }
 
 fn first_build_failure(m: &MethodResult) -> Option<String> {
-    m.failures.iter().find(|f| f.stage == "build").map(|f| format!("build: {}", f.cause))
+    m.failures.iter().find(|f| f.is(Stage::Build)).map(|f| format!("build: {}", f.cause))
 }
 
 /// The figures of every point of `manifest` from `suite`, a run over the sweep's scenes.
@@ -397,8 +397,8 @@ pub fn evaluate(manifest: &Manifest, path: &Path, suite: &SuiteResult, fail_abov
                 anchor: step.and_then(|st| st.anchor_error),
                 force_error: step.and_then(|st| st.force_error),
                 inverted_triangles: step.map_or(0, |st| st.inverted_triangles),
-                median_update: mr.and_then(|m| crate::suite::latency_of(m).map(|l| l.median)),
-                p999_update: mr.and_then(|m| crate::suite::latency_of(m).map(|l| l.p999)),
+                median_update: mr.and_then(|m| latency_of(m).map(|l| l.median)),
+                p999_update: mr.and_then(|m| latency_of(m).map(|l| l.p999)),
                 failed: cause.is_some(),
                 cause,
             });
@@ -424,13 +424,23 @@ pub fn evaluate(manifest: &Manifest, path: &Path, suite: &SuiteResult, fail_abov
 }
 
 /// The holes of a map sweep's scene seen from above: the face's size and each hole's x range
-/// (m). Set by the caller, which has the scene.
+/// (m).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TopFace {
     /// `[Lx, Ly]` (m).
     pub size: [f64; 2],
     /// Each hole's `[x0, x1]` (m).
     pub holes: Vec<[f64; 2]>,
+}
+
+impl TopFace {
+    /// The top face of `scene`.
+    pub fn of(scene: &skelbench_scene::Scene) -> TopFace {
+        TopFace {
+            size: [scene.solid.size.x, scene.solid.size.y],
+            holes: scene.solid.holes.iter().map(|h| [h.center.x - h.half_width(), h.center.x + h.half_width()]).collect(),
+        }
+    }
 }
 
 #[cfg(test)]

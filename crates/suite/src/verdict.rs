@@ -22,7 +22,7 @@
 use serde::{Deserialize, Serialize};
 use skelbench_metrics::resolution::StepResolution;
 
-use crate::suite::{MethodResult, StepResult};
+use crate::result::{MethodResult, StepResult};
 
 /// The named targets of the verdicts, each a fraction, each overridable (`--target NAME=VALUE`).
 ///
@@ -610,7 +610,7 @@ mod tests {
     }
 
 
-    use crate::suite::{BuildCost, LoadResult, Summary};
+    use crate::result::{BuildCost, LoadResult, Summary};
     use crate::timing::Timing;
     use skelbench_metrics::resolution::Basis;
     use skelbench_metrics::{FieldError, Latency};
