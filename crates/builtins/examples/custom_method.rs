@@ -103,7 +103,7 @@ impl Method for HalfSpaceMethod {
 
 /// Runs the suite on `scene_name` with the example's method beside `frame/stiffness` and
 /// writes the report into `out`.
-fn run(root: &Path, scene_name: &str, out: &Path, settings: Settings) -> anyhow::Result<suite::SuiteResult> {
+fn run(root: &Path, scene_name: &str, out: &Path, settings: Settings) -> Result<suite::SuiteResult, Box<dyn std::error::Error>> {
     let path = root.join("meshes/scenes").join(format!("{scene_name}.toml"));
     let scene = Scene::from_path(&path)?;
     let inputs = vec![SceneInput::read(scene, &path)];
@@ -120,7 +120,7 @@ fn run(root: &Path, scene_name: &str, out: &Path, settings: Settings) -> anyhow:
     Ok(result)
 }
 
-fn main() -> anyhow::Result<()> {
+fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut args = std::env::args().skip(1);
     let scene_name = args.next().unwrap_or_else(|| "one_square_hole".into());
     let out = PathBuf::from(args.next().unwrap_or_else(|| "reports/example-custom".into()));
