@@ -191,3 +191,61 @@ fn a_missing_or_stale_input_exits_1_naming_the_command() {
     assert!(err.contains("stale"), "{err}");
     let _ = std::fs::remove_dir_all(&root);
 }
+
+/// A run's own per-vertex output (`vertices/SCENE/LOAD/FAMILY-CONFIG.json`) is a
+/// `skelbench-displacements` file of the version `score` reads, and scores as in the run: the
+/// same field error at every step, bit for bit.
+#[test]
+fn a_runs_vertices_file_is_scored_as_in_the_run() {
+    let root = box_root("run");
+    let report = root.join("report");
+    let methods = ["zero/field", "frame/paper"];
+    let mut args = vec!["run", "--scene", "box", "--updates", "1000", "--warmup", "0", "--no-charts", "--quiet", "--out", report.to_str().unwrap()];
+    for m in &methods {
+        args.extend(["--method", m]);
+    }
+    let o = skelbench(&args, &root);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    let results: Value = serde_json::from_slice(&std::fs::read(report.join("results.json")).unwrap()).unwrap();
+    let mut scored = 0;
+    for m in results["scenes"][0]["methods"].as_array().unwrap() {
+        for lr in m["loads"].as_array().unwrap() {
+            let file = report.join(lr["vertices_file"].as_str().unwrap());
+            let v: Value = serde_json::from_slice(&std::fs::read(&file).unwrap()).unwrap();
+            assert_eq!((v["format"].as_str(), v["version"].as_u64()), (Some("skelbench-displacements"), Some(2)));
+            let load = lr["load"].as_str().unwrap();
+            let json_path = root.join("scored.json");
+            let o = skelbench(&["score", "box", "--load", load, file.to_str().unwrap(), "--json", json_path.to_str().unwrap()], &root);
+            assert_eq!(o.status.code(), Some(0), "{}: {}", file.display(), text(&o.stderr));
+            let s: Value = serde_json::from_slice(&std::fs::read(&json_path).unwrap()).unwrap();
+            assert_eq!(s["method"], m["label"]);
+            let (ran, again) = (lr["steps"].as_array().unwrap(), s["load"]["steps"].as_array().unwrap());
+            assert_eq!(ran.len(), again.len(), "{}", file.display());
+            for (a, b) in ran.iter().zip(again) {
+                for key in ["field", "anchor_error", "force_error", "stiffness_error", "uninformative"] {
+                    assert_eq!(a[key], b[key], "{} step {}: {key}", file.display(), a["step"]);
+                }
+                scored += 1;
+            }
+        }
+    }
+    println!("{scored} steps of a run's vertices files scored as in the run");
+    assert_eq!(scored, methods.len() * (1 + 1 + 3 + 3));
+    let _ = std::fs::remove_dir_all(&root);
+}
+
+/// A version-1 file (the per-vertex output of older runs) is refused in one line naming the
+/// file, its version and the fix.
+#[test]
+fn a_version_1_file_is_refused_naming_the_fix() {
+    let root = box_root("v1");
+    let mut v = deformed(&root, "indent_edge");
+    v["version"] = json!(1);
+    let file = write(&root, "old.json", &v);
+    let o = skelbench(&["score", "box", "--load", "indent_edge", file.to_str().unwrap()], &root);
+    let err = one_line(&o);
+    println!("{}", err.trim());
+    assert_eq!(o.status.code(), Some(2));
+    assert!(err.contains("old.json") && err.contains("version = 1") && err.contains("rerun"), "{err}");
+    let _ = std::fs::remove_dir_all(&root);
+}
