@@ -302,7 +302,7 @@ def test_every_metric_agrees_with_an_independent_recomputation(report, inputs):
             rel = f"vertices/{SCENE}/{load}/{family}-{config}.json"
             assert all(r["vertices_file"] == rel for r in lrows.values()), [r["vertices_file"] for r in lrows.values()]
             dump = json.loads((report / rel).read_text())
-            assert (dump["format"], dump["version"]) == ("skelbench-displacements", 1)
+            assert (dump["format"], dump["version"]) == ("skelbench-displacements", 2)
             dumped = {s["step"]: s for s in dump["steps"]}
             n = len(ref["depth"])
             f_method = np.full((n, 3), np.nan)

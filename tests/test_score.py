@@ -3,8 +3,8 @@
 A plain-Python writer (json, hashlib, tomllib; nothing from the crates) writes
 `skelbench-displacements` files, version 2 (reports/README.md, "Scoring your own
 displacements"):
-- the per-vertex fields of a run's own output (`vertices/SCENE/LOAD/FAMILY-CONFIG.json`,
-  version 1) re-written in the format, for three methods on every load case of `box`;
+- the per-vertex fields of a run's own output (`vertices/SCENE/LOAD/FAMILY-CONFIG.json`, in
+  the same format) re-written by this writer, for three methods on every load case of `box`;
 - the zero field, written from the render mesh alone.
 `skelbench score ... --csv` must give the run's `metrics.csv` rows for the same field, cell for
 cell (every column but `vertices_file`, which names the run's own output): the same code scores
@@ -104,12 +104,12 @@ def test_a_runs_fields_rewritten_outside_the_crates_score_as_in_the_run(skelbenc
         for method in METHODS:
             label = method if "/" in method else "zero/field"
             dump = report / "vertices" / SCENE / load / (label.replace("/", "-") + ".json")
-            v1 = json.loads(dump.read_text())
-            assert (v1["format"], v1["version"]) == ("skelbench-displacements", 1)
-            steps = v1["steps"]
+            own = json.loads(dump.read_text())
+            assert (own["format"], own["version"]) == ("skelbench-displacements", 2)
+            steps = own["steps"]
             assert [s["step"] for s in steps] == list(range(len(steps))), f"{dump}: a step failed in the run"
             file = tmp_path / f"{load}-{label.replace('/', '-')}.json"
-            write_displacements(file, SCENE, loads[load], v1["method"], steps)
+            write_displacements(file, SCENE, loads[load], own["method"], steps)
             h, scored = score_rows(skelbench, SCENE, load, file, tmp_path / "scored.csv")
             assert h == header, f"score --csv columns differ from metrics.csv:\n{h}\n{header}"
             compared += compare(header, scored, expected, f"{label} on {load}")
