@@ -137,7 +137,7 @@ pub fn deform(args: DeformArgs) -> Result<Outcome> {
     }
     let scored = reference.map(|r| {
         let cases = [(&load, r)];
-        Scorer::new(scene, mesh, &cases, Settings::default().fail_above).score_load(&load, r, &entry.label(), Role::None.name(), answers.clone()).result
+        Scorer::new(scene, mesh, &cases, Settings::default().fail_above).score_load(&load, r, &entry.label(), Role::None, answers.clone()).result
     });
     let case = Case { scene, mesh, load: &load, reference, label: entry.label() };
     let mut steps = Vec::new();

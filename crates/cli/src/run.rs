@@ -300,7 +300,7 @@ pub fn run(args: RunArgs) -> Result<Outcome> {
         ..Settings::default()
     };
     let result = suite::run_observed(&inputs, &entries, &settings, &crate::progress::Bar::new(settings.progress));
-    if let Some(f) = result.failures().into_iter().find(|f| f.stage == suite::IO_STAGE) {
+    if let Some(f) = result.failures().into_iter().find(|f| f.stage == suite::Stage::Io) {
         return Err(io_failure(&f.cause).into());
     }
     report::write(staging.dir(), &result, &info, &problems, !args.no_charts).map_err(|e| as_write_error(e, staging.dir()))?;

@@ -61,7 +61,7 @@ pub fn score(args: ScoreArgs) -> Result<Outcome> {
     let d = Displacements::read(&args.file)?.answers(&args.file, scene, &load, &mesh.sha256, mesh.vertices.len())?;
     let cases = [(&load, reference)];
     let scorer = Scorer::new(scene, mesh, &cases, fail_above());
-    let scored = scorer.score_load(&load, reference, &d.method, Role::None.name(), d.answers);
+    let scored = scorer.score_load(&load, reference, &d.method, Role::None, d.answers);
     let (family, config) = d.method.split_once('/').map_or((d.method.clone(), String::new()), |(a, b)| (a.to_owned(), b.to_owned()));
     let mut mr = MethodResult {
         label: d.method.clone(),

@@ -94,7 +94,7 @@ fn failing_methods_and_scenes_are_reported_and_the_rest_of_the_suite_runs() {
     ] {
         let m = method(&format!("faulty/{config}"));
         assert!(
-            m.failures.iter().any(|f| f.stage == stage && f.cause.contains(cause)),
+            m.failures.iter().any(|f| f.stage.name() == stage && f.cause.contains(cause)),
             "faulty/{config}: no {stage} failure naming {cause:?}: {:?}",
             m.failures
         );
@@ -129,7 +129,7 @@ fn a_vertices_file_that_cannot_be_written_is_not_the_methods_failure() {
     let zero = &result.scenes[0].methods[0];
     assert!(!zero.failures.is_empty());
     for f in &zero.failures {
-        assert_eq!(f.stage, suite::IO_STAGE, "{f:?}");
+        assert_eq!(f.stage.name(), suite::IO_STAGE, "{f:?}");
         assert!(f.cause.starts_with(&dir.join("vertices").display().to_string()) && f.cause.contains(": cannot write: "), "{}", f.cause);
     }
     assert!(zero.loads.iter().all(|l| l.steps.iter().all(|s| s.failure.is_none())), "a step scored as failed");

@@ -828,7 +828,7 @@ impl MetricsRow {
             step: st.step,
             depth: st.depth,
             method: label.to_owned(),
-            role: lr.role.clone(),
+            role: lr.role.name().to_owned(),
             rel_l2: fe.map(|v| v.rel_l2),
             dent_rel_l2: fe.map(|v| v.dent_rel_l2),
             far_rel_l2: fe.map(|v| v.far_rel_l2),
@@ -974,7 +974,7 @@ impl RunTables {
         t.failures = result
             .failures()
             .into_iter()
-            .map(|f| FailureRow { scene: f.scene.clone(), method: f.method.clone(), stage: f.stage.clone(), load: f.load.clone().unwrap_or_default(), step: f.step, cause: f.cause.clone() })
+            .map(|f| FailureRow { scene: f.scene.clone(), method: f.method.clone(), stage: f.stage.name().to_owned(), load: f.load.clone().unwrap_or_default(), step: f.step, cause: f.cause.clone() })
             .collect();
         t
     }

@@ -472,7 +472,7 @@ pub(crate) fn detail_table(result: &SuiteResult) -> Table {
                         load.clone(),
                         step_cell(st.depth),
                         m.label.clone(),
-                        lr.role.clone(),
+                        lr.role.name().to_owned(),
                         within(Metric::Field),
                         within(Metric::Dent),
                         pct_mark(f.map(|v| v.far_rel_l2), u("far_rel_l2")),
@@ -571,7 +571,7 @@ pub(crate) fn failure_table(result: &SuiteResult) -> Table {
         t.rows.push(vec![
             f.scene.clone(),
             f.method.clone(),
-            f.stage.clone(),
+            f.stage.name().to_owned(),
             f.load.clone().unwrap_or_default(),
             f.step.map_or(String::new(), |s| s.to_string()),
             f.cause.clone(),

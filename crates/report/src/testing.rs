@@ -61,7 +61,7 @@ pub fn indent_load(name: &str, specs: &[StepSpec]) -> LoadResult {
     LoadResult {
         load: name.into(),
         kind: "indent".into(),
-        role: "-".into(),
+        role: skelbench_suite::suite::Role::None,
         steps: specs.iter().enumerate().map(|(k, s)| step(k, Some(1e-3 * (k + 1) as f64), *s)).collect(),
         vertices_file: None,
     }
@@ -69,7 +69,7 @@ pub fn indent_load(name: &str, specs: &[StepSpec]) -> LoadResult {
 
 /// A force load `name` of one step (its force and stiffness errors none).
 pub fn force_load(name: &str, spec: StepSpec) -> LoadResult {
-    LoadResult { load: name.into(), kind: "force".into(), role: "-".into(), steps: vec![step(0, None, spec)], vertices_file: None }
+    LoadResult { load: name.into(), kind: "force".into(), role: skelbench_suite::suite::Role::None, steps: vec![step(0, None, spec)], vertices_file: None }
 }
 
 fn mean_max(v: &[f64]) -> (Option<f64>, Option<f64>) {

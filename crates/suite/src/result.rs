@@ -188,7 +188,7 @@ pub struct Failure {
     /// `family/config`, `-` for a failure of the scene itself.
     pub method: String,
     /// The [`Stage`]'s name.
-    pub stage: String,
+    pub stage: Stage,
     /// The load case, if any.
     pub load: Option<String>,
     /// The step, if any.
@@ -201,12 +201,12 @@ impl Failure {
     /// A failure of `method` on `scene` at `stage`, at load case `load` and step `step` if
     /// any, because of `cause`.
     pub fn new(scene: &str, method: &str, stage: Stage, load: Option<&str>, step: Option<usize>, cause: impl Into<String>) -> Failure {
-        Failure { scene: scene.to_owned(), method: method.to_owned(), stage: stage.name().into(), load: load.map(str::to_owned), step, cause: cause.into() }
+        Failure { scene: scene.to_owned(), method: method.to_owned(), stage, load: load.map(str::to_owned), step, cause: cause.into() }
     }
 
     /// Whether the failure is at `stage`.
     pub fn is(&self, stage: Stage) -> bool {
-        self.stage == stage.name()
+        self.stage == stage
     }
 }
 
@@ -254,7 +254,7 @@ pub struct LoadResult {
     /// `force` or `indent`.
     pub kind: String,
     /// The [`Role`]'s name: `train` or `held-out` for a family that trains, else `-`.
-    pub role: String,
+    pub role: Role,
     /// Steps.
     pub steps: Vec<StepResult>,
     /// File of the per-vertex displacements, relative to the report folder.
@@ -415,6 +415,7 @@ pub struct SceneResult {
     pub resolution: Vec<StepResolution>,
     /// The tables the configurations' families add to the report ([`skelbench_method::MethodFactory::tables`]:
     /// the frame-skeleton's error budget).
+    #[serde(default)]
     pub tables: Vec<MethodTable>,
     /// Failures not tied to a method (missing mesh or reference).
     pub failures: Vec<Failure>,

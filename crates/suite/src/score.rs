@@ -10,7 +10,7 @@ use skelbench_scene::{Load, LoadKind, Reference, RenderMesh, Scene};
 
 use skelbench_metrics::resolution::{self, StepResolution};
 use skelbench_metrics::{self as metrics, FieldError};
-use crate::result::{Failure, LoadResult, NoModel, Stage, StepMetric, StepResult};
+use crate::result::{Failure, LoadResult, NoModel, Role, Stage, StepMetric, StepResult};
 
 /// A method's static answer at one load step: its force (N), its displacement of every render
 /// vertex (m) and, for a time-stepped method, the ticks it took to come to rest; or why it gave
@@ -86,8 +86,8 @@ impl<'a> Scorer<'a> {
     /// `load`, with the role `role` (`train`, `held-out` or `-`): per step the field error,
     /// the anchor table, the force error (indent steps), then the secant stiffness errors over
     /// the depth intervals and the metrics on which a step is no better than no motion.
-    pub fn score_load(&self, load: &Load, reference: &Reference, label: &str, role: &str, answers: Vec<Answer>) -> ScoredLoad {
-        let mut lr = LoadResult { load: load.name.clone(), kind: load.kind.name().into(), role: role.into(), steps: Vec::new(), vertices_file: None };
+    pub fn score_load(&self, load: &Load, reference: &Reference, label: &str, role: Role, answers: Vec<Answer>) -> ScoredLoad {
+        let mut lr = LoadResult { load: load.name.clone(), kind: load.kind.name().into(), role, steps: Vec::new(), vertices_file: None };
         let mut failures = Vec::new();
         let mut fields = Vec::new();
         let mut fail = |stage: Stage, step: usize, cause: &str| failures.push(Failure::new(&self.scene.name, label, stage, Some(&load.name), Some(step), cause));

@@ -184,7 +184,7 @@ fn accuracy(cx: &Context, entry: &Entry, method: &mut dyn Method, mr: &mut Metho
     for (load, reference) in cx.cases {
         let role = Role::of(&load.name, trains, &cx.settings.train);
         let answers = static_answers(method, load, reference.steps.len());
-        let scored = cx.scorer.score_load(load, reference, &label, role.name(), answers);
+        let scored = cx.scorer.score_load(load, reference, &label, role, answers);
         let ScoredLoad { result: mut lr, failures, fields } = scored;
         mr.failures.extend(failures);
         if let Some(m) = map.as_deref_mut() {

@@ -654,7 +654,7 @@ mod tests {
             family: family.into(),
             config: config.into(),
             build: Some(BuildCost { seconds: 1.0, memory_bytes: memory_mb << 20, heap_retained_bytes: None, heap_peak_bytes: None }),
-            loads: vec![LoadResult { load: "indent_center".into(), kind: "indent".into(), role: "-".into(), steps, vertices_file: None }],
+            loads: vec![LoadResult { load: "indent_center".into(), kind: "indent".into(), role: crate::result::Role::None, steps, vertices_file: None }],
             force_curves: Vec::new(),
             timing: Some(Timing { latency: Some(latency), timed: 1000, trajectory: 1000, warmup: 0, prefix: None, moves: 0, failed: 0, first_failure: None }),
             failures: Vec::new(),
