@@ -135,9 +135,8 @@ impl Columns {
             let value = |node: usize, c: usize| self.fem.dofs.get(node, c).map_or(0.0, |i| x[i]);
             let mut render = vec![0.0; 3 * nv];
             for v in 0..nv {
-                let (nodes, w) = (self.location.nodes[v], self.location.weights[v]);
                 for c in 0..3 {
-                    render[3 * v + c] = (0..4).map(|a| w[a] * value(nodes[a], c)).sum();
+                    render[3 * v + c] = self.location.at(v, |node| value(node, c));
                 }
             }
             let top_z = self.top_nodes.iter().map(|&node| value(node, 2)).collect();
@@ -405,8 +404,7 @@ impl GreenFunctions {
         let mut near = Vec::new();
         self.top.within(p, self.radius, &mut near);
         self.candidates = near.iter().map(|&(t, _)| t).collect();
-        let r2 = self.radius * self.radius;
-        self.lift = near.iter().map(|&(_, r)| self.radius - (r2 - r * r).sqrt()).collect();
+        self.lift = near.iter().map(|&(_, r)| skelbench_contact::sphere_gap(self.radius, r)).collect();
         self.penetration = vec![0.0; near.len()];
         self.indent_point = Some(p);
     }
@@ -505,21 +503,10 @@ impl GreenFunctions {
         // The finite body's compliance at the contact: the FEM's footprint-mean depth per newton
         // of the footprint traction minus the half-space's mean deflection of the same disc.
         let c = -self.combined_depth[2] - 16.0 / (3.0 * std::f64::consts::PI * std::f64::consts::PI * a * e_star);
-        // delta + c F_H(delta) = D by Newton from delta = D (monotone while 1 + 1.5 c k sqrt(delta) > 0).
-        let k = 4.0 / 3.0 * e_star * r.sqrt();
-        let mut delta = depth.max(0.0);
-        for _ in 0..60 {
-            let g = delta + c * k * delta.powf(1.5) - depth;
-            let dg = 1.0 + 1.5 * c * k * delta.sqrt();
-            if !(dg > 0.0) {
-                return Err(BaselineError::Diverged(format!("local/global split: the FEM is stiffer than the half-space by {:.3e} m/N, too much for D = {depth:.3e} m", -c)));
-            }
-            let step = g / dg;
-            delta = (delta - step).max(0.0);
-            if step.abs() <= 1e-15 * depth.max(f64::MIN_POSITIVE) {
-                break;
-            }
-        }
+        // delta + c F_H(delta) = D on the increasing side of the left-hand side.
+        let Some(delta) = skelbench_contact::hertz_in_series(e_star, r, c, depth) else {
+            return Err(BaselineError::Diverged(format!("local/global split: the FEM is stiffer than the half-space by {:.3e} m/N, too much for D = {depth:.3e} m", -c)));
+        };
         let f = skelbench_contact::hertz_force(e_star, r, delta);
         let h = &self.combined[2];
         for (o, h) in self.out.iter_mut().zip(h) {

@@ -18,6 +18,16 @@ use skelbench_scene::VolumeMesh;
 /// Largest accepted distance of a render vertex from the mesh, as a fraction of the element size.
 pub const LOCATION_TOLERANCE: f64 = 0.05;
 
+/// The value of a field at a point of an element from its nodal values:
+/// `u(x) = sum_a N_a(x) u(node_a)`, with `weights[a] = N_a(x)` the element's shape functions at
+/// the point (the four barycentric coordinates of a linear tetrahedron, the ten quadratic shape
+/// functions of a P2 one) and `value(node)` the field at a node, in the field's units (a
+/// displacement component in m, or m/N per newton of load). Summed in node order.
+#[inline]
+pub fn interpolate<const N: usize>(nodes: &[usize; N], weights: &[f64; N], mut value: impl FnMut(usize) -> f64) -> f64 {
+    nodes.iter().zip(weights).map(|(&n, &w)| w * value(n)).sum()
+}
+
 /// The interpolation of a nodal field at the render vertices.
 #[derive(Debug, Clone)]
 pub struct VertexLocation {
@@ -171,6 +181,12 @@ impl VertexLocation {
             weights.push(b);
         }
         Ok(VertexLocation { nodes, weights, max_distance, projected })
+    }
+
+    /// The nodal field `value(node)` at render vertex `v` ([`interpolate`] over its tetrahedron).
+    #[inline]
+    pub fn at(&self, v: usize, value: impl FnMut(usize) -> f64) -> f64 {
+        interpolate(&self.nodes[v], &self.weights[v], value)
     }
 
     /// Bytes held.

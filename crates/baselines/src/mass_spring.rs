@@ -263,10 +263,7 @@ impl MassSpring {
 
     fn write_output(&mut self) {
         for (v, out) in self.out.iter_mut().enumerate() {
-            let (nodes, w) = (self.location.nodes[v], self.location.weights[v]);
-            *out = Vector3::from_fn(|c, _| {
-                (0..4).map(|a| self.dofs.get(nodes[a], c).map_or(0.0, |i| w[a] * self.x[i])).sum()
-            });
+            *out = Vector3::from_fn(|c, _| self.location.at(v, |node| self.dofs.get(node, c).map_or(0.0, |i| self.x[i])));
         }
     }
 
@@ -308,8 +305,7 @@ impl MassSpring {
 
     fn indent(&mut self, point: Point2<f64>, d: f64) -> Result<f64, BaselineError> {
         self.top.within(point, self.radius, &mut self.near);
-        let r2 = self.radius * self.radius;
-        let p: Vec<f64> = self.near.iter().map(|&(_, r)| d - (self.radius - (r2 - r * r).sqrt())).collect();
+        let p: Vec<f64> = self.near.iter().map(|&(_, r)| d - skelbench_contact::sphere_gap(self.radius, r)).collect();
         let pmax = p.iter().copied().fold(0.0f64, f64::max);
         let dof: Vec<Option<usize>> = self.near.iter().map(|&(t, _)| self.top_dof(t, 2)).collect();
         self.active = p.iter().map(|&x| x > 0.0).collect();

@@ -228,6 +228,79 @@ pub fn hertz_depth(e_star: f64, r: f64, f: f64) -> f64 {
     (3.0 * f / (4.0 * e_star * r.sqrt())).powf(2.0 / 3.0)
 }
 
+/// Gap (m) between a sphere of radius `r` (m) touching the plane `z = 0` at the origin and that
+/// plane, at the distance `rho` (m) from the axis: `g(rho) = R - sqrt(R^2 - rho^2)`, for
+/// `|rho| <= R` (NaN beyond). A probe pressed to depth `D` penetrates the undeformed surface by
+/// `D - g(rho)` there. Written directly (not as the cancellation-free
+/// `rho^2 / (R + sqrt(R^2 - rho^2))`): its absolute rounding error is a few ulps of `R`.
+#[inline]
+#[must_use]
+pub fn sphere_gap(r: f64, rho: f64) -> f64 {
+    r - (r * r - rho * rho).sqrt()
+}
+
+/// The Hertz contact in series with a linear compliance: the approach `delta` (m) of a rigid
+/// sphere of radius `r` (m) on a half-space of contact modulus `e_star` (Pa) when the probe
+/// goes down by `d` (m) and the body behind the contact adds `c` (m/N) per newton,
+///
+/// `g(delta) = delta + c F_H(delta) - D = 0`,  `F_H(delta) = k delta^(3/2)`,
+/// `k = (4/3) E* sqrt(R)` ([`hertz_force`]).
+///
+/// `Some(0)` for `d <= 0` (or NaN). `g` is increasing where `g'(delta) = 1 + (3/2) c k
+/// sqrt(delta) > 0`, and the root sought is the one on that side:
+///
+/// - `c >= 0`: `g` is convex and increasing, `g(0) = -D < 0 <= g(D)`: exactly one root, in
+///   `[0, D]`; always `Some`.
+/// - `c < 0` (the body stiffer than the half-space it corrects): `g` is concave, increasing up
+///   to `delta_max = (1 / ((3/2) |c| k))^2`; the root is in `[D, delta_max]` if
+///   `g(delta_max) >= 0`, else there is none and the answer is `None`.
+///
+/// Newton's iteration from `delta = D`, safeguarded by the bracket `[lo, hi]`
+/// (`g(lo) < 0 <= g(hi)`, narrowed by every iterate): a Newton step leaving the bracket is
+/// replaced by bisection. From `D` Newton approaches the root monotonically (from above for
+/// `c >= 0`, convex; from below for `c < 0`, concave), so in exact arithmetic the bisection
+/// never acts and convergence is quadratic. It stops when the Newton step is at most
+/// `1e-15 D` (the error of the returned iterate is then of the order of the step squared over
+/// `D`, below rounding), after 60 iterations at most. `None` also when an iterate meets
+/// `g' <= 0` (or NaN: a NaN compliance).
+#[must_use]
+pub fn hertz_in_series(e_star: f64, r: f64, c: f64, d: f64) -> Option<f64> {
+    if !(d > 0.0) {
+        return Some(0.0);
+    }
+    let k = 4.0 / 3.0 * e_star * r.sqrt();
+    let g = |delta: f64| delta + c * k * delta.powf(1.5) - d;
+    let (mut lo, mut hi) = if c >= 0.0 {
+        (0.0, d)
+    } else {
+        let peak = (1.0 / (1.5 * c * k)).powi(2);
+        if !(g(peak) >= 0.0) {
+            return None;
+        }
+        (d, peak)
+    };
+    let mut delta = d;
+    for _ in 0..60 {
+        let value = g(delta);
+        let slope = 1.0 + 1.5 * c * k * delta.sqrt();
+        if !(slope > 0.0) {
+            return None;
+        }
+        if value < 0.0 {
+            lo = delta;
+        } else {
+            hi = delta;
+        }
+        let step = value / slope;
+        let newton = (delta - step).max(0.0);
+        if step.abs() <= 1e-15 * d.max(f64::MIN_POSITIVE) {
+            return Some(newton);
+        }
+        delta = if newton > lo && newton < hi { newton } else { 0.5 * (lo + hi) };
+    }
+    Some(delta)
+}
+
 /// Peak contact pressure (Pa) under a rigid sphere of radius `r` (m) at depth `d` (m), Hertz:
 /// `p0 = 3 F / (2 pi a^2) = 2 E* a / (pi R)`, the pressure being
 /// `p(rho) = p0 sqrt(1 - rho^2 / a^2)` for `rho <= a` (see [`hertz_pressure`]).
@@ -994,5 +1067,95 @@ mod tests {
         let err = rel(disc_radial_displacement(e_star, POISSON, a, f, rho), src);
         println!("disc u_r vs E, nu form: {err:.2e} (bound 1e-14)");
         assert!(err <= 1e-14);
+    }
+
+    /// `delta + c F_H(delta) - D` by bisection to adjacent floats (`lo` with `g < 0`, `hi` with
+    /// `g >= 0`), `F_H` as [`hertz_force`] computes it: the reference of the series root.
+    fn series_by_bisection(e_star: f64, r: f64, c: f64, d: f64, mut lo: f64, mut hi: f64) -> f64 {
+        loop {
+            let mid = 0.5 * (lo + hi);
+            if mid <= lo || mid >= hi {
+                return mid;
+            }
+            if mid + c * hertz_force(e_star, r, mid) < d {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+    }
+
+    #[test]
+    fn hertz_in_series_against_manufactured_roots_and_bisection() {
+        // Manufactured roots: for a chosen delta, D = delta + c F_H(delta); the solver must give
+        // delta back to 1e-14 relative (the root's condition number D / (delta g') is at most 1
+        // for c >= 0 and of order 1 here for c < 0), and agree with a bisection to adjacent
+        // floats to 1e-14. The compliance spans c k sqrt(delta) from 1e-3 to 1e3 and, negative,
+        // up to -0.6 (g' = 1 - 0.9 > 0 at the root).
+        let e_star = contact_modulus(YOUNG, POISSON);
+        let k = 4.0 / 3.0 * e_star * R.sqrt();
+        let mut worst = (0.0f64, 0.0f64);
+        for &delta in &[1e-7f64, 1e-5, 1e-4, 1e-3, 5e-3] {
+            for &s in &[0.0, 1e-3, 0.1, 1.0, 10.0, 1e3, -0.1, -0.3, -0.6] {
+                let c = s / (k * delta.sqrt());
+                let d = delta + c * hertz_force(e_star, R, delta);
+                let got = hertz_in_series(e_star, R, c, d).unwrap_or_else(|| panic!("no root for delta {delta}, s {s}"));
+                let (lo, hi) = if c >= 0.0 { (0.0, d) } else { (d, (1.0 / (1.5 * c * k)).powi(2)) };
+                let reference = series_by_bisection(e_star, R, c, d, lo, hi);
+                let (em, eb) = (rel(got, delta), rel(got, reference));
+                worst = (worst.0.max(em), worst.1.max(eb));
+                assert!(em <= 1e-14 && eb <= 1e-14, "delta {delta}, s {s}: {em:.2e} vs manufactured, {eb:.2e} vs bisection");
+            }
+        }
+        println!("Hertz in series: worst {:.2e} vs the manufactured root, {:.2e} vs bisection (bound 1e-14)", worst.0, worst.1);
+        // The former bisection on [0, D] to 1e-15 D (the frame's local field) against Newton: they
+        // differ by at most that tolerance (relative to delta, by up to 1e-15 D / delta).
+        let (mut former, mut former_relative) = (0.0f64, 0.0f64);
+        for &d in &[1e-6f64, 1e-4, 3e-3, 1e-2] {
+            for &c in &[0.0, 1e-4, 1e-2, 1.0, 1e2] {
+                let (mut lo, mut hi) = (0.0f64, d);
+                for _ in 0..200 {
+                    let mid = 0.5 * (lo + hi);
+                    if mid + c * hertz_force(e_star, R, mid) < d {
+                        lo = mid;
+                    } else {
+                        hi = mid;
+                    }
+                    if hi - lo <= 1e-15 * d {
+                        break;
+                    }
+                }
+                let (newton, bisected) = (hertz_in_series(e_star, R, c, d).unwrap(), 0.5 * (lo + hi));
+                former_relative = former_relative.max(rel(newton, bisected));
+                former = former.max((newton - bisected).abs() / d);
+            }
+        }
+        println!(
+            "Hertz in series: Newton vs the bisection to 1e-15 D, worst {former:.2e} D (bound 1e-15 D, the bisection's own tolerance), {former_relative:.2e} of delta"
+        );
+        assert!(former <= 1e-15);
+        // No contact, and no root on the increasing side (c k sqrt(D) = -1: g' < 0 from
+        // delta = (4/9) D on, g's peak below 0).
+        assert_eq!(hertz_in_series(e_star, R, 1.0, 0.0), Some(0.0));
+        assert_eq!(hertz_in_series(e_star, R, 1.0, -1e-3), Some(0.0));
+        assert_eq!(hertz_in_series(e_star, R, -1.0 / (k * 1e-3f64.sqrt()), 1e-3), None);
+        assert_eq!(hertz_in_series(e_star, R, f64::NAN, 1e-3), None);
+    }
+
+    #[test]
+    fn sphere_gap_matches_the_cancellation_free_form() {
+        // R - sqrt(R^2 - rho^2) against rho^2 / (R + sqrt(R^2 - rho^2)): absolute 1e-15 R
+        // (the direct form's rounding), exact at the axis and at the rim.
+        let mut worst = 0.0f64;
+        for i in 0..=100 {
+            let rho = R * i as f64 / 100.0;
+            let stable = rho * rho / (R + (R * R - rho * rho).sqrt());
+            worst = worst.max((sphere_gap(R, rho) - stable).abs() / R);
+        }
+        println!("sphere gap: worst {worst:.2e} R vs the cancellation-free form (bound 1e-15 R)");
+        assert!(worst <= 1e-15);
+        assert_eq!(sphere_gap(R, 0.0), 0.0);
+        assert_eq!(sphere_gap(R, R), R);
+        assert_eq!(sphere_gap(R, -0.5 * R), sphere_gap(R, 0.5 * R));
     }
 }

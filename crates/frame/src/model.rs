@@ -511,7 +511,7 @@ impl FrameSkeleton {
         let replace = self.options.probe_surface == ProbeSurface::Replace;
         for &(v, rho) in &self.footprint {
             // Sphere surface below the vertex: z = Lz - D + r - sqrt(r^2 - rho^2).
-            let sphere = -depth + r - (r * r - rho * rho).sqrt();
+            let sphere = crate::contact_field::sphere_gap(r, rho) - depth;
             if replace {
                 if rho * rho < contact_radius2 {
                     self.displacements[v].z = sphere;
@@ -551,25 +551,13 @@ impl FrameSkeleton {
 
     /// The local approach `delta` (m) and force (N) of the local contact field at depth `d` (m):
     /// `delta + c_A F_H(delta) = d` with `c_A` the frames' compliance at `A` along `-z` (m/N) and
-    /// `F_H` Hertz's force (bisection on the monotone left side, to 1e-15 of `d`).
+    /// `F_H` Hertz's force ([`crate::contact_field::hertz_in_series`]).
     fn local_hertz(&self, d: f64) -> (f64, f64) {
         let m = &self.scene.material;
         let e_star = crate::contact_field::contact_modulus(m.young, m.poisson);
         let r = self.scene.probe.radius;
         let c = (-self.unit_nodes[0].z).max(0.0);
-        let (mut lo, mut hi) = (0.0f64, d.max(0.0));
-        for _ in 0..200 {
-            let mid = 0.5 * (lo + hi);
-            if mid + c * crate::contact_field::hertz_force(e_star, r, mid) < d {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-            if hi - lo <= 1e-15 * d {
-                break;
-            }
-        }
-        let delta = 0.5 * (lo + hi);
+        let delta = crate::contact_field::hertz_in_series(e_star, r, c, d).expect("a compliance c >= 0 always has the root");
         (delta, crate::contact_field::hertz_force(e_star, r, delta))
     }
 

@@ -492,11 +492,8 @@ impl QuadraticInterpolation {
     /// The field `nodal` (`3` per node) at point `i`.
     #[inline]
     pub fn value(&self, i: usize, nodal: &[f64]) -> Vector3<f64> {
-        let mut u = Vector3::zeros();
-        for (n, w) in self.nodes[i].iter().zip(&self.weights[i]) {
-            u += Vector3::new(nodal[3 * n], nodal[3 * n + 1], nodal[3 * n + 2]) * *w;
-        }
-        u
+        let (nodes, weights) = (&self.nodes[i], &self.weights[i]);
+        Vector3::from_fn(|c, _| skelbench_baselines::locate::interpolate(nodes, weights, |n| nodal[3 * n + c]))
     }
 }
 
