@@ -19,6 +19,7 @@
 //!
 //! Units are SI (m, N, Pa, kg, s); z is up; holes run along y.
 
+pub mod data_file;
 pub mod digest;
 pub mod error;
 pub mod face;
@@ -37,6 +38,7 @@ mod surface;
 pub mod validate;
 pub mod volume_mesh;
 
+pub use data_file::{DataFile, DataFileError};
 pub use digest::sha256_hex;
 pub use error::SceneError;
 pub use face::Face;

@@ -19,7 +19,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::inputs::{RecordedInputs, REFERENCE_INPUTS};
 use crate::layout::SceneFiles;
-use crate::render_mesh::{field_prefix, from_versioned_json, RenderMesh, VersionedJsonError};
+use crate::data_file::{DataFile, DataFileError};
+use crate::render_mesh::{from_versioned_json, RenderMesh};
 use crate::scene::{LoadKind, Scene};
 use crate::validate::MAX_MAGNITUDE;
 
@@ -31,6 +32,9 @@ pub const REFERENCE_VERSION: u64 = 2;
 /// scene's, `peak_displacement` against the displacements): JSON floats carry 9 or more
 /// significant digits.
 pub const RECORD_TOLERANCE: f64 = 1e-6;
+
+/// The kind of file this module reads.
+const KIND: DataFile = DataFile::Reference;
 
 /// Which input of a reference changed since it was computed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -50,102 +54,9 @@ impl std::fmt::Display for StaleInput {
     }
 }
 
-/// Why a reference result was refused.
-#[derive(Debug, thiserror::Error)]
-pub enum ReferenceError {
-    /// No result where the load case's is expected.
-    #[error("{}: reference missing; compute it with `{command}`", file.display())]
-    Missing {
-        /// The expected file.
-        file: PathBuf,
-        /// The command that writes it.
-        command: String,
-    },
-    /// Unreadable file.
-    #[error("{}: cannot read the reference: {message}", file.display())]
-    Io {
-        /// The file.
-        file: PathBuf,
-        /// What the operating system said.
-        message: String,
-    },
-    /// Not JSON of the documented shape: `field` is the path of the offending value
-    /// (`steps[0].displacement[3]`), empty for the document itself.
-    #[error("{}: {}line {line}, column {column}: {message}", file.display(), field_prefix(field))]
-    Json {
-        /// The file.
-        file: PathBuf,
-        /// The path of the offending value, empty for the whole document.
-        field: String,
-        /// 1-based line.
-        line: usize,
-        /// 1-based column.
-        column: usize,
-        /// What serde_json said.
-        message: String,
-    },
-    /// A `format` this crate does not read.
-    #[error("{}: format = {found:?}: unknown; expected \"{REFERENCE_FORMAT}\"", file.display())]
-    Format {
-        /// The file.
-        file: PathBuf,
-        /// Its `format`.
-        found: String,
-    },
-    /// A `version` this crate does not read.
-    #[error("{}: version = {found}: {}", file.display(), crate::render_mesh::version_tail(*found, "reference", REFERENCE_VERSION))]
-    Version {
-        /// The file.
-        file: PathBuf,
-        /// Its `version`.
-        found: u64,
-    },
-    /// Computed before an input of the scene or the render mesh changed.
-    #[error("{}: stale: {changed}; regenerate with `{command}`", file.display())]
-    Stale {
-        /// The reference file.
-        file: PathBuf,
-        /// Which input changed.
-        what: StaleInput,
-        /// Which inputs changed and how (`material changed (young: 3000000.0 -> 4000000.0)
-        /// since it was computed`).
-        changed: String,
-        /// The command that regenerates it.
-        command: String,
-    },
-    /// The file records another identity than the case it is read for: another scene, load
-    /// case or render mesh (a result copied under the wrong name). Not fixed by regenerating:
-    /// the file in that place is not the one that belongs there.
-    #[error("{}: {field}: the file records {found}, but it is read for {expected} (a result of another case under this name)", file.display())]
-    Identity {
-        /// The file.
-        file: PathBuf,
-        /// The field that differs (`load.name`, `load.point`, `scene.name`, ...).
-        field: String,
-        /// The value of the case the file is read for, as written.
-        expected: String,
-        /// The value the file records, as written.
-        found: String,
-    },
-    /// Content that breaks a rule or disagrees with the scene or mesh, by field path
-    /// (`steps[1].displacement`, `load.depths[2]`).
-    #[error("{}: {field}: {message}", file.display())]
-    Invalid {
-        /// The file.
-        file: PathBuf,
-        /// The field path.
-        field: String,
-        /// What is wrong.
-        message: String,
-    },
-}
+/// Why a reference result was refused: a [`DataFileError`] of kind [`DataFile::Reference`].
+pub type ReferenceError = DataFileError;
 
-impl ReferenceError {
-    /// Whether the result is missing or stale, i.e. regenerating it fixes the error.
-    pub fn needs_regeneration(&self) -> bool {
-        matches!(self, ReferenceError::Missing { .. } | ReferenceError::Stale { .. })
-    }
-}
 
 /// What a result records about the scene file it was computed from.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -339,7 +250,7 @@ impl Reference {
     ) -> Result<Reference, ReferenceError> {
         let path = files.reference(load);
         if !path.exists() {
-            return Err(ReferenceError::Missing { file: path, command: files.regenerate_command() });
+            return Err(ReferenceError::Missing { file: path, kind: KIND, command: files.regenerate_command() });
         }
         let reference = Reference::read_bytes(&path)?;
         reference.check_identity(scene, files, load)?;
@@ -358,6 +269,7 @@ impl Reference {
     pub fn check_identity(&self, scene: &Scene, files: &SceneFiles, load: &str) -> Result<(), ReferenceError> {
         let differs = |field: &str, expected: String, found: String| ReferenceError::Identity {
             file: self.path.clone(),
+            kind: KIND,
             field: field.to_owned(),
             expected,
             found,
@@ -369,6 +281,7 @@ impl Reference {
             if scene.load(&self.load.name).is_none() {
                 return Err(ReferenceError::Invalid {
                     file: self.path.clone(),
+                    kind: KIND,
                     field: "load.name".into(),
                     message: format!("{:?} is not a load case of scene {} (the file is read for load {load:?})", self.load.name, scene.name),
                 });
@@ -399,6 +312,7 @@ impl Reference {
         if self.load.kind != case.kind.name() {
             return Err(ReferenceError::Invalid {
                 file: self.path.clone(),
+                kind: KIND,
                 field: "load.kind".into(),
                 message: format!("{:?}, but the scene's load {} is {:?}", self.load.kind, case.name, case.kind.name()),
             });
@@ -422,7 +336,7 @@ impl Reference {
     /// [`crate::files::MAX_REFERENCE_BYTES`]), checking format and version only.
     fn read_bytes(path: &Path) -> Result<Reference, ReferenceError> {
         let bytes = crate::files::read_bounded(path, crate::files::MAX_REFERENCE_BYTES)
-            .map_err(|e| ReferenceError::Io { file: path.to_owned(), message: e.reason() })?;
+            .map_err(|e| ReferenceError::Io { file: path.to_owned(), kind: KIND, message: e.reason() })?;
         Reference::from_json_bytes(&bytes, path)
     }
 
@@ -444,11 +358,8 @@ impl Reference {
     /// Parses reference JSON bytes as if read from `path`, checking format and version only.
     pub fn from_json_bytes(bytes: &[u8], path: impl AsRef<Path>) -> Result<Reference, ReferenceError> {
         let file = path.as_ref();
-        let raw: ReferenceFile = from_versioned_json(bytes, REFERENCE_FORMAT, REFERENCE_VERSION).map_err(|e| match e {
-            VersionedJsonError::Json(p) => ReferenceError::Json { file: file.to_owned(), field: p.field, line: p.line, column: p.column, message: p.message },
-            VersionedJsonError::Format(found) => ReferenceError::Format { file: file.to_owned(), found },
-            VersionedJsonError::Version(found) => ReferenceError::Version { file: file.to_owned(), found },
-        })?;
+        let raw: ReferenceFile =
+            from_versioned_json(bytes, REFERENCE_FORMAT, REFERENCE_VERSION).map_err(|e| DataFileError::from_versioned(KIND, file, e))?;
         Ok(Reference {
             path: file.to_owned(),
             scene: raw.scene,
@@ -465,11 +376,12 @@ impl Reference {
     pub fn check(&self, scene: &Scene, files: &SceneFiles, mesh: &RenderMesh) -> Result<(), ReferenceError> {
         let stale = |what, changed: String| ReferenceError::Stale {
             file: self.path.clone(),
+            kind: KIND,
             what,
             changed,
             command: files.regenerate_command(),
         };
-        let invalid = |field: String, message: String| ReferenceError::Invalid { file: self.path.clone(), field, message };
+        let invalid = |field: String, message: String| ReferenceError::Invalid { file: self.path.clone(), kind: KIND, field, message };
         // the load case the file names (a name the scene lacks: every input but the load
         // can still be compared, and the load is reported below)
         match crate::inputs::changed(&self.scene.inputs, scene, scene.load(&self.load.name), REFERENCE_INPUTS) {

@@ -9,10 +9,12 @@ use std::path::{Path, PathBuf};
 use nalgebra::Point3;
 use serde::Deserialize;
 
+use crate::data_file::{DataFile, DataFileError};
 use crate::digest::sha256_hex;
 use crate::feature::FeatureKind;
 use crate::inputs::{RecordedInputs, RENDER_MESH_INPUTS};
 use crate::layout::SceneFiles;
+use crate::reference::StaleInput;
 use crate::scene::Scene;
 use crate::surface;
 
@@ -82,79 +84,12 @@ pub struct MeshFeature {
     pub position: Point3<f64>,
 }
 
-/// Why a render mesh was refused. Fix by regenerating it with the command the message names,
-/// or by fixing the writer.
-#[derive(Debug, thiserror::Error)]
-pub enum RenderMeshError {
-    /// No render mesh where the scene's is expected.
-    #[error("{}: render mesh missing; generate it with `{command}`", file.display())]
-    Missing {
-        /// The expected file.
-        file: PathBuf,
-        /// The command that writes it.
-        command: String,
-    },
-    /// Unreadable file.
-    #[error("{}: cannot read the render mesh: {message}", file.display())]
-    Io {
-        /// The file.
-        file: PathBuf,
-        /// What the operating system said.
-        message: String,
-    },
-    /// Not JSON of the documented shape: `field` is the path of the offending value
-    /// (`vertices[3][0]`), empty for the document itself.
-    #[error("{}: {}line {line}, column {column}: {message}", file.display(), field_prefix(field))]
-    Json {
-        /// The file.
-        file: PathBuf,
-        /// The path of the offending value, empty for the whole document.
-        field: String,
-        /// 1-based line.
-        line: usize,
-        /// 1-based column.
-        column: usize,
-        /// What serde_json said.
-        message: String,
-    },
-    /// A `format` this crate does not read.
-    #[error("{}: format = {found:?}: unknown; expected \"{RENDER_MESH_FORMAT}\"", file.display())]
-    Format {
-        /// The file.
-        file: PathBuf,
-        /// Its `format`.
-        found: String,
-    },
-    /// A `version` this crate does not read.
-    #[error("{}: version = {found}: {}", file.display(), version_tail(*found, "render mesh", RENDER_MESH_VERSION))]
-    Version {
-        /// The file.
-        file: PathBuf,
-        /// Its `version`.
-        found: u64,
-    },
-    /// Made before an input it depends on changed.
-    #[error("{}: stale: {changed}; regenerate with `{command}`", file.display())]
-    Stale {
-        /// The render mesh.
-        file: PathBuf,
-        /// Which inputs changed and how (`geometry changed (holes[0].radius: 0.01 -> 0.012)
-        /// since it was computed`).
-        changed: String,
-        /// The command that regenerates it.
-        command: String,
-    },
-    /// Content that breaks a rule, by field path (`triangles[5]`, `features[3].vertex`).
-    #[error("{}: {field}: {message}", file.display())]
-    Invalid {
-        /// The file.
-        file: PathBuf,
-        /// The field path.
-        field: String,
-        /// What is wrong.
-        message: String,
-    },
-}
+/// Why a render mesh was refused: a [`DataFileError`] of kind [`DataFile::RenderMesh`]. Fix by
+/// regenerating it with the command the message names, or by fixing the writer.
+pub type RenderMeshError = DataFileError;
+
+/// The kind of file this module reads.
+const KIND: DataFile = DataFile::RenderMesh;
 
 #[derive(Deserialize)]
 struct Header {
@@ -381,7 +316,7 @@ impl RenderMesh {
     pub fn read(path: impl AsRef<Path>) -> Result<RenderMesh, RenderMeshError> {
         let path = path.as_ref();
         let bytes = crate::files::read_bounded(path, crate::files::MAX_RENDER_MESH_BYTES)
-            .map_err(|e| RenderMeshError::Io { file: path.to_owned(), message: e.reason() })?;
+            .map_err(|e| RenderMeshError::Io { file: path.to_owned(), kind: KIND, message: e.reason() })?;
         RenderMesh::from_json_bytes(&bytes, path)
     }
 
@@ -391,7 +326,7 @@ impl RenderMesh {
     pub fn read_for(scene: &Scene, files: &SceneFiles) -> Result<RenderMesh, RenderMeshError> {
         let path = files.render_mesh();
         if !path.exists() {
-            return Err(RenderMeshError::Missing { file: path, command: files.regenerate_command() });
+            return Err(RenderMeshError::Missing { file: path, kind: KIND, command: files.regenerate_command() });
         }
         let mesh = RenderMesh::read(&path)?;
         mesh.check_scene(scene, files)?;
@@ -401,12 +336,9 @@ impl RenderMesh {
     /// Validates render-mesh JSON bytes as if read from `path`.
     pub fn from_json_bytes(bytes: &[u8], path: impl AsRef<Path>) -> Result<RenderMesh, RenderMeshError> {
         let file = path.as_ref();
-        let raw: RenderMeshFile = from_versioned_json(bytes, RENDER_MESH_FORMAT, RENDER_MESH_VERSION).map_err(|e| match e {
-            VersionedJsonError::Json(p) => RenderMeshError::Json { file: file.to_owned(), field: p.field, line: p.line, column: p.column, message: p.message },
-            VersionedJsonError::Format(found) => RenderMeshError::Format { file: file.to_owned(), found },
-            VersionedJsonError::Version(found) => RenderMeshError::Version { file: file.to_owned(), found },
-        })?;
-        let invalid = |field: String, message: String| RenderMeshError::Invalid { file: file.to_owned(), field, message };
+        let raw: RenderMeshFile =
+            from_versioned_json(bytes, RENDER_MESH_FORMAT, RENDER_MESH_VERSION).map_err(|e| DataFileError::from_versioned(KIND, file, e))?;
+        let invalid = |field: String, message: String| RenderMeshError::Invalid { file: file.to_owned(), kind: KIND, field, message };
         let vertices: Vec<Point3<f64>> = raw.vertices.iter().map(|v| Point3::new(v[0], v[1], v[2])).collect();
         if vertices.is_empty() || raw.triangles.is_empty() {
             return Err(invalid("vertices".into(), "a render mesh needs vertices and triangles".into()));
@@ -501,14 +433,14 @@ impl RenderMesh {
     /// [`RenderMeshError::Stale`], naming the changed input and field), and the scene's feature
     /// points in order.
     pub fn check_scene(&self, scene: &Scene, files: &SceneFiles) -> Result<(), RenderMeshError> {
-        let invalid = |field: String, message: String| RenderMeshError::Invalid { file: self.path.clone(), field, message };
+        let invalid = |field: String, message: String| RenderMeshError::Invalid { file: self.path.clone(), kind: KIND, field, message };
         if self.scene_name != scene.name {
             return Err(invalid("scene.name".into(), format!("{:?} is not the scene's name {:?}", self.scene_name, scene.name)));
         }
         match crate::inputs::changed(&self.scene_inputs, scene, None, RENDER_MESH_INPUTS) {
             Ok(None) => {}
             Ok(Some(changed)) => {
-                return Err(RenderMeshError::Stale { file: self.path.clone(), changed, command: files.regenerate_command() })
+                return Err(RenderMeshError::Stale { file: self.path.clone(), kind: KIND, what: StaleInput::Scene, changed, command: files.regenerate_command() })
             }
             Err(field) => return Err(invalid(field, "missing: a render mesh records the digest of each input".into())),
         }

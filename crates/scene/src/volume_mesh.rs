@@ -14,50 +14,16 @@ use std::path::{Path, PathBuf};
 
 use nalgebra::Point3;
 use serde::Deserialize;
+use crate::data_file::{DataFile, DataFileError};
 use crate::inputs::{RecordedInputs, VOLUME_MESH_INPUTS};
+use crate::reference::StaleInput;
 use crate::{Scene, SceneFiles};
 
-/// Why a volume mesh could not be used. Each variant names the file.
-#[derive(Debug, thiserror::Error)]
-pub enum VolumeMeshError {
-    /// The volume mesh file is not where the scene's should be.
-    #[error("{}: volume mesh missing; generate it with `{command}`", file.display())]
-    Missing {
-        /// The expected file.
-        file: PathBuf,
-        /// The command that writes it.
-        command: String,
-    },
-    /// The volume mesh file could not be read or parsed.
-    #[error("{}: cannot read the volume mesh: {message}", file.display())]
-    Io {
-        /// The file.
-        file: PathBuf,
-        /// What went wrong.
-        message: String,
-    },
-    /// The volume mesh was made before the scene's geometry changed.
-    #[error("{}: stale: {changed}; regenerate with `{command}`", file.display())]
-    Stale {
-        /// The volume mesh.
-        file: PathBuf,
-        /// What changed (`geometry changed (holes[0].radius: 0.01 -> 0.012) since it was
-        /// computed`).
-        changed: String,
-        /// The command that regenerates it.
-        command: String,
-    },
-    /// The volume mesh breaks a rule of its format, by field path (`tetrahedra[12]`).
-    #[error("{}: {field}: {message}", file.display())]
-    Invalid {
-        /// The file.
-        file: PathBuf,
-        /// The field path.
-        field: String,
-        /// What is wrong.
-        message: String,
-    },
-}
+/// Why a volume mesh could not be used: a [`DataFileError`] of kind [`DataFile::VolumeMesh`].
+pub type VolumeMeshError = DataFileError;
+
+/// The kind of file this module reads.
+const KIND: DataFile = DataFile::VolumeMesh;
 
 /// The `format` string of a volume mesh file.
 pub const VOLUME_MESH_FORMAT: &str = "skelbench-volume-mesh";
@@ -134,7 +100,7 @@ impl VolumeMesh {
     pub fn read_for(scene: &Scene, files: &SceneFiles, size_mm: &str) -> Result<VolumeMesh, VolumeMeshError> {
         let path = volume_mesh_path(files, size_mm);
         if !path.exists() {
-            return Err(VolumeMeshError::Missing { file: path, command: regenerate_command(files) });
+            return Err(VolumeMeshError::Missing { file: path, kind: KIND, command: regenerate_command(files) });
         }
         let mesh = VolumeMesh::read(&path)?;
         // Identity before staleness: a mesh of another scene or size under this name is a
@@ -142,6 +108,7 @@ impl VolumeMesh {
         if mesh.scene_name != scene.name {
             return Err(VolumeMeshError::Invalid {
                 file: path,
+                kind: KIND,
                 field: "scene.name".into(),
                 message: format!("the file records scene {:?}, but it is read for scene {:?} (a mesh of another scene under this name)", mesh.scene_name, scene.name),
             });
@@ -150,6 +117,7 @@ impl VolumeMesh {
             if (mesh.size - expected).abs() > SIZE_TOLERANCE * expected {
                 return Err(VolumeMeshError::Invalid {
                     file: path,
+                    kind: KIND,
                     field: "size".into(),
                     message: format!("the file records element size {} m, but it is read for h{size_mm}mm, {expected} m (a mesh of another size under this name)", mesh.size),
                 });
@@ -158,11 +126,12 @@ impl VolumeMesh {
         match crate::inputs::changed(&mesh.scene_inputs, scene, None, VOLUME_MESH_INPUTS) {
             Ok(None) => {}
             Ok(Some(changed)) => {
-                return Err(VolumeMeshError::Stale { file: path, changed, command: regenerate_command(files) })
+                return Err(VolumeMeshError::Stale { file: path, kind: KIND, what: StaleInput::Scene, changed, command: regenerate_command(files) })
             }
             Err(field) => {
                 return Err(VolumeMeshError::Invalid {
                     file: path,
+                    kind: KIND,
                     field,
                     message: "missing: a volume mesh records the digest of its geometry".into(),
                 })
@@ -177,15 +146,15 @@ impl VolumeMesh {
     pub fn read(path: impl AsRef<Path>) -> Result<VolumeMesh, VolumeMeshError> {
         let path = path.as_ref();
         let bytes = crate::files::read_bounded(path, crate::files::MAX_VOLUME_MESH_BYTES)
-            .map_err(|e| VolumeMeshError::Io { file: path.to_owned(), message: e.reason() })?;
+            .map_err(|e| VolumeMeshError::Io { file: path.to_owned(), kind: KIND, message: e.reason() })?;
         VolumeMesh::from_json_bytes(&bytes, path)
     }
 
     /// Validates JSON bytes as if read from `path`.
     pub fn from_json_bytes(bytes: &[u8], path: impl AsRef<Path>) -> Result<VolumeMesh, VolumeMeshError> {
         let file = path.as_ref();
-        let io = |e: serde_json::Error| VolumeMeshError::Io { file: file.to_owned(), message: e.to_string() };
-        let invalid = |field: String, message: String| VolumeMeshError::Invalid { file: file.to_owned(), field, message };
+        let io = |e: serde_json::Error| VolumeMeshError::Io { file: file.to_owned(), kind: KIND, message: e.to_string() };
+        let invalid = |field: String, message: String| VolumeMeshError::Invalid { file: file.to_owned(), kind: KIND, field, message };
         let header: Header = serde_json::from_slice(bytes).map_err(io)?;
         if header.format != VOLUME_MESH_FORMAT {
             return Err(invalid("format".into(), format!("{:?}: unknown; expected {VOLUME_MESH_FORMAT:?}", header.format)));
