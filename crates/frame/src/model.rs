@@ -237,7 +237,29 @@ impl FrameSkeleton {
             return Err(FrameError::ContactOffTopFace { x: point.x, y: point.y });
         }
         let a = Point3::new(point.x, point.y, size.z);
-        let skeleton = Skeleton::build(&self.scene, &self.anchors, &self.graph, &a, &self.section)?;
+        self.build_frames(&a)?;
+        self.contact = Some(point);
+        self.set_footprint(&a);
+        // The unit-load solution along the probe's pressing direction: node displacements
+        // per newton (m/N). Every reading is positively homogeneous in the force (the frame
+        // solve is linear; eqs. 4-9 take their axes and strain length from the force's
+        // direction and are linear in its size), so an update whose force on the body points
+        // along -z only scales it.
+        self.solve_nodes(&Vector3::new(0.0, 0.0, -1.0));
+        self.unit_nodes.copy_from_slice(&self.node_disp);
+        self.duffing = self.duffing_law()?;
+        let continuous = self.options.blend == Blend::Continuous;
+        if self.options.contact_key_point && !continuous {
+            self.set_contact_rows(&a);
+        }
+        self.set_unit_fields(&a, continuous);
+        Ok(())
+    }
+
+    /// The skeleton for the contact at `a` (m) and its frames' unit-load compliances (or the
+    /// whole-frame solve), into `entries`, `fixed_ends`, `whole` and `skeleton`.
+    fn build_frames(&mut self, a: &Point3<f64>) -> Result<(), FrameError> {
+        let skeleton = Skeleton::build(&self.scene, &self.anchors, &self.graph, a, &self.section)?;
         self.entries.clear();
         self.fixed_ends.clear();
         let mut compliances = Vec::new();
@@ -259,8 +281,13 @@ impl FrameSkeleton {
             self.whole = whole_frame_compliance(&skeleton, &clamped)?;
         }
         self.skeleton = Some(skeleton);
-        self.contact = Some(point);
-        // Footprint: top-face vertices within the probe radius of the contact (horizontal).
+        Ok(())
+    }
+
+    /// Footprint: the top-face vertices within the probe radius of the contact `a`
+    /// (horizontal distance, m).
+    #[inline]
+    fn set_footprint(&mut self, a: &Point3<f64>) {
         let r = self.scene.probe.radius;
         self.footprint.clear();
         for &v in &self.top_vertices {
@@ -270,15 +297,11 @@ impl FrameSkeleton {
                 self.footprint.push((v, rho));
             }
         }
-        // The unit-load solution along the probe's pressing direction: node displacements
-        // per newton (m/N). Every reading is positively homogeneous in the force (the frame
-        // solve is linear; eqs. 4-9 take their axes and strain length from the force's
-        // direction and are linear in its size), so an update whose force on the body points
-        // along -z only scales it.
-        self.solve_nodes(&Vector3::new(0.0, 0.0, -1.0));
-        self.unit_nodes.copy_from_slice(&self.node_disp);
-        // The Duffing law.
-        self.duffing = match self.options.duffing {
+    }
+
+    /// The Duffing law of the options, from the unit-load solution where it is the frames'.
+    fn duffing_law(&self) -> Result<Duffing, FrameError> {
+        Ok(match self.options.duffing {
             DuffingCoefficients::Literal => Duffing { mass: self.scene.probe.mass, w0_squared: TABLE1_W0_SQUARED, b: TABLE1_B },
             DuffingCoefficients::Given { w0_squared, b } => Duffing { mass: self.scene.probe.mass, w0_squared, b },
             DuffingCoefficients::FrameStiffness => {
@@ -289,49 +312,54 @@ impl FrameSkeleton {
                 Duffing { mass: self.scene.probe.mass, w0_squared: 1.0 / (compliance * self.scene.probe.mass), b: 0.0 }
             }
             DuffingCoefficients::Hertz => self.hertz,
-        };
-        let continuous = self.options.blend == Blend::Continuous;
-        // Interpolation rows holding the contact key.
-        if self.options.contact_key_point && !continuous {
-            let mut in_contact = vec![false; self.regions.count];
-            let mut any = false;
-            for &(v, _) in &self.footprint {
-                if !self.regions.ridge[v] {
-                    in_contact[self.regions.label[v]] = true;
-                    any = true;
-                }
+        })
+    }
+
+    /// Interpolation rows holding the contact key: marks those of the regions in contact at
+    /// `a` (the footprint's, else the nearest top vertex's) as touched.
+    fn set_contact_rows(&mut self, a: &Point3<f64>) {
+        let mut in_contact = vec![false; self.regions.count];
+        let mut any = false;
+        for &(v, _) in &self.footprint {
+            if !self.regions.ridge[v] {
+                in_contact[self.regions.label[v]] = true;
+                any = true;
             }
-            if !any {
-                let nearest = self
-                    .top_vertices
-                    .iter()
-                    .copied()
-                    .min_by(|&u, &w| (self.vertices[u] - a).norm().total_cmp(&(self.vertices[w] - a).norm()));
-                if let Some(v) = nearest {
-                    in_contact[self.regions.label[v]] = true;
-                }
-            }
-            if let Some(masks) = &self.contact_row_regions {
-                let mask = in_contact.iter().enumerate().fold(0u64, |m, (r, &c)| m | (u64::from(c) << r));
-                for (&v, &m) in self.interpolation.contact_rows().iter().zip(masks) {
-                    self.touched[v as usize] = m & mask != 0;
-                }
-            } else {
-                for &v in self.interpolation.contact_rows() {
-                    let v = v as usize;
-                    self.touched[v] = self.regions.of(v).iter().any(|&r| in_contact[r]);
-                }
-            }
-            self.interpolation.set_contact(&self.vertices, &self.key_positions, &a, &self.touched);
         }
-        // The fields of every render vertex: per newton of force (the frames' part, m/N) and
-        // per metre of the contact point's own motion along -z (A's part, dimensionless).
+        if !any {
+            let nearest = self
+                .top_vertices
+                .iter()
+                .copied()
+                .min_by(|&u, &w| (self.vertices[u] - a).norm().total_cmp(&(self.vertices[w] - a).norm()));
+            if let Some(v) = nearest {
+                in_contact[self.regions.label[v]] = true;
+            }
+        }
+        if let Some(masks) = &self.contact_row_regions {
+            let mask = in_contact.iter().enumerate().fold(0u64, |m, (r, &c)| m | (u64::from(c) << r));
+            for (&v, &m) in self.interpolation.contact_rows().iter().zip(masks) {
+                self.touched[v as usize] = m & mask != 0;
+            }
+        } else {
+            for &v in self.interpolation.contact_rows() {
+                let v = v as usize;
+                self.touched[v] = self.regions.of(v).iter().any(|&r| in_contact[r]);
+            }
+        }
+        self.interpolation.set_contact(&self.vertices, &self.key_positions, a, &self.touched);
+    }
+
+    /// The fields of every render vertex for the contact at `a`: `unit_field` per newton of
+    /// force (the frames' part, m/N) and `depth_field` per metre of the contact point's own
+    /// motion along -z (A's part, dimensionless).
+    fn set_unit_fields(&mut self, a: &Point3<f64>, continuous: bool) {
         let na = self.anchors.len();
         let frames_move_a = self.options.contact_motion == ContactMotion::FrameCompliance;
         self.key_values[..na].copy_from_slice(&self.unit_nodes[1..]);
         self.key_values[na] = if frames_move_a { self.unit_nodes[0] } else { Vector3::zeros() };
         if continuous {
-            self.set_phi(&a);
+            self.set_phi(a);
             let unit_a = self.key_values[na];
             self.key_values[na] = Vector3::zeros();
             self.interpolation.apply(&self.key_values, &mut self.displacements);
@@ -349,7 +377,6 @@ impl FrameSkeleton {
             self.key_values[na] = if frames_move_a { Vector3::zeros() } else { -Vector3::z() };
             self.interpolation.apply_f32(&self.key_values, &mut self.depth_field);
         }
-        Ok(())
     }
 
     /// The continuous blend's weight of `A` at every vertex: `phi = d_A^-2 / (d_A^-2 +

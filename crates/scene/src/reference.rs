@@ -21,7 +21,7 @@ use crate::inputs::{RecordedInputs, REFERENCE_INPUTS};
 use crate::layout::SceneFiles;
 use crate::data_file::{DataFile, DataFileError};
 use crate::render_mesh::{from_versioned_json, RenderMesh};
-use crate::scene::{LoadKind, Scene};
+use crate::scene::{Load, LoadKind, Scene};
 use crate::validate::MAX_MAGNITUDE;
 
 /// The `format` string of a reference result.
@@ -421,6 +421,15 @@ impl Reference {
                 format!("{} steps; load {} needs {expected_steps}", self.steps.len(), load.name),
             ));
         }
+        self.check_steps(load, n)?;
+        self.check_error_estimate()
+    }
+
+    /// Each step against the scene's load case `load` and the render mesh's `n` vertices: the
+    /// depth of the step (none for a force load), a finite force and displacement per vertex,
+    /// the recorded peak displacement.
+    fn check_steps(&self, load: &Load, n: usize) -> Result<(), ReferenceError> {
+        let invalid = |field: String, message: String| ReferenceError::Invalid { file: self.path.clone(), kind: KIND, field, message };
         let close = |a: f64, b: f64| (a - b).abs() <= RECORD_TOLERANCE * a.abs().max(b.abs());
         for (s, step) in self.steps.iter().enumerate() {
             let at = |key: &str| format!("steps[{s}].{key}");
@@ -457,6 +466,13 @@ impl Reference {
                 ));
             }
         }
+        Ok(())
+    }
+
+    /// The error estimate: one finite, non-negative entry per step (and per render vertex where
+    /// it gives a field), a positive safety factor and a refinement ratio above 1.
+    fn check_error_estimate(&self) -> Result<(), ReferenceError> {
+        let invalid = |field: String, message: String| ReferenceError::Invalid { file: self.path.clone(), kind: KIND, field, message };
         if self.error_estimate.steps.len() != self.steps.len() {
             return Err(invalid(
                 "error_estimate.steps".into(),

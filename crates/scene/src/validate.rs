@@ -21,7 +21,7 @@ use crate::scene::{
     Hole, HoleShape, Load, LoadKind, Material, Probe, ReferenceMeshing, Render, Scene, Solid,
     Support, SCHEMA_VERSION,
 };
-use crate::spec::{HoleSpec, LoadSpec, SceneFile};
+use crate::spec::{HoleSpec, LoadSpec, MaterialSpec, ProbeSpec, ReferenceSpec, RenderSpec, SceneFile, SolidSpec, SupportSpec};
 
 /// Default `solid.min_wall` (m).
 pub const DEFAULT_MIN_WALL: f64 = 0.001;
@@ -214,8 +214,33 @@ fn structure(text: &str, file: &Path) -> Result<SceneFile, SceneError> {
 }
 
 fn resolve(ctx: &Ctx<'_>, spec: SceneFile, text: &str) -> Result<Scene, SceneError> {
-    // name and description
-    let name = match spec.name {
+    let name = resolve_name(ctx, spec.name)?;
+    let description = spec.description.unwrap_or_default();
+    let solid = resolve_solid(ctx, spec.solid)?;
+    let material = resolve_material(ctx, spec.material)?;
+    let support = resolve_support(ctx, spec.support)?;
+    let probe = resolve_probe(ctx, spec.probe, &solid.size)?;
+    let render = resolve_render(ctx, spec.render)?;
+    let reference = resolve_reference(ctx, spec.reference, &solid, probe.radius)?;
+    let loads = resolve_loads(ctx, spec.loads, &solid.size, probe.radius)?;
+    Ok(Scene {
+        name,
+        description,
+        solid,
+        material,
+        support,
+        probe,
+        render,
+        reference,
+        loads,
+        path: ctx.file.to_owned(),
+        sha256: sha256_hex(text.as_bytes()),
+    })
+}
+
+/// `name`, or the file stem where it is absent.
+fn resolve_name(ctx: &Ctx<'_>, name: Option<String>) -> Result<String, SceneError> {
+    let name = match name {
         Some(name) => {
             ctx.name("name", &name)?;
             name
@@ -234,10 +259,13 @@ fn resolve(ctx: &Ctx<'_>, spec: SceneFile, text: &str) -> Result<Scene, SceneErr
             stem
         }
     };
-    let description = spec.description.unwrap_or_default();
+    Ok(name)
+}
 
-    // solid
-    let solid_spec = spec.solid.ok_or_else(|| ctx.missing("solid"))?;
+/// `solid`: the box's size, the minimum wall and the holes, each checked against the box and
+/// the holes before it.
+fn resolve_solid(ctx: &Ctx<'_>, solid: Option<SolidSpec>) -> Result<Solid, SceneError> {
+    let solid_spec = solid.ok_or_else(|| ctx.missing("solid"))?;
     let size = solid_spec.size.ok_or_else(|| ctx.missing("solid.size"))?;
     for (k, &x) in size.iter().enumerate() {
         ctx.positive(format!("solid.size[{k}]"), x)?;
@@ -252,10 +280,12 @@ fn resolve(ctx: &Ctx<'_>, spec: SceneFile, text: &str) -> Result<Scene, SceneErr
         hole_geometry(ctx, i, &hole, &holes, &size, min_wall)?;
         holes.push(hole);
     }
-    let solid = Solid { size, min_wall, holes };
+    Ok(Solid { size, min_wall, holes })
+}
 
-    // material
-    let m = spec.material.ok_or_else(|| ctx.missing("material"))?;
+/// `material`: Young's modulus, Poisson's ratio and the density.
+fn resolve_material(ctx: &Ctx<'_>, material: Option<MaterialSpec>) -> Result<Material, SceneError> {
+    let m = material.ok_or_else(|| ctx.missing("material"))?;
     let young = ctx.positive("material.young", m.young.ok_or_else(|| ctx.missing("material.young"))?)?;
     let poisson = ctx.finite("material.poisson", m.poisson.ok_or_else(|| ctx.missing("material.poisson"))?)?;
     if !(poisson > -1.0 && poisson < 0.5) {
@@ -266,10 +296,13 @@ fn resolve(ctx: &Ctx<'_>, spec: SceneFile, text: &str) -> Result<Scene, SceneErr
         ));
     }
     let density = ctx.positive("material.density", m.density.unwrap_or(DEFAULT_DENSITY))?;
-    let material = Material { young, poisson, density };
+    Ok(Material { young, poisson, density })
+}
 
-    // support
-    let names = spec.support.and_then(|s| s.clamped).unwrap_or_else(|| vec!["bottom".to_owned()]);
+/// `support.clamped`: the clamped faces (the bottom by default), neither empty, nor the top,
+/// nor repeated.
+fn resolve_support(ctx: &Ctx<'_>, support: Option<SupportSpec>) -> Result<Support, SceneError> {
+    let names = support.and_then(|s| s.clamped).unwrap_or_else(|| vec!["bottom".to_owned()]);
     if names.is_empty() {
         return Err(ctx.invalid("support.clamped", "[]".to_owned(), "must name at least one face"));
     }
@@ -287,10 +320,12 @@ fn resolve(ctx: &Ctx<'_>, spec: SceneFile, text: &str) -> Result<Scene, SceneErr
         }
         clamped.push(face);
     }
-    let support = Support { clamped };
+    Ok(Support { clamped })
+}
 
-    // probe
-    let p = spec.probe.ok_or_else(|| ctx.missing("probe"))?;
+/// `probe`: its radius (the footprint fits on the top face of the box of `size`, m) and mass.
+fn resolve_probe(ctx: &Ctx<'_>, probe: Option<ProbeSpec>, size: &Vector3<f64>) -> Result<Probe, SceneError> {
+    let p = probe.ok_or_else(|| ctx.missing("probe"))?;
     let radius = ctx.positive("probe.radius", p.radius.ok_or_else(|| ctx.missing("probe.radius"))?)?;
     let face_min = size.x.min(size.y);
     if 2.0 * radius > face_min {
@@ -305,10 +340,12 @@ fn resolve(ctx: &Ctx<'_>, spec: SceneFile, text: &str) -> Result<Scene, SceneErr
         ));
     }
     let mass = ctx.positive("probe.mass", p.mass.unwrap_or(DEFAULT_PROBE_MASS))?;
-    let probe = Probe { radius, mass };
+    Ok(Probe { radius, mass })
+}
 
-    // render
-    let r = spec.render.ok_or_else(|| ctx.missing("render"))?;
+/// `render.vertices`, within the accepted range.
+fn resolve_render(ctx: &Ctx<'_>, render: Option<RenderSpec>) -> Result<Render, SceneError> {
+    let r = render.ok_or_else(|| ctx.missing("render"))?;
     let vertices = r.vertices.ok_or_else(|| ctx.missing("render.vertices"))?;
     if !(MIN_RENDER_VERTICES..=MAX_RENDER_VERTICES).contains(&vertices) {
         return Err(ctx.invalid(
@@ -317,44 +354,37 @@ fn resolve(ctx: &Ctx<'_>, spec: SceneFile, text: &str) -> Result<Scene, SceneErr
             format!("must lie in {MIN_RENDER_VERTICES} to {MAX_RENDER_VERTICES}"),
         ));
     }
-    let render = Render { vertices: vertices as u32 };
+    Ok(Render { vertices: vertices as u32 })
+}
 
-    // reference
-    let rs = spec.reference.unwrap_or_default();
+/// `reference`: the reference meshing's sizes (m), by default from the probe's `radius`, the
+/// solid's minimum wall and size, and the grading.
+fn resolve_reference(ctx: &Ctx<'_>, reference: Option<ReferenceSpec>, solid: &Solid, radius: f64) -> Result<ReferenceMeshing, SceneError> {
+    let rs = reference.unwrap_or_default();
     let h_probe = ctx.positive("reference.h_probe", rs.h_probe.unwrap_or(radius / 8.0))?;
-    let h_wall = ctx.positive("reference.h_wall", rs.h_wall.unwrap_or(min_wall / 4.0))?;
-    let h_max = ctx.positive("reference.h_max", rs.h_max.unwrap_or(size.min() / 10.0))?;
+    let h_wall = ctx.positive("reference.h_wall", rs.h_wall.unwrap_or(solid.min_wall / 4.0))?;
+    let h_max = ctx.positive("reference.h_max", rs.h_max.unwrap_or(solid.size.min() / 10.0))?;
     let grading = ctx.positive("reference.grading", rs.grading.unwrap_or(0.2))?;
     if grading > 1.0 {
         return Err(ctx.invalid("reference.grading", format_float(grading), "must be at most 1"));
     }
-    let reference = ReferenceMeshing { h_probe, h_wall, h_max, grading };
+    Ok(ReferenceMeshing { h_probe, h_wall, h_max, grading })
+}
 
-    // loads
-    let load_specs = spec.loads.ok_or_else(|| ctx.missing("loads"))?;
+/// `loads`: at least one, at most the schema's count, each checked against the box of `size`
+/// (m), the probe's `radius` (m) and the load cases before it.
+fn resolve_loads(ctx: &Ctx<'_>, loads: Option<Vec<LoadSpec>>, size: &Vector3<f64>, radius: f64) -> Result<Vec<Load>, SceneError> {
+    let load_specs = loads.ok_or_else(|| ctx.missing("loads"))?;
     if load_specs.is_empty() {
         return Err(ctx.invalid("loads", "[]".to_owned(), "must hold at least one load case"));
     }
     ctx.at_most_items("loads", load_specs.len(), "load cases")?;
     let mut loads: Vec<Load> = Vec::with_capacity(load_specs.len());
     for (i, l) in load_specs.iter().enumerate() {
-        let load = load(ctx, i, l, &loads, &size, radius)?;
+        let load = load(ctx, i, l, &loads, size, radius)?;
         loads.push(load);
     }
-
-    Ok(Scene {
-        name,
-        description,
-        solid,
-        material,
-        support,
-        probe,
-        render,
-        reference,
-        loads,
-        path: ctx.file.to_owned(),
-        sha256: sha256_hex(text.as_bytes()),
-    })
+    Ok(loads)
 }
 
 fn hole(ctx: &Ctx<'_>, i: usize, h: &HoleSpec) -> Result<Hole, SceneError> {

@@ -256,6 +256,39 @@ impl SubtractModel {
     /// [`SubtractModel::displacements`].
     pub fn update(&mut self, probe: &ProbeState) -> Result<(Vector3<f64>, f64), String> {
         let p = probe.point;
+        let (cell, ks, ws, rows) = self.locate(p)?;
+        let c: f64 = rows.iter().zip(&ws).map(|(r, w)| w * self.tables.compliance[*r]).sum();
+        let (force, depth, load, profile) = match probe.load {
+            ProbeLoad::Depth(d) => {
+                if !d.is_finite() || d < 0.0 {
+                    return Err(format!("depth {d} m is not a finite non-negative number"));
+                }
+                if d == 0.0 {
+                    self.out.iter_mut().for_each(|u| *u = Vector3::zeros());
+                    return Ok((Vector3::zeros(), 0.0));
+                }
+                let (f, near) = self.indent(p, c, d)?;
+                (Vector3::new(0.0, 0.0, f), d, f, near)
+            }
+            ProbeLoad::Force(f) => {
+                let (load, depth, near) = self.press(p, c, f)?;
+                (f, depth, load, near)
+            }
+        };
+        // Outputs stay finite: the largest tabulated response times the load.
+        if !(load.abs() * self.max_response <= 1e300) {
+            return Err(format!("load {load:e} N gives displacements beyond the floating-point range"));
+        }
+        self.set_tabulated(&rows, &ws, load);
+        self.last_near = self.add_near_field(p, cell, &ks, &ws, load, &profile);
+        Ok((force, depth))
+    }
+
+    /// The grid cell of the contact point `p` (m), its four corners, their bilinear weights and
+    /// their table rows; an error off the top face, outside the grid, or at a corner not
+    /// computed.
+    #[inline]
+    fn locate(&self, p: Point2<f64>) -> Result<(usize, [usize; 4], [f64; 4], [usize; 4]), String> {
         if !(p.x.is_finite() && p.y.is_finite() && p.x >= 0.0 && p.y >= 0.0 && p.x <= self.size.x && p.y <= self.size.y) {
             return Err(format!("contact point ({}, {}) m off the top face", p.x, p.y));
         }
@@ -277,54 +310,57 @@ impl SubtractModel {
                 format!("grid point {k} near ({:.4}, {:.4}) m was not precomputed (built for the load points only)", p.x, p.y)
             })?;
         }
-        let c: f64 = rows.iter().zip(&ws).map(|(r, w)| w * self.tables.compliance[*r]).sum();
-        let (force, depth, load, profile) = match probe.load {
-            ProbeLoad::Depth(d) => {
-                if !d.is_finite() || d < 0.0 {
-                    return Err(format!("depth {d} m is not a finite non-negative number"));
-                }
-                if d == 0.0 {
-                    self.out.iter_mut().for_each(|u| *u = Vector3::zeros());
-                    return Ok((Vector3::zeros(), 0.0));
-                }
-                let (a, mut f) = contact_root(self.law, self.e_star, self.radius, c, d)?;
-                let mut c = c;
-                if self.patch_mean {
-                    // One fixed-point pass: the compliance under the patch of the first root.
-                    if let Some(cp) = self.patch_compliance(p, a, false) {
-                        c = cp;
-                        f = contact_root(self.law, self.e_star, self.radius, c, d)?.1;
-                    }
-                }
-                let local = d - c * f;
-                let profile = match self.law {
-                    ContactLaw::Sneddon => Some(AxisymmetricProfile::sneddon_sphere(self.e_star, self.poisson, self.radius, local)),
-                    ContactLaw::Hertz => None,
-                };
-                (Vector3::new(0.0, 0.0, f), d, f, profile.map(NearField::Profile).unwrap_or(NearField::Hertz(local)))
+        Ok((cell, ks, ws, rows))
+    }
+
+    /// An indentation to depth `d > 0` (m) at `p` with the body's compliance `c` (m/N) there:
+    /// the probe force `F` (N) of the contact in series with the body (`delta + c F = d`, the
+    /// compliance averaged over the patch where asked) and the near field at the local
+    /// approach `delta = d - c F`.
+    #[inline]
+    fn indent(&self, p: Point2<f64>, c: f64, d: f64) -> Result<(f64, NearField), String> {
+        let (a, mut f) = contact_root(self.law, self.e_star, self.radius, c, d)?;
+        let mut c = c;
+        if self.patch_mean {
+            // One fixed-point pass: the compliance under the patch of the first root.
+            if let Some(cp) = self.patch_compliance(p, a, false) {
+                c = cp;
+                f = contact_root(self.law, self.e_star, self.radius, c, d)?.1;
             }
-            ProbeLoad::Force(f) => {
-                if !(f.x.is_finite() && f.y.is_finite() && f.z.is_finite()) {
-                    return Err(format!("force ({}, {}, {}) N is not finite", f.x, f.y, f.z));
-                }
-                let scale = f.norm();
-                if f.x.abs() > 1e-9 * scale || f.y.abs() > 1e-9 * scale {
-                    return Err(format!(
-                        "tangential force ({:e}, {:e}) N: the correction is tabulated for the normal load only",
-                        f.x, f.y
-                    ));
-                }
-                let load = -f.z;
-                let c = if self.patch_mean { self.patch_compliance(p, self.radius, true).unwrap_or(c) } else { c };
-                let profile = AxisymmetricProfile::uniform_disc(self.e_star, self.poisson, self.radius, load);
-                (f, profile.depth() + c * load, load, NearField::Profile(profile))
-            }
-        };
-        // Outputs stay finite: the largest tabulated response times the load.
-        if !(load.abs() * self.max_response <= 1e300) {
-            return Err(format!("load {load:e} N gives displacements beyond the floating-point range"));
         }
-        // The tabulated response, bilinear between the four grid points.
+        let local = d - c * f;
+        let profile = match self.law {
+            ContactLaw::Sneddon => Some(AxisymmetricProfile::sneddon_sphere(self.e_star, self.poisson, self.radius, local)),
+            ContactLaw::Hertz => None,
+        };
+        Ok((f, profile.map(NearField::Profile).unwrap_or(NearField::Hertz(local))))
+    }
+
+    /// A normal force `f` (N) at `p` with the body's compliance `c` (m/N) there: the load
+    /// `-f_z` (N), the depth (m) of the uniform disc in series with the body, and the disc as
+    /// the near field.
+    #[inline]
+    fn press(&self, p: Point2<f64>, c: f64, f: Vector3<f64>) -> Result<(f64, f64, NearField), String> {
+        if !(f.x.is_finite() && f.y.is_finite() && f.z.is_finite()) {
+            return Err(format!("force ({}, {}, {}) N is not finite", f.x, f.y, f.z));
+        }
+        let scale = f.norm();
+        if f.x.abs() > 1e-9 * scale || f.y.abs() > 1e-9 * scale {
+            return Err(format!(
+                "tangential force ({:e}, {:e}) N: the correction is tabulated for the normal load only",
+                f.x, f.y
+            ));
+        }
+        let load = -f.z;
+        let c = if self.patch_mean { self.patch_compliance(p, self.radius, true).unwrap_or(c) } else { c };
+        let profile = AxisymmetricProfile::uniform_disc(self.e_star, self.poisson, self.radius, load);
+        Ok((load, profile.depth() + c * load, NearField::Profile(profile)))
+    }
+
+    /// The tabulated response times `load` (N), bilinear between the four grid points of
+    /// table `rows` with weights `ws`, into the output field (m).
+    #[inline]
+    fn set_tabulated(&mut self, rows: &[usize; 4], ws: &[f64; 4], load: f64) {
         let nv = self.vertices.len();
         let r = &self.tables.response;
         let w = ws.map(|w| w * load);
@@ -342,7 +378,15 @@ impl SubtractModel {
                 w[0] * h0[i + 2] as f64 + w[1] * h1[i + 2] as f64 + w[2] * h2[i + 2] as f64 + w[3] * h3[i + 2] as f64,
             );
         }
-        // The exact near field.
+    }
+
+    /// The exact near field: at every vertex of `cell`'s candidates within the near radius of
+    /// `p`, the tabulated (bilinear, grid corners `ks`, weights `ws`) Boussinesq kernel times
+    /// `load` (N) replaced by the exact field, `profile`'s on the top face and Boussinesq's
+    /// point load inside. Returns how many vertices it replaced.
+    #[inline]
+    fn add_near_field(&mut self, p: Point2<f64>, cell: usize, ks: &[usize; 4], ws: &[f64; 4], load: f64, profile: &NearField) -> usize {
+        let grid = self.tables.grid;
         let corners = ks.map(|k| grid.point(k));
         let (s, e) = (self.near_start[cell] as usize, self.near_start[cell + 1] as usize);
         let r2 = self.near_radius * self.near_radius;
@@ -356,12 +400,12 @@ impl SubtractModel {
             }
             near += 1;
             let mut tabulated = Vector3::zeros();
-            for (x, wk) in corners.iter().zip(&ws) {
+            for (x, wk) in corners.iter().zip(ws) {
                 tabulated += floored_kernel(self.young, self.poisson, self.top, self.floor, *x, &q) * *wk;
             }
             let exact = if self.on_top[v] {
                 let rho = hx.hypot(hy);
-                let (wz, ur) = match profile {
+                let (wz, ur) = match *profile {
                     NearField::Profile(ref pr) => pr.eval(rho),
                     NearField::Hertz(delta) => (
                         contact::hertz_deflection(self.radius, delta, rho),
@@ -375,8 +419,7 @@ impl SubtractModel {
             };
             self.out[v] += exact - tabulated * load;
         }
-        self.last_near = near;
-        Ok((force, depth))
+        near
     }
 }
 
