@@ -574,13 +574,33 @@ mod tests {
 
     /// Young's modulus (Pa) and Poisson's ratio of a soft solid, as in the benchmark's scenes.
     const YOUNG: f64 = 1.0e5;
-    const POISSON: f64 = 0.45;
+    pub(crate) const POISSON: f64 = 0.45;
     /// Sphere radius (m) and depth (m): a / R = 0.1.
     const R: f64 = 0.01;
     const D: f64 = 1.0e-4;
 
     pub(crate) fn rel(x: f64, reference: f64) -> f64 {
         ((x - reference) / reference).abs()
+    }
+
+    /// The radial surface displacement (m) at `rho` (m) of an axisymmetric pressure `p(s)` (Pa)
+    /// on the disc of radius `a` (m), by the ring property of Boussinesq's radial displacement:
+    /// `u_r = -(1 - 2 nu) / ((1 - nu) E* rho) int_0^min(rho, a) p(s) s ds` (`nu` = [`POISSON`]),
+    /// integrated over `s = top sin(theta)` (which smooths a square-root edge of `p` at `a`) by
+    /// a 24-point Gauss-Legendre rule on `panels` panels.
+    pub(crate) fn ring_radial_displacement(p: impl Fn(f64) -> f64, e_star: f64, a: f64, rho: f64, panels: usize) -> f64 {
+        let top = rho.min(a);
+        let load = integrate(
+            |theta| {
+                let s = top * theta.sin();
+                p(s) * s * top * theta.cos()
+            },
+            0.0,
+            FRAC_PI_2,
+            24,
+            panels,
+        );
+        -(1.0 - 2.0 * POISSON) / ((1.0 - POISSON) * e_star * rho) * load
     }
 
     /// `int_lo^hi f` by an `n`-point Gauss-Legendre rule on each of `panels` equal panels.
@@ -876,19 +896,7 @@ mod tests {
         // quadrature (bound 1e-10 relative), inside and outside.
         for &x in &[0.01, 0.5, 0.9, 1.0, 1.7] {
             let rho = x * a;
-            let top = rho.min(a);
-            // s = top sin(theta) smooths the square-root edge of p when rho >= a.
-            let load = integrate(
-                |theta| {
-                    let s = top * theta.sin();
-                    hertz_pressure(e_star, R, D, s) * s * top * theta.cos()
-                },
-                0.0,
-                FRAC_PI_2,
-                24,
-                8,
-            );
-            let q = -(1.0 - 2.0 * POISSON) / ((1.0 - POISSON) * e_star * rho) * load;
+            let q = ring_radial_displacement(|s| hertz_pressure(e_star, R, D, s), e_star, a, rho, 8);
             let err = rel(hertz_radial_displacement(POISSON, R, D, rho), q);
             println!("u_r at {x} a vs ring quadrature: {err:.2e} (bound 1e-10)");
             assert!(err <= 1e-10);

@@ -582,7 +582,7 @@ mod tests {
 
     use super::*;
     use crate::quadrature::gauss_legendre;
-    use crate::tests::{integrate, kernel_quadrature, rel};
+    use crate::tests::{integrate, kernel_quadrature, rel, ring_radial_displacement};
     use crate::{
         boussinesq_deflection, boussinesq_radial_displacement, contact_modulus, hertz_contact_radius,
         hertz_deflection, hertz_force, hertz_pressure, hertz_radial_displacement,
@@ -892,18 +892,7 @@ mod tests {
             let mut ering: f64 = 0.0;
             for &x in &[1e-9, 1e-7 * 0.999, 1e-7 * 1.001, 0.05, 0.5, 0.95, 1.0, 1.5] {
                 let rho = x * a;
-                let top = rho.min(a);
-                let load = integrate(
-                    |theta| {
-                        let s = top * theta.sin();
-                        sneddon_sphere_pressure(e_star, R, d, s) * s * top * theta.cos()
-                    },
-                    0.0,
-                    FRAC_PI_2,
-                    24,
-                    4,
-                );
-                let q = -(1.0 - 2.0 * POISSON) / ((1.0 - POISSON) * e_star * rho) * load;
+                let q = ring_radial_displacement(|s| sneddon_sphere_pressure(e_star, R, d, s), e_star, a, rho, 4);
                 ering = ering.max(rel(sneddon_sphere_radial_displacement(POISSON, R, d, rho), q));
             }
             // Outside: exactly Boussinesq's radial displacement of F (bound 1e-14); continuity at

@@ -615,16 +615,11 @@ mod tests {
         p
     }
 
-    /// Bound 1e-9 of the largest entry: the element stiffness is symmetric, annihilates the six
-    /// rigid motions, and gives the exact strain energy of a quadratic displacement field
-    /// (which P2 represents exactly), computed independently at the quadrature points.
-    #[test]
-    fn element_stiffness_is_exact_on_quadratic_fields() {
-        let x = tet();
-        let k = stiffness(&x, lame()).unwrap();
+    /// The largest force of the stiffness `k` (30 x 30) of the P2 element of nodes `p` under the
+    /// six rigid motions (unit translations and rotations), relative to `k`'s largest entry and
+    /// the motion's largest nodal displacement: 0 for an exact element.
+    fn rigid_motion_residual(k: &P2Stiffness, p: &[Point3<f64>; 10]) -> f64 {
         let scale = k.amax();
-        let asym = (k - k.transpose()).amax() / scale;
-        let p = nodes10(&x);
         let mut worst_rigid: f64 = 0.0;
         for m in 0..6 {
             let mut u = SMatrix::<f64, 30, 1>::zeros();
@@ -637,8 +632,14 @@ mod tests {
             }
             worst_rigid = worst_rigid.max((k * u).amax() / scale / u.amax());
         }
-        // u = (x y, z^2, x z) (m, scaled): strain energy by the 4-point rule of the analytic
-        // gradient (the integrand is a polynomial of degree 2).
+        worst_rigid
+    }
+
+    /// The relative error of the strain energy `u^T k u / 2` (J) of the quadratic field
+    /// u = (x y, z^2, x z) (m, scaled by 10) at the nodes `p` of the element of vertices `x`,
+    /// against its strain energy by the 4-point rule of the analytic gradient (the integrand
+    /// is a polynomial of degree 2): 0 for an exact element.
+    fn quadratic_field_energy_error(k: &P2Stiffness, x: &[Point3<f64>; 4], p: &[Point3<f64>; 10]) -> f64 {
         let field = |q: &Point3<f64>| Vector3::new(q.x * q.y, q.z * q.z, q.x * q.z) * 10.0;
         let grad = |q: &Point3<f64>| Matrix3::new(q.y, q.x, 0.0, 0.0, 0.0, 2.0 * q.z, q.z, 0.0, q.x) * 10.0;
         let mut u = SMatrix::<f64, 30, 1>::zeros();
@@ -646,7 +647,7 @@ mod tests {
             u.fixed_view_mut::<3, 1>(3 * a, 0).copy_from(&field(q));
         }
         let energy_fe = 0.5 * (u.transpose() * k * u)[(0, 0)];
-        let (v, _) = barycentric_gradients(&x).unwrap();
+        let (v, _) = barycentric_gradients(x).unwrap();
         let l = lame();
         let mut energy = 0.0;
         for b in degree2_points() {
@@ -655,6 +656,21 @@ mod tests {
             energy += v / 4.0 * (l.mu * eps.norm_squared() + 0.5 * l.lambda * eps.trace().powi(2));
         }
         let rel = (energy_fe - energy).abs() / energy;
+        rel
+    }
+
+    /// Bound 1e-9 of the largest entry: the element stiffness is symmetric, annihilates the six
+    /// rigid motions, and gives the exact strain energy of a quadratic displacement field
+    /// (which P2 represents exactly), computed independently at the quadrature points.
+    #[test]
+    fn element_stiffness_is_exact_on_quadratic_fields() {
+        let x = tet();
+        let k = stiffness(&x, lame()).unwrap();
+        let scale = k.amax();
+        let asym = (k - k.transpose()).amax() / scale;
+        let p = nodes10(&x);
+        let worst_rigid = rigid_motion_residual(&k, &p);
+        let rel = quadratic_field_energy_error(&k, &x, &p);
         println!("P2 element: asymmetry {asym:.2e}, rigid-motion residual {worst_rigid:.2e}, quadratic-field energy error {rel:.2e} (bound 1e-9)");
         assert!(asym < 1e-12 && worst_rigid < 1e-9 && rel < 1e-9);
     }
@@ -730,34 +746,9 @@ mod tests {
         let scale = k.amax();
         let diff = (k - k4).amax() / scale;
         let asym = (k - k.transpose()).amax() / scale;
-        let mut worst_rigid: f64 = 0.0;
-        for m in 0..6 {
-            let mut u = SMatrix::<f64, 30, 1>::zeros();
-            for (a, q) in p.iter().enumerate() {
-                let v = match m {
-                    0..=2 => Vector3::ith(m, 1.0),
-                    _ => Vector3::ith(m - 3, 1.0).cross(&q.coords),
-                };
-                u.fixed_view_mut::<3, 1>(3 * a, 0).copy_from(&v);
-            }
-            worst_rigid = worst_rigid.max((k * u).amax() / scale / u.amax());
-        }
-        let field = |q: &Point3<f64>| Vector3::new(q.x * q.y, q.z * q.z, q.x * q.z) * 10.0;
-        let grad = |q: &Point3<f64>| Matrix3::new(q.y, q.x, 0.0, 0.0, 0.0, 2.0 * q.z, q.z, 0.0, q.x) * 10.0;
-        let mut u = SMatrix::<f64, 30, 1>::zeros();
-        for (a, q) in p.iter().enumerate() {
-            u.fixed_view_mut::<3, 1>(3 * a, 0).copy_from(&field(q));
-        }
-        let energy_fe = 0.5 * (u.transpose() * k * u)[(0, 0)];
+        let worst_rigid = rigid_motion_residual(&k, &p);
+        let rel = quadratic_field_energy_error(&k, &x, &p);
         let (v, _) = barycentric_gradients(&x).unwrap();
-        let l = lame();
-        let mut energy = 0.0;
-        for b in degree2_points() {
-            let q = Point3::from(x[0].coords * b[0] + x[1].coords * b[1] + x[2].coords * b[2] + x[3].coords * b[3]);
-            let eps = 0.5 * (grad(&q) + grad(&q).transpose());
-            energy += v / 4.0 * (l.mu * eps.norm_squared() + 0.5 * l.lambda * eps.trace().powi(2));
-        }
-        let rel = (energy_fe - energy).abs() / energy;
         let vol = (curved_volume(&p) - v).abs() / v;
         println!(
             "curved path on a straight P2 element: against the 4-point path {diff:.2e}, asymmetry {asym:.2e}, rigid-motion residual {worst_rigid:.2e}, quadratic-field energy error {rel:.2e}, volume error {vol:.1e} (bounds 1e-12, 1e-12, 1e-9, 1e-9, 1e-12)"
@@ -783,18 +774,7 @@ mod tests {
         let k = stiffness_curved(&p, l).unwrap();
         let scale = k.amax();
         let asym = (k - k.transpose()).amax() / scale;
-        let mut worst_rigid: f64 = 0.0;
-        for m in 0..6 {
-            let mut u = SMatrix::<f64, 30, 1>::zeros();
-            for (a, q) in p.iter().enumerate() {
-                let v = match m {
-                    0..=2 => Vector3::ith(m, 1.0),
-                    _ => Vector3::ith(m - 3, 1.0).cross(&q.coords),
-                };
-                u.fixed_view_mut::<3, 1>(3 * a, 0).copy_from(&v);
-            }
-            worst_rigid = worst_rigid.max((k * u).amax() / scale / u.amax());
-        }
+        let worst_rigid = rigid_motion_residual(&k, &p);
         let vol = curved_volume(&p);
         let vol12: f64 = collapsed_rule(12).iter().map(|(b, w)| w * jacobian(&p, b).determinant()).sum();
         let (v4, _) = barycentric_gradients(&x).unwrap();
