@@ -6,8 +6,8 @@
 //! missing, stale) and how to fix it, e.g.
 //!
 //! ```text
-//! meshes/box/render_mesh.json: stale: geometry changed (size: ...) since it was computed; regenerate with `python -m fem_reference run meshes/scenes/box.toml`
-//! meshes/box/reference/force_center.json: steps[1].displacement: 412 entries, expected one per render vertex (2048)
+//! meshes/one_round_hole/render_mesh.json: stale: geometry changed (holes[0].radius: 0.01 -> 0.012) since it was computed; regenerate with `python -m fem_reference run meshes/scenes/one_round_hole.toml`
+//! meshes/box/reference/force_center.json: load.name: "force_top" is not a load case of scene box
 //! ```
 //!
 //! The readers' own names [`crate::ReferenceError`], [`crate::RenderMeshError`] and
@@ -242,5 +242,34 @@ impl DataFileError {
             DataFileError::Stale { what: StaleInput::RenderMesh, .. } => "render_mesh.sha256",
             DataFileError::Json { field, .. } | DataFileError::Identity { field, .. } | DataFileError::Invalid { field, .. } => field,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The one-line messages of each kind, as the three readers wrote them before they shared
+    /// this type.
+    #[test]
+    fn messages_name_file_kind_field_and_fix() {
+        let file = PathBuf::from("meshes/box/render_mesh.json");
+        let command = "python -m fem_reference run meshes/scenes/box.toml".to_owned();
+        let missing = |kind| DataFileError::Missing { file: file.clone(), kind, command: command.clone() }.to_string();
+        assert_eq!(missing(DataFile::RenderMesh), format!("meshes/box/render_mesh.json: render mesh missing; generate it with `{command}`"));
+        assert_eq!(missing(DataFile::VolumeMesh), format!("meshes/box/render_mesh.json: volume mesh missing; generate it with `{command}`"));
+        assert_eq!(missing(DataFile::Reference), format!("meshes/box/render_mesh.json: reference missing; compute it with `{command}`"));
+        let io = DataFileError::Io { file: file.clone(), kind: DataFile::VolumeMesh, message: "denied".into() };
+        assert_eq!(io.to_string(), "meshes/box/render_mesh.json: cannot read the volume mesh: denied");
+        assert_eq!((io.field(), io.kind(), io.file()), ("file", DataFile::VolumeMesh, file.as_path()));
+        let format = DataFileError::Format { file: file.clone(), kind: DataFile::Reference, found: "x".into() };
+        assert_eq!(format.to_string(), "meshes/box/render_mesh.json: format = \"x\": unknown; expected \"skelbench-reference\"");
+        let version = DataFileError::Version { file: file.clone(), kind: DataFile::RenderMesh, found: 7 };
+        assert_eq!(version.to_string(), "meshes/box/render_mesh.json: version = 7: unknown; this reader knows version 2");
+        let stale = DataFileError::Stale { file: file.clone(), kind: DataFile::Reference, what: StaleInput::RenderMesh, changed: "c".into(), command };
+        assert!(stale.needs_regeneration() && stale.field() == "render_mesh.sha256");
+        let invalid = DataFileError::Invalid { file, kind: DataFile::RenderMesh, field: "triangles[5]".into(), message: "m".into() };
+        assert!(!invalid.needs_regeneration() && invalid.field() == "triangles[5]");
+        assert_eq!(invalid.to_string(), "meshes/box/render_mesh.json: triangles[5]: m");
     }
 }
