@@ -39,9 +39,7 @@ fn force_load_reproduces_the_full_fem_solve() {
         let loads: Vec<_> = weights.iter().map(|&(t, w)| (green.top().nodes[t], force * w)).collect();
         let nodal = green.fem().solve(&loads);
         let loc = green.location();
-        let full: Vec<Vector3<f64>> = (0..u.len())
-            .map(|v| (0..4).map(|a| nodal[loc.nodes[v][a]] * loc.weights[v][a]).sum())
-            .collect();
+        let full: Vec<Vector3<f64>> = (0..u.len()).map(|v| Vector3::from_fn(|c, _| loc.at(v, |n| nodal[n][c]))).collect();
         let rel = max_diff(&u, &full) / peak(&full);
         println!("force at ({}, {}): max |u_green - u_full| / peak = {rel:.2e} (bound {EXACTNESS:e})", point.x, point.y);
         assert!(rel <= EXACTNESS);
@@ -72,9 +70,7 @@ fn indentation_reproduces_the_full_fem_solve_and_the_contact_conditions() {
         let loads: Vec<_> = active.iter().zip(&lambda).map(|(&t, &l)| (green.top().nodes[t], Vector3::new(0.0, 0.0, -l))).collect();
         let nodal = green.fem().solve(&loads);
         let loc = green.location();
-        let full: Vec<Vector3<f64>> = (0..u.len())
-            .map(|v| (0..4).map(|a| nodal[loc.nodes[v][a]] * loc.weights[v][a]).sum())
-            .collect();
+        let full: Vec<Vector3<f64>> = (0..u.len()).map(|v| Vector3::from_fn(|c, _| loc.at(v, |n| nodal[n][c]))).collect();
         let rel = max_diff(&u, &full) / peak(&full);
         // Contact conditions on the full solution: active nodes sit on the sphere, free
         // candidates do not penetrate it.

@@ -566,7 +566,7 @@ mod tests {
             if mesh.element_is_curved(&n10) {
                 in_curved += 1;
                 let w = p2::shape(&loc.weights[v]);
-                let u = n10.iter().zip(&w).fold(Vector3::zeros(), |acc, (n, w)| acc + Vector3::new(nodal[3 * n], nodal[3 * n + 1], nodal[3 * n + 2]) * *w);
+                let u = Vector3::from_fn(|c, _| skelbench_baselines::locate::interpolate(&n10, &w, |n| nodal[3 * n + c]));
                 worst_straight = worst_straight.max((u - field(p)).norm() / scale);
             }
         }

@@ -108,30 +108,7 @@ pub(super) unsafe fn apply_avx2_fma<const F32: bool>(p: &Packed, key_values: &[V
                 4 => blocks_fma::<4>(w, k, &u32s, &mut acc),
                 3 => blocks_fma::<3>(w, k, &u32s, &mut acc),
                 2 => blocks_fma::<2>(w, k, &u32s, &mut acc),
-                _ => {
-                    // One block: even and odd keys in separate chains.
-                    let (mut e, mut o) = ([_mm256_setzero_ps(); 3], [_mm256_setzero_ps(); 3]);
-                    let mut j = 0;
-                    while j + 1 < k {
-                        let (u, v) = (u32s.get_unchecked(j), u32s.get_unchecked(j + 1));
-                        let (w0, w1) = (_mm256_loadu_ps(w.add(j * BLOCK)), _mm256_loadu_ps(w.add((j + 1) * BLOCK)));
-                        for c in 0..3 {
-                            e[c] = _mm256_fmadd_ps(w0, _mm256_set1_ps(u[c]), e[c]);
-                            o[c] = _mm256_fmadd_ps(w1, _mm256_set1_ps(v[c]), o[c]);
-                        }
-                        j += 2;
-                    }
-                    if j < k {
-                        let u = u32s.get_unchecked(j);
-                        let w0 = _mm256_loadu_ps(w.add(j * BLOCK));
-                        for c in 0..3 {
-                            e[c] = _mm256_fmadd_ps(w0, _mm256_set1_ps(u[c]), e[c]);
-                        }
-                    }
-                    for c in 0..3 {
-                        acc[0][c] = _mm256_add_ps(e[c], o[c]);
-                    }
-                }
+                _ => block_fma(w, k, &u32s, &mut acc[0]),
             }
             for q in 0..m {
                 // Transpose x, y, z of 8 rows to (x, y, z, 0) per row in registers: rows l and
@@ -153,42 +130,13 @@ pub(super) unsafe fn apply_avx2_fma<const F32: bool>(p: &Packed, key_values: &[V
                 // vertices, written with contiguous stores.
                 let consecutive = count == BLOCK && *block_rows.add(BLOCK - 1) - *block_rows == (BLOCK - 1) as u32;
                 if consecutive && F32 {
-                    // Rows 4h..4h+4 as three f32x4 (x0 y0 z0 x1 | y1 z1 x2 y2 | z2 x3 y3 z3).
                     // SAFETY: the 8 rows are in `out` (the caller's contract).
-                    let o = out32.add(3 * *block_rows as usize);
-                    for h in 0..2 {
-                        let part = |l: usize| if h == 0 { _mm256_castps256_ps128(r[l]) } else { _mm256_extractf128_ps::<1>(r[l]) };
-                        let (r0, r1, r2, r3) = (part(0), part(1), part(2), part(3));
-                        let s0 = _mm_blend_ps::<0b1000>(r0, _mm_shuffle_ps::<0x00>(r1, r1));
-                        let s1 = _mm_shuffle_ps::<0x49>(r1, r2);
-                        let s2 = _mm_blend_ps::<0b0001>(_mm_shuffle_ps::<0x90>(r3, r3), _mm_shuffle_ps::<0xAA>(r2, r2));
-                        let oh = o.add(12 * h);
-                        _mm_storeu_ps(oh, s0);
-                        _mm_storeu_ps(oh.add(4), s1);
-                        _mm_storeu_ps(oh.add(8), s2);
-                    }
+                    store_consecutive_f32(out32.add(3 * *block_rows as usize), &r);
                     continue;
                 }
                 if consecutive {
-                    // Six contiguous f64x4 stores (x0 y0 z0 x1 | y1 z1 x2 y2 | ...).
                     // SAFETY: the 8 rows are in `out` (the caller's contract).
-                    let o = out64.add(3 * *block_rows as usize);
-                    for h in 0..2 {
-                        let (xa, ya, za) = if h == 0 {
-                            (_mm256_castps256_ps128(x), _mm256_castps256_ps128(y), _mm256_castps256_ps128(z))
-                        } else {
-                            (_mm256_extractf128_ps::<1>(x), _mm256_extractf128_ps::<1>(y), _mm256_extractf128_ps::<1>(z))
-                        };
-                        let (a, bb, c) = (_mm256_cvtps_pd(xa), _mm256_cvtps_pd(ya), _mm256_cvtps_pd(za));
-                        let t0 = _mm256_unpacklo_pd(a, bb); // x0 y0 | x2 y2
-                        let t1 = _mm256_unpackhi_pd(a, bb); // x1 y1 | x3 y3
-                        let u = _mm256_unpacklo_pd(c, t1); // z0 x1 | z2 x3
-                        let w = _mm256_unpackhi_pd(t1, c); // y1 z1 | y3 z3
-                        let oh = o.add(12 * h);
-                        _mm256_storeu_pd(oh, _mm256_permute2f128_pd::<0x20>(t0, u));
-                        _mm256_storeu_pd(oh.add(4), _mm256_permute2f128_pd::<0x30>(w, t0));
-                        _mm256_storeu_pd(oh.add(8), _mm256_permute2f128_pd::<0x31>(u, w));
-                    }
+                    store_consecutive_f64(out64.add(3 * *block_rows as usize), x, y, z);
                     continue;
                 }
                 for l in 0..count {
@@ -209,6 +157,91 @@ pub(super) unsafe fn apply_avx2_fma<const F32: bool>(p: &Packed, key_values: &[V
             }
             b += m;
         }
+    }
+}
+
+/// One block of 8 rows with `k` keys (weights at `w`, key displacements `u`): the sums of
+/// x, y and z into `acc`, even and odd keys in separate multiply-add chains.
+///
+/// # Safety
+/// AVX2 and FMA; `BLOCK * k` weights readable at `w`; `u` holds `k` keys.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+#[inline]
+unsafe fn block_fma(w: *const f32, k: usize, u32s: &[[f32; 3]], acc: &mut [std::arch::x86_64::__m256; 3]) {
+    use std::arch::x86_64::*;
+    let (mut e, mut o) = ([_mm256_setzero_ps(); 3], [_mm256_setzero_ps(); 3]);
+    let mut j = 0;
+    while j + 1 < k {
+        let (u, v) = (u32s.get_unchecked(j), u32s.get_unchecked(j + 1));
+        let (w0, w1) = (_mm256_loadu_ps(w.add(j * BLOCK)), _mm256_loadu_ps(w.add((j + 1) * BLOCK)));
+        for c in 0..3 {
+            e[c] = _mm256_fmadd_ps(w0, _mm256_set1_ps(u[c]), e[c]);
+            o[c] = _mm256_fmadd_ps(w1, _mm256_set1_ps(v[c]), o[c]);
+        }
+        j += 2;
+    }
+    if j < k {
+        let u = u32s.get_unchecked(j);
+        let w0 = _mm256_loadu_ps(w.add(j * BLOCK));
+        for c in 0..3 {
+            e[c] = _mm256_fmadd_ps(w0, _mm256_set1_ps(u[c]), e[c]);
+        }
+    }
+    for c in 0..3 {
+        acc[c] = _mm256_add_ps(e[c], o[c]);
+    }
+}
+
+/// 8 consecutive rows, transposed to `(x, y, z, 0)` per row in `r` (rows `l` and `l + 4` in
+/// the 128-bit halves of `r[l]`), stored as `f32` at `o`: rows 4h..4h+4 as three f32x4
+/// (x0 y0 z0 x1 | y1 z1 x2 y2 | z2 x3 y3 z3).
+///
+/// # Safety
+/// AVX2; 24 floats writable at `o`.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+#[inline]
+unsafe fn store_consecutive_f32(o: *mut f32, r: &[std::arch::x86_64::__m256; 4]) {
+    use std::arch::x86_64::*;
+    for h in 0..2 {
+        let part = |l: usize| if h == 0 { _mm256_castps256_ps128(r[l]) } else { _mm256_extractf128_ps::<1>(r[l]) };
+        let (r0, r1, r2, r3) = (part(0), part(1), part(2), part(3));
+        let s0 = _mm_blend_ps::<0b1000>(r0, _mm_shuffle_ps::<0x00>(r1, r1));
+        let s1 = _mm_shuffle_ps::<0x49>(r1, r2);
+        let s2 = _mm_blend_ps::<0b0001>(_mm_shuffle_ps::<0x90>(r3, r3), _mm_shuffle_ps::<0xAA>(r2, r2));
+        let oh = o.add(12 * h);
+        _mm_storeu_ps(oh, s0);
+        _mm_storeu_ps(oh.add(4), s1);
+        _mm_storeu_ps(oh.add(8), s2);
+    }
+}
+
+/// 8 consecutive rows of sums `x`, `y`, `z` (one lane per row), widened to `f64` and stored at
+/// `o` by six contiguous f64x4 stores (x0 y0 z0 x1 | y1 z1 x2 y2 | ...).
+///
+/// # Safety
+/// AVX2; 24 doubles writable at `o`.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+#[inline]
+unsafe fn store_consecutive_f64(o: *mut f64, x: std::arch::x86_64::__m256, y: std::arch::x86_64::__m256, z: std::arch::x86_64::__m256) {
+    use std::arch::x86_64::*;
+    for h in 0..2 {
+        let (xa, ya, za) = if h == 0 {
+            (_mm256_castps256_ps128(x), _mm256_castps256_ps128(y), _mm256_castps256_ps128(z))
+        } else {
+            (_mm256_extractf128_ps::<1>(x), _mm256_extractf128_ps::<1>(y), _mm256_extractf128_ps::<1>(z))
+        };
+        let (a, bb, c) = (_mm256_cvtps_pd(xa), _mm256_cvtps_pd(ya), _mm256_cvtps_pd(za));
+        let t0 = _mm256_unpacklo_pd(a, bb); // x0 y0 | x2 y2
+        let t1 = _mm256_unpackhi_pd(a, bb); // x1 y1 | x3 y3
+        let u = _mm256_unpacklo_pd(c, t1); // z0 x1 | z2 x3
+        let w = _mm256_unpackhi_pd(t1, c); // y1 z1 | y3 z3
+        let oh = o.add(12 * h);
+        _mm256_storeu_pd(oh, _mm256_permute2f128_pd::<0x20>(t0, u));
+        _mm256_storeu_pd(oh.add(4), _mm256_permute2f128_pd::<0x30>(w, t0));
+        _mm256_storeu_pd(oh.add(8), _mm256_permute2f128_pd::<0x31>(u, w));
     }
 }
 
