@@ -678,18 +678,7 @@ mod tests {
     /// The shape functions interpolate the nodes (Kronecker) and sum to 1; bound 1e-14.
     #[test]
     fn shape_functions_are_nodal() {
-        let pts: [[f64; 4]; 10] = [
-            [1.0, 0.0, 0.0, 0.0],
-            [0.0, 1.0, 0.0, 0.0],
-            [0.0, 0.0, 1.0, 0.0],
-            [0.0, 0.0, 0.0, 1.0],
-            [0.5, 0.5, 0.0, 0.0],
-            [0.0, 0.5, 0.5, 0.0],
-            [0.5, 0.0, 0.5, 0.0],
-            [0.5, 0.0, 0.0, 0.5],
-            [0.0, 0.5, 0.0, 0.5],
-            [0.0, 0.0, 0.5, 0.5],
-        ];
+        let pts = NODE_BARYCENTRIC;
         let mut worst: f64 = 0.0;
         for (i, l) in pts.iter().enumerate() {
             let n = shape(l);
