@@ -228,15 +228,26 @@ pub fn hertz_depth(e_star: f64, r: f64, f: f64) -> f64 {
     (3.0 * f / (4.0 * e_star * r.sqrt())).powf(2.0 / 3.0)
 }
 
+/// Height (m) above the undeformed surface `z = 0` of a sphere of radius `r` (m) pressed to
+/// depth `d` (m), at the distance `rho` (m) from its axis:
+/// `z_s(rho) = R - D - sqrt(R^2 - rho^2)`, for `|rho| <= R` (NaN beyond); negative where the
+/// sphere is below the undeformed surface, by the penetration `D - g(rho)` ([`sphere_gap`]).
+/// Evaluated as `(-D + R) - sqrt(R^2 - rho^2)`, directly (not in the cancellation-free
+/// `rho^2 / (R + sqrt(R^2 - rho^2))` form): its absolute rounding error is a few ulps of `R`.
+#[inline]
+#[must_use]
+pub fn sphere_surface(r: f64, d: f64, rho: f64) -> f64 {
+    -d + r - (r * r - rho * rho).sqrt()
+}
+
 /// Gap (m) between a sphere of radius `r` (m) touching the plane `z = 0` at the origin and that
 /// plane, at the distance `rho` (m) from the axis: `g(rho) = R - sqrt(R^2 - rho^2)`, for
-/// `|rho| <= R` (NaN beyond). A probe pressed to depth `D` penetrates the undeformed surface by
-/// `D - g(rho)` there. Written directly (not as the cancellation-free
-/// `rho^2 / (R + sqrt(R^2 - rho^2))`): its absolute rounding error is a few ulps of `R`.
+/// `|rho| <= R` (NaN beyond); [`sphere_surface`] at depth 0 (`-0 + R = R` exactly). A probe
+/// pressed to depth `D` penetrates the undeformed surface by `D - g(rho)` there.
 #[inline]
 #[must_use]
 pub fn sphere_gap(r: f64, rho: f64) -> f64 {
-    r - (r * r - rho * rho).sqrt()
+    sphere_surface(r, 0.0, rho)
 }
 
 /// The Hertz contact in series with a linear compliance: the approach `delta` (m) of a rigid
@@ -1165,5 +1176,13 @@ mod tests {
         assert_eq!(sphere_gap(R, 0.0), 0.0);
         assert_eq!(sphere_gap(R, R), R);
         assert_eq!(sphere_gap(R, -0.5 * R), sphere_gap(R, 0.5 * R));
+        // The surface at depth D is the gap minus D, to rounding (bound 1e-15 R), and exactly
+        // the direct (R - D) - sqrt(R^2 - rho^2).
+        for i in 0..=10 {
+            let rho = R * i as f64 / 10.0;
+            let z = sphere_surface(R, D, rho);
+            assert!((z - (sphere_gap(R, rho) - D)).abs() <= 1e-15 * R);
+            assert_eq!(z, (R - D) - (R * R - rho * rho).sqrt());
+        }
     }
 }

@@ -538,7 +538,7 @@ impl FrameSkeleton {
         let replace = self.options.probe_surface == ProbeSurface::Replace;
         for &(v, rho) in &self.footprint {
             // Sphere surface below the vertex: z = Lz - D + r - sqrt(r^2 - rho^2).
-            let sphere = crate::contact_field::sphere_gap(r, rho) - depth;
+            let sphere = crate::contact_field::sphere_surface(r, depth, rho);
             if replace {
                 if rho * rho < contact_radius2 {
                     self.displacements[v].z = sphere;
