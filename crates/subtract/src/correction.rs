@@ -492,11 +492,8 @@ impl QuadraticInterpolation {
     /// The field `nodal` (`3` per node) at point `i`.
     #[inline]
     pub fn value(&self, i: usize, nodal: &[f64]) -> Vector3<f64> {
-        let mut u = Vector3::zeros();
-        for (n, w) in self.nodes[i].iter().zip(&self.weights[i]) {
-            u += Vector3::new(nodal[3 * n], nodal[3 * n + 1], nodal[3 * n + 2]) * *w;
-        }
-        u
+        let (nodes, weights) = (&self.nodes[i], &self.weights[i]);
+        Vector3::from_fn(|c, _| skelbench_baselines::locate::interpolate(nodes, weights, |n| nodal[3 * n + c]))
     }
 }
 
@@ -569,7 +566,7 @@ mod tests {
             if mesh.element_is_curved(&n10) {
                 in_curved += 1;
                 let w = p2::shape(&loc.weights[v]);
-                let u = n10.iter().zip(&w).fold(Vector3::zeros(), |acc, (n, w)| acc + Vector3::new(nodal[3 * n], nodal[3 * n + 1], nodal[3 * n + 2]) * *w);
+                let u = Vector3::from_fn(|c, _| skelbench_baselines::locate::interpolate(&n10, &w, |n| nodal[3 * n + c]));
                 worst_straight = worst_straight.max((u - field(p)).norm() / scale);
             }
         }
