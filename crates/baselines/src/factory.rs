@@ -177,6 +177,13 @@ impl Method for MassSpringMethod {
             MassSpringModel::TimeStepped(m) => Some(m.options().step),
         }
     }
+
+    /// The time-stepped model back at rest, exactly as built; the static one keeps no state.
+    fn reset(&mut self) {
+        if let MassSpringModel::TimeStepped(m) = &mut self.model {
+            m.reset();
+        }
+    }
 }
 
 impl MassSpringFactory {

@@ -111,11 +111,9 @@ fn green_run_and_deform_agree() {
     run_and_deform_agree(CONFIGURATIONS[4]);
 }
 
-/// Needs `Method::reset` of `skelbench_baselines::MassSpringMethod` to reach its
-/// time-stepped model (`TimeSteppedSpring::reset`); until it does, the run carries the state
-/// of one load case into the next and the fields differ by up to 7e-7 of the peak.
+/// The time-stepped family: without `Method::reset` before each load case the run carried the
+/// state of one load case into the next and the fields differed by up to 7e-7 of the peak.
 #[test]
-#[ignore = "needs MassSpringMethod::reset forwarding to TimeSteppedSpring::reset (crates/baselines/src/factory.rs)"]
 fn mass_spring_run_and_deform_agree() {
     run_and_deform_agree(CONFIGURATIONS[5]);
 }
