@@ -1,6 +1,7 @@
 //! What can go wrong while a report is written: skelbench could not write one of its files
 //! (the input's fault it is not; `skelbench` exits 4), or it could not render a table or a
-//! chart of what it measured (its own failure; exit 5).
+//! chart of what it measured (its own failure; the binary reports it as a write error of the
+//! report folder, exit 4).
 
 use skelbench_scene::files::WriteError;
 
