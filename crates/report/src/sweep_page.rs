@@ -156,9 +156,10 @@ fn failure_summary(r: &SweepResult) -> Table {
 
 fn failure_note(fail_above: f64) -> String {
     format!(
-        "A method fails at a point when its build failed, or its update at that step returned an error, panicked, gave a non-finite force or displacement, inverted a surface triangle of the render mesh, or had a relative L2 field error above {:.0}% (--fail-above {}; 100 % is what predicting no motion scores); or when the point has no reference. FAIL marks such a cell; its value, if any, is still shown. 'No better than zero/field' counts the points where a method's relative L2 field error is at least 100 %, that of predicting no motion at all (a method that misses the contact, such as a volume mesh coarser than the contact patch, lands exactly there). Errors are in percent: relative L2 sqrt(sum a |u_M - u_R|^2 / sum a |u_R|^2) over the render surface (vertex weight a: a third of the adjacent triangles' areas), force error |F_M - F_R| / |F_R|.",
+        "A method fails at a point when its build failed, or its update at that step returned an error, panicked, gave a non-finite force or displacement, inverted a surface triangle of the render mesh, or had a relative L2 field error above {:.0}% (--fail-above {}; 100 % is what predicting no motion scores); or when the point has no reference. FAIL marks such a cell; its value, if any, is still shown. 'No better than {}' counts the points where a method's relative L2 field error is at least 100 %, that of predicting no motion at all (a method that misses the contact, such as a volume mesh coarser than the contact patch, lands exactly there). Errors are in percent: relative L2 sqrt(sum a |u_M - u_R|^2 / sum a |u_R|^2) over the render surface (vertex weight a: a third of the adjacent triangles' areas), force error |F_M - F_R| / |F_R|.",
         100.0 * fail_above,
-        fail_above
+        fail_above,
+        zero_label()
     )
 }
 
