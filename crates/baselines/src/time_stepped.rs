@@ -379,8 +379,7 @@ impl TimeSteppedSpring {
 
     fn write_output(&mut self) {
         for (vtx, out) in self.out.iter_mut().enumerate() {
-            let (nodes, w) = (self.location.nodes[vtx], self.location.weights[vtx]);
-            *out = Vector3::from_fn(|c, _| (0..4).map(|a| self.dofs.get(nodes[a], c).map_or(0.0, |i| w[a] * self.u[i])).sum());
+            *out = Vector3::from_fn(|c, _| self.location.at(vtx, |node| self.dofs.get(node, c).map_or(0.0, |i| self.u[i])));
         }
     }
 
@@ -511,7 +510,7 @@ impl TimeSteppedSpring {
         self.face = face.map(|(t, bc)| (self.top.triangles[t], bc));
         self.penetration.clear();
         for row in &self.rows {
-            self.penetration.push(d - (r - (r * r - row.distance * row.distance).sqrt()));
+            self.penetration.push(d - skelbench_contact::sphere_gap(r, row.distance));
         }
         if self.face.is_some() {
             self.penetration.push(d);

@@ -382,6 +382,10 @@ pub fn hertz_deflection(r: f64, d: f64, rho: f64) -> f64 {
     if rho <= a {
         return d - rho * rho / (2.0 * r);
     }
+    if a == 0.0 {
+        // `r d` underflows (a subnormal depth): the outside field `~ 8 d a / (3 pi rho)` is 0.
+        return 0.0;
+    }
     let u = 2.0 * (a / rho).asin();
     d / (PI * a * a) * rho * rho * half_sin_minus_u_cos(u)
 }
@@ -938,6 +942,24 @@ mod tests {
         }
         println!("worst {worst:.2e} (bound 1e-12)");
         assert!(worst <= 1e-12);
+    }
+
+    #[test]
+    fn hertz_at_a_subnormal_depth_is_finite() {
+        // The hostile corpus presses the sphere to 5e-324 m: the approach in series is that
+        // depth, whose contact radius sqrt(R D) underflows to 0; the field must stay finite
+        // (the depth at the contact point, 0 off it) and the force 0.
+        let e_star = contact_modulus(YOUNG, POISSON);
+        for d in [5e-324, 1e-320, f64::MIN_POSITIVE] {
+            let delta = hertz_in_series(e_star, R, 1e-4, d).expect("c >= 0 has the root");
+            assert!(delta.is_finite() && (0.0..=d).contains(&delta), "d = {d:e}: delta = {delta:e}");
+            for rho in [0.0, 1e-6, 1e-3, 0.05] {
+                let w = hertz_deflection(R, delta, rho);
+                println!("d = {d:e}, rho = {rho:e}: delta = {delta:e}, w = {w:e}");
+                assert!(w.is_finite() && (0.0..=d).contains(&w), "d = {d:e}, rho = {rho}: w = {w:e}");
+            }
+            assert!(hertz_force(e_star, R, delta).is_finite());
+        }
     }
 
     #[test]
