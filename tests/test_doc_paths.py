@@ -97,10 +97,11 @@ def exists(base: Path, parts: list[str]) -> bool:
     return True
 
 
-def ignored(rel: Path) -> bool:
-    """Whether git ignores `rel` (relative to the repository): a run's output folder
-    (`reports/nightly/...`), which a document may name though no checkout holds it."""
-    return subprocess.run(["git", "check-ignore", "-q", "--no-index", str(rel)], cwd=REPO).returncode == 0
+def ignored(token: str) -> bool:
+    """Whether git ignores the path `token` (relative to the repository; a trailing `/` names a
+    folder, which git's folder patterns need): a run's output folder (`reports/nightly/...`,
+    `meshes/NAME/cache/`), which a document may name though a fresh checkout holds none."""
+    return subprocess.run(["git", "check-ignore", "-q", "--no-index", token], cwd=REPO).returncode == 0
 
 
 def broken(doc: Path, names: set[str]) -> list[str]:
@@ -118,7 +119,7 @@ def broken(doc: Path, names: set[str]) -> list[str]:
         roots = [b for b in bases(doc) if (b / parts[0]).exists()]
         if not roots:
             continue  # not a path of this repository (a crate name, a unit, a report's file)
-        if not any(exists(b, parts) for b in roots) and not ignored(Path(*parts)):
+        if not any(exists(b, parts) for b in roots) and not ignored(tok):
             errors.append(f"{doc.relative_to(REPO)}:{n}: `{tok}` does not exist (looked under {', '.join(str(b.relative_to(REPO)) or '.' for b in roots)})")
     return errors
 
