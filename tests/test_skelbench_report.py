@@ -84,15 +84,6 @@ def raw_rows(folder: Path, name: str) -> list[dict[str, str]]:
     return [dict(zip(header, line.split(","))) for line in lines[1:]]
 
 
-def rust_columns(const: str) -> list[str]:
-    """The column names of the array `const` of `crates/report/src/report.rs`."""
-    source = (REPO / "crates" / "report" / "src" / "report.rs").read_text()
-    body = re.search(rf"pub const {const}: \[&str; (\d+)\] = \[(.*?)\];", source, re.S)
-    names = re.findall(r'"([^"]*)"', body.group(2))
-    assert len(names) == int(body.group(1)), const
-    return names
-
-
 def readme_columns(name: str) -> list[str]:
     """The columns `reports/README.md` lists for `name.csv` ("Columns": `name.csv`, ...: `a, b, ...`.)."""
     text = (REPO / "reports" / "README.md").read_text(encoding="utf-8")
@@ -146,11 +137,6 @@ def test_the_schemas_are_the_writers_columns(name):
     # the reader's columns are its, and the documented ones.
     assert list(skelbench_report.SCHEMAS[name]) == skelbench_report.COLUMNS["run"]["tables"][name]["columns"]
     assert list(skelbench_report.SCHEMAS[name]) == readme_columns(name)
-
-
-def test_metrics_columns_of_the_score_command_are_the_writers():
-    # `skelbench score --csv` writes metrics.csv rows under report.rs METRICS_COLUMNS.
-    assert rust_columns("METRICS_COLUMNS") == skelbench_report.COLUMNS["run"]["tables"]["metrics"]["columns"]
 
 
 def test_columns_json_lists_every_file_of_the_committed_reports():

@@ -6,7 +6,8 @@ use std::path::PathBuf;
 
 use anyhow::Result;
 use clap::Args;
-use skelbench_report::report::{self as report, metrics_row_resolved, METRICS_COLUMNS};
+use skelbench_report::csv_files::{self, MetricsRow};
+use skelbench_report::report;
 use skelbench_suite::result::Role;
 use skelbench_suite::score::Scorer;
 use skelbench_suite::suite::{self, MethodResult, Summary};
@@ -77,12 +78,13 @@ pub fn score(args: ScoreArgs) -> Result<Outcome> {
     mr.summary = suite::summarize(&mr, &cases, &scorer.no_model);
     print_table(&scene.name, &mr);
     if let Some(out) = &args.csv {
-        let mut w = csv::Writer::from_writer(Vec::new());
-        w.write_record(METRICS_COLUMNS)?;
-        for st in &mr.loads[0].steps {
-            w.write_record(metrics_row_resolved(&scene.name, &mr.label, &mr.loads[0], st, report::resolution_at(&scorer.resolution, &load.name, st.step)))?;
-        }
-        let bytes = w.into_inner().map_err(|e| anyhow::anyhow!("{}: {}", out.display(), e.error()))?;
+        // The rows of the run's metrics.csv, through the same typed row.
+        let rows: Vec<MetricsRow> = mr.loads[0]
+            .steps
+            .iter()
+            .map(|st| MetricsRow::of(&scene.name, &mr.label, &mr.loads[0], st, report::resolution_at(&scorer.resolution, &load.name, st.step)))
+            .collect();
+        let bytes = csv_files::to_csv(&rows).map_err(|e| anyhow::anyhow!("{}: {e}", out.display()))?;
         skelbench_scene::files::write_atomic(out, &bytes)?;
         println!("wrote {}", out.display());
     }

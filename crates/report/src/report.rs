@@ -26,7 +26,7 @@ use serde::{Deserialize, Serialize};
 use skelbench_scene::files::{write_atomic, WriteError};
 
 use crate::contents::Contents;
-use crate::csv_files::{CalibrationRow, CalibrationTable, MethodTableGroup, MetricsRow, RunTables};
+use crate::csv_files::{CalibrationRow, CalibrationTable, MethodTableGroup, RunTables};
 use crate::run_info::RunInfo;
 use skelbench_metrics::resolution::StepResolution;
 use skelbench_metrics::BUDGET;
@@ -578,28 +578,6 @@ pub(crate) fn failure_table(result: &SuiteResult) -> Table {
         ]);
     }
     t
-}
-
-/// The columns of `metrics.csv` ([`MetricsRow`], whose header a test holds this to), for
-/// writers of `metrics.csv` rows outside a report (`skelbench score --csv`).
-pub const METRICS_COLUMNS: [&str; 36] = [
-    "scene", "load", "kind", "step", "depth_m", "method", "role", "rel_l2", "dent_rel_l2", "far_rel_l2", "dent_vertices", "max_error",
-    "max_error_at", "contact_error", "contact_vertex", "anchor_error", "rms_over_peak", "reference_peak_m", "force_x_n", "force_y_n",
-    "force_z_n", "reference_force_x_n", "reference_force_y_n", "reference_force_z_n", "force_error", "stiffness_error",
-    "rel_l2_resolution", "dent_rel_l2_resolution", "force_resolution", "stiffness_resolution", "resolution_basis",
-    "inverted_triangles", "settle_ticks", "uninformative", "failure", "vertices_file",
-];
-
-/// The cells of the `metrics.csv` row ([`MetricsRow::of`]) of step `st` of load case `lr` of
-/// the method `label` on `scene`, with the reference's resolution `resolution` at that step.
-pub fn metrics_row_resolved(
-    scene: &str,
-    label: &str,
-    lr: &skelbench_suite::suite::LoadResult,
-    st: &skelbench_suite::suite::StepResult,
-    resolution: Option<&StepResolution>,
-) -> Vec<String> {
-    crate::csv_files::cells(&MetricsRow::of(scene, label, lr, st, resolution))
 }
 
 /// The version of the `skelbench-report` format this writer writes (2: relative L2 field

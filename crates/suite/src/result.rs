@@ -68,12 +68,6 @@ impl std::fmt::Display for Stage {
     }
 }
 
-/// A failure's stage compared with its recorded name.
-impl PartialEq<Stage> for String {
-    fn eq(&self, other: &Stage) -> bool {
-        self == other.name()
-    }
-}
 
 /// The stage of a [`Failure`] that is skelbench's own ([`Stage::Io`]), by name.
 pub const IO_STAGE: &str = Stage::Io.name();
@@ -116,12 +110,6 @@ impl Role {
     }
 }
 
-/// A load case's role compared with its recorded name.
-impl PartialEq<Role> for String {
-    fn eq(&self, other: &Role) -> bool {
-        self == other.name()
-    }
-}
 
 /// A metric scored at every load step, by its column in `metrics.csv`: the names a step's
 /// and a summary's "uninformative" flags hold (a summary's with [`StepMetric::mean_flag`]'s
