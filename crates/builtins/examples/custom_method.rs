@@ -145,7 +145,7 @@ mod tests {
         let out = std::env::temp_dir().join(format!("skelbench-custom-method-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&out);
         let settings = Settings {
-            trajectory: skelbench_suite::timing::TrajectorySpec { updates: 1000, warmup: 10, hold: 10 },
+            trajectory: skelbench_suite::timing::TrajectorySpec { updates: 1000, warmup: 10, hold: 10, rounds: 1 },
             ..Settings::default()
         };
         let before = UPDATES.load(Ordering::Relaxed);

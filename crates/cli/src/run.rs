@@ -54,12 +54,18 @@ pub struct RunArgs {
     /// Timed updates of the latency trajectory (1,000 to 1,000,000; a fixed count, never cut
     /// by wall time). A configuration whose family declares a timed prefix (an update that
     /// costs milliseconds) is timed over that prefix of the trajectory only.
-    #[arg(long, default_value_t = 10_000, value_name = "N")]
+    #[arg(long, default_value_t = 6_000, value_name = "N")]
     updates: usize,
-    /// Untimed warm-up updates before them (at most 100,000; min(N, prefix / 20) for a
-    /// configuration timed over a prefix).
-    #[arg(long, default_value_t = 500, value_name = "N")]
+    /// Untimed warm-up updates before each timing round (at most 100,000; min(N, prefix /
+    /// rounds / 5) for a configuration timed over a prefix).
+    #[arg(long, default_value_t = 100, value_name = "N")]
     warmup: usize,
+    /// Timing rounds (1 to 100): the timed updates are cut into this many consecutive
+    /// segments, and each round times its segment of every configuration of a scene in turn,
+    /// so that a burst of load falls on all of them alike; the median, p99 and p99.9 are the
+    /// medians over the rounds, with 95 % intervals from 6 rounds on.
+    #[arg(long, default_value_t = 6, value_name = "N")]
+    rounds: usize,
     /// The probe's contact point moves every N updates of the trajectory (each move rebuilds).
     #[arg(long, default_value_t = 10, value_name = "N")]
     hold: usize,
@@ -225,6 +231,9 @@ pub fn run(args: RunArgs) -> Result<Outcome> {
     if !(1000..=1_000_000).contains(&args.updates) {
         bail!("--updates {}: the latency trajectory takes 1000 to 1000000 updates", args.updates);
     }
+    if !(1..=100).contains(&args.rounds) {
+        bail!("--rounds {}: 1 to 100 timing rounds", args.rounds);
+    }
     if args.warmup > 100_000 {
         bail!("--warmup {}: at most 100000 warm-up updates", args.warmup);
     }
@@ -289,7 +298,7 @@ pub fn run(args: RunArgs) -> Result<Outcome> {
     // complete (skelbench_report::folder): nothing in --out is touched before then.
     let staging = Staging::begin(&out, args.force)?;
     let settings = Settings {
-        trajectory: TrajectorySpec { updates: args.updates, warmup: args.warmup, hold: args.hold.max(1) },
+        trajectory: TrajectorySpec { updates: args.updates, warmup: args.warmup, hold: args.hold.max(1), rounds: args.rounds.max(1) },
         targets,
         budgets,
         fail_above: args.fail_above,

@@ -66,7 +66,7 @@ fn failing_methods_and_scenes_are_reported_and_the_rest_of_the_suite_runs() {
     let registry = Registry::new().with(Faulty).with(skelbench_method::zero::ZeroFactory);
     let entries = suite::select(&registry, &[], &[]).unwrap();
     let settings = Settings {
-        trajectory: TrajectorySpec { updates: 1000, warmup: 0, hold: 1000 },
+        trajectory: TrajectorySpec { updates: 1000, warmup: 0, hold: 1000, rounds: 1 },
         sweep_points: 2,
         progress: false,
         ..Settings::default()
@@ -118,7 +118,7 @@ fn a_vertices_file_that_cannot_be_written_is_not_the_methods_failure() {
     let registry = Registry::new().with(skelbench_method::zero::ZeroFactory);
     let entries = suite::select(&registry, &[], &[]).unwrap();
     let settings = Settings {
-        trajectory: TrajectorySpec { updates: 1000, warmup: 0, hold: 1000 },
+        trajectory: TrajectorySpec { updates: 1000, warmup: 0, hold: 1000, rounds: 1 },
         sweep_points: 2,
         timing: false,
         vertices_dir: Some(dir.clone()),

@@ -20,6 +20,9 @@
 //!   the report, as titled generic tables ([`table`]); the frame-skeleton's error budget, its
 //!   field error split into its parts by oracle substitution, is one.
 //!
+//! Two report what the method costs independently of the machine ([`work`]):
+//! [`Method::work`] (the last update) and [`Method::build_work`] (the precompute).
+//!
 //! Two more let the runner treat every family alike: [`MethodFactory::sweep_configurations`]
 //! (which configurations a parameter sweep runs by default) and [`Method::reset`] (back to the
 //! rest state before each load case).
@@ -31,9 +34,11 @@ use serde::{Deserialize, Serialize};
 use skelbench_scene::{Load, Reference, RenderMesh, Scene};
 
 pub mod table;
+pub mod work;
 pub mod zero;
 
 pub use table::{ColumnKind, MethodTable, TableChart, TableColumn, TableRow, TableValue};
+pub use work::Work;
 
 /// What the probe applies, one of the scene files' two load kinds.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -130,6 +135,20 @@ pub trait Method: Send {
     /// method (whose every update is a fresh solution) has nothing to reset, the default; a
     /// time-stepped one zeroes its displacements and velocities.
     fn reset(&mut self) {}
+
+    /// The counted work ([`work`]) of the last update: its floating-point operations and the
+    /// bytes it read and wrote, by the method's own accounting of the arrays it touched
+    /// (`None`, the default: the method does not count). The suite records it after every
+    /// timed update, beside the update's wall time.
+    fn work(&self) -> Option<Work> {
+        None
+    }
+
+    /// The counted work ([`work`]) of the build (precompute) that made this method (`None`,
+    /// the default: not counted).
+    fn build_work(&self) -> Option<Work> {
+        None
+    }
 }
 
 /// Builds a [`Method`] for a scene; one per method family (for example `frame`, `green`,

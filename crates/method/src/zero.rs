@@ -3,7 +3,7 @@
 //! it tells how demanding an accuracy target on the vertex RMS error really is.
 
 use nalgebra::Vector3;
-use crate::{Method, MethodError, MethodFactory, ProbeState, Response};
+use crate::{Method, MethodError, MethodFactory, ProbeState, Response, Work};
 use skelbench_scene::{RenderMesh, Scene};
 
 /// The factory of `zero/field`.
@@ -20,6 +20,14 @@ impl Method for Zero {
     }
     fn memory_bytes(&self) -> usize {
         self.u.len() * std::mem::size_of::<Vector3<f64>>()
+    }
+    /// Nothing: the answer is the zero field written once by the build.
+    fn work(&self) -> Option<Work> {
+        Some(Work::ZERO)
+    }
+    /// The zero field written (24 bytes a vertex).
+    fn build_work(&self) -> Option<Work> {
+        Some(Work::new(0, 0, 24 * self.u.len() as u64))
     }
 }
 

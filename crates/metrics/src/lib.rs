@@ -299,6 +299,82 @@ impl Latency {
     pub fn within_budget(&self) -> bool {
         self.p999 <= BUDGET
     }
+
+    /// Statistics of timing rounds (each a set of per-update durations, s; none empty): the
+    /// median, p99 and p99.9 are the medians over the rounds of each round's own quantile, so
+    /// that a burst of load during one round moves none of them; the count, mean, rate,
+    /// largest and over-budget count are over every update of every round. With one round
+    /// this is [`Latency::of`]. The 95 % intervals of the three quantiles come with it
+    /// ([`Intervals`]).
+    ///
+    /// # Panics
+    /// Without rounds, or on an empty round.
+    pub fn of_rounds(rounds: &[Vec<f64>]) -> (Latency, Intervals) {
+        assert!(!rounds.is_empty(), "no rounds");
+        let per: Vec<Latency> = rounds.iter().map(|r| Latency::of(r)).collect();
+        let all: Vec<f64> = rounds.iter().flatten().copied().collect();
+        let pooled = Latency::of(&all);
+        let pick = |f: fn(&Latency) -> f64| -> Vec<f64> {
+            let mut v: Vec<f64> = per.iter().map(f).collect();
+            v.sort_by(f64::total_cmp);
+            v
+        };
+        let (median, p99, p999) = (pick(|l| l.median), pick(|l| l.p99), pick(|l| l.p999));
+        let (lo, hi, coverage) = median_interval_ranks(rounds.len());
+        let interval = |v: &[f64]| [v[lo - 1], v[hi - 1]];
+        let latency = Latency { median: median_sorted(&median), p99: median_sorted(&p99), p999: median_sorted(&p999), ..pooled };
+        let intervals = Intervals { rounds: rounds.len(), coverage, median: interval(&median), p99: interval(&p99), p999: interval(&p999) };
+        (latency, intervals)
+    }
+}
+
+/// Distribution-free intervals of the median over timing rounds of three latency quantiles:
+/// the order statistics `[x(k), x(n+1-k)]` of the `n` rounds' values with the largest `k`
+/// whose coverage `1 - 2 P(Binomial(n, 1/2) < k)` is at least 95 % (for `n < 6` none reaches
+/// it; the widest, `k = 1`, is given with its coverage: 93.75 % for 5 rounds).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Intervals {
+    /// Timing rounds.
+    pub rounds: usize,
+    /// The intervals' coverage (a probability, at least 0.95 from 6 rounds on).
+    pub coverage: f64,
+    /// Of the median update (s).
+    pub median: [f64; 2],
+    /// Of the 99th percentile (s).
+    pub p99: [f64; 2],
+    /// Of the 99.9th percentile (s).
+    pub p999: [f64; 2],
+}
+
+/// The median of sorted values (the mean of the middle two for an even count).
+fn median_sorted(v: &[f64]) -> f64 {
+    let n = v.len();
+    if n % 2 == 1 { v[n / 2] } else { 0.5 * (v[n / 2 - 1] + v[n / 2]) }
+}
+
+/// The 1-based ranks `(k, n + 1 - k)` of [`Intervals`] for `n` values, and their coverage.
+pub fn median_interval_ranks(n: usize) -> (usize, usize, f64) {
+    assert!(n > 0, "no values");
+    if n == 1 {
+        return (1, 1, 0.0);
+    }
+    // P(B = k) for B ~ Binomial(n, 1/2), term by term: P(B = k) = P(B = k - 1) (n - k + 1) / k.
+    let mut pmf = 0.5f64.powi(n as i32);
+    let widest = (1, n, 1.0 - 2.0 * pmf);
+    let mut below = 0.0; // P(B < k)
+    let mut best = None;
+    for k in 1..=n / 2 {
+        if k > 1 {
+            pmf *= (n - k + 2) as f64 / (k - 1) as f64;
+        }
+        below += pmf; // now P(B <= k - 1)
+        let coverage = 1.0 - 2.0 * below;
+        if coverage < 0.95 {
+            break;
+        }
+        best = Some((k, n + 1 - k, coverage));
+    }
+    best.unwrap_or(widest)
 }
 
 pub mod resolution;
@@ -438,5 +514,42 @@ mod tests {
         assert_eq!(slow.over_budget, 2);
         assert!(!slow.within_budget());
         assert_relative_eq!(slow.median, 2e-3);
+    }
+
+    /// The ranks and coverages of the median's order-statistic interval, by hand from the
+    /// binomial: 5 rounds reach only 1 - 2/32 = 93.75 % with the extremes, 6 reach
+    /// 1 - 2/64 = 96.9 %, 9 the second from each end with 1 - 2 (1 + 9)/512 = 96.1 %.
+    #[test]
+    fn median_intervals_take_the_tightest_ranks_of_at_least_95_percent() {
+        let near = |a: f64, b: f64| (a - b).abs() < 1e-12;
+        let (lo, hi, c) = median_interval_ranks(5);
+        assert!((lo, hi) == (1, 5) && near(c, 0.9375), "{c}");
+        let (lo, hi, c) = median_interval_ranks(6);
+        assert!((lo, hi) == (1, 6) && near(c, 1.0 - 2.0 / 64.0), "{c}");
+        let (lo, hi, c) = median_interval_ranks(9);
+        assert!((lo, hi) == (2, 8) && near(c, 1.0 - 20.0 / 512.0), "{c}");
+        let (lo, hi, c) = median_interval_ranks(10);
+        assert!((lo, hi) == (2, 9) && near(c, 1.0 - 22.0 / 1024.0), "{c}");
+    }
+
+    /// One round of six under a burst of load (every update 10x slower) moves none of the
+    /// quantiles, which are medians over the rounds; it shows in the intervals' upper ends, the
+    /// pooled mean and the largest.
+    #[test]
+    fn a_burst_in_one_round_moves_the_interval_not_the_median_over_rounds() {
+        let quiet: Vec<f64> = (1..=1000).map(|k| k as f64 * 1e-7).collect();
+        let burst: Vec<f64> = quiet.iter().map(|t| 10.0 * t).collect();
+        let mut rounds = vec![quiet.clone(); 5];
+        rounds.insert(2, burst);
+        let (l, iv) = Latency::of_rounds(&rounds);
+        let one = Latency::of(&quiet);
+        assert_eq!((l.median, l.p99, l.p999), (one.median, one.p99, one.p999));
+        assert_eq!((iv.rounds, iv.median[0], iv.p999[0]), (6, one.median, one.p999));
+        assert_relative_eq!(iv.p999[1], 10.0 * one.p999, max_relative = 1e-12);
+        assert_eq!(l.updates, 6000);
+        assert_relative_eq!(l.max, 10.0 * one.max, max_relative = 1e-12);
+        assert_relative_eq!(l.mean, one.mean * 15.0 / 6.0, max_relative = 1e-12);
+        let (single, _) = Latency::of_rounds(&[quiet.clone()]);
+        assert_eq!(single, one);
     }
 }

@@ -109,10 +109,10 @@ pub fn method(label: &str, p999: f64, loads: Vec<LoadResult>) -> MethodResult {
         label: label.into(),
         family: family.into(),
         config: config.into(),
-        build: Some(BuildCost { seconds: 0.1, memory_bytes: 1_000_000, heap_retained_bytes: None, heap_peak_bytes: None }),
+        build: Some(BuildCost { seconds: 0.1, memory_bytes: 1_000_000, heap_retained_bytes: None, heap_peak_bytes: None, work: None }),
         loads,
         force_curves: Vec::new(),
-        timing: Some(Timing { latency: Some(latency), timed: 1000, trajectory: 1000, warmup: 0, prefix: None, moves: 0, failed: 0, first_failure: None }),
+        timing: Some(Timing { latency: Some(latency), timed: 1000, trajectory: 1000, warmup: 0, prefix: None, moves: 0, failed: 0, first_failure: None, rounds: 1, intervals: None, work: None }),
         failures: Vec::new(),
         summary,
     }
@@ -186,5 +186,5 @@ pub fn suite(scenes: Vec<SceneResult>) -> SuiteResult {
             methods.push(m.label.clone());
         }
     }
-    SuiteResult { settings: Settings::default(), methods, scenes, seconds: 1.0 }
+    SuiteResult { settings: Settings::default(), methods, scenes, seconds: 1.0, load: None }
 }

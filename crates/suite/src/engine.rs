@@ -39,6 +39,7 @@ pub fn run_observed(inputs: &[SceneInput], entries: &[Entry], settings: &Setting
         methods: entries.iter().map(Entry::label).collect(),
         scenes,
         seconds: start.elapsed().as_secs_f64(),
+        load: None,
     }
 }
 

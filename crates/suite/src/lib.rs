@@ -25,6 +25,7 @@
 pub mod engine;
 pub mod guard;
 pub mod input;
+pub mod load;
 pub mod observer;
 pub mod registry;
 pub mod result;

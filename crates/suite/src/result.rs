@@ -269,6 +269,10 @@ pub struct BuildCost {
     pub heap_retained_bytes: Option<usize>,
     /// Peak heap bytes during `build` above the level before it.
     pub heap_peak_bytes: Option<usize>,
+    /// The build's counted work ([`skelbench_method::work`]); `None` when the method does not
+    /// count it (or in reports written before it was counted).
+    #[serde(default)]
+    pub work: Option<skelbench_method::Work>,
 }
 
 /// One method configuration on one scene.
@@ -458,6 +462,10 @@ pub struct SuiteResult {
     pub scenes: Vec<SceneResult>,
     /// Wall time of the run (s).
     pub seconds: f64,
+    /// How busy the machine was while the run timed (`None` in reports written before it was
+    /// recorded, or for a run that timed nothing).
+    #[serde(default)]
+    pub load: Option<crate::load::LoadRecord>,
 }
 
 impl SuiteResult {

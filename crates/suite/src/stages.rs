@@ -165,6 +165,7 @@ pub fn measure(cx: &Context, entry: &Entry, factory: &dyn MethodFactory, map: Op
         memory_bytes: method.memory_bytes(),
         heap_retained_bytes: before.zip(after).map(|(b, a)| a.saturating_sub(b)),
         heap_peak_bytes: before.zip(peak).map(|(b, p)| p.saturating_sub(b)),
+        work: method.build_work(),
     });
     accuracy(cx, entry, method.as_mut(), &mut mr, map);
     mr.force_curves = force_curves(cx.cases, settings.sweep_points, method.as_mut());

@@ -8,10 +8,10 @@ use std::time::Instant;
 
 use nalgebra::Point2;
 use serde::{Deserialize, Serialize};
-use skelbench_method::{Method, ProbeLoad, ProbeState};
+use skelbench_method::{Method, ProbeLoad, ProbeState, Work};
 use skelbench_scene::{LoadKind, Scene};
 
-use skelbench_metrics::Latency;
+use skelbench_metrics::{Intervals, Latency};
 
 /// How the trajectory is scripted. Its length is fixed in updates, never cut by wall time, so
 /// that two runs time (and count failures over) the same updates.
@@ -20,27 +20,55 @@ pub struct TrajectorySpec {
     /// Timed updates (at least 1,000), unless a configuration declares a shorter prefix
     /// ([`skelbench_method::MethodFactory::timed_prefix`]).
     pub updates: usize,
-    /// Untimed updates before them (the same path from its start); a configuration timed over
-    /// a prefix of `n` updates warms up over `min(warmup, n / 20)`.
+    /// Untimed updates before each round (the updates of the path just before the round's
+    /// segment; the first round's are its own first ones); a configuration timed over a prefix
+    /// of `n` updates warms up over `min(warmup, n / rounds / 5)`.
     pub warmup: usize,
     /// The contact point moves every this many updates (so rebuilds are part of the timing).
     pub hold: usize,
+    /// Timing rounds: the timed updates are cut into this many consecutive segments, and the
+    /// run times round 1 of every configuration of a scene, then round 2 of every one, ..., so
+    /// that a burst of load falls on all of them alike ([`Rounds`]). 1 in reports written
+    /// before rounds existed.
+    #[serde(default = "one")]
+    pub rounds: usize,
+}
+
+fn one() -> usize {
+    1
 }
 
 impl Default for TrajectorySpec {
     fn default() -> TrajectorySpec {
-        TrajectorySpec { updates: 10_000, warmup: 500, hold: 10 }
+        TrajectorySpec { updates: 6_000, warmup: 100, hold: 10, rounds: 6 }
     }
 }
 
 impl TrajectorySpec {
-    /// `(timed updates, warm-up updates)` of a configuration that declares `prefix` (see
-    /// [`TrajectorySpec::warmup`]).
+    /// `(timed updates, warm-up updates per round)` of a configuration that declares `prefix`
+    /// (see [`TrajectorySpec::warmup`]).
     pub fn plan(&self, prefix: Option<usize>) -> (usize, usize) {
         match prefix {
-            Some(n) if n < self.updates => (n.max(1), self.warmup.min(n / 20)),
+            Some(n) if n < self.updates => (n.max(1), self.warmup.min(n / self.rounds.max(1) / 5)),
             _ => (self.updates, self.warmup),
         }
+    }
+
+    /// The segments of the first `timed` updates the rounds time, in order: `rounds`
+    /// consecutive ranges of equal length (the first ones one longer where `timed` does not
+    /// divide), fewer when there are fewer updates than rounds.
+    pub fn segments(&self, timed: usize) -> Vec<std::ops::Range<usize>> {
+        let r = self.rounds.clamp(1, timed.max(1));
+        let (base, extra) = (timed / r, timed % r);
+        let mut start = 0;
+        (0..r)
+            .map(|k| {
+                let len = base + usize::from(k < extra);
+                let range = start..start + len;
+                start += len;
+                range
+            })
+            .collect()
     }
 }
 
@@ -86,14 +114,15 @@ pub fn trajectory(scene: &Scene, spec: &TrajectorySpec) -> Vec<ProbeState> {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Timing {
     /// Latency of the updates that succeeded (failed ones are counted in `failed`, never mixed
-    /// into the percentiles); `None` when none succeeded.
+    /// into the percentiles), [`Latency::of_rounds`]: the median, p99 and p99.9 are medians
+    /// over the rounds; `None` when none succeeded.
     pub latency: Option<Latency>,
     /// Updates timed (succeeded and failed).
     pub timed: usize,
     /// Updates of the whole trajectory; `timed < trajectory` when the configuration declares a
     /// prefix.
     pub trajectory: usize,
-    /// Untimed warm-up updates run before.
+    /// Untimed warm-up updates run, over all rounds.
     pub warmup: usize,
     /// The declared prefix, if any.
     pub prefix: Option<usize>,
@@ -103,56 +132,165 @@ pub struct Timing {
     pub failed: usize,
     /// The first such failure.
     pub first_failure: Option<String>,
+    /// Rounds the updates were timed in (0 in reports written before rounds existed: one).
+    #[serde(default)]
+    pub rounds: usize,
+    /// The 95 % intervals of the quantiles over the rounds (`None` before they existed, or
+    /// when a round had no successful update).
+    #[serde(default)]
+    pub intervals: Option<Intervals>,
+    /// The counted work of the timed updates ([`skelbench_method::work`]); `None` when the
+    /// method does not count.
+    #[serde(default)]
+    pub work: Option<UpdateWork>,
 }
 
-/// Runs `warmup` untimed updates from the start of `path`, then times the first `timed`
-/// updates of `path` (all of them if `timed >= path.len()`) with [`Instant`] around the call
-/// alone. The counts are fixed: nothing depends on wall time. Failed updates (an error or a
-/// non-finite force or displacement) are timed but kept out of the latency statistics.
-pub fn time_updates(method: &mut dyn Method, path: &[ProbeState], warmup: usize, timed: usize, prefix: Option<usize>) -> Timing {
-    for p in path.iter().cycle().take(warmup) {
-        let _ = black_box(method.update(p).map(|r| r.force));
-    }
-    let n = timed.min(path.len());
-    let mut samples = Vec::with_capacity(n);
-    let mut failed = 0;
-    let mut first_failure = None;
-    let mut moves = 0;
-    let mut last = None;
-    for p in &path[..n] {
-        if last != Some(p.point) {
-            moves += 1;
-            last = Some(p.point);
+/// The counted work of the successful timed updates: machine-independent, the same on every
+/// run of the same code.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct UpdateWork {
+    /// Mean per update: floating-point operations.
+    pub flops_mean: f64,
+    /// Mean per update: bytes read.
+    pub bytes_read_mean: f64,
+    /// Mean per update: bytes written.
+    pub bytes_written_mean: f64,
+    /// The largest update, per component.
+    pub max: Work,
+    /// Updates counted.
+    pub updates: usize,
+}
+
+/// The rounds of one configuration's timing as they accumulate: [`Rounds::run`] times one
+/// segment of the path, [`Rounds::finish`] makes the [`Timing`].
+#[derive(Debug, Clone)]
+pub struct Rounds {
+    samples: Vec<Vec<f64>>,
+    trajectory: usize,
+    prefix: Option<usize>,
+    timed: usize,
+    warmup: usize,
+    moves: usize,
+    last: Option<Point2<f64>>,
+    failed: usize,
+    first_failure: Option<String>,
+    work: Work,
+    work_max: Work,
+    counted: usize,
+    uncounted: bool,
+}
+
+impl Rounds {
+    /// No round yet, for a path of `trajectory` updates of which a declared `prefix` is timed.
+    pub fn new(trajectory: usize, prefix: Option<usize>) -> Rounds {
+        Rounds {
+            samples: Vec::new(),
+            trajectory,
+            prefix: prefix.filter(|&p| p < trajectory),
+            timed: 0,
+            warmup: 0,
+            moves: 0,
+            last: None,
+            failed: 0,
+            first_failure: None,
+            work: Work::ZERO,
+            work_max: Work::ZERO,
+            counted: 0,
+            uncounted: false,
         }
-        let start = Instant::now();
-        let result = method.update(black_box(p));
-        let dt = start.elapsed().as_secs_f64();
-        let outcome = match result {
-            Ok(r) => {
-                let ok = r.force.iter().all(|x| x.is_finite()) && r.displacements.iter().all(|u| u.iter().all(|x| x.is_finite()));
-                black_box(r.displacements.len());
-                if ok { Ok(()) } else { Err("non-finite output".to_string()) }
+    }
+
+    /// One round: `warmup` untimed updates (the ones of `path` just before `segment`, the
+    /// segment's own first ones for a segment at the start), then the updates of `segment`,
+    /// each timed with [`Instant`] around the call alone and its counted work read after it.
+    /// Failed updates (an error or a non-finite force or displacement) are timed but kept out
+    /// of the latency statistics.
+    pub fn run(&mut self, method: &mut dyn Method, path: &[ProbeState], segment: std::ops::Range<usize>, warmup: usize) {
+        let segment = segment.start.min(path.len())..segment.end.min(path.len());
+        let from = segment.start.saturating_sub(warmup);
+        let warm = if segment.start >= warmup { &path[from..segment.start] } else { &path[segment.start..(segment.start + warmup).min(path.len())] };
+        for p in warm {
+            let _ = black_box(method.update(p).map(|r| r.force));
+        }
+        self.warmup += warm.len();
+        let mut samples = Vec::with_capacity(segment.len());
+        for p in &path[segment] {
+            if self.last != Some(p.point) {
+                self.moves += 1;
+                self.last = Some(p.point);
             }
-            Err(e) => Err(e.to_string()),
+            let start = Instant::now();
+            let result = method.update(black_box(p));
+            let dt = start.elapsed().as_secs_f64();
+            let outcome = match result {
+                Ok(r) => {
+                    let ok = r.force.iter().all(|x| x.is_finite()) && r.displacements.iter().all(|u| u.iter().all(|x| x.is_finite()));
+                    black_box(r.displacements.len());
+                    if ok { Ok(()) } else { Err("non-finite output".to_string()) }
+                }
+                Err(e) => Err(e.to_string()),
+            };
+            self.timed += 1;
+            match outcome {
+                Ok(()) => {
+                    samples.push(dt);
+                    match method.work() {
+                        Some(w) => {
+                            self.work += w;
+                            self.work_max = self.work_max.max(w);
+                            self.counted += 1;
+                        }
+                        None => self.uncounted = true,
+                    }
+                }
+                Err(e) => {
+                    self.failed += 1;
+                    self.first_failure.get_or_insert(e);
+                }
+            }
+        }
+        self.samples.push(samples);
+    }
+
+    /// The timing of the rounds run.
+    pub fn finish(self) -> Timing {
+        let rounds: Vec<Vec<f64>> = self.samples.iter().filter(|r| !r.is_empty()).cloned().collect();
+        let (latency, intervals) = if rounds.is_empty() {
+            (None, None)
+        } else {
+            let (l, iv) = Latency::of_rounds(&rounds);
+            (Some(l), (rounds.len() == self.samples.len()).then_some(iv))
         };
-        match outcome {
-            Ok(()) => samples.push(dt),
-            Err(e) => {
-                failed += 1;
-                first_failure.get_or_insert(e);
-            }
+        let n = self.counted as f64;
+        let work = (!self.uncounted && self.counted > 0).then(|| UpdateWork {
+            flops_mean: self.work.flops as f64 / n,
+            bytes_read_mean: self.work.bytes_read as f64 / n,
+            bytes_written_mean: self.work.bytes_written as f64 / n,
+            max: self.work_max,
+            updates: self.counted,
+        });
+        Timing {
+            latency,
+            timed: self.timed,
+            trajectory: self.trajectory,
+            warmup: self.warmup,
+            prefix: self.prefix,
+            moves: self.moves,
+            failed: self.failed,
+            first_failure: self.first_failure,
+            rounds: self.samples.len(),
+            intervals,
+            work,
         }
     }
-    Timing {
-        latency: (!samples.is_empty()).then(|| Latency::of(&samples)),
-        timed: n,
-        trajectory: path.len(),
-        warmup,
-        prefix: prefix.filter(|&p| p < path.len()),
-        moves,
-        failed,
-        first_failure,
-    }
+}
+
+/// Times `method` alone over the first `timed` updates of `path` in one round after `warmup`
+/// untimed updates (see [`Rounds::run`]). The counts are fixed: nothing depends on wall time.
+pub fn time_updates(method: &mut dyn Method, path: &[ProbeState], warmup: usize, timed: usize, prefix: Option<usize>) -> Timing {
+    let mut rounds = Rounds::new(path.len(), prefix);
+    rounds.run(method, path, 0..timed.min(path.len()), warmup);
+    rounds.finish()
 }
 
 static INSTALLED: AtomicBool = AtomicBool::new(false);
@@ -225,7 +363,7 @@ mod tests {
     fn trajectory_stays_on_the_top_face_holds_points_and_spans_the_depths() {
         let text = "schema = 1\n[solid]\nsize = [0.1, 0.06, 0.06]\n[material]\nyoung = 3e6\npoisson = 0.47\n[probe]\nradius = 0.005\n[render]\nvertices = 500\n[[loads]]\nname = \"p\"\nkind = \"indent\"\npoint = [0.05, 0.03]\ndepths = [0.00025, 0.001]\n";
         let scene = Scene::from_toml_str(text, "t.toml").unwrap();
-        let spec = TrajectorySpec { updates: 1000, warmup: 0, hold: 10 };
+        let spec = TrajectorySpec { updates: 1000, warmup: 0, hold: 10, rounds: 1 };
         let path = trajectory(&scene, &spec);
         assert_eq!(path.len(), 1000);
         let mut moves = 0;
@@ -290,12 +428,12 @@ mod tests {
     /// the whole path after the whole warm-up.
     #[test]
     fn timed_updates_are_fixed_in_number_not_in_wall_time() {
-        let spec = TrajectorySpec { updates: 3000, warmup: 500, hold: 10 };
+        let spec = TrajectorySpec { updates: 3000, warmup: 500, hold: 10, rounds: 1 };
         let (timed, warm) = spec.plan(Some(100));
-        assert_eq!((timed, warm), (100, 5));
+        assert_eq!((timed, warm), (100, 20));
         let mut slow = Sleepy { sleep: 1e-3, calls: 0, out: vec![] };
         let t = time_updates(&mut slow, &path(3000), warm, timed, Some(100));
-        assert_eq!((t.timed, t.latency.unwrap().updates, slow.calls, t.moves, t.prefix), (100, 100, 105, 10, Some(100)));
+        assert_eq!((t.timed, t.latency.unwrap().updates, slow.calls, t.moves, t.prefix), (100, 100, 120, 10, Some(100)));
         assert_eq!(spec.plan(None), (3000, 500));
         let mut fast = Sleepy { sleep: 0.0, calls: 0, out: vec![] };
         let t = time_updates(&mut fast, &path(3000), 500, 3000, None);
@@ -309,5 +447,63 @@ mod tests {
         let t = time_updates(&mut m, &path(999), 0, 999, None);
         assert_eq!((t.timed, t.failed, t.latency.unwrap().updates), (999, 333, 666));
         assert!(t.first_failure.unwrap().contains("every third"));
+    }
+
+    /// Six rounds cut 6,001 updates into consecutive segments (the first one longer), and run
+    /// one after another they time every update once, warm up before each from the updates
+    /// just before its segment, and give the intervals of six rounds.
+    #[test]
+    fn rounds_cover_the_timed_updates_once_in_consecutive_segments() {
+        let spec = TrajectorySpec { updates: 6001, warmup: 50, hold: 10, rounds: 6 };
+        let seg = spec.segments(6001);
+        assert_eq!(seg.len(), 6);
+        assert_eq!((seg[0].clone(), seg[1].clone(), seg[5].end), (0..1001, 1001..2001, 6001));
+        assert_eq!(spec.segments(4).len(), 4);
+        let path = path(6001);
+        let mut m = Sleepy { sleep: 0.0, calls: 0, out: vec![] };
+        let mut rounds = Rounds::new(path.len(), None);
+        for s in seg {
+            rounds.run(&mut m, &path, s, 50);
+        }
+        let t = rounds.finish();
+        assert_eq!((t.timed, t.warmup, m.calls, t.rounds), (6001, 300, 6301, 6));
+        assert_eq!(t.moves, 601);
+        let iv = t.intervals.unwrap();
+        assert_eq!(iv.rounds, 6);
+        let l = t.latency.unwrap();
+        assert!(iv.median[0] <= l.median && l.median <= iv.median[1]);
+        assert!(t.work.is_none(), "Sleepy does not count");
+    }
+
+    /// A method that counts one flop per update and 8 more bytes read at every update.
+    struct Counting {
+        k: u64,
+        out: Vec<nalgebra::Vector3<f64>>,
+    }
+
+    impl Method for Counting {
+        fn update(&mut self, _: &ProbeState) -> Result<skelbench_method::Response<'_>, skelbench_method::MethodError> {
+            self.k += 1;
+            Ok(skelbench_method::Response { force: nalgebra::Vector3::zeros(), depth: 0.0, displacements: &self.out })
+        }
+        fn memory_bytes(&self) -> usize {
+            0
+        }
+        fn work(&self) -> Option<Work> {
+            Some(Work::new(1, 8 * self.k, 0))
+        }
+    }
+
+    /// The counted work is read after every timed update (never the warm-up's): its mean and
+    /// largest are exact.
+    #[test]
+    fn counted_work_is_the_mean_and_largest_over_the_timed_updates() {
+        let path = path(100);
+        let mut m = Counting { k: 0, out: vec![] };
+        let t = time_updates(&mut m, &path, 10, 100, None);
+        let w = t.work.unwrap();
+        // Updates 11..=110 are timed: bytes 88..=880, mean 8 * 60.5.
+        assert_eq!((w.updates, w.flops_mean, w.max), (100, 1.0, Work::new(1, 880, 0)));
+        assert_eq!(w.bytes_read_mean, 8.0 * 60.5);
     }
 }

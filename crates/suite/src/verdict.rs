@@ -653,10 +653,10 @@ mod tests {
             label: label.into(),
             family: family.into(),
             config: config.into(),
-            build: Some(BuildCost { seconds: 1.0, memory_bytes: memory_mb << 20, heap_retained_bytes: None, heap_peak_bytes: None }),
+            build: Some(BuildCost { seconds: 1.0, memory_bytes: memory_mb << 20, heap_retained_bytes: None, heap_peak_bytes: None, work: None }),
             loads: vec![LoadResult { load: "indent_center".into(), kind: "indent".into(), role: crate::result::Role::None, steps, vertices_file: None }],
             force_curves: Vec::new(),
-            timing: Some(Timing { latency: Some(latency), timed: 1000, trajectory: 1000, warmup: 0, prefix: None, moves: 0, failed: 0, first_failure: None }),
+            timing: Some(Timing { latency: Some(latency), timed: 1000, trajectory: 1000, warmup: 0, prefix: None, moves: 0, failed: 0, first_failure: None, rounds: 1, intervals: None, work: None }),
             failures: Vec::new(),
             summary: Summary { steps_evaluated: errors.len(), steps_total: errors.len(), p999_update: Some(p999), ..Summary::default() },
         }
