@@ -183,17 +183,17 @@ mod tests {
         assert!(CpuTimes::parse("intr 1 2\n", OWN_A).is_none());
     }
 
-    /// 500 ticks passed on the machine, 150 of them idle: 350 busy, of which this process took
-    /// 110; the others took 240 / 500 = 48 %, a busy machine.
+    /// 500 ticks passed on the machine, 250 of them idle (idle and iowait): 250 busy, of which
+    /// this process took 110; the others took 140 / 500 = 28 %, a busy machine.
     #[test]
     fn the_other_processes_share_is_busy_time_less_our_own_over_all_time() {
         let mut m = LoadMeter::new();
         m.add(CpuTimes::parse(STAT_A, OWN_A).unwrap(), CpuTimes::parse(STAT_B, OWN_B).unwrap());
-        assert!((m.other_share().unwrap() - 0.48).abs() < 1e-12);
+        assert!((m.other_share().unwrap() - 0.28).abs() < 1e-12);
         assert!((m.own_share().unwrap() - 0.22).abs() < 1e-12);
         let r = LoadRecord::of(&m, Some([1.0, 1.0, 1.0]), None);
         assert!(r.busy);
-        assert!(r.warning().unwrap().contains("48 %"), "{:?}", r.warning());
+        assert!(r.warning().unwrap().contains("28 %"), "{:?}", r.warning());
         let quiet = LoadRecord { other_share: Some(0.02), busy: false, ..r };
         assert!(quiet.warning().is_none());
     }
