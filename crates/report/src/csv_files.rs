@@ -411,10 +411,60 @@ pub struct CostRow {
     pub rate: Option<f64>,
     pub over_1ms: Option<usize>,
     pub within_1khz_p999: Option<bool>,
+    /// Timing rounds ([`skelbench_suite::timing::Rounds`]).
+    pub rounds: Option<usize>,
+    /// The coverage of the intervals below (0.969 for six rounds).
+    #[serde(with = "sci")]
+    pub interval_coverage: Option<f64>,
+    #[serde(rename = "median_s_lo", with = "sci")]
+    pub median_lo: Option<f64>,
+    #[serde(rename = "median_s_hi", with = "sci")]
+    pub median_hi: Option<f64>,
+    #[serde(rename = "p99_s_lo", with = "sci")]
+    pub p99_lo: Option<f64>,
+    #[serde(rename = "p99_s_hi", with = "sci")]
+    pub p99_hi: Option<f64>,
+    #[serde(rename = "p999_s_lo", with = "sci")]
+    pub p999_lo: Option<f64>,
+    #[serde(rename = "p999_s_hi", with = "sci")]
+    pub p999_hi: Option<f64>,
+    /// Counted work per timed update ([`skelbench_method::work`]): mean and largest.
+    #[serde(with = "sci")]
+    pub update_flops_mean: Option<f64>,
+    #[serde(with = "sci")]
+    pub update_bytes_read_mean: Option<f64>,
+    #[serde(with = "sci")]
+    pub update_bytes_written_mean: Option<f64>,
+    pub update_flops_max: Option<u64>,
+    pub update_bytes_read_max: Option<u64>,
+    pub update_bytes_written_max: Option<u64>,
+    /// Counted work of the precompute.
+    pub precompute_flops: Option<u64>,
+    pub precompute_bytes_read: Option<u64>,
+    pub precompute_bytes_written: Option<u64>,
 }
 
 impl CsvRow for CostRow {
     const FILE: &'static str = "cost.csv";
+    const ADDED_LATER: &'static [&'static str] = &[
+        "rounds",
+        "interval_coverage",
+        "median_s_lo",
+        "median_s_hi",
+        "p99_s_lo",
+        "p99_s_hi",
+        "p999_s_lo",
+        "p999_s_hi",
+        "update_flops_mean",
+        "update_bytes_read_mean",
+        "update_bytes_written_mean",
+        "update_flops_max",
+        "update_bytes_read_max",
+        "update_bytes_written_max",
+        "precompute_flops",
+        "precompute_bytes_read",
+        "precompute_bytes_written",
+    ];
 }
 
 /// Per metric of a verdict: the chosen configuration's worst error, the reference's resolution
@@ -790,6 +840,9 @@ impl CostRow {
     pub fn of(scene: &str, m: &MethodResult) -> CostRow {
         let t = m.timing.as_ref();
         let l = t.and_then(|t| t.latency);
+        let iv = t.and_then(|t| t.intervals);
+        let w = t.and_then(|t| t.work);
+        let bw = m.build.and_then(|b| b.work);
         CostRow {
             scene: scene.to_owned(),
             method: m.label.clone(),
@@ -811,6 +864,23 @@ impl CostRow {
             rate: l.map(|l| l.rate),
             over_1ms: l.map(|l| l.over_budget),
             within_1khz_p999: l.map(|l| l.within_budget()),
+            rounds: t.map(|t| t.rounds.max(1)),
+            interval_coverage: iv.map(|i| i.coverage),
+            median_lo: iv.map(|i| i.median[0]),
+            median_hi: iv.map(|i| i.median[1]),
+            p99_lo: iv.map(|i| i.p99[0]),
+            p99_hi: iv.map(|i| i.p99[1]),
+            p999_lo: iv.map(|i| i.p999[0]),
+            p999_hi: iv.map(|i| i.p999[1]),
+            update_flops_mean: w.map(|w| w.flops_mean),
+            update_bytes_read_mean: w.map(|w| w.bytes_read_mean),
+            update_bytes_written_mean: w.map(|w| w.bytes_written_mean),
+            update_flops_max: w.map(|w| w.max.flops),
+            update_bytes_read_max: w.map(|w| w.max.bytes_read),
+            update_bytes_written_max: w.map(|w| w.max.bytes_written),
+            precompute_flops: bw.map(|w| w.flops),
+            precompute_bytes_read: bw.map(|w| w.bytes_read),
+            precompute_bytes_written: bw.map(|w| w.bytes_written),
         }
     }
 }
