@@ -34,7 +34,7 @@ def _run_report(skelbench: Path, out: Path, scene: str, methods: list[str]) -> P
     cmd = [str(skelbench), "run", "--scene", scene]
     for m in methods:
         cmd += ["--method", m]
-    cmd += ["--updates", "1000", "--warmup", "0", "--no-charts", "--quiet", "--out", str(out)]
+    cmd += ["--updates", "1000", "--warmup", "0", "--no-charts", "--vertices", "--quiet", "--out", str(out)]
     done = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True, timeout=3600)
     assert done.returncode == 0, f"{' '.join(cmd)} exited {done.returncode}:\n{done.stdout}\n{done.stderr}"
     assert (out / "metrics.csv").exists(), f"no metrics.csv in {out}:\n{done.stdout}\n{done.stderr}"

@@ -1,7 +1,7 @@
 //! The run's progress on stderr: the binary's [`Observer`] of a suite run, a progress bar of
 //! the configurations measured (drawn only on a terminal, never with `--quiet`).
 
-use std::cell::RefCell;
+use std::sync::Mutex;
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use skelbench_suite::observer::Observer;
@@ -10,18 +10,21 @@ use skelbench_suite::observer::Observer;
 /// it is over (a sweep runs the suite once per sweep).
 pub struct Bar {
     shown: bool,
-    bar: RefCell<Option<ProgressBar>>,
+    bar: Mutex<Option<ProgressBar>>,
 }
 
 impl Bar {
     /// Bars on stderr when `shown`, else none.
     pub fn new(shown: bool) -> Bar {
-        Bar { shown, bar: RefCell::new(None) }
+        Bar { shown, bar: Mutex::new(None) }
     }
 
     fn with(&self, f: impl FnOnce(&ProgressBar)) {
-        if let Some(bar) = self.bar.borrow().as_ref() {
-            f(bar);
+        // A poisoned lock (a panic while drawing) draws nothing more.
+        if let Ok(guard) = self.bar.lock() {
+            if let Some(bar) = guard.as_ref() {
+                f(bar);
+            }
         }
     }
 }
@@ -34,7 +37,9 @@ impl Observer for Bar {
                 .expect("a valid template")
                 .progress_chars("=> "),
         );
-        *self.bar.borrow_mut() = Some(bar);
+        if let Ok(mut guard) = self.bar.lock() {
+            *guard = Some(bar);
+        }
     }
 
     fn working_on(&self, what: &str) {
@@ -46,7 +51,7 @@ impl Observer for Bar {
     }
 
     fn finished(&self) {
-        if let Some(bar) = self.bar.borrow_mut().take() {
+        if let Some(bar) = self.bar.lock().ok().and_then(|mut g| g.take()) {
             bar.finish_and_clear();
         }
     }

@@ -95,9 +95,18 @@ pub struct RunArgs {
     /// Write no charts.
     #[arg(long)]
     no_charts: bool,
-    /// Write no per-vertex displacement files.
+    /// Write the per-vertex displacement files (`vertices/SCENE/LOAD/FAMILY-CONFIG.json`,
+    /// which `skelbench score` reads; about 140 MB for the default suite). Not written unless
+    /// asked for.
+    #[arg(long, conflicts_with = "no_vertices")]
+    vertices: bool,
+    /// Write no per-vertex displacement files (the default; kept for scripts that say so).
     #[arg(long)]
     no_vertices: bool,
+    /// Threads of the parallel stages (build and accuracy, tables; default: one per core).
+    /// The timed stage runs alone on one thread, pinned to one core, whatever this is.
+    #[arg(long, value_name = "N")]
+    jobs: Option<usize>,
     /// No progress bar (it is shown only on a terminal anyway).
     #[arg(long, short)]
     quiet: bool,
@@ -231,6 +240,9 @@ pub fn run(args: RunArgs) -> Result<Outcome> {
     if !(1000..=1_000_000).contains(&args.updates) {
         bail!("--updates {}: the latency trajectory takes 1000 to 1000000 updates", args.updates);
     }
+    if args.jobs == Some(0) {
+        bail!("--jobs 0: at least one thread");
+    }
     if !(1..=100).contains(&args.rounds) {
         bail!("--rounds {}: 1 to 100 timing rounds", args.rounds);
     }
@@ -304,8 +316,9 @@ pub fn run(args: RunArgs) -> Result<Outcome> {
         fail_above: args.fail_above,
         train: args.train.clone(),
         map_load: args.map_load.clone(),
-        vertices_dir: (!args.no_vertices).then(|| staging.dir().to_owned()),
+        vertices_dir: args.vertices.then(|| staging.dir().to_owned()),
         progress: !args.quiet,
+        jobs: args.jobs,
         ..Settings::default()
     };
     let result = suite::run_observed(&inputs, &entries, &settings, &crate::progress::Bar::new(settings.progress));

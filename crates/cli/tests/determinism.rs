@@ -42,7 +42,7 @@ fn run(out: &Path) {
     }
     // the latency trajectory is not compared: keep it at its minimum (1000 updates at one
     // contact point, so that no update rebuilds)
-    cmd.args(["--updates", "1000", "--warmup", "0", "--hold", "1000", "--no-charts", "--quiet", "--out"]).arg(out);
+    cmd.args(["--updates", "1000", "--warmup", "0", "--hold", "1000", "--no-charts", "--vertices", "--quiet", "--out"]).arg(out);
     let o = cmd.output().unwrap();
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
 }

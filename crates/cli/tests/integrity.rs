@@ -196,7 +196,7 @@ fn a_sweep_point_naming_another_contact_point_is_refused() {
 fn a_run_writes_a_complete_marker_and_leaves_no_lock_nor_partial_folder() {
     let root = box_root("complete", &[]);
     let out_dir = root.join("reports/r");
-    let out = fast_run(&root, &out_dir, &[]);
+    let out = fast_run(&root, &out_dir, &["--vertices"]);
     assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
     assert!(out_dir.join("COMPLETE").is_file());
     assert!(out_dir.join("vertices/box/force_center/zero-field.json").is_file());
@@ -384,7 +384,7 @@ fn a_file_skelbench_cannot_write_exits_4_naming_it_and_leaves_nothing() {
     let common = ["run", "--root", root.to_str().unwrap(), "--scene", "box", "--method", "zero", "--updates", "1000", "--warmup", "0", "--no-charts", "--quiet"];
     // A vertices file (tens of kB) over a 4 kB limit.
     let mut args = common.to_vec();
-    args.extend(["--out", out_dir.to_str().unwrap()]);
+    args.extend(["--vertices", "--out", out_dir.to_str().unwrap()]);
     let out = skelbench_limited(8, &args, &root);
     assert_eq!(out.status.code(), Some(4), "{}{}", text(&out.stdout), text(&out.stderr));
     let err = one_line(&out);

@@ -31,7 +31,7 @@ fn run_writes_the_report_and_its_field_errors_are_recomputed_from_the_outputs() 
     let _ = std::fs::remove_dir_all(&out);
     let status = Command::new(env!("CARGO_BIN_EXE_skelbench"))
         .args(["run", "--root", root.to_str().unwrap(), "--scene", "box", "--method", "frame/stiffness", "--method", "frame-cal/stiffness", "--method", "zero"])
-        .args(["--updates", "1000", "--warmup", "50", "--out", out.to_str().unwrap()])
+        .args(["--updates", "1000", "--warmup", "50", "--vertices", "--out", out.to_str().unwrap()])
         .output()
         .unwrap();
     let stderr = String::from_utf8_lossy(&status.stderr);

@@ -48,7 +48,7 @@ fn run_and_deform_agree(label: &str) {
     let (family, config) = label.split_once('/').unwrap();
     let dir = scratch(&label.replace('/', "-"));
     let report = dir.join("report");
-    let o = skelbench(&["run", "--scene", "box", "--method", label, "--updates", "1000", "--warmup", "0", "--no-charts", "--quiet", "--out", report.to_str().unwrap()]);
+    let o = skelbench(&["run", "--scene", "box", "--method", label, "--updates", "1000", "--warmup", "0", "--no-charts", "--vertices", "--quiet", "--out", report.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(0), "run {label}: {}", text(&o.stderr));
     let mut compared = 0;
     for load in LOADS {

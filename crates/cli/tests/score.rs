@@ -200,7 +200,7 @@ fn a_runs_vertices_file_is_scored_as_in_the_run() {
     let root = box_root("run");
     let report = root.join("report");
     let methods = ["zero/field", "frame/paper"];
-    let mut args = vec!["run", "--scene", "box", "--updates", "1000", "--warmup", "0", "--no-charts", "--quiet", "--out", report.to_str().unwrap()];
+    let mut args = vec!["run", "--scene", "box", "--updates", "1000", "--warmup", "0", "--no-charts", "--vertices", "--quiet", "--out", report.to_str().unwrap()];
     for m in &methods {
         args.extend(["--method", m]);
     }

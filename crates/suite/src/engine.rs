@@ -13,8 +13,11 @@ use crate::registry::{Entry, Registry, SelectError};
 use crate::result::{MapData, SceneResult, SuiteResult};
 use crate::score::Scorer;
 use crate::stages;
+use crate::load::{load_average, LoadMeter, LoadRecord};
+use crate::timed;
 use crate::timing;
 use crate::verdict::decide_all;
+use rayon::prelude::*;
 
 /// Selects the methods of a run: `registry`'s entries filtered by `methods` and `readings`, as
 /// [`Registry::entries`].
@@ -27,25 +30,43 @@ pub fn run(inputs: &[SceneInput], entries: &[Entry], settings: &Settings) -> Sui
     run_observed(inputs, entries, settings, &Silent)
 }
 
-/// Runs `entries` on every scene of `inputs`, telling `observer` how it goes.
+/// Runs `entries` on every scene of `inputs`, telling `observer` how it goes. Per scene, the
+/// configurations are built and measured for accuracy in parallel (`settings.jobs` threads),
+/// then timed alone ([`crate::timed`]), then the families' tables are made in parallel.
 pub fn run_observed(inputs: &[SceneInput], entries: &[Entry], settings: &Settings, observer: &dyn Observer) -> SuiteResult {
     let start = Instant::now();
+    let load_before = load_average();
     let total: u64 = inputs.iter().map(|i| entries.len() as u64 * if i.mesh.is_ok() { 1 } else { 0 }).sum();
     observer.started(total);
-    let scenes = inputs.iter().map(|input| run_scene(input, entries, settings, observer)).collect();
+    let jobs = settings.jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())).max(1);
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(jobs).thread_name(|i| format!("skelbench-{i}")).build();
+    let mut meter = LoadMeter::new();
+    let mut core = None;
+    let scenes = match &pool {
+        Ok(pool) => inputs.iter().map(|input| pool.install(|| run_scene(input, entries, settings, observer, &mut meter, &mut core))).collect(),
+        // No pool (threads could not start): one thread does it all.
+        Err(_) => inputs.iter().map(|input| run_scene(input, entries, settings, observer, &mut meter, &mut core)).collect(),
+    };
     observer.finished();
+    let load = settings.timing.then(|| {
+        let mut record = LoadRecord::of(&meter, load_before, load_average());
+        record.pinned_core = core;
+        record.jobs = if pool.is_ok() { jobs } else { 1 };
+        record
+    });
     SuiteResult {
         settings: settings.clone(),
         methods: entries.iter().map(Entry::label).collect(),
         scenes,
         seconds: start.elapsed().as_secs_f64(),
-        load: None,
+        load,
     }
 }
 
 /// One scene: its inputs, the training of the families that train, every configuration
-/// measured, the verdicts, the families' tables.
-fn run_scene(input: &SceneInput, entries: &[Entry], settings: &Settings, observer: &dyn Observer) -> SceneResult {
+/// measured (in parallel) and timed (alone, metered by `meter`), the verdicts, the families'
+/// tables.
+fn run_scene(input: &SceneInput, entries: &[Entry], settings: &Settings, observer: &dyn Observer, meter: &mut LoadMeter, core: &mut Option<usize>) -> SceneResult {
     let scene = &input.scene;
     let mut result = SceneResult::empty(scene, &settings.targets, &settings.budgets);
     let Some((mesh, cases)) = stages::inputs(input, &mut result) else {
@@ -60,6 +81,7 @@ fn run_scene(input: &SceneInput, entries: &[Entry], settings: &Settings, observe
         reference: r.steps[r.steps.len() - 1].displacement.clone(),
         methods: Vec::new(),
     });
+    let map_key = map.as_ref().map(|m| (m.load.clone(), m.step));
     let path = timing::trajectory(scene, &settings.trajectory);
     // What predicting no motion scores at every step (the bar of "informative"), and the
     // scoring of every method's answers against the references.
@@ -67,21 +89,38 @@ fn run_scene(input: &SceneInput, entries: &[Entry], settings: &Settings, observe
     result.no_model = scorer.no_model.clone();
     result.resolution = scorer.resolution.clone();
     let context = stages::Context { scene, mesh: &mesh, cases: &cases, settings, scorer: &scorer, path: &path };
-    for entry in entries {
-        let label = entry.label();
-        observer.working_on(&format!("{} {label}", scene.name));
-        let untrained;
-        let factory: &dyn MethodFactory = match trained.get(&label) {
-            Some(Ok(t)) => t.factory.as_ref(),
-            Some(Err(cause)) => {
-                untrained = stages::Untrained { label: &label, cause };
-                &untrained
-            }
-            None => entry.factory.as_ref(),
-        };
-        let mr = stages::measure(&context, entry, factory, map.as_mut());
-        result.methods.push(mr);
-        observer.measured();
+    let labels: Vec<String> = entries.iter().map(Entry::label).collect();
+    let untrained: Vec<Option<stages::Untrained>> = labels
+        .iter()
+        .map(|label| match trained.get(label) {
+            Some(Err(cause)) => Some(stages::Untrained { label: label.as_str(), cause }),
+            _ => None,
+        })
+        .collect();
+    let factory_of = |k: usize| -> &dyn MethodFactory {
+        match (trained.get(&labels[k]), &untrained[k]) {
+            (Some(Ok(t)), _) => t.factory.as_ref(),
+            (_, Some(u)) => u,
+            _ => entries[k].factory.as_ref(),
+        }
+    };
+    // Accuracy, in parallel over the configurations (in registry order in the result).
+    let mut measured: Vec<stages::Measured> = (0..entries.len())
+        .into_par_iter()
+        .map(|k| {
+            observer.working_on(&format!("{} {}", scene.name, labels[k]));
+            let m = stages::measure_accuracy(&context, &entries[k], factory_of(k), map_key.as_ref().map(|(l, s)| (l.as_str(), *s)));
+            observer.measured();
+            m
+        })
+        .collect();
+    // Timing, alone on one core.
+    if settings.timing {
+        observer.working_on(&format!("{} timing {} configurations in {} rounds", scene.name, measured.len(), settings.trajectory.rounds));
+        *core = timed::time_rounds(&context, &mut measured, Some(meter)).or(*core);
+    }
+    for m in measured {
+        result.methods.push(stages::finish(&context, m, map.as_mut()));
     }
     result.verdicts = decide_all(&result.methods, &settings.targets, &settings.budgets, &result.resolution);
     stages::method_tables(scene, &mesh, &cases, entries, observer, &mut result);

@@ -64,6 +64,10 @@ pub struct Settings {
     /// the caller's [`crate::observer::Observer`]; the suite itself draws nothing.
     #[serde(skip)]
     pub progress: bool,
+    /// Threads of the parallel stages (build and accuracy, tables); `None`: one per core. The
+    /// timed stage runs alone on one thread whatever this is.
+    #[serde(skip)]
+    pub jobs: Option<usize>,
 }
 
 impl Default for Settings {
@@ -79,6 +83,7 @@ impl Default for Settings {
             timing: true,
             vertices_dir: None,
             progress: true,
+            jobs: None,
         }
     }
 }

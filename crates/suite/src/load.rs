@@ -138,6 +138,12 @@ pub struct LoadRecord {
     pub threshold: f64,
     /// Whether they do: `other_share > threshold`.
     pub busy: bool,
+    /// The core the timed stages ran on, pinned (`None`: not pinned).
+    #[serde(default)]
+    pub pinned_core: Option<usize>,
+    /// Threads of the parallel (accuracy) stages, which precompute timings ran beside.
+    #[serde(default)]
+    pub jobs: usize,
 }
 
 impl LoadRecord {
@@ -152,6 +158,8 @@ impl LoadRecord {
             own_share: meter.own_share(),
             threshold: BUSY_SHARE,
             busy: other_share.is_some_and(|s| s > BUSY_SHARE),
+            pinned_core: None,
+            jobs: 1,
         }
     }
 

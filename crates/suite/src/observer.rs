@@ -3,8 +3,9 @@
 
 use crate::sweep::SweepResult;
 
-/// What a run tells its caller as it goes. Every method has a default that does nothing.
-pub trait Observer {
+/// What a run tells its caller as it goes. Every method has a default that does nothing. The
+/// run calls it from the threads of its parallel stages, hence `Sync`.
+pub trait Observer: Sync {
     /// The run starts: `total` configurations will be measured (one per scene with a render
     /// mesh and entry).
     fn started(&self, total: u64) {

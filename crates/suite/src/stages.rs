@@ -19,7 +19,7 @@ use std::time::Instant;
 use skelbench_method::{Method, MethodError, MethodFactory, ProbeLoad, ProbeState, Trained, TrainingCase};
 use skelbench_scene::{Load, LoadKind, Reference, RenderMesh, Scene};
 
-use crate::guard::{guarded, guarded_result};
+use crate::guard::guarded_result;
 use crate::input::{SceneInput, Settings};
 use crate::observer::Observer;
 use crate::registry::Entry;
@@ -27,7 +27,7 @@ use crate::result::{BuildCost, Failure, ForceCurve, MapData, MethodResult, Role,
 use crate::score::{Answer, ScoredField, ScoredLoad, Scorer};
 use crate::settle::{evaluate, probe_of, settle};
 use crate::summary::summarize;
-use crate::timing::{self, time_updates};
+use crate::timing;
 use crate::vertices::{DisplacementStep, Displacements};
 
 /// The render mesh and the load cases with a usable reference of `input`, recorded in
@@ -128,10 +128,24 @@ pub struct Context<'a> {
     pub path: &'a [ProbeState],
 }
 
-/// Builds `entry` through `factory` (the entry's own, or its trained one) and measures it:
-/// accuracy at every load step, force-depth curves, latency. The method's field at the error
-/// map's load step goes into `map`.
-pub fn measure(cx: &Context, entry: &Entry, factory: &dyn MethodFactory, map: Option<&mut MapData>) -> MethodResult {
+/// A configuration measured but not yet timed: its result so far, the built method (kept
+/// for the timed stage, `None` if the build failed) and its field at the error map's step.
+pub struct Measured {
+    /// The result: build, accuracy, force curves (timing and summary still to come).
+    pub result: MethodResult,
+    /// The built method.
+    pub method: Option<Box<dyn Method>>,
+    /// The timed prefix its family declares.
+    pub prefix: Option<usize>,
+    /// Its field at the error map's load step, if it ran it.
+    pub map_field: Option<Vec<nalgebra::Vector3<f64>>>,
+}
+
+/// Builds `entry` through `factory` (the entry's own, or its trained one) and measures what
+/// does not depend on the machine: accuracy at every load step and the force-depth curves;
+/// the precompute's wall time and heap (counted on this thread). The method is kept for the
+/// timed stage ([`crate::timed`]). Safe to run beside other configurations on other threads.
+pub fn measure_accuracy(cx: &Context, entry: &Entry, factory: &dyn MethodFactory, map_load: Option<(&str, usize)>) -> Measured {
     let (scene, settings) = (cx.scene, cx.settings);
     let label = entry.label();
     let mut mr = MethodResult {
@@ -145,32 +159,55 @@ pub fn measure(cx: &Context, entry: &Entry, factory: &dyn MethodFactory, map: Op
         failures: Vec::new(),
         summary: Summary::default(),
     };
-    let before = timing::reset_peak();
+    let before = timing::reset_thread_peak();
     let t0 = Instant::now();
     let coverage = if settings.timing { skelbench_method::Coverage::Everywhere } else { skelbench_method::Coverage::LoadPoints };
     let built = guarded_result(|| factory.build_for(scene, cx.mesh, &entry.config, coverage), |e| e.to_string());
     let seconds = t0.elapsed().as_secs_f64();
+    let prefix = factory.timed_prefix(&entry.config);
     let mut method = match built {
         Ok(m) => m,
         Err(cause) => {
             mr.failures.push(Failure::new(&scene.name, &label, Stage::Build, None, None, cause));
             mr.summary.steps_total = cx.cases.iter().map(|(_, r)| r.steps.len()).sum();
-            return mr;
+            return Measured { result: mr, method: None, prefix, map_field: None };
         }
     };
-    let after = timing::allocated_bytes();
-    let peak = timing::peak_bytes();
+    let after = timing::thread_allocated_bytes();
+    let peak = timing::thread_peak_bytes();
+    let bytes = |d: isize| usize::try_from(d).unwrap_or(0);
     mr.build = Some(BuildCost {
         seconds,
         memory_bytes: method.memory_bytes(),
-        heap_retained_bytes: before.zip(after).map(|(b, a)| a.saturating_sub(b)),
-        heap_peak_bytes: before.zip(peak).map(|(b, p)| p.saturating_sub(b)),
+        heap_retained_bytes: before.zip(after).map(|(b, a)| bytes(a - b)),
+        heap_peak_bytes: before.zip(peak).map(|(b, p)| bytes(p - b)),
         work: method.build_work(),
     });
-    accuracy(cx, entry, method.as_mut(), &mut mr, map);
+    let map_field = accuracy(cx, entry, method.as_mut(), &mut mr, map_load);
     mr.force_curves = force_curves(cx.cases, settings.sweep_points, method.as_mut());
-    latency(cx, entry, factory, method.as_mut(), &mut mr);
+    Measured { result: mr, method: Some(method), prefix, map_field }
+}
+
+/// Measures `entry` alone, start to end: [`measure_accuracy`], then its timing in the rounds
+/// of the run ([`crate::timed::time_rounds`]), then its summary; the field at the error map's
+/// step goes into `map`.
+pub fn measure(cx: &Context, entry: &Entry, factory: &dyn MethodFactory, map: Option<&mut MapData>) -> MethodResult {
+    let key = map.as_ref().map(|m| (m.load.clone(), m.step));
+    let mut m = measure_accuracy(cx, entry, factory, key.as_ref().map(|(l, s)| (l.as_str(), *s)));
+    if cx.settings.timing {
+        crate::timed::time_rounds(cx, std::slice::from_mut(&mut m), None);
+    }
+    finish(cx, m, map)
+}
+
+/// The result of a measured (and timed) configuration: its summary made, its method dropped,
+/// its map field handed to `map`.
+pub fn finish(cx: &Context, m: Measured, map: Option<&mut MapData>) -> MethodResult {
+    let Measured { result: mut mr, method, map_field, .. } = m;
     drop(method);
+    if let (Some(map), Some(u)) = (map, map_field) {
+        map.methods.push((mr.label.clone(), u));
+    }
     mr.summary = summarize(&mr, cx.cases, &cx.scorer.no_model);
     mr
 }
@@ -179,8 +216,9 @@ pub fn measure(cx: &Context, entry: &Entry, factory: &dyn MethodFactory, map: Op
 /// method's rest state, [`Method::reset`]; a time-stepped method starts each later step from
 /// the rest state of the one before), scored; the fields written under
 /// `settings.vertices_dir` when set.
-fn accuracy(cx: &Context, entry: &Entry, method: &mut dyn Method, mr: &mut MethodResult, mut map: Option<&mut MapData>) {
+fn accuracy(cx: &Context, entry: &Entry, method: &mut dyn Method, mr: &mut MethodResult, map: Option<(&str, usize)>) -> Option<Vec<nalgebra::Vector3<f64>>> {
     let label = entry.label();
+    let mut map_field = None;
     let trains = entry.factory.needs_training();
     for (load, reference) in cx.cases {
         let role = Role::of(&load.name, trains, &cx.settings.train);
@@ -188,9 +226,9 @@ fn accuracy(cx: &Context, entry: &Entry, method: &mut dyn Method, mr: &mut Metho
         let scored = cx.scorer.score_load(load, reference, &label, role, answers);
         let ScoredLoad { result: mut lr, failures, fields } = scored;
         mr.failures.extend(failures);
-        if let Some(m) = map.as_deref_mut() {
-            if let Some((_, _, _, u)) = fields.iter().find(|(s, ..)| m.load == load.name && *s == m.step) {
-                m.methods.push((label.clone(), u.clone()));
+        if let Some((map_load, map_step)) = map {
+            if let Some((_, _, _, u)) = fields.iter().find(|(s, ..)| map_load == load.name && *s == map_step) {
+                map_field = Some(u.clone());
             }
         }
         if let Some(dir) = &cx.settings.vertices_dir {
@@ -203,6 +241,7 @@ fn accuracy(cx: &Context, entry: &Entry, method: &mut dyn Method, mr: &mut Metho
         }
         mr.loads.push(lr);
     }
+    map_field
 }
 
 /// The static answer ([`settle`]) of `method` at the first `steps` steps of `load`, in step
@@ -256,32 +295,8 @@ fn force_curves(cases: &[(&Load, &Reference)], points: usize, method: &mut dyn M
     out
 }
 
-/// Latency over the trajectory from the method's rest state: a fixed number of updates (a
-/// declared prefix for slow configurations), failed updates counted apart.
-fn latency(cx: &Context, entry: &Entry, factory: &dyn MethodFactory, method: &mut dyn Method, mr: &mut MethodResult) {
-    if !cx.settings.timing {
-        return;
-    }
-    let prefix = factory.timed_prefix(&entry.config);
-    let (n, warm) = cx.settings.trajectory.plan(prefix);
-    let failure = |cause: String| Failure::new(&cx.scene.name, &mr.label, Stage::Trajectory, None, None, cause);
-    method.reset();
-    match guarded(|| time_updates(method, cx.path, warm, n, prefix)) {
-        Ok(t) => {
-            if t.failed > 0 {
-                let cause = format!("{} of {} timed updates failed; first: {}", t.failed, t.timed, t.first_failure.clone().unwrap_or_default());
-                mr.failures.push(failure(cause));
-            }
-            mr.timing = Some(t);
-        }
-        Err(cause) => {
-            let f = failure(cause);
-            mr.failures.push(f);
-        }
-    }
-}
-
-/// The tables of every entry whose family offers some ([`MethodFactory::tables`]).
+/// The tables of every entry whose family offers some ([`MethodFactory::tables`]), made in
+/// parallel over the entries, kept in entry order.
 pub fn method_tables(
     scene: &Scene,
     mesh: &RenderMesh,
@@ -290,10 +305,16 @@ pub fn method_tables(
     observer: &dyn Observer,
     result: &mut SceneResult,
 ) {
-    for entry in entries {
-        let label = entry.label();
-        observer.working_on(&format!("{} tables of {label}", scene.name));
-        match guarded_result(|| entry.factory.tables(scene, mesh, &entry.config, cases), |e| e.to_string()) {
+    use rayon::prelude::*;
+    let made: Vec<Result<Vec<skelbench_method::MethodTable>, String>> = entries
+        .par_iter()
+        .map(|entry| {
+            observer.working_on(&format!("{} tables of {}", scene.name, entry.label()));
+            guarded_result(|| entry.factory.tables(scene, mesh, &entry.config, cases), |e| e.to_string())
+        })
+        .collect();
+    for m in made {
+        match m {
             Ok(tables) => result.tables.extend(tables),
             Err(cause) => {
                 let f = result.failure(Stage::Tables, None, cause);

@@ -297,10 +297,29 @@ static INSTALLED: AtomicBool = AtomicBool::new(false);
 static CURRENT: AtomicUsize = AtomicUsize::new(0);
 static PEAK: AtomicUsize = AtomicUsize::new(0);
 
+thread_local! {
+    // This thread's allocations less its frees (bytes; negative when it frees what another
+    // thread allocated), and its peak since `reset_thread_peak`. Const-initialised `Cell`s of
+    // plain integers: reading them never allocates, so the allocator may use them.
+    static THREAD_CURRENT: std::cell::Cell<isize> = const { std::cell::Cell::new(0) };
+    static THREAD_PEAK: std::cell::Cell<isize> = const { std::cell::Cell::new(0) };
+}
+
+fn thread_add(delta: isize) {
+    let _ = THREAD_CURRENT.try_with(|c| {
+        let now = c.get() + delta;
+        c.set(now);
+        let _ = THREAD_PEAK.try_with(|p| p.set(p.get().max(now)));
+    });
+}
+
 /// A global allocator that counts the bytes in use (and their peak) on top of the system
-/// allocator. A binary opts in with
+/// allocator, for the whole process and per thread. A binary opts in with
 /// `#[global_allocator] static A: skelbench_suite::CountingAllocator = skelbench_suite::CountingAllocator;`,
-/// and the run then reports the bytes a method keeps after `build` and the peak during it.
+/// and the run then reports the bytes a method keeps after `build` and the peak during it,
+/// counted on the thread that builds it ([`thread_allocated_bytes`]), so that builds running
+/// beside each other on other threads do not mix; threads a build starts itself are not
+/// counted.
 pub struct CountingAllocator;
 
 unsafe impl GlobalAlloc for CountingAllocator {
@@ -310,6 +329,7 @@ unsafe impl GlobalAlloc for CountingAllocator {
         if !p.is_null() {
             let now = CURRENT.fetch_add(layout.size(), Ordering::Relaxed) + layout.size();
             PEAK.fetch_max(now, Ordering::Relaxed);
+            thread_add(layout.size() as isize);
             if !INSTALLED.load(Ordering::Relaxed) {
                 INSTALLED.store(true, Ordering::Relaxed);
             }
@@ -321,6 +341,7 @@ unsafe impl GlobalAlloc for CountingAllocator {
         // SAFETY: forwarded unchanged to the system allocator.
         unsafe { System.dealloc(ptr, layout) };
         CURRENT.fetch_sub(layout.size(), Ordering::Relaxed);
+        thread_add(-(layout.size() as isize));
     }
 
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
@@ -333,6 +354,7 @@ unsafe impl GlobalAlloc for CountingAllocator {
             } else {
                 CURRENT.fetch_sub(layout.size() - new_size, Ordering::Relaxed);
             }
+            thread_add(new_size as isize - layout.size() as isize);
         }
         p
     }
@@ -353,6 +375,23 @@ pub fn reset_peak() -> Option<usize> {
 /// The peak bytes in use since the last [`reset_peak`] (if counting).
 pub fn peak_bytes() -> Option<usize> {
     INSTALLED.load(Ordering::Relaxed).then(|| PEAK.load(Ordering::Relaxed))
+}
+
+/// This thread's allocations less its frees so far (bytes), if counting.
+pub fn thread_allocated_bytes() -> Option<isize> {
+    INSTALLED.load(Ordering::Relaxed).then(|| THREAD_CURRENT.with(|c| c.get()))
+}
+
+/// Resets this thread's peak to its bytes now; returns them (if counting).
+pub fn reset_thread_peak() -> Option<isize> {
+    let now = thread_allocated_bytes()?;
+    THREAD_PEAK.with(|p| p.set(now));
+    Some(now)
+}
+
+/// This thread's peak since the last [`reset_thread_peak`] (if counting).
+pub fn thread_peak_bytes() -> Option<isize> {
+    INSTALLED.load(Ordering::Relaxed).then(|| THREAD_PEAK.with(|p| p.get()))
 }
 
 #[cfg(test)]
