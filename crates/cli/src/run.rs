@@ -339,6 +339,9 @@ pub fn run(args: RunArgs) -> Result<Outcome> {
     let previous = staging.commit(&info.started)?;
     println!();
     print!("{}", headline_text(&result));
+    if let Some(w) = result.load.as_ref().and_then(|l| l.warning()) {
+        eprintln!("warning: {w}");
+    }
     for s in &result.scenes {
         for line in verdict_lines(&s.scene, &s.verdicts) {
             println!("{line}");

@@ -155,6 +155,9 @@ pub struct ParetoPoint {
     pub cost: f64,
     /// Error (fraction; drawn in percent).
     pub error: f64,
+    /// The cost's 95 % interval `[lo, hi]`, drawn as a horizontal bar through the point
+    /// (`None`: not drawn).
+    pub interval: Option<[f64; 2]>,
 }
 
 /// Error against per-update cost, log-log, errors in percent; the Pareto front is drawn among
@@ -175,6 +178,9 @@ pub struct Pareto {
     /// What predicting no motion scores (fraction), drawn as the `no_model` line: a point on
     /// or above it is no better than no model.
     pub no_model: Option<f64>,
+    /// Whether the x axis is a time, with the 1 kHz budget drawn on it (`false` for the
+    /// counted-work axis, which has no budget).
+    pub budget: bool,
 }
 
 /// The Pareto front of `(cost, error)` points, by increasing cost: the points that no other
@@ -197,6 +203,7 @@ pub fn pareto_front(points: &[(f64, f64)]) -> Vec<usize> {
 struct ParetoRow<'a> {
     label: &'a str,
     cost: f64,
+    interval: Option<[f64; 2]>,
     error_percent: f64,
     /// `(log10 cost, log10 error %)` as drawn.
     at: (f64, f64),
@@ -212,7 +219,8 @@ const PARETO_PLOT_W: u32 = 580;
 impl Pareto {
     fn ranges(&self) -> ((f64, f64), (f64, f64)) {
         let pc = |f: f64| 100.0 * f;
-        let x = decade_range(self.points.iter().map(|p| p.cost).chain([BUDGET_S]));
+        let budget = self.budget.then_some(BUDGET_S);
+        let x = decade_range(self.points.iter().flat_map(|p| std::iter::once(p.cost).chain(p.interval.into_iter().flatten())).chain(budget));
         let y = decade_range(self.points.iter().map(|p| pc(p.error)).chain(self.target.as_ref().map(|t| pc(t.0))).chain(self.no_model.map(pc)));
         (x, y)
     }
@@ -231,13 +239,19 @@ impl Pareto {
             .filter_map(|(i, p)| {
                 let (x, _) = on_log(Some(p.cost), x0)?;
                 let (y, at_floor) = on_log(Some(100.0 * p.error), y0)?;
-                Some(ParetoRow { label: &p.label, cost: p.cost, error_percent: 100.0 * p.error, at: (x, y), at_floor, on_front: front.contains(&i) })
+                Some(ParetoRow { label: &p.label, cost: p.cost, interval: p.interval, error_percent: 100.0 * p.error, at: (x, y), at_floor, on_front: front.contains(&i) })
             })
             .collect()
     }
 
     fn legend(&self) -> Legend {
-        let mut entries = vec![(Swatch::Line(chart_style::line("budget_1khz"), 2.0), "1 kHz budget (1 ms)".to_string())];
+        let mut entries = Vec::new();
+        if self.budget {
+            entries.push((Swatch::Line(chart_style::line("budget_1khz"), 2.0), "1 kHz budget (1 ms)".to_string()));
+        }
+        if self.points.iter().any(|p| p.interval.is_some()) {
+            entries.push((Swatch::Line(chart_style::line("interval"), 1.0), "95 % interval (rounds)".to_string()));
+        }
         if let Some((_, t)) = &self.target {
             entries.push((Swatch::Line(chart_style::line("target"), 1.5), t.clone()));
         }
@@ -288,8 +302,10 @@ impl Figure for Pareto {
             .disable_mesh()
             .draw()?;
         minor_ticks(&mut chart, true, true, s)?;
-        let b = BUDGET_S.log10();
-        chart_axes::guide_line(&mut chart, vec![(b, y0), (b, y1)], &chart_style::line("budget_1khz"), 2.0, s)?;
+        if self.budget {
+            let b = BUDGET_S.log10();
+            chart_axes::guide_line(&mut chart, vec![(b, y0), (b, y1)], &chart_style::line("budget_1khz"), 2.0, s)?;
+        }
         if let Some((t, _)) = &self.target {
             let t = (100.0 * t).log10();
             chart_axes::guide_line(&mut chart, vec![(x0, t), (x1, t)], &chart_style::line("target"), 1.5, s)?;
@@ -313,6 +329,12 @@ impl Figure for Pareto {
         for r in &front {
             chart.draw_series(std::iter::once(Circle::new(r.at, (10.0 * s) as i32, BLACK.stroke_width((1.5 * s) as u32))))?;
         }
+        for row in &rows {
+            if let Some([lo, hi]) = row.interval.filter(|[lo, hi]| *lo > 0.0 && *hi > 0.0) {
+                let y = row.at.1.clamp(y0, y1);
+                chart_axes::guide_line(&mut chart, vec![(lo.log10().max(x0), y), (hi.log10().min(x1), y)], &chart_style::line("interval"), 1.0, s)?;
+            }
+        }
         let r = (6.0 * s) as i32;
         let area = chart.plotting_area();
         for row in &rows {
@@ -324,19 +346,31 @@ impl Figure for Pareto {
     }
 
     fn data(&self) -> ChartData {
-        let mut d = ChartData::new(&["series", "method", "update_s", "error_percent", "drawn_at_floor", "on_pareto_front"]);
+        let x_column = if self.budget { "update_s" } else { "update_cost" };
+        let mut d = ChartData::new(&["series", "method", x_column, "error_percent", "drawn_at_floor", "on_pareto_front", "interval_lo", "interval_hi"]);
         let ((x0, x1), (y0, y1)) = self.ranges();
-        let b = BUDGET_S;
-        d.push(vec!["1 kHz budget".into(), String::new(), num(Some(b)), num(Some(10f64.powf(y0))), flag(false), flag(false)]);
-        d.push(vec!["1 kHz budget".into(), String::new(), num(Some(b)), num(Some(10f64.powf(y1))), flag(false), flag(false)]);
+        if self.budget {
+            let b = BUDGET_S;
+            d.push(vec!["1 kHz budget".into(), String::new(), num(Some(b)), num(Some(10f64.powf(y0))), flag(false), flag(false), String::new(), String::new()]);
+            d.push(vec!["1 kHz budget".into(), String::new(), num(Some(b)), num(Some(10f64.powf(y1))), flag(false), flag(false), String::new(), String::new()]);
+        }
         let lines = self.target.as_ref().map(|t| ("target", t.0)).into_iter().chain(self.no_model.map(|z| ("no model", z)));
         for (name, v) in lines {
             for x in [x0, x1] {
-                d.push(vec![name.into(), String::new(), num(Some(10f64.powf(x))), num(Some(100.0 * v)), flag(false), flag(false)]);
+                d.push(vec![name.into(), String::new(), num(Some(10f64.powf(x))), num(Some(100.0 * v)), flag(false), flag(false), String::new(), String::new()]);
             }
         }
         for r in self.rows() {
-            d.push(vec!["method".into(), r.label.into(), num(Some(r.cost)), num(Some(r.error_percent)), flag(r.at_floor), flag(r.on_front)]);
+            d.push(vec![
+                "method".into(),
+                r.label.into(),
+                num(Some(r.cost)),
+                num(Some(r.error_percent)),
+                flag(r.at_floor),
+                flag(r.on_front),
+                num(r.interval.map(|i| i[0])),
+                num(r.interval.map(|i| i[1])),
+            ]);
         }
         d
     }
@@ -919,15 +953,16 @@ mod tests {
 
     fn small_pareto() -> Pareto {
         Pareto {
+            budget: true,
             title: "test: field error against update cost".into(),
             x_label: "p99.9 update time (s)".into(),
             y_label: "relative L2 field error (%)".into(),
             points: vec![
-                ParetoPoint { label: "frame/corrected".into(), cost: 2e-5, error: 0.12 },
-                ParetoPoint { label: "green/p1-h7mm".into(), cost: 3e-3, error: 0.04 },
-                ParetoPoint { label: "zero/field".into(), cost: 1e-7, error: 1.0 },
+                ParetoPoint { label: "frame/corrected".into(), cost: 2e-5, error: 0.12, interval: Some([1.5e-5, 3e-5]) },
+                ParetoPoint { label: "green/p1-h7mm".into(), cost: 3e-3, error: 0.04, interval: None },
+                ParetoPoint { label: "zero/field".into(), cost: 1e-7, error: 1.0, interval: None },
                 // A zero error: drawn at the floor, not dropped.
-                ParetoPoint { label: "mine/exact".into(), cost: 2e-2, error: 0.0 },
+                ParetoPoint { label: "mine/exact".into(), cost: 2e-2, error: 0.0, interval: None },
             ],
             labels: vec!["frame/corrected".into(), "green/p1-h7mm".into(), "zero/field".into(), "mine/exact".into()],
             target: Some((0.05, "field target 5 %".into())),
@@ -942,7 +977,7 @@ mod tests {
         render(&fig, &dir, "p").unwrap();
         let mut r = csv::Reader::from_path(dir.join("p.csv")).unwrap();
         let header = r.headers().unwrap().clone();
-        assert_eq!(header.iter().collect::<Vec<_>>(), ["series", "method", "update_s", "error_percent", "drawn_at_floor", "on_pareto_front"]);
+        assert_eq!(header.iter().collect::<Vec<_>>(), ["series", "method", "update_s", "error_percent", "drawn_at_floor", "on_pareto_front", "interval_lo", "interval_hi"]);
         let rows: Vec<csv::StringRecord> = r.records().map(|x| x.unwrap()).collect();
         let methods: Vec<&csv::StringRecord> = rows.iter().filter(|r| &r[0] == "method").collect();
         // Four points given, four drawn (the zero at the floor), four rows.
@@ -951,6 +986,9 @@ mod tests {
         assert_eq!((&exact[3], &exact[4]), ("0", "true"));
         let corrected = methods.iter().find(|r| &r[1] == "frame/corrected").unwrap();
         assert_eq!((&corrected[2], &corrected[3], &corrected[4]), ("0.00002", "12", "false"));
+        // Its interval is in the table as drawn; a point without one has empty cells.
+        assert_eq!((&corrected[6], &corrected[7]), ("0.000015", "0.00003"));
+        assert_eq!((&exact[6], &exact[7]), ("", ""));
         // Two ends of each of the three guide lines.
         assert_eq!(rows.len() - methods.len(), 6);
         // The front: the cheapest informative point, then each cheaper-or-better one; zero/field

@@ -324,17 +324,23 @@ pub(crate) fn latency_table(result: &SuiteResult) -> Table {
             median.head("median"),
             p99.head("p99"),
             p999.head("p99.9"),
+            p999.head("p99.9, 95 % interval"),
             max.head("max"),
             rate.head("rate"),
             "1 kHz at p99.9".into(),
             "over 1 ms".into(),
+            "counted flops per update (mean)".into(),
+            "counted bytes per update (mean)".into(),
         ],
         rows: Vec::new(),
     };
+    let busy = result.load.as_ref().is_some_and(|l| l.busy);
     for s in &result.scenes {
         for m in &s.methods {
             if let Some(tm) = &m.timing {
                 let l = tm.latency;
+                let interval = tm.intervals.map_or("-".into(), |iv| format!("{} - {}", p999.cell(Some(iv.p999[0])), p999.cell(Some(iv.p999[1]))));
+                let judged = |ok: bool| if busy { format!("{} (busy machine)", yes_no(ok)) } else { yes_no(ok) };
                 t.rows.push(vec![
                     s.scene.clone(),
                     m.label.clone(),
@@ -347,10 +353,13 @@ pub(crate) fn latency_table(result: &SuiteResult) -> Table {
                     median.cell(l.map(|l| l.median)),
                     p99.cell(l.map(|l| l.p99)),
                     p999.cell(l.map(|l| l.p999)),
+                    interval,
                     max.cell(l.map(|l| l.max)),
                     rate.cell(l.map(|l| l.rate)),
-                    l.map_or("-".into(), |l| yes_no(l.within_budget())),
+                    l.map_or("-".into(), |l| judged(l.within_budget())),
                     l.map_or("-".into(), |l| l.over_budget.to_string()),
+                    tm.work.map_or("-".into(), |w| count(w.flops_mean)),
+                    tm.work.map_or("-".into(), |w| count(w.bytes_read_mean + w.bytes_written_mean)),
                 ]);
             }
         }
@@ -658,7 +667,12 @@ pub(crate) fn calibration_note(result: &SuiteResult) -> String {
     }
     if notes.is_empty() { "No configuration of the run trains.".into() } else { notes.join(" ") }
 }
-pub(crate) const LATENCY_NOTE: &str = "Each update timed alone with a monotonic clock after a warm-up; the probe follows a Lissajous path over the top face whose point moves every few updates (each move is a rebuild) while the depth goes up and down between the scene's smallest and largest indentation depths. The trajectory has a fixed length in updates; a configuration that declares a prefix (its updates cost milliseconds) is timed over that prefix alone. Failed updates are counted apart and kept out of the percentiles.";
+pub(crate) const LATENCY_NOTE: &str = "Each update timed alone with a monotonic clock, on one thread pinned to one core while nothing else of the run works; the probe follows a Lissajous path over the top face whose point moves every few updates (each move is a rebuild) while the depth goes up and down between the scene's smallest and largest indentation depths. The trajectory has a fixed length in updates, cut into consecutive segments timed in rounds interleaved across the scene's configurations (round 1 of each, then round 2 of each, ...), each round after a warm-up, so that a burst of load falls on all of them alike; the median, p99 and p99.9 are the medians over the rounds of each round's quantile, with the distribution-free 95 % interval of that median (order statistics of the rounds; from 6 rounds on), the largest and the rate over every update. A configuration that declares a prefix (its updates cost milliseconds) is timed over that prefix alone. Failed updates are counted apart and kept out of the percentiles. The counted flops and bytes are the method's own count of the floating-point operations and the bytes of its arrays it reads and writes per update (crates/method/src/work.rs): the same on every machine and every run. Where other processes took more than 10 % of the machine's CPU time while the run timed, the 1 kHz judgements say busy machine.";
+
+/// A count in three significant figures (`1.23e4`), `0` as `0`.
+fn count(x: f64) -> String {
+    if x == 0.0 { "0".into() } else { format!("{x:.2e}") }
+}
 
 /// The configurations timed over a declared prefix, with its length.
 fn prefixed(result: &SuiteResult) -> String {
@@ -698,8 +712,9 @@ pub(crate) fn intro_lines(result: &SuiteResult, info: &RunInfo, problems: &[Stri
             info.profile
         ),
         format!(
-            "Trajectory: {} timed updates after {} warm-up updates, contact point moving every {} updates; configurations that declare a prefix are timed over it ({}); 1 kHz budget = {} per update, judged on the p99.9",
+            "Trajectory: {} timed updates in {} rounds interleaved across a scene's configurations, {} warm-up updates before each round, contact point moving every {} updates; configurations that declare a prefix are timed over it ({}); 1 kHz budget = {} per update, judged on the p99.9 (the median over the rounds)",
             result.settings.trajectory.updates,
+            result.settings.trajectory.rounds.max(1),
             result.settings.trajectory.warmup,
             result.settings.trajectory.hold,
             prefixed(result),
@@ -721,10 +736,32 @@ pub(crate) fn intro_lines(result: &SuiteResult, info: &RunInfo, problems: &[Stri
             result.methods.join(", ")
         ),
     ];
+    if let Some(l) = &result.load {
+        v.push(load_line(l));
+        if let Some(w) = l.warning() {
+            v.push(format!("Warning: {w}"));
+        }
+    }
     for p in problems {
         v.push(format!("Input problem: {p}"));
     }
     v
+}
+
+/// The machine's load while the run timed, in one line.
+pub(crate) fn load_line(l: &skelbench_suite::load::LoadRecord) -> String {
+    let avg = |a: Option<[f64; 3]>| a.map_or("unknown".into(), |a| format!("{:.2} {:.2} {:.2}", a[0], a[1], a[2]));
+    format!(
+        "Load: other processes took {} of the CPU time while the run timed ({:.0} s, on {}; this run {}); load average {} before, {} after; builds and accuracy on {} thread{}",
+        l.other_share.map_or("an unknown share".into(), |s| format!("{:.1} %", 100.0 * s)),
+        l.timed_seconds,
+        l.pinned_core.map_or("no pinned core".into(), |c| format!("core {c}, pinned")),
+        l.own_share.map_or("unknown".into(), |s| format!("{:.1} %", 100.0 * s)),
+        avg(l.load_before),
+        avg(l.load_after),
+        l.jobs,
+        if l.jobs == 1 { "" } else { "s" }
+    )
 }
 
 #[cfg(test)]

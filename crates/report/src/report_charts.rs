@@ -21,7 +21,7 @@ fn chart_err(e: Box<dyn std::error::Error>) -> ReportError {
     ReportError::render("chart", e)
 }
 
-const LINES: &str = "Orange dotted: the 1 kHz haptic budget (1 ms at p99.9); green dashed: the target; grey dashed: what predicting no motion scores (100 %), so a point on or above it is no better than no model; black: the Pareto front.";
+const LINES: &str = "Orange dotted: the 1 kHz haptic budget (1 ms at p99.9); grey bars: the 95 % interval of the p99.9 over the timing rounds; green dashed: the target; grey dashed: what predicting no motion scores (100 %), so a point on or above it is no better than no model; black: the Pareto front.";
 
 /// Which error a Pareto chart plots against the p99.9 update.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -60,13 +60,49 @@ impl ParetoAxis {
     }
 }
 
+/// What a Pareto chart's x axis is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CostAxis {
+    /// The p99.9 update time (s), with its 95 % interval over the timing rounds.
+    Time,
+    /// The counted floating-point operations per update (the mean over the timed updates):
+    /// the same on every machine.
+    Flops,
+}
+
+impl CostAxis {
+    fn of(self, m: &MethodResult) -> Option<f64> {
+        match self {
+            CostAxis::Time => m.summary.p999_update,
+            CostAxis::Flops => m.timing.as_ref().and_then(|t| t.work).map(|w| w.flops_mean),
+        }
+    }
+    fn interval(self, m: &MethodResult) -> Option<[f64; 2]> {
+        match self {
+            CostAxis::Time => m.timing.as_ref().and_then(|t| t.intervals).map(|iv| iv.p999),
+            CostAxis::Flops => None,
+        }
+    }
+    fn label(self) -> &'static str {
+        match self {
+            CostAxis::Time => "p99.9 update time (s)",
+            CostAxis::Flops => "counted flops per update (mean)",
+        }
+    }
+}
+
 /// The pooled Pareto points: per method, the mean over the scenes where it ran of its `axis`
 /// error, and the median over them of its p99.9 update time.
 pub fn pooled_points(result: &SuiteResult, axis: ParetoAxis) -> Vec<(ParetoPoint, usize)> {
+    pooled_points_on(result, axis, CostAxis::Time)
+}
+
+/// [`pooled_points`] against the cost `cost`: the median over the scenes of it.
+pub fn pooled_points_on(result: &SuiteResult, axis: ParetoAxis, cost: CostAxis) -> Vec<(ParetoPoint, usize)> {
     let mut by: BTreeMap<&str, (Vec<f64>, Vec<f64>)> = BTreeMap::new();
     for s in &result.scenes {
         for m in &s.methods {
-            if let (Some(e), Some(c)) = (axis.of(m), m.summary.p999_update) {
+            if let (Some(e), Some(c)) = (axis.of(m), cost.of(m)) {
                 let entry = by.entry(&m.label).or_default();
                 entry.0.push(e);
                 entry.1.push(c);
@@ -80,7 +116,7 @@ pub fn pooled_points(result: &SuiteResult, axis: ParetoAxis) -> Vec<(ParetoPoint
             c.sort_by(f64::total_cmp);
             let n = c.len();
             let median = if n % 2 == 1 { c[n / 2] } else { 0.5 * (c[n / 2 - 1] + c[n / 2]) };
-            out.push((ParetoPoint { label: label.clone(), cost: median, error: e.iter().sum::<f64>() / e.len() as f64 }, e.len()));
+            out.push((ParetoPoint { label: label.clone(), cost: median, error: e.iter().sum::<f64>() / e.len() as f64, interval: None }, e.len()));
         }
     }
     out
@@ -102,11 +138,12 @@ impl ParetoAxis {
     }
 }
 
-/// A Pareto chart of `points` on `axis`.
-fn pareto(result: &SuiteResult, axis: ParetoAxis, title: String, points: Vec<ParetoPoint>) -> Pareto {
+/// A Pareto chart of `points` on `axis` against `cost`.
+fn pareto(result: &SuiteResult, axis: ParetoAxis, cost: CostAxis, title: String, points: Vec<ParetoPoint>) -> Pareto {
     Pareto {
+        budget: cost == CostAxis::Time,
         title,
-        x_label: "p99.9 update time (s)".into(),
+        x_label: cost.label().into(),
         y_label: axis.y_label().into(),
         points,
         labels: result.methods.clone(),
@@ -136,11 +173,24 @@ fn pooled_charts(dir: &Path, result: &SuiteResult, out: &mut Vec<Chart>) -> Resu
         if pooled.is_empty() {
             continue;
         }
-        let fig = pareto(result, axis, format!("all scenes: {} against update cost", axis.title()), pooled.iter().map(|p| p.0.clone()).collect());
+        let fig = pareto(result, axis, CostAxis::Time, format!("all scenes: {} against update cost", axis.title()), pooled.iter().map(|p| p.0.clone()).collect());
         let stem = format!("pareto_{}_pooled", axis.stem());
         charts::render(&fig, dir, &stem).map_err(chart_err)?;
         let caption = format!(
             "All scenes pooled: mean over the scenes (where the method applies) of the mean {} against the median over the scenes of the p99.9 update time. {LINES}",
+            axis.mean_of()
+        );
+        out.push((stem, caption));
+        // The same against the counted work, which no machine changes.
+        let counted = pooled_points_on(result, axis, CostAxis::Flops);
+        if counted.is_empty() {
+            continue;
+        }
+        let fig = pareto(result, axis, CostAxis::Flops, format!("all scenes: {} against counted work", axis.title()), counted.iter().map(|p| p.0.clone()).collect());
+        let stem = format!("pareto_{}_flops_pooled", axis.stem());
+        charts::render(&fig, dir, &stem).map_err(chart_err)?;
+        let caption = format!(
+            "All scenes pooled, against the machine-independent cost: mean over the scenes of the mean {} against the median over the scenes of the counted floating-point operations per update (the method's own count, crates/method/src/work.rs; the same on every machine); only the methods that count. Green dashed: the target; grey dashed: what predicting no motion scores; black: the Pareto front; a zero count is drawn at the axis floor.",
             axis.mean_of()
         );
         out.push((stem, caption));
@@ -152,11 +202,11 @@ fn pooled_charts(dir: &Path, result: &SuiteResult, out: &mut Vec<Chart>) -> Resu
 fn scene_pareto_charts(dir: &Path, result: &SuiteResult, s: &SceneResult, out: &mut Vec<Chart>) -> Result<()> {
     for axis in [ParetoAxis::Field, ParetoAxis::Force] {
         let points: Vec<ParetoPoint> =
-            s.methods.iter().filter_map(|m| Some(ParetoPoint { label: m.label.clone(), cost: m.summary.p999_update?, error: axis.of(m)? })).collect();
+            s.methods.iter().filter_map(|m| Some(ParetoPoint { label: m.label.clone(), cost: m.summary.p999_update?, error: axis.of(m)?, interval: CostAxis::Time.interval(m) })).collect();
         if points.is_empty() {
             continue;
         }
-        let fig = pareto(result, axis, format!("{}: {} against update cost", s.scene, axis.title()), points);
+        let fig = pareto(result, axis, CostAxis::Time, format!("{}: {} against update cost", s.scene, axis.title()), points);
         let stem = format!("pareto_{}_{}", axis.stem(), s.scene);
         charts::render(&fig, dir, &stem).map_err(chart_err)?;
         let missing: Vec<&str> = s.methods.iter().filter(|m| m.summary.p999_update.is_none() || axis.of(m).is_none()).map(|m| m.label.as_str()).collect();
