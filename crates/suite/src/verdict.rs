@@ -407,6 +407,9 @@ pub struct CostKey {
     pub memory: usize,
     /// Precompute (s).
     pub precompute: f64,
+    /// Counted floating-point operations per update (mean; infinite when not counted): the
+    /// tie's last criterion, the one no machine changes.
+    pub flops: f64,
 }
 
 impl CostKey {
@@ -416,6 +419,7 @@ impl CostKey {
             p999: m.summary.p999_update.unwrap_or(f64::INFINITY),
             memory: m.build.map_or(usize::MAX, |b| b.memory_bytes),
             precompute: m.build.map_or(f64::INFINITY, |b| b.seconds),
+            flops: m.timing.as_ref().and_then(|t| t.work).map_or(f64::INFINITY, |w| w.flops_mean),
         }
     }
 }
@@ -454,7 +458,8 @@ pub const BUDGET_SHARE_TIE: f64 = 1.0;
 /// The order of `keys` from the cheapest for a use whose budget is `budget` (s): the
 /// configurations whose p99.9 is within [`TIMING_TIE`] of the smallest, or below
 /// [`BUDGET_SHARE_TIE`] of the budget, are tied on time and come first, ordered by memory, then
-/// by precompute class ([`precompute_class`]), then in the given order (the registry's), since
+/// by precompute class ([`precompute_class`]), then by counted flops per update (fewer first;
+/// uncounted last), then in the given order (the registry's), since
 /// inside the tie neither p99.9 nor a precompute of the same class says which is cheaper; the
 /// others follow by p99.9, then precompute.
 pub fn rank_by_cost(keys: &[CostKey], budget: f64) -> Vec<usize> {
@@ -468,7 +473,11 @@ pub fn rank_by_cost(keys: &[CostKey], budget: f64) -> Vec<usize> {
         match (tied(ka), tied(kb)) {
             (true, false) => std::cmp::Ordering::Less,
             (false, true) => std::cmp::Ordering::Greater,
-            (true, true) => ka.memory.cmp(&kb.memory).then(precompute_class(ka.precompute).cmp(&precompute_class(kb.precompute))),
+            (true, true) => ka
+                .memory
+                .cmp(&kb.memory)
+                .then(precompute_class(ka.precompute).cmp(&precompute_class(kb.precompute)))
+                .then(ka.flops.total_cmp(&kb.flops)),
             (false, false) => ka.p999.total_cmp(&kb.p999).then(ka.precompute.total_cmp(&kb.precompute)),
         }
     });
@@ -581,7 +590,7 @@ mod tests {
     /// configuration beyond the noise never wins on memory.
     #[test]
     fn verdict_ties_within_the_timing_noise_go_to_the_smaller_precompute() {
-        let k = |p999: f64, mb: usize, s: f64| CostKey { p999: p999 * 1e-6, memory: mb << 20, precompute: s };
+        let k = |p999: f64, mb: usize, s: f64| CostKey { p999: p999 * 1e-6, memory: mb << 20, precompute: s, flops: f64::INFINITY };
         // 60 and 100 us are tied (within 3x of 60): the 5 MB one wins; 400 us is out.
         let order = rank_by_cost(&[k(100.0, 40, 3.4), k(60.0, 5, 0.5), k(400.0, 1, 0.01)], 0.0);
         assert_eq!(order, vec![1, 0, 2]);
@@ -594,6 +603,12 @@ mod tests {
         assert_eq!(order, vec![0, 1]);
         let order = rank_by_cost(&[k(80.0, 5, 2.1), k(50.0, 5, 1.7)], 0.0);
         assert_eq!(order, vec![0, 1]);
+        // With memory and precompute class equal, the counted flops per update decide (fewer
+        // first, uncounted last), not the given order.
+        let c = |flops: f64| CostKey { flops, ..k(80.0, 5, 2.1) };
+        assert_eq!(rank_by_cost(&[c(5e4), c(2e3), c(f64::INFINITY)], 0.0), vec![1, 0, 2]);
+        // ... but never before memory.
+        assert_eq!(rank_by_cost(&[c(10.0), CostKey { flops: 1e9, ..k(80.0, 1, 2.1) }], 0.0), vec![1, 0]);
         assert_eq!((precompute_class(0.009), precompute_class(0.011), precompute_class(0.05), precompute_class(1.7), precompute_class(2.1)), (0, 1, 2, 5, 5));
         // Outside the tie the p99.9 decides, not the memory.
         let order = rank_by_cost(&[k(1000.0, 1, 0.1), k(100.0, 40, 9.0)], 0.0);
