@@ -3,7 +3,7 @@
 //! measured, so that a slower or a busier machine changes none of these numbers (the
 //! hardware-independent proxy that belongs beside every wall time).
 //!
-//! Conventions (every family follows them, `crates/method/README.md`):
+//! Conventions (every family follows them):
 //! - a flop is one add, subtract, multiply or divide of `f64`; a square root, an exponential, a
 //!   power or a trigonometric function counts as [`TRANSCENDENTAL`] flops; comparisons,
 //!   integer index arithmetic and branches count nothing;
