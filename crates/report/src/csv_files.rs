@@ -412,35 +412,42 @@ pub struct CostRow {
     pub over_1ms: Option<usize>,
     pub within_1khz_p999: Option<bool>,
     /// Timing rounds ([`skelbench_suite::timing::Rounds`]).
+    #[serde(default)]
     pub rounds: Option<usize>,
     /// The coverage of the intervals below (0.969 for six rounds).
-    #[serde(with = "sci")]
+    #[serde(default, with = "sci")]
     pub interval_coverage: Option<f64>,
-    #[serde(rename = "median_s_lo", with = "sci")]
+    #[serde(default, rename = "median_s_lo", with = "sci")]
     pub median_lo: Option<f64>,
-    #[serde(rename = "median_s_hi", with = "sci")]
+    #[serde(default, rename = "median_s_hi", with = "sci")]
     pub median_hi: Option<f64>,
-    #[serde(rename = "p99_s_lo", with = "sci")]
+    #[serde(default, rename = "p99_s_lo", with = "sci")]
     pub p99_lo: Option<f64>,
-    #[serde(rename = "p99_s_hi", with = "sci")]
+    #[serde(default, rename = "p99_s_hi", with = "sci")]
     pub p99_hi: Option<f64>,
-    #[serde(rename = "p999_s_lo", with = "sci")]
+    #[serde(default, rename = "p999_s_lo", with = "sci")]
     pub p999_lo: Option<f64>,
-    #[serde(rename = "p999_s_hi", with = "sci")]
+    #[serde(default, rename = "p999_s_hi", with = "sci")]
     pub p999_hi: Option<f64>,
     /// Counted work per timed update ([`skelbench_method::work`]): mean and largest.
-    #[serde(with = "sci")]
+    #[serde(default, with = "sci")]
     pub update_flops_mean: Option<f64>,
-    #[serde(with = "sci")]
+    #[serde(default, with = "sci")]
     pub update_bytes_read_mean: Option<f64>,
-    #[serde(with = "sci")]
+    #[serde(default, with = "sci")]
     pub update_bytes_written_mean: Option<f64>,
+    #[serde(default)]
     pub update_flops_max: Option<u64>,
+    #[serde(default)]
     pub update_bytes_read_max: Option<u64>,
+    #[serde(default)]
     pub update_bytes_written_max: Option<u64>,
     /// Counted work of the precompute.
+    #[serde(default)]
     pub precompute_flops: Option<u64>,
+    #[serde(default)]
     pub precompute_bytes_read: Option<u64>,
+    #[serde(default)]
     pub precompute_bytes_written: Option<u64>,
 }
 
@@ -1156,6 +1163,11 @@ mod tests {
         // A column added later is read as empty where an older file lacks it.
         let older: Vec<&str> = super::header::<MetricsRow>().leak().iter().map(String::as_str).filter(|c| !MetricsRow::ADDED_LATER.contains(c)).collect();
         assert!(read_rows::<MetricsRow>(Path::new("m.csv"), format!("{}\n", older.join(",")).as_bytes()).unwrap().is_empty());
+        // A cost.csv of before the rounds and the counted work: a row reads, those cells empty.
+        let older: Vec<&str> = super::header::<CostRow>().leak().iter().map(String::as_str).filter(|c| !CostRow::ADDED_LATER.contains(c)).collect();
+        let row: Vec<&str> = older.iter().map(|c| if *c == "scene" { "box" } else { "" }).collect();
+        let rows = read_rows::<CostRow>(Path::new("cost.csv"), format!("{}\n{}\n", older.join(","), row.join(",")).as_bytes()).unwrap();
+        assert_eq!((rows[0].scene.as_str(), rows[0].rounds, rows[0].p999_hi, rows[0].update_flops_max), ("box", None, None, None));
     }
 
     #[test]
