@@ -202,8 +202,9 @@ impl TimingBand {
         if band.format != "skelbench-timing-band" {
             return Err(wrong(format!("format {:?}, not skelbench-timing-band", band.format)));
         }
-        for m in TIMING_METRICS {
-            match band.metrics.get(m) {
+        // A band file of before the p99.9 was judged has no p999_s: the p99's factor serves.
+        for m in TIMING_METRICS.iter().filter(|m| **m != "p999_s") {
+            match band.metrics.get(*m) {
                 Some(b) if b.factor >= 1.0 && b.factor.is_finite() => {}
                 _ => return Err(wrong(format!("no factor >= 1 for {m} (measure it with skelbench compare --measure-band)"))),
             }
@@ -212,13 +213,11 @@ impl TimingBand {
     }
 
     /// The factor of `metric` for the rows of `method`: its family's, else the one over
-    /// every row (1 if absent: every change counts).
+    /// every row (1 if absent: every change counts). A band file of before the p99.9 was
+    /// judged has no `p999_s`: the p99's factor serves for it.
     pub fn factor(&self, metric: &str, method: &str) -> f64 {
-        self.families
-            .get(family(method))
-            .and_then(|m| m.get(metric))
-            .or_else(|| self.metrics.get(metric))
-            .map_or(1.0, |b| b.factor)
+        let of = |metric: &str| self.families.get(family(method)).and_then(|m| m.get(metric)).or_else(|| self.metrics.get(metric)).map(|b| b.factor);
+        of(metric).or_else(|| (metric == "p999_s").then(|| of("p99_s")).flatten()).unwrap_or(1.0)
     }
 
     /// The measured relative accuracy tolerance of `method`'s family, if measured.
@@ -285,8 +284,24 @@ impl TimingBand {
             // A family not measured gets the machine's typical noise, not the noisiest family's.
             every_row.factor = ((margin * floor).exp() * 100.0).ceil() / 100.0;
             metrics.insert(m.to_string(), every_row);
+            let typical = metrics[m].factor;
             for (f, r) in by_family {
                 families.entry(f).or_default().insert(m.to_string(), band_of(r, floor, margin));
+            }
+            // Every family present in the runs gets a band, also one none of whose rows was
+            // timed in two runs (its builds failed, say): the machine's typical noise.
+            for f in reports.iter().flat_map(|r| r.values[m].keys().map(|k| family(&k.method).to_string())) {
+                families.entry(f).or_default().entry(m.to_string()).or_insert_with(|| BandMeasure {
+                    factor: typical,
+                    max_abs_log_ratio: 0.0,
+                    floor_abs_log_ratio: floor,
+                    margin,
+                    q99_abs_log_ratio: 0.0,
+                    q95_abs_log_ratio: 0.0,
+                    median_abs_log_ratio: 0.0,
+                    worst_row: "no row of the family timed in two runs: the typical noise over every row".into(),
+                    samples: 0,
+                });
             }
         }
         let tol = Tolerance::DEFAULT;

@@ -68,6 +68,12 @@ pub struct Change {
     pub new: Option<f64>,
     /// `new / old` where both are non-zero numbers.
     pub ratio: Option<f64>,
+    /// The old value's 95 % interval over the timing rounds, where it was judged by intervals.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub old_interval: Option<[f64; 2]>,
+    /// The new value's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub new_interval: Option<[f64; 2]>,
     /// Regression or improvement.
     pub verdict: Verdict,
 }
@@ -102,8 +108,22 @@ pub struct Comparison {
     pub missing_rows: Vec<RowKey>,
     /// Rows of the new report that the old one lacks.
     pub new_rows: Vec<RowKey>,
-    /// Values compared and unchanged, per kind.
+    /// Values compared and unchanged, per kind (`accuracy`, `timing`, `work`).
     pub unchanged: BTreeMap<String, usize>,
+    /// Timing values not judged, by why: `below_floor` (both under [`UPDATE_FLOOR_S`] or
+    /// [`PRECOMPUTE_FLOOR`]), `busy` (a run was timed on a busy machine).
+    #[serde(default)]
+    pub not_judged: BTreeMap<String, usize>,
+    /// Why no timing was judged (a run timed on a busy machine), in one line; `None` when the
+    /// timings were compared.
+    #[serde(default)]
+    pub timing_not_compared: Option<String>,
+    /// The relative change of a counted operation or byte count beyond which it is a change.
+    #[serde(default = "work_rel")]
+    pub work_rel: f64,
+    /// The floors (s) below which a time is not judged: `update` and `precompute`.
+    #[serde(default)]
+    pub timing_floor: BTreeMap<String, f64>,
     /// Whether missing rows count as regressions.
     pub missing_is_regression: bool,
     /// `scene/load` cases whose reference file differs between the reports (their accuracy
@@ -114,10 +134,53 @@ pub struct Comparison {
     pub warnings: Vec<String>,
 }
 
-/// Judges one pair of values of a metric; `None` if unchanged.
+fn work_rel() -> f64 {
+    WORK_REL
+}
+
+/// How a timing pair came out.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TimingJudgement {
+    /// Inside the band (or the intervals overlap within it).
+    Unchanged,
+    /// Both values below the metric's floor: not judged.
+    BelowFloor,
+    /// A regression or an improvement.
+    Changed(Verdict),
+}
+
+/// Judges one timing pair: not at all where both values are below `floor`; by the intervals
+/// where both have one (a regression where `new.lo > old.hi * factor`, an improvement where
+/// `new.hi * factor < old.lo`); else by the ratio of the values ([`judge`]).
+pub fn judge_timing(old: Option<f64>, new: Option<f64>, old_interval: Option<[f64; 2]>, new_interval: Option<[f64; 2]>, factor: f64, floor: f64) -> TimingJudgement {
+    if let (Some(a), Some(b)) = (old, new) {
+        if a.is_finite() && b.is_finite() && a < floor && b < floor {
+            return TimingJudgement::BelowFloor;
+        }
+        if let (Some([olo, ohi]), Some([nlo, nhi])) = (old_interval, new_interval) {
+            if a.is_finite() && b.is_finite() {
+                return if nlo > ohi * factor {
+                    TimingJudgement::Changed(Verdict::Regression)
+                } else if nhi * factor < olo {
+                    TimingJudgement::Changed(Verdict::Improvement)
+                } else {
+                    TimingJudgement::Unchanged
+                };
+            }
+        }
+    }
+    match judge(MetricKind::Timing, old, new, &Tolerance::DEFAULT, factor) {
+        None => TimingJudgement::Unchanged,
+        Some(v) => TimingJudgement::Changed(v),
+    }
+}
+
+/// Judges one pair of values of a metric; `None` if unchanged (for counted work, also a count
+/// the old report lacks: not counted then, so nothing to compare).
 pub fn judge(kind: MetricKind, old: Option<f64>, new: Option<f64>, tolerance: &Tolerance, factor: f64) -> Option<Verdict> {
     match (old, new) {
         (None, None) => None,
+        (None, Some(_)) if kind == MetricKind::Work => None,
         (Some(_), None) => Some(Verdict::Regression),
         (None, Some(_)) => Some(Verdict::Improvement),
         (Some(a), Some(b)) => {
@@ -143,6 +206,15 @@ pub fn judge(kind: MetricKind, old: Option<f64>, new: Option<f64>, tolerance: &T
                         Some(Verdict::Improvement)
                     }
                 }
+                MetricKind::Work => {
+                    if (b - a).abs() <= WORK_REL * a.abs().max(b.abs()) {
+                        None
+                    } else if b > a {
+                        Some(Verdict::Regression)
+                    } else {
+                        Some(Verdict::Improvement)
+                    }
+                }
                 MetricKind::Timing => {
                     if a <= 0.0 || b <= 0.0 {
                         return if a == b { None } else if b > a { Some(Verdict::Regression) } else { Some(Verdict::Improvement) };
@@ -159,6 +231,23 @@ pub fn judge(kind: MetricKind, old: Option<f64>, new: Option<f64>, tolerance: &T
             }
         }
     }
+}
+
+/// The line that says why no timing is judged, if either run was timed on a busy machine:
+/// `timings not compared: NEW was timed on a busy machine (other processes 48 % of CPU time >
+/// 10 %); comparing counted operations and bytes only`.
+pub fn busy_line(old: Option<&LoadView>, new: Option<&LoadView>) -> Option<String> {
+    let busy: Vec<(&str, &LoadView)> = [("OLD", old), ("NEW", new)].into_iter().filter_map(|(n, l)| l.filter(|l| l.busy).map(|l| (n, l))).collect();
+    if busy.is_empty() {
+        return None;
+    }
+    let share = |l: &LoadView| l.other_share.map_or_else(|| "an unknown share".to_string(), |s| format!("{:.0} %", 100.0 * s));
+    let threshold = format!("{:.0} %", 100.0 * busy[0].1.threshold);
+    let (who, shares) = match busy.as_slice() {
+        [(n, l)] => (format!("{n} was timed on a busy machine"), share(l)),
+        _ => ("OLD and NEW were timed on busy machines".to_string(), format!("{} and {}", share(busy[0].1), share(busy[1].1))),
+    };
+    Some(format!("timings not compared: {who} (other processes {shares} of CPU time > {threshold}); comparing counted operations and bytes only"))
 }
 
 fn settings_trajectory(v: &Option<serde_json::Value>) -> Option<serde_json::Value> {
@@ -181,10 +270,14 @@ pub fn compare(old: &ReportData, new: &ReportData, options: &Options) -> Compari
             changed_references.contains(&(key.scene.clone(), key.load.clone()))
         }
     };
+    let timing_not_compared = busy_line(old.load.as_ref(), new.load.as_ref());
     let mut changes = Vec::new();
-    let mut unchanged: BTreeMap<String, usize> = [("accuracy".to_string(), 0), ("timing".to_string(), 0)].into_iter().collect();
+    let mut unchanged: BTreeMap<String, usize> = [MetricKind::Accuracy, MetricKind::Timing, MetricKind::Work].iter().map(|k| (k.name().to_string(), 0)).collect();
+    let mut not_judged: BTreeMap<String, usize> = BTreeMap::new();
     for spec in METRICS {
         let (a, b) = (&old.values[spec.column], &new.values[spec.column]);
+        let no_intervals = BTreeMap::new();
+        let (ia, ib) = (old.intervals.get(spec.column).unwrap_or(&no_intervals), new.intervals.get(spec.column).unwrap_or(&no_intervals));
         for (key, va) in a {
             let Some(vb) = b.get(key) else { continue };
             let factor = options.band.factor(spec.column, &key.method);
@@ -192,14 +285,32 @@ pub fn compare(old: &ReportData, new: &ReportData, options: &Options) -> Compari
                 abs: options.tolerance.abs,
                 rel: options.tolerance.rel.max(options.band.accuracy_rel(&key.method).unwrap_or(0.0)),
             };
-            match judge(spec.kind, *va, *vb, &tolerance, factor) {
-                None => {
-                    *unchanged.entry(match spec.kind {
-                        MetricKind::Accuracy => "accuracy".into(),
-                        MetricKind::Timing => "timing".into(),
-                    })
-                    .or_default() += 1
+            let (mut old_interval, mut new_interval) = (None, None);
+            let verdict = match spec.kind {
+                MetricKind::Timing if timing_not_compared.is_some() => {
+                    *not_judged.entry("busy".into()).or_default() += 1;
+                    continue;
                 }
+                MetricKind::Timing => {
+                    let (x, y) = (ia.get(key).copied(), ib.get(key).copied());
+                    if x.is_some() && y.is_some() {
+                        (old_interval, new_interval) = (x, y);
+                    }
+                    match judge_timing(*va, *vb, x, y, factor, timing_floor(spec.column)) {
+                        TimingJudgement::Unchanged => None,
+                        TimingJudgement::BelowFloor => {
+                            *not_judged.entry("below_floor".into()).or_default() += 1;
+                            continue;
+                        }
+                        TimingJudgement::Changed(v) => Some(v),
+                    }
+                }
+                // a count the old report lacks (not counted then): nothing to compare
+                MetricKind::Work if va.is_none() => continue,
+                kind => judge(kind, *va, *vb, &tolerance, factor),
+            };
+            match verdict {
+                None => *unchanged.entry(spec.kind.name().into()).or_default() += 1,
                 Some(verdict) => changes.push(Change {
                     verdict: if spec.kind == MetricKind::Accuracy && spec.file == "metrics.csv" && moved_with_reference(key) {
                         Verdict::Reference
@@ -212,6 +323,8 @@ pub fn compare(old: &ReportData, new: &ReportData, options: &Options) -> Compari
                     old: *va,
                     new: *vb,
                     ratio: va.zip(*vb).filter(|(x, _)| *x != 0.0).map(|(x, y)| y / x),
+                    old_interval,
+                    new_interval,
                 }),
             }
         }
@@ -223,11 +336,12 @@ pub fn compare(old: &ReportData, new: &ReportData, options: &Options) -> Compari
 
     let mut warnings = Vec::new();
     let (mo, mn) = (&old.run.machine, &new.run.machine);
-    if mo != mn {
-        warnings.push(format!(
-            "the runs are on different machines ({}, {} cores, {} / {}, {} cores, {}): timing changes may be the machine's",
-            mo.cpu, mo.cores, mo.hostname, mn.cpu, mn.cores, mn.hostname
-        ));
+    if !mo.same_machine(mn) {
+        warnings.push(format!("the runs are on different machines ({} / {}): timing changes may be the machine's", mo.identity(), mn.identity()));
+    } else if let (Some(a), Some(b)) = (&mo.governor, &mn.governor) {
+        if a != b {
+            warnings.push(format!("the CPU frequency governors differ ({a} / {b}): timing changes may be the governor's"));
+        }
     }
     if old.run.profile != new.run.profile {
         warnings.push(format!("build profiles differ ({} / {}): timing changes may be the build's", old.run.profile, new.run.profile));
@@ -278,6 +392,10 @@ pub fn compare(old: &ReportData, new: &ReportData, options: &Options) -> Compari
         missing_rows,
         new_rows: added,
         unchanged,
+        not_judged,
+        timing_not_compared,
+        work_rel: WORK_REL,
+        timing_floor: [("update".to_string(), UPDATE_FLOOR_S), ("precompute".to_string(), PRECOMPUTE_FLOOR)].into_iter().collect(),
         missing_is_regression: !options.allow_missing,
         changed_references: changed_references.iter().map(|(s, l)| format!("{s}/{l}")).collect(),
         warnings,

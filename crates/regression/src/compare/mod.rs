@@ -24,15 +24,32 @@
 //!   measurement of reruns ever find a family whose figures differ, its relative tolerance is
 //!   the measured spread rounded up to the next power of ten ([`AccuracySpread`], in
 //!   `timing_band.json`). A larger error is a regression, a smaller one an improvement.
-//! - **Timing** (`cost.csv`: `median_s`, `p99_s` per-update latency, `precompute_s`): a change
-//!   counts when the ratio `new / old` leaves the noise band `[1 / f, f]`, where `f` per
-//!   metric and method family is measured on repeated runs of the suite on one machine: the
-//!   largest ratio between any two runs (at least the 90th percentile over every row), widened
-//!   by the leave-one-out margin ([`TimingBand::measure`]; the committed measurement is
-//!   `crates/regression/timing_band.json`, made by `scripts/measure_timing_band.sh`). Slower is a
-//!   regression, faster an improvement. The p99.9 latency (`p999_s`) and the maximum
-//!   (`max_s`) are not judged: the committed band measures only these three metrics, and a
-//!   tail that far out has no measured noise band to judge it by.
+//! - **Timing** (`cost.csv`: `median_s`, `p99_s`, `p999_s` per-update latency, `precompute_s`):
+//!   noise is told from change by the measured noise band `f` per metric and method family
+//!   (measured on repeated runs of the suite on one machine: the largest ratio between any two
+//!   runs, at least the 90th percentile over every row, widened by the leave-one-out margin,
+//!   [`TimingBand::measure`]; the committed measurement is `crates/regression/timing_band.json`,
+//!   made by `scripts/measure_timing_band.sh`). Where both reports carry the 95 % intervals of
+//!   the update quantiles over the timing rounds (`median_s_lo`/`_hi`, ..., `cost.csv`), a
+//!   quantile regressed only when the intervals separate by more than the band,
+//!   `new.lo > old.hi * f`, and improved when `new.hi * f < old.lo`; otherwise (a report of
+//!   the format before the rounds, the precompute, which is timed once) the point values are
+//!   judged: the ratio `new / old` outside `[1 / f, f]`. A time is not judged where both values
+//!   are below its floor: [`UPDATE_FLOOR_S`] (20 µs) for the update quantiles, where a 1 kHz
+//!   loop has 50 times the room and the VM's scheduler moves a few microseconds by a factor of
+//!   two, and [`PRECOMPUTE_FLOOR`] (10 ms, the verdict's) for the precompute. The maximum
+//!   (`max_s`) is not judged: one sample, no interval.
+//! - **Busy machine**: where either report's run was timed on a busy machine
+//!   (`results.json` `load.busy`, else `run.json` `load.busy`: other processes took more than
+//!   10 % of the machine's CPU time while it timed), no wall time is judged at all; one line
+//!   says which run and why ([`Comparison::timing_not_compared`]).
+//! - **Counted work** (`cost.csv`: `update_flops_mean`, `update_bytes_read_mean`,
+//!   `update_bytes_written_mean`, their `_max`, `precompute_flops`, `precompute_bytes_read`,
+//!   `precompute_bytes_written`): the operations and bytes a method counts are a function of
+//!   the code and the inputs, not of the machine, so they are judged on a busy machine too,
+//!   and always: a change beyond [`WORK_REL`] (1 %) relative is a regression (more) or an
+//!   improvement (less). A count the old report lacks (a report before counting) is not
+//!   judged; one the new report lost is a regression.
 //! - A value present in the old report and absent in the new one (the step or the build now
 //!   fails) is a regression; the reverse an improvement. A row of the old report missing from
 //!   the new one is reported, and counts as a regression unless missing rows are allowed; new
@@ -49,10 +66,12 @@ mod band;
 mod judge;
 mod output;
 mod read;
+#[cfg(test)]
+mod noise_tests;
 
 pub use band::{power_of_ten_above, AccuracySpread, BandMeasure, TimingBand, MEASURED_BAND_JSON};
-pub use judge::{compare, judge, Change, Comparison, Tolerance, Verdict};
-pub use read::{check_complete, check_report_format, read_report_file, read_run, read_table, ReportData, ResultsView, SceneView, TrainedView, REPORT_FORMAT, REPORT_VERSION, REQUIRED_FILES};
+pub use judge::{busy_line, compare, judge, judge_timing, Change, Comparison, TimingJudgement, Tolerance, Verdict};
+pub use read::{check_complete, check_report_format, read_report_file, read_run, read_table, LoadView, ReportData, ResultsView, SceneView, TrainedView, REPORT_FORMAT, REPORT_VERSION, REQUIRED_FILES};
 
 /// Which kind of metric: decides how a change is judged.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
@@ -60,9 +79,36 @@ pub use read::{check_complete, check_report_format, read_report_file, read_run, 
 pub enum MetricKind {
     /// A deterministic figure: judged by [`Tolerance`].
     Accuracy,
-    /// A measured time: judged by [`TimingBand`].
+    /// A measured time: judged by [`TimingBand`] (not at all when a run was busy).
     Timing,
+    /// Counted operations or bytes: machine-independent, judged by [`WORK_REL`].
+    Work,
 }
+
+impl MetricKind {
+    /// Its name in the unchanged counts of `compare.json`.
+    pub fn name(self) -> &'static str {
+        match self {
+            MetricKind::Accuracy => "accuracy",
+            MetricKind::Timing => "timing",
+            MetricKind::Work => "work",
+        }
+    }
+}
+
+/// Update quantiles (median, p99, p99.9) whose old and new values are both below this (s) are
+/// not judged: 20 µs, a fiftieth of the 1 kHz budget, where the scheduler's and the
+/// frequency's noise is of the order of the time itself.
+pub const UPDATE_FLOOR_S: f64 = 20e-6;
+
+/// Precompute times whose old and new values are both below this (s) are not judged (the
+/// verdict's floor, [`skelbench_report::run_info::PRECOMPUTE_FLOOR`]: 10 ms).
+pub const PRECOMPUTE_FLOOR: f64 = skelbench_report::run_info::PRECOMPUTE_FLOOR;
+
+/// The relative change of a counted operation or byte count beyond which it is a change: 1 %
+/// (the counts are deterministic; the margin is for a mean over a trajectory that a future
+/// change of its length moves slightly).
+pub const WORK_REL: f64 = 0.01;
 
 /// Where a compared value is read: a typed row of `metrics.csv` or of `cost.csv`.
 #[derive(Debug, Clone, Copy)]
@@ -114,7 +160,7 @@ const fn c(column: &'static str, kind: MetricKind, get: fn(&CostRow) -> Option<f
 
 /// The compared metrics: fields of the writer's typed rows ([`MetricsRow`], [`CostRow`]) under
 /// their column names (a test holds each name to the field it reads).
-pub const METRICS: [MetricSpec; 15] = [
+pub const METRICS: [MetricSpec; 25] = [
     m("rel_l2", |r| r.rel_l2),
     m("dent_rel_l2", |r| r.dent_rel_l2),
     m("far_rel_l2", |r| r.far_rel_l2),
@@ -129,12 +175,38 @@ pub const METRICS: [MetricSpec; 15] = [
     c("failed_updates", MetricKind::Accuracy, |r| r.failed_updates.map(|b| b as f64)),
     c("median_s", MetricKind::Timing, |r| r.median),
     c("p99_s", MetricKind::Timing, |r| r.p99),
+    c("p999_s", MetricKind::Timing, |r| r.p999),
     c("precompute_s", MetricKind::Timing, |r| r.precompute),
+    c("update_flops_mean", MetricKind::Work, |r| r.update_flops_mean),
+    c("update_bytes_read_mean", MetricKind::Work, |r| r.update_bytes_read_mean),
+    c("update_bytes_written_mean", MetricKind::Work, |r| r.update_bytes_written_mean),
+    c("update_flops_max", MetricKind::Work, |r| r.update_flops_max.map(|x| x as f64)),
+    c("update_bytes_read_max", MetricKind::Work, |r| r.update_bytes_read_max.map(|x| x as f64)),
+    c("update_bytes_written_max", MetricKind::Work, |r| r.update_bytes_written_max.map(|x| x as f64)),
+    c("precompute_flops", MetricKind::Work, |r| r.precompute_flops.map(|x| x as f64)),
+    c("precompute_bytes_read", MetricKind::Work, |r| r.precompute_bytes_read.map(|x| x as f64)),
+    c("precompute_bytes_written", MetricKind::Work, |r| r.precompute_bytes_written.map(|x| x as f64)),
 ];
 
-/// The timing metrics, in [`METRICS`] order: the ones the committed band measures (`p999_s`
-/// is not among them, so it is not judged).
-pub const TIMING_METRICS: [&str; 3] = ["median_s", "p99_s", "precompute_s"];
+/// The timing metrics, in [`METRICS`] order: the ones the band measures and `compare` judges.
+pub const TIMING_METRICS: [&str; 4] = ["median_s", "p99_s", "p999_s", "precompute_s"];
+
+/// The timing metrics of an update (the others, the precompute, are timed once and have no
+/// interval): each with the `cost.csv` fields of its 95 % interval over the timing rounds.
+pub const INTERVALS: [(&str, fn(&CostRow) -> Option<[f64; 2]>); 3] = [
+    ("median_s", |r| r.median_lo.zip(r.median_hi).map(|(a, b)| [a, b])),
+    ("p99_s", |r| r.p99_lo.zip(r.p99_hi).map(|(a, b)| [a, b])),
+    ("p999_s", |r| r.p999_lo.zip(r.p999_hi).map(|(a, b)| [a, b])),
+];
+
+/// The floor (s) below which a timing `metric` is not judged when both values are under it.
+pub fn timing_floor(metric: &str) -> f64 {
+    if metric == "precompute_s" {
+        PRECOMPUTE_FLOOR
+    } else {
+        UPDATE_FLOOR_S
+    }
+}
 
 /// The key of a row: scene, load case, step and method configuration (`-` for the load and
 /// step of a per-method row of `cost.csv`).
@@ -200,9 +272,13 @@ mod tests {
             let mut raw = csv::Reader::from_reader(bytes.as_slice());
             let header: Vec<String> = raw.headers().unwrap().iter().map(String::from).collect();
             let cells: Vec<Vec<String>> = raw.records().map(|r| r.unwrap().iter().map(String::from).collect()).collect();
-            let metrics: Vec<MetricsRow> = skelbench_report::csv_files::read_rows(&dir.join(file), &bytes).unwrap_or_default();
-            let cost: Vec<CostRow> = skelbench_report::csv_files::read_rows(&dir.join(file), &bytes).unwrap_or_default();
+            let metrics: Vec<MetricsRow> = if file == MetricsRow::FILE { read_table(&dir).unwrap() } else { Vec::new() };
+            let cost: Vec<CostRow> = if file == CostRow::FILE { read_table(&dir).unwrap() } else { Vec::new() };
             for spec in METRICS.iter().filter(|s| s.file == file) {
+                // a column added after the committed report was written is read empty there
+                if file == CostRow::FILE && CostRow::ADDED_LATER.contains(&spec.column) && !header.iter().any(|h| h == spec.column) {
+                    continue;
+                }
                 let k = header.iter().position(|h| h == spec.column).unwrap_or_else(|| panic!("{file}: no column {}", spec.column));
                 for (n, row) in cells.iter().enumerate() {
                     let cell: Option<f64> = (!row[k].is_empty()).then(|| row[k].parse().unwrap());
@@ -250,12 +326,13 @@ mod tests {
         for (m, v) in median {
             values.get_mut("median_s").unwrap().insert(row(m, "-"), Some(*v));
             values.get_mut("p99_s").unwrap().insert(row(m, "-"), Some(2.0 * v));
+            values.get_mut("p999_s").unwrap().insert(row(m, "-"), Some(3.0 * v));
             values.get_mut("precompute_s").unwrap().insert(row(m, "-"), Some(1.0));
         }
         for (m, v) in rms {
             values.get_mut("rel_l2").unwrap().insert(row(m, "l"), Some(*v));
         }
-        ReportData { dir: PathBuf::from(name), run: RunInfo::default(), settings: None, values, references: BTreeMap::new(), trained: BTreeSet::new() }
+        ReportData { dir: PathBuf::from(name), run: RunInfo::default(), settings: None, values, references: BTreeMap::new(), trained: BTreeSet::new(), intervals: BTreeMap::new(), load: None }
     }
 
     /// Three runs: `a/x` median 1.0, 1.1, 0.9, `b/y` 2.0 every time. Largest log ratio (and
@@ -301,10 +378,10 @@ mod tests {
         assert!(compare(&runs[0], &moved(0.0, 1e-8), &opts).is_regression());
         // 1.05 times the band slower: flagged, for a/x as for b/y; 0.95 times: not.
         let slow = |f: f64, g: f64| report("n", &[("a/x", f), ("b/y", 2.0 * g)], &[("a/x", 0.5), ("b/y", 0.25)]);
-        // (the synthetic p99 is twice the median, so it moves with it)
+        // (the synthetic p99 and p99.9 are twice and three times the median, so they move with it)
         let c = compare(&runs[0], &slow(1.05 * expect, 1.0), &opts);
         let r = c.regressions();
-        assert_eq!(r.len(), 2);
+        assert_eq!(r.len(), 3);
         assert!(r.iter().all(|c| c.row.method == "a/x") && r.iter().any(|c| c.metric == "median_s"));
         assert_eq!(compare(&runs[0], &slow(1.0, 1.05 * expect), &opts).regressions()[0].row.method, "b/y");
         assert!(!compare(&runs[0], &slow(0.95 * expect, 0.95 * expect), &opts).is_regression());
@@ -365,7 +442,7 @@ mod tests {
     }
 
     #[test]
-    fn the_new_accuracy_columns_and_failed_updates_are_judged_and_p999_is_not() {
+    fn the_new_accuracy_columns_and_failed_updates_are_judged_and_p999_and_work_are_too() {
         let columns: Vec<&str> = METRICS.iter().map(|m| m.column).collect();
         for c in ["rel_l2", "dent_rel_l2", "far_rel_l2", "max_error", "contact_error", "anchor_error", "rms_over_peak", "force_error", "stiffness_error", "inverted_triangles"] {
             assert!(METRICS.iter().any(|m| m.column == c && m.file == "metrics.csv" && m.kind == MetricKind::Accuracy), "{c}");
@@ -375,7 +452,10 @@ mod tests {
         }
         let timing: Vec<&str> = METRICS.iter().filter(|m| m.kind == MetricKind::Timing).map(|m| m.column).collect();
         assert_eq!(timing, TIMING_METRICS);
-        for old in ["vertex_rms", "vertex_max", "p999_s", "max_s"] {
+        let work: Vec<&str> = METRICS.iter().filter(|m| m.kind == MetricKind::Work).map(|m| m.column).collect();
+        assert_eq!(work.len(), 9);
+        assert!(work.iter().all(|c| CostRow::ADDED_LATER.contains(c)), "{work:?}");
+        for old in ["vertex_rms", "vertex_max", "max_s"] {
             assert!(!columns.contains(&old), "{old}");
         }
         // more failed updates: a regression; fewer: an improvement
@@ -409,7 +489,16 @@ mod tests {
         let b = TimingBand::measured();
         for m in TIMING_METRICS {
             assert!(b.factor(m, "frame/paper") > 1.0, "{m}: {}", b.factor(m, "frame/paper"));
-            assert!(b.metrics[m].samples > 0);
+            // the p99.9's band is the p99's until it is remeasured (timing_band.json says so)
+            assert!(b.metrics[m].samples > 0 || m == "p999_s", "{m}");
+        }
+        // every family of the committed report has a band of its own for every timing metric
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../reports/default-suite");
+        let cost: Vec<CostRow> = read_table(&dir).unwrap();
+        for row in &cost {
+            for m in TIMING_METRICS {
+                assert!(b.families.get(family(&row.method)).is_some_and(|f| f.contains_key(m)), "{} {m}: no band", row.method);
+            }
         }
     }
 }

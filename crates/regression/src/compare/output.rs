@@ -13,11 +13,24 @@ fn value(x: Option<f64>) -> String {
     }
 }
 
+/// A value, with its interval where it was judged by one: `1.2345e-5 [1.2000e-5, 1.3000e-5]`.
+fn value_with(x: Option<f64>, interval: Option<[f64; 2]>) -> String {
+    match interval {
+        Some([lo, hi]) if x.is_some() => format!("{} [{lo:.4e}, {hi:.4e}]", value(x)),
+        _ => value(x),
+    }
+}
+
 fn change_cell(c: &Change) -> String {
     match (c.old, c.new, c.ratio) {
-        (Some(_), Some(_), Some(r)) if r.is_finite() => match c.kind {
-            MetricKind::Timing => format!("x{r:.3}"),
-            MetricKind::Accuracy => format!("{:+.3}%", 100.0 * (r - 1.0)),
+        (Some(_), Some(_), Some(r)) if r.is_finite() => match (c.kind, c.old_interval, c.new_interval) {
+            // how far apart the intervals are: new lo / old hi (slower), old lo / new hi (faster)
+            (MetricKind::Timing, Some([olo, ohi]), Some([nlo, nhi])) => {
+                let apart = if c.verdict == Verdict::Regression { nlo / ohi } else { olo / nhi };
+                format!("x{r:.3} (intervals apart x{apart:.3})")
+            }
+            (MetricKind::Timing, _, _) => format!("x{r:.3}"),
+            (MetricKind::Accuracy | MetricKind::Work, _, _) => format!("{:+.3}%", 100.0 * (r - 1.0)),
         },
         (Some(_), None, _) => "lost".into(),
         (None, Some(_), _) => "gained".into(),
@@ -56,8 +69,8 @@ impl Comparison {
                     c.row.step.clone(),
                     c.row.method.clone(),
                     c.metric.clone(),
-                    value(c.old),
-                    value(c.new),
+                    value_with(c.old, c.old_interval),
+                    value_with(c.new, c.new_interval),
                     change_cell(c),
                 ]
             })
@@ -75,13 +88,41 @@ impl Comparison {
                 self.tolerance.rel,
                 if spread.is_empty() { "none".to_string() } else { spread.join(", ") }
             ),
-            "timing band per family (a ratio new/old beyond xF or /F is a change; *: a family not measured):".to_string(),
+            format!(
+                "timing rule: where both reports have the rounds' 95 % intervals, a quantile changed only if they are apart by more than the band (new lo > old hi xF slower, new hi xF < old lo faster), else the ratio new/old beyond xF or /F; not judged where both values are below {} (update) or {} (precompute)",
+                seconds(self.timing_floor.get("update").copied().unwrap_or(UPDATE_FLOOR_S)),
+                seconds(self.timing_floor.get("precompute").copied().unwrap_or(PRECOMPUTE_FLOOR)),
+            ),
+            format!("counted work (operations, bytes; machine-independent): a change beyond {} % relative", 100.0 * self.work_rel),
+            "timing band per family (F; *: a family not measured):".to_string(),
         ];
         for (m, per) in &self.timing_band {
             v.push(format!("  {m}: {}", per.iter().map(|(f, x)| format!("{f} {x}")).collect::<Vec<_>>().join(", ")));
         }
         v.push(format!("band source: {}", self.timing_band_source));
         v
+    }
+
+    fn not_judged_line(&self) -> Option<String> {
+        let floor = self.not_judged.get("below_floor").copied().unwrap_or(0);
+        let busy = self.not_judged.get("busy").copied().unwrap_or(0);
+        let mut parts = Vec::new();
+        if floor > 0 {
+            parts.push(format!("{floor} timing values below the floor"));
+        }
+        if busy > 0 {
+            parts.push(format!("{busy} timing values of a busy run"));
+        }
+        (!parts.is_empty()).then(|| format!("not judged: {}", parts.join(", ")))
+    }
+
+    fn unchanged_line(&self) -> String {
+        format!(
+            "{} accuracy values, {} timing values, {} counted-work values",
+            self.unchanged.get("accuracy").copied().unwrap_or(0),
+            self.unchanged.get("timing").copied().unwrap_or(0),
+            self.unchanged.get("work").copied().unwrap_or(0)
+        )
     }
 
     fn verdict_line(&self) -> String {
@@ -101,6 +142,9 @@ impl Comparison {
     pub fn text(&self, render: impl Fn(&[&str], &[Vec<String>]) -> String) -> String {
         let mut s = String::new();
         for l in self.header_lines() {
+            let _ = writeln!(s, "{l}");
+        }
+        if let Some(l) = &self.timing_not_compared {
             let _ = writeln!(s, "{l}");
         }
         for w in &self.warnings {
@@ -128,12 +172,10 @@ impl Comparison {
                 let _ = writeln!(s, "  {r}");
             }
         }
-        let _ = writeln!(
-            s,
-            "\nunchanged: {} accuracy values, {} timing values",
-            self.unchanged.get("accuracy").copied().unwrap_or(0),
-            self.unchanged.get("timing").copied().unwrap_or(0)
-        );
+        let _ = writeln!(s, "\nunchanged: {}", self.unchanged_line());
+        if let Some(l) = self.not_judged_line() {
+            let _ = writeln!(s, "{l}");
+        }
         let _ = writeln!(s, "{}", self.verdict_line());
         s
     }
@@ -142,6 +184,9 @@ impl Comparison {
     pub fn markdown(&self) -> String {
         let mut s = String::from("# skelbench compare\n\n");
         for l in self.header_lines() {
+            let _ = writeln!(s, "- {l}");
+        }
+        if let Some(l) = &self.timing_not_compared {
             let _ = writeln!(s, "- {l}");
         }
         for w in &self.warnings {
@@ -173,12 +218,10 @@ impl Comparison {
                 let _ = writeln!(s, "- {r}");
             }
         }
-        let _ = writeln!(
-            s,
-            "\nUnchanged: {} accuracy values, {} timing values.",
-            self.unchanged.get("accuracy").copied().unwrap_or(0),
-            self.unchanged.get("timing").copied().unwrap_or(0)
-        );
+        let _ = writeln!(s, "\nUnchanged: {}.", self.unchanged_line());
+        if let Some(l) = self.not_judged_line() {
+            let _ = writeln!(s, "{}{}.", l[..1].to_uppercase(), &l[1..]);
+        }
         s
     }
 
@@ -187,6 +230,15 @@ impl Comparison {
         skelbench_scene::files::write_atomic(&dir.join("compare.json"), &serde_json::to_vec_pretty(self).expect("a comparison serializes"))?;
         skelbench_scene::files::write_atomic(&dir.join("compare.md"), self.markdown().as_bytes())?;
         Ok(())
+    }
+}
+
+/// Seconds as the header says them: `20 µs`, `10 ms`.
+fn seconds(s: f64) -> String {
+    if s >= 1e-3 {
+        format!("{} ms", s * 1e3)
+    } else {
+        format!("{} µs", (s * 1e6 * 1e6).round() / 1e6)
     }
 }
 

@@ -31,6 +31,41 @@ pub struct ReportData {
     /// their scene (`results.json` `calibrations`): their accuracy on every load of a scene
     /// moves with any of its references.
     pub trained: BTreeSet<(String, String)>,
+    /// Per update quantile of [`INTERVALS`], per row, its 95 % interval `[lo, hi]` over the
+    /// timing rounds (absent for a report before the rounds, or a row timed in fewer rounds
+    /// than an interval needs).
+    pub intervals: BTreeMap<&'static str, BTreeMap<RowKey, [f64; 2]>>,
+    /// How busy the machine was while the run timed (`results.json` `load`, else `run.json`
+    /// `load`; `None` in a report before it was recorded).
+    pub load: Option<LoadView>,
+}
+
+/// What compare reads of a run's load record ([`skelbench_report::run_info::LoadRecord`]):
+/// read field by field, each with a default, so that a record of another revision still
+/// tells whether the run was busy.
+#[derive(Debug, Clone, Default, PartialEq, Deserialize, serde::Serialize)]
+pub struct LoadView {
+    /// Whether other processes took more than `threshold` of the machine's CPU time while
+    /// the run timed.
+    #[serde(default)]
+    pub busy: bool,
+    /// Their share (`None`: not readable).
+    #[serde(default)]
+    pub other_share: Option<f64>,
+    /// The share above which the run counts as busy.
+    #[serde(default = "busy_share")]
+    pub threshold: f64,
+}
+
+fn busy_share() -> f64 {
+    skelbench_report::run_info::BUSY_SHARE
+}
+
+impl LoadView {
+    /// The view of a load record.
+    pub fn of(r: &skelbench_report::run_info::LoadRecord) -> LoadView {
+        LoadView { busy: r.busy, other_share: r.other_share, threshold: r.threshold }
+    }
 }
 
 /// The files a folder needs to be read as a report.
@@ -61,6 +96,17 @@ pub struct ResultsView {
     /// `scenes`.
     #[serde(default)]
     pub scenes: Vec<SceneView>,
+    /// `load`: how busy the machine was while the run timed (kept as JSON and read leniently
+    /// by [`ResultsView::load`]: `null` or absent in a report before it was recorded).
+    #[serde(default)]
+    pub load: Option<serde_json::Value>,
+}
+
+impl ResultsView {
+    /// The load record, if there and readable as one.
+    pub fn load(&self) -> Option<LoadView> {
+        self.load.as_ref().filter(|v| v.is_object()).and_then(|v| serde_json::from_value(v.clone()).ok())
+    }
 }
 
 /// A scene of [`ResultsView`].
@@ -110,10 +156,32 @@ pub fn read_report_file(path: &Path) -> Result<Vec<u8>> {
     Ok(skelbench_scene::files::read_bounded(path, skelbench_scene::files::MAX_REPORT_FILE_BYTES)?)
 }
 
-/// Reads `dir/T::FILE` as typed rows ([`skelbench_report::csv_files::read_rows`]).
+/// Reads `dir/T::FILE` as typed rows ([`skelbench_report::csv_files::read_rows`]); a file of
+/// before the columns [`CsvRow::ADDED_LATER`] is read with them empty.
 pub fn read_table<T: CsvRow>(dir: &Path) -> Result<Vec<T>> {
     let path = dir.join(T::FILE);
-    Ok(read_rows(&path, &read_report_file(&path)?)?)
+    let bytes = read_report_file(&path)?;
+    Ok(read_rows(&path, &with_added_later::<T>(&bytes).unwrap_or(bytes))?)
+}
+
+/// The CSV text `bytes` with every column of [`CsvRow::ADDED_LATER`] that its header lacks
+/// appended, empty in every row (so that a field read by a cell function, which serde does not
+/// default when absent, reads as empty); `None` if nothing is missing or the text is not CSV
+/// (then read as it is, and refused by the reader naming what is wrong).
+fn with_added_later<T: CsvRow>(bytes: &[u8]) -> Option<Vec<u8>> {
+    let mut r = csv::ReaderBuilder::new().flexible(true).from_reader(bytes);
+    let header: Vec<String> = r.headers().ok()?.iter().map(String::from).collect();
+    let missing: Vec<&str> = T::ADDED_LATER.iter().copied().filter(|c| !header.iter().any(|h| h == c)).collect();
+    if missing.is_empty() {
+        return None;
+    }
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record(header.iter().map(String::as_str).chain(missing.iter().copied())).ok()?;
+    for rec in r.records() {
+        let rec = rec.ok()?;
+        w.write_record(rec.iter().chain(missing.iter().map(|_| ""))).ok()?;
+    }
+    w.into_inner().ok()
 }
 
 /// Reads `run.json` of `dir`.
@@ -201,7 +269,12 @@ impl ReportData {
         let cost: Vec<CostRow> = read_table(dir)?;
         let cost_key = |r: &CostRow| RowKey { scene: r.scene.clone(), load: "-".into(), step: "-".into(), method: r.method.clone() };
         values.extend(values_of(&dir.join(CostRow::FILE), &cost, cost_key, METRICS.iter().filter_map(|m| m.cost().map(|f| (m.column, f))))?);
-        Ok(ReportData { dir: dir.to_path_buf(), run, settings: results.settings, values, references, trained })
+        let intervals = INTERVALS
+            .iter()
+            .map(|(column, get)| (*column, cost.iter().filter_map(|r| get(r).filter(|[lo, hi]| lo.is_finite() && hi.is_finite() && lo <= hi).map(|iv| (cost_key(r), iv))).collect()))
+            .collect();
+        let load = results.load().or_else(|| run.load.as_ref().map(LoadView::of));
+        Ok(ReportData { dir: dir.to_path_buf(), run, settings: results.settings, values, references, trained, intervals, load })
     }
 
     /// Every row key of the report.
