@@ -29,9 +29,12 @@ pub fn from_regression(e: RegressionError) -> anyhow::Error {
 #[derive(Debug, Clone, Args)]
 pub struct JudgeArgs {
     /// Timing band override: FACTOR for every timing metric, or METRIC=FACTOR for one
-    /// (median_s, p99_s, precompute_s; repeatable). A ratio new/old outside [1/FACTOR,
-    /// FACTOR] is a change. Default: the band measured on reruns of the suite
-    /// (crates/regression/timing_band.json).
+    /// (median_s, p99_s, p999_s, precompute_s; repeatable). An update quantile whose rounds'
+    /// 95 % intervals are apart by more than FACTOR (new lo > old hi x FACTOR, or new hi x
+    /// FACTOR < old lo) is a change; without intervals (older reports, the precompute), a ratio
+    /// new/old outside [1/FACTOR, FACTOR]. Times below 20 us (update) or 10 ms (precompute) in
+    /// both reports are not judged, nor any time when a run was timed on a busy machine.
+    /// Default: the band measured on reruns of the suite (crates/regression/timing_band.json).
     #[arg(long = "timing-band", value_name = "[METRIC=]FACTOR")]
     timing_band: Vec<String>,
     /// A band file written by `compare --measure-band` instead of the committed one.
@@ -90,7 +93,9 @@ pub struct CompareArgs {
     #[arg(long, value_name = "PATH")]
     out: Option<PathBuf>,
     /// Measure the timing noise band from the reruns given instead of comparing: per timing
-    /// metric the largest ratio between any two runs over every row.
+    /// metric and method family (every family present in the runs) the largest ratio between
+    /// any two runs, widened by the leave-one-out margin. A run timed on a busy machine is
+    /// refused: its times are not the machine's noise.
     #[arg(long)]
     measure_band: bool,
     #[command(flatten)]

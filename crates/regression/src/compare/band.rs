@@ -262,6 +262,14 @@ impl TimingBand {
         if reports.len() < 2 {
             return Err(RegressionError::Measure(format!("measuring the timing band needs at least two runs, got {}", reports.len())));
         }
+        // A busy run's times are the other processes', not the machine's noise.
+        if let Some(r) = reports.iter().find(|r| r.load.as_ref().is_some_and(|l| l.busy)) {
+            let share = r.load.as_ref().and_then(|l| l.other_share).map_or_else(|| "an unknown share".to_string(), |s| format!("{:.0} %", 100.0 * s));
+            return Err(RegressionError::Measure(format!(
+                "{}: timed on a busy machine (other processes took {share} of the CPU time); its times are not the machine's noise: rerun it on a quiet machine",
+                r.dir.display()
+            )));
+        }
         let pairs: Vec<(usize, usize)> = (0..reports.len()).flat_map(|i| (i + 1..reports.len()).map(move |j| (i, j))).collect();
         let every: Vec<usize> = (0..reports.len()).collect();
         let mut metrics = BTreeMap::new();

@@ -146,6 +146,10 @@ fn a_busy_run_ten_times_slower_is_no_timing_regression() {
     assert_eq!(c.timing_not_compared.as_deref(), Some("timings not compared: OLD was timed on a busy machine (other processes 30 % of CPU time > 10 %); comparing counted operations and bytes only"));
     let c = compare(&read(&busy_old), &read(&new), &Options { allow_missing: true, ..options() });
     assert!(c.timing_not_compared.as_deref().unwrap().starts_with("timings not compared: OLD and NEW were timed on busy machines (other processes 30 % and 48 % of CPU time > 10 %)"));
+    // A busy run is no measurement of the machine's noise.
+    let e = TimingBand::measure(&[read(&old), read(&new)], "test").unwrap_err().to_string();
+    assert!(e.contains("timed on a busy machine (other processes took 48 % of the CPU time)") && e.contains(&new.display().to_string()), "{e}");
+    assert!(TimingBand::measure(&[read(&old), read(&quiet_new)], "test").is_ok());
     for d in [old, new, quiet_new, more_work, busy_old] {
         let _ = std::fs::remove_dir_all(d);
     }
