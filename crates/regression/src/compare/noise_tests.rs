@@ -204,6 +204,12 @@ fn without_intervals_the_point_values_and_below_the_floor_nothing() {
     // one report with intervals, one without: the point values
     let with = folder("pt-with", None, None, &[("frame/corrected", timed(250e-6, Some([100e-6, 400e-6]))), ("zero/field", timed(15e-6, None))]);
     assert_eq!(timing_regressions(&compare(&read(&old), &read(&with), &options())).len(), 5);
+    // a row timed in one round writes its point value as both ends with coverage 0: no interval
+    let one_round = folder("pt-one-round", None, None, &[("frame/corrected", timed(250e-6, Some([250e-6, 250e-6])))]);
+    std::fs::write(one_round.join("cost.csv"), std::fs::read_to_string(one_round.join("cost.csv")).unwrap().replace(",6,9.69e-1,", ",1,0e0,")).unwrap();
+    let r = read(&one_round);
+    assert!(r.intervals.values().all(|m| m.is_empty()), "{:?}", r.intervals);
+    let _ = std::fs::remove_dir_all(one_round);
     // precompute: 2 -> 8 ms not judged (below 10 ms), 2 -> 40 ms judged
     let pre = |name: &str, s: f64| folder(name, None, None, &[("frame/corrected", Timed { precompute: s, ..timed(100e-6, None) })]);
     let (a, b, c2) = (pre("pre-a", 2e-3), pre("pre-b", 8e-3), pre("pre-c", 40e-3));

@@ -33,7 +33,7 @@ pub struct ReportData {
     pub trained: BTreeSet<(String, String)>,
     /// Per update quantile of [`INTERVALS`], per row, its 95 % interval `[lo, hi]` over the
     /// timing rounds (absent for a report before the rounds, or a row timed in fewer rounds
-    /// than an interval needs).
+    /// than an interval needs: coverage 0).
     pub intervals: BTreeMap<&'static str, BTreeMap<RowKey, [f64; 2]>>,
     /// How busy the machine was while the run timed (`results.json` `load`, else `run.json`
     /// `load`; `None` in a report before it was recorded).
@@ -220,6 +220,13 @@ fn values_of<T>(
     Ok(out)
 }
 
+/// Whether a row's `*_lo`/`*_hi` are intervals: timed in rounds enough for one (a positive
+/// `interval_coverage`; a row timed in one round writes its point value as both ends, with
+/// coverage 0, and is judged by its point values).
+fn has_intervals(r: &CostRow) -> bool {
+    r.interval_coverage.is_some_and(|c| c > 0.0) && r.rounds.is_none_or(|n| n > 1)
+}
+
 impl ReportData {
     /// Reads the report folder `dir`. Fails with one line naming the folder and what is wrong
     /// when it is not a report, naming the version when it is a report of another format
@@ -271,7 +278,7 @@ impl ReportData {
         values.extend(values_of(&dir.join(CostRow::FILE), &cost, cost_key, METRICS.iter().filter_map(|m| m.cost().map(|f| (m.column, f))))?);
         let intervals = INTERVALS
             .iter()
-            .map(|(column, get)| (*column, cost.iter().filter_map(|r| get(r).filter(|[lo, hi]| lo.is_finite() && hi.is_finite() && lo <= hi).map(|iv| (cost_key(r), iv))).collect()))
+            .map(|(column, get)| (*column, cost.iter().filter(|r| has_intervals(r)).filter_map(|r| get(r).filter(|[lo, hi]| lo.is_finite() && hi.is_finite() && lo <= hi).map(|iv| (cost_key(r), iv))).collect()))
             .collect();
         let load = results.load().or_else(|| run.load.as_ref().map(LoadView::of));
         Ok(ReportData { dir: dir.to_path_buf(), run, settings: results.settings, values, references, trained, intervals, load })
