@@ -165,37 +165,84 @@ fn an_injected_accuracy_regression_is_flagged_and_an_improvement_is_not() {
     assert!(text(&o.stdout).contains("1 improvements"), "{}", text(&o.stdout));
 }
 
+/// Sets `column` of the rows of `file` in `dir` matching every `(column, value)` of `select`
+/// to `value`; returns the rows changed.
+fn set(dir: &Path, file: &str, select: &[(&str, &str)], column: &str, value: &str) -> usize {
+    let mut n = 0;
+    let path = dir.join(file);
+    let mut r = csv::Reader::from_path(&path).unwrap();
+    let header = r.headers().unwrap().clone();
+    let col = |c: &str| header.iter().position(|h| h == c).unwrap();
+    let rows: Vec<Vec<String>> = r
+        .records()
+        .map(|rec| {
+            let mut row: Vec<String> = rec.unwrap().iter().map(str::to_owned).collect();
+            if select.iter().all(|(c, v)| row[col(c)] == *v) {
+                row[col(column)] = value.to_string();
+                n += 1;
+            }
+            row
+        })
+        .collect();
+    let mut w = csv::Writer::from_path(&path).unwrap();
+    w.write_record(&header).unwrap();
+    for row in rows {
+        w.write_record(&row).unwrap();
+    }
+    w.flush().unwrap();
+    n
+}
+
+/// `metric`'s value and its rounds' interval `[lo, hi]` of the rows selected (timed in six
+/// rounds, the intervals' coverage 0.969, whatever the engine of this revision wrote).
+fn set_quantile(dir: &Path, select: &[(&str, &str)], metric: &str, [v, lo, hi]: [f64; 3]) {
+    assert_eq!(set(dir, "cost.csv", select, metric, &format!("{v:e}")), 1);
+    set(dir, "cost.csv", select, &format!("{metric}_lo"), &format!("{lo:e}"));
+    set(dir, "cost.csv", select, &format!("{metric}_hi"), &format!("{hi:e}"));
+    set(dir, "cost.csv", select, "rounds", "6");
+    set(dir, "cost.csv", select, "interval_coverage", "9.69e-1");
+}
+
+/// An update quantile is judged by its rounds' intervals: apart by more than the band is a
+/// change, inside it is noise. The row's median is set to 1 ms [0.9, 1.1] in a copy of a real
+/// run (above the 20 µs floor below which nothing is judged) and moved from there.
 #[test]
 fn timing_inside_the_band_passes_and_outside_is_flagged() {
     let (a, _) = reruns();
     let f = band("frame", "median_s");
     assert!(f > 1.0);
     let method = [("scene", "box"), ("method", "frame/stiffness")];
-    let inside = scratch("inside");
-    copy_dir(a, &inside);
-    assert_eq!(scale(&inside, "cost.csv", &method, "median_s", f.sqrt()), 1);
-    let o = skelbench(&["compare", a.to_str().unwrap(), inside.to_str().unwrap()]);
+    let base = scratch("base");
+    copy_dir(a, &base);
+    set_quantile(&base, &method, "median_s", [1e-3, 0.9e-3, 1.1e-3]);
+    set_quantile(&base, &method, "p99_s", [2e-3, 1.8e-3, 2.2e-3]);
+    let moved = |name: &str, metric: &str, k: f64| {
+        let d = scratch(name);
+        copy_dir(&base, &d);
+        let [v, lo, hi] = if metric == "median_s" { [1e-3, 0.9e-3, 1.1e-3] } else { [2e-3, 1.8e-3, 2.2e-3] };
+        set_quantile(&d, &method, metric, [k * v, k * lo, k * hi]);
+        d
+    };
+    // slower by sqrt(f): the new lo 0.9 sqrt(f) ms is below the old hi times the band
+    let inside = moved("inside", "median_s", f.sqrt());
+    let o = skelbench(&["compare", base.to_str().unwrap(), inside.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o.stdout));
-    assert!(changes(&inside).is_empty());
+    assert!(changes(&inside).is_empty(), "{:?}", changes(&inside));
 
-    let outside = scratch("outside");
-    copy_dir(a, &outside);
-    scale(&outside, "cost.csv", &method, "median_s", 1.2 * f);
-    let o = skelbench(&["compare", a.to_str().unwrap(), outside.to_str().unwrap()]);
+    // slower by 1.5 f: the new lo 1.35 f ms is above the old hi times the band, 1.1 f ms
+    let outside = moved("outside", "median_s", 1.5 * f);
+    let o = skelbench(&["compare", base.to_str().unwrap(), outside.to_str().unwrap()]);
     let stdout = text(&o.stdout);
     assert_eq!(o.status.code(), Some(3), "{stdout}");
-    assert!(stdout.lines().any(|l| l.contains("median_s") && l.contains("frame/stiffness")), "{stdout}");
+    assert!(stdout.lines().any(|l| l.contains("median_s") && l.contains("frame/stiffness") && l.contains("intervals apart")), "{stdout}");
     // A narrower band given on the command line flags the change inside the committed one.
-    let narrow = format!("median_s={}", f.sqrt().sqrt());
-    let o = skelbench(&["compare", a.to_str().unwrap(), inside.to_str().unwrap(), "--timing-band", &narrow]);
+    let o = skelbench(&["compare", base.to_str().unwrap(), inside.to_str().unwrap(), "--timing-band", "median_s=1"]);
     assert_eq!(o.status.code(), Some(3), "{}", text(&o.stdout));
     // Faster beyond the band is an improvement, not a regression.
-    let faster = scratch("faster");
-    copy_dir(a, &faster);
-    scale(&faster, "cost.csv", &method, "p99_s", 1.0 / (1.2 * band("frame", "p99_s")));
-    let o = skelbench(&["compare", a.to_str().unwrap(), faster.to_str().unwrap()]);
+    let faster = moved("faster", "p99_s", 1.0 / (1.5 * band("frame", "p99_s")));
+    let o = skelbench(&["compare", base.to_str().unwrap(), faster.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o.stdout));
-    assert_eq!(changes(&faster).len(), 1);
+    assert_eq!(changes(&faster).len(), 1, "{:?}", changes(&faster));
 }
 
 #[test]

@@ -1,0 +1,103 @@
+//! `skelbench compare` on a run timed beside a CPU hog: the suite runs twice on a small case
+//! (one scene, three cheap configurations, 1,000 updates in 6 rounds), the second time while
+//! this test spins as many threads as the machine has cores; the second run records that it
+//! was timed on a busy machine (`results.json` `load.busy`), and `compare` judges no wall time
+//! of it: no timing regression, exit status 0, one line saying why.
+//!
+//! Needs the suite engine to fill `SuiteResult.load` (`crates/suite/src/load.rs`); where it
+//! does not yet, the first assertion names that.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
+use serde_json::Value;
+
+mod common;
+use common::repo;
+
+fn skelbench(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_skelbench")).args(args).current_dir(repo()).output().unwrap()
+}
+
+fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("skelbench-compare-busy-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn small_run(out: &Path) -> Output {
+    let root = repo();
+    let mut args = vec!["run", "--root", root.to_str().unwrap(), "--scene", "box"];
+    args.extend(["--method", "zero", "--method", "frame/stiffness", "--method", "halfspace/hertz"]);
+    args.extend(["--updates", "1000", "--rounds", "6", "--warmup", "10", "--no-charts", "--no-vertices", "--quiet"]);
+    args.extend(["--out", out.to_str().unwrap()]);
+    skelbench(&args)
+}
+
+fn read_json(path: &Path) -> Value {
+    serde_json::from_slice(&std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))).unwrap()
+}
+
+/// Runs `f` while as many threads as the machine has cores spin.
+fn beside_a_hog<T>(f: impl FnOnce() -> T) -> T {
+    let stop = Arc::new(AtomicBool::new(false));
+    let n = std::thread::available_parallelism().map_or(2, |n| n.get());
+    let hogs: Vec<_> = (0..n)
+        .map(|_| {
+            let stop = Arc::clone(&stop);
+            std::thread::spawn(move || {
+                let mut x = 1u64;
+                while !stop.load(Ordering::Relaxed) {
+                    for _ in 0..10_000 {
+                        x = x.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1);
+                    }
+                    std::hint::black_box(x);
+                }
+            })
+        })
+        .collect();
+    let out = f();
+    stop.store(true, Ordering::Relaxed);
+    for h in hogs {
+        h.join().unwrap();
+    }
+    out
+}
+
+#[test]
+fn a_run_timed_beside_a_cpu_hog_is_no_timing_regression() {
+    let (a, b) = (scratch("quiet"), scratch("busy"));
+    let o = small_run(&a);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    let o = beside_a_hog(|| small_run(&b));
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+
+    let load = &read_json(&b.join("results.json"))["load"];
+    assert_eq!(
+        load["busy"].as_bool(),
+        Some(true),
+        "the run beside the hog does not record a busy machine in results.json (load: {load}): the suite engine must fill SuiteResult.load (crates/suite/src/load.rs)"
+    );
+
+    let o = skelbench(&["compare", a.to_str().unwrap(), b.to_str().unwrap()]);
+    let stdout = text(&o.stdout);
+    assert_eq!(o.status.code(), Some(0), "{stdout}{}", text(&o.stderr));
+    let c = read_json(&b.join("compare.json"));
+    let timing_regressions: Vec<&Value> = c["changes"].as_array().unwrap().iter().filter(|x| x["kind"] == "timing" && x["verdict"] == "regression").collect();
+    assert!(timing_regressions.is_empty(), "{timing_regressions:?}\n{stdout}");
+    assert!(stdout.contains("0 regressions") && stdout.contains("no regression"), "{stdout}");
+    let line = stdout.lines().find(|l| l.starts_with("timings not compared: NEW was timed on a busy machine (other processes ")).unwrap_or_else(|| panic!("no busy line:\n{stdout}"));
+    assert!(line.ends_with("of CPU time > 10 %); comparing counted operations and bytes only"), "{line}");
+    // every wall time of the three configurations was left out, the counted work compared
+    assert!(c["not_judged"]["busy"].as_u64().unwrap() >= 3 * 4, "{}", c["not_judged"]);
+    assert_eq!(c["unchanged"]["timing"].as_u64(), Some(0), "{}", c["unchanged"]);
+    assert!(c["unchanged"]["accuracy"].as_u64().unwrap() > 0, "{}", c["unchanged"]);
+    let _ = std::fs::remove_dir_all(&a);
+    let _ = std::fs::remove_dir_all(&b);
+}
