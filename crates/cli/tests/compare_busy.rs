@@ -92,7 +92,12 @@ fn a_run_timed_beside_a_cpu_hog_is_no_timing_regression() {
     let timing_regressions: Vec<&Value> = c["changes"].as_array().unwrap().iter().filter(|x| x["kind"] == "timing" && x["verdict"] == "regression").collect();
     assert!(timing_regressions.is_empty(), "{timing_regressions:?}\n{stdout}");
     assert!(stdout.contains("0 regressions") && stdout.contains("no regression"), "{stdout}");
-    let line = stdout.lines().find(|l| l.starts_with("timings not compared: NEW was timed on a busy machine (other processes ")).unwrap_or_else(|| panic!("no busy line:\n{stdout}"));
+    // (the first run names NEW alone unless the machine was busy with someone else's work then too)
+    let line = stdout.lines().find(|l| l.starts_with("timings not compared: ")).unwrap_or_else(|| panic!("no busy line:\n{stdout}"));
+    assert!(
+        line.starts_with("timings not compared: NEW was timed on a busy machine (other processes ") || line.starts_with("timings not compared: OLD and NEW were timed on busy machines"),
+        "{line}"
+    );
     assert!(line.ends_with("of CPU time > 10 %); comparing counted operations and bytes only"), "{line}");
     // every wall time of the three configurations was left out, the counted work compared
     assert!(c["not_judged"]["busy"].as_u64().unwrap() >= 3 * 4, "{}", c["not_judged"]);
