@@ -383,7 +383,8 @@ pub fn compare(old: &ReportData, new: &ReportData, options: &Options) -> Compari
             .iter()
             .map(|m| {
                 let mut per: BTreeMap<String, f64> = options.band.families.iter().map(|(f, _)| (f.clone(), options.band.factor(m, f))).collect();
-                per.insert("*".into(), options.band.metrics.get(*m).map_or(1.0, |b| b.factor));
+                // a family not measured: the factor over every row (`factor` of a family not in the band)
+                per.insert("*".into(), options.band.factor(m, "*"));
                 (m.to_string(), per)
             })
             .collect(),
