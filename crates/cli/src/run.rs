@@ -290,7 +290,7 @@ pub fn run(args: RunArgs) -> Result<Outcome> {
 
     // The benchmark.
     let whole_suite = args.scene.is_empty() && args.method.is_empty() && args.reading.is_empty() && args.scenes.is_none();
-    let info = skelbench_report::run_info::RunInfo::collect(&std::env::args().collect::<Vec<_>>(), root.as_deref().unwrap_or(Path::new(".")));
+    let mut info = skelbench_report::run_info::RunInfo::collect(&std::env::args().collect::<Vec<_>>(), root.as_deref().unwrap_or(Path::new(".")));
     let out = match &args.out {
         Some(out) => out.clone(),
         None => {
@@ -325,6 +325,7 @@ pub fn run(args: RunArgs) -> Result<Outcome> {
     if let Some(f) = result.failures().into_iter().find(|f| f.stage == suite::Stage::Io) {
         return Err(io_failure(&f.cause).into());
     }
+    info.load = result.load.clone();
     report::write(staging.dir(), &result, &info, &problems, !args.no_charts).map_err(|e| as_write_error(e, staging.dir()))?;
     let compared = match &baseline {
         Some((old, options)) => {

@@ -203,6 +203,21 @@ fn set_quantile(dir: &Path, select: &[(&str, &str)], metric: &str, [v, lo, hi]: 
     set(dir, "cost.csv", select, "interval_coverage", "9.69e-1");
 }
 
+/// Marks the run of `dir` as timed on a quiet machine (`load` in `results.json` and
+/// `run.json`): the copies below fabricate their timings, so whether the machine that ran
+/// the test was busy (other tests' runs beside it) is no part of what they test.
+fn quiet(dir: &Path) {
+    for file in ["results.json", "run.json"] {
+        let path = dir.join(file);
+        let mut v: Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+        if let Some(load) = v.get_mut("load").filter(|l| l.is_object()) {
+            load["busy"] = Value::Bool(false);
+            load["other_share"] = serde_json::json!(0.01);
+        }
+        std::fs::write(&path, serde_json::to_string_pretty(&v).unwrap()).unwrap();
+    }
+}
+
 /// An update quantile is judged by its rounds' intervals: apart by more than the band is a
 /// change, inside it is noise. The row's median is set to 1 ms [0.9, 1.1] in a copy of a real
 /// run (above the 20 µs floor below which nothing is judged) and moved from there.
@@ -214,6 +229,7 @@ fn timing_inside_the_band_passes_and_outside_is_flagged() {
     let method = [("scene", "box"), ("method", "frame/stiffness")];
     let base = scratch("base");
     copy_dir(a, &base);
+    quiet(&base);
     set_quantile(&base, &method, "median_s", [1e-3, 0.9e-3, 1.1e-3]);
     set_quantile(&base, &method, "p99_s", [2e-3, 1.8e-3, 2.2e-3]);
     let moved = |name: &str, metric: &str, k: f64| {

@@ -212,7 +212,7 @@ mod tests {
         assert_eq!(r.machine.cores, 2);
         // and what is written now reads back, the load included
         let mut now = RunInfo::collect(&["skelbench".into(), "run".into()], Path::new("."));
-        now.load = Some(LoadRecord { load_before: Some([0.5, 0.4, 0.3]), load_after: None, timed_seconds: 3.0, other_share: Some(0.48), own_share: Some(0.5), threshold: BUSY_SHARE, busy: true });
+        now.load = Some(LoadRecord { load_before: Some([0.5, 0.4, 0.3]), load_after: None, timed_seconds: 3.0, other_share: Some(0.48), own_share: Some(0.5), threshold: BUSY_SHARE, busy: true, pinned_core: None, jobs: 1 });
         let back: RunInfo = serde_json::from_str(&serde_json::to_string(&now).unwrap()).unwrap();
         assert_eq!(back.load, now.load);
         assert_eq!(back.machine, now.machine);

@@ -141,7 +141,7 @@ fn a_busy_run_ten_times_slower_is_no_timing_regression() {
     let r: Vec<(&str, MetricKind)> = c.regressions().iter().map(|x| (x.metric.as_str(), x.kind)).collect();
     assert_eq!(r, vec![("update_flops_max", MetricKind::Work), ("update_flops_mean", MetricKind::Work)], "{r:?}");
     // The old run busy (from run.json: results.json without a load record), both busy.
-    let busy_old = folder("busy-old", None, Some(LoadRecord { load_before: None, load_after: None, timed_seconds: 1.0, other_share: Some(0.3), own_share: Some(0.5), threshold: BUSY_SHARE, busy: true }), &[("frame/corrected", timed(100e-6, Some([90e-6, 110e-6])))]);
+    let busy_old = folder("busy-old", None, Some(LoadRecord { load_before: None, load_after: None, timed_seconds: 1.0, other_share: Some(0.3), own_share: Some(0.5), threshold: BUSY_SHARE, busy: true, pinned_core: None, jobs: 1 }), &[("frame/corrected", timed(100e-6, Some([90e-6, 110e-6])))]);
     let c = compare(&read(&busy_old), &read(&quiet_new), &Options { allow_missing: true, ..options() });
     assert_eq!(c.timing_not_compared.as_deref(), Some("timings not compared: OLD was timed on a busy machine (other processes 30 % of CPU time > 10 %); comparing counted operations and bytes only"));
     let c = compare(&read(&busy_old), &read(&new), &Options { allow_missing: true, ..options() });
