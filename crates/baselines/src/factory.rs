@@ -219,21 +219,43 @@ impl MethodFactory for MassSpringFactory {
         ["h7mm-ie", "h10mm-ie", "h5mm-ie", "h10mm-cg400"].map(String::from).to_vec()
     }
 
-    /// The static configurations and the 5 mm time-stepped one are timed over the first 1,000
-    /// updates of the trajectory (a static solve, or a tick of the 5 mm network, costs
-    /// milliseconds); the 7 and 10 mm time-stepped ones, whose ticks cost about a millisecond or
-    /// less, over the whole trajectory. Measured costs: `reports/default-suite/cost.csv` and
+    /// The prefixes of the suite's timed trajectory (6 rounds over 6,000 updates) a
+    /// configuration is timed over, chosen so that each costs a few seconds: `h10mm-cg400` the
+    /// first 600 updates (a static CG solve costs milliseconds), `h5mm-ie` 180 (its tick is the
+    /// slowest), `h7mm-ie` 1,200; `h10mm-ie`, whose tick costs well under a millisecond, the
+    /// whole trajectory. The other static configurations (outside the default suite) keep the
+    /// first 1,000. Measured costs: `reports/default-suite/cost.csv` and
     /// `reports/baselines/README.md`.
     fn timed_prefix(&self, config: &str) -> Option<usize> {
         let c = MASS_SPRING_CONFIGURATIONS.iter().find(|c| c.name == config)?;
-        match c.solver {
-            MassSpringSolver::Static(_) => Some(1000),
-            MassSpringSolver::TimeStepped(_) if c.mesh_mm == "5" => Some(1000),
-            MassSpringSolver::TimeStepped(_) => None,
+        match (c.solver, c.mesh_mm) {
+            (MassSpringSolver::Static(_), _) if c.name == "h10mm-cg400" => Some(600),
+            (MassSpringSolver::Static(_), _) => Some(1000),
+            (MassSpringSolver::TimeStepped(_), "5") => Some(180),
+            (MassSpringSolver::TimeStepped(_), "7") => Some(1200),
+            (MassSpringSolver::TimeStepped(_), _) => None,
         }
     }
 
     fn build(&self, scene: &Scene, mesh: &RenderMesh, config: &str) -> Result<Box<dyn Method>, MethodError> {
         Ok(Box::new(self.build_mass_spring(scene, mesh, config)?))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The timed prefixes of the mass-spring configurations (the suite times 6 rounds over
+    /// 6,000 updates).
+    #[test]
+    fn mass_spring_timed_prefixes() {
+        let f = MassSpringFactory;
+        assert_eq!(f.timed_prefix("h10mm-cg400"), Some(600));
+        assert_eq!(f.timed_prefix("h5mm-ie"), Some(180));
+        assert_eq!(f.timed_prefix("h7mm-ie"), Some(1200));
+        assert_eq!(f.timed_prefix("h10mm-ie"), None);
+        assert_eq!(f.timed_prefix("h7mm-cg200"), Some(1000));
+        assert_eq!(f.timed_prefix("no-such-config"), None);
     }
 }
