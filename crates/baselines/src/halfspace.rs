@@ -25,8 +25,23 @@
 
 use nalgebra::{Point3, Vector3};
 use skelbench_contact as contact;
-use skelbench_method::{Method, MethodError, MethodFactory, ProbeLoad, ProbeState, Response};
+use skelbench_method::work::TRANSCENDENTAL as T;
+use skelbench_method::{Method, MethodError, MethodFactory, ProbeLoad, ProbeState, Response, Work};
 use skelbench_scene::{RenderMesh, Scene};
+
+/// Flops of the point-load field at a vertex off the top face: its depth (1), `rho` (`3 + T`),
+/// `u_z` (`7 + T`, the cube counted as a power) and `u_r` (`10 + T`).
+const INTERIOR_FLOPS: u64 = 21 + 3 * T;
+
+/// Flops of the load law: the force and contact radius of a sphere, the disc's depth.
+fn law_flops(sphere: bool, sneddon: bool) -> u64 {
+    use crate::counted;
+    match (sphere, sneddon) {
+        (true, true) => counted::SNEDDON_FORCE + counted::HERTZ_CONTACT_RADIUS,
+        (true, false) => counted::HERTZ_FORCE + counted::HERTZ_CONTACT_RADIUS,
+        (false, _) => counted::DISC_CENTRE,
+    }
+}
 
 /// The configurations: Hertz's force law (default) and Sneddon's exact sphere.
 pub const HALFSPACE_CONFIGURATIONS: [&str; 2] = ["hertz", "sneddon"];
@@ -48,6 +63,21 @@ pub struct HalfSpace {
     sneddon: bool,
     size: Vector3<f64>,
     out: Vec<Vector3<f64>>,
+    /// What the last update touched, for its counted work ([`HalfSpace::work`]).
+    last: HalfSpaceCounts,
+}
+
+/// The sizes the last update touched.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct HalfSpaceCounts {
+    /// The load was a depth (a sphere), else a force (the disc).
+    pub sphere: bool,
+    /// Top-face vertices (the surface field) and the others (the point-load field).
+    pub top: u64,
+    /// Vertices off the top face.
+    pub interior: u64,
+    /// Vertices at a positive horizontal distance from the contact point (a radial direction).
+    pub radial: u64,
 }
 
 impl HalfSpace {
@@ -67,6 +97,7 @@ impl HalfSpace {
             sneddon,
             size: scene.solid.size,
             out: vec![Vector3::zeros(); mesh.vertices.len()],
+            last: HalfSpaceCounts::default(),
         }
     }
 
@@ -92,6 +123,10 @@ impl HalfSpace {
             }
             _ => return Err("non-finite or negative load".into()),
         };
+        use crate::counted;
+        // The load law, the shear modulus, the contact radius and the point load's scale.
+        skelbench_method::tally!(law_flops(sphere, self.sneddon) + 3 + 2, 0, 0);
+        let mut last = HalfSpaceCounts { sphere, ..HalfSpaceCounts::default() };
         let g = self.young / (2.0 * (1.0 + self.poisson));
         let nu = self.poisson;
         let a = if sphere { contact::hertz_contact_radius(self.radius, depth) } else { self.radius };
@@ -99,21 +134,59 @@ impl HalfSpace {
         for ((u, q), &top) in self.out.iter_mut().zip(&self.vertices).zip(&self.on_top) {
             let (dx, dy) = (q.x - p.x, q.y - p.y);
             let r = (dx * dx + dy * dy).sqrt();
+            // The vertex (24 bytes) and its top flag (1) read, the horizontal distance.
+            skelbench_method::tally!(2 + 3 + T, 24 + 1, 0);
             let (w, ur) = if top {
+                last.top += 1;
+                skelbench_method::tally!(if sphere { counted::HERTZ_DEFLECTION + counted::HERTZ_RADIAL } else { counted::DISC_DEFLECTION + counted::DISC_RADIAL }, 0, 0);
                 if sphere {
                     (contact::hertz_deflection(self.radius, depth, r), contact::hertz_radial_displacement(nu, self.radius, depth, r))
                 } else {
                     (contact::disc_deflection(self.e_star, self.radius, push, r), contact::disc_radial_displacement(self.e_star, nu, self.radius, push, r))
                 }
             } else {
+                last.interior += 1;
+                skelbench_method::tally!(INTERIOR_FLOPS, 0, 0);
                 let z = (self.top - q.z).max(0.0);
                 let rho = (r * r + z * z).sqrt().max(a.max(1e-12));
                 (c * (z * z / rho.powi(3) + 2.0 * (1.0 - nu) / rho), c * (r * z / rho.powi(3) - (1.0 - 2.0 * nu) * r / (rho * (rho + z))))
             };
-            let (ex, ey) = if r > 0.0 { (dx / r, dy / r) } else { (0.0, 0.0) };
+            let (ex, ey) = if r > 0.0 {
+                last.radial += 1;
+                skelbench_method::tally!(2, 0, 0);
+                (dx / r, dy / r)
+            } else {
+                (0.0, 0.0)
+            };
             *u = Vector3::new(ur * ex, ur * ey, -w);
+            skelbench_method::tally!(2, 0, 24);
         }
+        self.last = last;
         Ok((reported, depth))
+    }
+
+    /// What the last update touched.
+    pub fn counts(&self) -> HalfSpaceCounts {
+        self.last
+    }
+
+    /// The counted work of the last update (`skelbench_method::work`), from
+    /// [`HalfSpace::counts`]: the load law and its scalars (`SNEDDON_FORCE` or `HERTZ_FORCE`
+    /// plus `HERTZ_CONTACT_RADIUS` for a depth, `DISC_CENTRE` for a force; the shear modulus and
+    /// the point load's scale, 5 flops); per
+    /// vertex its position and top flag read (25 bytes), the horizontal distance (`5 + T`
+    /// flops), its displacement written (24 bytes, 2 flops); per top vertex the surface field
+    /// (`HERTZ_DEFLECTION + HERTZ_RADIAL` or `DISC_DEFLECTION + DISC_RADIAL`), per other
+    /// vertex the point-load field (`21 + 3 T` flops), per vertex off the contact point's axis
+    /// the radial direction (2 flops). A vertex costs about 140 flops on the top face under a
+    /// sphere, 51 off it.
+    pub fn work(&self) -> Work {
+        use crate::counted;
+        let c = self.last;
+        let law = law_flops(c.sphere, self.sneddon) + 5;
+        let surface = if c.sphere { counted::HERTZ_DEFLECTION + counted::HERTZ_RADIAL } else { counted::DISC_DEFLECTION + counted::DISC_RADIAL };
+        let nv = c.top + c.interior;
+        Work::new(law + nv * (5 + T + 2) + c.top * surface + c.interior * INTERIOR_FLOPS + 2 * c.radial, 25 * nv, 24 * nv)
     }
 
     /// The displacements of the last update (m).
@@ -135,6 +208,17 @@ impl Method for HalfSpaceMethod {
 
     fn memory_bytes(&self) -> usize {
         self.model.vertices.len() * (24 + 24 + 1)
+    }
+
+    fn work(&self) -> Option<Work> {
+        Some(self.model.work())
+    }
+
+    /// The build copies the vertices and flags the top face's: per vertex 24 bytes read, 25
+    /// written, a subtraction (the distance from the top face), 1 flop.
+    fn build_work(&self) -> Option<Work> {
+        let nv = self.model.vertices.len() as u64;
+        Some(Work::new(nv, 24 * nv, 25 * nv))
     }
 }
 
@@ -158,6 +242,44 @@ impl MethodFactory for HalfSpaceFactory {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The default suite's `box` scene and its render mesh (`$SKELBENCH_MESHES` or `meshes/`).
+    pub(crate) fn scene(name: &str) -> (Scene, RenderMesh) {
+        let meshes = std::env::var_os("SKELBENCH_MESHES")
+            .map(std::path::PathBuf::from)
+            .unwrap_or_else(|| std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../meshes"));
+        let path = meshes.join("scenes").join(format!("{name}.toml"));
+        let scene = Scene::from_path(&path).unwrap_or_else(|e| panic!("{e}"));
+        let files = skelbench_scene::SceneFiles::new(&path, &scene.name);
+        let mesh = RenderMesh::read_for(&scene, &files).unwrap_or_else(|e| panic!("{e}"));
+        (scene, mesh)
+    }
+
+    /// The closed-form counted work of an update equals the instrumented count over exactly
+    /// that update, for both force laws, a depth and a force load, and a contact move.
+    #[test]
+    fn counted_work_matches_the_instrumented_count() {
+        let (scene, mesh) = scene("box");
+        let (x, y) = (0.5 * scene.solid.size.x, 0.5 * scene.solid.size.y);
+        for config in HALFSPACE_CONFIGURATIONS {
+            let mut m = HalfSpaceFactory.build(&scene, &mesh, config).unwrap();
+            let probes = [
+                ProbeState { point: nalgebra::Point2::new(x, y), load: ProbeLoad::Depth(5e-4) },
+                ProbeState { point: nalgebra::Point2::new(x, y), load: ProbeLoad::Depth(1e-3) },
+                ProbeState { point: nalgebra::Point2::new(x + 0.004, y - 0.003), load: ProbeLoad::Depth(1e-3) },
+                ProbeState { point: nalgebra::Point2::new(x, y), load: ProbeLoad::Force(Vector3::new(0.0, 0.0, -0.5)) },
+            ];
+            for probe in &probes {
+                let _ = skelbench_method::work::tally::take();
+                m.update(probe).unwrap();
+                let counted = skelbench_method::work::tally::take();
+                let work = m.work().unwrap();
+                println!("halfspace/{config} {:?}: work {work:?}, instrumented {counted:?} ({} vertices)", probe.load, mesh.vertices.len());
+                assert_eq!(work, counted);
+                assert!(work.flops > 50 * mesh.vertices.len() as u64);
+            }
+        }
+    }
 
     /// Continuity of the interior point-load field with the top face's: a vertex just below the
     /// top face far from the contact gets nearly the surface's Boussinesq deflection. Bound: 1 %

@@ -16,6 +16,7 @@
 //! crate's README for the equations, sources, configurations and measured numbers.
 
 pub mod capacitance;
+pub mod counted;
 pub mod cg;
 pub mod error;
 pub mod factory;
