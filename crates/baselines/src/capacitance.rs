@@ -17,7 +17,9 @@
 //! [`MAX_ACTIVE_SET_ITERATIONS`] is an error, never a silent result.
 
 use nalgebra::{DMatrix, DVector};
+use skelbench_method::{tally, Work};
 
+use crate::counted;
 use crate::error::BaselineError;
 
 /// Active-set iterations before giving up.
@@ -31,6 +33,21 @@ pub trait Compliance {
     fn prepare(&mut self, j: usize) -> Result<(), BaselineError>;
     /// `C_ij` (m/N); `j` has been prepared.
     fn entry(&self, i: usize, j: usize) -> f64;
+
+    /// Counted work of [`Compliance::entry`] for `(i, j)`: `BASE` per entry, `ROW` per value
+    /// of row `i`'s support ([`Compliance::support`]), `PAIR` per pair of the two rows'
+    /// supports, `DIAG` more on the diagonal.
+    const PAIR: Work = Work::ZERO;
+    /// See [`Compliance::PAIR`].
+    const ROW: Work = Work::ZERO;
+    /// See [`Compliance::PAIR`]: by default an entry is one stored value read.
+    const BASE: Work = Work::new(0, 8, 0);
+    /// See [`Compliance::PAIR`].
+    const DIAG: Work = Work::ZERO;
+    /// How many stored values row `i` combines (1 for a stored matrix).
+    fn support(&self, _i: usize) -> u64 {
+        1
+    }
 }
 
 /// A dense compliance matrix.
@@ -52,6 +69,72 @@ pub struct ContactSolution {
     pub force: Vec<f64>,
     /// Active-set iterations made.
     pub iterations: usize,
+    /// Counted work of the solve (`skelbench_method::work`), accumulated iteration by
+    /// iteration by [`iteration_work`] from the sizes each touched.
+    pub work: Work,
+}
+
+/// The sizes one active-set iteration touched, for its counted work.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct IterationSizes {
+    /// Active candidates `m` (the order of the solved system).
+    pub active: u64,
+    /// The sum of their rows' supports.
+    pub active_support: u64,
+    /// Free candidates checked for penetration (0 when a force pulled and the check was skipped).
+    pub checked: u64,
+    /// The sum of their rows' supports.
+    pub checked_support: u64,
+    /// The iteration settled (its forces copied out).
+    pub settled: bool,
+}
+
+/// The counted work of one active-set iteration from its sizes, for a compliance `C`:
+/// - the `m x m` matrix: per entry two [`Compliance::entry`] calls, an add and a multiply, the
+///   entry stored (`m^2 (2 BASE + 2 flops + 8 written) + 2 m S_A ROW + 2 S_A^2 PAIR + 2 m DIAG`,
+///   `S_A` the sum of the active rows' supports);
+/// - the right-hand side (`m` read and written), nalgebra's Cholesky and solve
+///   ([`counted::dense_cholesky`], [`counted::dense_solve`]) and the sign check of the forces
+///   (`m` read);
+/// - per checked free candidate, `m` entries, multiplies and adds and its penetration read
+///   (`q m (BASE + 2 flops + 8 read) + m S_I ROW + S_I S_A PAIR + q (1 flop + 8 read)`);
+/// - when it settles, the forces copied out (`m` read and written).
+pub fn iteration_work<C: Compliance>(s: IterationSizes) -> Work {
+    let (m, q) = (s.active, s.checked);
+    let mut w = (C::BASE.times(2) + Work::new(2, 0, 8)).times(m * m) + C::ROW.times(2 * m * s.active_support)
+        + C::PAIR.times(2 * s.active_support * s.active_support)
+        + C::DIAG.times(2 * m);
+    if m > 0 {
+        w += Work::new(0, 8 * m, 8 * m) + counted::dense_cholesky(m) + counted::dense_solve(m);
+    }
+    w += Work::new(0, 8 * m, 0);
+    w += (C::BASE + Work::new(2, 8, 0)).times(q * m) + C::ROW.times(m * s.checked_support)
+        + C::PAIR.times(s.checked_support * s.active_support)
+        + Work::new(1, 8, 0).times(q);
+    if s.settled {
+        w += Work::new(0, 8 * m, 8 * m);
+    }
+    w
+}
+
+fn iteration_work_of<C: Compliance>(_c: &C, s: IterationSizes) -> Work {
+    iteration_work::<C>(s)
+}
+
+/// Counted work of the solve's start on `n` candidates: the largest penetration and the first
+/// active set (`2 n` values read).
+pub fn start_work(n: u64) -> Work {
+    Work::new(0, 16 * n, 0)
+}
+
+/// Tallies (instrumented count) the work of one [`Compliance::entry`] call.
+#[inline]
+fn tally_entry<C: Compliance>(_c: &C, _i: usize, _j: usize) {
+    #[cfg(test)]
+    {
+        let w = C::BASE + C::ROW.times(_c.support(_i)) + C::PAIR.times(_c.support(_i) * _c.support(_j)) + if _i == _j { C::DIAG } else { Work::ZERO };
+        tally!(w.flops, w.bytes_read, w.bytes_written);
+    }
 }
 
 impl ContactSolution {
@@ -68,6 +151,8 @@ pub fn solve(c: &mut impl Compliance, p: &[f64], out: &mut ContactSolution) -> R
     out.active.clear();
     out.force.clear();
     out.iterations = 0;
+    out.work = start_work(n as u64);
+    tally!(0, 16 * n, 0);
     if pmax <= 0.0 {
         return Ok(());
     }
@@ -81,11 +166,24 @@ pub fn solve(c: &mut impl Compliance, p: &[f64], out: &mut ContactSolution) -> R
             c.prepare(j)?;
         }
         let m = a.len();
+        let mut sizes = IterationSizes { active: m as u64, active_support: a.iter().map(|&i| c.support(i)).sum(), ..IterationSizes::default() };
         let lambda = if m == 0 {
             DVector::zeros(0)
         } else {
-            let cm = DMatrix::from_fn(m, m, |r, s| 0.5 * (c.entry(a[r], a[s]) + c.entry(a[s], a[r])));
-            let rhs = DVector::from_iterator(m, a.iter().map(|&i| p[i]));
+            let cm = DMatrix::from_fn(m, m, |r, s| {
+                tally_entry(c, a[r], a[s]);
+                tally_entry(c, a[s], a[r]);
+                tally!(2, 0, 8);
+                0.5 * (c.entry(a[r], a[s]) + c.entry(a[s], a[r]))
+            });
+            let rhs = DVector::from_iterator(m, a.iter().map(|&i| {
+                tally!(0, 8, 8);
+                p[i]
+            }));
+            // Library calls (nalgebra): counted from their known operation counts at the sizes
+            // they receive.
+            let _w = counted::dense_cholesky(m as u64) + counted::dense_solve(m as u64);
+            tally!(_w.flops, _w.bytes_read, _w.bytes_written);
             let chol = cm.cholesky().ok_or_else(|| BaselineError::ContactNotSettled {
                 iterations: it,
                 cause: format!("capacitance matrix of {m} nodes is not positive definite"),
@@ -94,6 +192,7 @@ pub fn solve(c: &mut impl Compliance, p: &[f64], out: &mut ContactSolution) -> R
         };
         let mut changed = false;
         for (r, &i) in a.iter().enumerate() {
+            tally!(0, 8, 0);
             if lambda[r] < 0.0 {
                 active[i] = false;
                 changed = true;
@@ -104,7 +203,19 @@ pub fn solve(c: &mut impl Compliance, p: &[f64], out: &mut ContactSolution) -> R
                 if active[i] {
                     continue;
                 }
-                let w: f64 = a.iter().enumerate().map(|(r, &j)| c.entry(i, j) * lambda[r]).sum::<f64>() - p[i];
+                sizes.checked += 1;
+                sizes.checked_support += c.support(i);
+                let w: f64 = a
+                    .iter()
+                    .enumerate()
+                    .map(|(r, &j)| {
+                        tally_entry(c, i, j);
+                        tally!(2, 8, 0);
+                        c.entry(i, j) * lambda[r]
+                    })
+                    .sum::<f64>()
+                    - p[i];
+                tally!(1, 8, 0);
                 if w < -tol {
                     active[i] = true;
                     changed = true;
@@ -112,10 +223,14 @@ pub fn solve(c: &mut impl Compliance, p: &[f64], out: &mut ContactSolution) -> R
             }
         }
         if !changed {
+            sizes.settled = true;
+            out.work += iteration_work_of(c, sizes);
+            tally!(0, 8 * m, 8 * m);
             out.active = a;
             out.force = lambda.iter().copied().collect();
             return Ok(());
         }
+        out.work += iteration_work_of(c, sizes);
         if seen.contains(&active) {
             return Err(BaselineError::ContactNotSettled {
                 iterations: it,
@@ -180,6 +295,23 @@ mod tests {
             }
         }
         assert_eq!(found, 1, "an SPD LCP has exactly one solution");
+    }
+
+    /// The solve's counted work, accumulated from each iteration's sizes, equals the
+    /// instrumented count over the solve (several active-set iterations: nodes dropped and
+    /// added).
+    #[test]
+    fn counted_work_matches_the_instrumented_count() {
+        let mut c = compliance(6);
+        for p in [[0.3, -0.1, 0.5, 0.2, -0.4, 0.05], [0.3, 0.29, 0.3, 0.31, 0.3, 0.3], [-1.0, -1.0, 0.1, -1.0, -1.0, -1.0]] {
+            let mut sol = ContactSolution::default();
+            let _ = skelbench_method::work::tally::take();
+            solve(&mut c, &p, &mut sol).unwrap();
+            let counted = skelbench_method::work::tally::take();
+            println!("penetrations {p:?}: {} iterations, {} active, work {:?}, instrumented {counted:?}", sol.iterations, sol.active.len(), sol.work);
+            assert_eq!(sol.work, counted);
+            assert!(sol.work.flops > 0);
+        }
     }
 
     #[test]

@@ -2,7 +2,7 @@
 //! (`mass-spring`), each offering named configurations (mesh resolution, iteration budget) so
 //! that each draws a curve of error against cost.
 
-use skelbench_method::{Method, MethodError, MethodFactory, ProbeState, Response};
+use skelbench_method::{Method, MethodError, MethodFactory, ProbeState, Response, Work};
 use skelbench_scene::{RenderMesh, Scene, SceneFiles};
 
 use crate::green::GreenFunctions;
@@ -89,6 +89,14 @@ impl Method for GreenMethod {
 
     fn memory_bytes(&self) -> usize {
         self.model.memory_bytes()
+    }
+
+    fn work(&self) -> Option<Work> {
+        Some(self.model.work())
+    }
+
+    fn build_work(&self) -> Option<Work> {
+        Some(self.model.build_work())
     }
 }
 

@@ -11,7 +11,11 @@
 //! their first moment is exact to the sampling error (about `R / sqrt(n)` in the centroid, well
 //! below the element size).
 
+use std::cell::Cell;
+
 use nalgebra::Point2;
+use skelbench_method::work::TRANSCENDENTAL as T;
+use skelbench_method::{tally, Work};
 
 use crate::error::BaselineError;
 use skelbench_scene::VolumeMesh;
@@ -52,9 +56,76 @@ pub struct TopFace {
     dims: [usize; 2],
     start: Vec<usize>,
     items: Vec<usize>,
+    /// The sizes the queries touched since the last [`TopFace::take_counts`].
+    counts: Cell<TopFaceCounts>,
+}
+
+/// The sizes the top face's queries touched, for their counted work ([`TopFaceCounts::work`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct TopFaceCounts {
+    /// Points located ([`TopFace::locate`], the footprint's samples included).
+    pub located: u64,
+    /// Of which inside the grid (a cell's list read).
+    pub in_grid: u64,
+    /// Triangles tested.
+    pub tested: u64,
+    /// Footprint samples.
+    pub samples: u64,
+    /// Of which on the face (their weights spread).
+    pub hits: u64,
+    /// Top-face nodes the footprint's weights were zeroed and scanned over.
+    pub weight_nodes: u64,
+    /// Weights written out.
+    pub weights_out: u64,
+    /// Nodes [`TopFace::within`] measured.
+    pub within_nodes: u64,
+    /// Of which written out.
+    pub within_out: u64,
+}
+
+impl TopFaceCounts {
+    /// The counted work: per located point 4 flops (its cell), per one in the grid its cell's
+    /// range read (16 bytes), per tested triangle 19 flops and 80 bytes (its nodes, their
+    /// `(x, y)` and the cell's item); per footprint sample its spiral point read (24 bytes) and
+    /// 5 flops, per sample on the face 6 flops, 48 bytes read and 24 written (three weights);
+    /// the weights zeroed and scanned (8 bytes written and 8 read per top-face node) and written
+    /// out (16 bytes each); per node [`TopFace::within`] measures `5 + T` flops and 16 bytes,
+    /// 16 bytes per node it writes out.
+    pub fn work(&self) -> Work {
+        Work::new(
+            4 * self.located + 19 * self.tested + 5 * self.samples + 6 * self.hits + (5 + T) * self.within_nodes,
+            16 * self.in_grid + 80 * self.tested + 24 * self.samples + 48 * self.hits + 8 * self.weight_nodes + 16 * self.within_nodes,
+            24 * self.hits + 8 * self.weight_nodes + 16 * self.weights_out + 16 * self.within_out,
+        )
+    }
+}
+
+impl std::ops::AddAssign for TopFaceCounts {
+    fn add_assign(&mut self, o: TopFaceCounts) {
+        self.located += o.located;
+        self.in_grid += o.in_grid;
+        self.tested += o.tested;
+        self.samples += o.samples;
+        self.hits += o.hits;
+        self.weight_nodes += o.weight_nodes;
+        self.weights_out += o.weights_out;
+        self.within_nodes += o.within_nodes;
+        self.within_out += o.within_out;
+    }
 }
 
 impl TopFace {
+    /// The sizes the queries touched since the last call, and resets them.
+    pub fn take_counts(&self) -> TopFaceCounts {
+        self.counts.take()
+    }
+
+    fn count(&self, f: impl FnOnce(&mut TopFaceCounts)) {
+        let mut c = self.counts.get();
+        f(&mut c);
+        self.counts.set(c);
+    }
+
     /// The `box.top` surface of `mesh`.
     pub fn new(mesh: &VolumeMesh) -> Result<TopFace, BaselineError> {
         let tris = mesh.surface("box.top");
@@ -99,19 +170,30 @@ impl TopFace {
             items.extend(b);
             start.push(items.len());
         }
-        Ok(TopFace { nodes, xy, index, triangles, origin: lo, cell, dims, start, items })
+        Ok(TopFace { nodes, xy, index, triangles, origin: lo, cell, dims, start, items, counts: Cell::new(TopFaceCounts::default()) })
     }
 
     /// The triangle containing `p` and the barycentric coordinates of `p` in it.
     pub fn locate(&self, p: Point2<f64>) -> Option<(usize, [f64; 3])> {
         let ci = ((p.x - self.origin.x) / self.cell).floor();
         let cj = ((p.y - self.origin.y) / self.cell).floor();
+        tally!(4, 0, 0);
+        let mut counts = self.counts.get();
+        counts.located += 1;
         if ci < 0.0 || cj < 0.0 || ci >= self.dims[0] as f64 || cj >= self.dims[1] as f64 {
+            self.counts.set(counts);
             return None;
         }
         let c = ci as usize * self.dims[1] + cj as usize;
         let mut best: Option<(f64, usize, [f64; 3])> = None;
-        for &t in &self.items[self.start[c]..self.start[c + 1]] {
+        tally!(0, 16, 0);
+        counts.in_grid += 1;
+        let items = &self.items[self.start[c]..self.start[c + 1]];
+        counts.tested += items.len() as u64;
+        self.counts.set(counts);
+        for &t in items {
+            // The item, the triangle's nodes and their (x, y) read; 19 flops.
+            tally!(19, 8 + 24 + 48, 0);
             let [a, b, q] = self.triangles[t].map(|i| self.xy[i]);
             let (e1, e2, d) = (b - a, q - a, p - a);
             let det = e1.x * e2.y - e1.y * e2.x;
@@ -135,21 +217,34 @@ impl TopFace {
         let mut w = vec![0.0; self.nodes.len()];
         let n = FOOTPRINT_SAMPLES;
         let mut hit = 0usize;
+        tally!(0, 0, 8 * w.len());
         for &[s, cos, sin] in spiral() {
+            tally!(5, 24, 0);
             let r = radius * s;
             let p = centre + nalgebra::Vector2::new(r * cos, r * sin);
             if let Some((t, b)) = self.locate(p) {
                 hit += 1;
+                tally!(0, 24, 0);
                 for (a, &i) in self.triangles[t].iter().enumerate() {
+                    tally!(2, 8, 8);
                     w[i] += b[a] / n as f64;
                 }
             }
         }
+        let (nodes, samples) = (self.nodes.len() as u64, spiral().len() as u64);
+        self.count(|c| {
+            c.samples += samples;
+            c.hits += hit as u64;
+            c.weight_nodes += nodes;
+        });
         if hit == 0 {
             return Err(BaselineError::FootprintOffMesh { x: centre.x, y: centre.y });
         }
         out.clear();
         out.extend(w.iter().enumerate().filter(|(_, &x)| x != 0.0).map(|(i, &x)| (i, x)));
+        tally!(0, 8 * w.len(), 16 * out.len());
+        let written = out.len() as u64;
+        self.count(|c| c.weights_out += written);
         Ok(())
     }
 
@@ -158,8 +253,21 @@ impl TopFace {
     pub fn within(&self, centre: Point2<f64>, radius: f64, out: &mut Vec<(usize, f64)>) {
         out.clear();
         out.extend(
-            self.xy.iter().enumerate().map(|(i, p)| (i, (p - centre).norm())).filter(|&(_, r)| r < radius),
+            self.xy
+                .iter()
+                .enumerate()
+                .map(|(i, p)| {
+                    tally!(5 + T, 16, 0);
+                    (i, (p - centre).norm())
+                })
+                .filter(|&(_, r)| r < radius),
         );
+        tally!(0, 0, 16 * out.len());
+        let (nodes, written) = (self.xy.len() as u64, out.len() as u64);
+        self.count(|c| {
+            c.within_nodes += nodes;
+            c.within_out += written;
+        });
     }
 
     /// Bytes held.

@@ -53,7 +53,8 @@ use std::collections::HashMap;
 use std::time::Instant;
 
 use nalgebra::{Point2, Vector3};
-use skelbench_method::{ProbeLoad, ProbeState};
+use skelbench_method::work::TRANSCENDENTAL as T;
+use skelbench_method::{tally, ProbeLoad, ProbeState, Work};
 use skelbench_scene::{RenderMesh, Scene};
 
 use crate::capacitance::{self, Compliance, ContactSolution};
@@ -85,6 +86,11 @@ fn disc_table(scene: &Scene) -> Vec<(f64, f64)> {
         .collect()
 }
 
+/// Flops per top-face vertex of the split's update: the disc's field (5), the correction (3),
+/// Hertz's field (two calls) and its sum (5); it reads the vertex's index, `rho`, direction,
+/// disc sample and FEM displacement (72 bytes) and writes its displacement (24).
+const SPLIT_TOP_FLOPS: u64 = 13 + crate::counted::HERTZ_DEFLECTION + crate::counted::HERTZ_RADIAL;
+
 /// One cached Green's function.
 #[derive(Debug, Clone)]
 struct Column {
@@ -105,6 +111,18 @@ struct Columns {
     index: HashMap<(usize, usize), usize>,
     solved: usize,
     solve_seconds: f64,
+    /// Counted work of the columns solved so far (the right-hand sides, the solves, the
+    /// restriction).
+    work: Work,
+}
+
+/// Counted work of restricting one solved column to `nv` render vertices and `nt` top-face
+/// nodes: per vertex and component 8 flops (the four-node interpolation), its nodes and
+/// weights (64 bytes), the four nodes' unknowns and values (64) read, the entry written; per
+/// top node its index, unknown and value read (24 bytes), its entry written. An upper bound on
+/// the bytes read: a clamped node's value is not read (8 bytes fewer).
+fn restriction_work(nv: u64, nt: u64) -> Work {
+    Work::new(24 * nv, 3 * nv * (64 + 64), 24 * nv) + Work::new(0, 24 * nt, 8 * nt)
 }
 
 impl Columns {
@@ -130,16 +148,32 @@ impl Columns {
         }
         self.fem.cholesky.solve_in_place(&mut rhs);
         let nv = self.location.nodes.len();
+        self.work += Work::new(0, 0, 8 * n as u64).times(missing.len() as u64) + self.fem.cholesky.solve_work(missing.len());
+        self.work += restriction_work(nv as u64, self.top_nodes.len() as u64).times(missing.len() as u64);
+        tally!(0, 0, 8 * n * missing.len());
         for (k, key) in missing.iter().enumerate() {
             let x = &rhs[k * n..(k + 1) * n];
-            let value = |node: usize, c: usize| self.fem.dofs.get(node, c).map_or(0.0, |i| x[i]);
+            let value = |node: usize, c: usize| {
+                let u = self.fem.dofs.get(node, c);
+                tally!(0, if u.is_some() { 16 } else { 8 }, 0);
+                u.map_or(0.0, |i| x[i])
+            };
             let mut render = vec![0.0; 3 * nv];
             for v in 0..nv {
                 for c in 0..3 {
+                    // The vertex's four nodes and weights read, four multiplies and adds.
+                    tally!(8, 64, 8);
                     render[3 * v + c] = self.location.at(v, |node| value(node, c));
                 }
             }
-            let top_z = self.top_nodes.iter().map(|&node| value(node, 2)).collect();
+            let top_z = self
+                .top_nodes
+                .iter()
+                .map(|&node| {
+                    tally!(0, 8, 8);
+                    value(node, 2)
+                })
+                .collect();
             self.index.insert(*key, self.columns.len());
             self.columns.push(Column { render, top_z });
         }
@@ -167,6 +201,8 @@ impl Compliance for CandidateCompliance<'_> {
     fn entry(&self, i: usize, j: usize) -> f64 {
         self.columns.get(self.candidates[j], 2).top_z[self.candidates[i]]
     }
+    /// The two candidates' indices, the column's slot and the value read.
+    const BASE: Work = Work::new(0, 32, 0);
 }
 
 /// What the last update did, for diagnostics and reports.
@@ -243,6 +279,18 @@ pub struct GreenFunctions {
     disc_table: Vec<(f64, f64)>,
     /// Spacing of `disc_table` (m).
     disc_step: f64,
+    /// Counted work of the last update ([`GreenFunctions::work`]).
+    last_work: Work,
+    /// Counted work of the build ([`GreenFunctions::build_work`]).
+    build_work: Work,
+}
+
+/// Counted work of forming the combined fields of `weights` footprint nodes for `components`
+/// force components on `nv` render vertices ([`GreenFunctions::work`]).
+fn formation_work(weights: u64, components: u64, nv: u64) -> Work {
+    Work::new(0, 0, 24 * nv * components)
+        + Work::new(0, 16 * weights, 0)
+        + (Work::new(6, 48, 24).times(nv) + Work::new(3, 24, 0).times(weights)).times(weights * components)
 }
 
 impl GreenFunctions {
@@ -250,6 +298,7 @@ impl GreenFunctions {
     pub fn new(scene: &Scene, volume: &VolumeMesh, render: &RenderMesh) -> Result<GreenFunctions, BaselineError> {
         let t0 = Instant::now();
         let fem = LinearFem::new(scene, volume)?;
+        let factor_work = fem.cholesky.factor_work();
         let location = VertexLocation::new(volume, &render.vertices)?;
         let top = TopFace::new(volume)?;
         let precompute = GreenPrecompute {
@@ -284,6 +333,7 @@ impl GreenFunctions {
                 index: HashMap::new(),
                 solved: 0,
                 solve_seconds: 0.0,
+                work: Work::ZERO,
             },
             top,
             radius: scene.probe.radius,
@@ -300,6 +350,8 @@ impl GreenFunctions {
             out: vec![Vector3::zeros(); nv],
             stats: GreenStats::default(),
             precompute,
+            last_work: Work::ZERO,
+            build_work: factor_work,
         })
     }
 
@@ -380,22 +432,27 @@ impl GreenFunctions {
         self.columns.ensure(&keys);
         for c in components.clone() {
             self.combined[c].fill(Vector3::zeros());
+            tally!(0, 0, 24 * self.combined[c].len());
             self.combined_depth[c] = 0.0;
         }
         let nv = self.out.len();
         for &(t, w) in &self.weights {
+            tally!(0, 16, 0);
             for c in components.clone() {
                 let col = self.columns.get(t, c);
                 for (h, g) in self.combined[c].iter_mut().zip(col.render.chunks_exact(3)).take(nv) {
+                    tally!(6, 48, 24);
                     h.x += w * g[0];
                     h.y += w * g[1];
                     h.z += w * g[2];
                 }
                 for &(s, ws) in &self.weights {
+                    tally!(3, 24, 0);
                     self.combined_depth[c] -= ws * w * col.top_z[s];
                 }
             }
         }
+        self.last_work += formation_work(self.weights.len() as u64, components.len() as u64, nv as u64);
         self.force_point = Some(p);
         Ok(())
     }
@@ -404,13 +461,49 @@ impl GreenFunctions {
         let mut near = Vec::new();
         self.top.within(p, self.radius, &mut near);
         self.candidates = near.iter().map(|&(t, _)| t).collect();
-        self.lift = near.iter().map(|&(_, r)| skelbench_contact::sphere_gap(self.radius, r)).collect();
+        self.lift = near
+            .iter()
+            .map(|&(_, r)| {
+                // The candidate read twice (16 bytes each), its index and lift and penetration
+                // written; the sphere's gap.
+                tally!(crate::counted::SPHERE_GAP, 32, 24);
+                skelbench_contact::sphere_gap(self.radius, r)
+            })
+            .collect();
         self.penetration = vec![0.0; near.len()];
+        self.last_work += Work::new(crate::counted::SPHERE_GAP, 32, 24).times(near.len() as u64);
         self.indent_point = Some(p);
+    }
+
+    /// The counted work of the last update (`skelbench_method::work`), accumulated from the
+    /// sizes it touched (see the crate's README for the formulas): `nv` render vertices, the
+    /// footprint's `W` nodes and the components formed when the contact point moves
+    /// ([`formation_work`] plus the footprint's [`crate::footprint::TopFaceCounts::work`]), the
+    /// capacitance solve's iterations ([`crate::capacitance::iteration_work`]), the active
+    /// nodes' fields, the split's top-face vertices.
+    pub fn work(&self) -> Work {
+        self.last_work
+    }
+
+    /// The counted work of the build: the factorisation ([`crate::sparse::Cholesky::factor_work`])
+    /// and the top face's Green's functions (one sparse solve per column,
+    /// [`crate::counted::sparse_solve`], and their restriction to the render vertices and the
+    /// top face, `Columns::ensure`), the assembly and the location not counted.
+    pub fn build_work(&self) -> Work {
+        self.build_work + self.columns.work
     }
 
     /// One update: the force (N) and the displacement (m) of every render vertex.
     pub fn update(&mut self, probe: &ProbeState) -> Result<(Vector3<f64>, f64, &[Vector3<f64>]), BaselineError> {
+        self.last_work = Work::ZERO;
+        let _ = self.top.take_counts();
+        let r = self.update_counted(probe);
+        self.last_work += self.top.take_counts().work();
+        let (f, d) = r?;
+        Ok((f, d, &self.out))
+    }
+
+    fn update_counted(&mut self, probe: &ProbeState) -> Result<(Vector3<f64>, f64), BaselineError> {
         self.check_probe(probe)?;
         match probe.load {
             ProbeLoad::Force(f) => {
@@ -420,6 +513,7 @@ impl GreenFunctions {
                     self.split_point = None;
                 }
                 let mut first = true;
+                let nv = self.out.len() as u64;
                 for c in 0..3 {
                     let fc = f[c];
                     if fc == 0.0 {
@@ -428,44 +522,65 @@ impl GreenFunctions {
                     let h = &self.combined[c];
                     if first {
                         for (o, h) in self.out.iter_mut().zip(h) {
+                            tally!(3, 24, 24);
                             *o = h * fc;
                         }
+                        self.last_work += Work::new(3, 24, 24).times(nv);
                         first = false;
                     } else {
                         for (o, h) in self.out.iter_mut().zip(h) {
+                            tally!(6, 48, 24);
                             *o += h * fc;
                         }
+                        self.last_work += Work::new(6, 48, 24).times(nv);
                     }
                 }
                 if first {
                     self.out.fill(Vector3::zeros());
+                    tally!(0, 0, 24 * nv);
+                    self.last_work += Work::new(0, 0, 24 * nv);
                 }
+                tally!(5, 0, 0);
+                self.last_work += Work::new(5, 0, 0);
                 let d = self.combined_depth;
-                Ok((f, d[0] * f.x + d[1] * f.y + d[2] * f.z, &self.out))
+                Ok((f, d[0] * f.x + d[1] * f.y + d[2] * f.z))
             }
             ProbeLoad::Depth(depth) => {
                 if self.indent_point != Some(probe.point) {
                     self.set_indent_point(probe.point);
                 }
                 for (p, &l) in self.penetration.iter_mut().zip(&self.lift) {
+                    tally!(1, 8, 8);
                     *p = depth - l;
                 }
+                let nc = self.penetration.len() as u64;
+                self.last_work += Work::new(1, 8, 8).times(nc);
                 let mut compliance = CandidateCompliance { columns: &mut self.columns, candidates: &self.candidates };
                 capacitance::solve(&mut compliance, &self.penetration, &mut self.contact)?;
+                self.last_work += self.contact.work;
                 self.stats.active_nodes = self.contact.active.len();
                 self.stats.active_set_iterations = self.contact.iterations;
+                let nv = self.out.len() as u64;
                 for o in self.out.iter_mut() {
                     *o = Vector3::zeros();
                 }
+                tally!(0, 0, 24 * nv);
                 for (&a, &lambda) in self.contact.active.iter().zip(&self.contact.force) {
+                    // The active candidate, its force and its index read.
+                    tally!(0, 24, 0);
                     let col = &self.columns.get(self.candidates[a], 2).render;
                     for (o, g) in self.out.iter_mut().zip(col.chunks_exact(3)) {
+                        tally!(6, 48, 24);
                         o.x -= lambda * g[0];
                         o.y -= lambda * g[1];
                         o.z -= lambda * g[2];
                     }
                 }
-                Ok((Vector3::new(0.0, 0.0, self.contact.total()), depth, &self.out))
+                let m = self.contact.active.len() as u64;
+                // The total force: m adds, m values read.
+                tally!(m, 8 * m, 0);
+                self.last_work += Work::new(0, 0, 24 * nv) + (Work::new(0, 24, 0) + Work::new(6, 48, 24).times(nv)).times(m) + Work::new(m, 8 * m, 0);
+                Ok((Vector3::new(0.0, 0.0, self.contact.total()), depth))
             }
         }
     }
@@ -477,6 +592,15 @@ impl GreenFunctions {
         let ProbeLoad::Depth(depth) = probe.load else {
             return self.update(probe);
         };
+        self.last_work = Work::ZERO;
+        let _ = self.top.take_counts();
+        let r = self.update_split(probe, depth);
+        self.last_work += self.top.take_counts().work();
+        let (f, d) = r?;
+        Ok((f, d, &self.out))
+    }
+
+    fn update_split(&mut self, probe: &ProbeState, depth: f64) -> Result<(Vector3<f64>, f64), BaselineError> {
         self.check_probe(probe)?;
         let p = probe.point;
         if self.split_point != Some(p) {
@@ -487,11 +611,20 @@ impl GreenFunctions {
         let e_star = skelbench_contact::contact_modulus(self.young, self.poisson);
         let (r, a) = (self.radius, self.radius);
         if self.split_point != Some(p) {
+            let mut off_axis = 0u64;
             for (i, &(x, y)) in self.top_xy.iter().enumerate() {
+                // (x, y) and two table samples read, rho, direction and disc written; 13 + T flops.
+                tally!(13 + T, 16 + 32, 8 + 16 + 16);
                 let (dx, dy) = (x - p.x, y - p.y);
                 let rho = (dx * dx + dy * dy).sqrt();
                 self.top_rho[i] = rho;
-                self.top_dir[i] = if rho > 0.0 { (dx / rho, dy / rho) } else { (0.0, 0.0) };
+                self.top_dir[i] = if rho > 0.0 {
+                    off_axis += 1;
+                    tally!(2, 0, 0);
+                    (dx / rho, dy / rho)
+                } else {
+                    (0.0, 0.0)
+                };
                 let x = rho / self.disc_step;
                 let k = (x.floor() as usize).min(self.disc_table.len() - 2);
                 let t = x - k as f64;
@@ -499,6 +632,7 @@ impl GreenFunctions {
                 self.top_disc[i] = (lo.0 + t * (hi.0 - lo.0), lo.1 + t * (hi.1 - lo.1));
             }
             self.split_point = Some(p);
+            self.last_work += Work::new(13 + T, 48, 40).times(self.top_xy.len() as u64) + Work::new(2 * off_axis, 0, 0);
         }
         // The finite body's compliance at the contact: the FEM's footprint-mean depth per newton
         // of the footprint traction minus the half-space's mean deflection of the same disc.
@@ -508,8 +642,12 @@ impl GreenFunctions {
             return Err(BaselineError::Diverged(format!("local/global split: the FEM is stiffer than the half-space by {:.3e} m/N, too much for D = {depth:.3e} m", -c)));
         };
         let f = skelbench_contact::hertz_force(e_star, r, delta);
+        use crate::counted;
+        let scalars = counted::CONTACT_MODULUS + 6 + counted::HERTZ_IN_SERIES + counted::HERTZ_FORCE;
+        tally!(scalars, 0, 0);
         let h = &self.combined[2];
         for (o, h) in self.out.iter_mut().zip(h) {
+            tally!(3, 24, 24);
             *o = -h * f;
         }
         // On the top face: Hertz's field plus the finite body's correction, the FEM's field
@@ -523,8 +661,11 @@ impl GreenFunctions {
             let w = skelbench_contact::hertz_deflection(r, delta, rho);
             let ur = skelbench_contact::hertz_radial_displacement(self.poisson, r, delta, rho);
             self.out[v] = Vector3::new(ur * ex, ur * ey, -w) + correction;
+            tally!(SPLIT_TOP_FLOPS, 72, 24);
         }
-        Ok((Vector3::new(0.0, 0.0, f), depth, &self.out))
+        let (nv, nt) = (self.out.len() as u64, self.top_vertices.len() as u64);
+        self.last_work += Work::new(scalars, 0, 0) + Work::new(3, 24, 24).times(nv) + Work::new(SPLIT_TOP_FLOPS, 72, 24).times(nt);
+        Ok((Vector3::new(0.0, 0.0, f), depth))
     }
 
     /// Bytes held: the factor, the stiffness, the mesh-derived tables, the cached Green's
@@ -543,5 +684,57 @@ impl GreenFunctions {
             + self.out.len() * 24
             + self.top_vertices.len() * (8 + 8 + 16 + 16 + 16)
             + self.disc_table.len() * 16
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::GreenFactory;
+    use skelbench_method::work::tally;
+    use skelbench_method::Method;
+
+    /// The closed-form counted work of every update equals the instrumented count over exactly
+    /// that update (`p1-h10mm` and its local/global split on `box`: force and depth loads, a
+    /// repeated point and contact moves); the build's accounting is exact in its flops and
+    /// bytes written and an upper bound on its bytes read (a clamped node's value is not read
+    /// when a column is restricted), within 10 %.
+    #[test]
+    fn counted_work_matches_the_instrumented_count() {
+        let (scene, mesh) = crate::halfspace::tests::scene("box");
+        let (x, y) = (0.5 * scene.solid.size.x, 0.5 * scene.solid.size.y);
+        let at = |dx: f64, dy: f64, load| ProbeState { point: Point2::new(x + dx, y + dy), load };
+        let down = ProbeLoad::Force(Vector3::new(0.0, 0.0, -0.5));
+        let slant = ProbeLoad::Force(Vector3::new(0.1, 0.0, -0.5));
+        for config in ["p1-h10mm", "p1-h10mm-hertz"] {
+            let _ = tally::take();
+            let m = GreenFactory.build_green(&scene, &mesh, config).unwrap();
+            let built = tally::take();
+            let estimate = m.build_work().unwrap();
+            println!("green/{config} build: accounting {estimate:?}, instrumented {built:?}");
+            assert_eq!(estimate.flops, built.flops);
+            assert_eq!(estimate.bytes_written, built.bytes_written);
+            assert!(built.bytes_read <= estimate.bytes_read && built.bytes_read as f64 >= 0.9 * estimate.bytes_read as f64);
+            let mut m: Box<dyn Method> = Box::new(m);
+            let probes = [
+                at(0.0, 0.0, down),
+                at(0.0, 0.0, down),
+                at(0.0, 0.0, slant),
+                at(0.0, 0.0, ProbeLoad::Depth(1e-3)),
+                at(0.0, 0.0, ProbeLoad::Depth(1e-3)),
+                at(0.003, -0.002, ProbeLoad::Depth(5e-4)),
+                at(0.003, -0.002, ProbeLoad::Depth(1e-3)),
+                at(0.003, -0.002, down),
+            ];
+            for probe in &probes {
+                let _ = tally::take();
+                m.update(probe).unwrap();
+                let counted = tally::take();
+                let work = m.work().unwrap();
+                println!("green/{config} {:?} at {:?}: work {work:?}, instrumented {counted:?}", probe.load, probe.point);
+                assert_eq!(work, counted);
+                assert!(work.bytes_written >= 24 * mesh.vertices.len() as u64);
+            }
+        }
     }
 }

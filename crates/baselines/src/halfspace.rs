@@ -123,7 +123,6 @@ impl HalfSpace {
             }
             _ => return Err("non-finite or negative load".into()),
         };
-        use crate::counted;
         // The load law, the shear modulus, the contact radius and the point load's scale.
         skelbench_method::tally!(law_flops(sphere, self.sneddon) + 3 + 2, 0, 0);
         let mut last = HalfSpaceCounts { sphere, ..HalfSpaceCounts::default() };
@@ -138,7 +137,7 @@ impl HalfSpace {
             skelbench_method::tally!(2 + 3 + T, 24 + 1, 0);
             let (w, ur) = if top {
                 last.top += 1;
-                skelbench_method::tally!(if sphere { counted::HERTZ_DEFLECTION + counted::HERTZ_RADIAL } else { counted::DISC_DEFLECTION + counted::DISC_RADIAL }, 0, 0);
+                skelbench_method::tally!(if sphere { crate::counted::HERTZ_DEFLECTION + crate::counted::HERTZ_RADIAL } else { crate::counted::DISC_DEFLECTION + crate::counted::DISC_RADIAL }, 0, 0);
                 if sphere {
                     (contact::hertz_deflection(self.radius, depth, r), contact::hertz_radial_displacement(nu, self.radius, depth, r))
                 } else {
@@ -240,7 +239,7 @@ impl MethodFactory for HalfSpaceFactory {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     /// The default suite's `box` scene and its render mesh (`$SKELBENCH_MESHES` or `meshes/`).

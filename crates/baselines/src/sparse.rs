@@ -8,6 +8,9 @@ use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, LltRef, Symbol
 use faer::sparse::{SparseColMat, Triplet};
 use faer::{Conj, MatMut, Par, Side};
 
+use skelbench_method::{tally, Work};
+
+use crate::counted;
 use crate::error::BaselineError;
 
 /// The map from node degrees of freedom (`3 node + component`) to the unknowns of the reduced
@@ -125,6 +128,8 @@ pub struct Cholesky {
     symbolic: SymbolicCholesky<usize>,
     values: Vec<f64>,
     n: usize,
+    /// Stored entries of the factorised matrix (both triangles).
+    a_nnz: usize,
 }
 
 impl std::fmt::Debug for Cholesky {
@@ -153,13 +158,54 @@ impl Cholesky {
                 Default::default(),
             )
             .map_err(|e| BaselineError::Factorisation(format!("{e:?} (is every rigid motion clamped?)")))?;
-        Ok(Cholesky { symbolic, values, n: a.n() })
+        let chol = Cholesky { symbolic, values, n: a.n(), a_nnz: a.nnz() };
+        // Library call (faer): counted from the factor's structure.
+        let _w = chol.factor_work_of(a.nnz());
+        tally!(_w.flops, _w.bytes_read, _w.bytes_written);
+        Ok(chol)
+    }
+
+    /// The factor's column counts (diagonal included, supernodes' dense blocks as stored).
+    pub fn column_counts(&self) -> Vec<u64> {
+        use faer::sparse::linalg::cholesky::SymbolicCholeskyRaw;
+        match self.symbolic.raw() {
+            SymbolicCholeskyRaw::Simplicial(s) => s.col_ptr().windows(2).map(|w| (w[1] - w[0]) as u64).collect(),
+            SymbolicCholeskyRaw::Supernodal(s) => {
+                let (begin, end, rows) = (s.supernode_begin(), s.supernode_end(), s.col_ptr_for_row_idx());
+                let mut out = Vec::with_capacity(self.n);
+                for k in 0..s.n_supernodes() {
+                    let cols = end[k] - begin[k];
+                    let below = (rows[k + 1] - rows[k]) as u64;
+                    out.extend((0..cols).map(|j| (cols - j) as u64 + below));
+                }
+                out
+            }
+        }
+    }
+
+    fn factor_work_of(&self, nnz_a: usize) -> Work {
+        counted::sparse_cholesky(self.column_counts().into_iter(), ((nnz_a + self.n) / 2) as u64)
+    }
+
+    /// Counted work of the factorisation ([`counted::sparse_cholesky`] of
+    /// [`Cholesky::column_counts`]; an estimate, see there).
+    pub fn factor_work(&self) -> Work {
+        self.factor_work_of(self.a_nnz)
+    }
+
+    /// Counted work of one [`Cholesky::solve_in_place`] with `k` right-hand sides
+    /// ([`counted::sparse_solve`] of the factor's stored entries, `k` times).
+    pub fn solve_work(&self, k: usize) -> Work {
+        counted::sparse_solve(self.values.len() as u64, self.n as u64).times(k as u64)
     }
 
     /// Solves `A X = B` in place for the columns of `b` (`n x k`, column-major, `k = b.len() / n`).
     pub fn solve_in_place(&self, b: &mut [f64]) {
         let k = b.len() / self.n;
         assert_eq!(b.len(), k * self.n);
+        // Library call (faer): counted from the factor's stored entries and the `k` it receives.
+        let _w = self.solve_work(k);
+        tally!(_w.flops, _w.bytes_read, _w.bytes_written);
         let rhs = MatMut::from_column_major_slice_mut(b, self.n, k);
         let req = self.symbolic.solve_in_place_scratch::<f64>(k, Par::Seq);
         let mut buf = MemBuffer::new(req);
