@@ -7,6 +7,10 @@
 //! is spent (the result is then the truncated iterate, reported as not converged). A residual
 //! that becomes non-finite or grows past [`DIVERGENCE_FACTOR`] times its start is an error.
 
+use skelbench_method::work::TRANSCENDENTAL as T;
+use skelbench_method::{tally, Work};
+
+use crate::counted;
 use crate::error::BaselineError;
 use crate::sparse::SymmetricMatrix;
 
@@ -22,6 +26,8 @@ pub struct CgReport {
     pub relative_residual: f64,
     /// Whether the tolerance was met.
     pub converged: bool,
+    /// Counted work of the solve ([`Cg::work`] of its sizes).
+    pub work: Work,
 }
 
 /// Work vectors of the solver.
@@ -54,40 +60,73 @@ impl Cg {
         budget: usize,
     ) -> Result<CgReport, BaselineError> {
         let n = a.n();
+        let nnz = a.nnz() as u64;
         // Norm of the free load: b_free = b - A x_held on the free unknowns.
+        let mut held_count = 0u64;
         for (i, (q, &hx)) in self.q.iter_mut().zip(held).enumerate() {
-            *q = if hx { x[i] } else { 0.0 };
+            tally!(0, 1, 8);
+            *q = if hx {
+                held_count += 1;
+                tally!(0, 8, 0);
+                x[i]
+            } else {
+                0.0
+            };
         }
         a.mul(&self.q, &mut self.z);
-        let bnorm = (0..n).filter(|&i| !held[i]).map(|i| (b[i] - self.z[i]).powi(2)).sum::<f64>().sqrt();
+        let bnorm = (0..n)
+            .filter(|&i| {
+                tally!(0, 1, 0);
+                !held[i]
+            })
+            .map(|i| {
+                tally!(2 + T, 16, 0);
+                (b[i] - self.z[i]).powi(2)
+            })
+            .sum::<f64>()
+            .sqrt();
+        tally!(T, 0, 0);
         a.mul(x, &mut self.q);
         for i in 0..n {
-            self.r[i] = if held[i] { 0.0 } else { b[i] - self.q[i] };
+            tally!(0, 1, 8);
+            self.r[i] = if held[i] {
+                0.0
+            } else {
+                tally!(1, 16, 0);
+                b[i] - self.q[i]
+            };
         }
         let mut rnorm = norm(&self.r);
+        let sizes = CgSizes { n: n as u64, nnz, held: held_count, iterations: 0, zero_load: bnorm == 0.0 };
         if bnorm == 0.0 {
             // No load on the free unknowns: the solution is exactly zero there. (Iterating from a
             // warm start instead would shrink it by the tolerance each update until it
             // underflowed and the curvature p^T A p came out zero.)
             for i in 0..n {
+                tally!(0, 1, 0);
                 if !held[i] {
+                    tally!(0, 0, 8);
                     x[i] = 0.0;
                 }
             }
-            return Ok(CgReport { iterations: 0, relative_residual: 0.0, converged: true });
+            return Ok(CgReport { iterations: 0, relative_residual: 0.0, converged: true, work: Cg::work(sizes) });
         }
         let scale = bnorm;
         let start = rnorm;
         for i in 0..n {
+            tally!(1, 16, 8);
             self.z[i] = self.r[i] * self.inv_diag[i];
         }
         self.p.copy_from_slice(&self.z);
+        tally!(0, 8 * n, 8 * n);
         let mut rz = dot(&self.r, &self.z);
         let mut it = 0;
         while it < budget && rnorm > tolerance * scale {
             a.mul(&self.p, &mut self.q);
             for i in 0..n {
+                tally!(0, 1, 0);
                 if held[i] {
+                    tally!(0, 0, 8);
                     self.q[i] = 0.0;
                 }
             }
@@ -96,7 +135,9 @@ impl Cg {
                 return Err(BaselineError::Diverged(format!("p^T A p = {pq:e} at iteration {it}: the network is not positive definite")));
             }
             let alpha = rz / pq;
+            tally!(1, 0, 0);
             for i in 0..n {
+                tally!(4, 32, 16);
                 x[i] += alpha * self.p[i];
                 self.r[i] -= alpha * self.q[i];
             }
@@ -106,16 +147,24 @@ impl Cg {
                 return Err(BaselineError::Diverged(format!("residual {rnorm:e} after {it} iterations (started at {start:e})")));
             }
             for i in 0..n {
+                tally!(1, 16, 8);
                 self.z[i] = self.r[i] * self.inv_diag[i];
             }
             let rz_new = dot(&self.r, &self.z);
             let beta = rz_new / rz;
+            tally!(1, 0, 0);
             rz = rz_new;
             for i in 0..n {
+                tally!(2, 16, 8);
                 self.p[i] = self.z[i] + beta * self.p[i];
             }
         }
-        Ok(CgReport { iterations: it, relative_residual: rnorm / scale, converged: rnorm <= tolerance * scale })
+        Ok(CgReport {
+            iterations: it,
+            relative_residual: rnorm / scale,
+            converged: rnorm <= tolerance * scale,
+            work: Cg::work(CgSizes { iterations: it as u64, ..sizes }),
+        })
     }
 
     /// Bytes held.
@@ -125,9 +174,51 @@ impl Cg {
 }
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {
+    tally!(2 * a.len(), 16 * a.len(), 0);
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
 fn norm(a: &[f64]) -> f64 {
+    tally!(T, 0, 0);
     dot(a, a).sqrt()
+}
+
+/// The sizes a CG solve touched, for its counted work ([`Cg::work`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct CgSizes {
+    /// Unknowns.
+    pub n: u64,
+    /// Stored entries of the matrix.
+    pub nnz: u64,
+    /// Held (prescribed) unknowns.
+    pub held: u64,
+    /// Iterations made.
+    pub iterations: u64,
+    /// The load was zero (the solve returned before iterating).
+    pub zero_load: bool,
+}
+
+impl Cg {
+    /// The counted work of a solve of sizes `s` (`f = n - held` free unknowns, `M` one product
+    /// [`counted::spmv`]), as the loops are written: the held values gathered (`n` flags read,
+    /// `8 held` read, `8 n` written), a product, the load's norm over the free unknowns
+    /// (`2 + T` flops and 16 bytes each, `n` flags, a root), a product, the residual (`n` flags
+    /// and `8 n` written, 1 flop and 16 bytes per free unknown), its norm (`2 n + T` flops,
+    /// `16 n` bytes); a zero load then writes the free unknowns (`n` flags, `8 f` written);
+    /// else the preconditioned residual, the direction and their dot (`3 n` flops, `40 n`
+    /// read, `16 n` written) and then per iteration a product, the held rows zeroed (`n`
+    /// flags, `8 held` written) and `13 n + 2 + T` flops, `112 n` bytes read and `32 n`
+    /// written (two dots, the updates of `x` and `r`, the norm, the preconditioner, the
+    /// direction). The flags are `bool`s, one byte each.
+    pub fn work(s: CgSizes) -> Work {
+        let (n, f, h) = (s.n, s.n - s.held, s.held);
+        let spmv = counted::spmv(s.nnz, n);
+        let mut w = Work::new(0, n + 8 * h, 8 * n) + spmv.times(2) + Work::new((2 + T) * f + T, n + 16 * f, 0);
+        w += Work::new(f, n + 16 * f, 8 * n) + Work::new(2 * n + T, 16 * n, 0);
+        if s.zero_load {
+            return w + Work::new(0, n, 8 * f);
+        }
+        w += Work::new(n, 16 * n, 8 * n) + Work::new(0, 8 * n, 8 * n) + Work::new(2 * n, 16 * n, 0);
+        w + (spmv + Work::new(0, n, 8 * h) + Work::new(13 * n + 2 + T, 112 * n, 32 * n)).times(s.iterations)
+    }
 }

@@ -77,7 +77,8 @@ pub fn sparse_cholesky(column_counts: impl Iterator<Item = u64>, nnz_a_lower: u6
 }
 
 /// `y = A x` with [`crate::sparse::SymmetricMatrix::mul`] of `nnz` stored entries, `n` rows: a
-/// multiply and an add per entry, reading its value, row index and `x` (24 bytes), writing `y`.
+/// multiply and an add per entry, reading its value, row index and `x` (24 bytes), per row its
+/// two column pointers (16 bytes) read and `y` written.
 pub fn spmv(nnz: u64, n: u64) -> Work {
-    Work::new(2 * nnz, 24 * nnz + 8 * (n + 1), 8 * n)
+    Work::new(2 * nnz, 24 * nnz + 16 * n, 8 * n)
 }

@@ -179,6 +179,20 @@ impl Method for MassSpringMethod {
         }
     }
 
+    fn work(&self) -> Option<Work> {
+        Some(match &self.model {
+            MassSpringModel::Static(m) => m.work(),
+            MassSpringModel::TimeStepped(m) => m.work(),
+        })
+    }
+
+    fn build_work(&self) -> Option<Work> {
+        Some(match &self.model {
+            MassSpringModel::Static(m) => m.build_work(),
+            MassSpringModel::TimeStepped(m) => m.build_work(),
+        })
+    }
+
     fn time_step(&self) -> Option<f64> {
         match &self.model {
             MassSpringModel::Static(_) => None,
@@ -265,5 +279,56 @@ mod tests {
         assert_eq!(f.timed_prefix("h10mm-ie"), None);
         assert_eq!(f.timed_prefix("h7mm-cg200"), Some(1000));
         assert_eq!(f.timed_prefix("no-such-config"), None);
+    }
+}
+
+#[cfg(test)]
+mod work_tests {
+    use super::*;
+    use nalgebra::{Point2, Vector3};
+    use skelbench_method::work::tally;
+    use skelbench_method::ProbeLoad;
+
+    /// The closed-form counted work of every update of the mass-spring models equals the
+    /// instrumented count over exactly that update (the 10 mm networks of `box`: a static CG
+    /// solve with a force and a depth, repeated and moved; implicit-Euler ticks pressing,
+    /// holding and moving the sphere, and a force). The builds' accountings are estimates (the
+    /// network's identification and assembly, `BUILD_PER_TET`, are not instrumented): the
+    /// instrumented count of a build is at most its accounting, printed beside it.
+    #[test]
+    fn counted_work_matches_the_instrumented_count() {
+        let (scene, mesh) = crate::halfspace::tests::scene("box");
+        let (x, y) = (0.5 * scene.solid.size.x, 0.5 * scene.solid.size.y);
+        let at = |dx: f64, dy: f64, load| ProbeState { point: Point2::new(x + dx, y + dy), load };
+        let down = ProbeLoad::Force(Vector3::new(0.0, 0.0, -0.5));
+        for config in ["h10mm-cg50", "h10mm-ie"] {
+            let _ = tally::take();
+            let mut m = MassSpringFactory.build(&scene, &mesh, config).unwrap();
+            let built = tally::take();
+            let estimate = m.build_work().unwrap();
+            println!("mass-spring/{config} build: accounting {estimate:?}, instrumented {built:?}");
+            assert!(built.flops <= estimate.flops && built.bytes_read <= estimate.bytes_read && built.bytes_written <= estimate.bytes_written);
+            let probes = [
+                at(0.0, 0.0, down),
+                at(0.0, 0.0, down),
+                at(0.0, 0.0, ProbeLoad::Depth(2e-3)),
+                at(0.0, 0.0, ProbeLoad::Depth(2e-3)),
+                at(0.002, -0.001, ProbeLoad::Depth(2.5e-3)),
+                at(0.002, -0.001, down),
+            ];
+            let mut active = 0;
+            for probe in &probes {
+                let _ = tally::take();
+                let (force, ..) = { let r = m.update(probe).unwrap(); (r.force, r.depth) };
+                let counted = tally::take();
+                let work = m.work().unwrap();
+                println!("mass-spring/{config} {:?} at {:?}: force {:.3e} N, work {work:?}, instrumented {counted:?}", probe.load, probe.point, force.z);
+                assert_eq!(work, counted);
+                if matches!(probe.load, ProbeLoad::Depth(_)) && force.z > 0.0 {
+                    active += 1;
+                }
+            }
+            assert!(active > 0, "some indentation touched the network");
+        }
     }
 }

@@ -193,4 +193,29 @@ impl VertexLocation {
     pub fn memory_bytes(&self) -> usize {
         self.nodes.len() * (32 + 32)
     }
+
+    /// Counted work of writing the render displacements from a reduced vector over `dofs` (the
+    /// `write_output` of the spring models): per vertex and component the four-node
+    /// interpolation (8 flops; its nodes and weights, 64 bytes read; the component written),
+    /// per node its unknown read (8 bytes) and, when free, its value (8 more). Computed once
+    /// from the location and the clamped nodes (a constant of the mesh).
+    pub fn output_work(&self, dofs: &crate::sparse::DofMap) -> skelbench_method::Work {
+        let nv = self.nodes.len() as u64;
+        let free: u64 = self.nodes.iter().map(|tet| tet.iter().map(|&n| (0..3).filter(|&c| dofs.get(n, c).is_some()).count() as u64).sum::<u64>()).sum();
+        skelbench_method::Work::new(24 * nv, 3 * nv * (64 + 32) + 8 * free, 24 * nv)
+    }
+
+    /// [`VertexLocation::at`] of the reduced vector `x` over `dofs` at vertex `v`, component
+    /// `c`, instrumented ([`VertexLocation::output_work`]).
+    #[inline]
+    pub fn at_reduced(&self, v: usize, c: usize, dofs: &crate::sparse::DofMap, x: &[f64]) -> f64 {
+        skelbench_method::tally!(8, 64, 8);
+        self.at(v, |node| {
+            skelbench_method::tally!(0, 8, 0);
+            dofs.get(node, c).map_or(0.0, |i| {
+                skelbench_method::tally!(0, 8, 0);
+                x[i]
+            })
+        })
+    }
 }

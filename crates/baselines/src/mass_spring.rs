@@ -20,7 +20,7 @@
 use std::time::Instant;
 
 use nalgebra::{Point2, Vector3};
-use skelbench_method::{ProbeLoad, ProbeState};
+use skelbench_method::{ProbeLoad, ProbeState, Work};
 use skelbench_scene::{Lame, RenderMesh, Scene};
 
 use crate::capacitance::MAX_ACTIVE_SET_ITERATIONS;
@@ -161,6 +161,25 @@ impl SpringNetwork {
     }
 }
 
+/// Counted work of a spring network's identification and assembly (an estimate):
+/// `BUILD_PER_TET` flops per tetrahedron, 36 values written per spring, and `n` divisions of
+/// the preconditioner's diagonal.
+pub fn network_build_work(tets: u64, springs: u64, n: u64) -> Work {
+    Work::new(BUILD_PER_TET * tets + n, 96 * tets, 8 * 36 * springs + 8 * n)
+}
+
+/// Adds `w` to the accounting `acc` and to the instrumented count (the bookkeeping over the
+/// footprint's nodes and the contact candidates, accounted as it is visited).
+#[inline]
+pub(crate) fn both(acc: &mut Work, w: Work) {
+    *acc += w;
+    skelbench_method::tally!(w.flops, w.bytes_read, w.bytes_written);
+}
+
+/// Flops counted per tetrahedron for its element stiffness and the springs' fit in a build
+/// (an estimate: the 12 x 12 stiffness, the six edge matrices, the 6 x 6 Gram system).
+pub const BUILD_PER_TET: u64 = 12 * 12 * 9 + 6 * 144 * 2 + 36 * 144 * 2 + 6 * 6 * 6;
+
 /// The mass-spring model of one scene on one volume mesh.
 #[derive(Debug)]
 pub struct MassSpring {
@@ -182,6 +201,10 @@ pub struct MassSpring {
     out: Vec<Vector3<f64>>,
     report: MassSpringReport,
     summary: SpringSummary,
+    /// Counted work of writing the output (a constant of the mesh).
+    output_work: Work,
+    last_work: Work,
+    build_work: Work,
 }
 
 impl MassSpring {
@@ -190,11 +213,13 @@ impl MassSpring {
     pub fn new(scene: &Scene, volume: &VolumeMesh, render: &RenderMesh, options: MassSpringOptions) -> Result<MassSpring, BaselineError> {
         let t0 = Instant::now();
         let network = SpringNetwork::new(scene, volume)?;
+        let network_springs = network.summary.springs as u64;
         let (k, dofs) = (network.stiffness, network.dofs);
         let location = VertexLocation::new(volume, &render.vertices)?;
         let top = TopFace::new(volume)?;
         let n = dofs.count;
         let summary = SpringSummary { seconds: t0.elapsed().as_secs_f64(), ..network.summary };
+        let output_work = location.output_work(&dofs);
         Ok(MassSpring {
             cg: Cg::new(&k),
             k,
@@ -213,6 +238,9 @@ impl MassSpring {
             active: Vec::new(),
             out: vec![Vector3::zeros(); render.vertices.len()],
             report: MassSpringReport::default(),
+            output_work,
+            last_work: Work::ZERO,
+            build_work: network_build_work(volume.tetrahedra.len() as u64, network_springs, n as u64),
             summary,
         })
     }
@@ -263,12 +291,38 @@ impl MassSpring {
 
     fn write_output(&mut self) {
         for (v, out) in self.out.iter_mut().enumerate() {
-            *out = Vector3::from_fn(|c, _| self.location.at(v, |node| self.dofs.get(node, c).map_or(0.0, |i| self.x[i])));
+            *out = Vector3::from_fn(|c, _| self.location.at_reduced(v, c, &self.dofs, &self.x));
         }
+        self.last_work += self.output_work;
+    }
+
+    /// The counted work of the last update (`skelbench_method::work`), accumulated from the
+    /// sizes it touched: the footprint or the candidates ([`crate::footprint::TopFaceCounts`]),
+    /// every CG solve ([`Cg::work`] of its iterations), the contact forces' product
+    /// ([`crate::counted::spmv`]), the output ([`VertexLocation::output_work`]) and the
+    /// bookkeeping over the footprint's nodes and the candidates (as visited).
+    pub fn work(&self) -> Work {
+        self.last_work
+    }
+
+    /// The counted work of the build: the assembly of the springs (an estimate: per spring
+    /// 36 values written, per tetrahedron the element stiffness and the fit counted as a
+    /// fixed `BUILD_PER_TET` flops) and the preconditioner's diagonal (`n` divisions).
+    pub fn build_work(&self) -> Work {
+        self.build_work
     }
 
     /// One update: the force (N) and the displacement (m) of every render vertex.
     pub fn update(&mut self, probe: &ProbeState) -> Result<(Vector3<f64>, f64, &[Vector3<f64>]), BaselineError> {
+        self.last_work = Work::ZERO;
+        let _ = self.top.take_counts();
+        let r = self.update_counted(probe);
+        self.last_work += self.top.take_counts().work();
+        let (f, d) = r?;
+        Ok((f, d, &self.out))
+    }
+
+    fn update_counted(&mut self, probe: &ProbeState) -> Result<(Vector3<f64>, f64), BaselineError> {
         self.check_probe(probe)?;
         let tol = self.options.tolerance;
         match probe.load {
@@ -276,14 +330,20 @@ impl MassSpring {
                 self.top.footprint_weights(probe.point, self.radius, &mut self.weights)?;
                 self.b.fill(0.0);
                 self.held.fill(false);
+                let n = self.b.len() as u64;
+                both(&mut self.last_work, Work::new(0, 0, 9 * n));
                 for &(t, w) in &self.weights {
+                    both(&mut self.last_work, Work::new(0, 16, 0));
                     for c in 0..3 {
+                        both(&mut self.last_work, Work::new(0, 16, 0));
                         if let Some(i) = self.dofs.get(self.top.nodes[t], c) {
+                            both(&mut self.last_work, Work::new(2, 8, 8));
                             self.b[i] += w * f[c];
                         }
                     }
                 }
                 let r = self.cg.solve(&self.k, &self.b, &self.held, &mut self.x, tol, self.options.budget)?;
+                self.last_work += r.work;
                 self.report = MassSpringReport {
                     iterations: r.iterations,
                     relative_residual: r.relative_residual,
@@ -291,14 +351,26 @@ impl MassSpring {
                     active_nodes: 0,
                     active_set_iterations: 0,
                 };
-                let depth = -self.weights.iter().map(|&(t, w)| self.top_dof(t, 2).map_or(0.0, |i| w * self.x[i])).sum::<f64>();
+                let mut counted = Work::ZERO;
+                let depth = -self
+                    .weights
+                    .iter()
+                    .map(|&(t, w)| {
+                        both(&mut counted, Work::new(1, 32, 0));
+                        self.top_dof(t, 2).map_or(0.0, |i| {
+                            both(&mut counted, Work::new(1, 8, 0));
+                            w * self.x[i]
+                        })
+                    })
+                    .sum::<f64>();
+                self.last_work += counted;
                 self.write_output();
-                Ok((f, depth, &self.out))
+                Ok((f, depth))
             }
             ProbeLoad::Depth(d) => {
                 let force = self.indent(probe.point, d)?;
                 self.write_output();
-                Ok((Vector3::new(0.0, 0.0, force), d, &self.out))
+                Ok((Vector3::new(0.0, 0.0, force), d))
             }
         }
     }
@@ -310,6 +382,11 @@ impl MassSpring {
         let dof: Vec<Option<usize>> = self.near.iter().map(|&(t, _)| self.top_dof(t, 2)).collect();
         self.active = p.iter().map(|&x| x > 0.0).collect();
         self.b.fill(0.0);
+        // Per candidate: its penetration (the sphere's gap and a subtraction; 16 bytes read, 8
+        // written), the largest (8 read), its z unknown (32 read, 8 written), its flag (8 read,
+        // 1 written); the load zeroed.
+        let (nc, n) = (p.len() as u64, self.b.len() as u64);
+        both(&mut self.last_work, Work::new(crate::counted::SPHERE_GAP + 1, 16 + 8 + 32 + 8, 8 + 8 + 1).times(nc) + Work::new(0, 0, 8 * n));
         let mut used = 0usize;
         let mut report = CgReport::default();
         let mut seen: Vec<Vec<bool>> = Vec::new();
@@ -319,41 +396,70 @@ impl MassSpring {
         while steps < MAX_ACTIVE_SET_ITERATIONS {
             steps += 1;
             self.held.fill(false);
+            let mut counted = Work::new(0, 0, n);
             for (c, a) in self.active.iter().enumerate() {
+                counted += Work::new(0, 9, 0);
                 if let (true, Some(i)) = (*a, dof[c]) {
+                    counted += Work::new(0, 8, 9);
                     self.held[i] = true;
                     self.x[i] = -p[c];
                 }
             }
+            both(&mut self.last_work, counted);
             report = self.cg.solve(&self.k, &self.b, &self.held, &mut self.x, self.options.tolerance, self.options.budget - used)?;
+            self.last_work += report.work + crate::counted::spmv(self.k.nnz() as u64, n);
             used += report.iterations;
             self.k.mul(&self.x, &mut self.kx);
+            let mut counted = Work::ZERO;
             // Drop the pulling nodes first; only when none pulls, add the penetrating ones (the
             // order of [`crate::capacitance::solve`]).
             let mut changed = false;
             force = 0.0;
-            let scale: f64 = (0..p.len()).filter(|&c| self.active[c]).filter_map(|c| dof[c]).map(|i| self.kx[i].abs()).sum();
+            let mut scale = 0.0f64;
             for c in 0..p.len() {
+                counted += Work::new(0, 1, 0);
+                if !self.active[c] {
+                    continue;
+                }
+                counted += Work::new(0, 8, 0);
+                if let Some(i) = dof[c] {
+                    counted += Work::new(1, 8, 0);
+                    scale += self.kx[i].abs();
+                }
+            }
+            for c in 0..p.len() {
+                counted += Work::new(0, 8, 0);
                 let Some(i) = dof[c] else { continue };
+                counted += Work::new(0, 1, 0);
                 if self.active[c] {
+                    counted += Work::new(1, 8, 0);
                     let lambda = -self.kx[i];
                     if lambda < -CONTACT_TOLERANCE * scale {
+                        counted += Work::new(0, 0, 1);
                         self.active[c] = false;
                         changed = true;
                     } else {
+                        counted += Work::new(1, 0, 0);
                         force += lambda.max(0.0);
                     }
                 }
             }
             if !changed {
                 for c in 0..p.len() {
+                    counted += Work::new(0, 8, 0);
                     let Some(i) = dof[c] else { continue };
-                    if !self.active[c] && self.x[i] > -p[c] + CONTACT_TOLERANCE * pmax {
-                        self.active[c] = true;
-                        changed = true;
+                    counted += Work::new(0, 1, 0);
+                    if !self.active[c] {
+                        counted += Work::new(2, 16, 0);
+                        if self.x[i] > -p[c] + CONTACT_TOLERANCE * pmax {
+                            counted += Work::new(0, 0, 1);
+                            self.active[c] = true;
+                            changed = true;
+                        }
                     }
                 }
             }
+            both(&mut self.last_work, counted);
             if !changed {
                 settled = true;
                 break;

@@ -97,8 +97,10 @@ impl SymmetricMatrix {
         let (ptr, rows, val) = (sym.col_ptr(), sym.row_idx(), self.matrix.val());
         // Symmetric: row i of A is column i.
         for (i, yi) in y.iter_mut().enumerate() {
+            tally!(0, 16, 8);
             let mut s = 0.0;
             for k in ptr[i]..ptr[i + 1] {
+                tally!(2, 24, 0);
                 s += val[k] * x[rows[k]];
             }
             *yi = s;

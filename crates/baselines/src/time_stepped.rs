@@ -54,14 +54,16 @@
 use std::time::Instant;
 
 use nalgebra::{Point2, Vector3};
-use skelbench_method::{ProbeLoad, ProbeState};
+use skelbench_method::work::TRANSCENDENTAL as T;
+use skelbench_method::{ProbeLoad, ProbeState, Work};
 use skelbench_scene::{RenderMesh, Scene};
 
 use crate::capacitance::{self, Compliance, ContactSolution};
 use crate::error::BaselineError;
 use crate::footprint::TopFace;
 use crate::locate::VertexLocation;
-use crate::mass_spring::{SpringNetwork, SpringSummary};
+use crate::counted;
+use crate::mass_spring::{both, SpringNetwork, SpringSummary};
 use crate::sparse::{Cholesky, DofMap, SymmetricMatrix};
 use crate::tet;
 use skelbench_scene::VolumeMesh;
@@ -140,6 +142,10 @@ pub struct TimeSteppedSpring {
     contact: ContactSolution,
     out: Vec<Vector3<f64>>,
     summary: TimeStepSummary,
+    /// Counted work of writing the output (a constant of the mesh).
+    output_work: Work,
+    last_work: Work,
+    build_work: Work,
 }
 
 /// A contact point of the sphere on a top-face vertex (`weights = [1, 0]`) or edge: its top-face
@@ -185,6 +191,19 @@ impl TickCompliance<'_> {
 impl Compliance for TickCompliance<'_> {
     fn prepare(&mut self, _j: usize) -> Result<(), BaselineError> {
         Ok(())
+    }
+    /// The two rows' nodes and weights (48 bytes each, in their three-slot form), the three
+    /// `z` unknowns of row `i` (24 bytes) and the scale's product.
+    const BASE: Work = Work::new(1, 48 + 48 + 24, 0);
+    /// Per node of row `i`'s support, the three column slots of row `j` (24 bytes).
+    const ROW: Work = Work::new(0, 24, 0);
+    /// Per pair of the supports, two products and an add, the column's value read.
+    const PAIR: Work = Work::new(3, 8, 0);
+    /// The regularisation of the diagonal.
+    const DIAG: Work = Work::new(2, 0, 0);
+    fn support(&self, i: usize) -> u64 {
+        let (ni, wi) = self.row(i);
+        (0..3).filter(|&a| wi[a] != 0.0 && self.z_of[ni[a]] != usize::MAX).count() as u64
     }
     fn entry(&self, i: usize, j: usize) -> f64 {
         let ((ni, wi), (nj, wj)) = (self.row(i), self.row(j));
@@ -244,7 +263,11 @@ impl TimeSteppedSpring {
             BaselineError::Factorisation(m) => BaselineError::Factorisation(format!("the spring network's stiffness is singular: {m}")),
             e => e,
         })?;
-        let omega_1 = lowest_frequency(&k, &kf, &mass);
+        let (omega_1, inverse_steps) = lowest_frequency(&k, &kf, &mass);
+        let mut build_work = crate::mass_spring::network_build_work(volume.tetrahedra.len() as u64, network.summary.springs as u64, n as u64)
+            + kf.factor_work()
+            + inverse_iteration_work(n as u64, k.nnz() as u64, inverse_steps).times(1)
+            + kf.solve_work(1).times(inverse_steps);
         drop(kf);
         let alpha = 2.0 * options.damping_ratio * omega_1;
         let h = options.step;
@@ -264,6 +287,8 @@ impl TimeSteppedSpring {
             }
         }
         let a = Cholesky::new(&a_mat)?;
+        // A on K's pattern: per entry a product (8 read and written), per diagonal three flops.
+        build_work += Work::new(a_mat.nnz() as u64 + 3 * n as u64, 8 * a_mat.nnz() as u64, 8 * a_mat.nnz() as u64) + a.factor_work();
         drop(a_mat);
         let location = VertexLocation::new(volume, &render.vertices)?;
         let top = TopFace::new(volume)?;
@@ -287,6 +312,8 @@ impl TimeSteppedSpring {
         for block in columns.chunks_mut(64 * n.max(1)) {
             a.solve_in_place(block);
         }
+        build_work += Work::new(0, 0, 8 * columns.len() as u64) + a.solve_work(with_column.len());
+        let output_work = location.output_work(&dofs);
         let summary = TimeStepSummary {
             network: network.summary,
             mass: mass.iter().sum::<f64>() / 3.0,
@@ -324,6 +351,9 @@ impl TimeSteppedSpring {
             contact: ContactSolution::default(),
             out: vec![Vector3::zeros(); render.vertices.len()],
             summary,
+            output_work,
+            last_work: Work::ZERO,
+            build_work,
         })
     }
 
@@ -379,20 +409,54 @@ impl TimeSteppedSpring {
 
     fn write_output(&mut self) {
         for (vtx, out) in self.out.iter_mut().enumerate() {
-            *out = Vector3::from_fn(|c, _| self.location.at(vtx, |node| self.dofs.get(node, c).map_or(0.0, |i| self.u[i])));
+            *out = Vector3::from_fn(|c, _| self.location.at_reduced(vtx, c, &self.dofs, &self.u));
         }
+        self.last_work += self.output_work;
+    }
+
+    /// The counted work of the last tick (`skelbench_method::work`), accumulated from the sizes
+    /// it touched (`n` unknowns, `nnz` stored entries of `K`, the factor's stored entries):
+    /// `K u` ([`counted::spmv`]), the right-hand side (`3 n` flops, `24 n` read, `8 n`
+    /// written), one sparse solve ([`Cholesky::solve_work`]), the footprint's load or the
+    /// contact (its rows, [`crate::footprint::TopFaceCounts`], the capacitance solve's
+    /// iterations [`capacitance::iteration_work`], per active row's node one column
+    /// subtracted, `4 n` flops, `16 n` read, `8 n` written), the state's update (`2 n` flops,
+    /// `24 n` read, `8 n` written) and the output ([`VertexLocation::output_work`]); the
+    /// bookkeeping over the contact rows and the footprint's nodes as visited.
+    pub fn work(&self) -> Work {
+        self.last_work
+    }
+
+    /// The counted work of the build: the network ([`crate::mass_spring::network_build_work`],
+    /// an estimate), the two factorisations (of `K` for the lowest mode and of `A`,
+    /// [`Cholesky::factor_work`], an estimate from the column counts), the inverse iteration
+    /// (per step a solve and a product, as run) and one solve per top-face contact column.
+    pub fn build_work(&self) -> Work {
+        self.build_work
     }
 
     /// One tick: advances the state by one time step under `probe`; returns the force (N) the
     /// probe feels, the depth (m) and the displacement (m) of every render vertex.
     pub fn update(&mut self, probe: &ProbeState) -> Result<(Vector3<f64>, f64, &[Vector3<f64>]), BaselineError> {
+        self.last_work = Work::ZERO;
+        let _ = self.top.take_counts();
+        let r = self.tick(probe);
+        self.last_work += self.top.take_counts().work();
+        let (f, d) = r?;
+        Ok((f, d, &self.out))
+    }
+
+    fn tick(&mut self, probe: &ProbeState) -> Result<(Vector3<f64>, f64), BaselineError> {
         crate::error::check_probe(probe, &self.size, self.radius)?;
         let h = self.options.step;
+        let n = self.u.len() as u64;
         // rhs = M v + h (f_ext - K u)
         self.k.mul(&self.u, &mut self.ku);
         for i in 0..self.rhs.len() {
+            skelbench_method::tally!(3, 24, 8);
             self.rhs[i] = self.mass[i] * self.v[i] - h * self.ku[i];
         }
+        self.last_work += counted::spmv(self.k.nnz() as u64, n) + Work::new(3, 24, 8).times(n) + self.a.solve_work(1);
         let force = match probe.load {
             ProbeLoad::Force(f) => {
                 // The footprint's weights depend on the contact point alone: formed when it moves.
@@ -401,8 +465,11 @@ impl TimeSteppedSpring {
                     self.weights_point = Some(probe.point);
                 }
                 for &(t, w) in &self.weights {
+                    both(&mut self.last_work, Work::new(0, 16, 0));
                     for c in 0..3 {
+                        both(&mut self.last_work, Work::new(0, 16, 0));
                         if let Some(i) = self.dofs.get(self.top.nodes[t], c) {
+                            both(&mut self.last_work, Work::new(3, 8, 8));
                             self.rhs[i] += h * w * f[c];
                         }
                     }
@@ -418,21 +485,39 @@ impl TimeSteppedSpring {
             }
         };
         for i in 0..self.u.len() {
+            skelbench_method::tally!(2, 16, 8);
             self.u[i] += h * self.v[i];
         }
+        // The finiteness check reads the state once more.
+        skelbench_method::tally!(0, 8 * n, 0);
+        self.last_work += Work::new(2, 24, 8).times(n);
         if !self.u.iter().all(|x| x.is_finite()) {
             return Err(BaselineError::Diverged("non-finite state after a time step".into()));
         }
         let depth = match probe.load {
             ProbeLoad::Depth(d) => d,
-            ProbeLoad::Force(_) => -self
-                .weights
-                .iter()
-                .map(|&(t, w)| self.z_of[t].ne(&usize::MAX).then(|| w * self.u[self.z_of[t]]).unwrap_or(0.0))
-                .sum::<f64>(),
+            ProbeLoad::Force(_) => {
+                let mut counted = Work::ZERO;
+                let d = -self
+                    .weights
+                    .iter()
+                    .map(|&(t, w)| {
+                        both(&mut counted, Work::new(1, 24, 0));
+                        self.z_of[t]
+                            .ne(&usize::MAX)
+                            .then(|| {
+                                both(&mut counted, Work::new(1, 16, 0));
+                                w * self.u[self.z_of[t]]
+                            })
+                            .unwrap_or(0.0)
+                    })
+                    .sum::<f64>();
+                self.last_work += counted;
+                d
+            }
         };
         self.write_output();
-        Ok((force, depth, &self.out))
+        Ok((force, depth))
     }
 
     /// Corrects the unconstrained velocity `self.v` for the sphere at depth `d`; returns the
@@ -441,15 +526,21 @@ impl TimeSteppedSpring {
     fn constrain(&mut self, point: Point2<f64>, d: f64) -> Result<f64, BaselineError> {
         let h = self.options.step;
         self.build_rows(point, d);
+        let mut counted = Work::ZERO;
         for i in 0..self.penetration.len() {
             let ahead: f64 = if let Some(row) = self.rows.get(i) {
-                (0..2).map(|k| row.weights[k] * self.predicted_z(row.nodes[k])).sum()
+                // The row (40 bytes) read; per node a product and an add.
+                both(&mut counted, Work::new(4, 40, 0));
+                (0..2).map(|k| row.weights[k] * self.predicted_z_counted(row.nodes[k], &mut counted)).sum()
             } else {
+                both(&mut counted, Work::new(6, 48, 0));
                 let (nodes, bc) = self.face.expect("the face row exists");
-                (0..3).map(|k| bc[k] * self.predicted_z(nodes[k])).sum()
+                (0..3).map(|k| bc[k] * self.predicted_z_counted(nodes[k], &mut counted)).sum()
             };
+            both(&mut counted, Work::new(1, 8, 8));
             self.penetration[i] += ahead;
         }
+        self.last_work += counted;
         let mut c = TickCompliance {
             columns: &self.columns,
             n: self.u.len(),
@@ -460,8 +551,10 @@ impl TimeSteppedSpring {
             scale: h * h,
         };
         capacitance::solve(&mut c, &self.penetration, &mut self.contact)?;
+        self.last_work += self.contact.work;
         let n = self.u.len();
         let mut total = 0.0;
+        let mut columns = 0u64;
         for (&ci, &g) in self.contact.active.iter().zip(&self.contact.force) {
             let (nodes, weights): (&[usize], &[f64]) = if ci < self.rows.len() {
                 (&self.rows[ci].nodes, &self.rows[ci].weights)
@@ -474,12 +567,19 @@ impl TimeSteppedSpring {
                     continue;
                 }
                 let col = &self.columns[self.column_of[t] * n..][..n];
+                columns += 1;
                 for (vi, ai) in self.v.iter_mut().zip(col) {
+                    skelbench_method::tally!(4, 16, 8);
                     *vi -= h * g * w * ai;
                 }
             }
             total += g;
         }
+        // Per active row its force and total (1 flop, 16 bytes; its nodes and weights as in
+        // the ahead loop are not read again: the loop reads them from the row, 48 bytes).
+        let m = self.contact.active.len() as u64;
+        skelbench_method::tally!(m, 64 * m, 0);
+        self.last_work += Work::new(4, 16, 8).times(n as u64 * columns) + Work::new(m, 64 * m, 0);
         Ok(total)
     }
 
@@ -493,14 +593,19 @@ impl TimeSteppedSpring {
         for &(t, dist) in &self.near {
             self.rows.push(ContactRow { nodes: [t, t], weights: [1.0, 0.0], distance: dist });
         }
+        let mut counted = Work::new(0, 16, 40).times(self.near.len() as u64);
+        skelbench_method::tally!(0, 16 * self.near.len(), 40 * self.near.len());
         // The point of each edge nearest the sphere's axis, when it is inside the edge.
         for &[a, b] in &self.edges {
+            both(&mut counted, Work::new(11, 48, 0));
             let (pa, pb) = (self.top.xy[a], self.top.xy[b]);
             let e = pb - pa;
             let s = (point - pa).dot(&e) / e.norm_squared();
             if s > EDGE_INTERIOR && s < 1.0 - EDGE_INTERIOR {
+                both(&mut counted, Work::new(9 + T, 0, 0));
                 let dist = (pa + e * s - point).norm();
                 if dist < r {
+                    both(&mut counted, Work::new(1, 0, 40));
                     self.rows.push(ContactRow { nodes: [a, b], weights: [1.0 - s, s], distance: dist });
                 }
             }
@@ -510,11 +615,14 @@ impl TimeSteppedSpring {
         self.face = face.map(|(t, bc)| (self.top.triangles[t], bc));
         self.penetration.clear();
         for row in &self.rows {
+            both(&mut counted, Work::new(counted::SPHERE_GAP + 1, 8, 8));
             self.penetration.push(d - skelbench_contact::sphere_gap(r, row.distance));
         }
         if self.face.is_some() {
+            both(&mut counted, Work::new(0, 0, 8));
             self.penetration.push(d);
         }
+        self.last_work += counted;
     }
 
     /// The contact rows of the sphere at `point`, depth `d` (m): per row, its weights on the free
@@ -537,11 +645,18 @@ impl TimeSteppedSpring {
         out
     }
 
-    /// `u_z + h v_z` of top-face node `t` (m): where the unconstrained step takes it (0 for a
-    /// clamped node).
-    fn predicted_z(&self, t: usize) -> f64 {
+    /// `u_z + h v_z` of top-face node `t` (m), where the unconstrained step takes it (0 for a
+    /// clamped node), with its work added to `acc` and the instrumented
+    /// count: the unknown read; when free, the state read and 2 flops.
+    fn predicted_z_counted(&self, t: usize, acc: &mut Work) -> f64 {
+        both(acc, Work::new(0, 8, 0));
         let z = self.z_of[t];
-        if z == usize::MAX { 0.0 } else { self.u[z] + self.options.step * self.v[z] }
+        if z == usize::MAX {
+            0.0
+        } else {
+            both(acc, Work::new(2, 16, 0));
+            self.u[z] + self.options.step * self.v[z]
+        }
     }
 
     /// The mass-proportional damping coefficient (1/s).
@@ -564,12 +679,18 @@ impl TimeSteppedSpring {
 
 /// The lowest angular frequency (rad/s) of `K x = omega^2 M x` (`M` diagonal, `mass`), by
 /// inverse iteration with the factor `kf` of `K`, the Rayleigh quotient of the last iterate.
-fn lowest_frequency(k: &SymmetricMatrix, kf: &Cholesky, mass: &[f64]) -> f64 {
+fn lowest_frequency(k: &SymmetricMatrix, kf: &Cholesky, mass: &[f64]) -> (f64, u64) {
     let n = mass.len();
     let mut x: Vec<f64> = (0..n).map(|i| 1.0 + (i % 3) as f64).collect();
     let mut y = vec![0.0; n];
     let mut rq = f64::NAN;
+    let mut steps = 0u64;
+    skelbench_method::tally!(0, 0, 16 * n);
     for _ in 0..INVERSE_ITERATIONS {
+        steps += 1;
+        // M x, the M-norm, the normalisation, x . K x, the convergence test (the solve and the
+        // product are tallied where they run).
+        skelbench_method::tally!(7 * n as u64 + 2 + 2 * T, 56 * n, 16 * n);
         for i in 0..n {
             y[i] = mass[i] * x[i];
         }
@@ -586,5 +707,14 @@ fn lowest_frequency(k: &SymmetricMatrix, kf: &Cholesky, mass: &[f64]) -> f64 {
             break;
         }
     }
-    rq.sqrt()
+    (rq.sqrt(), steps)
+}
+
+/// Counted work of the inverse iteration's `steps` steps on `n` unknowns, `nnz` entries of
+/// `K`, its solves apart: the start (`16 n` written); per step `M x` (`n` flops), the M-norm
+/// (`3 n` flops and a root), the normalisation (`n`), the product `K x`
+/// ([`counted::spmv`]), `x . K x` (`2 n`), the test (2 flops; with the final square root
+/// counted per step, an over-count of one root a step), `56 n` bytes read and `16 n` written besides the product.
+fn inverse_iteration_work(n: u64, nnz: u64, steps: u64) -> Work {
+    Work::new(0, 0, 16 * n) + (Work::new(7 * n + 2 + 2 * T, 56 * n, 16 * n) + counted::spmv(nnz, n)).times(steps)
 }
