@@ -38,6 +38,18 @@ pub const CONTACT_MODULUS: u64 = 3;
 /// operations.
 pub const HERTZ_IN_SERIES: u64 = 20 * (T + 8);
 
+/// `boussinesq_displacement` (the point load at a point of the half-space): a square root and
+/// 29 operations.
+pub const BOUSSINESQ: u64 = T + 29;
+/// `AxisymmetricProfile::eval`: the multipole series of ten terms (two flops each), a
+/// division and four operations (the near forms, within two contact radii, counted the same).
+pub const PROFILE_EVAL: u64 = 2 * 10 + 5;
+/// `AxisymmetricProfile::sneddon_sphere` (the profile's construction): the contact radius's
+/// root (as [`SNEDDON_FORCE`]) and the series' ten coefficients (six flops each).
+pub const PROFILE_SNEDDON: u64 = SNEDDON_FORCE + 60;
+/// `AxisymmetricProfile::uniform_disc`: ten coefficients of six flops each.
+pub const PROFILE_DISC: u64 = 60;
+
 /// nalgebra's dense Cholesky factorisation of an `m x m` matrix, its known operation count:
 /// `(m^3 - m) / 3` multiply-adds' flops, `m (m - 1) / 2` divisions and `m` square roots; it
 /// reads and writes the matrix (`8 m^2` bytes each).

@@ -1,7 +1,7 @@
 //! The subtraction peer as a method family of the suite (`subtract`).
 
 use nalgebra::Point2;
-use skelbench_method::{Coverage, Method, MethodError, MethodFactory, ProbeState, Response};
+use skelbench_method::{Coverage, Method, MethodError, MethodFactory, ProbeState, Response, Work};
 use skelbench_scene::{RenderMesh, Scene, SceneFiles, VolumeMesh};
 
 use crate::cache;
@@ -98,6 +98,14 @@ impl Method for SubtractMethod {
 
     fn memory_bytes(&self) -> usize {
         self.model.memory_bytes()
+    }
+
+    fn work(&self) -> Option<Work> {
+        Some(self.model.work())
+    }
+
+    fn build_work(&self) -> Option<Work> {
+        Some(self.model.build_work())
     }
 }
 

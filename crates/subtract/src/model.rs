@@ -28,10 +28,12 @@
 use nalgebra::{Point2, Point3, Vector3};
 use skelbench_contact as contact;
 use skelbench_contact::sneddon_field::AxisymmetricProfile;
-use skelbench_method::{ProbeLoad, ProbeState};
+use skelbench_baselines::counted;
+use skelbench_method::work::TRANSCENDENTAL as T;
+use skelbench_method::{tally, ProbeLoad, ProbeState, Work};
 use skelbench_scene::{RenderMesh, Scene};
 
-use crate::tables::{floored_kernel, kernel_floor, Tables};
+use crate::tables::{floored_kernel_counted, kernel_floor, Tables};
 
 /// The contact law of the near field under `indent`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
@@ -43,10 +45,13 @@ pub enum ContactLaw {
 }
 
 /// `(1 + x^2) atanh(x) - x`, by its series `sum_{n >= 1} 4n x^{2n+1} / (4n^2 - 1)` below 0.1.
-fn sneddon_shape(x: f64) -> f64 {
+fn sneddon_shape(x: f64, acc: &mut Work) -> f64 {
     if x >= 0.1 {
+        both(acc, Work::new(T + 4, 0, 0));
         return (1.0 + x * x) * x.atanh() - x;
     }
+    // The powers' start and twelve terms of eight flops.
+    both(acc, Work::new(2 + 12 * 8, 0, 0));
     let x2 = x * x;
     let mut power = x * x2;
     let mut sum = 0.0;
@@ -58,37 +63,68 @@ fn sneddon_shape(x: f64) -> f64 {
     sum
 }
 
+/// Adds `w` to the accounting `acc` and to the instrumented count: the scalar root's and the
+/// near field's steps, accounted as they run (their iteration and vertex counts are the
+/// update's own).
+#[inline]
+fn both(acc: &mut Work, w: Work) {
+    *acc += w;
+    tally!(w.flops, w.bytes_read, w.bytes_written);
+}
+
 /// The contact radius `a` (m) with `delta(a) + c F(a) = d` under `law`, and `F(a)` (N).
 pub fn contact_root(law: ContactLaw, e_star: f64, r: f64, c: f64, d: f64) -> Result<(f64, f64), String> {
+    let mut w = Work::ZERO;
+    contact_root_counted(law, e_star, r, c, d, &mut w)
+}
+
+/// [`contact_root`] with its counted work added to `acc`: per evaluation of `g` (`T + 28`
+/// flops and the force shape for Sneddon's law, 19 for Hertz's), per bracket step 2 flops,
+/// per Newton step 2 (and 2 more for a bisection, 2 or 4 for the convergence tests), the
+/// bracket's start `T + 3`, the force at the root (3 and the shape, or 6) and the radius (1).
+pub fn contact_root_counted(law: ContactLaw, e_star: f64, r: f64, c: f64, d: f64, acc: &mut Work) -> Result<(f64, f64), String> {
     if !(d > 0.0) {
         return Ok((0.0, 0.0));
     }
+    let acc = std::cell::RefCell::new(acc);
     // g(x) = delta(x R) + c F(x R) - d on x = a / R in (0, 1).
     let g = |x: f64| -> (f64, f64) {
+        let mut acc = acc.borrow_mut();
         match law {
             ContactLaw::Sneddon => {
+                both(&mut acc, Work::new(T + 28, 0, 0));
                 let at = x.atanh();
                 let delta = r * x * at;
-                let f = e_star * r * r * sneddon_shape(x);
+                let f = e_star * r * r * sneddon_shape(x, &mut acc);
                 let ddelta = r * (at + x / ((1.0 - x) * (1.0 + x)));
                 let df = e_star * r * r * (2.0 * x * at + 2.0 * x * x / ((1.0 - x) * (1.0 + x)));
                 (delta + c * f - d, ddelta + c * df)
             }
             ContactLaw::Hertz => {
+                both(&mut acc, Work::new(19, 0, 0));
                 let delta = r * x * x;
                 let f = 4.0 / 3.0 * e_star * r * r * x * x * x;
                 (delta + c * f - d, 2.0 * r * x + c * 4.0 * e_star * r * r * x * x)
             }
         }
     };
+    let step = |flops: u64| both(&mut acc.borrow_mut(), Work::new(flops, 0, 0));
     let force = |x: f64| match law {
-        ContactLaw::Sneddon => e_star * r * r * sneddon_shape(x),
-        ContactLaw::Hertz => 4.0 / 3.0 * e_star * r * r * x * x * x,
+        ContactLaw::Sneddon => {
+            step(3);
+            e_star * r * r * sneddon_shape(x, &mut acc.borrow_mut())
+        }
+        ContactLaw::Hertz => {
+            step(6);
+            4.0 / 3.0 * e_star * r * r * x * x * x
+        }
     };
+    step(T + 1);
     // Bracket: g(0) = -d < 0; find hi with g(hi) > 0.
     let (mut lo, mut hi) = (0.0f64, (d / r).sqrt().min(0.5));
     let mut tries = 0;
     while g(hi).0 <= 0.0 {
+        step(2);
         lo = hi;
         hi = 0.5 * (hi + 1.0);
         tries += 1;
@@ -96,6 +132,7 @@ pub fn contact_root(law: ContactLaw, e_star: f64, r: f64, c: f64, d: f64) -> Res
             return Err(format!("no contact radius below the probe radius carries the depth {d:e} m (body compliance {c:e} m/N)"));
         }
     }
+    step(2);
     let mut x = 0.5 * (lo + hi);
     for _ in 0..100 {
         let (gx, dg) = g(x);
@@ -104,11 +141,18 @@ pub fn contact_root(law: ContactLaw, e_star: f64, r: f64, c: f64, d: f64) -> Res
         } else {
             lo = x;
         }
+        step(2);
         let mut next = x - gx / dg;
         if !(next > lo && next < hi) || !dg.is_finite() || dg <= 0.0 {
+            step(2);
             next = 0.5 * (lo + hi);
         }
-        if (next - x).abs() <= 1e-15 * x || hi - lo <= 1e-15 * hi {
+        step(2);
+        let close = (next - x).abs() <= 1e-15 * x;
+        if !close {
+            step(2);
+        }
+        if close || hi - lo <= 1e-15 * hi {
             x = next;
             break;
         }
@@ -117,6 +161,7 @@ pub fn contact_root(law: ContactLaw, e_star: f64, r: f64, c: f64, d: f64) -> Res
     if !(x > 0.0 && x < 1.0) {
         return Err(format!("contact root out of range (a/R = {x})"));
     }
+    step(1);
     Ok((x * r, force(x)))
 }
 
@@ -147,7 +192,56 @@ pub struct SubtractModel {
     max_response: f64,
     /// Whether the body's compliance is averaged over the contact patch ([`patch_points`]).
     pub patch_mean: bool,
+    /// Counted work of the last update ([`SubtractModel::work`]).
+    last_work: Work,
+    /// The sizes the last update's near field touched.
+    pub last_counts: NearCounts,
 }
+
+/// The sizes the near field of an update touched, for its counted work.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct NearCounts {
+    /// Candidate vertices of the contact point's cell.
+    pub candidates: u64,
+    /// Of which within the near radius (the exact field and the tabulated kernel replaced).
+    pub near: u64,
+    /// Of which on the top face (the surface profile).
+    pub top: u64,
+    /// Of which at a positive horizontal distance on the top face (a radial direction).
+    pub radial: u64,
+    /// Kernel evaluations inside the kernel's distance floor (a second point computed).
+    pub floored: u64,
+    /// The top face's profile is Hertz's (else an axisymmetric profile).
+    pub hertz: bool,
+}
+
+impl NearCounts {
+    /// The counted work of the near field: the cell's corners (16 flops, its range of 8 bytes
+    /// read); per candidate its index and position read (28 bytes) and the distance test (8
+    /// flops); per near vertex four floored kernels (`FLOORED` flops each, `FLOOR_EXTRA` more
+    /// inside the floor) and their weighted sum (24 flops), its flag read (1 byte), its
+    /// displacement updated (9 flops, 24 read and written); per top vertex the distance
+    /// (`T + 3`) and the profile (`PROFILE_EVAL`, or Hertz's two closed forms) and 2
+    /// products, 2 divisions for a radial direction; per vertex off the top face the point load
+    /// (`BOUSSINESQ` and 3 products).
+    pub fn work(&self) -> Work {
+        let profile = if self.hertz { counted::HERTZ_DEFLECTION + counted::HERTZ_RADIAL } else { counted::PROFILE_EVAL };
+        let interior = self.near - self.top;
+        Work::new(16, 8, 0)
+            + Work::new(8, 28, 0).times(self.candidates)
+            + Work::new(4 * FLOORED + 24 + 9, 1 + 24, 24).times(self.near)
+            + Work::new(FLOOR_EXTRA, 0, 0).times(self.floored)
+            + Work::new(T + 3 + profile + 2, 0, 0).times(self.top)
+            + Work::new(2, 0, 0).times(self.radial)
+            + Work::new(counted::BOUSSINESQ + 3, 0, 0).times(interior)
+    }
+}
+
+/// Flops of [`floored_kernel`] at a point beyond the floor: the offset (3), its norm
+/// (`T + 5`) and the point load (`BOUSSINESQ`, its offset 3 flops more).
+pub const FLOORED: u64 = 3 + T + 5 + counted::BOUSSINESQ + 3;
+/// Flops more inside the floor: the offset scaled to the floor (4) and the moved point (3).
+pub const FLOOR_EXTRA: u64 = 7;
 
 /// Seven points of the contact disc of radius `a` (m) and their weights for the mean of a
 /// smooth function under the contact pressure: the centre (weight 1/7) and six points on the
@@ -212,6 +306,8 @@ impl SubtractModel {
             last_near: 0,
             max_response,
             patch_mean: false,
+            last_work: Work::ZERO,
+            last_counts: NearCounts::default(),
         }
     }
 
@@ -228,6 +324,18 @@ impl SubtractModel {
     /// The body's compliance (m/N) averaged over the contact disc of radius `a` at `p` under the
     /// pressure's weights ([`patch_points`]); points of the disc beyond the grid take the
     /// grid's nearest point. `None` where a cell corner was not computed.
+    /// `patch_compliance` with its work added to `acc`: the seven patch points (their offsets
+    /// and clamps, 2 flops each, and the weighted sum, 2 each) and their compliances
+    /// ([`SubtractModel::compliance_at`]: `CELL_FLOPS + 8` flops, 48 bytes).
+    fn patch_compliance_counted(&self, p: Point2<f64>, a: f64, uniform: bool, acc: &mut Work) -> Option<f64> {
+        // The patch points themselves: a square root and seven points (two trigonometric
+        // calls and two products each).
+        *acc += Work::new(T + 3 + 6 * (2 * T + 3), 0, 0);
+        let c = self.patch_compliance(p, a, uniform);
+        *acc += Work::new(7 * (4 + CELL_FLOPS + 8), 7 * 48, 0);
+        c
+    }
+
     fn patch_compliance(&self, p: Point2<f64>, a: f64, uniform: bool) -> Option<f64> {
         let g = self.tables.grid;
         let (lo, hi) = (
@@ -235,7 +343,9 @@ impl SubtractModel {
             [g.origin[0] + g.step[0] * (g.count[0] - 1) as f64, g.origin[1] + g.step[1] * (g.count[1] - 1) as f64],
         );
         let mut c = 0.0;
+        tally!(T + 3 + 6 * (2 * T + 3), 0, 0);
         for (s, w) in patch_points(a, uniform) {
+            tally!(4, 0, 0);
             let q = Point2::new((p.x + s[0]).clamp(lo[0], hi[0]), (p.y + s[1]).clamp(lo[1], hi[1]));
             c += w * self.compliance_at(q)?;
         }
@@ -245,19 +355,59 @@ impl SubtractModel {
     /// The finite body's compliance (m/N) at `p`, interpolated; `None` outside the tables.
     pub fn compliance_at(&self, p: Point2<f64>) -> Option<f64> {
         let (_, ks, ws) = self.tables.grid.cell(p)?;
+        tally!(CELL_FLOPS, 0, 0);
         let mut c = 0.0;
         for (k, w) in ks.iter().zip(ws) {
+            tally!(2, 4 + 8, 0);
             c += w * self.tables.compliance[self.tables.row_of(*k)?];
         }
         Some(c)
     }
 
+    /// The counted work of the build, an estimate from the tables' statistics (the tables may
+    /// come from the cache, without the factor's structure): the P2 system's factorisation as
+    /// `nnz_L^2 / n` flops (the lower bound of `sum_j c_j^2` given only the factor's entries
+    /// `nnz_L` on `n` unknowns; reads and writes as [`counted::sparse_cholesky`]), one sparse
+    /// solve per tabulated point ([`counted::sparse_solve`]), and per point and render vertex
+    /// the tabulation (a floored kernel, `FLOORED` flops, and the P2 interpolation of three
+    /// components, 60 flops; 10 nodes' indices, weights and values read, 12 bytes written);
+    /// the assembly, the boundary data and the near lists are not counted.
+    pub fn build_work(&self) -> Work {
+        let st = &self.tables.stats;
+        let (n, nnz) = (st.system.unknowns.max(1) as u64, st.system.factor_entries as u64);
+        let factor = Work::new(nnz * nnz / n + n * T, 8 * nnz * nnz / n, 8 * nnz);
+        let points = st.solved as u64;
+        let nv = self.vertices.len() as u64;
+        factor + counted::sparse_solve(nnz, n).times(points) + Work::new(FLOORED + 60, 10 * (8 + 8 + 3 * 8), 12).times(points * nv)
+    }
+
+    /// The counted work of the last update (`skelbench_method::work`): the cell and its four
+    /// rows (`CELL_FLOPS`, 16 bytes), the compliance (8 flops, 32 bytes), the load (the scalar
+    /// root of `d = delta + c F` as run, [`contact_root_counted`], with Sneddon's profile
+    /// `PROFILE_SNEDDON`, or the disc's `PROFILE_DISC`), the tabulated response
+    /// (`4 + 21 nv` flops, `48 nv` bytes read (twelve `f32`), `24 nv` written) and the near
+    /// field ([`NearCounts::work`]).
+    pub fn work(&self) -> Work {
+        self.last_work
+    }
+
     /// One update: `(force on the probe or the applied force (N), depth (m))`; the field in
     /// [`SubtractModel::displacements`].
     pub fn update(&mut self, probe: &ProbeState) -> Result<(Vector3<f64>, f64), String> {
+        self.last_work = Work::ZERO;
+        self.last_counts = NearCounts::default();
         let p = probe.point;
         let (cell, ks, ws, rows) = self.locate(p)?;
-        let c: f64 = rows.iter().zip(&ws).map(|(r, w)| w * self.tables.compliance[*r]).sum();
+        both(&mut self.last_work, Work::new(CELL_FLOPS, 16, 0));
+        let c: f64 = rows
+            .iter()
+            .zip(&ws)
+            .map(|(r, w)| {
+                tally!(2, 8, 0);
+                w * self.tables.compliance[*r]
+            })
+            .sum();
+        self.last_work += Work::new(8, 32, 0);
         let (force, depth, load, profile) = match probe.load {
             ProbeLoad::Depth(d) => {
                 if !d.is_finite() || d < 0.0 {
@@ -265,22 +415,33 @@ impl SubtractModel {
                 }
                 if d == 0.0 {
                     self.out.iter_mut().for_each(|u| *u = Vector3::zeros());
+                    both(&mut self.last_work, Work::new(0, 0, 24 * self.out.len() as u64));
                     return Ok((Vector3::zeros(), 0.0));
                 }
-                let (f, near) = self.indent(p, c, d)?;
+                let mut acc = Work::ZERO;
+                let r = self.indent(p, c, d, &mut acc);
+                self.last_work += acc;
+                let (f, near) = r?;
                 (Vector3::new(0.0, 0.0, f), d, f, near)
             }
             ProbeLoad::Force(f) => {
-                let (load, depth, near) = self.press(p, c, f)?;
+                let mut acc = Work::ZERO;
+                let r = self.press(p, c, f, &mut acc);
+                self.last_work += acc;
+                let (load, depth, near) = r?;
                 (f, depth, load, near)
             }
         };
         // Outputs stay finite: the largest tabulated response times the load.
+        both(&mut self.last_work, Work::new(1, 0, 0));
         if !(load.abs() * self.max_response <= 1e300) {
             return Err(format!("load {load:e} N gives displacements beyond the floating-point range"));
         }
         self.set_tabulated(&rows, &ws, load);
+        let nv = self.vertices.len() as u64;
+        self.last_work += Work::new(4 + 21 * nv, 48 * nv, 24 * nv);
         self.last_near = self.add_near_field(p, cell, &ks, &ws, load, &profile);
+        self.last_work += self.last_counts.work();
         Ok((force, depth))
     }
 
@@ -318,16 +479,17 @@ impl SubtractModel {
     /// compliance averaged over the patch where asked) and the near field at the local
     /// approach `delta = d - c F`.
     #[inline]
-    fn indent(&self, p: Point2<f64>, c: f64, d: f64) -> Result<(f64, NearField), String> {
-        let (a, mut f) = contact_root(self.law, self.e_star, self.radius, c, d)?;
+    fn indent(&self, p: Point2<f64>, c: f64, d: f64, acc: &mut Work) -> Result<(f64, NearField), String> {
+        let (a, mut f) = contact_root_counted(self.law, self.e_star, self.radius, c, d, acc)?;
         let mut c = c;
         if self.patch_mean {
             // One fixed-point pass: the compliance under the patch of the first root.
-            if let Some(cp) = self.patch_compliance(p, a, false) {
+            if let Some(cp) = self.patch_compliance_counted(p, a, false, acc) {
                 c = cp;
-                f = contact_root(self.law, self.e_star, self.radius, c, d)?.1;
+                f = contact_root_counted(self.law, self.e_star, self.radius, c, d, acc)?.1;
             }
         }
+        both(acc, Work::new(2 + if self.law == ContactLaw::Sneddon { counted::PROFILE_SNEDDON } else { 0 }, 0, 0));
         let local = d - c * f;
         let profile = match self.law {
             ContactLaw::Sneddon => Some(AxisymmetricProfile::sneddon_sphere(self.e_star, self.poisson, self.radius, local)),
@@ -340,7 +502,7 @@ impl SubtractModel {
     /// `-f_z` (N), the depth (m) of the uniform disc in series with the body, and the disc as
     /// the near field.
     #[inline]
-    fn press(&self, p: Point2<f64>, c: f64, f: Vector3<f64>) -> Result<(f64, f64, NearField), String> {
+    fn press(&self, p: Point2<f64>, c: f64, f: Vector3<f64>, acc: &mut Work) -> Result<(f64, f64, NearField), String> {
         if !(f.x.is_finite() && f.y.is_finite() && f.z.is_finite()) {
             return Err(format!("force ({}, {}, {}) N is not finite", f.x, f.y, f.z));
         }
@@ -352,7 +514,9 @@ impl SubtractModel {
             ));
         }
         let load = -f.z;
-        let c = if self.patch_mean { self.patch_compliance(p, self.radius, true).unwrap_or(c) } else { c };
+        // The force's norm, the tangential test, the disc's profile and the depth.
+        both(acc, Work::new(5 + T + 4 + counted::PROFILE_DISC + 2, 0, 0));
+        let c = if self.patch_mean { self.patch_compliance_counted(p, self.radius, true, acc).unwrap_or(c) } else { c };
         let profile = AxisymmetricProfile::uniform_disc(self.e_star, self.poisson, self.radius, load);
         Ok((load, profile.depth() + c * load, NearField::Profile(profile)))
     }
@@ -370,7 +534,9 @@ impl SubtractModel {
             &r[rows[2] * 3 * nv..(rows[2] + 1) * 3 * nv],
             &r[rows[3] * 3 * nv..(rows[3] + 1) * 3 * nv],
         );
+        tally!(4, 0, 0);
         for (v, u) in self.out.iter_mut().enumerate() {
+            tally!(21, 48, 24);
             let i = 3 * v;
             *u = Vector3::new(
                 w[0] * h0[i] as f64 + w[1] * h1[i] as f64 + w[2] * h2[i] as f64 + w[3] * h3[i] as f64,
@@ -391,7 +557,11 @@ impl SubtractModel {
         let (s, e) = (self.near_start[cell] as usize, self.near_start[cell + 1] as usize);
         let r2 = self.near_radius * self.near_radius;
         let mut near = 0;
+        let mut counts = NearCounts { candidates: (e - s) as u64, hertz: matches!(profile, NearField::Hertz(_)), ..NearCounts::default() };
+        // The corners (four points of 4 flops), the cell's range, the radius squared.
+        tally!(16, 8, 0);
         for &v in &self.near_items[s..e] {
+            tally!(8, 4 + 24, 0);
             let v = v as usize;
             let q = self.vertices[v];
             let (hx, hy, hz) = (q.x - p.x, q.y - p.y, (self.top - q.z).max(0.0));
@@ -399,12 +569,27 @@ impl SubtractModel {
                 continue;
             }
             near += 1;
+            counts.near += 1;
+            tally!(24 + 9, 1 + 24, 24);
             let mut tabulated = Vector3::zeros();
             for (x, wk) in corners.iter().zip(ws) {
-                tabulated += floored_kernel(self.young, self.poisson, self.top, self.floor, *x, &q) * *wk;
+                tally!(FLOORED, 0, 0);
+                let (u, floored) = floored_kernel_counted(self.young, self.poisson, self.top, self.floor, *x, &q);
+                if floored {
+                    counts.floored += 1;
+                    tally!(FLOOR_EXTRA, 0, 0);
+                }
+                tabulated += u * *wk;
             }
             let exact = if self.on_top[v] {
+                counts.top += 1;
+                let _profile_flops = if counts.hertz { counted::HERTZ_DEFLECTION + counted::HERTZ_RADIAL } else { counted::PROFILE_EVAL };
+                tally!(T + 3 + _profile_flops + 2, 0, 0);
                 let rho = hx.hypot(hy);
+                if rho > 0.0 {
+                    counts.radial += 1;
+                    tally!(2, 0, 0);
+                }
                 let (wz, ur) = match *profile {
                     NearField::Profile(ref pr) => pr.eval(rho),
                     NearField::Hertz(delta) => (
@@ -415,15 +600,20 @@ impl SubtractModel {
                 let (cx, cy) = if rho > 0.0 { (hx / rho, hy / rho) } else { (0.0, 0.0) };
                 Vector3::new(ur * cx, ur * cy, -wz)
             } else {
+                tally!(counted::BOUSSINESQ + 3, 0, 0);
                 crate::correction::boussinesq_global_displacement(self.young, self.poisson, self.top, p, &q) * load
             };
             self.out[v] += exact - tabulated * load;
         }
+        self.last_counts = counts;
         near
     }
 }
 
 /// The near field of one update.
+/// Flops of a grid cell's location and bilinear weights ([`crate::tables::ContactGrid::cell`]).
+pub const CELL_FLOPS: u64 = 12;
+
 #[derive(Debug, Clone, Copy)]
 enum NearField {
     /// Sneddon's sphere or the uniform disc.
@@ -435,6 +625,59 @@ enum NearField {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::tables::{ContactGrid, TableStats};
+    use skelbench_method::work::tally;
+
+    /// The closed-form counted work of every update equals the instrumented count over exactly
+    /// that update, on synthetic tables of `box` (a 10 mm grid, arbitrary responses: the count
+    /// does not depend on their values): both contact laws and the patch mean, depth and force
+    /// loads, a repeated point and contact moves, a vertex within the kernel's floor.
+    #[test]
+    fn counted_work_matches_the_instrumented_count() {
+        let meshes = std::env::var_os("SKELBENCH_MESHES")
+            .map(std::path::PathBuf::from)
+            .unwrap_or_else(|| std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../meshes"));
+        let path = meshes.join("scenes/box.toml");
+        let scene = Scene::from_path(&path).unwrap_or_else(|e| panic!("{e}"));
+        let files = skelbench_scene::SceneFiles::new(&path, &scene.name);
+        let mesh = RenderMesh::read_for(&scene, &files).unwrap_or_else(|e| panic!("{e}"));
+        let grid = ContactGrid::over_top_face(&scene, 0.01);
+        let nv = mesh.vertices.len();
+        let tables = Tables {
+            grid,
+            row: (0..grid.len() as u32).collect(),
+            response: (0..grid.len() * 3 * nv).map(|i| 1e-6 * ((i % 7) as f32 - 3.0)).collect(),
+            compliance: (0..grid.len()).map(|k| 1e-5 * (1.0 + 0.01 * k as f64)).collect(),
+            vertices: nv,
+            stats: TableStats::default(),
+        };
+        let (x, y) = (0.5 * scene.solid.size.x, 0.5 * scene.solid.size.y);
+        let at = |dx: f64, dy: f64, load| ProbeState { point: Point2::new(x + dx, y + dy), load };
+        let probes = [
+            at(0.0, 0.0, ProbeLoad::Depth(1e-3)),
+            at(0.0, 0.0, ProbeLoad::Depth(1e-3)),
+            at(0.0, 0.0, ProbeLoad::Depth(2.5e-4)),
+            at(0.0033, -0.0021, ProbeLoad::Depth(1e-3)),
+            at(0.0033, -0.0021, ProbeLoad::Force(Vector3::new(0.0, 0.0, -0.5))),
+            at(0.0, 0.0, ProbeLoad::Depth(0.0)),
+        ];
+        let mut floored = 0;
+        for (law, patch) in [(ContactLaw::Sneddon, false), (ContactLaw::Hertz, false), (ContactLaw::Sneddon, true)] {
+            let mut m = SubtractModel::new(&scene, &mesh, tables.clone(), 0.012, law);
+            m.patch_mean = patch;
+            for probe in &probes {
+                let _ = tally::take();
+                m.update(probe).unwrap();
+                let counted = tally::take();
+                let work = m.work();
+                println!("subtract {law:?} patch {patch} {:?} at {:?}: near {:?}, work {work:?}, instrumented {counted:?}", probe.load, probe.point, m.last_counts);
+                assert_eq!(work, counted);
+                assert!(work.bytes_written >= 24 * nv as u64);
+                floored += m.last_counts.floored;
+            }
+        }
+        assert!(floored > 0, "some vertex lies within the kernel's floor of a grid corner");
+    }
 
     /// Without a body compliance the root is Sneddon's (Hertz's) own contact radius and force;
     /// bound 1e-12 relative.

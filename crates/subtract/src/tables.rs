@@ -95,13 +95,20 @@ pub fn kernel_floor(grid: &ContactGrid) -> f64 {
 /// kept at least `floor`: the kernel the tables hold and the update subtracts.
 #[inline]
 pub fn floored_kernel(young: f64, poisson: f64, top: f64, floor: f64, xc: Point2<f64>, p: &Point3<f64>) -> Vector3<f64> {
+    floored_kernel_counted(young, poisson, top, floor, xc, p).0
+}
+
+/// [`floored_kernel`] and whether the distance was raised to the floor (for the counted work:
+/// a second point is computed then).
+#[inline]
+pub fn floored_kernel_counted(young: f64, poisson: f64, top: f64, floor: f64, xc: Point2<f64>, p: &Point3<f64>) -> (Vector3<f64>, bool) {
     let h = Vector3::new(p.x - xc.x, p.y - xc.y, (top - p.z).max(0.0));
     let rho = h.norm();
     if rho >= floor {
-        return boussinesq_global_displacement(young, poisson, top, xc, p);
+        return (boussinesq_global_displacement(young, poisson, top, xc, p), false);
     }
     let q = if rho > 0.0 { h * (floor / rho) } else { Vector3::new(0.0, 0.0, floor) };
-    boussinesq_global_displacement(young, poisson, top, xc, &Point3::new(xc.x + q.x, xc.y + q.y, top - q.z))
+    (boussinesq_global_displacement(young, poisson, top, xc, &Point3::new(xc.x + q.x, xc.y + q.y, top - q.z)), true)
 }
 
 /// The tables.
