@@ -715,8 +715,14 @@ mod tests {
             assert_eq!(estimate.flops, built.flops);
             assert_eq!(estimate.bytes_written, built.bytes_written);
             assert!(built.bytes_read <= estimate.bytes_read && built.bytes_read as f64 >= 0.9 * estimate.bytes_read as f64);
-            let mut m: Box<dyn Method> = Box::new(m);
+            let mut m = m;
+            // A top-face node near the centre: an indentation there presses it (the 10 mm
+            // mesh's nodes are farther apart than the contact patch).
+            let node = m.model.top().xy.iter().copied().min_by(|a, b| (a - Point2::new(x, y)).norm().total_cmp(&(b - Point2::new(x, y)).norm())).unwrap();
+            let on_node = |load| ProbeState { point: node, load };
             let probes = [
+                on_node(ProbeLoad::Depth(1e-3)),
+                on_node(ProbeLoad::Depth(2e-3)),
                 at(0.0, 0.0, down),
                 at(0.0, 0.0, down),
                 at(0.0, 0.0, slant),
@@ -726,15 +732,24 @@ mod tests {
                 at(0.003, -0.002, ProbeLoad::Depth(1e-3)),
                 at(0.003, -0.002, down),
             ];
+            let mut pressed = 0;
             for probe in &probes {
                 let _ = tally::take();
-                m.update(probe).unwrap();
+                Method::update(&mut m, probe).unwrap();
                 let counted = tally::take();
-                let work = m.work().unwrap();
-                println!("green/{config} {:?} at {:?}: work {work:?}, instrumented {counted:?}", probe.load, probe.point);
+                let work = Method::work(&m).unwrap();
+                let stats = m.model.stats();
+                println!(
+                    "green/{config} {:?} at {:?}: {} active nodes, {} active-set iterations, work {work:?}, instrumented {counted:?}",
+                    probe.load, probe.point, stats.active_nodes, stats.active_set_iterations
+                );
                 assert_eq!(work, counted);
                 assert!(work.bytes_written >= 24 * mesh.vertices.len() as u64);
+                if !config.ends_with("-hertz") && matches!(probe.load, ProbeLoad::Depth(_)) && stats.active_nodes > 0 {
+                    pressed += 1;
+                }
             }
+            assert!(config.ends_with("-hertz") || pressed > 0, "an indentation solved the capacitance system");
         }
     }
 }
