@@ -298,12 +298,13 @@ mod tests {
     }
 
     /// The solve's counted work, accumulated from each iteration's sizes, equals the
-    /// instrumented count over the solve (several active-set iterations: nodes dropped and
-    /// added).
+    /// instrumented count over the solve (one or two active-set iterations: a pulling node
+    /// dropped).
     #[test]
     fn counted_work_matches_the_instrumented_count() {
         let mut c = compliance(6);
-        for p in [[0.3, -0.1, 0.5, 0.2, -0.4, 0.05], [0.3, 0.29, 0.3, 0.31, 0.3, 0.3], [-1.0, -1.0, 0.1, -1.0, -1.0, -1.0]] {
+        let mut most = 0;
+        for p in [[0.3, -0.1, 0.5, 0.2, -0.4, 0.05], [0.5, 0.05, 0.5, 0.45, 0.02, 0.45], [0.3, 0.29, 0.3, 0.31, 0.3, 0.3], [-1.0, -1.0, 0.1, -1.0, -1.0, -1.0]] {
             let mut sol = ContactSolution::default();
             let _ = skelbench_method::work::tally::take();
             solve(&mut c, &p, &mut sol).unwrap();
@@ -311,7 +312,9 @@ mod tests {
             println!("penetrations {p:?}: {} iterations, {} active, work {:?}, instrumented {counted:?}", sol.iterations, sol.active.len(), sol.work);
             assert_eq!(sol.work, counted);
             assert!(sol.work.flops > 0);
+            most = most.max(sol.iterations);
         }
+        assert!(most >= 2, "a case drops a pulling node (several iterations)");
     }
 
     #[test]
