@@ -44,6 +44,7 @@ impl Cg {
     /// Work vectors for `a`.
     pub fn new(a: &SymmetricMatrix) -> Cg {
         let n = a.n();
+        tally!(n, 8 * n, 8 * n);
         let inv_diag = a.diagonal().iter().map(|&d| if d > 0.0 { 1.0 / d } else { 1.0 }).collect();
         Cg { r: vec![0.0; n], z: vec![0.0; n], p: vec![0.0; n], q: vec![0.0; n], inv_diag }
     }
@@ -199,6 +200,12 @@ pub struct CgSizes {
 }
 
 impl Cg {
+    /// Counted work of the preconditioner: `n` divisions of the diagonal, read and written (the
+    /// search of the diagonal entries in their columns not counted).
+    pub fn diagonal_work(n: u64) -> Work {
+        Work::new(n, 8 * n, 8 * n)
+    }
+
     /// The counted work of a solve of sizes `s` (`f = n - held` free unknowns, `M` one product
     /// [`counted::spmv`]), as the loops are written: the held values gathered (`n` flags read,
     /// `8 held` read, `8 n` written), a product, the load's norm over the free unknowns

@@ -292,9 +292,10 @@ mod work_tests {
     /// The closed-form counted work of every update of the mass-spring models equals the
     /// instrumented count over exactly that update (the 10 mm networks of `box`: a static CG
     /// solve with a force and a depth, repeated and moved; implicit-Euler ticks pressing,
-    /// holding and moving the sphere, and a force). The builds' accountings are estimates (the
-    /// network's identification and assembly, `BUILD_PER_TET`, are not instrumented): the
-    /// instrumented count of a build is at most its accounting, printed beside it.
+    /// holding and moving the sphere, and a force). The builds' accountings are estimates (each
+    /// tetrahedron's stiffness and fit counted as `BUILD_PER_TET`, the factorisations from
+    /// their column counts, faer's assembly of the triplets and the lumped masses not
+    /// counted), bumped at the same places in the instrumented count: the two are equal.
     #[test]
     fn counted_work_matches_the_instrumented_count() {
         let (scene, mesh) = crate::halfspace::tests::scene("box");
@@ -307,7 +308,7 @@ mod work_tests {
             let built = tally::take();
             let estimate = m.build_work().unwrap();
             println!("mass-spring/{config} build: accounting {estimate:?}, instrumented {built:?}");
-            assert!(built.flops <= estimate.flops && built.bytes_read <= estimate.bytes_read && built.bytes_written <= estimate.bytes_written);
+            assert_eq!(estimate, built);
             let probes = [
                 at(0.0, 0.0, down),
                 at(0.0, 0.0, down),

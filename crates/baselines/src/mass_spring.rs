@@ -113,6 +113,8 @@ impl SpringNetwork {
         let mut edge_k: std::collections::BTreeMap<(usize, usize), f64> = std::collections::BTreeMap::new();
         let (mut res, mut norm) = (0.0, 0.0);
         for (t, tet) in volume.tetrahedra.iter().enumerate() {
+            // The element stiffness and the springs' fit: an estimate per tetrahedron.
+            skelbench_method::tally!(BUILD_PER_TET, 96, 0);
             let x = tet.map(|n| volume.nodes[n]);
             let kf = tet::stiffness(&x, lame).ok_or_else(|| BaselineError::MeshInvalid {
                 file: volume.path.clone(),
@@ -146,6 +148,7 @@ impl SpringNetwork {
                     m[(i + 3) * 6 + j] = -nn[(i, j)];
                 }
             }
+            skelbench_method::tally!(0, 0, 8 * 36);
             blocks.push(m);
             pairs.push([a, b]);
         }
@@ -162,10 +165,10 @@ impl SpringNetwork {
 }
 
 /// Counted work of a spring network's identification and assembly (an estimate):
-/// `BUILD_PER_TET` flops per tetrahedron, 36 values written per spring, and `n` divisions of
-/// the preconditioner's diagonal.
-pub fn network_build_work(tets: u64, springs: u64, n: u64) -> Work {
-    Work::new(BUILD_PER_TET * tets + n, 96 * tets, 8 * 36 * springs + 8 * n)
+/// `BUILD_PER_TET` flops per tetrahedron (its four nodes' positions read, 96 bytes), 36 values
+/// written per non-zero spring's block (the triplets' assembly by faer not counted).
+pub fn network_build_work(tets: u64, springs: u64) -> Work {
+    Work::new(BUILD_PER_TET * tets, 96 * tets, 8 * 36 * springs)
 }
 
 /// Adds `w` to the accounting `acc` and to the instrumented count (the bookkeeping over the
@@ -213,7 +216,7 @@ impl MassSpring {
     pub fn new(scene: &Scene, volume: &VolumeMesh, render: &RenderMesh, options: MassSpringOptions) -> Result<MassSpring, BaselineError> {
         let t0 = Instant::now();
         let network = SpringNetwork::new(scene, volume)?;
-        let network_springs = network.summary.springs as u64;
+        let network_springs = (network.summary.springs - network.summary.zero_springs) as u64;
         let (k, dofs) = (network.stiffness, network.dofs);
         let location = VertexLocation::new(volume, &render.vertices)?;
         let top = TopFace::new(volume)?;
@@ -240,7 +243,7 @@ impl MassSpring {
             report: MassSpringReport::default(),
             output_work,
             last_work: Work::ZERO,
-            build_work: network_build_work(volume.tetrahedra.len() as u64, network_springs, n as u64),
+            build_work: network_build_work(volume.tetrahedra.len() as u64, network_springs) + Cg::diagonal_work(n as u64),
             summary,
         })
     }
@@ -305,9 +308,8 @@ impl MassSpring {
         self.last_work
     }
 
-    /// The counted work of the build: the assembly of the springs (an estimate: per spring
-    /// 36 values written, per tetrahedron the element stiffness and the fit counted as a
-    /// fixed `BUILD_PER_TET` flops) and the preconditioner's diagonal (`n` divisions).
+    /// The counted work of the build: the network ([`network_build_work`], an estimate per
+    /// tetrahedron) and the preconditioner's diagonal ([`Cg::diagonal_work`]).
     pub fn build_work(&self) -> Work {
         self.build_work
     }

@@ -264,7 +264,7 @@ impl TimeSteppedSpring {
             e => e,
         })?;
         let (omega_1, inverse_steps) = lowest_frequency(&k, &kf, &mass);
-        let mut build_work = crate::mass_spring::network_build_work(volume.tetrahedra.len() as u64, network.summary.springs as u64, n as u64)
+        let mut build_work = crate::mass_spring::network_build_work(volume.tetrahedra.len() as u64, (network.summary.springs - network.summary.zero_springs) as u64)
             + kf.factor_work()
             + inverse_iteration_work(n as u64, k.nnz() as u64, inverse_steps).times(1)
             + kf.solve_work(1).times(inverse_steps);
@@ -279,16 +279,19 @@ impl TimeSteppedSpring {
             let val = a_mat.matrix.val_mut();
             for j in 0..n {
                 for q in ptr[j]..ptr[j + 1] {
+                    skelbench_method::tally!(2, 16, 8);
                     val[q] *= h * h;
                     if rows[q] == j {
+                        skelbench_method::tally!(4, 8, 0);
                         val[q] += (1.0 + h * alpha) * mass[j];
                     }
                 }
             }
         }
         let a = Cholesky::new(&a_mat)?;
-        // A on K's pattern: per entry a product (8 read and written), per diagonal three flops.
-        build_work += Work::new(a_mat.nnz() as u64 + 3 * n as u64, 8 * a_mat.nnz() as u64, 8 * a_mat.nnz() as u64) + a.factor_work();
+        // A on K's pattern: per entry 2 flops (its value and row index read, the value written),
+        // per diagonal entry 4 more and the mass read.
+        build_work += Work::new(2 * a_mat.nnz() as u64 + 4 * n as u64, 16 * a_mat.nnz() as u64 + 8 * n as u64, 8 * a_mat.nnz() as u64) + a.factor_work();
         drop(a_mat);
         let location = VertexLocation::new(volume, &render.vertices)?;
         let top = TopFace::new(volume)?;
@@ -305,6 +308,7 @@ impl TimeSteppedSpring {
             }
         }
         let mut columns = vec![0.0; n * with_column.len()];
+        skelbench_method::tally!(0, 0, 8 * columns.len());
         for (c, &z) in with_column.iter().enumerate() {
             columns[c * n + z] = 1.0;
         }
