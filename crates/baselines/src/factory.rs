@@ -2,7 +2,7 @@
 //! (`mass-spring`), each offering named configurations (mesh resolution, iteration budget) so
 //! that each draws a curve of error against cost.
 
-use skelbench_method::{Method, MethodError, MethodFactory, ProbeState, Response};
+use skelbench_method::{Method, MethodError, MethodFactory, ProbeState, Response, Work};
 use skelbench_scene::{RenderMesh, Scene, SceneFiles};
 
 use crate::green::GreenFunctions;
@@ -90,6 +90,14 @@ impl Method for GreenMethod {
     fn memory_bytes(&self) -> usize {
         self.model.memory_bytes()
     }
+
+    fn work(&self) -> Option<Work> {
+        Some(self.model.work())
+    }
+
+    fn build_work(&self) -> Option<Work> {
+        Some(self.model.build_work())
+    }
 }
 
 impl GreenFactory {
@@ -171,6 +179,20 @@ impl Method for MassSpringMethod {
         }
     }
 
+    fn work(&self) -> Option<Work> {
+        Some(match &self.model {
+            MassSpringModel::Static(m) => m.work(),
+            MassSpringModel::TimeStepped(m) => m.work(),
+        })
+    }
+
+    fn build_work(&self) -> Option<Work> {
+        Some(match &self.model {
+            MassSpringModel::Static(m) => m.build_work(),
+            MassSpringModel::TimeStepped(m) => m.build_work(),
+        })
+    }
+
     fn time_step(&self) -> Option<f64> {
         match &self.model {
             MassSpringModel::Static(_) => None,
@@ -219,21 +241,95 @@ impl MethodFactory for MassSpringFactory {
         ["h7mm-ie", "h10mm-ie", "h5mm-ie", "h10mm-cg400"].map(String::from).to_vec()
     }
 
-    /// The static configurations and the 5 mm time-stepped one are timed over the first 1,000
-    /// updates of the trajectory (a static solve, or a tick of the 5 mm network, costs
-    /// milliseconds); the 7 and 10 mm time-stepped ones, whose ticks cost about a millisecond or
-    /// less, over the whole trajectory. Measured costs: `reports/default-suite/cost.csv` and
+    /// The prefixes of the suite's timed trajectory (6 rounds over 6,000 updates) a
+    /// configuration is timed over, chosen so that each costs a few seconds: `h10mm-cg400` the
+    /// first 600 updates (a static CG solve costs milliseconds), `h5mm-ie` 180 (its tick is the
+    /// slowest), `h7mm-ie` 1,200; `h10mm-ie`, whose tick costs well under a millisecond, the
+    /// whole trajectory. The other static configurations (outside the default suite) keep the
+    /// first 1,000. Measured costs: `reports/default-suite/cost.csv` and
     /// `reports/baselines/README.md`.
     fn timed_prefix(&self, config: &str) -> Option<usize> {
         let c = MASS_SPRING_CONFIGURATIONS.iter().find(|c| c.name == config)?;
-        match c.solver {
-            MassSpringSolver::Static(_) => Some(1000),
-            MassSpringSolver::TimeStepped(_) if c.mesh_mm == "5" => Some(1000),
-            MassSpringSolver::TimeStepped(_) => None,
+        match (c.solver, c.mesh_mm) {
+            (MassSpringSolver::Static(_), _) if c.name == "h10mm-cg400" => Some(600),
+            (MassSpringSolver::Static(_), _) => Some(1000),
+            (MassSpringSolver::TimeStepped(_), "5") => Some(180),
+            (MassSpringSolver::TimeStepped(_), "7") => Some(1200),
+            (MassSpringSolver::TimeStepped(_), _) => None,
         }
     }
 
     fn build(&self, scene: &Scene, mesh: &RenderMesh, config: &str) -> Result<Box<dyn Method>, MethodError> {
         Ok(Box::new(self.build_mass_spring(scene, mesh, config)?))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The timed prefixes of the mass-spring configurations (the suite times 6 rounds over
+    /// 6,000 updates).
+    #[test]
+    fn mass_spring_timed_prefixes() {
+        let f = MassSpringFactory;
+        assert_eq!(f.timed_prefix("h10mm-cg400"), Some(600));
+        assert_eq!(f.timed_prefix("h5mm-ie"), Some(180));
+        assert_eq!(f.timed_prefix("h7mm-ie"), Some(1200));
+        assert_eq!(f.timed_prefix("h10mm-ie"), None);
+        assert_eq!(f.timed_prefix("h7mm-cg200"), Some(1000));
+        assert_eq!(f.timed_prefix("no-such-config"), None);
+    }
+}
+
+#[cfg(test)]
+mod work_tests {
+    use super::*;
+    use nalgebra::{Point2, Vector3};
+    use skelbench_method::work::tally;
+    use skelbench_method::ProbeLoad;
+
+    /// The closed-form counted work of every update of the mass-spring models equals the
+    /// instrumented count over exactly that update (the 10 mm networks of `box`: a static CG
+    /// solve with a force and a depth, repeated and moved; implicit-Euler ticks pressing,
+    /// holding and moving the sphere, and a force). The builds' accountings are estimates (each
+    /// tetrahedron's stiffness and fit counted as `BUILD_PER_TET`, the factorisations from
+    /// their column counts, faer's assembly of the triplets and the lumped masses not
+    /// counted), bumped at the same places in the instrumented count: the two are equal.
+    #[test]
+    fn counted_work_matches_the_instrumented_count() {
+        let (scene, mesh) = crate::halfspace::tests::scene("box");
+        let (x, y) = (0.5 * scene.solid.size.x, 0.5 * scene.solid.size.y);
+        let at = |dx: f64, dy: f64, load| ProbeState { point: Point2::new(x + dx, y + dy), load };
+        let down = ProbeLoad::Force(Vector3::new(0.0, 0.0, -0.5));
+        for config in ["h10mm-cg50", "h10mm-ie"] {
+            let _ = tally::take();
+            let mut m = MassSpringFactory.build(&scene, &mesh, config).unwrap();
+            let built = tally::take();
+            let estimate = m.build_work().unwrap();
+            println!("mass-spring/{config} build: accounting {estimate:?}, instrumented {built:?}");
+            assert_eq!(estimate, built);
+            let probes = [
+                at(0.0, 0.0, down),
+                at(0.0, 0.0, down),
+                at(0.0, 0.0, ProbeLoad::Depth(2e-3)),
+                at(0.0, 0.0, ProbeLoad::Depth(2e-3)),
+                at(0.002, -0.001, ProbeLoad::Depth(2.5e-3)),
+                at(0.002, -0.001, down),
+            ];
+            let mut active = 0;
+            for probe in &probes {
+                let _ = tally::take();
+                let (force, ..) = { let r = m.update(probe).unwrap(); (r.force, r.depth) };
+                let counted = tally::take();
+                let work = m.work().unwrap();
+                println!("mass-spring/{config} {:?} at {:?}: force {:.3e} N, work {work:?}, instrumented {counted:?}", probe.load, probe.point, force.z);
+                assert_eq!(work, counted);
+                if matches!(probe.load, ProbeLoad::Depth(_)) && force.z > 0.0 {
+                    active += 1;
+                }
+            }
+            assert!(active > 0, "some indentation touched the network");
+        }
     }
 }
