@@ -120,6 +120,13 @@ _TYPES: dict[str, dict[str, str]] = {
         "heap_peak_bytes": INT, "trajectory_updates": INT, "timed_updates": INT, "timed_prefix": INT,
         "warmup_updates": INT, "succeeded_updates": INT, "failed_updates": INT, "contact_moves": INT,
         **_floats("median_s", "p99_s", "p999_s", "max_s", "rate_hz"), "over_1ms": INT, "within_1khz_p999": BOOL,
+        # The timing rounds and the 95 % intervals of the quantiles over them; the counted work
+        # (machine-independent) per update (mean, largest) and of the precompute.
+        "rounds": INT,
+        **_floats("interval_coverage", "median_s_lo", "median_s_hi", "p99_s_lo", "p99_s_hi", "p999_s_lo", "p999_s_hi"),
+        **_floats("update_flops_mean", "update_bytes_read_mean", "update_bytes_written_mean"),
+        "update_flops_max": INT, "update_bytes_read_max": INT, "update_bytes_written_max": INT,
+        "precompute_flops": INT, "precompute_bytes_read": INT, "precompute_bytes_written": INT,
     },
     # One row per scene and use (`hand`, `eye`, `both`; reports/README.md, "Verdicts per use"):
     # a target is empty where the use does not judge the metric; `cheapest` is the chosen
@@ -230,7 +237,12 @@ LAYOUTS: dict[str, dict[str, dict[str, str]]] = {CURRENT: SCHEMAS, SINGLE_VERDIC
 
 # Columns written only when the run had something to put in them: calibration.csv's fitted
 # values are those of the families that trained in the run (none without one).
-OPTIONAL: dict[str, frozenset[str]] = {"calibration": frozenset(PARAMETER_TYPES)}
+# cost.csv's rounds, intervals and counted work came later in version 2 (`added_later` of
+# columns.json, as the Rust reader): an older file reads them as empty.
+OPTIONAL: dict[str, frozenset[str]] = {
+    "calibration": frozenset(PARAMETER_TYPES),
+    "cost": frozenset(COLUMNS["run"]["tables"]["cost"]["added_later"]),
+}
 
 
 class ReportError(Exception):
