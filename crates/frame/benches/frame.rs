@@ -1,7 +1,8 @@
 //! Benchmarks of the frame-skeleton model on the paper's largest scene (two_square_holes,
-//! 4,224 render vertices): one update (depth load, and a force with a tangential part), a
+//! 4,212 render vertices): one update (depth load, and a force with a tangential part), a
 //! rebuild when the contact moves, precompute, and a plain stream over the bytes the depth
-//! update reads and writes, with the update's ratio to it.
+//! update reads and writes, with the update's ratio to it; then, outside criterion, the
+//! rebuild's median, p99 and p99.9 over 4,000 contact moves per preset.
 //!
 //! Run: `cargo bench -p skelbench-frame` (see the crate's README).
 
@@ -112,6 +113,36 @@ fn bench_stream(c: &mut Criterion, model: &FrameSkeleton) -> (Vec<f64>, Vec<Vect
     (input, output)
 }
 
+/// The rebuild's latency quantiles outside criterion: `n` rebuilds of every preset, the contact
+/// cycling over four points (each rebuild a move), each timed alone; prints median, p99 and
+/// p99.9 (us) on one line per preset.
+fn rebuild_quantiles(scene: &Scene, mesh: &RenderMesh, n: usize) {
+    let points = [Point2::new(0.05, 0.03), Point2::new(0.038, 0.03), Point2::new(0.061, 0.022), Point2::new(0.045, 0.037)];
+    for (name, options) in presets() {
+        let mut model = FrameSkeleton::from_render_mesh(scene, mesh, options).unwrap();
+        for i in 0..200 {
+            model.rebuild(points[i % points.len()]).unwrap();
+        }
+        let mut t = Vec::with_capacity(n);
+        for i in 0..n {
+            let p = black_box(points[i % points.len()]);
+            let start = Instant::now();
+            model.rebuild(p).unwrap();
+            t.push(start.elapsed().as_nanos() as f64);
+        }
+        t.sort_by(f64::total_cmp);
+        let q = |f: f64| t[((n as f64 * f) as usize).min(n - 1)] / 1e3;
+        println!(
+            "rebuild quantiles ({name}, {} vertices, {n} contact moves): median {:.2} us, p99 {:.2} us, p99.9 {:.2} us, max {:.2} us",
+            mesh.vertices.len(),
+            q(0.5),
+            q(0.99),
+            q(0.999),
+            t[n - 1] / 1e3
+        );
+    }
+}
+
 fn median_ns(mut f: impl FnMut(), reps: usize) -> f64 {
     let mut t = Vec::with_capacity(reps);
     for _ in 0..reps {
@@ -133,6 +164,7 @@ fn main() {
     model.rebuild(CONTACT).unwrap();
     let (input, mut output) = bench_stream(&mut c, &model);
     c.final_summary();
+    rebuild_quantiles(&scene, &mesh, 4000);
     // The roofline ratio, interleaved in one loop so that both see the same machine load.
     let state = ProbeState { point: CONTACT, load: ProbeLoad::Depth(2e-4) };
     let (mut tu, mut ts) = (Vec::new(), Vec::new());

@@ -98,6 +98,14 @@ pub struct FrameSkeleton {
     depth_field: Vec<f32>,
     /// Per vertex, the weight `phi` of `A` in the continuous blend (`Blend::Continuous`).
     phi: Vec<f64>,
+    /// Per vertex, the part of `phi`'s denominator that does not depend on the contact
+    /// (`Blend::Continuous`; 1/m^2): `d_C^-2 + sum_k d_k^-2`, summed at build time in the order
+    /// [`FrameSkeleton::set_phi`] used to sum it per rebuild; [`PHI_CLAMPED`] for a vertex on a
+    /// clamped face (`phi = 0`), infinite for a vertex at an anchor (`phi = 0` off `A`).
+    phi_static: Vec<f64>,
+    /// The vertex positions as three arrays (x, y, z; m) for the vectorised `phi` pass
+    /// (`Blend::Continuous`; empty otherwise).
+    soa: [Vec<f64>; 3],
     /// Per vertex, its distance to the nearest clamped face (m; infinite without one).
     clamp_distance: Vec<f64>,
     /// The Duffing law fitted to Hertz's for the scene (`DuffingCoefficients::Hertz`).
@@ -189,6 +197,11 @@ impl FrameSkeleton {
             }
         }
         let clamp_distance: Vec<f64> = vertices.iter().map(|p| clamped_face_distance(scene, p)).collect();
+        let (phi_static, soa) = if continuous {
+            (phi_static(vertices, &key_positions, &clamp_distance, tol), [0, 1, 2].map(|c| vertices.iter().map(|p| p[c]).collect()))
+        } else {
+            (Vec::new(), [Vec::new(), Vec::new(), Vec::new()])
+        };
         let contact_row_regions = (regions.count <= 64)
             .then(|| interpolation.contact_rows().iter().map(|&v| regions.of(v as usize).iter().fold(0u64, |m, &r| m | 1 << r)).collect());
         Ok(FrameSkeleton {
@@ -213,6 +226,8 @@ impl FrameSkeleton {
             unit_field: vec![0.0; 3 * vertices.len()],
             depth_field: vec![0.0; 3 * vertices.len()],
             phi: vec![0.0; if continuous { vertices.len() } else { 0 }],
+            phi_static,
+            soa,
             clamp_distance,
             hertz,
             active,
@@ -363,14 +378,7 @@ impl FrameSkeleton {
             let unit_a = self.key_values[na];
             self.key_values[na] = Vector3::zeros();
             self.interpolation.apply(&self.key_values, &mut self.displacements);
-            for (v, &phi) in self.phi.iter().enumerate() {
-                let u = self.displacements[v] * (1.0 - phi) + unit_a * phi;
-                let d = if frames_move_a { 0.0 } else { -phi };
-                for c in 0..3 {
-                    self.unit_field[3 * v + c] = u[c] as f32;
-                    self.depth_field[3 * v + c] = if c == 2 { d as f32 } else { 0.0 };
-                }
-            }
+            blend_fields(&self.phi, &self.displacements, &unit_a, frames_move_a, &mut self.unit_field, &mut self.depth_field);
         } else {
             self.interpolation.apply_f32(&self.key_values, &mut self.unit_field);
             self.key_values[..na].iter_mut().for_each(|k| *k = Vector3::zeros());
@@ -381,32 +389,13 @@ impl FrameSkeleton {
 
     /// The continuous blend's weight of `A` at every vertex: `phi = d_A^-2 / (d_A^-2 +
     /// sum_k d_k^-2 + d_C^-2)` (see [`Blend::Continuous`]); 1 at `A`, 0 at the anchors and on
-    /// the clamped faces.
+    /// the clamped faces. Only `d_A` depends on the contact: the rest of the denominator is
+    /// [`FrameSkeleton::phi_static`], summed at build time, so a rebuild makes one distance and
+    /// two divisions per vertex (the same operations, in the same order, as summing it here:
+    /// bit for bit the same `phi`), in a branch-free loop over the positions' three arrays.
     fn set_phi(&mut self, a: &Point3<f64>) {
         let tol = self.scene.length_tolerance();
-        for (v, p) in self.vertices.iter().enumerate() {
-            let dc = self.clamp_distance[v];
-            if dc <= tol {
-                self.phi[v] = 0.0;
-                continue;
-            }
-            let da2 = (p - a).norm_squared();
-            if da2 <= tol * tol {
-                self.phi[v] = 1.0;
-                continue;
-            }
-            let mut sum = 1.0 / (dc * dc);
-            let mut at_anchor = false;
-            for k in &self.key_positions {
-                let d2 = (p - k).norm_squared();
-                if d2 <= tol * tol {
-                    at_anchor = true;
-                    break;
-                }
-                sum += 1.0 / d2;
-            }
-            self.phi[v] = if at_anchor { 0.0 } else { (1.0 / da2) / (1.0 / da2 + sum) };
-        }
+        set_phi_kernel(a, tol * tol, &self.soa, &self.phi_static, &mut self.phi);
     }
 
     /// Node displacements (m) under the force `force` (N) on the body at `A`, into `node_disp`.
@@ -791,6 +780,92 @@ impl FrameSkeleton {
     pub fn faces_at(&self, v: usize) -> Vec<Face> {
         self.scene.faces_at(&self.vertices[v])
     }
+}
+
+/// The continuous blend's fields per vertex `v` (`phi[v]` its weight of `A`, `anchors[v]` the
+/// anchors' interpolated field, `unit_a` the contact's): `unit[3 v + c] = anchors[v][c] (1 -
+/// phi) + unit_a[c] phi` and `depth[3 v + 2] = -phi` (0 where the frames move `A`), as `f32`.
+fn blend_fields(phi: &[f64], anchors: &[Vector3<f64>], unit_a: &Vector3<f64>, frames_move_a: bool, unit: &mut [f32], depth: &mut [f32]) {
+    let n = phi.len();
+    let (anchors, unit, depth) = (&anchors[..n], &mut unit[..3 * n], &mut depth[..3 * n]);
+    for (((&phi, d), u), dd) in phi.iter().zip(anchors).zip(unit.chunks_exact_mut(3)).zip(depth.chunks_exact_mut(3)) {
+        let w = 1.0 - phi;
+        u[0] = (d.x * w + unit_a.x * phi) as f32;
+        u[1] = (d.y * w + unit_a.y * phi) as f32;
+        u[2] = (d.z * w + unit_a.z * phi) as f32;
+        dd[0] = 0.0;
+        dd[1] = 0.0;
+        dd[2] = if frames_move_a { 0.0 } else { (-phi) as f32 };
+    }
+}
+
+/// [`FrameSkeleton::phi_static`]'s marker of a vertex on a clamped face (every real value is
+/// positive).
+const PHI_CLAMPED: f64 = -1.0;
+
+/// The contact-free part of the continuous blend's denominator per vertex (1/m^2):
+/// `d_C^-2 + sum_k d_k^-2` summed in key order ([`PHI_CLAMPED`] on a clamped face, infinite at
+/// an anchor, `tol` the coincidence distance, m).
+fn phi_static(vertices: &[Point3<f64>], keys: &[Point3<f64>], clamp_distance: &[f64], tol: f64) -> Vec<f64> {
+    vertices
+        .iter()
+        .zip(clamp_distance)
+        .map(|(p, &dc)| {
+            if dc <= tol {
+                return PHI_CLAMPED;
+            }
+            let mut sum = 1.0 / (dc * dc);
+            for k in keys {
+                let d2 = (p - k).norm_squared();
+                if d2 <= tol * tol {
+                    return f64::INFINITY;
+                }
+                sum += 1.0 / d2;
+            }
+            sum
+        })
+        .collect()
+}
+
+/// `phi[v]` for the contact at `a` from the positions `soa` (x, y, z arrays, m) and the static
+/// sums `stat` ([`phi_static`]): 0 on a clamped face, 1 within `sqrt(tol2)` of `A`, else
+/// `d_A^-2 / (d_A^-2 + stat[v])` (0 at an anchor, where `stat` is infinite). Branch-free, so
+/// that it vectorises (AVX where the CPU has it).
+fn set_phi_kernel(a: &Point3<f64>, tol2: f64, soa: &[Vec<f64>; 3], stat: &[f64], phi: &mut [f64]) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx") {
+            // SAFETY: the CPU has AVX (checked above).
+            unsafe { phi_avx(a, tol2, soa, stat, phi) };
+            return;
+        }
+    }
+    phi_portable(a, tol2, soa, stat, phi);
+}
+
+#[inline(always)]
+fn phi_portable(a: &Point3<f64>, tol2: f64, soa: &[Vec<f64>; 3], stat: &[f64], phi: &mut [f64]) {
+    let n = phi.len();
+    let (xs, ys, zs, stat) = (&soa[0][..n], &soa[1][..n], &soa[2][..n], &stat[..n]);
+    for v in 0..n {
+        let (dx, dy, dz) = (xs[v] - a.x, ys[v] - a.y, zs[v] - a.z);
+        // The order of nalgebra's `norm_squared`: (dx^2 + dy^2) + dz^2.
+        let da2 = dx * dx + dy * dy + dz * dz;
+        let inv = 1.0 / da2;
+        let q = inv / (inv + stat[v]);
+        let q = if da2 <= tol2 { 1.0 } else { q };
+        phi[v] = if stat[v] < 0.0 { 0.0 } else { q };
+    }
+}
+
+/// [`phi_portable`] compiled for AVX.
+///
+/// # Safety
+/// The CPU must support AVX.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+unsafe fn phi_avx(a: &Point3<f64>, tol2: f64, soa: &[Vec<f64>; 3], stat: &[f64], phi: &mut [f64]) {
+    phi_portable(a, tol2, soa, stat, phi)
 }
 
 /// `out[v] = s * unit[v] + sd * depth[v]` (m) for the vertices `v` of the runs `active`
