@@ -343,6 +343,12 @@ impl Method for Calibrated {
     fn memory_bytes(&self) -> usize {
         self.model.memory_bytes()
     }
+    fn work(&self) -> Option<skelbench_method::Work> {
+        Some(self.model.work())
+    }
+    fn build_work(&self) -> Option<skelbench_method::Work> {
+        Some(self.model.build_work())
+    }
 }
 
 #[cfg(test)]

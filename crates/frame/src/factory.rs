@@ -85,6 +85,14 @@ impl Method for FrameMethod {
     fn memory_bytes(&self) -> usize {
         self.model.memory_bytes()
     }
+
+    fn work(&self) -> Option<skelbench_method::Work> {
+        Some(self.model.work())
+    }
+
+    fn build_work(&self) -> Option<skelbench_method::Work> {
+        Some(self.model.build_work())
+    }
 }
 
 impl MethodFactory for FrameFactory {

@@ -17,6 +17,15 @@ use crate::skeleton::{AnchorGraph, Skeleton};
 use crate::stiffness::whole_frame_compliance;
 use crate::topology::Topology;
 use crate::watershed::{watershed, Regions};
+use skelbench_method::tally;
+use skelbench_method::work::{Work, TRANSCENDENTAL};
+
+/// Flops counted for one call of a scalar closed form or iteration whose terms are not counted
+/// one by one: the inverse of eq. 1 (Newton), the fixed-end law (eqs. 4-9) and strain length
+/// per frame, the half-space fields of `crates/contact` (Hertz, disc, their series in
+/// [`crate::contact_field`]) and its in-series Hertz solve: an estimate, five transcendental
+/// calls' worth.
+pub const CLOSED_FORM_CALL: u64 = 5 * TRANSCENDENTAL;
 
 /// One `(node, frame)` pair of the unit-load solution: node displacement `c * share`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -115,6 +124,19 @@ pub struct FrameSkeleton {
     active: Vec<(u32, u32)>,
     /// Per contact row of the interpolation, its regions as a bit set (with at most 64 regions).
     contact_row_regions: Option<Vec<u64>>,
+    /// The counted work of the last update ([`FrameSkeleton::work`]) and of the build.
+    last_work: Work,
+    build_work: Work,
+    /// The counted work of the last rebuild (the closed form, [`FrameSkeleton::rebuild_work`]).
+    last_rebuild_work: Work,
+    /// Sizes the counted work reads: the vertices the update writes, those of them off the
+    /// clamped faces, the clamped anchors, and (per contact) the nodes the frames reach and
+    /// whether the nearest top vertex was searched.
+    active_count: usize,
+    active_free: usize,
+    clamped_anchors: usize,
+    frame_nodes: usize,
+    searched_nearest: bool,
     // Buffers of the update.
     node_disp: Vec<Vector3<f64>>,
     node_count: Vec<f64>,
@@ -198,10 +220,15 @@ impl FrameSkeleton {
         }
         let clamp_distance: Vec<f64> = vertices.iter().map(|p| clamped_face_distance(scene, p)).collect();
         let (phi_static, soa) = if continuous {
+            tally!(0, 24 * vertices.len(), 24 * vertices.len());
             (phi_static(vertices, &key_positions, &clamp_distance, tol), [0, 1, 2].map(|c| vertices.iter().map(|p| p[c]).collect()))
         } else {
             (Vec::new(), [Vec::new(), Vec::new(), Vec::new()])
         };
+        let active_count = active.iter().map(|&(a, b)| (b - a) as usize).sum();
+        let active_free = active.iter().flat_map(|&(a, b)| a as usize..b as usize).filter(|&v| clamp_distance[v] > tol).count();
+        let free = clamp_distance.iter().filter(|&&d| d > tol).count();
+        let build_work = build_work(vertices.len(), key_positions.len(), &interpolation, free, continuous);
         let contact_row_regions = (regions.count <= 64)
             .then(|| interpolation.contact_rows().iter().map(|&v| regions.of(v as usize).iter().fold(0u64, |m, &r| m | 1 << r)).collect());
         Ok(FrameSkeleton {
@@ -228,6 +255,14 @@ impl FrameSkeleton {
             phi: vec![0.0; if continuous { vertices.len() } else { 0 }],
             phi_static,
             soa,
+            last_work: Work::ZERO,
+            build_work,
+            last_rebuild_work: Work::ZERO,
+            active_count,
+            active_free,
+            clamped_anchors: anchors.iter().filter(|a| a.clamped).count(),
+            frame_nodes: 0,
+            searched_nearest: false,
             clamp_distance,
             hertz,
             active,
@@ -262,13 +297,128 @@ impl FrameSkeleton {
         // along -z only scales it.
         self.solve_nodes(&Vector3::new(0.0, 0.0, -1.0));
         self.unit_nodes.copy_from_slice(&self.node_disp);
+        tally!(0, 24 * self.unit_nodes.len(), 24 * self.unit_nodes.len());
         self.duffing = self.duffing_law()?;
         let continuous = self.options.blend == Blend::Continuous;
         if self.options.contact_key_point && !continuous {
             self.set_contact_rows(&a);
         }
         self.set_unit_fields(&a, continuous);
+        self.last_rebuild_work = self.rebuild_work();
         Ok(())
+    }
+
+    /// The counted work of the last rebuild, closed form in the arrays' sizes (see the crate's
+    /// README, "Counted work"): the footprint search, the unit-load solve and its copy, the
+    /// Duffing law, the contact rows (inverse distance), and the fields (the continuous blend's
+    /// `phi`, one sum and the blend; or two `f32` sums). The skeleton and the frames'
+    /// compliances (mesh-independent, a few dozen nodes) are not counted.
+    pub fn rebuild_work(&self) -> Work {
+        let n = self.unit_nodes.len() as u64;
+        let na = self.anchors.len() as u64;
+        let nv = self.vertices.len() as u64;
+        let top = self.top_vertices.len() as u64;
+        let continuous = self.options.blend == Blend::Continuous;
+        let frames_move_a = self.options.contact_motion == ContactMotion::FrameCompliance;
+        let mut w = Work::new(15 * top, 32 * top, 16 * self.footprint.len() as u64);
+        w += self.solve_work();
+        w += Work::new(0, 24 * n, 24 * n);
+        if self.options.duffing == DuffingCoefficients::FrameStiffness {
+            w += Work::new(2, 8, 0);
+        }
+        if self.options.contact_key_point && !continuous {
+            let fp = self.footprint.len() as u64;
+            w += Work::new(0, 17 * fp, fp);
+            if self.searched_nearest {
+                w += Work::new(36, 64, 0).times(top.saturating_sub(1));
+            }
+            w += Work::new(0, 12, 1).times(self.interpolation.contact_rows().len() as u64);
+            w += self.interpolation.contact_work();
+        }
+        w += Work::new(0, 24 * na + if frames_move_a { 24 } else { 0 }, 24 * na + 24);
+        if continuous {
+            w += Work::new(11 * nv, 32 * nv, 8 * nv);
+            w += Work::new(0, 24, 24);
+            w += self.interpolation.apply_work(false);
+            w += Work::new(10 * nv, 32 * nv, 24 * nv);
+        } else {
+            w += self.interpolation.apply_work(true).times(2);
+            w += Work::new(0, 0, 24 * na + 24);
+        }
+        w
+    }
+
+    /// The counted work of one frame solve ([`FrameSkeleton::solve_nodes`]): the whole frame's
+    /// `3 x 3` blocks times the force (15 flops, 72 bytes read, 24 written per node); or the
+    /// frames: nodes and counts zeroed (32 bytes per node), the share (3 divisions), per frame
+    /// its fixed end ([`CLOSED_FORM_CALL`] twice, its position read) under the paper's fixed
+    /// ends, per `(node, frame)` entry `c share + shift` accumulated (22 flops; the entry, the
+    /// node and its count read, 112 bytes; 32 written), the mean (per node its count read, and
+    /// where the frames reach it 3 divisions, 24 bytes read and written); and the clamped
+    /// anchors zeroed (24 bytes each).
+    pub fn solve_work(&self) -> Work {
+        let n = self.unit_nodes.len() as u64;
+        let mut w = match self.options.combine {
+            Combine::WholeFrame(_) => Work::new(15 * n, 72 * n, 24 * n),
+            Combine::SumOfFrames | Combine::MeanOfFrames => {
+                let mut w = Work::new(3, 0, 32 * n);
+                if let FixedEnd::Paper { .. } = self.options.fixed_end {
+                    w += Work::new(2 * CLOSED_FORM_CALL, 24, 0).times(self.fixed_ends.len() as u64);
+                }
+                w += Work::new(22, 112, 32).times(self.entries.len() as u64);
+                if self.options.combine == Combine::MeanOfFrames {
+                    w += Work::new(0, 8 * n, 0) + Work::new(3, 24, 24).times(self.frame_nodes as u64);
+                }
+                w
+            }
+        };
+        w += Work::new(0, 0, 24 * self.clamped_anchors as u64);
+        w
+    }
+
+    /// The counted work of the field of given node displacements
+    /// ([`FrameSkeleton::interpolate_nodes`]): the keys copied (24 bytes read and written
+    /// each), one `f64` sum, and the continuous blend (10 flops, 32 bytes read, 24 written
+    /// per vertex; `u_A` read).
+    fn interpolate_work(&self) -> Work {
+        let na = self.anchors.len() as u64;
+        let mut w = Work::new(0, 24 * na, 24 * na) + self.interpolation.apply_work(false);
+        if self.options.blend == Blend::Continuous {
+            let nv = self.phi.len() as u64;
+            w += Work::new(0, 24, 24) + Work::new(10 * nv, 32 * nv, 24 * nv);
+        } else {
+            w += Work::new(0, 24, 24);
+        }
+        w
+    }
+
+    /// The counted work of the probe's surface at depth `depth` (m): per footprint vertex its
+    /// entry (16 bytes) and `z` read, the sphere (15 flops, one more to compare `rho^2` where
+    /// it replaces), `z` stored; 3 flops for the contact radius.
+    fn surface_work(&self, depth: f64) -> Work {
+        if self.options.probe_surface == ProbeSurface::Off || !(depth > 0.0) {
+            return Work::ZERO;
+        }
+        let replace = u64::from(self.options.probe_surface == ProbeSurface::Replace);
+        Work::new(3, 0, 0) + Work::new(15 + replace, 24, 8).times(self.footprint.len() as u64)
+    }
+
+    /// The counted work of the local contact field: per written vertex its clamp distance read,
+    /// per one off the clamped faces its position read, its distance to `A` (18 flops), the
+    /// half-space's closed form ([`CLOSED_FORM_CALL`]), `z` read, lowered (1 flop) and stored.
+    fn local_field_work(&self) -> Work {
+        Work::new(0, 8 * self.active_count as u64, 0) + Work::new(19 + CLOSED_FORM_CALL, 32, 8).times(self.active_free as u64)
+    }
+
+    /// The counted work ([`skelbench_method::work`]) of the last update: its steady part and,
+    /// where the contact moved, the rebuild ([`FrameSkeleton::rebuild_work`]).
+    pub fn work(&self) -> Work {
+        self.last_work
+    }
+
+    /// The counted work of the build: the per-vertex precompute (see [`build_work`]).
+    pub fn build_work(&self) -> Work {
+        self.build_work
     }
 
     /// The skeleton for the contact at `a` (m) and its frames' unit-load compliances (or the
@@ -295,6 +445,9 @@ impl FrameSkeleton {
             }
             self.whole = whole_frame_compliance(&skeleton, &clamped)?;
         }
+        let mut reached = vec![false; self.unit_nodes.len()];
+        self.entries.iter().for_each(|e| reached[e.node as usize] = true);
+        self.frame_nodes = reached.iter().filter(|&&r| r).count();
         self.skeleton = Some(skeleton);
         Ok(())
     }
@@ -308,7 +461,9 @@ impl FrameSkeleton {
         for &v in &self.top_vertices {
             let p = self.vertices[v];
             let rho = ((p.x - a.x).powi(2) + (p.y - a.y).powi(2)).sqrt();
+            tally!(5 + TRANSCENDENTAL, 8 + 24, 0);
             if rho < r {
+                tally!(0, 0, 16);
                 self.footprint.push((v, rho));
             }
         }
@@ -321,6 +476,7 @@ impl FrameSkeleton {
             DuffingCoefficients::Given { w0_squared, b } => Duffing { mass: self.scene.probe.mass, w0_squared, b },
             DuffingCoefficients::FrameStiffness => {
                 let compliance = -self.unit_nodes[0].z;
+                tally!(2, 8, 0);
                 if !(compliance > 0.0 && compliance.is_finite()) {
                     return Err(FrameError::NonPositiveStiffness { compliance });
                 }
@@ -336,17 +492,18 @@ impl FrameSkeleton {
         let mut in_contact = vec![false; self.regions.count];
         let mut any = false;
         for &(v, _) in &self.footprint {
+            tally!(0, 17, 1);
             if !self.regions.ridge[v] {
                 in_contact[self.regions.label[v]] = true;
                 any = true;
             }
         }
+        self.searched_nearest = !any;
         if !any {
-            let nearest = self
-                .top_vertices
-                .iter()
-                .copied()
-                .min_by(|&u, &w| (self.vertices[u] - a).norm().total_cmp(&(self.vertices[w] - a).norm()));
+            let nearest = self.top_vertices.iter().copied().min_by(|&u, &w| {
+                tally!(2 * (8 + TRANSCENDENTAL), 2 * (8 + 24), 0);
+                (self.vertices[u] - a).norm().total_cmp(&(self.vertices[w] - a).norm())
+            });
             if let Some(v) = nearest {
                 in_contact[self.regions.label[v]] = true;
             }
@@ -354,11 +511,13 @@ impl FrameSkeleton {
         if let Some(masks) = &self.contact_row_regions {
             let mask = in_contact.iter().enumerate().fold(0u64, |m, (r, &c)| m | (u64::from(c) << r));
             for (&v, &m) in self.interpolation.contact_rows().iter().zip(masks) {
+                tally!(0, 12, 1);
                 self.touched[v as usize] = m & mask != 0;
             }
         } else {
             for &v in self.interpolation.contact_rows() {
                 let v = v as usize;
+                tally!(0, 12, 1);
                 self.touched[v] = self.regions.of(v).iter().any(|&r| in_contact[r]);
             }
         }
@@ -373,16 +532,19 @@ impl FrameSkeleton {
         let frames_move_a = self.options.contact_motion == ContactMotion::FrameCompliance;
         self.key_values[..na].copy_from_slice(&self.unit_nodes[1..]);
         self.key_values[na] = if frames_move_a { self.unit_nodes[0] } else { Vector3::zeros() };
+        tally!(0, 24 * na + if frames_move_a { 24 } else { 0 }, 24 * na + 24);
         if continuous {
             self.set_phi(a);
             let unit_a = self.key_values[na];
             self.key_values[na] = Vector3::zeros();
+            tally!(0, 24, 24);
             self.interpolation.apply(&self.key_values, &mut self.displacements);
             blend_fields(&self.phi, &self.displacements, &unit_a, frames_move_a, &mut self.unit_field, &mut self.depth_field);
         } else {
             self.interpolation.apply_f32(&self.key_values, &mut self.unit_field);
             self.key_values[..na].iter_mut().for_each(|k| *k = Vector3::zeros());
             self.key_values[na] = if frames_move_a { Vector3::zeros() } else { -Vector3::z() };
+            tally!(0, 0, 24 * na + 24);
             self.interpolation.apply_f32(&self.key_values, &mut self.depth_field);
         }
     }
@@ -404,6 +566,7 @@ impl FrameSkeleton {
         match self.options.combine {
             Combine::WholeFrame(_) => {
                 for (d, g) in self.node_disp.iter_mut().zip(&self.whole) {
+                    tally!(15, 72, 24);
                     *d = g * force;
                 }
             }
@@ -411,6 +574,7 @@ impl FrameSkeleton {
                 self.node_disp.iter_mut().for_each(|d| *d = Vector3::zeros());
                 self.node_count.iter_mut().for_each(|c| *c = 0.0);
                 let share = force / self.fixed_ends.len() as f64;
+                tally!(3, 0, 32 * self.node_disp.len());
                 let mut current = u32::MAX;
                 let mut shift = Vector3::zeros();
                 for e in &self.entries {
@@ -423,17 +587,21 @@ impl FrameSkeleton {
                                 let p = skeleton.positions[node];
                                 let bar = skeleton.bars[node].as_ref().expect("fixed bar");
                                 let length = strain_length(&self.scene, &p, &share);
+                                tally!(2 * CLOSED_FORM_CALL, 24, 0);
                                 fixed_end_displacement(bar, &p, &share, &self.section, fibre, out_of_plane, length)
                             }
                         };
                     }
                     let n = e.node as usize;
+                    tally!(22, 112, 32);
                     self.node_disp[n] += e.c * share + shift;
                     self.node_count[n] += 1.0;
                 }
                 if self.options.combine == Combine::MeanOfFrames {
                     for (d, &c) in self.node_disp.iter_mut().zip(&self.node_count) {
+                        tally!(0, 8, 0);
                         if c > 0.0 {
+                            tally!(3, 24, 24);
                             *d /= c;
                         }
                     }
@@ -443,6 +611,7 @@ impl FrameSkeleton {
         // An anchor on a clamped face does not move (METHOD.md).
         for (k, a) in self.anchors.iter().enumerate() {
             if a.clamped {
+                tally!(0, 0, 24);
                 self.node_disp[k + 1] = Vector3::zeros();
             }
         }
@@ -503,15 +672,19 @@ impl FrameSkeleton {
     fn interpolate_nodes(&mut self) {
         let na = self.anchors.len();
         self.key_values[..na].copy_from_slice(&self.node_disp[1..]);
+        tally!(0, 24 * na, 24 * na);
         if self.options.blend == Blend::Continuous {
             self.key_values[na] = Vector3::zeros();
             self.interpolation.apply(&self.key_values, &mut self.displacements);
             let ua = self.node_disp[0];
+            tally!(0, 24, 24);
             for (u, &phi) in self.displacements.iter_mut().zip(&self.phi) {
+                tally!(10, 32, 24);
                 *u = *u * (1.0 - phi) + ua * phi;
             }
         } else {
             self.key_values[na] = self.node_disp[0];
+            tally!(0, 24, 24);
             self.interpolation.apply(&self.key_values, &mut self.displacements);
         }
     }
@@ -525,16 +698,20 @@ impl FrameSkeleton {
         let dd = depth.min(r);
         let contact_radius2 = dd * (2.0 * r - dd);
         let replace = self.options.probe_surface == ProbeSurface::Replace;
+        tally!(3, 0, 0);
         for &(v, rho) in &self.footprint {
             // Sphere surface below the vertex: z = Lz - D + r - sqrt(r^2 - rho^2).
             let sphere = crate::contact_field::sphere_surface(r, depth, rho);
-            if replace {
-                if rho * rho < contact_radius2 {
-                    self.displacements[v].z = sphere;
-                }
-            } else if self.displacements[v].z > sphere {
-                self.displacements[v].z = sphere;
-            }
+            // Stored either way (its own value where the sphere does not reach it).
+            let z = self.displacements[v].z;
+            self.displacements[v].z = if replace {
+                if rho * rho < contact_radius2 { sphere } else { z }
+            } else if z > sphere {
+                sphere
+            } else {
+                z
+            };
+            tally!(15 + u64::from(replace), 24, 8);
         }
     }
 
@@ -552,9 +729,11 @@ impl FrameSkeleton {
         let tol = self.scene.length_tolerance();
         for &(start, end) in &self.active {
             for v in start as usize..end as usize {
+                tally!(0, 8, 0);
                 if self.clamp_distance[v] <= tol {
                     continue;
                 }
+                tally!(19 + CLOSED_FORM_CALL, 32, 8);
                 let rho = (self.vertices[v] - a).norm();
                 let w = match disc_force {
                     Some(f) => crate::contact_field::disc_deflection(e_star, r, f, rho),
@@ -581,8 +760,10 @@ impl FrameSkeleton {
         if !(probe.point.x.is_finite() && probe.point.y.is_finite()) {
             return Err(FrameError::BadProbe { field: "point", value: f64::NAN, rule: "must be finite" });
         }
+        let mut work = Work::ZERO;
         if self.contact != Some(probe.point) {
             self.rebuild(probe.point)?;
+            work = self.last_rebuild_work;
         }
         let normal = Vector3::z();
         // The local contact field's approach and Hertz force, solved once per update.
@@ -594,11 +775,18 @@ impl FrameSkeleton {
                 }
                 if self.options.local_field && force_override.is_none() {
                     local = Some(self.local_hertz(d));
+                    tally!(CLOSED_FORM_CALL, 0, 0);
+                    work += Work::new(CLOSED_FORM_CALL, 0, 0);
                 }
                 let f = match (force_override, local) {
                     (Some(f), _) => f,
                     (None, Some((_, f))) => f,
-                    (None, None) => self.duffing.force(d),
+                    (None, None) => {
+                        // Eq. 1: 7 flops (the cube as two multiplies).
+                        tally!(7, 0, 0);
+                        work += Work::new(7, 0, 0);
+                        self.duffing.force(d)
+                    }
                 };
                 if !(f.abs() < ABSURD_FORCE) {
                     return Err(FrameError::BadProbe { field: "depth", value: d, rule: "gives a Duffing force beyond 1e30 N" });
@@ -613,6 +801,8 @@ impl FrameSkeleton {
                     return Err(FrameError::BadProbe { field: "force", value: f.norm(), rule: "must be below 1e30 N" });
                 }
                 let pressing = (-f.dot(&normal)).max(0.0);
+                tally!(CLOSED_FORM_CALL, 0, 0);
+                work += Work::new(CLOSED_FORM_CALL, 0, 0);
                 let depth = match self.options.contact_motion {
                     ContactMotion::ProbeDisc => {
                         // Boussinesq: centre deflection of a half-space under a uniform disc of
@@ -631,28 +821,40 @@ impl FrameSkeleton {
             // by its own motion (m).
             let s = -force_on_body.z;
             for (d, u) in self.node_disp.iter_mut().zip(&self.unit_nodes) {
+                tally!(3, 24, 24);
                 *d = u * s;
             }
+            let n = self.unit_nodes.len() as u64;
+            work += Work::new(3 * n, 24 * n, 24 * n) + Work::new(9, 24, 24).times(self.active_count as u64);
             let sd = if probe_moves_a { depth } else { 0.0 };
             if probe_moves_a {
+                tally!(3, 0, 24);
+                work += Work::new(3, 0, 24);
                 self.node_disp[0] = -normal * depth;
             }
             scale_fields(s, &self.unit_field, sd, &self.depth_field, &self.active, &mut self.displacements);
         } else {
             self.solve_nodes(&force_on_body);
+            let n = self.node_disp.len() as u64;
+            tally!(0, 24 * n, 0);
+            work += self.solve_work() + Work::new(0, 24 * n, 0) + self.interpolate_work();
             if !self.node_disp.iter().all(|u| u.iter().all(|x| x.abs() < ABSURD_DISPLACEMENT)) {
                 return Err(FrameError::BadProbe { field: "force", value: force_on_body.norm(), rule: "gives node displacements beyond 1e30 m" });
             }
             if probe_moves_a {
                 // A moves by D along the force on the body.
                 let n = force_on_body.norm();
+                tally!(9 + TRANSCENDENTAL, 0, 24);
+                work += Work::new(9 + TRANSCENDENTAL, 0, 24);
                 self.node_disp[0] = if n > 0.0 { force_on_body * (depth / n) } else { Vector3::zeros() };
             }
             self.interpolate_nodes();
         }
         self.apply_probe_surface(depth);
+        work += self.surface_work(depth);
         let mut depth = depth;
         if self.options.local_field {
+            work += self.local_field_work();
             match probe.load {
                 ProbeLoad::Depth(d) => {
                     let delta = local.map_or((d + self.node_disp[0].z).max(0.0), |(delta, _)| delta);
@@ -664,9 +866,12 @@ impl FrameSkeleton {
                     let m = &self.scene.material;
                     let e_star = crate::contact_field::contact_modulus(m.young, m.poisson);
                     depth = -self.node_disp[0].z + crate::contact_field::disc_centre_deflection(e_star, self.scene.probe.radius, pressing);
+                    tally!(CLOSED_FORM_CALL, 0, 0);
+                    work += Work::new(CLOSED_FORM_CALL, 0, 0);
                 }
             }
         }
+        self.last_work = work;
         Ok(Response { force: reported, depth, displacements: &self.displacements })
     }
 
@@ -727,13 +932,15 @@ impl FrameSkeleton {
     }
 
     /// Bytes one update along `-z` (every `Depth` load) reads and writes, `(read, written)`:
-    /// the `f32` unit field of the written vertices, the footprint and the unit node solution
-    /// read; the written vertices' displacements and the node displacements written. The
-    /// roofline of the update: it cannot be faster than a stream over these bytes.
+    /// the `f32` unit and depth fields of the written vertices (12 bytes each), the footprint
+    /// and the unit node solution read; the written vertices' displacements and the node
+    /// displacements written. The roofline of the update: it cannot be faster than a stream
+    /// over these bytes. (The counted work, [`FrameSkeleton::work`], also counts the probe
+    /// surface's reads and writes of `z`.)
     pub fn update_traffic(&self) -> (usize, usize) {
-        let written: usize = self.active.iter().map(|&(a, b)| (b - a) as usize).sum();
+        let written = self.active_count;
         let nodes = self.unit_nodes.len() * 24;
-        (written * 12 + self.footprint.len() * 16 + nodes, written * 24 + nodes)
+        (written * 24 + self.footprint.len() * 16 + nodes, written * 24 + nodes)
     }
 
     /// Bytes read and written by one update along `-z` (the sum of
@@ -796,7 +1003,24 @@ fn blend_fields(phi: &[f64], anchors: &[Vector3<f64>], unit_a: &Vector3<f64>, fr
         dd[0] = 0.0;
         dd[1] = 0.0;
         dd[2] = if frames_move_a { 0.0 } else { (-phi) as f32 };
+        tally!(10, 32, 24);
     }
+}
+
+/// The counted work of the build (an estimate, see the crate's README): the interpolation's
+/// inverse-distance weights ([`Interpolation::build_work`]) and, for the continuous blend, the
+/// contact-free sums of `phi` ([`phi_static`]: per vertex its clamp distance read and its sum
+/// stored, 8 bytes each; off the clamped faces 2 flops, and per key 10 flops and 24 bytes read) and the
+/// positions' three arrays (24 bytes read and written per vertex), counted as if no vertex
+/// sat on an anchor. The topology, curvature, watershed, anchor graph and packing are not
+/// counted.
+fn build_work(vertices: usize, keys: usize, interpolation: &Interpolation, free: usize, continuous: bool) -> Work {
+    let mut w = interpolation.build_work();
+    if continuous {
+        let (nv, nf, k) = (vertices as u64, free as u64, keys as u64);
+        w += Work::new(0, 8 * nv, 8 * nv) + Work::new(2 + 10 * k, 24 * k, 0).times(nf) + Work::new(0, 24 * nv, 24 * nv);
+    }
+    w
 }
 
 /// [`FrameSkeleton::phi_static`]'s marker of a vertex on a clamped face (every real value is
@@ -811,15 +1035,19 @@ fn phi_static(vertices: &[Point3<f64>], keys: &[Point3<f64>], clamp_distance: &[
         .iter()
         .zip(clamp_distance)
         .map(|(p, &dc)| {
+            tally!(0, 8, 8);
             if dc <= tol {
                 return PHI_CLAMPED;
             }
+            tally!(2, 0, 0);
             let mut sum = 1.0 / (dc * dc);
             for k in keys {
                 let d2 = (p - k).norm_squared();
+                tally!(8, 24, 0);
                 if d2 <= tol * tol {
                     return f64::INFINITY;
                 }
+                tally!(2, 0, 0);
                 sum += 1.0 / d2;
             }
             sum
@@ -855,6 +1083,7 @@ fn phi_portable(a: &Point3<f64>, tol2: f64, soa: &[Vec<f64>; 3], stat: &[f64], p
         let q = inv / (inv + stat[v]);
         let q = if da2 <= tol2 { 1.0 } else { q };
         phi[v] = if stat[v] < 0.0 { 0.0 } else { q };
+        tally!(11, 32, 8);
     }
 }
 
@@ -895,6 +1124,7 @@ fn scale_fields(s: f64, unit: &[f32], sd: f64, depth: &[f32], active: &[(u32, u3
 #[inline(always)]
 fn scale_portable(s: f64, unit: &[f32], sd: f64, depth: &[f32], out: &mut [f64]) {
     for ((o, &u), &d) in out.iter_mut().zip(unit).zip(depth) {
+        tally!(3, 8, 8);
         *o = s * f64::from(u) + sd * f64::from(d);
     }
 }
@@ -957,4 +1187,105 @@ pub fn hertz_duffing(scene: &Scene) -> Result<Duffing, FrameError> {
         return Err(FrameError::NonPositiveStiffness { compliance: f64::NAN });
     }
     Ok(Duffing { mass, w0_squared: num / den, b: 0.0 })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use skelbench_method::work::tally;
+    use skelbench_scene::SceneFiles;
+
+    fn load(name: &str) -> (Scene, RenderMesh) {
+        let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../meshes/scenes").join(format!("{name}.toml"));
+        let scene = Scene::from_path(&path).unwrap();
+        let files = SceneFiles::new(&path, &scene.name);
+        let mesh = RenderMesh::read_for(&scene, &files).unwrap();
+        (scene, mesh)
+    }
+
+    /// Bound: the closed-form counted work of every update (a move, steady depth updates, a
+    /// force along `-z`, an oblique force, the depth 0) equals the kernels' instrumented count
+    /// exactly, on every preset; the build's closed form (an estimate: it counts every row as if
+    /// no vertex sat on a key point) is within 1 % above the instrumented count and never below
+    /// it. Prints the measured values.
+    #[test]
+    fn counted_work_matches_the_instrumented_kernels() {
+        let (scene, mesh) = load("box");
+        let s = scene.solid.size;
+        let points = [Point2::new(0.5 * s.x, 0.5 * s.y), Point2::new(0.3 * s.x, 0.6 * s.y)];
+        let loads = [
+            ProbeLoad::Depth(2e-4),
+            ProbeLoad::Depth(3e-4),
+            ProbeLoad::Force(Vector3::new(0.0, 0.0, -0.7)),
+            ProbeLoad::Force(Vector3::new(0.05, -0.02, -0.5)),
+            ProbeLoad::Depth(0.0),
+        ];
+        for name in crate::factory::PRESETS {
+            let _ = tally::take();
+            let mut model = FrameSkeleton::from_render_mesh(&scene, &mesh, crate::factory::preset(name).unwrap()).unwrap();
+            let measured = tally::take();
+            let closed = model.build_work();
+            println!("{name} build: closed {closed:?}, instrumented {measured:?}");
+            for (c, m) in [(closed.flops, measured.flops), (closed.bytes_read, measured.bytes_read), (closed.bytes_written, measured.bytes_written)] {
+                assert!(c >= m && (c - m) as f64 <= 0.01 * m as f64, "{name} build: closed {closed:?}, instrumented {measured:?}");
+            }
+            let mut steady = None;
+            let mut moved = None;
+            for &point in &points {
+                for (i, &load) in loads.iter().enumerate() {
+                    let _ = tally::take();
+                    model.update(&ProbeState { point, load }).unwrap();
+                    let measured = tally::take();
+                    assert_eq!(model.work(), measured, "{name}, load {i} at {point:?}");
+                    if i == 0 {
+                        moved = Some(measured);
+                    } else if i == 1 {
+                        steady = Some(measured);
+                    }
+                }
+            }
+            let (moved, steady) = (moved.unwrap(), steady.unwrap());
+            println!("{name}: move {moved:?}, steady depth update {steady:?}");
+            assert!(moved.flops > steady.flops && steady.bytes() > 0, "{name}");
+        }
+    }
+
+    /// Bound: the stored contact-free part of `phi` gives, bit for bit, the `phi` of the
+    /// per-rebuild sum it replaced (kept here as the reference), on every vertex, at several
+    /// contacts (on a vertex, on an anchor's vertex, off both).
+    #[test]
+    fn phi_from_the_stored_sums_is_bit_identical_to_the_full_sum() {
+        let (scene, mesh) = load("two_square_holes");
+        let mut model = FrameSkeleton::from_render_mesh(&scene, &mesh, Options::corrected()).unwrap();
+        let tol = scene.length_tolerance();
+        let top = model.top_vertices[7];
+        let anchor_top = model.anchors.iter().map(|a| a.position).find(|p| (p.z - scene.solid.size.z).abs() <= tol);
+        let mut contacts = vec![Point3::new(0.05, 0.03, scene.solid.size.z), model.vertices[top]];
+        contacts.extend(anchor_top);
+        for a in contacts {
+            model.set_phi(&a);
+            for (v, p) in model.vertices.iter().enumerate() {
+                let dc = model.clamp_distance[v];
+                let reference = if dc <= tol {
+                    0.0
+                } else if (p - a).norm_squared() <= tol * tol {
+                    1.0
+                } else {
+                    let da2 = (p - a).norm_squared();
+                    let mut sum = 1.0 / (dc * dc);
+                    let mut at_anchor = false;
+                    for k in &model.key_positions {
+                        let d2 = (p - k).norm_squared();
+                        if d2 <= tol * tol {
+                            at_anchor = true;
+                            break;
+                        }
+                        sum += 1.0 / d2;
+                    }
+                    if at_anchor { 0.0 } else { (1.0 / da2) / (1.0 / da2 + sum) }
+                };
+                assert_eq!(model.phi[v].to_bits(), f64::to_bits(reference), "vertex {v}, contact {a:?}");
+            }
+        }
+    }
 }

@@ -15,6 +15,7 @@ mod weights;
 use std::collections::HashMap;
 
 use nalgebra::{Point3, Vector3};
+use skelbench_method::work::{Work, TRANSCENDENTAL};
 
 use crate::options::Weights;
 
@@ -82,6 +83,8 @@ pub struct Interpolation {
     spare_blend: Vec<Blend>,
     /// The sums' compact copy of `values` (see [`Interpolation::apply`]).
     packed: Packed,
+    /// The counted work of the last [`Interpolation::set_contact`].
+    last_contact_work: Work,
 }
 
 impl Interpolation {
@@ -143,6 +146,7 @@ impl Interpolation {
             blend: Vec::new(),
             spare_blend: Vec::new(),
             packed: Packed::default(),
+            last_contact_work: Work::ZERO,
         };
         for g in 0..me.groups.len() {
             if !me.groups[g].dynamic {
@@ -154,13 +158,17 @@ impl Interpolation {
                     let start = me.offsets[v] as usize;
                     let keys = &me.groups[g].keys;
                     let x = vertices[v];
-                    match keys.iter().position(|&k| (anchors[k] - x).norm() <= tol) {
+                    match keys.iter().position(|&k| {
+                        skelbench_method::tally!(8 + TRANSCENDENTAL, 24, 0);
+                        (anchors[k] - x).norm() <= tol
+                    }) {
                         Some(i) => {
                             me.exact[v] = true;
                             raw[start + i] = 1.0;
                         }
                         None => {
                             for (i, &k) in keys.iter().enumerate() {
+                                skelbench_method::tally!(8 + power_flops(power) + 1, 24, 8);
                                 raw[start + i] = inverse_power((anchors[k] - x).norm_squared(), power);
                             }
                         }
@@ -177,11 +185,54 @@ impl Interpolation {
                 me.raw_start.push([start as u32, n as u32, me.raw.len() as u32]);
                 me.raw.extend_from_slice(&raw[start..start + n]);
                 me.inv_sum[i] = 1.0 / raw[start..start + n].iter().sum::<f64>();
+                skelbench_method::tally!(n + 1, 16 * n, 8 * n + 8);
                 me.reset_row(i);
             }
         }
         me.layout();
         me
+    }
+
+    /// The counted work of building the weights (an estimate: every row counted as if its vertex
+    /// were no key point, which stops the key scan early and skips the weights): per row of
+    /// `k` keys the coincidence scan (`8 + TRANSCENDENTAL` flops and 24 bytes read per key);
+    /// for inverse-distance weights per key its distance, `d^-p` and the sum (`9 + P` flops, `P`
+    /// = [`TRANSCENDENTAL`] for a power other than 2), the normalisation (1 flop), 32 bytes
+    /// read and 16 written; the copy into the CSR row (8 bytes read and written per static key,
+    /// 8 more written for the contact's slot); for the rows that may hold the contact, their
+    /// static `d^-p` instead (`9 + P` flops, 24 read, 8 written per key), `1/S` (`n + 1`
+    /// flops, `16 n` read, `8 n + 8` written) and the static row ([`Interpolation::row_work`]).
+    /// Polyharmonic solves are not counted.
+    pub fn build_work(&self) -> Work {
+        let p = match self.weights {
+            Weights::InverseDistance { power } => Some(power_flops(power) as u64),
+            Weights::Polyharmonic => None,
+        };
+        let scan = Work::new(8 + TRANSCENDENTAL, 24, 0);
+        let mut w = Work::ZERO;
+        for g in &self.groups {
+            let k = g.keys.len() as u64;
+            let n = g.rows.len() as u64;
+            let ks = g.keys.len() as u64;
+            if g.dynamic && p.is_some() {
+                let pf = p.unwrap();
+                w += (scan.times(ks) + Work::new(9 + pf, 24, 8).times(ks) + Work::new(ks + 1, 16 * ks, 8 * ks + 8) + Work::new(ks, 8 * ks, 8 * (ks + 1))).times(n);
+                continue;
+            }
+            let mut row = scan.times(k) + Work::new(0, 8 * ks, 8 * ks + if g.dynamic { 8 } else { 0 });
+            if let Some(pf) = p {
+                row += Work::new(k * (10 + pf + 1), 32 * k, 16 * k);
+            }
+            w += row.times(n);
+        }
+        w
+    }
+
+    /// The counted work of rewriting contact row `i` ([`Interpolation::scale_row`]; `blended`:
+    /// with its scale `a / S` computed, one flop and `1/S` read).
+    fn row_work(&self, i: usize, blended: bool) -> Work {
+        let n = u64::from(self.raw_start[i][1]);
+        Work::new(n, 8 * n, 8 * (n + 1)) + if blended { Work::new(1, 8, 0) } else { Work::ZERO }
     }
 
     /// The static (contact-free) inverse-distance weights of contact row `i` (index into
@@ -196,8 +247,10 @@ impl Interpolation {
     #[inline]
     fn scale_row(&mut self, i: usize, scale: f64, contact: f64) {
         let [start, n, raw] = self.raw_start[i].map(|x| x as usize);
+        skelbench_method::tally!(0, 0, 8);
         let values = &mut self.values[start..start + n + 1];
         for (w, r) in values.iter_mut().zip(&self.raw[raw..raw + n]) {
+            skelbench_method::tally!(1, 8, 8);
             *w = r * scale;
         }
         values[n] = contact;
@@ -264,6 +317,7 @@ impl Interpolation {
             blend.clear();
             for (i, &row) in self.contact_rows.iter().enumerate() {
                 let v = row as usize;
+                skelbench_method::tally!(0, 6, 0);
                 if touched[v] && !self.exact[v] {
                     blend.push(Blend { row, index: i as u32, a: 1.0, b: 0.0 });
                 }
@@ -273,26 +327,34 @@ impl Interpolation {
                 let d2 = (contact.x - p[0]).powi(2) + (contact.y - p[1]).powi(2) + (contact.z - p[2]).powi(2);
                 // a = S / (S + d^-p) = d^p / (d^p + 1/S), b = (1/S) / (d^p + 1/S).
                 let q = distance_power(d2, power);
+                skelbench_method::tally!(8 + 4 + power_flops(power), 32, 24);
                 let r = 1.0 / (q + inv_sum);
                 (bl.a, bl.b) = if d2 <= tol2 { (0.0, 1.0) } else { (q * r, inv_sum * r) };
             }
+            let scanned = self.contact_rows.len() as u64;
+            let mut work = Work::new(0, 6 * scanned, 0) + Work::new(12 + power_flops(power) as u64, 32, 24).times(blend.len() as u64);
             let mut j = 0;
             for o in &old {
                 while j < blend.len() && blend[j].index < o.index {
                     j += 1;
                 }
                 if j == blend.len() || blend[j].index != o.index {
+                    work += self.row_work(o.index as usize, false);
                     self.reset_row(o.index as usize);
                 }
             }
             self.spare_blend = old;
             for bl in &blend {
                 let i = bl.index as usize;
+                work += self.row_work(i, true);
+                skelbench_method::tally!(1, 8, 0);
                 self.scale_row(i, bl.a * self.inv_sum[i], bl.b);
             }
             self.blend = blend;
+            self.last_contact_work = work;
             return;
         }
+        self.last_contact_work = Work::ZERO;
         for g in 0..self.groups.len() {
             if !self.groups[g].dynamic {
                 continue;
@@ -341,10 +403,17 @@ impl Interpolation {
         };
         for &v in rows {
             let x = vertices[v];
-            if let Some(i) = points.iter().position(|p| (p - x).norm() <= tol) {
+            if let Some(i) = points.iter().position(|p| {
+                skelbench_method::tally!(8 + TRANSCENDENTAL, 24, 0);
+                (p - x).norm() <= tol
+            }) {
                 w.iter_mut().for_each(|e| *e = 0.0);
                 w[i] = 1.0;
             } else {
+                if let Weights::InverseDistance { power: _power } = self.weights {
+                    // Per key: its distance, d^-p, the sum; then the normalisation.
+                    skelbench_method::tally!(k * (8 + power_flops(_power) + 1 + 1 + 1), k * (24 + 8), 2 * 8 * k);
+                }
                 match (self.weights, &solver) {
                     (Weights::InverseDistance { power }, _) => inverse_distance(&points, &x, power, &mut w),
                     (Weights::Polyharmonic, Some(s)) => s.weights(&points, &x, &mut w),
@@ -353,6 +422,7 @@ impl Interpolation {
             }
             let start = self.offsets[v] as usize;
             let n_static = grp.keys.len();
+            skelbench_method::tally!(0, 8 * n_static, 8 * n_static + if dynamic { 8 } else { 0 });
             self.values[start..start + n_static].copy_from_slice(&w[..n_static]);
             if dynamic {
                 self.values[start + n_static] = if contact.is_some() { w[n_static] } else { 0.0 };
@@ -437,11 +507,51 @@ impl Interpolation {
     #[inline]
     fn apply_blend<S: Sink + ?Sized>(&self, key_values: &[Vector3<f64>], out: &mut S) {
         let ua = key_values[self.contact_key];
+        skelbench_method::tally!(0, 24, 0);
         for bl in &self.blend {
             let v = bl.row as usize;
+            skelbench_method::tally!(9, std::mem::size_of::<Blend>() + S::BYTES, S::BYTES);
             let u = out.get(v);
             out.put(v, u * bl.a + ua * bl.b);
         }
+    }
+
+    /// The counted work of one sum ([`Interpolation::apply`], or [`Interpolation::apply_f32`]
+    /// with `f32_out`), closed form in the packed layout's sizes, on the kernel path this CPU
+    /// runs. Per group of `k` keys and `n` rows in `B = ceil(n / 8)` blocks of 8:
+    /// - AVX2/FMA path: keys `k (4 + 24)` bytes read; weights `8 B k` `f32` read (4 bytes
+    ///   each, block padding included), `6` flops per weight (three multiply-adds); a lone last
+    ///   block (`B mod 4 = 1`) adds `3 x 8` for its even and odd chains;
+    /// - portable path: per block and key `4 + 24` bytes of key read, 8 weights (32 bytes) and
+    ///   48 flops;
+    /// - both: per row its index read (4) and its sum stored (24, or 12 as `f32`); a group
+    ///   without keys only stores zeros; a group of more than 64 keys sums row by row (`k (4 +
+    ///   4 + 24)` bytes and `6 k` flops per row);
+    ///
+    /// and the contact's blend: `u_A` read (24), per blended row the blend record (24 bytes)
+    /// and its sum read, 9 flops, its sum stored.
+    pub fn apply_work(&self, f32_out: bool) -> Work {
+        let out = if f32_out { 12 } else { 24 };
+        let fast = fast_path();
+        let mut w = Work::ZERO;
+        for &[_, k, _, n, _] in &self.packed.groups {
+            let (k, n) = (k as u64, n as u64);
+            let blocks = n.div_ceil(BLOCK as u64);
+            let b = BLOCK as u64;
+            w += Work::new(0, 4 * n, out * n);
+            if k == 0 {
+                continue;
+            }
+            if fast && k > 64 {
+                w += Work::new(6 * k * n, k * 32 * n, 0);
+            } else if fast {
+                w += Work::new(6 * b * k * blocks + if blocks % 4 == 1 { 3 * b } else { 0 }, 28 * k + 4 * b * k * blocks, 0);
+            } else {
+                w += Work::new(6 * b * k * blocks, (28 + 4 * b) * k * blocks, 0);
+            }
+        }
+        let blend = self.blend.len() as u64;
+        w + Work::new(9 * blend, 24 + blend * (std::mem::size_of::<Blend>() as u64 + out), blend * out)
     }
 
     /// Bytes one sum ([`Interpolation::apply`]) reads from the weight structure: the packed
@@ -469,9 +579,43 @@ impl Interpolation {
             + p.base.len() * 4
     }
 
+    /// The counted work of the last [`Interpolation::set_contact`] (inverse-distance weights;
+    /// polyharmonic rows are solved again and not counted): per row that may hold the contact
+    /// 6 bytes read (its index, touched and exact flags); per blended row its distance to the
+    /// contact (position and `1/S` read, 32 bytes; 12 flops, plus [`TRANSCENDENTAL`] for a
+    /// power other than 2) and its blend record stored (24 bytes); per rewritten row (`n`
+    /// static keys; the rows reset to static and the blended ones) `n` raw weights read and
+    /// scaled (`n` flops) and `n + 1` weights stored, plus `a/S` for a blended row (1 flop,
+    /// 8 bytes read).
+    pub fn contact_work(&self) -> Work {
+        self.last_contact_work
+    }
+
     /// The number of distinct key sets (row groups).
     pub fn groups(&self) -> usize {
         self.groups.len()
+    }
+}
+
+/// Flops counted for `d^p` from `d^2` ([`distance_power`]): none for `p = 2`, a square root or
+/// a power otherwise.
+fn power_flops(power: f64) -> usize {
+    if power == 2.0 {
+        0
+    } else {
+        TRANSCENDENTAL as usize
+    }
+}
+
+/// Whether the sums run the AVX2/FMA kernel on this CPU.
+fn fast_path() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
     }
 }
 

@@ -5,11 +5,15 @@ use nalgebra::Vector3;
 
 /// Where a sum's output goes: `f64` vectors or a flat `f32` buffer `[x0, y0, z0, x1, ...]`.
 pub(super) trait Sink {
+    /// Bytes stored per row (read by the instrumented count of the tests).
+    #[allow(dead_code)]
+    const BYTES: usize;
     fn put(&mut self, v: usize, u: Vector3<f64>);
     fn get(&self, v: usize) -> Vector3<f64>;
 }
 
 impl Sink for [Vector3<f64>] {
+    const BYTES: usize = 24;
     #[inline(always)]
     fn put(&mut self, v: usize, u: Vector3<f64>) {
         self[v] = u;
@@ -21,6 +25,7 @@ impl Sink for [Vector3<f64>] {
 }
 
 impl Sink for [f32] {
+    const BYTES: usize = 12;
     #[inline(always)]
     fn put(&mut self, v: usize, u: Vector3<f64>) {
         self[3 * v..3 * v + 3].copy_from_slice(&[u.x as f32, u.y as f32, u.z as f32]);
@@ -77,6 +82,7 @@ pub(super) unsafe fn apply_avx2_fma<const F32: bool>(p: &Packed, key_values: &[V
             // Rows without keys (zero) or with very many keys: the portable sum, row by row.
             for (i, &v) in rows.iter().enumerate() {
                 let u = if k == 0 { Vector3::zeros() } else { row_sum(p, ws, k, i, keys, key_values) };
+                skelbench_method::tally!(0, 4, if F32 { 12 } else { 24 });
                 let v = v as usize;
                 if F32 {
                     let o = out32.add(3 * v);
@@ -94,6 +100,7 @@ pub(super) unsafe fn apply_avx2_fma<const F32: bool>(p: &Packed, key_values: &[V
         }
         for (j, &key) in keys.iter().enumerate() {
             let u = key_values[key as usize];
+            skelbench_method::tally!(0, 4 + 24, 0);
             u32s[j] = [u.x as f32, u.y as f32, u.z as f32];
         }
         let blocks = n.div_ceil(BLOCK);
@@ -104,6 +111,9 @@ pub(super) unsafe fn apply_avx2_fma<const F32: bool>(p: &Packed, key_values: &[V
             // SAFETY: weights of blocks b..b+m are in bounds (asserted above).
             let w = wp.add(ws + b * BLOCK * k);
             let mut acc = [[_mm256_setzero_ps(); 3]; 4];
+            // Per block: BLOCK * k weights read, 3 multiply-adds (2 flops each) per weight; a
+            // lone block adds its even and odd chains (3 x BLOCK adds).
+            skelbench_method::tally!(m * (6 * BLOCK * k) + if m == 1 { 3 * BLOCK } else { 0 }, m * 4 * BLOCK * k, 0);
             match m {
                 4 => blocks_fma::<4>(w, k, &u32s, &mut acc),
                 3 => blocks_fma::<3>(w, k, &u32s, &mut acc),
@@ -125,6 +135,7 @@ pub(super) unsafe fn apply_avx2_fma<const F32: bool>(p: &Packed, key_values: &[V
                 ];
                 let first = (b + q) * BLOCK;
                 let count = (n - first).min(BLOCK);
+                skelbench_method::tally!(0, 4 * count, count * if F32 { 12 } else { 24 });
                 let block_rows = rows.as_ptr().add(first);
                 // Rows ascend within a group: 8 rows spanning 8 indices are consecutive
                 // vertices, written with contiguous stores.
@@ -249,6 +260,7 @@ unsafe fn store_consecutive_f64(o: *mut f64, x: std::arch::x86_64::__m256, y: st
 #[inline]
 pub(super) fn row_sum(p: &Packed, ws: usize, k: usize, i: usize, keys: &[u32], key_values: &[Vector3<f64>]) -> Vector3<f64> {
     let base = ws + (i / BLOCK) * BLOCK * k + i % BLOCK;
+    skelbench_method::tally!(6 * k, k * (4 + 4 + 24), 0);
     keys.iter().enumerate().fold(Vector3::zeros(), |s, (j, &key)| s + key_values[key as usize] * f64::from(p.weights[base + j * BLOCK]))
 }
 
@@ -293,6 +305,7 @@ pub(super) fn apply_group<const FUSED: bool, S: Sink + ?Sized>(p: &Packed, [ks, 
     if k == 0 {
         // Rows without keys (clamped faces): zero displacement.
         for &v in rows {
+            skelbench_method::tally!(0, 4, S::BYTES);
             out.put(v as usize, Vector3::zeros());
         }
         return;
@@ -302,6 +315,7 @@ pub(super) fn apply_group<const FUSED: bool, S: Sink + ?Sized>(p: &Packed, [ks, 
         let (mut x, mut y, mut z) = ([0.0f64; BLOCK], [0.0f64; BLOCK], [0.0f64; BLOCK]);
         for (&key, w) in keys.iter().zip(block.chunks_exact(BLOCK)) {
             let u = key_values[key as usize];
+            skelbench_method::tally!(6 * BLOCK, 4 + 24 + 4 * BLOCK, 0);
             let w: &[f32; BLOCK] = w.try_into().expect("block");
             for l in 0..BLOCK {
                 let wl = f64::from(w[l]);
@@ -318,6 +332,7 @@ pub(super) fn apply_group<const FUSED: bool, S: Sink + ?Sized>(p: &Packed, [ks, 
         }
         let first = b * BLOCK;
         for (l, &v) in rows[first..(first + BLOCK).min(n)].iter().enumerate() {
+            skelbench_method::tally!(0, 4, S::BYTES);
             out.put(v as usize, Vector3::new(x[l], y[l], z[l]));
         }
     }
