@@ -445,9 +445,11 @@ impl FrameSkeleton {
             }
             self.whole = whole_frame_compliance(&skeleton, &clamped)?;
         }
-        let mut reached = vec![false; self.unit_nodes.len()];
-        self.entries.iter().for_each(|e| reached[e.node as usize] = true);
-        self.frame_nodes = reached.iter().filter(|&&r| r).count();
+        // The nodes the frames reach (for the counted work), with the solve's counts as scratch
+        // (the solve zeroes them before use).
+        self.node_count.iter_mut().for_each(|c| *c = 0.0);
+        self.entries.iter().for_each(|e| self.node_count[e.node as usize] = 1.0);
+        self.frame_nodes = self.node_count.iter().filter(|&&c| c > 0.0).count();
         self.skeleton = Some(skeleton);
         Ok(())
     }
