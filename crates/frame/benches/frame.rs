@@ -113,9 +113,43 @@ fn bench_stream(c: &mut Criterion, model: &FrameSkeleton) -> (Vec<f64>, Vec<Vect
     (input, output)
 }
 
+/// This thread's CPU time (ns), `CLOCK_THREAD_CPUTIME_ID`: it does not advance while the
+/// thread is descheduled (Linux; elsewhere the wall clock's quantiles stand alone).
+#[cfg(target_os = "linux")]
+fn thread_cpu_ns() -> Option<u64> {
+    #[repr(C)]
+    struct Timespec {
+        sec: i64,
+        nsec: i64,
+    }
+    extern "C" {
+        fn clock_gettime(clock: i32, tp: *mut Timespec) -> i32;
+    }
+    const CLOCK_THREAD_CPUTIME_ID: i32 = 3;
+    let mut t = Timespec { sec: 0, nsec: 0 };
+    // SAFETY: `t` is a valid `timespec` for the call to fill.
+    let rc = unsafe { clock_gettime(CLOCK_THREAD_CPUTIME_ID, &mut t) };
+    (rc == 0).then(|| t.sec as u64 * 1_000_000_000 + t.nsec as u64)
+}
+
+#[cfg(not(target_os = "linux"))]
+fn thread_cpu_ns() -> Option<u64> {
+    None
+}
+
+/// Median, p99 and p99.9 of sorted samples (ns), in us.
+fn quantiles(t: &mut [f64]) -> (f64, f64, f64, f64) {
+    t.sort_by(f64::total_cmp);
+    let n = t.len();
+    let q = |f: f64| t[((n as f64 * f) as usize).min(n - 1)] / 1e3;
+    (q(0.5), q(0.99), q(0.999), t[n - 1] / 1e3)
+}
+
 /// The rebuild's latency quantiles outside criterion: `n` rebuilds of every preset, the contact
-/// cycling over four points (each rebuild a move), each timed alone; prints median, p99 and
-/// p99.9 (us) on one line per preset.
+/// cycling over four points (each rebuild a move), each timed alone by the wall clock and by
+/// the thread's CPU time (which leaves out the time the thread was descheduled: on a shared
+/// machine the wall clock's p99.9 is the scheduler's time slice, milliseconds); prints median,
+/// p99, p99.9 and max (us) per preset and clock.
 fn rebuild_quantiles(scene: &Scene, mesh: &RenderMesh, n: usize) {
     let points = [Point2::new(0.05, 0.03), Point2::new(0.038, 0.03), Point2::new(0.061, 0.022), Point2::new(0.045, 0.037)];
     for (name, options) in presets() {
@@ -123,23 +157,25 @@ fn rebuild_quantiles(scene: &Scene, mesh: &RenderMesh, n: usize) {
         for i in 0..200 {
             model.rebuild(points[i % points.len()]).unwrap();
         }
-        let mut t = Vec::with_capacity(n);
+        let (mut wall, mut cpu) = (Vec::with_capacity(n), Vec::with_capacity(n));
         for i in 0..n {
             let p = black_box(points[i % points.len()]);
+            let c0 = thread_cpu_ns();
             let start = Instant::now();
             model.rebuild(p).unwrap();
-            t.push(start.elapsed().as_nanos() as f64);
+            let elapsed = start.elapsed().as_nanos() as f64;
+            if let (Some(a), Some(b)) = (c0, thread_cpu_ns()) {
+                cpu.push(b.saturating_sub(a) as f64);
+            }
+            wall.push(elapsed);
         }
-        t.sort_by(f64::total_cmp);
-        let q = |f: f64| t[((n as f64 * f) as usize).min(n - 1)] / 1e3;
-        println!(
-            "rebuild quantiles ({name}, {} vertices, {n} contact moves): median {:.2} us, p99 {:.2} us, p99.9 {:.2} us, max {:.2} us",
-            mesh.vertices.len(),
-            q(0.5),
-            q(0.99),
-            q(0.999),
-            t[n - 1] / 1e3
-        );
+        let v = mesh.vertices.len();
+        let (m, p99, p999, max) = quantiles(&mut wall);
+        println!("rebuild quantiles ({name}, {v} vertices, {n} contact moves, wall clock): median {m:.2} us, p99 {p99:.2} us, p99.9 {p999:.2} us, max {max:.2} us");
+        if !cpu.is_empty() {
+            let (m, p99, p999, max) = quantiles(&mut cpu);
+            println!("rebuild quantiles ({name}, {v} vertices, {n} contact moves, thread CPU time): median {m:.2} us, p99 {p99:.2} us, p99.9 {p999:.2} us, max {max:.2} us");
+        }
     }
 }
 

@@ -127,8 +127,9 @@ pub struct FrameSkeleton {
     /// The counted work of the last update ([`FrameSkeleton::work`]) and of the build.
     last_work: Work,
     build_work: Work,
-    /// The counted work of the last rebuild (the closed form, [`FrameSkeleton::rebuild_work`]).
-    last_rebuild_work: Work,
+    /// Whether the last update rebuilt (its work then adds [`FrameSkeleton::rebuild_work`],
+    /// computed when asked).
+    last_moved: bool,
     /// Sizes the counted work reads: the vertices the update writes, those of them off the
     /// clamped faces, the clamped anchors, and (per contact) the nodes the frames reach and
     /// whether the nearest top vertex was searched.
@@ -257,7 +258,7 @@ impl FrameSkeleton {
             soa,
             last_work: Work::ZERO,
             build_work,
-            last_rebuild_work: Work::ZERO,
+            last_moved: false,
             active_count,
             active_free,
             clamped_anchors: anchors.iter().filter(|a| a.clamped).count(),
@@ -304,7 +305,6 @@ impl FrameSkeleton {
             self.set_contact_rows(&a);
         }
         self.set_unit_fields(&a, continuous);
-        self.last_rebuild_work = self.rebuild_work();
         Ok(())
     }
 
@@ -340,7 +340,7 @@ impl FrameSkeleton {
             w += Work::new(11 * nv, 32 * nv, 8 * nv);
             w += Work::new(0, 24, 24);
             w += self.interpolation.apply_work(false);
-            w += Work::new(10 * nv, 32 * nv, 24 * nv);
+            w += Work::new(10 * nv, 32 * nv, 16 * nv);
         } else {
             w += self.interpolation.apply_work(true).times(2);
             w += Work::new(0, 0, 24 * na + 24);
@@ -413,7 +413,7 @@ impl FrameSkeleton {
     /// The counted work ([`skelbench_method::work`]) of the last update: its steady part and,
     /// where the contact moved, the rebuild ([`FrameSkeleton::rebuild_work`]).
     pub fn work(&self) -> Work {
-        self.last_work
+        self.last_work + if self.last_moved { self.rebuild_work() } else { Work::ZERO }
     }
 
     /// The counted work of the build: the per-vertex precompute (see [`build_work`]).
@@ -763,9 +763,10 @@ impl FrameSkeleton {
             return Err(FrameError::BadProbe { field: "point", value: f64::NAN, rule: "must be finite" });
         }
         let mut work = Work::ZERO;
+        let mut moved = false;
         if self.contact != Some(probe.point) {
             self.rebuild(probe.point)?;
-            work = self.last_rebuild_work;
+            moved = true;
         }
         let normal = Vector3::z();
         // The local contact field's approach and Hertz force, solved once per update.
@@ -874,6 +875,7 @@ impl FrameSkeleton {
             }
         }
         self.last_work = work;
+        self.last_moved = moved;
         Ok(Response { force: reported, depth, displacements: &self.displacements })
     }
 
@@ -994,19 +996,46 @@ impl FrameSkeleton {
 /// The continuous blend's fields per vertex `v` (`phi[v]` its weight of `A`, `anchors[v]` the
 /// anchors' interpolated field, `unit_a` the contact's): `unit[3 v + c] = anchors[v][c] (1 -
 /// phi) + unit_a[c] phi` and `depth[3 v + 2] = -phi` (0 where the frames move `A`), as `f32`.
+/// The depth field's `x` and `y` are never written: they stay the zeros of the build (no other
+/// code writes this blend's depth field). With AVX where the CPU has it.
 fn blend_fields(phi: &[f64], anchors: &[Vector3<f64>], unit_a: &Vector3<f64>, frames_move_a: bool, unit: &mut [f32], depth: &mut [f32]) {
+    assert_eq!(std::mem::size_of::<Vector3<f64>>(), 24);
     let n = phi.len();
-    let (anchors, unit, depth) = (&anchors[..n], &mut unit[..3 * n], &mut depth[..3 * n]);
-    for (((&phi, d), u), dd) in phi.iter().zip(anchors).zip(unit.chunks_exact_mut(3)).zip(depth.chunks_exact_mut(3)) {
-        let w = 1.0 - phi;
-        u[0] = (d.x * w + unit_a.x * phi) as f32;
-        u[1] = (d.y * w + unit_a.y * phi) as f32;
-        u[2] = (d.z * w + unit_a.z * phi) as f32;
-        dd[0] = 0.0;
-        dd[1] = 0.0;
-        dd[2] = if frames_move_a { 0.0 } else { (-phi) as f32 };
-        tally!(10, 32, 24);
+    let anchors = &anchors[..n];
+    // SAFETY: `Vector3<f64>` is three contiguous `f64` (size asserted above).
+    let flat = unsafe { std::slice::from_raw_parts(anchors.as_ptr() as *const f64, 3 * n) };
+    let ua = [unit_a.x, unit_a.y, unit_a.z];
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx") {
+            // SAFETY: the CPU has AVX (checked above).
+            unsafe { blend_avx(phi, flat, ua, frames_move_a, &mut unit[..3 * n], &mut depth[..3 * n]) };
+            return;
+        }
     }
+    blend_portable(phi, flat, ua, frames_move_a, &mut unit[..3 * n], &mut depth[..3 * n]);
+}
+
+#[inline(always)]
+fn blend_portable(phi: &[f64], anchors: &[f64], ua: [f64; 3], frames_move_a: bool, unit: &mut [f32], depth: &mut [f32]) {
+    for (((&phi, d), u), dd) in phi.iter().zip(anchors.chunks_exact(3)).zip(unit.chunks_exact_mut(3)).zip(depth.chunks_exact_mut(3)) {
+        let w = 1.0 - phi;
+        u[0] = (d[0] * w + ua[0] * phi) as f32;
+        u[1] = (d[1] * w + ua[1] * phi) as f32;
+        u[2] = (d[2] * w + ua[2] * phi) as f32;
+        dd[2] = if frames_move_a { 0.0 } else { (-phi) as f32 };
+        tally!(10, 32, 16);
+    }
+}
+
+/// [`blend_portable`] compiled for AVX.
+///
+/// # Safety
+/// The CPU must support AVX.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+unsafe fn blend_avx(phi: &[f64], anchors: &[f64], ua: [f64; 3], frames_move_a: bool, unit: &mut [f32], depth: &mut [f32]) {
+    blend_portable(phi, anchors, ua, frames_move_a, unit, depth)
 }
 
 /// The counted work of the build (an estimate, see the crate's README): the interpolation's
