@@ -966,6 +966,9 @@ impl FrameSkeleton {
             + self.interpolation.memory_bytes()
             + self.top_vertices.len() * 8
             + self.unit_field.len() * 4
+            + self.depth_field.len() * 4
+            + (self.phi.len() + self.phi_static.len() + self.clamp_distance.len()) * 8
+            + self.soa.iter().map(|c| c.len() * 8).sum::<usize>()
             + self.displacements.len() * 24
             + self.active.len() * 8
             + self.contact_row_regions.as_ref().map_or(0, |m| m.len() * 8)
