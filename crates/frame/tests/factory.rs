@@ -37,6 +37,22 @@ fn factory_method_updates_like_the_model() {
     assert_eq!(via_trait.len(), m.vertices.len());
     assert_eq!(via_trait, direct);
     assert!(built.memory_bytes() > 0);
+    // The counted work through the interface: the first update moved the contact (a rebuild),
+    // the second is steady and counts less; the build counts something.
+    let moved = built.work().expect("the frame counts its work");
+    built.update(&probe).unwrap();
+    let steady = built.work().expect("the frame counts its work");
+    assert!(moved.flops > steady.flops && steady.flops > 0 && steady.bytes() > 0, "{moved:?} {steady:?}");
+    assert_eq!(steady, direct_steady(&s, &m, &probe));
+    assert!(built.build_work().expect("the frame counts its build").flops > 0);
     let bad = built.update(&ProbeState { point: Point2::new(0.05, 0.03), load: ProbeLoad::Depth(-1.0) });
     assert!(matches!(bad, Err(MethodError::BadProbe { .. })), "negative depth gives BadProbe");
+}
+
+/// The steady update's counted work of the model itself, at `probe`.
+fn direct_steady(s: &Scene, m: &RenderMesh, probe: &ProbeState) -> skelbench_method::Work {
+    let mut model = skelbench_frame::FrameSkeleton::from_render_mesh(s, m, skelbench_frame::Options::corrected()).unwrap();
+    model.update(probe).unwrap();
+    model.update(probe).unwrap();
+    model.work()
 }
