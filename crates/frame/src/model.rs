@@ -348,7 +348,7 @@ impl FrameSkeleton {
         w
     }
 
-    /// The counted work of one frame solve ([`FrameSkeleton::solve_nodes`]): the whole frame's
+    /// The counted work of one frame solve (`solve_nodes`): the whole frame's
     /// `3 x 3` blocks times the force (15 flops, 72 bytes read, 24 written per node); or the
     /// frames: nodes and counts zeroed (32 bytes per node), the share (3 divisions), per frame
     /// its fixed end ([`CLOSED_FORM_CALL`] twice, its position read) under the paper's fixed
@@ -416,7 +416,7 @@ impl FrameSkeleton {
         self.last_work + if self.last_moved { self.rebuild_work() } else { Work::ZERO }
     }
 
-    /// The counted work of the build: the per-vertex precompute (see [`build_work`]).
+    /// The counted work of the build: the interpolation's weights and the continuous blend's static sums (an estimate; see the crate's README, "Counted work").
     pub fn build_work(&self) -> Work {
         self.build_work
     }

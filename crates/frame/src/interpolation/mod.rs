@@ -201,7 +201,7 @@ impl Interpolation {
     /// read and 16 written; the copy into the CSR row (8 bytes read and written per static key,
     /// 8 more written for the contact's slot); for the rows that may hold the contact, their
     /// static `d^-p` instead (`9 + P` flops, 24 read, 8 written per key), `1/S` (`n + 1`
-    /// flops, `16 n` read, `8 n + 8` written) and the static row ([`Interpolation::row_work`]).
+    /// flops, `16 n` read, `8 n + 8` written) and the static row (`n` flops, `8 n` read, `8 n + 8` written).
     /// Polyharmonic solves are not counted.
     pub fn build_work(&self) -> Work {
         let p = match self.weights {
