@@ -339,13 +339,24 @@ impl FrameSkeleton {
         if continuous {
             w += Work::new(11 * nv, 32 * nv, 8 * nv);
             w += Work::new(0, 24, 24);
-            w += self.interpolation.apply_work(false);
-            w += Work::new(10 * nv, 32 * nv, 16 * nv);
+            if self.blend_in_place() {
+                w += self.interpolation.apply_work(true) + Work::new(10 * nv, 20 * nv, 16 * nv);
+            } else {
+                w += self.interpolation.apply_work(false) + Work::new(10 * nv, 32 * nv, 16 * nv);
+            }
         } else {
             w += self.interpolation.apply_work(true).times(2);
             w += Work::new(0, 0, 24 * na + 24);
         }
         w
+    }
+
+    /// Whether the continuous blend's rebuild sums the anchors' field into the `f32` field and
+    /// blends it there: where the sums are `f32` (the AVX2/FMA kernel) and no row holds the
+    /// contact key (this blend carries `A` outside the interpolation), so that the `f64` sum
+    /// would be exactly the widened `f32` one.
+    fn blend_in_place(&self) -> bool {
+        crate::interpolation::fast_path() && self.interpolation.contact_rows().is_empty()
     }
 
     /// The counted work of one frame solve (`solve_nodes`): the whole frame's
@@ -540,8 +551,15 @@ impl FrameSkeleton {
             let unit_a = self.key_values[na];
             self.key_values[na] = Vector3::zeros();
             tally!(0, 24, 24);
-            self.interpolation.apply(&self.key_values, &mut self.displacements);
-            blend_fields(&self.phi, &self.displacements, &unit_a, frames_move_a, &mut self.unit_field, &mut self.depth_field);
+            if self.blend_in_place() {
+                // The AVX2 sums are `f32` (no contact rows in this blend): summed straight into
+                // the `f32` field, then blended there, with the same values as through `f64`.
+                self.interpolation.apply_f32(&self.key_values, &mut self.unit_field);
+                blend_fields_in_place(&self.phi, &unit_a, frames_move_a, &mut self.unit_field, &mut self.depth_field);
+            } else {
+                self.interpolation.apply(&self.key_values, &mut self.displacements);
+                blend_fields(&self.phi, &self.displacements, &unit_a, frames_move_a, &mut self.unit_field, &mut self.depth_field);
+            }
         } else {
             self.interpolation.apply_f32(&self.key_values, &mut self.unit_field);
             self.key_values[..na].iter_mut().for_each(|k| *k = Vector3::zeros());
@@ -1029,6 +1047,44 @@ fn blend_portable(phi: &[f64], anchors: &[f64], ua: [f64; 3], frames_move_a: boo
         dd[2] = if frames_move_a { 0.0 } else { (-phi) as f32 };
         tally!(10, 32, 16);
     }
+}
+
+/// [`blend_fields`] with the anchors' field already in `unit` (`f32`, exactly the values the
+/// `f64` sum would have), blended in place.
+fn blend_fields_in_place(phi: &[f64], unit_a: &Vector3<f64>, frames_move_a: bool, unit: &mut [f32], depth: &mut [f32]) {
+    let n = phi.len();
+    let ua = [unit_a.x, unit_a.y, unit_a.z];
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx") {
+            // SAFETY: the CPU has AVX (checked above).
+            unsafe { blend_in_place_avx(phi, ua, frames_move_a, &mut unit[..3 * n], &mut depth[..3 * n]) };
+            return;
+        }
+    }
+    blend_in_place_portable(phi, ua, frames_move_a, &mut unit[..3 * n], &mut depth[..3 * n]);
+}
+
+#[inline(always)]
+fn blend_in_place_portable(phi: &[f64], ua: [f64; 3], frames_move_a: bool, unit: &mut [f32], depth: &mut [f32]) {
+    for ((&phi, u), dd) in phi.iter().zip(unit.chunks_exact_mut(3)).zip(depth.chunks_exact_mut(3)) {
+        let w = 1.0 - phi;
+        u[0] = (f64::from(u[0]) * w + ua[0] * phi) as f32;
+        u[1] = (f64::from(u[1]) * w + ua[1] * phi) as f32;
+        u[2] = (f64::from(u[2]) * w + ua[2] * phi) as f32;
+        dd[2] = if frames_move_a { 0.0 } else { (-phi) as f32 };
+        tally!(10, 20, 16);
+    }
+}
+
+/// [`blend_in_place_portable`] compiled for AVX.
+///
+/// # Safety
+/// The CPU must support AVX.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+unsafe fn blend_in_place_avx(phi: &[f64], ua: [f64; 3], frames_move_a: bool, unit: &mut [f32], depth: &mut [f32]) {
+    blend_in_place_portable(phi, ua, frames_move_a, unit, depth)
 }
 
 /// [`blend_portable`] compiled for AVX.

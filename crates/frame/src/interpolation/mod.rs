@@ -607,8 +607,10 @@ fn power_flops(power: f64) -> usize {
     }
 }
 
-/// Whether the sums run the AVX2/FMA kernel on this CPU.
-fn fast_path() -> bool {
+/// Whether the sums run the AVX2/FMA kernel on this CPU (their sums are then `f32`, widened
+/// to `f64` on output: [`Interpolation::apply`] gives exactly the `f32` values of
+/// [`Interpolation::apply_f32`], before the contact's blend).
+pub(crate) fn fast_path() -> bool {
     #[cfg(target_arch = "x86_64")]
     {
         std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
