@@ -17,6 +17,15 @@ use crate::skeleton::{AnchorGraph, Skeleton};
 use crate::stiffness::whole_frame_compliance;
 use crate::topology::Topology;
 use crate::watershed::{watershed, Regions};
+use skelbench_method::tally;
+use skelbench_method::work::{Work, TRANSCENDENTAL};
+
+/// Flops counted for one call of a scalar closed form or iteration whose terms are not counted
+/// one by one: the inverse of eq. 1 (Newton), the fixed-end law (eqs. 4-9) and strain length
+/// per frame, the half-space fields of `crates/contact` (Hertz, disc, their series in
+/// [`crate::contact_field`]) and its in-series Hertz solve: an estimate, five transcendental
+/// calls' worth.
+pub const CLOSED_FORM_CALL: u64 = 5 * TRANSCENDENTAL;
 
 /// One `(node, frame)` pair of the unit-load solution: node displacement `c * share`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -98,6 +107,14 @@ pub struct FrameSkeleton {
     depth_field: Vec<f32>,
     /// Per vertex, the weight `phi` of `A` in the continuous blend (`Blend::Continuous`).
     phi: Vec<f64>,
+    /// Per vertex, the part of `phi`'s denominator that does not depend on the contact
+    /// (`Blend::Continuous`; 1/m^2): `d_C^-2 + sum_k d_k^-2`, summed at build time in the order
+    /// [`FrameSkeleton::set_phi`] used to sum it per rebuild; [`PHI_CLAMPED`] for a vertex on a
+    /// clamped face (`phi = 0`), infinite for a vertex at an anchor (`phi = 0` off `A`).
+    phi_static: Vec<f64>,
+    /// The vertex positions as three arrays (x, y, z; m) for the vectorised `phi` pass
+    /// (`Blend::Continuous`; empty otherwise).
+    soa: [Vec<f64>; 3],
     /// Per vertex, its distance to the nearest clamped face (m; infinite without one).
     clamp_distance: Vec<f64>,
     /// The Duffing law fitted to Hertz's for the scene (`DuffingCoefficients::Hertz`).
@@ -107,6 +124,20 @@ pub struct FrameSkeleton {
     active: Vec<(u32, u32)>,
     /// Per contact row of the interpolation, its regions as a bit set (with at most 64 regions).
     contact_row_regions: Option<Vec<u64>>,
+    /// The counted work of the last update ([`FrameSkeleton::work`]) and of the build.
+    last_work: Work,
+    build_work: Work,
+    /// Whether the last update rebuilt (its work then adds [`FrameSkeleton::rebuild_work`],
+    /// computed when asked).
+    last_moved: bool,
+    /// Sizes the counted work reads: the vertices the update writes, those of them off the
+    /// clamped faces, the clamped anchors, and (per contact) the nodes the frames reach and
+    /// whether the nearest top vertex was searched.
+    active_count: usize,
+    active_free: usize,
+    clamped_anchors: usize,
+    frame_nodes: usize,
+    searched_nearest: bool,
     // Buffers of the update.
     node_disp: Vec<Vector3<f64>>,
     node_count: Vec<f64>,
@@ -189,6 +220,16 @@ impl FrameSkeleton {
             }
         }
         let clamp_distance: Vec<f64> = vertices.iter().map(|p| clamped_face_distance(scene, p)).collect();
+        let (phi_static, soa) = if continuous {
+            tally!(0, 24 * vertices.len(), 24 * vertices.len());
+            (phi_static(vertices, &key_positions, &clamp_distance, tol), [0, 1, 2].map(|c| vertices.iter().map(|p| p[c]).collect()))
+        } else {
+            (Vec::new(), [Vec::new(), Vec::new(), Vec::new()])
+        };
+        let active_count = active.iter().map(|&(a, b)| (b - a) as usize).sum();
+        let active_free = active.iter().flat_map(|&(a, b)| a as usize..b as usize).filter(|&v| clamp_distance[v] > tol).count();
+        let free = clamp_distance.iter().filter(|&&d| d > tol).count();
+        let build_work = build_work(vertices.len(), key_positions.len(), &interpolation, free, continuous);
         let contact_row_regions = (regions.count <= 64)
             .then(|| interpolation.contact_rows().iter().map(|&v| regions.of(v as usize).iter().fold(0u64, |m, &r| m | 1 << r)).collect());
         Ok(FrameSkeleton {
@@ -213,6 +254,16 @@ impl FrameSkeleton {
             unit_field: vec![0.0; 3 * vertices.len()],
             depth_field: vec![0.0; 3 * vertices.len()],
             phi: vec![0.0; if continuous { vertices.len() } else { 0 }],
+            phi_static,
+            soa,
+            last_work: Work::ZERO,
+            build_work,
+            last_moved: false,
+            active_count,
+            active_free,
+            clamped_anchors: anchors.iter().filter(|a| a.clamped).count(),
+            frame_nodes: 0,
+            searched_nearest: false,
             clamp_distance,
             hertz,
             active,
@@ -247,6 +298,7 @@ impl FrameSkeleton {
         // along -z only scales it.
         self.solve_nodes(&Vector3::new(0.0, 0.0, -1.0));
         self.unit_nodes.copy_from_slice(&self.node_disp);
+        tally!(0, 24 * self.unit_nodes.len(), 24 * self.unit_nodes.len());
         self.duffing = self.duffing_law()?;
         let continuous = self.options.blend == Blend::Continuous;
         if self.options.contact_key_point && !continuous {
@@ -254,6 +306,130 @@ impl FrameSkeleton {
         }
         self.set_unit_fields(&a, continuous);
         Ok(())
+    }
+
+    /// The counted work of the last rebuild, closed form in the arrays' sizes (see the crate's
+    /// README, "Counted work"): the footprint search, the unit-load solve and its copy, the
+    /// Duffing law, the contact rows (inverse distance), and the fields (the continuous blend's
+    /// `phi`, one sum and the blend; or two `f32` sums). The skeleton and the frames'
+    /// compliances (mesh-independent, a few dozen nodes) are not counted.
+    pub fn rebuild_work(&self) -> Work {
+        let n = self.unit_nodes.len() as u64;
+        let na = self.anchors.len() as u64;
+        let nv = self.vertices.len() as u64;
+        let top = self.top_vertices.len() as u64;
+        let continuous = self.options.blend == Blend::Continuous;
+        let frames_move_a = self.options.contact_motion == ContactMotion::FrameCompliance;
+        let mut w = Work::new(15 * top, 32 * top, 16 * self.footprint.len() as u64);
+        w += self.solve_work();
+        w += Work::new(0, 24 * n, 24 * n);
+        if self.options.duffing == DuffingCoefficients::FrameStiffness {
+            w += Work::new(2, 8, 0);
+        }
+        if self.options.contact_key_point && !continuous {
+            let fp = self.footprint.len() as u64;
+            w += Work::new(0, 17 * fp, fp);
+            if self.searched_nearest {
+                w += Work::new(36, 64, 0).times(top.saturating_sub(1));
+            }
+            w += Work::new(0, 12, 1).times(self.interpolation.contact_rows().len() as u64);
+            w += self.interpolation.contact_work();
+        }
+        w += Work::new(0, 24 * na + if frames_move_a { 24 } else { 0 }, 24 * na + 24);
+        if continuous {
+            w += Work::new(11 * nv, 32 * nv, 8 * nv);
+            w += Work::new(0, 24, 24);
+            if self.blend_in_place() {
+                w += self.interpolation.apply_work(true) + Work::new(10 * nv, 20 * nv, 16 * nv);
+            } else {
+                w += self.interpolation.apply_work(false) + Work::new(10 * nv, 32 * nv, 16 * nv);
+            }
+        } else {
+            w += self.interpolation.apply_work(true).times(2);
+            w += Work::new(0, 0, 24 * na + 24);
+        }
+        w
+    }
+
+    /// Whether the continuous blend's rebuild sums the anchors' field into the `f32` field and
+    /// blends it there: where the sums are `f32` (the AVX2/FMA kernel) and no row holds the
+    /// contact key (this blend carries `A` outside the interpolation), so that the `f64` sum
+    /// would be exactly the widened `f32` one.
+    fn blend_in_place(&self) -> bool {
+        crate::interpolation::fast_path() && self.interpolation.contact_rows().is_empty()
+    }
+
+    /// The counted work of one frame solve (`solve_nodes`): the whole frame's
+    /// `3 x 3` blocks times the force (15 flops, 72 bytes read, 24 written per node); or the
+    /// frames: nodes and counts zeroed (32 bytes per node), the share (3 divisions), per frame
+    /// its fixed end ([`CLOSED_FORM_CALL`] twice, its position read) under the paper's fixed
+    /// ends, per `(node, frame)` entry `c share + shift` accumulated (22 flops; the entry, the
+    /// node and its count read, 112 bytes; 32 written), the mean (per node its count read, and
+    /// where the frames reach it 3 divisions, 24 bytes read and written); and the clamped
+    /// anchors zeroed (24 bytes each).
+    pub fn solve_work(&self) -> Work {
+        let n = self.unit_nodes.len() as u64;
+        let mut w = match self.options.combine {
+            Combine::WholeFrame(_) => Work::new(15 * n, 72 * n, 24 * n),
+            Combine::SumOfFrames | Combine::MeanOfFrames => {
+                let mut w = Work::new(3, 0, 32 * n);
+                if let FixedEnd::Paper { .. } = self.options.fixed_end {
+                    w += Work::new(2 * CLOSED_FORM_CALL, 24, 0).times(self.fixed_ends.len() as u64);
+                }
+                w += Work::new(22, 112, 32).times(self.entries.len() as u64);
+                if self.options.combine == Combine::MeanOfFrames {
+                    w += Work::new(0, 8 * n, 0) + Work::new(3, 24, 24).times(self.frame_nodes as u64);
+                }
+                w
+            }
+        };
+        w += Work::new(0, 0, 24 * self.clamped_anchors as u64);
+        w
+    }
+
+    /// The counted work of the field of given node displacements
+    /// ([`FrameSkeleton::interpolate_nodes`]): the keys copied (24 bytes read and written
+    /// each), one `f64` sum, and the continuous blend (10 flops, 32 bytes read, 24 written
+    /// per vertex; `u_A` read).
+    fn interpolate_work(&self) -> Work {
+        let na = self.anchors.len() as u64;
+        let mut w = Work::new(0, 24 * na, 24 * na) + self.interpolation.apply_work(false);
+        if self.options.blend == Blend::Continuous {
+            let nv = self.phi.len() as u64;
+            w += Work::new(0, 24, 24) + Work::new(10 * nv, 32 * nv, 24 * nv);
+        } else {
+            w += Work::new(0, 24, 24);
+        }
+        w
+    }
+
+    /// The counted work of the probe's surface at depth `depth` (m): per footprint vertex its
+    /// entry (16 bytes) and `z` read, the sphere (15 flops, one more to compare `rho^2` where
+    /// it replaces), `z` stored; 3 flops for the contact radius.
+    fn surface_work(&self, depth: f64) -> Work {
+        if self.options.probe_surface == ProbeSurface::Off || !(depth > 0.0) {
+            return Work::ZERO;
+        }
+        let replace = u64::from(self.options.probe_surface == ProbeSurface::Replace);
+        Work::new(3, 0, 0) + Work::new(15 + replace, 24, 8).times(self.footprint.len() as u64)
+    }
+
+    /// The counted work of the local contact field: per written vertex its clamp distance read,
+    /// per one off the clamped faces its position read, its distance to `A` (18 flops), the
+    /// half-space's closed form ([`CLOSED_FORM_CALL`]), `z` read, lowered (1 flop) and stored.
+    fn local_field_work(&self) -> Work {
+        Work::new(0, 8 * self.active_count as u64, 0) + Work::new(19 + CLOSED_FORM_CALL, 32, 8).times(self.active_free as u64)
+    }
+
+    /// The counted work ([`skelbench_method::work`]) of the last update: its steady part and,
+    /// where the contact moved, the rebuild ([`FrameSkeleton::rebuild_work`]).
+    pub fn work(&self) -> Work {
+        self.last_work + if self.last_moved { self.rebuild_work() } else { Work::ZERO }
+    }
+
+    /// The counted work of the build: the interpolation's weights and the continuous blend's static sums (an estimate; see the crate's README, "Counted work").
+    pub fn build_work(&self) -> Work {
+        self.build_work
     }
 
     /// The skeleton for the contact at `a` (m) and its frames' unit-load compliances (or the
@@ -280,6 +456,11 @@ impl FrameSkeleton {
             }
             self.whole = whole_frame_compliance(&skeleton, &clamped)?;
         }
+        // The nodes the frames reach (for the counted work), with the solve's counts as scratch
+        // (the solve zeroes them before use).
+        self.node_count.iter_mut().for_each(|c| *c = 0.0);
+        self.entries.iter().for_each(|e| self.node_count[e.node as usize] = 1.0);
+        self.frame_nodes = self.node_count.iter().filter(|&&c| c > 0.0).count();
         self.skeleton = Some(skeleton);
         Ok(())
     }
@@ -293,7 +474,9 @@ impl FrameSkeleton {
         for &v in &self.top_vertices {
             let p = self.vertices[v];
             let rho = ((p.x - a.x).powi(2) + (p.y - a.y).powi(2)).sqrt();
+            tally!(5 + TRANSCENDENTAL, 8 + 24, 0);
             if rho < r {
+                tally!(0, 0, 16);
                 self.footprint.push((v, rho));
             }
         }
@@ -306,6 +489,7 @@ impl FrameSkeleton {
             DuffingCoefficients::Given { w0_squared, b } => Duffing { mass: self.scene.probe.mass, w0_squared, b },
             DuffingCoefficients::FrameStiffness => {
                 let compliance = -self.unit_nodes[0].z;
+                tally!(2, 8, 0);
                 if !(compliance > 0.0 && compliance.is_finite()) {
                     return Err(FrameError::NonPositiveStiffness { compliance });
                 }
@@ -321,17 +505,18 @@ impl FrameSkeleton {
         let mut in_contact = vec![false; self.regions.count];
         let mut any = false;
         for &(v, _) in &self.footprint {
+            tally!(0, 17, 1);
             if !self.regions.ridge[v] {
                 in_contact[self.regions.label[v]] = true;
                 any = true;
             }
         }
+        self.searched_nearest = !any;
         if !any {
-            let nearest = self
-                .top_vertices
-                .iter()
-                .copied()
-                .min_by(|&u, &w| (self.vertices[u] - a).norm().total_cmp(&(self.vertices[w] - a).norm()));
+            let nearest = self.top_vertices.iter().copied().min_by(|&u, &w| {
+                tally!(2 * (8 + TRANSCENDENTAL), 2 * (8 + 24), 0);
+                (self.vertices[u] - a).norm().total_cmp(&(self.vertices[w] - a).norm())
+            });
             if let Some(v) = nearest {
                 in_contact[self.regions.label[v]] = true;
             }
@@ -339,11 +524,13 @@ impl FrameSkeleton {
         if let Some(masks) = &self.contact_row_regions {
             let mask = in_contact.iter().enumerate().fold(0u64, |m, (r, &c)| m | (u64::from(c) << r));
             for (&v, &m) in self.interpolation.contact_rows().iter().zip(masks) {
+                tally!(0, 12, 1);
                 self.touched[v as usize] = m & mask != 0;
             }
         } else {
             for &v in self.interpolation.contact_rows() {
                 let v = v as usize;
+                tally!(0, 12, 1);
                 self.touched[v] = self.regions.of(v).iter().any(|&r| in_contact[r]);
             }
         }
@@ -358,55 +545,39 @@ impl FrameSkeleton {
         let frames_move_a = self.options.contact_motion == ContactMotion::FrameCompliance;
         self.key_values[..na].copy_from_slice(&self.unit_nodes[1..]);
         self.key_values[na] = if frames_move_a { self.unit_nodes[0] } else { Vector3::zeros() };
+        tally!(0, 24 * na + if frames_move_a { 24 } else { 0 }, 24 * na + 24);
         if continuous {
             self.set_phi(a);
             let unit_a = self.key_values[na];
             self.key_values[na] = Vector3::zeros();
-            self.interpolation.apply(&self.key_values, &mut self.displacements);
-            for (v, &phi) in self.phi.iter().enumerate() {
-                let u = self.displacements[v] * (1.0 - phi) + unit_a * phi;
-                let d = if frames_move_a { 0.0 } else { -phi };
-                for c in 0..3 {
-                    self.unit_field[3 * v + c] = u[c] as f32;
-                    self.depth_field[3 * v + c] = if c == 2 { d as f32 } else { 0.0 };
-                }
+            tally!(0, 24, 24);
+            if self.blend_in_place() {
+                // The AVX2 sums are `f32` (no contact rows in this blend): summed straight into
+                // the `f32` field, then blended there, with the same values as through `f64`.
+                self.interpolation.apply_f32(&self.key_values, &mut self.unit_field);
+                blend_fields_in_place(&self.phi, &unit_a, frames_move_a, &mut self.unit_field, &mut self.depth_field);
+            } else {
+                self.interpolation.apply(&self.key_values, &mut self.displacements);
+                blend_fields(&self.phi, &self.displacements, &unit_a, frames_move_a, &mut self.unit_field, &mut self.depth_field);
             }
         } else {
             self.interpolation.apply_f32(&self.key_values, &mut self.unit_field);
             self.key_values[..na].iter_mut().for_each(|k| *k = Vector3::zeros());
             self.key_values[na] = if frames_move_a { Vector3::zeros() } else { -Vector3::z() };
+            tally!(0, 0, 24 * na + 24);
             self.interpolation.apply_f32(&self.key_values, &mut self.depth_field);
         }
     }
 
     /// The continuous blend's weight of `A` at every vertex: `phi = d_A^-2 / (d_A^-2 +
     /// sum_k d_k^-2 + d_C^-2)` (see [`Blend::Continuous`]); 1 at `A`, 0 at the anchors and on
-    /// the clamped faces.
+    /// the clamped faces. Only `d_A` depends on the contact: the rest of the denominator is
+    /// [`FrameSkeleton::phi_static`], summed at build time, so a rebuild makes one distance and
+    /// two divisions per vertex (the same operations, in the same order, as summing it here:
+    /// bit for bit the same `phi`), in a branch-free loop over the positions' three arrays.
     fn set_phi(&mut self, a: &Point3<f64>) {
         let tol = self.scene.length_tolerance();
-        for (v, p) in self.vertices.iter().enumerate() {
-            let dc = self.clamp_distance[v];
-            if dc <= tol {
-                self.phi[v] = 0.0;
-                continue;
-            }
-            let da2 = (p - a).norm_squared();
-            if da2 <= tol * tol {
-                self.phi[v] = 1.0;
-                continue;
-            }
-            let mut sum = 1.0 / (dc * dc);
-            let mut at_anchor = false;
-            for k in &self.key_positions {
-                let d2 = (p - k).norm_squared();
-                if d2 <= tol * tol {
-                    at_anchor = true;
-                    break;
-                }
-                sum += 1.0 / d2;
-            }
-            self.phi[v] = if at_anchor { 0.0 } else { (1.0 / da2) / (1.0 / da2 + sum) };
-        }
+        set_phi_kernel(a, tol * tol, &self.soa, &self.phi_static, &mut self.phi);
     }
 
     /// Node displacements (m) under the force `force` (N) on the body at `A`, into `node_disp`.
@@ -415,6 +586,7 @@ impl FrameSkeleton {
         match self.options.combine {
             Combine::WholeFrame(_) => {
                 for (d, g) in self.node_disp.iter_mut().zip(&self.whole) {
+                    tally!(15, 72, 24);
                     *d = g * force;
                 }
             }
@@ -422,6 +594,7 @@ impl FrameSkeleton {
                 self.node_disp.iter_mut().for_each(|d| *d = Vector3::zeros());
                 self.node_count.iter_mut().for_each(|c| *c = 0.0);
                 let share = force / self.fixed_ends.len() as f64;
+                tally!(3, 0, 32 * self.node_disp.len());
                 let mut current = u32::MAX;
                 let mut shift = Vector3::zeros();
                 for e in &self.entries {
@@ -434,17 +607,21 @@ impl FrameSkeleton {
                                 let p = skeleton.positions[node];
                                 let bar = skeleton.bars[node].as_ref().expect("fixed bar");
                                 let length = strain_length(&self.scene, &p, &share);
+                                tally!(2 * CLOSED_FORM_CALL, 24, 0);
                                 fixed_end_displacement(bar, &p, &share, &self.section, fibre, out_of_plane, length)
                             }
                         };
                     }
                     let n = e.node as usize;
+                    tally!(22, 112, 32);
                     self.node_disp[n] += e.c * share + shift;
                     self.node_count[n] += 1.0;
                 }
                 if self.options.combine == Combine::MeanOfFrames {
                     for (d, &c) in self.node_disp.iter_mut().zip(&self.node_count) {
+                        tally!(0, 8, 0);
                         if c > 0.0 {
+                            tally!(3, 24, 24);
                             *d /= c;
                         }
                     }
@@ -454,6 +631,7 @@ impl FrameSkeleton {
         // An anchor on a clamped face does not move (METHOD.md).
         for (k, a) in self.anchors.iter().enumerate() {
             if a.clamped {
+                tally!(0, 0, 24);
                 self.node_disp[k + 1] = Vector3::zeros();
             }
         }
@@ -514,15 +692,19 @@ impl FrameSkeleton {
     fn interpolate_nodes(&mut self) {
         let na = self.anchors.len();
         self.key_values[..na].copy_from_slice(&self.node_disp[1..]);
+        tally!(0, 24 * na, 24 * na);
         if self.options.blend == Blend::Continuous {
             self.key_values[na] = Vector3::zeros();
             self.interpolation.apply(&self.key_values, &mut self.displacements);
             let ua = self.node_disp[0];
+            tally!(0, 24, 24);
             for (u, &phi) in self.displacements.iter_mut().zip(&self.phi) {
+                tally!(10, 32, 24);
                 *u = *u * (1.0 - phi) + ua * phi;
             }
         } else {
             self.key_values[na] = self.node_disp[0];
+            tally!(0, 24, 24);
             self.interpolation.apply(&self.key_values, &mut self.displacements);
         }
     }
@@ -536,16 +718,20 @@ impl FrameSkeleton {
         let dd = depth.min(r);
         let contact_radius2 = dd * (2.0 * r - dd);
         let replace = self.options.probe_surface == ProbeSurface::Replace;
+        tally!(3, 0, 0);
         for &(v, rho) in &self.footprint {
             // Sphere surface below the vertex: z = Lz - D + r - sqrt(r^2 - rho^2).
             let sphere = crate::contact_field::sphere_surface(r, depth, rho);
-            if replace {
-                if rho * rho < contact_radius2 {
-                    self.displacements[v].z = sphere;
-                }
-            } else if self.displacements[v].z > sphere {
-                self.displacements[v].z = sphere;
-            }
+            // Stored either way (its own value where the sphere does not reach it).
+            let z = self.displacements[v].z;
+            self.displacements[v].z = if replace {
+                if rho * rho < contact_radius2 { sphere } else { z }
+            } else if z > sphere {
+                sphere
+            } else {
+                z
+            };
+            tally!(15 + u64::from(replace), 24, 8);
         }
     }
 
@@ -563,9 +749,11 @@ impl FrameSkeleton {
         let tol = self.scene.length_tolerance();
         for &(start, end) in &self.active {
             for v in start as usize..end as usize {
+                tally!(0, 8, 0);
                 if self.clamp_distance[v] <= tol {
                     continue;
                 }
+                tally!(19 + CLOSED_FORM_CALL, 32, 8);
                 let rho = (self.vertices[v] - a).norm();
                 let w = match disc_force {
                     Some(f) => crate::contact_field::disc_deflection(e_star, r, f, rho),
@@ -592,8 +780,11 @@ impl FrameSkeleton {
         if !(probe.point.x.is_finite() && probe.point.y.is_finite()) {
             return Err(FrameError::BadProbe { field: "point", value: f64::NAN, rule: "must be finite" });
         }
+        let mut work = Work::ZERO;
+        let mut moved = false;
         if self.contact != Some(probe.point) {
             self.rebuild(probe.point)?;
+            moved = true;
         }
         let normal = Vector3::z();
         // The local contact field's approach and Hertz force, solved once per update.
@@ -605,11 +796,18 @@ impl FrameSkeleton {
                 }
                 if self.options.local_field && force_override.is_none() {
                     local = Some(self.local_hertz(d));
+                    tally!(CLOSED_FORM_CALL, 0, 0);
+                    work += Work::new(CLOSED_FORM_CALL, 0, 0);
                 }
                 let f = match (force_override, local) {
                     (Some(f), _) => f,
                     (None, Some((_, f))) => f,
-                    (None, None) => self.duffing.force(d),
+                    (None, None) => {
+                        // Eq. 1: 7 flops (the cube as two multiplies).
+                        tally!(7, 0, 0);
+                        work += Work::new(7, 0, 0);
+                        self.duffing.force(d)
+                    }
                 };
                 if !(f.abs() < ABSURD_FORCE) {
                     return Err(FrameError::BadProbe { field: "depth", value: d, rule: "gives a Duffing force beyond 1e30 N" });
@@ -624,6 +822,8 @@ impl FrameSkeleton {
                     return Err(FrameError::BadProbe { field: "force", value: f.norm(), rule: "must be below 1e30 N" });
                 }
                 let pressing = (-f.dot(&normal)).max(0.0);
+                tally!(CLOSED_FORM_CALL, 0, 0);
+                work += Work::new(CLOSED_FORM_CALL, 0, 0);
                 let depth = match self.options.contact_motion {
                     ContactMotion::ProbeDisc => {
                         // Boussinesq: centre deflection of a half-space under a uniform disc of
@@ -642,28 +842,40 @@ impl FrameSkeleton {
             // by its own motion (m).
             let s = -force_on_body.z;
             for (d, u) in self.node_disp.iter_mut().zip(&self.unit_nodes) {
+                tally!(3, 24, 24);
                 *d = u * s;
             }
+            let n = self.unit_nodes.len() as u64;
+            work += Work::new(3 * n, 24 * n, 24 * n) + Work::new(9, 24, 24).times(self.active_count as u64);
             let sd = if probe_moves_a { depth } else { 0.0 };
             if probe_moves_a {
+                tally!(3, 0, 24);
+                work += Work::new(3, 0, 24);
                 self.node_disp[0] = -normal * depth;
             }
             scale_fields(s, &self.unit_field, sd, &self.depth_field, &self.active, &mut self.displacements);
         } else {
             self.solve_nodes(&force_on_body);
+            let n = self.node_disp.len() as u64;
+            tally!(0, 24 * n, 0);
+            work += self.solve_work() + Work::new(0, 24 * n, 0) + self.interpolate_work();
             if !self.node_disp.iter().all(|u| u.iter().all(|x| x.abs() < ABSURD_DISPLACEMENT)) {
                 return Err(FrameError::BadProbe { field: "force", value: force_on_body.norm(), rule: "gives node displacements beyond 1e30 m" });
             }
             if probe_moves_a {
                 // A moves by D along the force on the body.
                 let n = force_on_body.norm();
+                tally!(9 + TRANSCENDENTAL, 0, 24);
+                work += Work::new(9 + TRANSCENDENTAL, 0, 24);
                 self.node_disp[0] = if n > 0.0 { force_on_body * (depth / n) } else { Vector3::zeros() };
             }
             self.interpolate_nodes();
         }
         self.apply_probe_surface(depth);
+        work += self.surface_work(depth);
         let mut depth = depth;
         if self.options.local_field {
+            work += self.local_field_work();
             match probe.load {
                 ProbeLoad::Depth(d) => {
                     let delta = local.map_or((d + self.node_disp[0].z).max(0.0), |(delta, _)| delta);
@@ -675,9 +887,13 @@ impl FrameSkeleton {
                     let m = &self.scene.material;
                     let e_star = crate::contact_field::contact_modulus(m.young, m.poisson);
                     depth = -self.node_disp[0].z + crate::contact_field::disc_centre_deflection(e_star, self.scene.probe.radius, pressing);
+                    tally!(CLOSED_FORM_CALL, 0, 0);
+                    work += Work::new(CLOSED_FORM_CALL, 0, 0);
                 }
             }
         }
+        self.last_work = work;
+        self.last_moved = moved;
         Ok(Response { force: reported, depth, displacements: &self.displacements })
     }
 
@@ -738,13 +954,15 @@ impl FrameSkeleton {
     }
 
     /// Bytes one update along `-z` (every `Depth` load) reads and writes, `(read, written)`:
-    /// the `f32` unit field of the written vertices, the footprint and the unit node solution
-    /// read; the written vertices' displacements and the node displacements written. The
-    /// roofline of the update: it cannot be faster than a stream over these bytes.
+    /// the `f32` unit and depth fields of the written vertices (12 bytes each), the footprint
+    /// and the unit node solution read; the written vertices' displacements and the node
+    /// displacements written. The roofline of the update: it cannot be faster than a stream
+    /// over these bytes. (The counted work, [`FrameSkeleton::work`], also counts the probe
+    /// surface's reads and writes of `z`.)
     pub fn update_traffic(&self) -> (usize, usize) {
-        let written: usize = self.active.iter().map(|&(a, b)| (b - a) as usize).sum();
+        let written = self.active_count;
         let nodes = self.unit_nodes.len() * 24;
-        (written * 12 + self.footprint.len() * 16 + nodes, written * 24 + nodes)
+        (written * 24 + self.footprint.len() * 16 + nodes, written * 24 + nodes)
     }
 
     /// Bytes read and written by one update along `-z` (the sum of
@@ -766,6 +984,9 @@ impl FrameSkeleton {
             + self.interpolation.memory_bytes()
             + self.top_vertices.len() * 8
             + self.unit_field.len() * 4
+            + self.depth_field.len() * 4
+            + (self.phi.len() + self.phi_static.len() + self.clamp_distance.len()) * 8
+            + self.soa.iter().map(|c| c.len() * 8).sum::<usize>()
             + self.displacements.len() * 24
             + self.active.len() * 8
             + self.contact_row_regions.as_ref().map_or(0, |m| m.len() * 8)
@@ -791,6 +1012,179 @@ impl FrameSkeleton {
     pub fn faces_at(&self, v: usize) -> Vec<Face> {
         self.scene.faces_at(&self.vertices[v])
     }
+}
+
+/// The continuous blend's fields per vertex `v` (`phi[v]` its weight of `A`, `anchors[v]` the
+/// anchors' interpolated field, `unit_a` the contact's): `unit[3 v + c] = anchors[v][c] (1 -
+/// phi) + unit_a[c] phi` and `depth[3 v + 2] = -phi` (0 where the frames move `A`), as `f32`.
+/// The depth field's `x` and `y` are never written: they stay the zeros of the build (no other
+/// code writes this blend's depth field). With AVX where the CPU has it.
+fn blend_fields(phi: &[f64], anchors: &[Vector3<f64>], unit_a: &Vector3<f64>, frames_move_a: bool, unit: &mut [f32], depth: &mut [f32]) {
+    assert_eq!(std::mem::size_of::<Vector3<f64>>(), 24);
+    let n = phi.len();
+    let anchors = &anchors[..n];
+    // SAFETY: `Vector3<f64>` is three contiguous `f64` (size asserted above).
+    let flat = unsafe { std::slice::from_raw_parts(anchors.as_ptr() as *const f64, 3 * n) };
+    let ua = [unit_a.x, unit_a.y, unit_a.z];
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx") {
+            // SAFETY: the CPU has AVX (checked above).
+            unsafe { blend_avx(phi, flat, ua, frames_move_a, &mut unit[..3 * n], &mut depth[..3 * n]) };
+            return;
+        }
+    }
+    blend_portable(phi, flat, ua, frames_move_a, &mut unit[..3 * n], &mut depth[..3 * n]);
+}
+
+#[inline(always)]
+fn blend_portable(phi: &[f64], anchors: &[f64], ua: [f64; 3], frames_move_a: bool, unit: &mut [f32], depth: &mut [f32]) {
+    for (((&phi, d), u), dd) in phi.iter().zip(anchors.chunks_exact(3)).zip(unit.chunks_exact_mut(3)).zip(depth.chunks_exact_mut(3)) {
+        let w = 1.0 - phi;
+        u[0] = (d[0] * w + ua[0] * phi) as f32;
+        u[1] = (d[1] * w + ua[1] * phi) as f32;
+        u[2] = (d[2] * w + ua[2] * phi) as f32;
+        dd[2] = if frames_move_a { 0.0 } else { (-phi) as f32 };
+        tally!(10, 32, 16);
+    }
+}
+
+/// [`blend_fields`] with the anchors' field already in `unit` (`f32`, exactly the values the
+/// `f64` sum would have), blended in place.
+fn blend_fields_in_place(phi: &[f64], unit_a: &Vector3<f64>, frames_move_a: bool, unit: &mut [f32], depth: &mut [f32]) {
+    let n = phi.len();
+    let ua = [unit_a.x, unit_a.y, unit_a.z];
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx") {
+            // SAFETY: the CPU has AVX (checked above).
+            unsafe { blend_in_place_avx(phi, ua, frames_move_a, &mut unit[..3 * n], &mut depth[..3 * n]) };
+            return;
+        }
+    }
+    blend_in_place_portable(phi, ua, frames_move_a, &mut unit[..3 * n], &mut depth[..3 * n]);
+}
+
+#[inline(always)]
+fn blend_in_place_portable(phi: &[f64], ua: [f64; 3], frames_move_a: bool, unit: &mut [f32], depth: &mut [f32]) {
+    for ((&phi, u), dd) in phi.iter().zip(unit.chunks_exact_mut(3)).zip(depth.chunks_exact_mut(3)) {
+        let w = 1.0 - phi;
+        u[0] = (f64::from(u[0]) * w + ua[0] * phi) as f32;
+        u[1] = (f64::from(u[1]) * w + ua[1] * phi) as f32;
+        u[2] = (f64::from(u[2]) * w + ua[2] * phi) as f32;
+        dd[2] = if frames_move_a { 0.0 } else { (-phi) as f32 };
+        tally!(10, 20, 16);
+    }
+}
+
+/// [`blend_in_place_portable`] compiled for AVX.
+///
+/// # Safety
+/// The CPU must support AVX.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+unsafe fn blend_in_place_avx(phi: &[f64], ua: [f64; 3], frames_move_a: bool, unit: &mut [f32], depth: &mut [f32]) {
+    blend_in_place_portable(phi, ua, frames_move_a, unit, depth)
+}
+
+/// [`blend_portable`] compiled for AVX.
+///
+/// # Safety
+/// The CPU must support AVX.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+unsafe fn blend_avx(phi: &[f64], anchors: &[f64], ua: [f64; 3], frames_move_a: bool, unit: &mut [f32], depth: &mut [f32]) {
+    blend_portable(phi, anchors, ua, frames_move_a, unit, depth)
+}
+
+/// The counted work of the build (an estimate, see the crate's README): the interpolation's
+/// inverse-distance weights ([`Interpolation::build_work`]) and, for the continuous blend, the
+/// contact-free sums of `phi` ([`phi_static`]: per vertex its clamp distance read and its sum
+/// stored, 8 bytes each; off the clamped faces 2 flops, and per key 10 flops and 24 bytes read) and the
+/// positions' three arrays (24 bytes read and written per vertex), counted as if no vertex
+/// sat on an anchor. The topology, curvature, watershed, anchor graph and packing are not
+/// counted.
+fn build_work(vertices: usize, keys: usize, interpolation: &Interpolation, free: usize, continuous: bool) -> Work {
+    let mut w = interpolation.build_work();
+    if continuous {
+        let (nv, nf, k) = (vertices as u64, free as u64, keys as u64);
+        w += Work::new(0, 8 * nv, 8 * nv) + Work::new(2 + 10 * k, 24 * k, 0).times(nf) + Work::new(0, 24 * nv, 24 * nv);
+    }
+    w
+}
+
+/// [`FrameSkeleton::phi_static`]'s marker of a vertex on a clamped face (every real value is
+/// positive).
+const PHI_CLAMPED: f64 = -1.0;
+
+/// The contact-free part of the continuous blend's denominator per vertex (1/m^2):
+/// `d_C^-2 + sum_k d_k^-2` summed in key order ([`PHI_CLAMPED`] on a clamped face, infinite at
+/// an anchor, `tol` the coincidence distance, m).
+fn phi_static(vertices: &[Point3<f64>], keys: &[Point3<f64>], clamp_distance: &[f64], tol: f64) -> Vec<f64> {
+    vertices
+        .iter()
+        .zip(clamp_distance)
+        .map(|(p, &dc)| {
+            tally!(0, 8, 8);
+            if dc <= tol {
+                return PHI_CLAMPED;
+            }
+            tally!(2, 0, 0);
+            let mut sum = 1.0 / (dc * dc);
+            for k in keys {
+                let d2 = (p - k).norm_squared();
+                tally!(8, 24, 0);
+                if d2 <= tol * tol {
+                    return f64::INFINITY;
+                }
+                tally!(2, 0, 0);
+                sum += 1.0 / d2;
+            }
+            sum
+        })
+        .collect()
+}
+
+/// `phi[v]` for the contact at `a` from the positions `soa` (x, y, z arrays, m) and the static
+/// sums `stat` ([`phi_static`]): 0 on a clamped face, 1 within `sqrt(tol2)` of `A`, else
+/// `d_A^-2 / (d_A^-2 + stat[v])` (0 at an anchor, where `stat` is infinite). Branch-free, so
+/// that it vectorises (AVX where the CPU has it).
+fn set_phi_kernel(a: &Point3<f64>, tol2: f64, soa: &[Vec<f64>; 3], stat: &[f64], phi: &mut [f64]) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx") {
+            // SAFETY: the CPU has AVX (checked above).
+            unsafe { phi_avx(a, tol2, soa, stat, phi) };
+            return;
+        }
+    }
+    phi_portable(a, tol2, soa, stat, phi);
+}
+
+#[inline(always)]
+fn phi_portable(a: &Point3<f64>, tol2: f64, soa: &[Vec<f64>; 3], stat: &[f64], phi: &mut [f64]) {
+    let n = phi.len();
+    let (xs, ys, zs, stat) = (&soa[0][..n], &soa[1][..n], &soa[2][..n], &stat[..n]);
+    for v in 0..n {
+        let (dx, dy, dz) = (xs[v] - a.x, ys[v] - a.y, zs[v] - a.z);
+        // The order of nalgebra's `norm_squared`: (dx^2 + dy^2) + dz^2.
+        let da2 = dx * dx + dy * dy + dz * dz;
+        let inv = 1.0 / da2;
+        let q = inv / (inv + stat[v]);
+        let q = if da2 <= tol2 { 1.0 } else { q };
+        phi[v] = if stat[v] < 0.0 { 0.0 } else { q };
+        tally!(11, 32, 8);
+    }
+}
+
+/// [`phi_portable`] compiled for AVX.
+///
+/// # Safety
+/// The CPU must support AVX.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+unsafe fn phi_avx(a: &Point3<f64>, tol2: f64, soa: &[Vec<f64>; 3], stat: &[f64], phi: &mut [f64]) {
+    phi_portable(a, tol2, soa, stat, phi)
 }
 
 /// `out[v] = s * unit[v] + sd * depth[v]` (m) for the vertices `v` of the runs `active`
@@ -820,6 +1214,7 @@ fn scale_fields(s: f64, unit: &[f32], sd: f64, depth: &[f32], active: &[(u32, u3
 #[inline(always)]
 fn scale_portable(s: f64, unit: &[f32], sd: f64, depth: &[f32], out: &mut [f64]) {
     for ((o, &u), &d) in out.iter_mut().zip(unit).zip(depth) {
+        tally!(3, 8, 8);
         *o = s * f64::from(u) + sd * f64::from(d);
     }
 }
@@ -882,4 +1277,105 @@ pub fn hertz_duffing(scene: &Scene) -> Result<Duffing, FrameError> {
         return Err(FrameError::NonPositiveStiffness { compliance: f64::NAN });
     }
     Ok(Duffing { mass, w0_squared: num / den, b: 0.0 })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use skelbench_method::work::tally;
+    use skelbench_scene::SceneFiles;
+
+    fn load(name: &str) -> (Scene, RenderMesh) {
+        let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../meshes/scenes").join(format!("{name}.toml"));
+        let scene = Scene::from_path(&path).unwrap();
+        let files = SceneFiles::new(&path, &scene.name);
+        let mesh = RenderMesh::read_for(&scene, &files).unwrap();
+        (scene, mesh)
+    }
+
+    /// Bound: the closed-form counted work of every update (a move, steady depth updates, a
+    /// force along `-z`, an oblique force, the depth 0) equals the kernels' instrumented count
+    /// exactly, on every preset; the build's closed form (an estimate: it counts every row as if
+    /// no vertex sat on a key point) is within 1 % above the instrumented count and never below
+    /// it. Prints the measured values.
+    #[test]
+    fn counted_work_matches_the_instrumented_kernels() {
+        let (scene, mesh) = load("box");
+        let s = scene.solid.size;
+        let points = [Point2::new(0.5 * s.x, 0.5 * s.y), Point2::new(0.3 * s.x, 0.6 * s.y)];
+        let loads = [
+            ProbeLoad::Depth(2e-4),
+            ProbeLoad::Depth(3e-4),
+            ProbeLoad::Force(Vector3::new(0.0, 0.0, -0.7)),
+            ProbeLoad::Force(Vector3::new(0.05, -0.02, -0.5)),
+            ProbeLoad::Depth(0.0),
+        ];
+        for name in crate::factory::PRESETS {
+            let _ = tally::take();
+            let mut model = FrameSkeleton::from_render_mesh(&scene, &mesh, crate::factory::preset(name).unwrap()).unwrap();
+            let measured = tally::take();
+            let closed = model.build_work();
+            println!("{name} build: closed {closed:?}, instrumented {measured:?}");
+            for (c, m) in [(closed.flops, measured.flops), (closed.bytes_read, measured.bytes_read), (closed.bytes_written, measured.bytes_written)] {
+                assert!(c >= m && (c - m) as f64 <= 0.01 * m as f64, "{name} build: closed {closed:?}, instrumented {measured:?}");
+            }
+            let mut steady = None;
+            let mut moved = None;
+            for &point in &points {
+                for (i, &load) in loads.iter().enumerate() {
+                    let _ = tally::take();
+                    model.update(&ProbeState { point, load }).unwrap();
+                    let measured = tally::take();
+                    assert_eq!(model.work(), measured, "{name}, load {i} at {point:?}");
+                    if i == 0 {
+                        moved = Some(measured);
+                    } else if i == 1 {
+                        steady = Some(measured);
+                    }
+                }
+            }
+            let (moved, steady) = (moved.unwrap(), steady.unwrap());
+            println!("{name}: move {moved:?}, steady depth update {steady:?}");
+            assert!(moved.flops > steady.flops && steady.bytes() > 0, "{name}");
+        }
+    }
+
+    /// Bound: the stored contact-free part of `phi` gives, bit for bit, the `phi` of the
+    /// per-rebuild sum it replaced (kept here as the reference), on every vertex, at several
+    /// contacts (on a vertex, on an anchor's vertex, off both).
+    #[test]
+    fn phi_from_the_stored_sums_is_bit_identical_to_the_full_sum() {
+        let (scene, mesh) = load("two_square_holes");
+        let mut model = FrameSkeleton::from_render_mesh(&scene, &mesh, Options::corrected()).unwrap();
+        let tol = scene.length_tolerance();
+        let top = model.top_vertices[7];
+        let anchor_top = model.anchors.iter().map(|a| a.position).find(|p| (p.z - scene.solid.size.z).abs() <= tol);
+        let mut contacts = vec![Point3::new(0.05, 0.03, scene.solid.size.z), model.vertices[top]];
+        contacts.extend(anchor_top);
+        for a in contacts {
+            model.set_phi(&a);
+            for (v, p) in model.vertices.iter().enumerate() {
+                let dc = model.clamp_distance[v];
+                let reference = if dc <= tol {
+                    0.0
+                } else if (p - a).norm_squared() <= tol * tol {
+                    1.0
+                } else {
+                    let da2 = (p - a).norm_squared();
+                    let mut sum = 1.0 / (dc * dc);
+                    let mut at_anchor = false;
+                    for k in &model.key_positions {
+                        let d2 = (p - k).norm_squared();
+                        if d2 <= tol * tol {
+                            at_anchor = true;
+                            break;
+                        }
+                        sum += 1.0 / d2;
+                    }
+                    if at_anchor { 0.0 } else { (1.0 / da2) / (1.0 / da2 + sum) }
+                };
+                assert_eq!(model.phi[v].to_bits(), f64::to_bits(reference), "vertex {v}, contact {a:?}");
+            }
+        }
+    }
 }
