@@ -179,6 +179,38 @@ fn rebuild_quantiles(scene: &Scene, mesh: &RenderMesh, n: usize) {
     }
 }
 
+/// What the machine does to the tail of a fixed amount of work: `n` contact-move rebuilds of
+/// `corrected` interleaved one for one with `n` runs of a kernel whose work never varies (the
+/// plain stream repeated until its median matches the rebuild's), each timed alone by the wall
+/// clock; prints both kernels' median and p99.9. Where the fixed kernel's p99.9 is as far above
+/// its median as the rebuild's, the rebuild's tail is the machine's (interrupts, the
+/// hypervisor), not variable work in the rebuild.
+fn machine_tail(model: &mut FrameSkeleton, input: &[f64], output: &mut [Vector3<f64>], n: usize) {
+    let points = [Point2::new(0.05, 0.03), Point2::new(0.038, 0.03), Point2::new(0.061, 0.022), Point2::new(0.045, 0.037)];
+    let rebuild = median_ns(|| { model.rebuild(black_box(points[1])).unwrap(); model.rebuild(black_box(points[0])).unwrap(); }, 200) / 2.0;
+    let once = median_ns(|| { black_box(stream(black_box(input), output)); }, 200);
+    let k = ((rebuild / once).round() as usize).max(1);
+    let (mut tr, mut tf) = (Vec::with_capacity(n), Vec::with_capacity(n));
+    for i in 0..n {
+        let p = black_box(points[i % points.len()]);
+        let start = Instant::now();
+        model.rebuild(p).unwrap();
+        tr.push(start.elapsed().as_nanos() as f64);
+        let start = Instant::now();
+        for _ in 0..k {
+            black_box(stream(black_box(input), output));
+        }
+        tf.push(start.elapsed().as_nanos() as f64);
+    }
+    let (rm, _, r999, _) = quantiles(&mut tr);
+    let (fm, _, f999, _) = quantiles(&mut tf);
+    println!(
+        "machine tail ({n} of each, interleaved, wall clock): rebuild (corrected) median {rm:.2} us, p99.9 {r999:.2} us (x{:.2}); fixed work ({k} streams) median {fm:.2} us, p99.9 {f999:.2} us (x{:.2})",
+        r999 / rm,
+        f999 / fm
+    );
+}
+
 fn median_ns(mut f: impl FnMut(), reps: usize) -> f64 {
     let mut t = Vec::with_capacity(reps);
     for _ in 0..reps {
@@ -201,6 +233,7 @@ fn main() {
     let (input, mut output) = bench_stream(&mut c, &model);
     c.final_summary();
     rebuild_quantiles(&scene, &mesh, 4000);
+    machine_tail(&mut model, &input, &mut output, 4000);
     // The roofline ratio, interleaved in one loop so that both see the same machine load.
     let state = ProbeState { point: CONTACT, load: ProbeLoad::Depth(2e-4) };
     let (mut tu, mut ts) = (Vec::new(), Vec::new());
