@@ -251,11 +251,13 @@ impl MethodFactory for MassSpringFactory {
     fn timed_prefix(&self, config: &str) -> Option<usize> {
         let c = MASS_SPRING_CONFIGURATIONS.iter().find(|c| c.name == config)?;
         match (c.solver, c.mesh_mm) {
-            (MassSpringSolver::Static(_), _) if c.name == "h10mm-cg400" => Some(600),
+            // Multiples of the suite's 6 rounds, at least 20 updates a round: the slower the
+            // tick, the shorter the prefix (a 5 mm tick costs 2-39 ms, a 10 mm one 0.1-0.8 ms).
+            (MassSpringSolver::Static(_), _) if c.name == "h10mm-cg400" => Some(300),
             (MassSpringSolver::Static(_), _) => Some(1000),
-            (MassSpringSolver::TimeStepped(_), "5") => Some(180),
-            (MassSpringSolver::TimeStepped(_), "7") => Some(1200),
-            (MassSpringSolver::TimeStepped(_), _) => None,
+            (MassSpringSolver::TimeStepped(_), "5") => Some(120),
+            (MassSpringSolver::TimeStepped(_), "7") => Some(600),
+            (MassSpringSolver::TimeStepped(_), _) => Some(3000),
         }
     }
 
@@ -273,10 +275,10 @@ mod tests {
     #[test]
     fn mass_spring_timed_prefixes() {
         let f = MassSpringFactory;
-        assert_eq!(f.timed_prefix("h10mm-cg400"), Some(600));
-        assert_eq!(f.timed_prefix("h5mm-ie"), Some(180));
-        assert_eq!(f.timed_prefix("h7mm-ie"), Some(1200));
-        assert_eq!(f.timed_prefix("h10mm-ie"), None);
+        assert_eq!(f.timed_prefix("h10mm-cg400"), Some(300));
+        assert_eq!(f.timed_prefix("h5mm-ie"), Some(120));
+        assert_eq!(f.timed_prefix("h7mm-ie"), Some(600));
+        assert_eq!(f.timed_prefix("h10mm-ie"), Some(3000));
         assert_eq!(f.timed_prefix("h7mm-cg200"), Some(1000));
         assert_eq!(f.timed_prefix("no-such-config"), None);
     }
