@@ -3,47 +3,11 @@
 //! threshold with `busy: true`, and the page shows the warning and marks the 1 kHz judgements.
 
 use std::process::Command;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
 
 use serde_json::Value;
 
 mod common;
-use common::repo;
-
-/// As many spinning threads as the machine has cores, until the guard drops.
-struct Hog {
-    stop: Arc<AtomicBool>,
-    threads: Vec<std::thread::JoinHandle<()>>,
-}
-
-impl Hog {
-    fn start() -> Hog {
-        let stop = Arc::new(AtomicBool::new(false));
-        let n = std::thread::available_parallelism().map_or(2, |n| n.get());
-        let threads = (0..n)
-            .map(|_| {
-                let stop = stop.clone();
-                std::thread::spawn(move || {
-                    let mut x = 0u64;
-                    while !stop.load(Ordering::Relaxed) {
-                        x = std::hint::black_box(x.wrapping_mul(6364136223846793005).wrapping_add(1));
-                    }
-                })
-            })
-            .collect();
-        Hog { stop, threads }
-    }
-}
-
-impl Drop for Hog {
-    fn drop(&mut self) {
-        self.stop.store(true, Ordering::Relaxed);
-        for t in self.threads.drain(..) {
-            let _ = t.join();
-        }
-    }
-}
+use common::{beside_a_hog, repo};
 
 #[test]
 fn a_run_beside_a_cpu_hog_warns_of_a_busy_machine_on_the_terminal_the_page_and_in_the_results() {
@@ -54,14 +18,14 @@ fn a_run_beside_a_cpu_hog_warns_of_a_busy_machine_on_the_terminal_the_page_and_i
     let out = std::env::temp_dir().join(format!("skelbench-busy-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);
     let root = repo();
-    let hog = Hog::start();
-    let o = Command::new(env!("CARGO_BIN_EXE_skelbench"))
-        .args(["run", "--root", root.to_str().unwrap(), "--scene", "box", "--method", "zero", "--method", "halfspace/hertz"])
-        .args(["--updates", "3000", "--rounds", "6", "--warmup", "10", "--no-charts", "--quiet", "--out", out.to_str().unwrap()])
-        .current_dir(&root)
-        .output()
-        .unwrap();
-    drop(hog);
+    let o = beside_a_hog(|| {
+        Command::new(env!("CARGO_BIN_EXE_skelbench"))
+            .args(["run", "--root", root.to_str().unwrap(), "--scene", "box", "--method", "zero", "--method", "halfspace/hertz"])
+            .args(["--updates", "3000", "--rounds", "6", "--warmup", "10", "--no-charts", "--quiet", "--out", out.to_str().unwrap()])
+            .current_dir(&root)
+            .output()
+            .unwrap()
+    });
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(0), "{stderr}");
     let results: Value = serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap()).unwrap();

@@ -3,19 +3,14 @@
 //! this test spins as many threads as the machine has cores; the second run records that it
 //! was timed on a busy machine (`results.json` `load.busy`), and `compare` judges no wall time
 //! of it: no timing regression, exit status 0, one line saying why.
-//!
-//! Needs the suite engine to fill `SuiteResult.load` (`crates/suite/src/load.rs`); where it
-//! does not yet, the first assertion names that.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
 
 use serde_json::Value;
 
 mod common;
-use common::repo;
+use common::{beside_a_hog, repo};
 
 fn skelbench(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_skelbench")).args(args).current_dir(repo()).output().unwrap()
@@ -42,32 +37,6 @@ fn small_run(out: &Path) -> Output {
 
 fn read_json(path: &Path) -> Value {
     serde_json::from_slice(&std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))).unwrap()
-}
-
-/// Runs `f` while as many threads as the machine has cores spin.
-fn beside_a_hog<T>(f: impl FnOnce() -> T) -> T {
-    let stop = Arc::new(AtomicBool::new(false));
-    let n = std::thread::available_parallelism().map_or(2, |n| n.get());
-    let hogs: Vec<_> = (0..n)
-        .map(|_| {
-            let stop = Arc::clone(&stop);
-            std::thread::spawn(move || {
-                let mut x = 1u64;
-                while !stop.load(Ordering::Relaxed) {
-                    for _ in 0..10_000 {
-                        x = x.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1);
-                    }
-                    std::hint::black_box(x);
-                }
-            })
-        })
-        .collect();
-    let out = f();
-    stop.store(true, Ordering::Relaxed);
-    for h in hogs {
-        h.join().unwrap();
-    }
-    out
 }
 
 #[test]

@@ -2,10 +2,11 @@
 //! 1. [`inputs`]: the render mesh and the load cases with a usable reference;
 //! 2. [`train`]: the configurations that train ([`MethodFactory::needs_training`]) fitted on
 //!    the training load cases (those whose name contains `Settings::train`);
-//! 3. [`measure`], per configuration: build (precompute, timed, its heap measured), the static
-//!    answer at every load step scored ([`crate::score`]), the force-depth curves, and the
-//!    latency over the scripted trajectory ([`crate::timing`]);
-//! 4. [`method_tables`]: the tables of every configuration whose family offers some (the
+//! 3. [`measure_accuracy`], per configuration and in parallel: build (precompute, timed, its
+//!    heap counted on the building thread), the static answer at every load step scored
+//!    ([`crate::score`]), the force-depth curves; the built method kept for
+//! 4. the timed stage, [`crate::timed::time_rounds`], alone on one core; then [`finish`];
+//! 5. [`method_tables`]: the tables of every configuration whose family offers some (the
 //!    frame-skeleton's error budget; [`MethodFactory::tables`]).
 //!
 //! A panic in a method is caught ([`crate::guard`]) and recorded as that stage's failure; the
@@ -186,18 +187,6 @@ pub fn measure_accuracy(cx: &Context, entry: &Entry, factory: &dyn MethodFactory
     let map_field = accuracy(cx, entry, method.as_mut(), &mut mr, map_load);
     mr.force_curves = force_curves(cx.cases, settings.sweep_points, method.as_mut());
     Measured { result: mr, method: Some(method), prefix, map_field }
-}
-
-/// Measures `entry` alone, start to end: [`measure_accuracy`], then its timing in the rounds
-/// of the run ([`crate::timed::time_rounds`]), then its summary; the field at the error map's
-/// step goes into `map`.
-pub fn measure(cx: &Context, entry: &Entry, factory: &dyn MethodFactory, map: Option<&mut MapData>) -> MethodResult {
-    let key = map.as_ref().map(|m| (m.load.clone(), m.step));
-    let mut m = measure_accuracy(cx, entry, factory, key.as_ref().map(|(l, s)| (l.as_str(), *s)));
-    if cx.settings.timing {
-        crate::timed::time_rounds(cx, std::slice::from_mut(&mut m), None);
-    }
-    finish(cx, m, map)
 }
 
 /// The result of a measured (and timed) configuration: its summary made, its method dropped,
