@@ -211,6 +211,41 @@ fn machine_tail(model: &mut FrameSkeleton, input: &[f64], output: &mut [Vector3<
     );
 }
 
+/// The machine's floor under a p99.9 target: a kernel of fixed work (the plain stream repeated
+/// 1, 2, 4, ... 32 times) timed `n` times at each size, the sizes interleaved, by the wall
+/// clock; prints per size the median, the p99.9 and the share of runs more than 10 us above
+/// the median (the machine's interruptions: a rate per microsecond of work times their
+/// length), and the largest median whose p99.9 is within `target_us`. No kernel of a longer
+/// median meets that p99.9 on this machine, whatever it computes.
+fn machine_floor(input: &[f64], output: &mut [Vector3<f64>], n: usize, target_us: f64) {
+    let reps = [1usize, 2, 4, 8, 16, 32];
+    let mut t: Vec<Vec<f64>> = reps.iter().map(|_| Vec::with_capacity(n)).collect();
+    for _ in 0..n {
+        for (k, &r) in reps.iter().enumerate() {
+            let start = Instant::now();
+            for _ in 0..r {
+                black_box(stream(black_box(input), output));
+            }
+            t[k].push(start.elapsed().as_nanos() as f64);
+        }
+    }
+    let mut best: Option<f64> = None;
+    let mut parts = Vec::new();
+    for (k, &r) in reps.iter().enumerate() {
+        let (m, _, p999, _) = quantiles(&mut t[k]);
+        let hit = t[k].iter().filter(|&&x| x > (m + 10.0) * 1e3).count() as f64 / n as f64;
+        parts.push(format!("{r} streams median {m:.2} us p99.9 {p999:.2} us ({:.3} % > median + 10 us)", 100.0 * hit));
+        if p999 <= target_us {
+            best = Some(best.map_or(m, |b: f64| b.max(m)));
+        }
+    }
+    println!(
+        "machine floor ({n} of each size, interleaved, wall clock): {}; largest median with p99.9 <= {target_us} us: {}",
+        parts.join("; "),
+        best.map_or("none".to_string(), |b| format!("{b:.2} us"))
+    );
+}
+
 fn median_ns(mut f: impl FnMut(), reps: usize) -> f64 {
     let mut t = Vec::with_capacity(reps);
     for _ in 0..reps {
@@ -234,6 +269,7 @@ fn main() {
     c.final_summary();
     rebuild_quantiles(&scene, &mesh, 4000);
     machine_tail(&mut model, &input, &mut output, 4000);
+    machine_floor(&input, &mut output, 10_000, 33.0);
     // The roofline ratio, interleaved in one loop so that both see the same machine load.
     let state = ProbeState { point: CONTACT, load: ProbeLoad::Depth(2e-4) };
     let (mut tu, mut ts) = (Vec::new(), Vec::new());

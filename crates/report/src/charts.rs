@@ -112,7 +112,9 @@ pub fn render<F: Figure>(figure: &F, dir: &Path, stem: &str) -> Res {
         let mut enc = png::Encoder::new(&mut bytes, pw, ph);
         enc.set_color(png::ColorType::Rgb);
         enc.set_depth(png::BitDepth::Eight);
-        enc.set_compression(png::Compression::High);
+        // Balanced: the same size as High here (14.7 MB of PNG in the default report either
+        // way) in a third of the time (2.6 s against 7.5 s).
+        enc.set_compression(png::Compression::Balanced);
         let mut writer = enc.write_header()?;
         writer.write_image_data(&buf)?;
         writer.finish()?;

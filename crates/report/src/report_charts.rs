@@ -6,6 +6,8 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
+use rayon::prelude::*;
+
 use skelbench_method::{MethodTable, TableValue};
 use skelbench_suite::suite::{MethodResult, SceneResult, SuiteResult};
 use skelbench_suite::verdict::Use;
@@ -335,17 +337,32 @@ fn error_map(dir: &Path, s: &SceneResult, out: &mut Vec<Chart>) -> Result<()> {
 /// per scene its Pareto charts, the method tables' charts, force against depth and the error
 /// map. Returns the charts written, in that order.
 pub fn write(dir: &Path, result: &SuiteResult) -> Result<Vec<Chart>> {
+    // Each scene's charts, and the suite's, are independent files: drawn in parallel (one
+    // thread per core), listed in the order they are drawn one after the other.
+    let (suite, scenes) = rayon::join(
+        || -> Result<Vec<Chart>> {
+            let mut out = Vec::new();
+            profile_charts(dir, result, &mut out)?;
+            pooled_charts(dir, result, &mut out)?;
+            Ok(out)
+        },
+        || result.scenes.par_iter().map(|s| scene_charts(dir, result, s)).collect::<Result<Vec<_>>>(),
+    );
+    let mut out = suite?;
+    out.extend(scenes?.into_iter().flatten());
+    Ok(out)
+}
+
+/// The charts of one scene: its Pareto charts, its method tables' charts, its force-depth
+/// chart and its error map.
+fn scene_charts(dir: &Path, result: &SuiteResult, s: &SceneResult) -> Result<Vec<Chart>> {
     let mut out = Vec::new();
-    profile_charts(dir, result, &mut out)?;
-    pooled_charts(dir, result, &mut out)?;
-    for s in &result.scenes {
-        scene_pareto_charts(dir, result, s, &mut out)?;
-        for t in s.tables.iter().filter(|t| !t.rows.is_empty()) {
-            method_table_chart(dir, s, t, &mut out)?;
-        }
-        force_chart(dir, result, s, &mut out)?;
-        error_map(dir, s, &mut out)?;
+    scene_pareto_charts(dir, result, s, &mut out)?;
+    for t in s.tables.iter().filter(|t| !t.rows.is_empty()) {
+        method_table_chart(dir, s, t, &mut out)?;
     }
+    force_chart(dir, result, s, &mut out)?;
+    error_map(dir, s, &mut out)?;
     Ok(out)
 }
 

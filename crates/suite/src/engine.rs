@@ -42,10 +42,11 @@ pub fn run_observed(inputs: &[SceneInput], entries: &[Entry], settings: &Setting
     let pool = rayon::ThreadPoolBuilder::new().num_threads(jobs).thread_name(|i| format!("skelbench-{i}")).build();
     let mut meter = LoadMeter::new();
     let mut core = None;
+    let costs = Costs::default();
     let scenes = match &pool {
-        Ok(pool) => inputs.iter().map(|input| pool.install(|| run_scene(input, entries, settings, observer, &mut meter, &mut core))).collect(),
+        Ok(pool) => inputs.iter().map(|input| pool.install(|| run_scene(input, entries, settings, observer, &mut meter, &mut core, &costs))).collect(),
         // No pool (threads could not start): one thread does it all.
-        Err(_) => inputs.iter().map(|input| run_scene(input, entries, settings, observer, &mut meter, &mut core)).collect(),
+        Err(_) => inputs.iter().map(|input| run_scene(input, entries, settings, observer, &mut meter, &mut core, &costs)).collect(),
     };
     observer.finished();
     let load = settings.timing.then(|| {
@@ -66,7 +67,7 @@ pub fn run_observed(inputs: &[SceneInput], entries: &[Entry], settings: &Setting
 /// One scene: its inputs, the training of the families that train, every configuration
 /// measured (in parallel) and timed (alone, metered by `meter`), the verdicts, the families'
 /// tables.
-fn run_scene(input: &SceneInput, entries: &[Entry], settings: &Settings, observer: &dyn Observer, meter: &mut LoadMeter, core: &mut Option<usize>) -> SceneResult {
+fn run_scene(input: &SceneInput, entries: &[Entry], settings: &Settings, observer: &dyn Observer, meter: &mut LoadMeter, core: &mut Option<usize>, costs: &Costs) -> SceneResult {
     let scene = &input.scene;
     let mut result = SceneResult::empty(scene, &settings.targets, &settings.budgets);
     let Some((mesh, cases)) = stages::inputs(input, &mut result) else {
@@ -104,16 +105,26 @@ fn run_scene(input: &SceneInput, entries: &[Entry], settings: &Settings, observe
             _ => entries[k].factory.as_ref(),
         }
     };
-    // Accuracy, in parallel over the configurations (in registry order in the result).
-    let mut measured: Vec<stages::Measured> = (0..entries.len())
-        .into_par_iter()
-        .map(|k| {
-            observer.working_on(&format!("{} {}", scene.name, labels[k]));
-            let m = stages::measure_accuracy(&context, &entries[k], factory_of(k), map_key.as_ref().map(|(l, s)| (l.as_str(), *s)));
-            observer.measured();
-            m
-        })
-        .collect();
+    // Accuracy, in parallel over the configurations: longest first (by what each took on the
+    // scenes before), each thread taking the next one when it is free, so that the stage is
+    // not left waiting on one long configuration started last. The results are in registry
+    // order whatever the order of work; nothing measured depends on it.
+    let order = costs.longest_first(&labels);
+    let slots: Vec<std::sync::Mutex<Option<stages::Measured>>> = (0..entries.len()).map(|_| std::sync::Mutex::new(None)).collect();
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let workers = rayon::current_num_threads().min(entries.len()).max(1);
+    (0..workers).into_par_iter().for_each(|_| loop {
+        let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let Some(&k) = order.get(i) else { break };
+        observer.working_on(&format!("{} {}", scene.name, labels[k]));
+        let t0 = Instant::now();
+        let m = stages::measure_accuracy(&context, &entries[k], factory_of(k), map_key.as_ref().map(|(l, s)| (l.as_str(), *s)));
+        costs.note(&labels[k], t0.elapsed().as_secs_f64());
+        *slots[k].lock().unwrap_or_else(|e| e.into_inner()) = Some(m);
+        observer.measured();
+    });
+    let mut measured: Vec<stages::Measured> =
+        slots.into_iter().map(|s| s.into_inner().unwrap_or_else(|e| e.into_inner()).expect("every configuration measured")).collect();
     // Timing, alone on one core.
     if settings.timing {
         observer.working_on(&format!("{} timing {} configurations in {} rounds", scene.name, measured.len(), settings.trajectory.rounds));
@@ -127,4 +138,28 @@ fn run_scene(input: &SceneInput, entries: &[Entry], settings: &Settings, observe
     result.map = map;
     result.mesh = Some(mesh);
     result
+}
+
+/// What each configuration's accuracy stage took on the scenes run so far (s, by label), to
+/// order the next scene's work longest first. Only the order of work depends on it.
+#[derive(Default)]
+struct Costs {
+    seconds: std::sync::Mutex<std::collections::HashMap<String, f64>>,
+}
+
+impl Costs {
+    fn note(&self, label: &str, seconds: f64) {
+        let mut m = self.seconds.lock().unwrap_or_else(|e| e.into_inner());
+        *m.entry(label.to_owned()).or_insert(0.0) += seconds;
+    }
+
+    /// The indices of `labels`, the longest so far first; those not run yet (every one on the
+    /// first scene) keep their registry order, ahead of the rest.
+    fn longest_first(&self, labels: &[String]) -> Vec<usize> {
+        let m = self.seconds.lock().unwrap_or_else(|e| e.into_inner());
+        let mut order: Vec<usize> = (0..labels.len()).collect();
+        let key = |k: &usize| m.get(&labels[*k]).copied().unwrap_or(f64::INFINITY);
+        order.sort_by(|a, b| key(b).total_cmp(&key(a)));
+        order
+    }
 }

@@ -136,7 +136,8 @@ pub struct Measured {
     pub result: MethodResult,
     /// The built method.
     pub method: Option<Box<dyn Method>>,
-    /// The timed prefix its family declares.
+    /// Its timed prefix: the one its family declares, cut by its counted work
+    /// ([`crate::timing::TrajectorySpec::work_prefix`]).
     pub prefix: Option<usize>,
     /// Its field at the error map's load step, if it ran it.
     pub map_field: Option<Vec<nalgebra::Vector3<f64>>>,
@@ -186,6 +187,7 @@ pub fn measure_accuracy(cx: &Context, entry: &Entry, factory: &dyn MethodFactory
     });
     let map_field = accuracy(cx, entry, method.as_mut(), &mut mr, map_load);
     mr.force_curves = force_curves(cx.cases, settings.sweep_points, method.as_mut());
+    let prefix = settings.trajectory.work_prefix(prefix, method.work().map(|w| w.flops));
     Measured { result: mr, method: Some(method), prefix, map_field }
 }
 

@@ -18,7 +18,8 @@ use skelbench_metrics::{Intervals, Latency};
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct TrajectorySpec {
     /// Timed updates (at least 1,000), unless a configuration declares a shorter prefix
-    /// ([`skelbench_method::MethodFactory::timed_prefix`]).
+    /// ([`skelbench_method::MethodFactory::timed_prefix`]) or its counted work cuts it
+    /// ([`TrajectorySpec::work_prefix`]).
     pub updates: usize,
     /// Untimed updates before each round (the updates of the path just before the round's
     /// segment; the first round's are its own first ones); a configuration timed over a prefix
@@ -38,6 +39,14 @@ fn one() -> usize {
     1
 }
 
+/// The counted work a configuration's timed updates may take in all (flops; about half a second
+/// at the 5 GFLOP/s the time-stepped solvers reach on the 2-core VM): see
+/// [`TrajectorySpec::work_prefix`].
+pub const TIMED_FLOPS: f64 = 2.5e9;
+
+/// The fewest updates a round of a work-cut prefix times ([`TrajectorySpec::work_prefix`]).
+pub const MIN_PER_ROUND: usize = 20;
+
 impl Default for TrajectorySpec {
     fn default() -> TrajectorySpec {
         TrajectorySpec { updates: 6_000, warmup: 100, hold: 10, rounds: 6 }
@@ -52,6 +61,22 @@ impl TrajectorySpec {
             Some(n) if n < self.updates => (n.max(1), self.warmup.min(n / self.rounds.max(1) / 5)),
             _ => (self.updates, self.warmup),
         }
+    }
+
+    /// The timed prefix of a configuration whose family declares `declared` and whose update
+    /// counts `flops` floating-point operations ([`skelbench_method::Method::work`], the last
+    /// update of its accuracy stage): the declared one, cut so that the timed updates count at
+    /// most [`TIMED_FLOPS`] in all, in whole rounds of at least [`MIN_PER_ROUND`] updates each.
+    /// Counted work, not wall time, decides: the same on every machine and in every run. Only
+    /// updates of millions of flops are cut (the time-stepped mass-spring on the largest block).
+    pub fn work_prefix(&self, declared: Option<usize>, flops: Option<u64>) -> Option<usize> {
+        let rounds = self.rounds.max(1);
+        let cap = match flops {
+            Some(f) if f > 0 => ((TIMED_FLOPS / f as f64) as usize / rounds).max(MIN_PER_ROUND) * rounds,
+            _ => return declared,
+        };
+        let limit = declared.unwrap_or(self.updates).min(self.updates);
+        if cap < limit { Some(cap) } else { declared }
     }
 
     /// The segments of the first `timed` updates the rounds time, in order: `rounds`
@@ -396,6 +421,29 @@ pub fn thread_peak_bytes() -> Option<isize> {
 
 #[cfg(test)]
 mod tests {
+
+    /// The work-cut prefix: none for light updates or uncounted ones, the declared one where it
+    /// is shorter, else whole rounds within the flop budget, never below 20 a round.
+    #[test]
+    fn counted_work_cuts_only_heavy_prefixes() {
+        let spec = TrajectorySpec::default();
+        assert_eq!((spec.updates, spec.rounds), (6000, 6));
+        // 3.2e5 flops an update (the half-space on the largest mesh): 7,812 fit, no cut.
+        assert_eq!(spec.work_prefix(None, Some(320_000)), None);
+        assert_eq!(spec.work_prefix(None, None), None);
+        assert_eq!(spec.work_prefix(Some(300), None), Some(300));
+        // 5.11e6 flops (a 10 mm implicit-Euler tick on the thick block): 489 fit, 81 a round.
+        assert_eq!(spec.work_prefix(Some(3000), Some(5_110_000)), Some(486));
+        // 3.0e6 flops under a declared 600: 833 would fit, the declared prefix stays.
+        assert_eq!(spec.work_prefix(Some(600), Some(3_000_000)), Some(600));
+        // 2.41e7 flops: 103 fit, raised to 20 a round.
+        assert_eq!(spec.work_prefix(Some(600), Some(24_100_000)), Some(120));
+        // Without a declared prefix the whole trajectory is the limit.
+        assert_eq!(spec.work_prefix(None, Some(1_000_000)), Some(2496));
+        let one = TrajectorySpec { rounds: 1, ..spec };
+        assert_eq!(one.work_prefix(None, Some(1_000_000_000)), Some(20));
+    }
+
     use super::*;
 
     #[test]
