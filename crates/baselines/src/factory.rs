@@ -2,10 +2,13 @@
 //! (`mass-spring`), each offering named configurations (mesh resolution, iteration budget) so
 //! that each draws a curve of error against cost.
 
+use std::hash::{Hash, Hasher};
+use std::sync::Mutex;
+
 use skelbench_method::{Method, MethodError, MethodFactory, ProbeState, Response, Work};
 use skelbench_scene::{RenderMesh, Scene, SceneFiles};
 
-use crate::green::GreenFunctions;
+use crate::green::{GreenFunctions, Shareable};
 use crate::mass_spring::{MassSpring, MassSpringOptions};
 use crate::time_stepped::{TimeStepOptions, TimeSteppedSpring};
 use skelbench_scene::VolumeMesh;
@@ -98,11 +101,52 @@ impl Method for GreenMethod {
     fn build_work(&self) -> Option<Work> {
         Some(self.model.build_work())
     }
+
+    fn shares_precompute(&self) -> bool {
+        self.model.is_shared()
+    }
+}
+
+/// The Green's functions of the models built and still held, by what they were computed from
+/// ([`share_key`]) and the thread that built them: a configuration and its local/global split
+/// (`p1-h5mm`, `p1-h5mm-hertz`) solve the same columns, so the second built on that thread
+/// shares the first's while it is held. Only on the same thread: the suite builds a precompute
+/// group there one after the other and charges the second with the first's measured cost
+/// ([`MethodFactory::precompute_group`]), which a build on another thread could not know.
+static SHARED: Mutex<Vec<(u64, std::thread::ThreadId, Shareable)>> = Mutex::new(Vec::new());
+
+/// What a model's Green's functions depend on, hashed: the scene as validated (its file, its
+/// material, clamps, probe and every parameter a sweep may change), the volume mesh's
+/// resolution, file and size, and the render vertices' coordinates.
+fn share_key(scene: &Scene, mesh: &RenderMesh, volume: &VolumeMesh, mm: &str) -> Option<u64> {
+    let mut h = std::collections::hash_map::DefaultHasher::new();
+    serde_json::to_string(scene).ok()?.hash(&mut h);
+    mm.hash(&mut h);
+    volume.path.hash(&mut h);
+    (volume.nodes.len(), volume.tetrahedra.len()).hash(&mut h);
+    volume.nodes.iter().for_each(|p| p.iter().for_each(|x| x.to_bits().hash(&mut h)));
+    mesh.vertices.len().hash(&mut h);
+    mesh.vertices.iter().for_each(|p| p.iter().for_each(|x| x.to_bits().hash(&mut h)));
+    Some(h.finish())
 }
 
 impl GreenFactory {
-    /// Builds the concrete model (for callers that want its diagnostics).
+    /// Builds the concrete model (for callers that want its diagnostics), its Green's functions
+    /// computed.
     pub fn build_green(&self, scene: &Scene, mesh: &RenderMesh, config: &str) -> Result<GreenMethod, MethodError> {
+        self.build_green_with(scene, mesh, config, false)
+    }
+
+    /// [`GreenFactory::build_green`] on the Green's functions of a model of the same scene and
+    /// meshes still held (the other one of `p1-hXmm` and `p1-hXmm-hertz`), if there is one:
+    /// what the suite builds ([`MethodFactory::build`]). `SKELBENCH_GREEN_SHARE=off` always
+    /// computes them.
+    pub fn build_green_shared(&self, scene: &Scene, mesh: &RenderMesh, config: &str) -> Result<GreenMethod, MethodError> {
+        let share = std::env::var("SKELBENCH_GREEN_SHARE").map_or(true, |v| v != "off");
+        self.build_green_with(scene, mesh, config, share)
+    }
+
+    fn build_green_with(&self, scene: &Scene, mesh: &RenderMesh, config: &str, share: bool) -> Result<GreenMethod, MethodError> {
         let split = config.ends_with("-hertz");
         let Some(mm) = config.trim_end_matches("-hertz").strip_prefix("p1-h").and_then(|s| s.strip_suffix("mm")).filter(|_| GREEN_CONFIGURATIONS.contains(&config))
         else {
@@ -110,9 +154,23 @@ impl GreenFactory {
         };
         let name = format!("green/{config}");
         let volume = VolumeMesh::read_for(scene, &files_of(scene), mm).map_err(|e| crate::BaselineError::from(e).into_method_error(&name))?;
+        let key = share.then(|| share_key(scene, mesh, &volume, mm)).flatten();
+        if let Some(key) = key {
+            let me = std::thread::current().id();
+            let found = SHARED.lock().unwrap_or_else(|e| e.into_inner()).iter().find(|(k, t, _)| *k == key && *t == me).and_then(|(_, _, s)| s.model());
+            if let Some(model) = found {
+                return Ok(GreenMethod { model, name, split });
+            }
+        }
         let mut model = GreenFunctions::new(scene, &volume, mesh).map_err(|e| e.into_method_error(&name))?;
         // Every column a top-face probe can need, solved here: no update solves.
         model.precompute_top_face();
+        if let (Some(key), Some(shareable)) = (key, model.shareable()) {
+            let mut shared = SHARED.lock().unwrap_or_else(|e| e.into_inner());
+            let me = std::thread::current().id();
+            shared.retain(|(k, t, s)| s.alive() && !(*k == key && *t == me));
+            shared.push((key, me, shareable));
+        }
         Ok(GreenMethod { model, name, split })
     }
 }
@@ -132,9 +190,14 @@ impl MethodFactory for GreenFactory {
         GREEN_CONFIGURATIONS.iter().filter(|c| **c != "p1-h3.5mm").map(|s| s.to_string()).collect()
     }
 
+    /// `p1-hXmm` and `p1-hXmm-hertz` solve the same Green's functions (the split only reads
+    /// them otherwise): group `p1-hXmm`.
+    fn precompute_group(&self, config: &str) -> Option<String> {
+        GREEN_CONFIGURATIONS.contains(&config).then(|| config.trim_end_matches("-hertz").to_string())
+    }
 
     fn build(&self, scene: &Scene, mesh: &RenderMesh, config: &str) -> Result<Box<dyn Method>, MethodError> {
-        Ok(Box::new(self.build_green(scene, mesh, config)?))
+        Ok(Box::new(self.build_green_shared(scene, mesh, config)?))
     }
 }
 

@@ -50,6 +50,7 @@
 //! first touch costs milliseconds; [`GreenFunctions::warm_up`] solves a list of points ahead.
 
 use std::collections::HashMap;
+use std::sync::{Arc, Weak};
 use std::time::Instant;
 
 use nalgebra::{Point2, Vector3};
@@ -100,9 +101,12 @@ struct Column {
     top_z: Vec<f64>,
 }
 
-/// The lazily filled Green's-function cache.
+/// The lazily filled Green's-function cache: the factorised FEM, the render vertices'
+/// location and the solved columns. Models of one scene and mesh may share it once it holds
+/// every top-face column ([`GreenFunctions::share`]): nothing is then solved again, so a
+/// shared cache is never written.
 #[derive(Debug)]
-struct Columns {
+pub struct Columns {
     fem: LinearFem,
     location: VertexLocation,
     /// Mesh node of each top-face index.
@@ -186,16 +190,26 @@ impl Columns {
     }
 }
 
+/// [`Columns::ensure`] on a cache that may be shared: a no-op when every key is there (always
+/// so for a shared cache, which holds every top-face column), else the solve on the cache,
+/// which is then this model's own.
+fn ensure(columns: &mut Arc<Columns>, keys: &[(usize, usize)]) {
+    if keys.iter().all(|k| columns.index.contains_key(k)) {
+        return;
+    }
+    Arc::get_mut(columns).expect("a shared Green's-function cache holds every top-face column").ensure(keys);
+}
+
 /// The capacitance matrix of the indentation candidates, filled from the cache.
 struct CandidateCompliance<'a> {
-    columns: &'a mut Columns,
+    columns: &'a mut Arc<Columns>,
     /// Top indices of the candidates.
     candidates: &'a [usize],
 }
 
 impl Compliance for CandidateCompliance<'_> {
     fn prepare(&mut self, j: usize) -> Result<(), BaselineError> {
-        self.columns.ensure(&[(self.candidates[j], 2)]);
+        ensure(self.columns, &[(self.candidates[j], 2)]);
         Ok(())
     }
     fn entry(&self, i: usize, j: usize) -> f64 {
@@ -241,7 +255,9 @@ pub struct GreenPrecompute {
 /// The Green's-function model of one scene on one volume mesh.
 #[derive(Debug)]
 pub struct GreenFunctions {
-    columns: Columns,
+    columns: Arc<Columns>,
+    /// Whether `columns` came from another model ([`GreenFunctions::share`]).
+    shared: bool,
     top: TopFace,
     radius: f64,
     size: nalgebra::Vector3<f64>,
@@ -285,6 +301,72 @@ pub struct GreenFunctions {
     build_work: Work,
 }
 
+/// A built model's Green's functions, weakly held, and the small rest another model of the same
+/// scene and meshes is made of ([`GreenFunctions::shareable`]).
+#[derive(Debug, Clone)]
+pub struct Shareable {
+    columns: Weak<Columns>,
+    top: TopFace,
+    radius: f64,
+    size: nalgebra::Vector3<f64>,
+    precompute: GreenPrecompute,
+    young: f64,
+    poisson: f64,
+    top_vertices: Vec<usize>,
+    top_xy: Vec<(f64, f64)>,
+    disc_table: Vec<(f64, f64)>,
+    disc_step: f64,
+    build_work: Work,
+    vertices: usize,
+}
+
+impl Shareable {
+    /// Whether the model it came from (or one sharing with it) still holds the Green's functions.
+    pub fn alive(&self) -> bool {
+        self.columns.strong_count() > 0
+    }
+
+    /// A new model on the shared Green's functions, as built (no contact yet), if they are still
+    /// held. Its precompute record and counted build work are the computation's, which it did
+    /// not repeat ([`GreenFunctions::is_shared`]); its memory counts them, as a model alone holds
+    /// them.
+    pub fn model(&self) -> Option<GreenFunctions> {
+        let columns = self.columns.upgrade()?;
+        let (nv, nt) = (self.vertices, self.top_vertices.len());
+        Some(GreenFunctions {
+            columns,
+            shared: true,
+            top: self.top.clone(),
+            radius: self.radius,
+            size: self.size,
+            force_point: None,
+            weights: Vec::new(),
+            combined: [vec![Vector3::zeros(); nv], vec![Vector3::zeros(); nv], vec![Vector3::zeros(); nv]],
+            combined_depth: [0.0; 3],
+            indent_point: None,
+            candidates: Vec::new(),
+            lift: Vec::new(),
+            penetration: Vec::new(),
+            contact: ContactSolution::default(),
+            out: vec![Vector3::zeros(); nv],
+            stats: GreenStats::default(),
+            precompute: self.precompute,
+            young: self.young,
+            poisson: self.poisson,
+            top_vertices: self.top_vertices.clone(),
+            top_rho: vec![0.0; nt],
+            top_dir: vec![(0.0, 0.0); nt],
+            top_disc: vec![(0.0, 0.0); nt],
+            split_point: None,
+            top_xy: self.top_xy.clone(),
+            disc_table: self.disc_table.clone(),
+            disc_step: self.disc_step,
+            last_work: Work::ZERO,
+            build_work: self.build_work,
+        })
+    }
+}
+
 /// Counted work of forming the combined fields of `weights` footprint nodes for `components`
 /// force components on `nv` render vertices ([`GreenFunctions::work`]).
 fn formation_work(weights: u64, components: u64, nv: u64) -> Work {
@@ -325,7 +407,8 @@ impl GreenFunctions {
             disc_table: disc_table(scene),
             top_vertices,
             split_point: None,
-            columns: Columns {
+            shared: false,
+            columns: Arc::new(Columns {
                 fem,
                 location,
                 top_nodes: top.nodes.clone(),
@@ -334,7 +417,7 @@ impl GreenFunctions {
                 solved: 0,
                 solve_seconds: 0.0,
                 work: Work::ZERO,
-            },
+            }),
             top,
             radius: scene.probe.radius,
             size: scene.solid.size,
@@ -353,6 +436,36 @@ impl GreenFunctions {
             last_work: Work::ZERO,
             build_work: factor_work,
         })
+    }
+
+    /// What a model of the same scene and meshes needs to share this model's Green's
+    /// functions ([`Shareable::model`]); a weak handle, which keeps nothing alive. `None`
+    /// unless every top-face column is solved ([`GreenFunctions::precompute_top_face`]), so that
+    /// no model sharing them ever solves again.
+    pub fn shareable(&self) -> Option<Shareable> {
+        let c = &self.columns;
+        let complete = (0..c.top_nodes.len()).all(|t| (0..3).all(|k| c.index.contains_key(&(t, k))));
+        complete.then(|| Shareable {
+            columns: Arc::downgrade(&self.columns),
+            top: self.top.clone(),
+            radius: self.radius,
+            size: self.size,
+            precompute: self.precompute,
+            young: self.young,
+            poisson: self.poisson,
+            top_vertices: self.top_vertices.clone(),
+            top_xy: self.top_xy.clone(),
+            disc_table: self.disc_table.clone(),
+            disc_step: self.disc_step,
+            build_work: self.build_work,
+            vertices: self.out.len(),
+        })
+    }
+
+    /// Whether this model's Green's functions were computed by another model
+    /// ([`GreenFunctions::share`]).
+    pub fn is_shared(&self) -> bool {
+        self.shared
     }
 
     /// The finite-element model underneath.
@@ -392,7 +505,7 @@ impl GreenFunctions {
         let t0 = Instant::now();
         let keys: Vec<(usize, usize)> = (0..self.columns.top_nodes.len()).flat_map(|t| (0..3).map(move |c| (t, c))).collect();
         for batch in keys.chunks(64) {
-            self.columns.ensure(batch);
+            ensure(&mut self.columns, batch);
         }
         let seconds = t0.elapsed().as_secs_f64();
         self.precompute.seconds += seconds;
@@ -409,7 +522,7 @@ impl GreenFunctions {
             let mut near = Vec::new();
             self.top.within(p, self.radius, &mut near);
             keys.extend(near.iter().map(|&(t, _)| (t, 2)));
-            self.columns.ensure(&keys);
+            ensure(&mut self.columns, &keys);
         }
         self.force_point = None;
         Ok(())
@@ -429,7 +542,7 @@ impl GreenFunctions {
     fn set_force_point_components(&mut self, p: Point2<f64>, components: std::ops::Range<usize>) -> Result<(), BaselineError> {
         self.top.footprint_weights(p, self.radius, &mut self.weights)?;
         let keys: Vec<(usize, usize)> = self.weights.iter().flat_map(|&(t, _)| (0..3).map(move |c| (t, c))).collect();
-        self.columns.ensure(&keys);
+        ensure(&mut self.columns, &keys);
         for c in components.clone() {
             self.combined[c].fill(Vector3::zeros());
             tally!(0, 0, 24 * self.combined[c].len());

@@ -65,3 +65,40 @@ fn a_volume_mesh_of_another_scene_version_is_refused_as_stale() {
     assert!(missing.contains("missing"), "{missing}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// The suite's build of a local/global split after its configuration on one thread shares the
+/// Green's functions (no second computation) and answers exactly as one computed alone: the
+/// same force, depth and field, bit for bit, at force and depth loads and a contact move. A
+/// build on another thread, or once the first model is dropped, computes its own.
+#[test]
+fn a_split_built_beside_its_configuration_shares_its_greens_functions_and_answers_the_same() {
+    let (s, _, mesh) = scene("box");
+    let (x, y) = (0.5 * s.solid.size.x, 0.5 * s.solid.size.y);
+    let probes = [
+        ProbeState { point: nalgebra::Point2::new(x, y), load: ProbeLoad::Force(Vector3::new(0.0, 0.0, -1.0)) },
+        ProbeState { point: nalgebra::Point2::new(x, y), load: ProbeLoad::Depth(1e-3) },
+        ProbeState { point: nalgebra::Point2::new(x + 0.004, y - 0.002), load: ProbeLoad::Depth(5e-4) },
+    ];
+    let first = GreenFactory.build(&s, &mesh, "p1-h10mm").unwrap();
+    assert!(!first.shares_precompute(), "the first of a group computes");
+    let mut shared = GreenFactory.build(&s, &mesh, "p1-h10mm-hertz").unwrap();
+    assert!(shared.shares_precompute(), "the split built next on this thread shares the Green's functions");
+    let other_thread = std::thread::scope(|t| t.spawn(|| GreenFactory.build(&s, &mesh, "p1-h10mm-hertz").unwrap().shares_precompute()).join().unwrap());
+    assert!(!other_thread, "a build on another thread computes its own");
+    let mut alone = GreenFactory.build_green(&s, &mesh, "p1-h10mm-hertz").unwrap();
+    assert!(!skelbench_method::Method::shares_precompute(&alone));
+    assert_eq!(shared.memory_bytes(), skelbench_method::Method::memory_bytes(&alone), "a shared model counts what it holds");
+    assert_eq!(shared.build_work(), skelbench_method::Method::build_work(&alone), "and the computation's counted work");
+    for p in &probes {
+        let a = shared.update(p).unwrap();
+        let (fa, da, ua) = (a.force, a.depth, a.displacements.to_vec());
+        let b = skelbench_method::Method::update(&mut alone, p).unwrap();
+        assert_eq!((fa, da), (b.force, b.depth), "at {p:?}");
+        assert!(ua.iter().zip(b.displacements).all(|(u, v)| u == v), "the field at {p:?}");
+    }
+    assert_eq!(GreenFactory.precompute_group("p1-h10mm-hertz").as_deref(), Some("p1-h10mm"));
+    assert_eq!(GreenFactory.precompute_group("p1-h10mm").as_deref(), Some("p1-h10mm"));
+    drop((first, shared));
+    let after = GreenFactory.build(&s, &mesh, "p1-h10mm-hertz").unwrap();
+    assert!(!after.shares_precompute(), "once both are dropped, nothing is held to share");
+}

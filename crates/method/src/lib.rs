@@ -149,6 +149,14 @@ pub trait Method: Send {
     fn build_work(&self) -> Option<Work> {
         None
     }
+
+    /// Whether the build reused a precompute that another configuration of the run computed
+    /// for the same scene and meshes (one [`MethodFactory::precompute_group`]): the suite then
+    /// reports that computation's time and heap as this build's own, what the configuration
+    /// costs built alone. Default: no.
+    fn shares_precompute(&self) -> bool {
+        false
+    }
 }
 
 /// Builds a [`Method`] for a scene; one per method family (for example `frame`, `green`,
@@ -180,6 +188,15 @@ pub trait MethodFactory: Send + Sync {
     /// example the first 1,000 updates) so that a run stays short and two runs time, and count
     /// failures over, exactly the same updates. The report names every configuration timed so.
     fn timed_prefix(&self, _config: &str) -> Option<usize> {
+        None
+    }
+
+    /// The group of configurations whose builds compute the same precompute for a scene (for
+    /// example one factorisation and one set of Green's functions, used two ways), if `config`
+    /// is in one: the suite builds a group's configurations one after the other on one thread,
+    /// so that the later ones may share what the first computed
+    /// ([`Method::shares_precompute`]). Default: none.
+    fn precompute_group(&self, _config: &str) -> Option<String> {
         None
     }
 

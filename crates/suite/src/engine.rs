@@ -107,21 +107,33 @@ fn run_scene(input: &SceneInput, entries: &[Entry], settings: &Settings, observe
     };
     // Accuracy, in parallel over the configurations: longest first (by what each took on the
     // scenes before), each thread taking the next one when it is free, so that the stage is
-    // not left waiting on one long configuration started last. The results are in registry
-    // order whatever the order of work; nothing measured depends on it.
-    let order = costs.longest_first(&labels);
+    // not left waiting on one long configuration started last. The configurations of one
+    // precompute group run one after the other on one thread, the first computing what the
+    // others share. The results are in registry order whatever the order of work; nothing
+    // measured depends on it.
+    let tasks = precompute_groups(entries);
+    let order = costs.longest_first(&tasks, &labels);
     let slots: Vec<std::sync::Mutex<Option<stages::Measured>>> = (0..entries.len()).map(|_| std::sync::Mutex::new(None)).collect();
     let next = std::sync::atomic::AtomicUsize::new(0);
-    let workers = rayon::current_num_threads().min(entries.len()).max(1);
+    let workers = rayon::current_num_threads().min(tasks.len()).max(1);
     (0..workers).into_par_iter().for_each(|_| loop {
         let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-        let Some(&k) = order.get(i) else { break };
-        observer.working_on(&format!("{} {}", scene.name, labels[k]));
-        let t0 = Instant::now();
-        let m = stages::measure_accuracy(&context, &entries[k], factory_of(k), map_key.as_ref().map(|(l, s)| (l.as_str(), *s)));
-        costs.note(&labels[k], t0.elapsed().as_secs_f64());
-        *slots[k].lock().unwrap_or_else(|e| e.into_inner()) = Some(m);
-        observer.measured();
+        let Some(task) = order.get(i).map(|&t| &tasks[t]) else { break };
+        let mut computed: Option<crate::result::BuildCost> = None;
+        for &k in task {
+            observer.working_on(&format!("{} {}", scene.name, labels[k]));
+            let t0 = Instant::now();
+            let mut m = stages::measure_accuracy(&context, &entries[k], factory_of(k), map_key.as_ref().map(|(l, s)| (l.as_str(), *s)));
+            costs.note(&labels[k], t0.elapsed().as_secs_f64());
+            let shares = m.method.as_ref().is_some_and(|m| m.shares_precompute());
+            match (m.result.build.as_mut(), &computed) {
+                (Some(b), Some(first)) if shares => stages::charge_shared(b, first),
+                (Some(b), None) if !shares => computed = Some(b.clone()),
+                _ => {}
+            }
+            *slots[k].lock().unwrap_or_else(|e| e.into_inner()) = Some(m);
+            observer.measured();
+        }
     });
     let mut measured: Vec<stages::Measured> =
         slots.into_iter().map(|s| s.into_inner().unwrap_or_else(|e| e.into_inner()).expect("every configuration measured")).collect();
@@ -153,13 +165,64 @@ impl Costs {
         *m.entry(label.to_owned()).or_insert(0.0) += seconds;
     }
 
-    /// The indices of `labels`, the longest so far first; those not run yet (every one on the
-    /// first scene) keep their registry order, ahead of the rest.
-    fn longest_first(&self, labels: &[String]) -> Vec<usize> {
+    /// The indices of `tasks` (each a list of indices of `labels`), the longest so far first;
+    /// those with a configuration not run yet (every one on the first scene) keep their order,
+    /// ahead of the rest.
+    fn longest_first(&self, tasks: &[Vec<usize>], labels: &[String]) -> Vec<usize> {
         let m = self.seconds.lock().unwrap_or_else(|e| e.into_inner());
-        let mut order: Vec<usize> = (0..labels.len()).collect();
-        let key = |k: &usize| m.get(&labels[*k]).copied().unwrap_or(f64::INFINITY);
+        let key = |t: &usize| tasks[*t].iter().map(|&k| m.get(&labels[k]).copied().unwrap_or(f64::INFINITY)).sum::<f64>();
+        let mut order: Vec<usize> = (0..tasks.len()).collect();
         order.sort_by(|a, b| key(b).total_cmp(&key(a)));
         order
+    }
+}
+
+/// The configurations of `entries` as units of work: each precompute group
+/// ([`MethodFactory::precompute_group`]) of a family one unit, in registry order (at the place
+/// of its first member), every other configuration one on its own.
+fn precompute_groups(entries: &[Entry]) -> Vec<Vec<usize>> {
+    let mut tasks: Vec<Vec<usize>> = Vec::new();
+    let mut by_group: std::collections::HashMap<(String, String), usize> = std::collections::HashMap::new();
+    for (k, e) in entries.iter().enumerate() {
+        match e.factory.precompute_group(&e.config) {
+            Some(g) => {
+                let t = *by_group.entry((e.family(), g)).or_insert_with(|| {
+                    tasks.push(Vec::new());
+                    tasks.len() - 1
+                });
+                tasks[t].push(k);
+            }
+            None => tasks.push(vec![k]),
+        }
+    }
+    tasks
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::result::BuildCost;
+
+    /// A configuration that shares its group's precompute is charged what it costs alone: the
+    /// first's measured time and heap where they exceed its own, its own memory and work.
+    #[test]
+    fn a_shared_build_is_charged_the_computation() {
+        let first = BuildCost { seconds: 2.5, memory_bytes: 100, heap_retained_bytes: Some(80), heap_peak_bytes: Some(120), work: None };
+        let mut shared = BuildCost { seconds: 0.01, memory_bytes: 101, heap_retained_bytes: Some(5), heap_peak_bytes: None, work: None };
+        stages::charge_shared(&mut shared, &first);
+        assert_eq!((shared.seconds, shared.memory_bytes, shared.heap_retained_bytes, shared.heap_peak_bytes), (2.5, 101, Some(80), Some(120)));
+    }
+
+    /// The units of work: the costliest so far first, those not yet run ahead in their order.
+    #[test]
+    fn longest_first_puts_unknown_then_costly_work_first() {
+        let labels: Vec<String> = ["a", "b", "c", "d"].map(String::from).to_vec();
+        let costs = Costs::default();
+        let tasks = vec![vec![0], vec![1, 2], vec![3]];
+        assert_eq!(costs.longest_first(&tasks, &labels), vec![0, 1, 2]);
+        costs.note("a", 1.0);
+        costs.note("b", 0.5);
+        costs.note("c", 0.75);
+        assert_eq!(costs.longest_first(&tasks, &labels), vec![2, 1, 0], "d unknown first, then b + c (1.25) before a (1.0)");
     }
 }

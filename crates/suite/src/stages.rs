@@ -191,6 +191,19 @@ pub fn measure_accuracy(cx: &Context, entry: &Entry, factory: &dyn MethodFactory
     Measured { result: mr, method: Some(method), prefix, map_field }
 }
 
+/// The build cost of a configuration that shared the precompute of the first of its group
+/// (`first`, measured as it computed it; [`skelbench_method::Method::shares_precompute`]):
+/// what it costs built alone, the computation's time and heap where they exceed its own.
+pub fn charge_shared(build: &mut BuildCost, first: &BuildCost) {
+    build.seconds = build.seconds.max(first.seconds);
+    let max = |a: Option<usize>, b: Option<usize>| match (a, b) {
+        (Some(a), Some(b)) => Some(a.max(b)),
+        (a, b) => a.or(b),
+    };
+    build.heap_peak_bytes = max(build.heap_peak_bytes, first.heap_peak_bytes);
+    build.heap_retained_bytes = max(build.heap_retained_bytes, first.heap_retained_bytes);
+}
+
 /// The result of a measured (and timed) configuration: its summary made, its method dropped,
 /// its map field handed to `map`.
 pub fn finish(cx: &Context, m: Measured, map: Option<&mut MapData>) -> MethodResult {
