@@ -42,9 +42,9 @@ pub struct RunArgs {
     reading: Vec<String>,
     /// Report folder (default: ROOT/reports/run-TIMESTAMP, a new folder; `--example` writes
     /// the committed example ROOT/reports/default-suite instead). Written as PARENT/.OUT.partial-PID and
-    /// renamed into place once complete (the previous report stays until then), under the
-    /// lock PARENT/.OUT.lock; an OUT in use by another run is refused, as is one holding
-    /// files skelbench did not write (unless --force).
+    /// moved into place once complete, exchanged with the previous report in one step (which
+    /// stays until then), under the lock PARENT/.OUT.lock; an OUT in use by another run is
+    /// refused, as is one holding files skelbench did not write (unless --force).
     #[arg(long, value_name = "DIR", conflicts_with = "example")]
     out: Option<PathBuf>,
     /// Regenerate the committed example report, ROOT/reports/default-suite (tracked files:

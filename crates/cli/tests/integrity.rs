@@ -6,7 +6,9 @@
 //!   measured or written;
 //! - report folders are written atomically under a lock and carry the completion marker that
 //!   `compare` requires and `trend` checks; a run killed with SIGKILL at several moments never
-//!   leaves a folder `compare` accepts, and never loses the previous complete report;
+//!   leaves an unfinished folder `compare` accepts, and never loses the previous complete
+//!   report; killed at the publish itself, `--out` is the previous or the new complete report,
+//!   and the next run recovers in one line what the killed run left;
 //! - an `--out` holding files skelbench did not write is refused (listing them) unless
 //!   `--force`, which keeps them aside; nothing is deleted in place;
 //! - a file skelbench cannot write (here: over the file-size limit, `ulimit -f`) exits 4 with
@@ -294,8 +296,14 @@ fn compare_refuses_and_trend_skips_a_report_without_its_marker() {
 
 /// `skelbench run` killed with SIGKILL at several moments (as soon as its partial folder
 /// appears, and after fixed delays) over a previous complete report: afterwards `--out` is
-/// either that report unchanged or a new complete one, every partial folder left is refused by
-/// `compare`, and the lock left is reported as stale.
+/// either that report unchanged or a new complete one, every partial folder left without the
+/// completion marker is refused by `compare`, and the lock left is reported as stale. Then
+/// killed at the publish itself, through the test hook `SKELBENCH_TEST_PAUSE_PUBLISH`
+/// (crates/report/src/folder.rs): just before the exchange of the two reports and just after
+/// it, `--out` is the previous or the new complete report that `compare` accepts; on the path
+/// without the exchange, killed between its two renames (`--out` absent) and after them. After
+/// each of these kills the next run recovers in one stderr line naming what it did, and leaves
+/// nothing beside `--out`.
 #[test]
 fn a_run_killed_at_any_moment_never_leaves_a_folder_compare_accepts() {
     let root = box_root("kill", &[]);
@@ -303,7 +311,11 @@ fn a_run_killed_at_any_moment_never_leaves_a_folder_compare_accepts() {
     let out_dir = reports.join("r");
     let out = fast_run(&root, &out_dir, &[]);
     assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
-    let previous = snapshot(&out_dir);
+    let mut previous = snapshot(&out_dir);
+    let accepted = |dir: &Path| {
+        let o = skelbench(&["compare", dir.to_str().unwrap(), dir.to_str().unwrap(), "--out", root.join("cmp").to_str().unwrap()], &root);
+        o.status.code() == Some(0)
+    };
     // None: killed as soon as the partial folder exists; Some(ms): after that delay.
     let moments: [Option<u64>; 7] = [None, Some(0), Some(100), Some(300), Some(700), Some(1500), Some(3000)];
     for moment in moments {
@@ -333,12 +345,15 @@ fn a_run_killed_at_any_moment_never_leaves_a_folder_compare_accepts() {
         if now != previous {
             // Only a run that completed may have replaced it, and then with a complete report.
             assert!(out_dir.join("COMPLETE").is_file(), "{moment:?}: the report folder changed and is not complete");
-            let o = skelbench(&["compare", out_dir.to_str().unwrap(), out_dir.to_str().unwrap(), "--out", root.join("cmp").to_str().unwrap()], &root);
-            assert_eq!(o.status.code(), Some(0), "{moment:?}: {}", text(&o.stderr));
+            assert!(accepted(&out_dir), "{moment:?}: compare refused {}", out_dir.display());
         }
         for partial in entries_starting(&reports, ".r.partial-") {
-            let o = skelbench(&["compare", out_dir.to_str().unwrap(), partial.to_str().unwrap()], &root);
-            assert_eq!(o.status.code(), Some(2), "{moment:?}: compare accepted the partial folder {}", partial.display());
+            // A complete report under that name is the previous one, exchanged out: compare
+            // may read it. Every other one it refuses.
+            if !partial.join("COMPLETE").is_file() {
+                let o = skelbench(&["compare", out_dir.to_str().unwrap(), partial.to_str().unwrap()], &root);
+                assert_eq!(o.status.code(), Some(2), "{moment:?}: compare accepted the partial folder {}", partial.display());
+            }
         }
         let lock = reports.join(".r.lock");
         if lock.exists() {
@@ -349,15 +364,103 @@ fn a_run_killed_at_any_moment_never_leaves_a_folder_compare_accepts() {
             std::fs::remove_file(&lock).unwrap();
         }
         // The reference for the next moment: whatever complete report is there now.
-        let previous_now = snapshot(&out_dir);
         assert!(out_dir.join("COMPLETE").is_file(), "{moment:?}: no complete report left");
-        let _ = previous_now;
+        previous = snapshot(&out_dir);
     }
     // The next run removes the partial folders the killed runs left, and completes.
     let out = fast_run(&root, &out_dir, &[]);
     assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
     assert!(entries_starting(&reports, ".").is_empty(), "{:?}", entries_starting(&reports, "."));
+
+    // The publish itself.
+    let show = |p: &Path| p.display().to_string();
+    let out_s = show(&out_dir);
+    for moment in ["before", "after", "fallback", "fallback-after"] {
+        let previous = snapshot(&out_dir);
+        let pid = killed_at_publish(&root, &out_dir, moment);
+        let (partial, old) = (reports.join(format!(".r.partial-{pid}")), reports.join(format!(".r.old-{pid}")));
+        let expect = match moment {
+            "before" => {
+                // The new report complete beside the previous one, which is unchanged.
+                assert_eq!(snapshot(&out_dir), previous, "{moment}");
+                assert!(partial.join("COMPLETE").is_file(), "{moment}");
+                format!("{out_s}: removed {}, a complete report that a killed run (pid {pid}) left beside {out_s}", show(&partial))
+            }
+            "after" => {
+                // The new report in place, the previous one whole under the partial's name.
+                assert!(snapshot(&out_dir) != previous && out_dir.join("COMPLETE").is_file(), "{moment}");
+                assert_eq!(snapshot(&partial), previous, "{moment}");
+                format!("{out_s}: removed {}, a complete report that a killed run (pid {pid}) left beside {out_s}", show(&partial))
+            }
+            "fallback" => {
+                // Without the exchange: between the renames there is no report at --out.
+                assert!(!out_dir.exists(), "{moment}");
+                assert_eq!(snapshot(&old), previous, "{moment}");
+                assert!(partial.join("COMPLETE").is_file(), "{moment}");
+                let o = skelbench(&["compare", &out_s, &out_s], &root);
+                assert_eq!(o.status.code(), Some(2), "{moment}: {}", text(&o.stderr));
+                format!(
+                    "{out_s}: finished the publish of a killed run (pid {pid}): its complete report {} renamed to {out_s}; removed the previous report {}",
+                    show(&partial),
+                    show(&old)
+                )
+            }
+            _ => {
+                assert!(snapshot(&out_dir) != previous && out_dir.join("COMPLETE").is_file(), "{moment}");
+                assert_eq!(snapshot(&old), previous, "{moment}");
+                format!("{out_s}: removed {}, a complete report that a killed run (pid {pid}) left beside {out_s}", show(&old))
+            }
+        };
+        if moment != "fallback" {
+            assert!(accepted(&out_dir), "{moment}: compare refused {out_s}");
+        }
+        // The lock of the killed run is named, then removed by hand as its message says.
+        let lock = reports.join(".r.lock");
+        let o = fast_run(&root, &out_dir, &[]);
+        assert_eq!(o.status.code(), Some(2), "{moment}");
+        assert!(one_line(&o).contains(&format!("stale lock {} of pid {pid}", show(&lock))), "{moment}");
+        std::fs::remove_file(&lock).unwrap();
+        // The next run says what it recovered, in one line, and leaves nothing beside --out.
+        let o = fast_run(&root, &out_dir, &[]);
+        assert_eq!(o.status.code(), Some(0), "{moment}: {}", text(&o.stderr));
+        let err = text(&o.stderr);
+        let recovered: Vec<&str> = err.lines().filter(|l| l.starts_with(&format!("{out_s}: "))).collect();
+        assert_eq!(recovered, [expect.as_str()], "{moment}: {err}");
+        assert!(accepted(&out_dir), "{moment}: compare refused {out_s} after the recovery");
+        assert_eq!(entries_starting(&reports, ""), [out_dir.clone()], "{moment}");
+    }
     let _ = std::fs::remove_dir_all(&root);
+}
+
+/// The fast run over `out` paused by the publish's test hook at `moment` and SIGKILLed there
+/// (within 120 s, else the test fails): the run's pid.
+fn killed_at_publish(root: &Path, out: &Path, moment: &str) -> u32 {
+    use std::io::BufRead;
+    let mut child = Command::new(bin())
+        .args(["run", "--root", root.to_str().unwrap(), "--scene", "box", "--method", "zero", "--updates", "1000", "--warmup", "0", "--no-charts", "--quiet"])
+        .args(["--out", out.to_str().unwrap()])
+        .env("SKELBENCH_TEST_PAUSE_PUBLISH", moment)
+        .current_dir(root)
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let pid = child.id();
+    let stderr = child.stderr.take().unwrap();
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        for line in std::io::BufReader::new(stderr).lines().map_while(Result::ok) {
+            if line.starts_with("SKELBENCH_TEST_PAUSE_PUBLISH=") {
+                let _ = tx.send(line);
+            }
+        }
+    });
+    let line = rx.recv_timeout(Duration::from_secs(120));
+    let _ = child.kill(); // SIGKILL
+    child.wait().unwrap();
+    assert_eq!(line.ok(), Some(format!("SKELBENCH_TEST_PAUSE_PUBLISH={moment}: paused (pid {pid})")), "the run did not pause at {moment}");
+    pid
 }
 
 // I/O errors.

@@ -8,20 +8,41 @@
 //!    lock left by a run that was killed (its pid no longer running) is reported with the
 //!    command that removes it ([`FolderError::StaleLock`]), never taken over silently, since a
 //!    pid can be reused;
-//! 2. refuses an existing `OUT` that holds files skelbench did not write
+//! 2. finishes or rolls back a publish that a killed run left half done, and removes (or,
+//!    holding files skelbench did not write, keeps as `OUT.previous-UTC`) what killed runs left
+//!    beside `OUT`, one stderr line per folder ([recovery](#recovery));
+//! 3. refuses an existing `OUT` that holds files skelbench did not write
 //!    ([`FolderError::Foreign`], naming a few and counting the rest) unless forced;
-//! 3. creates the empty folder `PARENT/.OUT.partial-PID` that the report is written into.
+//! 4. creates the empty folder `PARENT/.OUT.partial-PID` that the report is written into.
 //!
-//! [`Staging::commit`] then copies a `README.md` of the previous report over, writes the
-//! completion marker [`COMPLETE`] last, moves the previous
-//! report (if any) aside to `OUT.previous-UTC`, renames the partial folder to `OUT`, and
-//! removes the previous report unless it holds files skelbench did not write (then it is kept,
-//! and named). A run that fails or is killed before the commit leaves `OUT` as it was, and at
-//! most a `.OUT.partial-PID` folder without the marker, which `compare` and `trend` refuse
-//! ([`is_complete`]); the next run on `OUT` removes such folders of runs no longer running.
-//! Nothing is ever deleted in place.
+//! [`Staging::commit`] then copies a `README.md` of the previous report over and writes the
+//! completion marker [`COMPLETE`] last. Without a previous report it renames the partial folder
+//! to `OUT`. Over a previous report it exchanges the two folders in one step (Linux
+//! `renameat2` with `RENAME_EXCHANGE`), so that at every instant `OUT` is either the previous
+//! complete report or the new one; the previous report, now under the partial folder's name,
+//! is then removed (its marker first, so that a removal cut short never reads as complete) or,
+//! if it holds files skelbench did not write, kept as `OUT.previous-UTC`, and named. Where the
+//! exchange is not supported (another kernel, some file systems: `EINVAL`, `ENOSYS`), the
+//! previous report is renamed to `PARENT/.OUT.old-PID` and the partial folder to `OUT`: a kill
+//! between the two renames leaves no `OUT`, which the next run's recovery repairs. A run that
+//! fails or is killed before the commit leaves `OUT` as it was, and at most a
+//! `.OUT.partial-PID` folder without the marker, which `compare` and `trend` refuse
+//! ([`is_complete`]). Nothing is ever deleted in place.
+//!
+//! # Recovery
+//!
+//! Under the lock, before anything else, [`Staging::begin`] looks at the folders
+//! `.OUT.partial-PID` and `.OUT.old-PID` of runs no longer running. Where `OUT` is absent (a
+//! publish killed between its two renames), a complete partial folder is renamed to `OUT`
+//! ("finished"), its run's `.OUT.old-PID` then removed or kept; failing one, a `.OUT.old-PID`
+//! is renamed back to `OUT` ("rolled back"). Every other such folder is then removed: an
+//! unfinished report, or a complete report that is not at `OUT` (the previous report a killed
+//! run had already replaced, or a new one it had not yet published); one that holds files
+//! skelbench did not write is kept as `OUT.previous-UTC` instead. Each action is one stderr
+//! line naming the folders.
 
 use std::path::{Path, PathBuf};
+use std::time::Duration;
 
 use skelbench_scene::files::{write_atomic, WriteError};
 
@@ -239,9 +260,97 @@ pub fn partial_of(out: &Path, pid: u32) -> PathBuf {
     sibling(out, ".", &format!(".partial-{pid}"))
 }
 
+/// `PARENT/.OUT.old-PID`: where the run of process `pid` moves the previous report of `out`
+/// while it publishes its own, where the folders cannot be exchanged ([module docs](self)).
+pub fn old_of(out: &Path, pid: u32) -> PathBuf {
+    sibling(out, ".", &format!(".old-{pid}"))
+}
+
+/// `OUT.previous-UTC`: where a previous report of `out` that holds files skelbench did not
+/// write is kept (`utc` as in `run.json`, without its colons).
+fn aside_of(out: &Path, utc: &str) -> PathBuf {
+    sibling(out, "", &format!(".previous-{}", utc.replace(':', "")))
+}
+
+/// The environment variable of the publish's test hook: `before` (the previous report and the
+/// complete new one side by side, just before they are exchanged), `after` (just after, the
+/// previous report under the partial folder's name), `fallback` (the publish without the
+/// exchange, between its two renames, `OUT` absent) or `fallback-after` (after them). At that
+/// instant the run prints `SKELBENCH_TEST_PAUSE_PUBLISH=MOMENT: paused (pid PID)` on stderr and
+/// sleeps [`PAUSE`], so that a test can kill it there. Read by [`Staging::commit`] only.
+pub const PAUSE_ENV: &str = "SKELBENCH_TEST_PAUSE_PUBLISH";
+
+/// How long the [`PAUSE_ENV`] hook sleeps (s) before the publish goes on: far longer than a
+/// test takes to kill the run, short enough that a run it forgets ends by itself.
+const PAUSE: Duration = Duration::from_secs(120);
+
+/// The moment [`PAUSE_ENV`] names, if any.
+fn pause_moment() -> Option<String> {
+    std::env::var(PAUSE_ENV).ok().filter(|m| ["before", "after", "fallback", "fallback-after"].contains(&m.as_str()))
+}
+
+/// Sleeps [`PAUSE`] if [`PAUSE_ENV`] names `moment`.
+fn pause_at(hook: &Option<String>, moment: &str) {
+    if hook.as_deref() == Some(moment) {
+        eprintln!("{PAUSE_ENV}={moment}: paused (pid {})", std::process::id());
+        std::thread::sleep(PAUSE);
+    }
+}
+
+/// Exchanges the folders `a` and `b` in one step (Linux `renameat2` with `RENAME_EXCHANGE`):
+/// `Ok(false)` where the kernel or the file system cannot (`EINVAL`, `ENOSYS`, `EOPNOTSUPP`).
+#[cfg(target_os = "linux")]
+fn exchange(a: &Path, b: &Path) -> std::io::Result<bool> {
+    use std::os::unix::ffi::OsStrExt;
+    let c = |p: &Path| std::ffi::CString::new(p.as_os_str().as_bytes()).map_err(|e| std::io::Error::new(std::io::ErrorKind::InvalidInput, e));
+    let (a, b) = (c(a)?, c(b)?);
+    // SAFETY: two NUL-terminated paths that live until the call returns; renameat2 reads them
+    // only.
+    let r = unsafe { libc::syscall(libc::SYS_renameat2, libc::AT_FDCWD, a.as_ptr(), libc::AT_FDCWD, b.as_ptr(), libc::RENAME_EXCHANGE) };
+    if r == 0 {
+        return Ok(true);
+    }
+    let e = std::io::Error::last_os_error();
+    match e.raw_os_error() {
+        Some(libc::EINVAL | libc::ENOSYS | libc::EOPNOTSUPP) => Ok(false),
+        _ => Err(e),
+    }
+}
+
+/// Elsewhere no exchange: the publish renames twice ([module docs](self)).
+#[cfg(not(target_os = "linux"))]
+fn exchange(_: &Path, _: &Path) -> std::io::Result<bool> {
+    Ok(false)
+}
+
+/// Disposes of a previous report `old` that is no longer at `OUT`: removed (its marker first,
+/// so that a removal cut short never reads as complete) if it holds only skelbench's files,
+/// else (or if it cannot be removed) moved to `aside` and kept.
+fn retire(old: &Path, aside: &Path) -> Previous {
+    if foreign_files(old).is_empty() {
+        let _ = std::fs::remove_file(old.join(COMPLETE));
+        if std::fs::remove_dir_all(old).is_ok() {
+            return Previous::Replaced;
+        }
+    }
+    match std::fs::rename(old, aside) {
+        Ok(()) => Previous::Kept(aside.to_owned()),
+        Err(_) => Previous::Kept(old.to_owned()),
+    }
+}
+
+/// A folder beside `OUT` left by a run no longer running ([recovery](self#recovery)).
+struct Leftover {
+    pid: u32,
+    path: PathBuf,
+    /// `.OUT.old-PID` (the previous report moved aside), else `.OUT.partial-PID`.
+    old: bool,
+}
+
 impl Staging {
-    /// Locks `out` and creates its partial folder; refuses a folder in use, a stale lock, and
-    /// (unless `force`) an `out` that holds foreign files ([module docs](self)).
+    /// Locks `out`, recovers what killed runs left beside it, and creates its partial folder;
+    /// refuses a folder in use, a stale lock, and (unless `force`) an `out` that holds foreign
+    /// files ([module docs](self)).
     pub fn begin(out: &Path, force: bool) -> Result<Staging, FolderError> {
         // A relative `--out` named `.` or `..` has no name to make siblings from.
         let out = if out.file_name().is_none() { std::path::absolute(out).unwrap_or_else(|_| out.to_owned()) } else { out.to_owned() };
@@ -269,17 +378,13 @@ impl Staging {
         }
         // From here on the lock is ours: Drop removes it.
         let staging = Staging { out: out.to_owned(), partial: partial_of(out, pid), lock, done: false };
+        staging.recover();
         if out.is_dir() && !force {
             let foreign = foreign_files(out);
             if !foreign.is_empty() {
                 let more = foreign.len().saturating_sub(NAMES_SHOWN);
                 return Err(FolderError::Foreign { out: out.to_owned(), names: foreign.into_iter().take(NAMES_SHOWN).collect(), more });
             }
-        }
-        staging.remove_dead_partials();
-        if staging.partial.exists() {
-            // Left by an earlier process with this pid, which is therefore not running.
-            std::fs::remove_dir_all(&staging.partial).map_err(|e| WriteError::new(&staging.partial, e))?;
         }
         std::fs::create_dir(&staging.partial).map_err(|e| WriteError::new(&staging.partial, e))?;
         Ok(staging)
@@ -295,28 +400,89 @@ impl Staging {
         &self.out
     }
 
-    /// Removes the partial folders of `out` left by runs no longer running (killed).
-    fn remove_dead_partials(&self) {
+    /// The folders `.OUT.partial-PID` and `.OUT.old-PID` of runs no longer running (killed),
+    /// or of an earlier process with this run's pid, which is therefore not running either.
+    fn leftovers(&self) -> Vec<Leftover> {
         let (Some(parent), Some(name)) = (self.out.parent(), self.out.file_name()) else {
-            return;
+            return Vec::new();
         };
         let parent = if parent.as_os_str().is_empty() { Path::new(".") } else { parent };
-        let prefix = format!(".{}.partial-", name.to_string_lossy());
+        let name = name.to_string_lossy();
+        let (partial, old) = (format!(".{name}.partial-"), format!(".{name}.old-"));
         let Ok(entries) = std::fs::read_dir(parent) else {
-            return;
+            return Vec::new();
         };
+        let mut found = Vec::new();
         for e in entries.filter_map(Result::ok) {
             let n = e.file_name().to_string_lossy().into_owned();
-            if let Some(pid) = n.strip_prefix(&prefix).and_then(|p| p.parse::<u32>().ok()) {
-                if pid != std::process::id() && pid_is_dead(pid) && e.file_type().is_ok_and(|t| t.is_dir()) {
-                    let _ = std::fs::remove_dir_all(e.path());
+            let (is_old, rest) = match (n.strip_prefix(&partial), n.strip_prefix(&old)) {
+                (Some(rest), _) => (false, rest),
+                (None, Some(rest)) => (true, rest),
+                (None, None) => continue,
+            };
+            let Ok(pid) = rest.parse::<u32>() else { continue };
+            if (pid == std::process::id() || pid_is_dead(pid)) && e.file_type().is_ok_and(|t| t.is_dir()) {
+                found.push(Leftover { pid, path: e.path(), old: is_old });
+            }
+        }
+        found.sort_by(|a, b| (a.pid, a.old).cmp(&(b.pid, b.old)));
+        found
+    }
+
+    /// Finishes or rolls back a publish left half done, then removes or keeps every other
+    /// folder killed runs left beside `OUT`, one stderr line each ([recovery](self#recovery)).
+    fn recover(&self) {
+        let mut left = self.leftovers();
+        if left.is_empty() {
+            return;
+        }
+        let out = self.out.display();
+        let now = crate::run_info::iso8601(std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_secs()));
+        let aside = aside_of(&self.out, &now);
+        let fate = |p: Previous, what: &str| match p {
+            Previous::Kept(k) => format!("kept {what} as {} (it holds files skelbench did not write)", k.display()),
+            _ => format!("removed {what}"),
+        };
+        if std::fs::symlink_metadata(&self.out).is_err() {
+            // A publish killed between its two renames: finish it with the complete report,
+            // preferring the run that moved the previous report aside; else roll it back.
+            let complete = |l: &Leftover| !l.old && is_complete(&l.path);
+            let paired = left.iter().position(|l| complete(l) && left.iter().any(|o| o.old && o.pid == l.pid));
+            let newest = || {
+                let written = |l: &Leftover| std::fs::metadata(l.path.join(COMPLETE)).and_then(|m| m.modified()).ok();
+                left.iter().enumerate().filter(|(_, l)| complete(l)).max_by_key(|(_, l)| written(l)).map(|(i, _)| i)
+            };
+            if let Some(i) = paired.or_else(newest) {
+                let l = left.remove(i);
+                if std::fs::rename(&l.path, &self.out).is_ok() {
+                    let old = left.iter().position(|o| o.old && o.pid == l.pid).map(|j| left.remove(j));
+                    let previous = match old {
+                        Some(o) => format!("; {}", fate(retire(&o.path, &aside), &format!("the previous report {}", o.path.display()))),
+                        None => String::new(),
+                    };
+                    eprintln!("{out}: finished the publish of a killed run (pid {}): its complete report {} renamed to {out}{previous}", l.pid, l.path.display());
                 }
+            } else if let Some(i) = left.iter().position(|l| l.old) {
+                let l = left.remove(i);
+                if std::fs::rename(&l.path, &self.out).is_ok() {
+                    eprintln!("{out}: rolled back the publish of a killed run (pid {}): the previous report {} renamed back to {out}", l.pid, l.path.display());
+                }
+            }
+        }
+        for l in left {
+            let path = l.path.display();
+            if l.old || is_complete(&l.path) {
+                let what = format!("{path}, a complete report that a killed run (pid {}) left beside {out}", l.pid);
+                eprintln!("{out}: {}", fate(retire(&l.path, &aside), &what));
+            } else if std::fs::remove_dir_all(&l.path).is_ok() {
+                eprintln!("{out}: removed {path}, left unfinished by a killed run (pid {})", l.pid);
             }
         }
     }
 
-    /// Marks the report complete and moves it into place ([module docs](self)); `utc` names
-    /// the previous report if it is kept (`OUT.previous-UTC`).
+    /// Marks the report complete and moves it into place, exchanging it with the previous
+    /// report if there is one ([module docs](self)); `utc` names the previous report if it is
+    /// kept (`OUT.previous-UTC`).
     pub fn commit(mut self, utc: &str) -> Result<Previous, WriteError> {
         for name in CARRIED {
             let (from, to) = (self.out.join(name), self.partial.join(name));
@@ -326,28 +492,35 @@ impl Staging {
             }
         }
         write_atomic(&self.partial.join(COMPLETE), COMPLETE_TEXT.as_bytes())?;
-        let mut previous = None;
-        if self.out.exists() {
-            let aside = sibling(&self.out, "", &format!(".previous-{}", utc.replace(':', "")));
-            std::fs::rename(&self.out, &aside).map_err(|e| WriteError::new(&self.out, format!("cannot move the previous report aside to {}: {e}", aside.display())))?;
-            previous = Some(aside);
+        let hook = pause_moment();
+        pause_at(&hook, "before");
+        if !self.out.exists() {
+            std::fs::rename(&self.partial, &self.out).map_err(|e| WriteError::new(&self.out, format!("cannot rename {} into place: {e}", self.partial.display())))?;
+            self.done = true;
+            let _ = std::fs::remove_file(&self.lock);
+            return Ok(Previous::None);
         }
-        if let Err(e) = std::fs::rename(&self.partial, &self.out) {
-            if let Some(aside) = &previous {
-                let _ = std::fs::rename(aside, &self.out);
+        let fallback = hook.as_deref().is_some_and(|m| m.starts_with("fallback"));
+        let exchanged = !fallback
+            && exchange(&self.partial, &self.out).map_err(|e| WriteError::new(&self.out, format!("cannot exchange {} with it: {e}", self.partial.display())))?;
+        let old = if exchanged {
+            pause_at(&hook, "after");
+            self.partial.clone()
+        } else {
+            let old = old_of(&self.out, std::process::id());
+            std::fs::rename(&self.out, &old).map_err(|e| WriteError::new(&self.out, format!("cannot move the previous report aside to {}: {e}", old.display())))?;
+            pause_at(&hook, "fallback");
+            if let Err(e) = std::fs::rename(&self.partial, &self.out) {
+                let _ = std::fs::rename(&old, &self.out);
+                return Err(WriteError::new(&self.out, format!("cannot rename {} into place: {e}", self.partial.display())));
             }
-            return Err(WriteError::new(&self.out, format!("cannot rename {} into place: {e}", self.partial.display())));
-        }
+            pause_at(&hook, "fallback-after");
+            old
+        };
         self.done = true;
+        let previous = retire(&old, &aside_of(&self.out, utc));
         let _ = std::fs::remove_file(&self.lock);
-        Ok(match previous {
-            None => Previous::None,
-            Some(aside) if foreign_files(&aside).is_empty() => match std::fs::remove_dir_all(&aside) {
-                Ok(()) => Previous::Replaced,
-                Err(_) => Previous::Kept(aside),
-            },
-            Some(aside) => Previous::Kept(aside),
-        })
+        Ok(previous)
     }
 }
 
@@ -419,6 +592,98 @@ mod tests {
         let kept = s.commit("2026-01-01T00:00:00Z").unwrap();
         assert_eq!(kept, Previous::Kept(d.join("r.previous-2026-01-01T000000Z")));
         assert_eq!(std::fs::read_to_string(d.join("r.previous-2026-01-01T000000Z/notes.txt")).unwrap(), "mine");
+        std::fs::remove_dir_all(&d).unwrap();
+    }
+
+    /// A report folder at `dir` holding `results.json` = `text`, complete or not.
+    fn report_at(dir: &Path, text: &str, complete: bool) {
+        std::fs::create_dir_all(dir).unwrap();
+        std::fs::write(dir.join("results.json"), text).unwrap();
+        if complete {
+            std::fs::write(dir.join(COMPLETE), COMPLETE_TEXT).unwrap();
+        }
+    }
+
+    /// The names in `dir`, sorted.
+    fn names(dir: &Path) -> Vec<String> {
+        let mut v: Vec<String> = std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+        v.sort();
+        v
+    }
+
+    /// A pid beyond pid_max: never running.
+    const DEAD: u32 = 4_194_304_999;
+
+    #[test]
+    fn a_publish_over_a_previous_report_exchanges_them_and_leaves_nothing_beside() {
+        let d = tmp("exchange");
+        let out = d.join("r");
+        report_at(&out, "old", true);
+        let s = Staging::begin(&out, false).unwrap();
+        std::fs::write(s.dir().join("results.json"), "new").unwrap();
+        assert_eq!(s.commit("2026-01-01T00:00:00Z").unwrap(), Previous::Replaced);
+        assert_eq!(std::fs::read_to_string(out.join("results.json")).unwrap(), "new");
+        assert!(is_complete(&out));
+        assert_eq!(names(&d), ["r"]);
+        std::fs::remove_dir_all(&d).unwrap();
+    }
+
+    #[test]
+    fn two_folders_are_exchanged_in_one_step_or_left_as_they_were() {
+        let d = tmp("swap");
+        report_at(&d.join("a"), "a", true);
+        report_at(&d.join("b"), "b", false);
+        let swapped = exchange(&d.join("a"), &d.join("b")).unwrap();
+        let (a, b) = (std::fs::read_to_string(d.join("a/results.json")).unwrap(), std::fs::read_to_string(d.join("b/results.json")).unwrap());
+        assert_eq!((a.as_str(), b.as_str()), if swapped { ("b", "a") } else { ("a", "b") });
+        assert_eq!(is_complete(&d.join("b")), swapped);
+        // On Linux's own file systems (ext4, tmpfs, btrfs, xfs) the exchange is supported.
+        #[cfg(target_os = "linux")]
+        if std::env::var_os("SKELBENCH_NO_EXCHANGE_FS").is_none() {
+            assert!(swapped, "renameat2(RENAME_EXCHANGE) unsupported under {}; set SKELBENCH_NO_EXCHANGE_FS to skip", d.display());
+        }
+        std::fs::remove_dir_all(&d).unwrap();
+    }
+
+    #[test]
+    fn a_publish_killed_between_its_renames_is_finished_by_the_next_run() {
+        let d = tmp("finish");
+        let out = d.join("r");
+        // The state of the fallback publish killed between its renames: no `r`.
+        report_at(&old_of(&out, DEAD), "old", true);
+        report_at(&partial_of(&out, DEAD), "new", true);
+        let s = Staging::begin(&out, false).unwrap();
+        assert_eq!(std::fs::read_to_string(out.join("results.json")).unwrap(), "new");
+        assert!(is_complete(&out));
+        assert_eq!(names(&d), [".r.lock".to_owned(), format!(".r.partial-{}", std::process::id()), "r".to_owned()]);
+        drop(s);
+        // Only the previous report moved aside: rolled back.
+        std::fs::remove_dir_all(&out).unwrap();
+        report_at(&old_of(&out, DEAD), "old", true);
+        report_at(&partial_of(&out, DEAD), "unfinished", false);
+        drop(Staging::begin(&out, false).unwrap());
+        assert_eq!(std::fs::read_to_string(out.join("results.json")).unwrap(), "old");
+        assert_eq!(names(&d), ["r"]);
+        std::fs::remove_dir_all(&d).unwrap();
+    }
+
+    #[test]
+    fn what_killed_runs_left_beside_a_complete_report_is_removed_or_kept() {
+        let d = tmp("leftovers");
+        let out = d.join("r");
+        report_at(&out, "current", true);
+        // A complete report not published (or replaced), an unfinished one, and the previous
+        // report of a forced run holding a file of the user's.
+        report_at(&partial_of(&out, DEAD), "complete", true);
+        report_at(&partial_of(&out, DEAD - 1), "unfinished", false);
+        report_at(&old_of(&out, DEAD - 2), "forced", true);
+        std::fs::write(old_of(&out, DEAD - 2).join("mine.txt"), "keep").unwrap();
+        drop(Staging::begin(&out, false).unwrap());
+        assert_eq!(std::fs::read_to_string(out.join("results.json")).unwrap(), "current");
+        let left = names(&d);
+        assert_eq!(left.len(), 2, "{left:?}");
+        assert!(left[0] == "r" && left[1].starts_with("r.previous-"), "{left:?}");
+        assert_eq!(std::fs::read_to_string(d.join(&left[1]).join("mine.txt")).unwrap(), "keep");
         std::fs::remove_dir_all(&d).unwrap();
     }
 
