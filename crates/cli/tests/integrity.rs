@@ -607,6 +607,108 @@ fn files_beyond_their_size_cap_are_refused_without_reading_them() {
     let _ = std::fs::remove_dir_all(&root);
 }
 
+/// What stands at an input's name in [`every_command_that_reads_a_named_file_refuses_a_fifo_a_device_and_an_oversized_file`].
+#[derive(Debug, Clone, Copy)]
+enum Hostile {
+    Fifo,
+    /// A symbolic link to `/dev/zero`, which never ends.
+    Device,
+    /// A sparse file one byte over the cap (nothing allocated, nothing read).
+    Oversized(u64),
+}
+
+/// Puts `what` at `path` (replacing what is there).
+fn plant(path: &Path, what: Hostile) {
+    let _ = std::fs::remove_file(path);
+    match what {
+        Hostile::Fifo => mkfifo(path),
+        Hostile::Device => std::os::unix::fs::symlink("/dev/zero", path).unwrap(),
+        Hostile::Oversized(cap) => std::fs::File::create(path).unwrap().set_len(cap + 1).unwrap(),
+    }
+}
+
+/// Each command that reads a file the user names — `score` (its displacement file), `check`
+/// and `deform` (the scene file), `compare` and `trend` (a report's `results.json`) — fed a
+/// FIFO, `/dev/zero` behind a link and a file one byte over its cap: exit 2 within 20 s (a FIFO
+/// is never waited on, the device never read to its end), one stderr line naming the file and
+/// why. The caps: the scene file's 1 MiB, which a device reaches (the scene reader reads a
+/// character device up to its cap), the displacement file's 512 MiB and the report file's
+/// 512 MiB (`crates/scene/src/files.rs`).
+#[test]
+fn every_command_that_reads_a_named_file_refuses_a_fifo_a_device_and_an_oversized_file() {
+    use skelbench_scene::files::{MAX_DISPLACEMENTS_BYTES, MAX_REPORT_FILE_BYTES, MAX_SCENE_BYTES};
+    let root = box_root("named", &[]);
+    let r = root.to_str().unwrap().to_owned();
+    let scene_cap = MAX_SCENE_BYTES as u64;
+    let too_large = |cap: u64| format!("{} bytes or more; at most {cap} bytes are read from such a file", cap + 1);
+    let kinds = [Hostile::Fifo, Hostile::Device];
+    // A report for compare and trend (before anything is planted).
+    let reports = root.join("reports");
+    let (a, b) = (reports.join("a"), reports.join("b"));
+    for d in [&a, &b] {
+        let o = fast_run(&root, d, &["--no-vertices"]);
+        assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    }
+    let mut cases: Vec<(String, Vec<String>, PathBuf, Hostile, String)> = Vec::new();
+    // score: the displacement file.
+    let file = root.join("answer.json");
+    for what in kinds.into_iter().chain([Hostile::Oversized(MAX_DISPLACEMENTS_BYTES)]) {
+        let why = match what {
+            Hostile::Fifo => "not a regular file (a FIFO)".to_owned(),
+            Hostile::Device => "not a regular file (a character device)".to_owned(),
+            Hostile::Oversized(cap) => too_large(cap),
+        };
+        let args = vec!["score".into(), "box".into(), "--root".into(), r.clone(), "--load".into(), "indent_center".into(), file.display().to_string()];
+        cases.push(("score".into(), args, file.clone(), what, format!("{}: cannot read: {why}", file.display())));
+    }
+    // check and deform: the scene file.
+    let scene = root.join("hostile.toml");
+    for what in kinds.into_iter().chain([Hostile::Oversized(scene_cap)]) {
+        let why = match what {
+            Hostile::Fifo => "cannot read the scene file: not a regular file (a FIFO)".to_owned(),
+            Hostile::Device => format!("file: more than {scene_cap} bytes: a scene file holds at most 1 MiB"),
+            Hostile::Oversized(cap) => format!("file: more than {cap} bytes ({} bytes): a scene file holds at most 1 MiB", cap + 1),
+        };
+        let s = scene.display().to_string();
+        let deform = vec!["deform".into(), s.clone(), "--root".into(), r.clone(), "--load".into(), "indent_center".into(), "--out".into(), root.join("d").display().to_string()];
+        cases.push(("check".into(), vec!["check".into(), s.clone()], scene.clone(), what, format!("{s}: {why}")));
+        cases.push(("deform".into(), deform, scene.clone(), what, format!("{s}: {why}")));
+    }
+    // compare and trend: a report's results.json.
+    let results = b.join("results.json");
+    let saved = std::fs::read(&results).unwrap();
+    for what in kinds.into_iter().chain([Hostile::Oversized(MAX_REPORT_FILE_BYTES)]) {
+        let why = match what {
+            Hostile::Fifo => "not a regular file (a FIFO)".to_owned(),
+            Hostile::Device => "not a regular file (a character device)".to_owned(),
+            Hostile::Oversized(cap) => too_large(cap),
+        };
+        let compare = vec!["compare".into(), a.display().to_string(), b.display().to_string()];
+        let trend = vec!["trend".into(), reports.display().to_string(), "--out".into(), root.join("t").display().to_string()];
+        cases.push(("compare".into(), compare, results.clone(), what, format!("{}: {why}", results.display())));
+        cases.push(("trend".into(), trend, results.clone(), what, format!("{}: {why}", results.display())));
+    }
+    let mut failures = Vec::new();
+    for (command, args, path, what, expect) in &cases {
+        plant(path, *what);
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        let start = Instant::now();
+        let out = skelbench_bounded(&args, &root);
+        let err = text(&out.stderr);
+        if out.status.code() != Some(2) || err.lines().count() != 1 || !err.contains(expect.as_str()) || err.contains("panicked") {
+            failures.push(format!("{command} on {what:?}: exit {:?}, stderr {err:?}, expected one line with {expect:?}", out.status.code()));
+        }
+        assert!(start.elapsed() < Duration::from_secs(20), "{command} on {what:?} took {:?}", start.elapsed());
+        let _ = std::fs::remove_file(path);
+    }
+    assert!(failures.is_empty(), "{} of {} refusals wrong:\n{}", failures.len(), cases.len(), failures.join("\n"));
+    // The same commands read the real files (the test's inputs are sound).
+    std::fs::write(&results, saved).unwrap();
+    let o = skelbench(&["compare", a.to_str().unwrap(), b.to_str().unwrap(), "--timing-band", "1000"], &root);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    let _ = std::fs::remove_dir_all(&root);
+}
+
 #[test]
 fn every_numeric_flag_is_validated_in_one_line() {
     let root = box_root("flags", &[]);

@@ -15,6 +15,7 @@
 //! | volume mesh (`volume/hXmm.json`) | [`MAX_VOLUME_MESH_BYTES`], 256 MiB | 1.3 MB |
 //! | OBJ surface mesh | [`MAX_OBJ_BYTES`], 256 MiB | none committed |
 //! | a report's files read by `compare` and `trend` (JSON, CSV) | [`MAX_REPORT_FILE_BYTES`], 512 MiB | 3.2 MB |
+//! | displacement file read by `score` (`skelbench-displacements`) | [`MAX_DISPLACEMENTS_BYTES`], 512 MiB | none committed (0.4 MB as `deform` writes box's `indent_center`) |
 //!
 //! Every output file is written to a temporary file in the same folder
 //! (`.NAME.tmp-PID`) and renamed over `NAME` once complete ([`write_atomic`]), so that a
@@ -36,6 +37,13 @@ pub const MAX_REFERENCE_BYTES: u64 = 256 << 20;
 pub const MAX_VOLUME_MESH_BYTES: u64 = 256 << 20;
 /// Largest OBJ file read (bytes).
 pub const MAX_OBJ_BYTES: u64 = 256 << 20;
+/// Largest displacement file read by `skelbench score` (bytes). Such a file answers one load
+/// case on the render mesh, as the case's reference does, with every coordinate written in
+/// full: about 1.3 times the reference's size (412 kB against 318 kB for box's
+/// `indent_center`, 70 bytes per vertex and step). Twice [`MAX_REFERENCE_BYTES`] reads the
+/// answer to any case whose reference can be read, and refuses at once what no case needs
+/// (a 629 MB file, an endless device).
+pub const MAX_DISPLACEMENTS_BYTES: u64 = 2 * MAX_REFERENCE_BYTES;
 /// Largest file of a report folder (`results.json`, `metrics.csv`, ...) that `compare` and
 /// `trend` read (bytes).
 pub const MAX_REPORT_FILE_BYTES: u64 = 512 << 20;
