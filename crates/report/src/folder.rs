@@ -27,7 +27,8 @@
 //! between the two renames leaves no `OUT`, which the next run's recovery repairs. A run that
 //! fails or is killed before the commit leaves `OUT` as it was, and at most a
 //! `.OUT.partial-PID` folder without the marker, which `compare` and `trend` refuse
-//! ([`is_complete`]). Nothing is ever deleted in place.
+//! ([`is_complete`]); one killed within the commit leaves `OUT` a complete report and at most
+//! a complete report beside it, which the next run removes. Nothing is ever deleted in place.
 //!
 //! # Recovery
 //!
@@ -425,7 +426,7 @@ impl Staging {
                 found.push(Leftover { pid, path: e.path(), old: is_old });
             }
         }
-        found.sort_by(|a, b| (a.pid, a.old).cmp(&(b.pid, b.old)));
+        found.sort_by_key(|l| (l.pid, l.old));
         found
     }
 
