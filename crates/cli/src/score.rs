@@ -2,7 +2,7 @@
 //! a `skelbench-displacements` file (version 2, `reports/README.md`, "Scoring your own
 //! displacements"), through the same scoring code as the run ([`skelbench_suite::score`]).
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use anyhow::Result;
 use clap::Args;
@@ -11,7 +11,7 @@ use skelbench_report::report;
 use skelbench_suite::result::Role;
 use skelbench_suite::score::Scorer;
 use skelbench_suite::suite::{self, MethodResult, Summary};
-use skelbench_suite::vertices::{Displacements, DisplacementsError, DISPLACEMENTS_FORMAT, DISPLACEMENTS_VERSION};
+use skelbench_suite::vertices::Displacements;
 
 use crate::check::severity_of_reference;
 use crate::deform::open_case;
@@ -59,7 +59,7 @@ pub fn score(args: ScoreArgs) -> Result<Outcome> {
             return Ok(severity_of_reference(e));
         }
     };
-    let d = read_displacements(&args.file)?.answers(&args.file, scene, &load, &mesh.sha256, mesh.vertices.len())?;
+    let d = Displacements::read(&args.file)?.answers(&args.file, scene, &load, &mesh.sha256, mesh.vertices.len())?;
     let cases = [(&load, reference)];
     let scorer = Scorer::new(scene, mesh, &cases, fail_above());
     let scored = scorer.score_load(&load, reference, &d.method, Role::None, d.answers);
@@ -106,44 +106,6 @@ pub fn score(args: ScoreArgs) -> Result<Outcome> {
         println!("wrote {}", out.display());
     }
     Ok(Outcome::Ok)
-}
-
-/// Reads the displacement file `file` through the bounded reader: a regular file (a FIFO or a
-/// device is refused before it is opened) of at most
-/// [`skelbench_scene::files::MAX_DISPLACEMENTS_BYTES`], read in one pass, then checked as
-/// [`Displacements::read`] checks it (another format, another version, a field of the wrong
-/// type: one line naming the field). The file is read once, so that what is checked is what
-/// is scored.
-fn read_displacements(file: &Path) -> Result<Displacements, DisplacementsError> {
-    /// The header every version shares, read first so that another version is named as such.
-    #[derive(serde::Deserialize)]
-    struct Header {
-        format: serde_json::Value,
-        version: serde_json::Value,
-    }
-    let bad = |message: String| DisplacementsError { file: file.to_owned(), message };
-    let text = skelbench_scene::files::read_bounded_string(file, skelbench_scene::files::MAX_DISPLACEMENTS_BYTES)
-        .map_err(|e| bad(format!("cannot read: {}", e.reason())))?;
-    let header: Header = serde_json::from_str(&text).map_err(|e| bad(format!("not a {DISPLACEMENTS_FORMAT} file: {e}")))?;
-    if header.format.as_str() != Some(DISPLACEMENTS_FORMAT) {
-        return Err(bad(format!("format = {}: expected \"{DISPLACEMENTS_FORMAT}\"", header.format)));
-    }
-    if header.version.as_u64() != Some(DISPLACEMENTS_VERSION) {
-        return Err(bad(format!(
-            "version = {}: this reader knows version {DISPLACEMENTS_VERSION} (version 1, the per-vertex output of older runs, lacks render_mesh_sha256 and applied_force: rerun `skelbench run` or `skelbench deform` to write version 2)",
-            header.version
-        )));
-    }
-    let de = &mut serde_json::Deserializer::from_str(&text);
-    serde_path_to_error::deserialize(de).map_err(|e| {
-        let path = e.path().to_string();
-        let inner = e.into_inner();
-        let at = if path == "." { String::new() } else { format!("{path}: ") };
-        // serde_json's message without its trailing " at line L column C" (named once).
-        let message = inner.to_string();
-        let message = message.rfind(" at line ").map_or(message.as_str(), |i| &message[..i]);
-        bad(format!("{at}line {}, column {}: {message}", inner.line(), inner.column()))
-    })
 }
 
 /// `x` as `{:e}`, empty for none (as in the report's CSV files).

@@ -150,7 +150,10 @@ impl Displacements {
     /// field of the wrong type is refused in one line naming the field.
     pub fn read(file: &Path) -> Result<Displacements, DisplacementsError> {
         let bad = |message: String| DisplacementsError { file: file.to_owned(), message };
-        let text = std::fs::read_to_string(file).map_err(|e| bad(format!("cannot read: {e}")))?;
+        // Bounded and regular files only: a FIFO, a device or an oversized file is refused
+        // before anything is read ([`skelbench_scene::files::read_bounded`]).
+        let text = skelbench_scene::files::read_bounded_string(file, skelbench_scene::files::MAX_DISPLACEMENTS_BYTES)
+            .map_err(|e| bad(format!("cannot read: {}", e.reason())))?;
         let header: Header = serde_json::from_str(&text).map_err(|e| bad(format!("not a {DISPLACEMENTS_FORMAT} file: {e}")))?;
         if header.format.as_str() != Some(DISPLACEMENTS_FORMAT) {
             return Err(bad(format!("format = {}: expected \"{DISPLACEMENTS_FORMAT}\"", header.format)));
