@@ -61,9 +61,22 @@ def atomic_write_bytes(path: Path, data: bytes) -> None:
         raise
 
 
-def atomic_write_json(path: Path, doc) -> None:
-    """Write ``doc`` as compact JSON (one line per top-level array row is not attempted)."""
-    atomic_write_bytes(path, (json.dumps(doc, separators=(",", ":"), allow_nan=False) + "\n").encode())
+class TooLarge(ValueError):
+    """A file that would exceed the cap every reader of its kind has; nothing was written."""
+
+
+def atomic_write_json(path: Path, doc, max_bytes: int | None = None, what: str = "file") -> None:
+    """Write ``doc`` as compact JSON (one line per top-level array row is not attempted).
+
+    With ``max_bytes`` (a reader's cap, ``Scene.limits``), a document of more bytes raises
+    :class:`TooLarge` naming the file, its size and the cap, and nothing is written: a file no
+    reader takes is never left behind."""
+    data = (json.dumps(doc, separators=(",", ":"), allow_nan=False) + "\n").encode()
+    if max_bytes is not None and len(data) > max_bytes:
+        raise TooLarge(f"{path}: the {what} takes {len(data)} bytes; every reader takes at most "
+                       f"{max_bytes} (crates/scene/src/limits.rs): lower render.vertices or the "
+                       f"number of depths")
+    atomic_write_bytes(path, data)
 
 
 def atomic_savez(path: Path, **arrays) -> None:

@@ -48,6 +48,7 @@ __all__ = [
     "Render",
     "ReferenceMeshing",
     "Load",
+    "Limits",
     "FeaturePoint",
     "load_scene",
     "parse_scene",
@@ -245,6 +246,20 @@ class FeaturePoint:
 
 
 @dataclass(frozen=True)
+class Limits:
+    """The bounds the pipeline keeps to so that every reader takes what it writes, as the binary
+    gives them (key ``limits`` of the resolved scene): defined once, in Rust
+    (``crates/scene/src/limits.rs``), never here."""
+
+    name_bytes: int  # longest scene or load name
+    min_render_vertices: int
+    max_render_vertices: int
+    render_mesh_bytes: int  # largest render_mesh.json every reader takes
+    reference_bytes: int  # largest reference/LOAD.json every reader takes
+    volume_mesh_bytes: int  # largest volume/hXmm.json every reader takes
+
+
+@dataclass(frozen=True)
 class Scene:
     """A validated scene file, every default resolved."""
 
@@ -259,6 +274,7 @@ class Scene:
     loads: tuple[Load, ...]
     path: Path
     sha256: str  # hex SHA-256 of the file's bytes
+    limits: Limits  # the bounds of every reader (the binary's)
 
     def load(self, name: str) -> Load:
         for load in self.loads:
@@ -388,6 +404,9 @@ def _scene(doc: dict, path: Path) -> Scene:
         loads=tuple(loads),
         path=path,
         sha256=str(doc["sha256"]),
+        limits=Limits(**{k: int(doc["limits"][k]) for k in (
+            "name_bytes", "min_render_vertices", "max_render_vertices", "render_mesh_bytes",
+            "reference_bytes", "volume_mesh_bytes")}),
     )
 
 

@@ -97,12 +97,13 @@ fn check_one(path: &PathBuf, print_inputs: bool) -> Outcome {
     let files = SceneFiles::new(path, &scene.name);
     let mut outcome = Outcome::Ok;
     let mut notes = Vec::new();
-    if files.render_mesh().exists() {
+    // Any directory entry, a symbolic link to nothing among them, is read (and reported).
+    if skelbench_scene::files::entry_exists(&files.render_mesh()) {
         match RenderMesh::read_for(&scene, &files) {
             Ok(mesh) => {
                 let mut fresh = 0;
                 for load in &scene.loads {
-                    if !files.reference(&load.name).exists() {
+                    if !skelbench_scene::files::entry_exists(&files.reference(&load.name)) {
                         continue;
                     }
                     match Reference::read_for(&scene, &files, &load.name, &mesh) {

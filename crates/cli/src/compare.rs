@@ -153,6 +153,10 @@ pub fn compare(args: CompareArgs) -> Result<Outcome> {
     };
     let options = args.judge.options()?;
     let (old, new) = (ReportData::read(old).map_err(from_regression)?, ReportData::read(new).map_err(from_regression)?);
+    if let Some(out) = &args.out {
+        // As `run --out`: a link or a path under a file is the caller's mistake (exit 2).
+        crate::out::check_folder("--out", out)?;
+    }
     let out = args.out.clone().unwrap_or_else(|| new.dir.clone());
     compare_and_write(&old, &new, &options, &out, &out)
 }

@@ -9,6 +9,7 @@ mod check;
 mod compare;
 mod deform;
 mod export;
+mod out;
 mod outcome;
 mod progress;
 mod reference;
@@ -34,7 +35,9 @@ Exit codes:
   2  bad input: an invalid scene file, render mesh or reference (or one that records another
      case than the one it is read for), or a bad command line (`compare`, `trend`: a folder
      that is not a complete report; `run`, `sweep`: an --out in use by another run, or
-     holding files skelbench did not write, without --force)
+     holding files skelbench did not write, without --force; `run`, `compare`: an --out
+     that is a symbolic link or is or lies under a file; `run`: an --out holding files
+     tracked by git, or whose name leaves no room for .NAME.partial-PID)
   3  `compare`, `run --baseline`: a regression (an accuracy metric worse beyond the
      tolerance, a timing metric slower beyond the measured noise band, a value or row lost)
   4  I/O error: skelbench could not write one of its own files (disk full, permissions); the

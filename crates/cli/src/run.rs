@@ -306,6 +306,14 @@ pub fn run(args: RunArgs) -> Result<Outcome> {
             }
         }
     };
+    // What the folder is, not how it was named, decides whether a run may write it: a link, a
+    // file, a name too long for its staging siblings, and committed files (unless this is
+    // --example, a whole-suite run) are refused before anything is measured.
+    crate::out::check_folder("--out", &out)?;
+    crate::out::check_name(&out)?;
+    if !args.example {
+        crate::out::check_untracked(&out, root.as_deref())?;
+    }
     // The report is written into a partial folder beside --out and moved into place once
     // complete (skelbench_report::folder): nothing in --out is touched before then.
     let staging = Staging::begin(&out, args.force)?;

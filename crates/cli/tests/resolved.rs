@@ -48,6 +48,14 @@ fn a_scene_is_written_with_every_default_filled_in() {
             "render": {"vertices": 100},
             "reference": {"h_probe": 0.004 / 8.0, "h_wall": 0.001 / 4.0, "h_max": 0.03 / 10.0, "grading": 0.2},
             "loads": [{"name": "press", "kind": "force", "point": [0.04, 0.02], "force": [0.0, 0.0, -1.0]}],
+            "limits": {
+                "name_bytes": 64,
+                "min_render_vertices": 100,
+                "max_render_vertices": 1_000_000,
+                "render_mesh_bytes": skelbench_scene::limits::MAX_RENDER_MESH_BYTES,
+                "reference_bytes": 256u64 << 20,
+                "volume_mesh_bytes": 256u64 << 20,
+            },
         })
     );
 }

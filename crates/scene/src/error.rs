@@ -19,7 +19,7 @@ pub const FILE_FIELD: &str = "file";
 /// The largest scene file read (bytes, 1 MiB). The largest scene the schema allows (64 holes,
 /// 64 loads of 64 depths each) takes about 150 kB; a larger file is refused before it is parsed,
 /// so that a hostile file (a million holes, `/dev/zero`) costs neither minutes nor gigabytes.
-pub const MAX_SCENE_BYTES: usize = 1 << 20;
+pub use crate::limits::MAX_SCENE_BYTES;
 
 /// Values shown in messages are cut to this many characters (a 100 kB string stays readable).
 pub const MAX_SHOWN_CHARS: usize = 60;

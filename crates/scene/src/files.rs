@@ -3,14 +3,14 @@
 //! Every input file is checked to be a regular file *before* it is opened (a FIFO or a device
 //! would block the open or never end) and read with a size cap: at most the cap plus one byte
 //! is read, so a file that grows while it is read (`/dev/zero` behind a symlink) is refused
-//! without allocating more. The caps, in one place (each about a hundred times the largest
+//! without allocating more. The caps, defined in [`crate::limits`] (each about a hundred times the largest
 //! committed file of its kind or more, and far below the memory of a laptop):
 //!
 //! | file | cap | largest committed |
 //! |---|---|---|
 //! | scene file (`meshes/scenes/NAME.toml`) | [`MAX_SCENE_BYTES`], 1 MiB | 1.6 kB |
 //! | sweep manifest (`sweeps/NAME/sweep.toml`) | [`MAX_MANIFEST_BYTES`], 1 MiB | 1.6 kB |
-//! | render mesh (`render_mesh.json`) | [`MAX_RENDER_MESH_BYTES`], 64 MiB | 0.7 MB |
+//! | render mesh (`render_mesh.json`) | [`MAX_RENDER_MESH_BYTES`], 172 MB (derived from the largest `render.vertices`) | 0.7 MB |
 //! | reference (`reference/LOAD.json`) | [`MAX_REFERENCE_BYTES`], 256 MiB | 0.7 MB |
 //! | volume mesh (`volume/hXmm.json`) | [`MAX_VOLUME_MESH_BYTES`], 256 MiB | 1.3 MB |
 //! | OBJ surface mesh | [`MAX_OBJ_BYTES`], 256 MiB | none committed |
@@ -24,21 +24,12 @@
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 
-pub use crate::error::MAX_SCENE_BYTES;
-
-/// Largest sweep manifest read (bytes).
-pub const MAX_MANIFEST_BYTES: u64 = 1 << 20;
-/// Largest render mesh read (bytes).
-pub const MAX_RENDER_MESH_BYTES: u64 = 64 << 20;
-/// Largest reference result read (bytes).
-pub const MAX_REFERENCE_BYTES: u64 = 256 << 20;
-/// Largest volume mesh read (bytes).
-pub const MAX_VOLUME_MESH_BYTES: u64 = 256 << 20;
-/// Largest OBJ file read (bytes).
-pub const MAX_OBJ_BYTES: u64 = 256 << 20;
-/// Largest file of a report folder (`results.json`, `metrics.csv`, ...) that `compare` and
-/// `trend` read (bytes).
-pub const MAX_REPORT_FILE_BYTES: u64 = 512 << 20;
+/// The caps, defined in [`crate::limits`] (the render mesh's derived there from the schema's
+/// largest `render.vertices`).
+pub use crate::limits::{
+    MAX_MANIFEST_BYTES, MAX_OBJ_BYTES, MAX_REFERENCE_BYTES, MAX_RENDER_MESH_BYTES, MAX_REPORT_FILE_BYTES, MAX_SCENE_BYTES,
+    MAX_VOLUME_MESH_BYTES,
+};
 
 /// Why a file was not read. The message is one line naming the file.
 #[derive(Debug, thiserror::Error)]
@@ -112,10 +103,28 @@ fn kind_of(meta: &std::fs::Metadata) -> &'static str {
     "not a file"
 }
 
+/// `kind` of a symbolic link that leads to no file: one that points to itself (or into a
+/// loop), or to a path that does not exist.
+pub const BROKEN_LINK: &str = "a symbolic link that leads to no file: a loop or a missing target";
+
+/// Whether `path` names a directory entry, of any kind: unlike [`Path::exists`], a symbolic link
+/// to itself or to nothing counts, so that a reader reports it instead of taking it for a
+/// missing file.
+pub fn entry_exists(path: &Path) -> bool {
+    std::fs::symlink_metadata(path).is_ok()
+}
+
 /// Checks, without opening it, that `path` (after symlinks) is a regular file of at most `cap`
-/// bytes; returns its size (bytes).
+/// bytes; returns its size (bytes). A symbolic link that leads to no file is
+/// [`ReadError::NotAFile`] ([`BROKEN_LINK`]).
 pub fn check_file(path: &Path, cap: u64) -> Result<u64, ReadError> {
-    let meta = std::fs::metadata(path).map_err(|source| ReadError::Io { file: path.to_owned(), source })?;
+    let meta = std::fs::metadata(path).map_err(|source| {
+        if std::fs::symlink_metadata(path).is_ok_and(|m| m.file_type().is_symlink()) {
+            ReadError::NotAFile { file: path.to_owned(), kind: BROKEN_LINK }
+        } else {
+            ReadError::Io { file: path.to_owned(), source }
+        }
+    })?;
     if !meta.is_file() {
         return Err(ReadError::NotAFile { file: path.to_owned(), kind: kind_of(&meta) });
     }

@@ -15,7 +15,9 @@
 //!   validating scene files itself.
 //! - [`inputs`]: the digests of the scene sections each result file depends on.
 //! - [`SceneFiles`]: where the files of a scene live and the command that regenerates them.
-//! - [`files`]: the size caps and regular-file checks of every read, and atomic writes.
+//! - [`limits`]: every bound (counts, names, file sizes), defined once and derived where one
+//!   depends on another.
+//! - [`files`]: the regular-file checks and size caps of every read, and atomic writes.
 //!
 //! Units are SI (m, N, Pa, kg, s); z is up; holes run along y.
 
@@ -28,6 +30,7 @@ pub mod files;
 pub mod geometry;
 pub mod inputs;
 pub mod layout;
+pub mod limits;
 pub mod obj;
 pub mod reference;
 pub mod render_mesh;

@@ -36,6 +36,13 @@ pub const RECORD_TOLERANCE: f64 = 1e-6;
 /// The kind of file this module reads.
 const KIND: DataFile = DataFile::Reference;
 
+/// Dimensionless tolerance of an indent reference's displacement at its load point against the
+/// depth ([`Reference::check`]): the contact is enforced on the finite-element nodes and the
+/// render vertex's displacement interpolated, which the committed references meet within
+/// 6e-4 of the depth (the stiffest contact, Poisson's ratio 0.499); a displacement of another
+/// vertex misses by far more.
+pub const DENT_TOLERANCE: f64 = 1e-2;
+
 /// Which input of a reference changed since it was computed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum StaleInput {
@@ -249,7 +256,7 @@ impl Reference {
         mesh: &RenderMesh,
     ) -> Result<Reference, ReferenceError> {
         let path = files.reference(load);
-        if !path.exists() {
+        if !crate::files::entry_exists(&path) {
             return Err(ReferenceError::Missing { file: path, kind: KIND, command: files.regenerate_command() });
         }
         let reference = Reference::read_bytes(&path)?;
@@ -422,7 +429,35 @@ impl Reference {
             ));
         }
         self.check_steps(load, n)?;
+        self.check_dent(load, mesh)?;
         self.check_error_estimate()
+    }
+
+    /// An indent reference against the render mesh's load point: the probe pushes the top face
+    /// down by the depth right under it, so the displacement of the load point's vertex along z
+    /// is minus the step's depth, within [`DENT_TOLERANCE`]. This catches displacements filed
+    /// under other vertices than the mesh's (a mesh whose vertices were permuted, the reference
+    /// re-hashed without being permuted). A mesh without load points (written before they were
+    /// recorded) is not checked.
+    fn check_dent(&self, load: &Load, mesh: &RenderMesh) -> Result<(), ReferenceError> {
+        let (LoadKind::Indent { depths }, Some(vertex)) = (&load.kind, mesh.load_point_vertex(&load.name)) else {
+            return Ok(());
+        };
+        for (s, (step, &depth)) in self.steps.iter().zip(depths).enumerate() {
+            let uz = step.displacement[vertex].z;
+            if (uz + depth).abs() > DENT_TOLERANCE * depth {
+                return Err(ReferenceError::Invalid {
+                    file: self.path.clone(),
+                    kind: KIND,
+                    field: format!("steps[{s}].displacement[{vertex}]"),
+                    message: format!(
+                        "u_z = {uz} m at the load point (render vertex {vertex}), but the depth is {depth} m: an indent reference moves its load point by minus the depth (within {}%); the displacements do not belong to this render mesh's vertices",
+                        DENT_TOLERANCE * 100.0
+                    ),
+                });
+            }
+        }
+        Ok(())
     }
 
     /// Each step against the scene's load case `load` and the render mesh's `n` vertices: the

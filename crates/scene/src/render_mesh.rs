@@ -325,7 +325,7 @@ impl RenderMesh {
     /// [`RenderMeshError::Missing`] with the command that writes it.
     pub fn read_for(scene: &Scene, files: &SceneFiles) -> Result<RenderMesh, RenderMeshError> {
         let path = files.render_mesh();
-        if !path.exists() {
+        if !crate::files::entry_exists(&path) {
             return Err(RenderMeshError::Missing { file: path, kind: KIND, command: files.regenerate_command() });
         }
         let mesh = RenderMesh::read(&path)?;

@@ -60,6 +60,9 @@ pub struct Resolved<'a> {
     pub reference: crate::ReferenceMeshing,
     /// `[[loads]]`, in file order.
     pub loads: Vec<ResolvedLoad<'a>>,
+    /// The bounds the pipeline must keep to so that what it writes can be read
+    /// ([`crate::limits::LIMITS`]): it refuses to write a render mesh or reference above its cap.
+    pub limits: crate::limits::Limits,
 }
 
 /// The units of a resolved scene (SI).
@@ -182,6 +185,7 @@ pub fn resolved(scene: &Scene) -> Resolved<'_> {
         render: scene.render,
         reference: scene.reference,
         loads,
+        limits: crate::limits::LIMITS,
     }
 }
 

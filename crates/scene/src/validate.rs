@@ -29,12 +29,9 @@ pub const DEFAULT_MIN_WALL: f64 = 0.001;
 pub const DEFAULT_DENSITY: f64 = 1100.0;
 /// Default `probe.mass` (kg).
 pub const DEFAULT_PROBE_MASS: f64 = 1.0;
-/// At most this many holes, loads, and depths per load.
-pub const MAX_ITEMS: usize = 64;
-/// Smallest allowed `render.vertices`.
-pub const MIN_RENDER_VERTICES: i64 = 100;
-/// Largest allowed `render.vertices`.
-pub const MAX_RENDER_VERTICES: i64 = 1_000_000;
+/// At most this many holes, loads, and depths per load; bounds on render vertices and names:
+/// defined in [`crate::limits`], the one place of every bound.
+pub use crate::limits::{MAX_ITEMS, MAX_NAME_BYTES, MAX_RENDER_VERTICES, MIN_RENDER_VERTICES};
 /// Largest magnitude of any float of a scene file (SI units): products of up to four values
 /// (areas, second moments of area, stiffnesses) then stay far inside double precision.
 pub const MAX_MAGNITUDE: f64 = 1e12;
@@ -121,7 +118,23 @@ impl Ctx<'_> {
     fn name(&self, field: impl Into<String>, name: &str) -> Result<(), SceneError> {
         let ok = !name.is_empty()
             && name.bytes().all(|b| b.is_ascii_lowercase() || b.is_ascii_digit() || b == b'_');
-        if ok { Ok(()) } else { Err(self.invalid(field, format_str(name), "must match [a-z0-9_]+")) }
+        if !ok {
+            return Err(self.invalid(field, format_str(name), "must match [a-z0-9_]+"));
+        }
+        self.name_length(field, name, "")
+    }
+
+    /// Refuses a scene or load name longer than [`MAX_NAME_BYTES`]: the file names built from
+    /// it (with staging suffixes) must fit 255 bytes ([`crate::limits::LONGEST_DERIVED_NAME`]).
+    fn name_length(&self, field: impl Into<String>, name: &str, hint: &str) -> Result<(), SceneError> {
+        if name.len() > MAX_NAME_BYTES {
+            return Err(self.invalid(
+                field,
+                format_str(name),
+                format!("at most {MAX_NAME_BYTES} characters (limits::MAX_NAME_BYTES), so that the file names made from it fit 255 bytes{hint}"),
+            ));
+        }
+        Ok(())
     }
 }
 
@@ -223,6 +236,7 @@ fn resolve(ctx: &Ctx<'_>, spec: SceneFile, text: &str) -> Result<Scene, SceneErr
     let render = resolve_render(ctx, spec.render)?;
     let reference = resolve_reference(ctx, spec.reference, &solid, probe.radius)?;
     let loads = resolve_loads(ctx, spec.loads, &solid.size, probe.radius)?;
+    steps_fit_a_reference(ctx, &loads, render.vertices)?;
     Ok(Scene {
         name,
         description,
@@ -236,6 +250,29 @@ fn resolve(ctx: &Ctx<'_>, spec: SceneFile, text: &str) -> Result<Scene, SceneErr
         path: ctx.file.to_owned(),
         sha256: sha256_hex(text.as_bytes()),
     })
+}
+
+/// Refuses a load case whose reference would exceed [`crate::limits::MAX_REFERENCE_BYTES`]:
+/// its steps (one per depth) times the render mesh's vertices at most
+/// [`crate::limits::MAX_REFERENCE_VERTEX_STEPS`] ([`crate::limits::max_steps`]).
+fn steps_fit_a_reference(ctx: &Ctx<'_>, loads: &[Load], render_vertices: u32) -> Result<(), SceneError> {
+    let most = crate::limits::max_steps(u64::from(render_vertices));
+    for (i, l) in loads.iter().enumerate() {
+        if let LoadKind::Indent { depths } = &l.kind {
+            if depths.len() as u64 > most {
+                return Err(ctx.invalid(
+                    format!("loads[{i}].depths"),
+                    format!("{} depths", depths.len()),
+                    format!(
+                        "at most {most} depths at render.vertices = {render_vertices}: the reference file of a load case holds at most {} render vertices times steps (limits::MAX_REFERENCE_VERTEX_STEPS, from its {} MiB cap)",
+                        crate::limits::MAX_REFERENCE_VERTEX_STEPS,
+                        crate::limits::MAX_REFERENCE_BYTES >> 20
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// `name`, or the file stem where it is absent.
@@ -256,6 +293,7 @@ fn resolve_name(ctx: &Ctx<'_>, name: Option<String>) -> Result<String, SceneErro
                     "the default name (the file stem) must match [a-z0-9_]+; rename the file or set `name`",
                 ));
             }
+            ctx.name_length("name", &stem, " (the default name is the file stem: rename the file or set `name`)")?;
             stem
         }
     };

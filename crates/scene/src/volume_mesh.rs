@@ -99,7 +99,7 @@ impl VolumeMesh {
     /// and that it is not stale: its recorded geometry digest is the scene's.
     pub fn read_for(scene: &Scene, files: &SceneFiles, size_mm: &str) -> Result<VolumeMesh, VolumeMeshError> {
         let path = volume_mesh_path(files, size_mm);
-        if !path.exists() {
+        if !crate::files::entry_exists(&path) {
             return Err(VolumeMeshError::Missing { file: path, kind: KIND, command: regenerate_command(files) });
         }
         let mesh = VolumeMesh::read(&path)?;

@@ -143,7 +143,7 @@ def write_render_mesh(scene, root: Path) -> Path:
         "mesh_size": rm.mesh_size,
     }
     path = paths_of(scene, root)["render"]
-    atomic_write_json(path, doc)
+    atomic_write_json(path, doc, max_bytes=scene.limits.render_mesh_bytes, what="render mesh")
     return path
 
 
@@ -610,7 +610,7 @@ def combine(scene, load, level_files: list[Path], root: Path) -> Path:
         doc["provenance"]["disc_area"] = {"discrete": fmeta["disc_area"],
                                           "exact": fmeta["disc_area_exact"]}
     path = paths_of(scene, root)["reference"] / f"{load.name}.json"
-    atomic_write_json(path, doc)
+    atomic_write_json(path, doc, max_bytes=scene.limits.reference_bytes, what="reference")
     return path
 
 

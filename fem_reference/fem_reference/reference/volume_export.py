@@ -127,6 +127,6 @@ def write_volume_meshes(scene, root: Path, sizes=DEFAULT_SIZES) -> list[Path]:
             "surfaces": {k: v.tolist() for k, v in sorted(m["surfaces"].items())},
         }
         path = folder / f"h{h * 1e3:g}mm.json"
-        atomic_write_json(path, doc)
+        atomic_write_json(path, doc, max_bytes=scene.limits.volume_mesh_bytes, what="volume mesh")
         paths.append(path)
     return paths
