@@ -149,6 +149,25 @@ fn names_too_long_for_their_file_names_are_refused_in_one_line() {
     assert!(one_line(&out).contains("(300 characters): at most 64 characters"), "{}", text(&out.stderr));
 }
 
+#[test]
+fn every_registered_method_id_fits_the_file_names_made_from_it() {
+    // `deform` names its files SCENE-LOAD-FAMILY-CONFIG-stepS.vtu: LONGEST_DERIVED_NAME counts
+    // FAMILY-CONFIG at MAX_METHOD_ID_BYTES
+    let registry = skelbench_builtins::registry();
+    let mut longest = (0, String::new());
+    for family in registry.families() {
+        let factory = registry.factory(&family).unwrap();
+        for config in factory.configurations() {
+            let id = format!("{family}-{config}");
+            assert!(id.len() <= limits::MAX_METHOD_ID_BYTES, "{id}: {} bytes", id.len());
+            if id.len() > longest.0 {
+                longest = (id.len(), id);
+            }
+        }
+    }
+    assert!(longest.0 > 0, "no method registered");
+}
+
 // References.
 
 #[test]
