@@ -44,7 +44,9 @@ pub struct RunArgs {
     /// the committed example ROOT/reports/default-suite instead). Written as PARENT/.OUT.partial-PID and
     /// renamed into place once complete (the previous report stays until then), under the
     /// lock PARENT/.OUT.lock; an OUT in use by another run is refused, as is one holding
-    /// files skelbench did not write (unless --force).
+    /// files skelbench did not write (unless --force), and, before anything is measured, a
+    /// symbolic link, a path under a file, a name over 215 bytes and a folder holding files
+    /// tracked by git (the committed example is rewritten by --example alone).
     #[arg(long, value_name = "DIR", conflicts_with = "example")]
     out: Option<PathBuf>,
     /// Regenerate the committed example report, ROOT/reports/default-suite (tracked files:
