@@ -8,7 +8,11 @@
 //! 3. structure, in document order: unknown keys and values of the wrong type or shape;
 //! 4. values, table by table in the order of SCHEMA.md's field table (`name`, `solid`,
 //!    `material`, `support`, `probe`, `render`, `reference`, `loads`), each hole and load
-//!    in file order; a hole's geometry (box, then earlier holes) right after its own fields.
+//!    in file order; a hole's geometry (box, then earlier holes) right after its own fields;
+//! 5. each indent load's depths against the reference's cap at `render.vertices`
+//!    ([`crate::limits::max_steps`]).
+//!
+//! The bounds (counts, names, `render.vertices`) are those of [`crate::limits`].
 
 use std::path::Path;
 
