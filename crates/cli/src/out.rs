@@ -22,9 +22,11 @@ pub const EXAMPLE_DIR: &str = "reports/default-suite";
 /// Refuses an `--out` folder (`flag`, as the command line names it) that is a symbolic link or
 /// is, or lies under, something other than a folder.
 pub fn check_folder(flag: &str, out: &Path) -> Result<()> {
-    if let Ok(meta) = std::fs::symlink_metadata(out) {
+    // Without a trailing `/`, which would make the link's target the path looked at.
+    let bare: std::path::PathBuf = out.components().collect();
+    if let Ok(meta) = std::fs::symlink_metadata(&bare) {
         if meta.file_type().is_symlink() {
-            let target = std::fs::read_link(out).map(|t| t.display().to_string()).unwrap_or_else(|_| "?".into());
+            let target = std::fs::read_link(&bare).map(|t| t.display().to_string()).unwrap_or_else(|_| "?".into());
             bail!("{flag} {}: a symbolic link (to {target}), which is not followed: give the folder itself", out.display());
         }
     }

@@ -116,6 +116,7 @@ fn a_render_mesh_above_the_old_64_mib_cap_is_read() {
     assert!(bytes.len() as u64 > 64 << 20 && (bytes.len() as u64) < limits::MAX_RENDER_MESH_BYTES);
     std::fs::write(&path, &bytes).unwrap();
     let out = skelbench(&["check", "meshes/scenes/box.toml"], &root);
+    let _ = std::fs::remove_dir_all(&root);
     assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
     let vertices = serde_json::from_slice::<Value>(&std::fs::read(repo().join("meshes/box/render_mesh.json")).unwrap()).unwrap()["vertices"].as_array().unwrap().len();
     assert!(text(&out.stdout).contains(&format!("; render mesh {vertices} vertices, 0 of 4 references fresh")), "{}", text(&out.stdout));
@@ -277,6 +278,12 @@ fn out_links_and_paths_under_files_are_refused_by_run_and_compare_alike() {
     let out = skelbench(&["compare", r, r, "--out", link.to_str().unwrap()], &root);
     assert_eq!(out.status.code(), Some(2), "{}", text(&out.stderr));
     assert!(one_line(&out).contains("a symbolic link"), "{}", text(&out.stderr));
+    // named with a trailing slash, which resolves the link: still refused
+    let slash = format!("{}/", link.display());
+    let out = fast_run(&root, Path::new(&slash));
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out.stderr));
+    assert!(one_line(&out).contains("a symbolic link"), "{}", text(&out.stderr));
+    assert!(std::fs::read_dir(&target).unwrap().next().is_none());
 
     // a regular file, and a path under one: exit 2 for both commands, the same line
     let file = root.join("reports/plain");
