@@ -44,7 +44,9 @@ pub struct RunArgs {
     /// the committed example ROOT/reports/default-suite instead). Written as PARENT/.OUT.partial-PID and
     /// moved into place once complete, exchanged with the previous report in one step (which
     /// stays until then), under the lock PARENT/.OUT.lock; an OUT in use by another run is
-    /// refused, as is one holding files skelbench did not write (unless --force).
+    /// refused, as is one holding files skelbench did not write (unless --force), and, before
+    /// anything is measured, a symbolic link, a path under a file, a name over 215 bytes and a
+    /// folder holding files tracked by git (the committed example is rewritten by --example alone).
     #[arg(long, value_name = "DIR", conflicts_with = "example")]
     out: Option<PathBuf>,
     /// Regenerate the committed example report, ROOT/reports/default-suite (tracked files:
@@ -306,6 +308,14 @@ pub fn run(args: RunArgs) -> Result<Outcome> {
             }
         }
     };
+    // What the folder is, not how it was named, decides whether a run may write it: a link, a
+    // file, a name too long for its staging siblings, and committed files (unless this is
+    // --example, a whole-suite run) are refused before anything is measured.
+    crate::out::check_folder("--out", &out)?;
+    crate::out::check_name(&out)?;
+    if !args.example {
+        crate::out::check_untracked(&out, root.as_deref())?;
+    }
     // The report is written into a partial folder beside --out and moved into place once
     // complete (skelbench_report::folder): nothing in --out is touched before then.
     let staging = Staging::begin(&out, args.force)?;

@@ -599,11 +599,13 @@ fn files_beyond_their_size_cap_are_refused_without_reading_them() {
     assert!(start.elapsed() < Duration::from_secs(20));
     let mesh = root.join("meshes/box/render_mesh.json");
     let f = std::fs::OpenOptions::new().write(true).truncate(true).open(&mesh).unwrap();
-    f.set_len((64 << 20) + 1).unwrap();
+    let cap = skelbench_scene::files::MAX_RENDER_MESH_BYTES;
+    f.set_len(cap + 1).unwrap();
     drop(f);
     let out = skelbench_bounded(&["check", "meshes/scenes/box.toml"], &root);
     assert_eq!(out.status.code(), Some(2));
-    assert!(one_line(&out).contains("render_mesh.json: cannot read the render mesh: 67108865 bytes or more; at most 67108864"), "{}", text(&out.stderr));
+    let expected = format!("render_mesh.json: cannot read the render mesh: {} bytes or more; at most {cap}", cap + 1);
+    assert!(one_line(&out).contains(&expected), "{}", text(&out.stderr));
     let _ = std::fs::remove_dir_all(&root);
 }
 

@@ -488,7 +488,7 @@ impl Staging {
         for name in CARRIED {
             let (from, to) = (self.out.join(name), self.partial.join(name));
             if from.is_file() && !to.exists() {
-                let bytes = skelbench_scene::files::read_bounded(&from, 64 << 20).map_err(|e| WriteError::new(&to, e.reason()))?;
+                let bytes = skelbench_scene::files::read_bounded(&from, skelbench_scene::files::MAX_REPORT_FILE_BYTES).map_err(|e| WriteError::new(&to, e.reason()))?;
                 write_atomic(&to, &bytes)?;
             }
         }
