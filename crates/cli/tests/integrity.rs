@@ -22,6 +22,10 @@ use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
 mod common;
+/// The bounds written once, the output folders checked before a run, the smaller items
+/// (`crates/scene/src/limits.rs`, `crates/cli/src/out.rs`).
+#[path = "integrity/limits.rs"]
+mod limits;
 use common::repo;
 
 

@@ -17,8 +17,7 @@ use std::process::{Command, Output, Stdio};
 use serde_json::Value;
 use skelbench_scene::limits;
 
-mod common;
-use common::repo;
+use super::common::repo;
 
 fn skelbench(args: &[&str], cwd: &Path) -> Output {
     Command::new(env!("CARGO_BIN_EXE_skelbench")).args(args).current_dir(cwd).stdin(Stdio::null()).output().unwrap()
