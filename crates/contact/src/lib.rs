@@ -470,7 +470,11 @@ pub fn sneddon_sphere_contact_radius(r: f64, d: f64) -> f64 {
     // Two upper bounds of the root: x atanh(x) >= x^2, and x >= tanh(t) gives
     // atanh(x) = t/x <= t/tanh(t). The second keeps the start off the pole at x = 1.
     let mut x = target.sqrt().min((target / target.tanh()).tanh()).min(x_max);
-    if x * x.atanh() < target {
+    // Only the largest double below 1 can lie below the root: the bounds hold in exact
+    // arithmetic, and from D/R of about 9 on the second one's margin (relative 1e-8 and less)
+    // is lost to rounding, so that a start a rounding below the root is still the root's best
+    // double (Newton then stops at once, its step upward).
+    if x >= x_max && x * x.atanh() < target {
         return r;
     }
     for _ in 0..200 {
@@ -975,6 +979,18 @@ mod tests {
             println!("Sneddon D/R = {dr}: a/R = {x:.15}, residual {err:.2e} (bound {bound:.0e})");
             assert!(err <= bound && x < 1.0);
         }
+        // Deep: D/R from 1 to 18 by quarters (from about 9 on the start's margin above the root
+        // is below rounding, which once returned R itself, an infinite force and a NaN field).
+        // x < 1 and a finite force at every depth; the residual within what one ulp of x
+        // moves x atanh(x) there, `ulp / ((1 - x) D/R)`, at most 1e-6 at D/R = 18.
+        for q in 4..=72 {
+            let dr = q as f64 / 4.0;
+            let x = sneddon_sphere_contact_radius(R, dr * R) / R;
+            let err = rel(x * x.atanh(), dr);
+            let bound = (8.0 * f64::EPSILON / ((1.0 - x) * dr)).max(1e-14);
+            assert!(x < 1.0 && err <= bound && sneddon_sphere_force(e_star, R, dr * R).is_finite(), "D/R = {dr}: a/R = {x}, residual {err:.2e} (bound {bound:.1e})");
+        }
+        println!("Sneddon D/R = 1 to 18: a/R < 1, finite forces, residuals within one ulp of x");
         // Hand value: x = 1/2 gives D/R = atanh(1/2)/2 and F/(E* R^2) = (5/4) atanh(1/2) - 1/2
         // (bound 1e-14 relative).
         let at = 0.5f64.atanh();
