@@ -18,28 +18,13 @@ use serde_json::Value;
 use skelbench_scene::limits;
 
 use super::common::repo;
-
-fn skelbench(args: &[&str], cwd: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_skelbench")).args(args).current_dir(cwd).stdin(Stdio::null()).output().unwrap()
-}
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
-}
+use super::{one_line, skelbench, text};
 
 fn scratch(tag: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("skelbench-limits-{}-{tag}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
     d.canonicalize().unwrap()
-}
-
-/// The one stderr line of a refused command, checked to be the only one.
-fn one_line(out: &Output) -> String {
-    let err = text(&out.stderr);
-    assert_eq!(err.lines().count(), 1, "expected one stderr line: {err}");
-    assert!(!err.contains("panicked"), "{err}");
-    err
 }
 
 /// A temporary repository holding the suite's `box` scene with its render mesh and the
