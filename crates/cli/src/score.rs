@@ -74,6 +74,7 @@ pub fn score(args: ScoreArgs) -> Result<Outcome> {
         timing: None,
         failures: scored.failures,
         summary: Summary::default(),
+        outside: None,
     };
     mr.summary = suite::summarize(&mr, &cases, &scorer.no_model);
     print_table(&scene.name, &mr);

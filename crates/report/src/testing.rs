@@ -115,6 +115,7 @@ pub fn method(label: &str, p999: f64, loads: Vec<LoadResult>) -> MethodResult {
         timing: Some(Timing { latency: Some(latency), timed: 1000, trajectory: 1000, warmup: 0, prefix: None, moves: 0, failed: 0, first_failure: None, rounds: 1, intervals: None, work: None }),
         failures: Vec::new(),
         summary,
+        outside: None,
     }
 }
 

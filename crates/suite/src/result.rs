@@ -296,6 +296,25 @@ pub struct MethodResult {
     pub failures: Vec<Failure>,
     /// Means and maxima over the steps.
     pub summary: Summary,
+    /// Set for an outside entry: a method run by another tool, its answers scored by
+    /// `skelbench score` and merged into a report (`skelbench merge`), its cost declared by its
+    /// authors rather than measured here. `None` for every configuration the run built.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub outside: Option<Outside>,
+}
+
+/// What a report says of an outside entry ([`MethodResult::outside`]). Every string here is
+/// data written by its authors: each output escapes it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+pub struct Outside {
+    /// One line on what the method is, as its authors describe it.
+    pub description: String,
+    /// Where its cost comes from, in their words (machine, how timed); empty when none declared.
+    #[serde(default)]
+    pub cost_source: String,
+    /// The files its answers were read from, one per load case (as given to `merge`).
+    #[serde(default)]
+    pub files: Vec<String>,
 }
 
 /// Per (scene, method): the figures of the headline table.

@@ -160,6 +160,7 @@ pub fn measure_accuracy(cx: &Context, entry: &Entry, factory: &dyn MethodFactory
         timing: None,
         failures: Vec::new(),
         summary: Summary::default(),
+        outside: None,
     };
     let before = timing::reset_thread_peak();
     let t0 = Instant::now();

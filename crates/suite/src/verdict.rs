@@ -674,6 +674,7 @@ mod tests {
             timing: Some(Timing { latency: Some(latency), timed: 1000, trajectory: 1000, warmup: 0, prefix: None, moves: 0, failed: 0, first_failure: None, rounds: 1, intervals: None, work: None }),
             failures: Vec::new(),
             summary: Summary { steps_evaluated: errors.len(), steps_total: errors.len(), p999_update: Some(p999), ..Summary::default() },
+            outside: None,
         }
     }
 
