@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# The README's headline table, from a report's summary.csv (report format version 2; default:
-# reports/default-suite):
+# The headline table of docs/findings.md, from a report's summary.csv (report format version 2;
+# default: reports/default-suite):
 #   bash scripts/headline_table.sh [REPORT_DIR [METHOD_REGEX]]
 # (METHOD_REGEX, an awk extended regular expression, keeps the matching methods only).
 # Per scene and method: relative L2 field error and its dent part (means over the scene's load

@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """Worst-step accuracy and cost per scene and configuration, as a Markdown table, from a report
-folder's summary.csv and cost.csv (the README's tables of the subtraction peer's ladder).
+folder's summary.csv and cost.csv (the table of the subtraction peer's ladder in
+docs/findings.md).
 
     python3 scripts/ladder_table.py [REPORT_DIR [METHOD_REGEX]]
         (default: reports/default-suite, '^subtract/')

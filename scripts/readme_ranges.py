@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""The ranges over the scenes that the README quotes, from a report folder's CSV files.
+"""The ranges over the scenes that the README and docs/*.md quote, from a report folder's CSV
+files.
 
     python3 scripts/readme_ranges.py [REPORT_DIR]        (default: reports/default-suite)
 

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# The README's verdict table, from a report's verdict.csv (report format version 2, one row per
-# scene and use; default: reports/default-suite):
+# The verdict table of docs/verdicts.md, from a report's verdict.csv (report format version 2,
+# one row per scene and use; default: reports/default-suite):
 #   bash scripts/verdict_table.sh [REPORT_DIR]
 # Per scene and use (hand, eye, both): the chosen configuration with its p99.9 update, or "none"
 # and the configuration nearest to each of the use's targets with its worst error (%); the
