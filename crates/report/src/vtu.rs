@@ -239,6 +239,336 @@ pub fn surface_names(surfaces: &[String]) -> (String, FieldValue) {
     ("surface_names".into(), FieldValue::Text(surfaces.join("\n")))
 }
 
+/// Why a `.vtu` or `.pvd` file could not be read: one line, without the file's name (the caller
+/// names it).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct VtuError(pub String);
+
+fn vtu_error(message: impl Into<String>) -> VtuError {
+    VtuError(message.into())
+}
+
+/// One data array read back from a `.vtu` file: its values as `f64`, tuple after tuple.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReadArray {
+    /// The array's `Name`.
+    pub name: String,
+    /// Components per tuple (`NumberOfComponents`, 1 when absent).
+    pub components: usize,
+    /// The values.
+    pub values: Vec<f64>,
+}
+
+/// What [`read_vtu`] gives of a `.vtu` file: the points (m) and the point-data arrays of its
+/// one piece.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct ReadGrid {
+    /// The points, as written (m).
+    pub points: Vec<[f64; 3]>,
+    /// The point-data arrays, in file order.
+    pub point_data: Vec<ReadArray>,
+}
+
+impl ReadGrid {
+    /// The point-data array `name`, if any.
+    pub fn point_array(&self, name: &str) -> Option<&ReadArray> {
+        self.point_data.iter().find(|a| a.name == name)
+    }
+}
+
+/// A `DataArray` being read: its attributes and its text.
+struct PendingArray {
+    name: String,
+    ty: String,
+    components: usize,
+    format: String,
+    offset: Option<usize>,
+    text: Vec<u8>,
+    /// `Points` or `PointData` (other arrays are skipped).
+    section: &'static str,
+}
+
+/// The size in bytes of one value of VTK type `ty` and its decoder, for the types read back.
+fn value_type(ty: &str) -> Option<(usize, fn(&[u8]) -> f64)> {
+    Some(match ty {
+        "Float64" => (8, |b| f64::from_le_bytes(b.try_into().expect("8 bytes"))),
+        "Float32" => (4, |b| f64::from(f32::from_le_bytes(b.try_into().expect("4 bytes")))),
+        "Int64" => (8, |b| i64::from_le_bytes(b.try_into().expect("8 bytes")) as f64),
+        "Int32" => (4, |b| f64::from(i32::from_le_bytes(b.try_into().expect("4 bytes")))),
+        "UInt64" => (8, |b| u64::from_le_bytes(b.try_into().expect("8 bytes")) as f64),
+        "UInt32" => (4, |b| f64::from(u32::from_le_bytes(b.try_into().expect("4 bytes")))),
+        "UInt8" => (1, |b| f64::from(b[0])),
+        "Int8" => (1, |b| f64::from(b[0] as i8)),
+        _ => return None,
+    })
+}
+
+/// The values of one base64 block: a header of one unsigned count of bytes (`header` bytes
+/// wide), then that many bytes. The header and the data may be encoded together (as
+/// [`write_vtu`] writes them) or as two padded base64 strings one after the other.
+fn decode_block(text: &[u8], header: usize, ty: &str, name: &str) -> Result<Vec<f64>, VtuError> {
+    let clean: Vec<u8> = text.iter().copied().filter(|b| !b.is_ascii_whitespace()).collect();
+    let bytes = match BASE64.decode(&clean) {
+        Ok(b) => b,
+        Err(_) => {
+            // Header and data as two base64 strings.
+            let head_len = header.div_ceil(3) * 4;
+            if clean.len() < head_len {
+                return Err(vtu_error(format!("DataArray {name}: not valid base64")));
+            }
+            let mut head = BASE64.decode(&clean[..head_len]).map_err(|e| vtu_error(format!("DataArray {name}: not valid base64: {e}")))?;
+            let body = BASE64.decode(&clean[head_len..]).map_err(|e| vtu_error(format!("DataArray {name}: not valid base64: {e}")))?;
+            head.extend_from_slice(&body);
+            head
+        }
+    };
+    if bytes.len() < header {
+        return Err(vtu_error(format!("DataArray {name}: {} bytes, shorter than its {header}-byte header", bytes.len())));
+    }
+    let count = if header == 8 { u64::from_le_bytes(bytes[..8].try_into().expect("8 bytes")) } else { u64::from(u32::from_le_bytes(bytes[..4].try_into().expect("4 bytes"))) };
+    let data = &bytes[header..];
+    if count > data.len() as u64 {
+        return Err(vtu_error(format!("DataArray {name}: its header counts {count} bytes, but {} follow", data.len())));
+    }
+    decode_values(&data[..count as usize], ty, name)
+}
+
+/// The little-endian values of type `ty` in `data`.
+fn decode_values(data: &[u8], ty: &str, name: &str) -> Result<Vec<f64>, VtuError> {
+    let (size, decode) = value_type(ty).ok_or_else(|| vtu_error(format!("DataArray {name}: type {ty:?} is not read (Float64, Float32 or an integer type)")))?;
+    if data.len() % size != 0 {
+        return Err(vtu_error(format!("DataArray {name}: {} bytes, not a whole number of {ty} values", data.len())));
+    }
+    Ok(data.chunks_exact(size).map(decode).collect())
+}
+
+/// The numbers of an ASCII `DataArray`.
+fn ascii_values(text: &[u8], name: &str) -> Result<Vec<f64>, VtuError> {
+    let text = std::str::from_utf8(text).map_err(|_| vtu_error(format!("DataArray {name}: not UTF-8 text")))?;
+    text.split_ascii_whitespace()
+        .map(|w| w.parse::<f64>().map_err(|_| vtu_error(format!("DataArray {name}: {w:?} is not a number"))))
+        .collect()
+}
+
+/// Reads the points and point-data arrays of the `.vtu` text `text`: a VTK XML
+/// `UnstructuredGrid` of one piece, little-endian, uncompressed, its arrays `format="binary"`
+/// (as [`write_vtu`] writes them, `header_type` `UInt64` or VTK's default `UInt32`),
+/// `format="ascii"` (as meshio writes them with `binary=False`) or `format="appended"` with
+/// `AppendedData encoding="base64"`. Every point-data array must hold one tuple per point.
+pub fn read_vtu(text: &str) -> Result<ReadGrid, VtuError> {
+    use quick_xml::events::BytesStart;
+    use quick_xml::Reader;
+    fn attr(e: &BytesStart, key: &str) -> Result<Option<String>, VtuError> {
+        match e.try_get_attribute(key) {
+            Ok(Some(a)) => a.unescape_value().map(|v| Some(v.into_owned())).map_err(|err| vtu_error(format!("attribute {key}: {err}"))),
+            Ok(None) => Ok(None),
+            Err(err) => Err(vtu_error(format!("attribute {key}: {err}"))),
+        }
+    }
+    let mut reader = Reader::from_str(text);
+    let mut header = 4usize;
+    let mut seen_file = false;
+    let mut pieces = 0usize;
+    let mut n_points: Option<usize> = None;
+    let mut section: Option<&'static str> = None;
+    let mut pending: Option<PendingArray> = None;
+    let mut arrays: Vec<PendingArray> = Vec::new();
+    let mut appended: Option<(String, Vec<u8>)> = None;
+    let mut in_appended = false;
+    loop {
+        let event = reader.read_event().map_err(|e| vtu_error(format!("not XML at byte {}: {e}", reader.buffer_position())))?;
+        let empty = matches!(event, Event::Empty(_));
+        match event {
+            Event::Start(e) | Event::Empty(e) => {
+                let name = String::from_utf8_lossy(e.name().as_ref()).into_owned();
+                match name.as_str() {
+                    "VTKFile" => {
+                        seen_file = true;
+                        if let Some(t) = attr(&e, "type")? {
+                            if t != "UnstructuredGrid" {
+                                return Err(vtu_error(format!("VTKFile type = {t:?}: expected \"UnstructuredGrid\"")));
+                            }
+                        }
+                        if let Some(b) = attr(&e, "byte_order")? {
+                            if b != "LittleEndian" {
+                                return Err(vtu_error(format!("byte_order = {b:?}: only LittleEndian is read")));
+                            }
+                        }
+                        if let Some(c) = attr(&e, "compressor")? {
+                            return Err(vtu_error(format!("compressor = {c:?}: compressed arrays are not read (write the file uncompressed)")));
+                        }
+                        header = match attr(&e, "header_type")?.as_deref() {
+                            None | Some("UInt32") => 4,
+                            Some("UInt64") => 8,
+                            Some(h) => return Err(vtu_error(format!("header_type = {h:?}: expected UInt32 or UInt64"))),
+                        };
+                    }
+                    "Piece" => {
+                        pieces += 1;
+                        if pieces > 1 {
+                            return Err(vtu_error("more than one Piece: one grid per file is read"));
+                        }
+                        let n = attr(&e, "NumberOfPoints")?.ok_or_else(|| vtu_error("Piece: no NumberOfPoints"))?;
+                        n_points = Some(n.trim().parse().map_err(|_| vtu_error(format!("Piece NumberOfPoints = {n:?}: not a count")))?);
+                    }
+                    "Points" => section = Some("Points"),
+                    "PointData" => section = Some("PointData"),
+                    "CellData" | "FieldData" | "Cells" => section = None,
+                    "DataArray" => {
+                        let Some(sec) = section else { continue };
+                        let array_name = attr(&e, "Name")?.unwrap_or_else(|| sec.to_owned());
+                        let components = match attr(&e, "NumberOfComponents")? {
+                            None => 1,
+                            Some(c) => c.trim().parse::<usize>().ok().filter(|&c| c >= 1).ok_or_else(|| vtu_error(format!("DataArray {array_name}: NumberOfComponents = {c:?}: not a positive count")))?,
+                        };
+                        let array = PendingArray {
+                            ty: attr(&e, "type")?.ok_or_else(|| vtu_error(format!("DataArray {array_name}: no type")))?,
+                            format: attr(&e, "format")?.unwrap_or_else(|| "ascii".into()),
+                            offset: attr(&e, "offset")?.map(|o| o.trim().parse().map_err(|_| vtu_error(format!("DataArray {array_name}: offset = {o:?}: not a count")))).transpose()?,
+                            name: array_name,
+                            components,
+                            text: Vec::new(),
+                            section: sec,
+                        };
+                        if empty {
+                            arrays.push(array);
+                        } else {
+                            pending = Some(array);
+                        }
+                    }
+                    "AppendedData" => {
+                        let encoding = attr(&e, "encoding")?.unwrap_or_else(|| "raw".into());
+                        appended = Some((encoding, Vec::new()));
+                        in_appended = true;
+                    }
+                    _ => {}
+                }
+            }
+            Event::Text(t) => {
+                if let Some(p) = pending.as_mut() {
+                    p.text.extend_from_slice(&t);
+                } else if in_appended {
+                    if let Some((_, data)) = appended.as_mut() {
+                        data.extend_from_slice(&t);
+                    }
+                }
+            }
+            Event::CData(t) => {
+                if let Some(p) = pending.as_mut() {
+                    p.text.extend_from_slice(&t);
+                }
+            }
+            Event::End(e) => match e.name().as_ref() {
+                b"DataArray" => {
+                    if let Some(p) = pending.take() {
+                        arrays.push(p);
+                    }
+                }
+                b"Points" | b"PointData" => section = None,
+                b"AppendedData" => in_appended = false,
+                _ => {}
+            },
+            Event::Eof => break,
+            _ => {}
+        }
+    }
+    if !seen_file {
+        return Err(vtu_error("no VTKFile element: not a VTK XML file"));
+    }
+    let n = n_points.ok_or_else(|| vtu_error("no Piece: not an unstructured grid with points"))?;
+    let mut grid = ReadGrid::default();
+    for a in arrays {
+        let values = match a.format.as_str() {
+            "ascii" => ascii_values(&a.text, &a.name)?,
+            "binary" => decode_block(&a.text, header, &a.ty, &a.name)?,
+            "appended" => {
+                let Some((encoding, data)) = &appended else { return Err(vtu_error(format!("DataArray {}: format appended, but the file has no AppendedData", a.name))) };
+                if encoding != "base64" {
+                    return Err(vtu_error(format!("AppendedData encoding = {encoding:?}: only base64 is read (raw bytes are not valid XML text)")));
+                }
+                let data: Vec<u8> = data.iter().copied().filter(|b| !b.is_ascii_whitespace()).collect();
+                let Some(start) = data.iter().position(|&b| b == b'_') else { return Err(vtu_error("AppendedData: no leading '_'")) };
+                let offset = a.offset.ok_or_else(|| vtu_error(format!("DataArray {}: format appended without an offset", a.name)))?;
+                let from = start + 1 + offset;
+                if from > data.len() {
+                    return Err(vtu_error(format!("DataArray {}: offset {offset} past the end of AppendedData", a.name)));
+                }
+                // The block's length is known once its header is decoded.
+                let head_len = header.div_ceil(3) * 4;
+                let head = BASE64.decode(&data[from..(from + head_len).min(data.len())]).map_err(|e| vtu_error(format!("DataArray {}: not valid base64: {e}", a.name)))?;
+                if head.len() < header {
+                    return Err(vtu_error(format!("DataArray {}: truncated header", a.name)));
+                }
+                let count = if header == 8 { u64::from_le_bytes(head[..8].try_into().expect("8 bytes")) } else { u64::from(u32::from_le_bytes(head[..4].try_into().expect("4 bytes"))) };
+                // Header and data encoded together, or apart.
+                let together = ((header as u64 + count).div_ceil(3) * 4) as usize;
+                let block = if from + together <= data.len() { BASE64.decode(&data[from..from + together]).ok() } else { None };
+                match block {
+                    Some(b) if b.len() as u64 >= header as u64 + count => decode_values(&b[header..header + count as usize], &a.ty, &a.name)?,
+                    _ => {
+                        let apart = (count.div_ceil(3) * 4) as usize;
+                        let body = data.get(from + head_len..from + head_len + apart).ok_or_else(|| vtu_error(format!("DataArray {}: truncated data", a.name)))?;
+                        let b = BASE64.decode(body).map_err(|e| vtu_error(format!("DataArray {}: not valid base64: {e}", a.name)))?;
+                        decode_values(b.get(..count as usize).ok_or_else(|| vtu_error(format!("DataArray {}: truncated data", a.name)))?, &a.ty, &a.name)?
+                    }
+                }
+            }
+            f => return Err(vtu_error(format!("DataArray {}: format = {f:?}: expected ascii, binary or appended", a.name))),
+        };
+        if values.len() != n * a.components {
+            return Err(vtu_error(format!("DataArray {}: {} values, but {n} points of {} components need {}", a.name, values.len(), a.components, n * a.components)));
+        }
+        if a.section == "Points" {
+            if a.components != 3 {
+                return Err(vtu_error(format!("Points: {} components, expected 3", a.components)));
+            }
+            grid.points = values.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
+        } else {
+            grid.point_data.push(ReadArray { name: a.name, components: a.components, values });
+        }
+    }
+    if grid.points.len() != n {
+        return Err(vtu_error(format!("Points: missing, but the Piece has {n} points")));
+    }
+    Ok(grid)
+}
+
+/// The datasets of the `.pvd` text `text`: `(timestep, file)` of every `DataSet` of its
+/// `Collection`, in file order.
+pub fn read_pvd(text: &str) -> Result<Vec<(f64, String)>, VtuError> {
+    let mut reader = quick_xml::Reader::from_str(text);
+    let mut out = Vec::new();
+    let mut seen = false;
+    loop {
+        match reader.read_event().map_err(|e| vtu_error(format!("not XML at byte {}: {e}", reader.buffer_position())))? {
+            Event::Start(e) | Event::Empty(e) => match e.name().as_ref() {
+                b"VTKFile" => {
+                    seen = true;
+                    let ty = e.try_get_attribute("type").ok().flatten().and_then(|a| a.unescape_value().ok().map(|v| v.into_owned()));
+                    if ty.as_deref() != Some("Collection") {
+                        return Err(vtu_error(format!("VTKFile type = {:?}: expected \"Collection\"", ty.unwrap_or_default())));
+                    }
+                }
+                b"DataSet" => {
+                    let get = |k: &str| e.try_get_attribute(k).ok().flatten().and_then(|a| a.unescape_value().ok().map(|v| v.into_owned()));
+                    let file = get("file").ok_or_else(|| vtu_error("DataSet without a file attribute"))?;
+                    let t = get("timestep").unwrap_or_else(|| "0".into());
+                    let t: f64 = t.trim().parse().map_err(|_| vtu_error(format!("DataSet {file}: timestep = {t:?}: not a number")))?;
+                    out.push((t, file));
+                }
+                _ => {}
+            },
+            Event::Eof => break,
+            _ => {}
+        }
+    }
+    if !seen {
+        return Err(vtu_error("no VTKFile element: not a ParaView collection"));
+    }
+    Ok(out)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

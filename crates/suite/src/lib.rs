@@ -27,6 +27,7 @@ pub mod guard;
 pub mod input;
 pub mod load;
 pub mod observer;
+pub mod outside;
 pub mod pin;
 pub mod registry;
 pub mod result;

@@ -122,6 +122,9 @@ pub struct Checked {
     pub method: String,
     /// One answer per load step, in step order.
     pub answers: Vec<Answer>,
+    /// Whether the answers carry the method's forces (a `skelbench-displacements` file always
+    /// does; an NPY, CSV, VTU or PVD file only with a forces file beside it).
+    pub has_forces: bool,
 }
 
 impl Displacements {
@@ -206,7 +209,7 @@ impl Displacements {
         if method.is_empty() || method.contains(['\n', '\r']) {
             return Err(bad(format!("method = {method:?}: a label is one non-empty line")));
         }
-        Ok(Checked { method, answers })
+        Ok(Checked { method, answers, has_forces: true })
     }
 }
 
