@@ -8,6 +8,7 @@ use clap::{Parser, Subcommand};
 mod check;
 mod compare;
 mod deform;
+mod merge;
 mod export;
 mod out;
 mod outcome;
@@ -82,6 +83,14 @@ enum Command {
     /// stiffness errors, failures; the means over the steps).
     #[command(after_help = EXIT_CODES)]
     Score(score::ScoreArgs),
+    /// Add outside entries (methods run by another tool: a folder with entry.toml, its answers
+    /// in any format `score` reads, its cost as its authors declare it) to a report: each is
+    /// scored against the references of the report's scenes as `run` and `score` score, marked
+    /// (outside) in every table, and every verdict is recomputed with the entries among the
+    /// candidates (an entry without a declared cost is not judged); a whole new report is written
+    /// into --out, REPORT is not changed (reports/README.md, "Outside methods in a report").
+    #[command(after_help = EXIT_CODES)]
+    Merge(merge::MergeArgs),
     /// Write a scene's render mesh or one of its volume meshes as a binary VTU file (VTK XML
     /// unstructured grid, readable by ParaView, VTK and meshio), with each triangle's
     /// surface_id and the table of surface names.
@@ -128,6 +137,7 @@ fn main() -> ExitCode {
         Command::Run(args) => run::run(args),
         Command::Deform(args) => deform::deform(args),
         Command::Score(args) => score::score(args),
+        Command::Merge(args) => merge::merge(args),
         Command::Export(args) => export::export(args),
         Command::Reference(args) => reference::reference(args),
         Command::Compare(args) => compare::compare(args),

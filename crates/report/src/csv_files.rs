@@ -252,11 +252,15 @@ pub struct SummaryRow {
     #[serde(with = "list")]
     pub uninformative: Vec<String>,
     pub first_failure: String,
+    /// Whether the row is an outside entry (answers scored by skelbench, cost declared by its
+    /// authors; `skelbench merge`); none in reports written before outside entries.
+    #[serde(default)]
+    pub outside: Option<bool>,
 }
 
 impl CsvRow for SummaryRow {
     const FILE: &'static str = "summary.csv";
-    const ADDED_LATER: &'static [&'static str] = &["meets_hand", "meets_eye", "meets_both"];
+    const ADDED_LATER: &'static [&'static str] = &["meets_hand", "meets_eye", "meets_both", "outside"];
 }
 
 /// `metrics.csv`: one row per scene, load, step and method, every error of the step.
@@ -813,7 +817,8 @@ impl SummaryRow {
         SummaryRow {
             scene: s.scene.clone(),
             method: m.label.clone(),
-            built: m.build.is_some(),
+            // An outside entry was built by its authors' tool, whether it declares a cost or not.
+            built: m.build.is_some() || m.outside.is_some(),
             steps_evaluated: sm.steps_evaluated,
             steps_total: sm.steps_total,
             rel_l2_mean: sm.rel_l2_mean,
@@ -838,6 +843,7 @@ impl SummaryRow {
             meets_both: meets(Use::Both),
             uninformative: sm.uninformative.clone(),
             first_failure: first_cause(m),
+            outside: Some(m.outside.is_some()),
         }
     }
 }
@@ -974,17 +980,17 @@ impl VerdictRow {
             budget: Some(v.budget),
             judged: v.judged,
             meeting: v.meeting.len(),
-            cheapest: c.map_or(String::new(), |c| c.label.clone()),
+            cheapest: c.map_or(String::new(), |c| crate::report::shown_in(s, &c.label)),
             cheapest_p999: c.and_then(|c| c.p999),
             cheapest_memory_bytes: chosen.and_then(|m| m.build).map(|b| b.memory_bytes as u64),
             cheapest_precompute: chosen.and_then(|m| m.build).map(|b| b.seconds),
             binding_metric: binding.map_or(String::new(), |b| b.0.name().to_owned()),
             binding_margin: binding.map(|b| b.1),
-            runner_up: r.map_or(String::new(), |r| r.label.clone()),
+            runner_up: r.map_or(String::new(), |r| crate::report::shown_in(s, &r.label)),
             runner_up_p999: r.and_then(|r| r.p999),
             runner_up_binding_metric: r_binding.map_or(String::new(), |b| b.0.name().to_owned()),
             runner_up_binding_margin: r_binding.map(|b| b.1),
-            at_target: v.at_target.clone(),
+            at_target: v.at_target.iter().map(|l| crate::report::shown_in(s, l)).collect(),
             ..VerdictRow::default()
         };
         for (k, m) in Metric::ALL.into_iter().enumerate() {
@@ -995,10 +1001,10 @@ impl VerdictRow {
             row.set_nearest(
                 k,
                 NearestCells {
-                    label: n.map_or(String::new(), |n| n.label.clone()),
+                    label: n.map_or(String::new(), |n| crate::report::shown_in(s, &n.label)),
                     worst: n.map(|n| n.worst),
                     resolution: n.map(|n| n.resolution),
-                    tied: n.map_or(Vec::new(), |n| n.tied_with.clone()),
+                    tied: n.map_or(Vec::new(), |n| n.tied_with.iter().map(|l| crate::report::shown_in(s, l)).collect()),
                 },
             );
         }

@@ -136,8 +136,8 @@ pub fn headline(result: &SuiteResult) -> Table {
     };
     for s in &result.scenes {
         for m in &s.methods {
-            if m.build.is_none() {
-                let mut row = vec![s.scene.clone(), m.label.clone()];
+            if m.build.is_none() && m.outside.is_none() {
+                let mut row = vec![s.scene.clone(), shown(m)];
                 row.resize(t.header.len() - 1, "-".into());
                 row.push(format!("failed: {}", first_cause(m)));
                 t.rows.push(row);
@@ -148,7 +148,7 @@ pub fn headline(result: &SuiteResult) -> Table {
             let lat = skelbench_suite::suite::latency_of(m);
             t.rows.push(vec![
                 s.scene.clone(),
-                m.label.clone(),
+                shown(m),
                 pct_mark(sm.rel_l2_mean, u("rel_l2")),
                 within_or(sm.rel_l2_worst, worst_at(m, Metric::Field, &s.resolution).map_or(0.0, |w| w.1), false),
                 pct_mark(sm.dent_rel_l2_mean, u("dent_rel_l2")),
@@ -170,6 +170,26 @@ pub fn headline(result: &SuiteResult) -> Table {
 /// by use).
 pub fn verdict_of(s: &SceneResult, use_: Use) -> Option<&Verdict> {
     s.verdicts.iter().find(|v| v.use_ == use_)
+}
+
+/// The mark after an outside entry's name in every human table and verdict
+/// ([`MethodResult::outside`]: a method run by another tool, merged by `skelbench merge`).
+pub const OUTSIDE_MARK: &str = " (outside)";
+
+/// The label of `m` as the tables show it: with [`OUTSIDE_MARK`] for an outside entry.
+pub fn shown(m: &MethodResult) -> String {
+    if m.outside.is_some() { format!("{}{OUTSIDE_MARK}", m.label) } else { m.label.clone() }
+}
+
+/// The configuration `label` of `s` as the tables show it ([`shown`]; the label itself where
+/// `s` has no configuration of that name).
+pub fn shown_in(s: &SceneResult, label: &str) -> String {
+    s.methods.iter().find(|m| m.label == label).map_or_else(|| label.to_owned(), shown)
+}
+
+/// The configurations `labels` of `s` as the tables show them, comma-separated.
+fn shown_list(s: &SceneResult, labels: &[String]) -> String {
+    labels.iter().map(|l| shown_in(s, l)).collect::<Vec<_>>().join(", ")
 }
 
 /// `m` on `s` against `use_`: the verdict's rule without the cost ranking, with the run's
@@ -264,7 +284,7 @@ pub(crate) fn verdict_table(result: &SuiteResult) -> Table {
             let targets: Vec<String> = v.use_.metrics().iter().map(|&m| format!("{} {}", metric_title(m), pc(Some(v.targets.of(m))))).collect();
             let mut row = vec![s.scene.clone(), v.use_.name().into(), budget.cell(Some(v.budget)), targets.join(", ")];
             let c = v.chosen.as_ref();
-            row.push(c.map_or_else(|| "none".into(), |c| c.label.clone()));
+            row.push(c.map_or_else(|| "none".into(), |c| shown_in(s, &c.label)));
             row.push(cost.cell(c.and_then(|c| c.p999)));
             for m in Metric::ALL {
                 let mm = c.and_then(|c| c.metrics.iter().find(|x| x.metric == m));
@@ -275,12 +295,12 @@ pub(crate) fn verdict_table(result: &SuiteResult) -> Table {
             row.push(points(binding.map(|b| b.1)));
             let r = v.runner_up.as_ref();
             let r_binding = r.and_then(Assessment::binding);
-            row.push(r.map_or("-".into(), |r| r.label.clone()));
+            row.push(r.map_or("-".into(), |r| shown_in(s, &r.label)));
             row.push(r_binding.map_or("-".into(), |(m, _)| metric_title(m).into()));
             row.push(points(r_binding.map(|b| b.1)));
             row.push(cost.cell(r.and_then(|r| r.p999)));
-            row.push(if v.at_target.is_empty() { "-".into() } else { v.at_target.join(", ") });
-            row.push(if c.is_some() { "-".into() } else { nearest_cell(v) });
+            row.push(if v.at_target.is_empty() { "-".into() } else { shown_list(s, &v.at_target) });
+            row.push(if c.is_some() { "-".into() } else { nearest_cell(s, v) });
             t.rows.push(row);
         }
     }
@@ -289,15 +309,15 @@ pub(crate) fn verdict_table(result: &SuiteResult) -> Table {
 
 /// The nearest configuration per metric of a verdict that chose none: `metric: label (worst X;
 /// tied with a, b)`, `none better than no model` where none beats predicting no motion.
-fn nearest_cell(v: &Verdict) -> String {
+fn nearest_cell(s: &SceneResult, v: &Verdict) -> String {
     v.nearest
         .iter()
         .map(|(m, n)| match n {
             None => format!("{}: none better than no model", metric_title(*m)),
             Some(n) => {
                 let worst = within_or(Some(n.worst), n.resolution, false);
-                let tied = if n.tied_with.is_empty() { String::new() } else { format!("; tied with {}", n.tied_with.join(", ")) };
-                format!("{}: {} (worst {worst}{tied})", metric_title(*m), n.label)
+                let tied = if n.tied_with.is_empty() { String::new() } else { format!("; tied with {}", shown_list(s, &n.tied_with)) };
+                format!("{}: {} (worst {worst}{tied})", metric_title(*m), shown_in(s, &n.label))
             }
         })
         .collect::<Vec<_>>()
@@ -341,15 +361,17 @@ pub(crate) fn latency_table(result: &SuiteResult) -> Table {
                 let l = tm.latency;
                 let interval = tm.intervals.map_or("-".into(), |iv| format!("{} - {}", p999.cell(Some(iv.p999[0])), p999.cell(Some(iv.p999[1]))));
                 let judged = |ok: bool| if busy { format!("{} (busy machine)", yes_no(ok)) } else { yes_no(ok) };
+                // An outside entry's figures are declared by its authors: nothing was timed here.
+                let counted = |n: usize| if m.outside.is_some() { "-".to_string() } else { n.to_string() };
                 t.rows.push(vec![
                     s.scene.clone(),
-                    m.label.clone(),
-                    tm.timed.to_string(),
-                    tm.trajectory.to_string(),
-                    if tm.prefix.is_some() { "declared prefix".into() } else { "whole trajectory".into() },
-                    l.map_or("0".into(), |l| l.updates.to_string()),
-                    tm.failed.to_string(),
-                    tm.moves.to_string(),
+                    shown(m),
+                    counted(tm.timed),
+                    counted(tm.trajectory),
+                    if m.outside.is_some() { "declared by its authors".into() } else if tm.prefix.is_some() { "declared prefix".into() } else { "whole trajectory".into() },
+                    counted(l.map_or(0, |l| l.updates)),
+                    counted(tm.failed),
+                    counted(tm.moves),
                     median.cell(l.map(|l| l.median)),
                     p99.cell(l.map(|l| l.p99)),
                     p999.cell(l.map(|l| l.p999)),
@@ -480,7 +502,7 @@ pub(crate) fn detail_table(result: &SuiteResult) -> Table {
                         s.scene.clone(),
                         load.clone(),
                         step_cell(st.depth),
-                        m.label.clone(),
+                        shown(m),
                         lr.role.name().to_owned(),
                         within(Metric::Field),
                         within(Metric::Dent),
@@ -744,6 +766,34 @@ pub(crate) fn intro_lines(result: &SuiteResult, info: &RunInfo, problems: &[Stri
     }
     for p in problems {
         v.push(format!("Input problem: {p}"));
+    }
+    v.extend(outside_lines(result));
+    v
+}
+
+/// One line per outside entry of `result` (its name, description and where its cost comes
+/// from), and what the verdict made of it: an entry without a declared cost is not judged.
+pub fn outside_lines(result: &SuiteResult) -> Vec<String> {
+    let mut v = Vec::new();
+    let mut seen: Vec<&str> = Vec::new();
+    for s in &result.scenes {
+        for m in &s.methods {
+            let Some(o) = &m.outside else { continue };
+            if seen.contains(&m.label.as_str()) {
+                continue;
+            }
+            seen.push(&m.label);
+            let scenes: Vec<&str> = result.scenes.iter().filter(|s| s.methods.iter().any(|x| x.label == m.label)).map(|s| s.scene.as_str()).collect();
+            let cost = if m.build.is_none() {
+                "no declared cost: its cost columns are -, and no verdict judges it".to_string()
+            } else if o.cost_source.is_empty() {
+                "cost declared by its authors (not measured by skelbench; no source given)".to_string()
+            } else {
+                format!("cost declared by its authors (not measured by skelbench): {}", o.cost_source)
+            };
+            let what = if o.description.is_empty() { String::new() } else { format!(": {}", o.description) };
+            v.push(format!("Outside entry {}{OUTSIDE_MARK}{what}; answers scored by skelbench on {}; {cost}", m.label, scenes.join(", ")));
+        }
     }
     v
 }
