@@ -249,3 +249,237 @@ fn a_version_1_file_is_refused_naming_the_fix() {
     assert!(err.contains("old.json") && err.contains("version = 1") && err.contains("rerun"), "{err}");
     let _ = std::fs::remove_dir_all(&root);
 }
+
+/// The displacements (m) and forces (N) of every step of a `skelbench-displacements` file.
+fn fields_of(v: &Value) -> (Vec<Vec<[f64; 3]>>, Vec<[f64; 3]>) {
+    let vec3 = |x: &Value| [0, 1, 2].map(|k| x[k].as_f64().unwrap());
+    let steps = v["steps"].as_array().unwrap();
+    (steps.iter().map(|s| s["displacement"].as_array().unwrap().iter().map(vec3).collect()).collect(), steps.iter().map(|s| vec3(&s["force"])).collect())
+}
+
+/// An NPY file (version 1, `<f8`, C order) of shape `(S, V, 3)`.
+fn npy(steps: &[Vec<[f64; 3]>]) -> Vec<u8> {
+    let mut h = format!("{{'descr': '<f8', 'fortran_order': False, 'shape': ({}, {}, 3), }}", steps.len(), steps[0].len());
+    while (10 + h.len() + 1) % 64 != 0 {
+        h.push(' ');
+    }
+    h.push('\n');
+    let mut b = b"\x93NUMPY\x01\x00".to_vec();
+    b.extend_from_slice(&(h.len() as u16).to_le_bytes());
+    b.extend_from_slice(h.as_bytes());
+    for u in steps.iter().flatten().flatten() {
+        b.extend_from_slice(&u.to_le_bytes());
+    }
+    b
+}
+
+/// A displacement CSV file (`step,vertex,ux,uy,uz`), numbers written to round trip.
+fn csv_text(steps: &[Vec<[f64; 3]>]) -> String {
+    let mut s = String::from("step,vertex,ux,uy,uz\n");
+    for (k, u) in steps.iter().enumerate() {
+        for (v, x) in u.iter().enumerate() {
+            s.push_str(&format!("{k},{v},{:?},{:?},{:?}\n", x[0], x[1], x[2]));
+        }
+    }
+    s
+}
+
+fn forces_text(f: &[[f64; 3]]) -> String {
+    let mut s = String::from("step,fx,fy,fz\n");
+    for (k, x) in f.iter().enumerate() {
+        s.push_str(&format!("{k},{:?},{:?},{:?}\n", x[0], x[1], x[2]));
+    }
+    s
+}
+
+/// The rows of a `--csv` output of `score`: header and records.
+fn score_rows(path: &Path) -> (Vec<String>, Vec<csv::StringRecord>) {
+    let mut r = csv::Reader::from_path(path).unwrap();
+    (r.headers().unwrap().iter().map(str::to_owned).collect(), r.records().map(Result::unwrap).collect())
+}
+
+/// Every cell of two `score --csv` outputs equal, numbers to `tol`; returns the largest
+/// difference met.
+fn assert_same_rows(what: &str, a: &(Vec<String>, Vec<csv::StringRecord>), b: &(Vec<String>, Vec<csv::StringRecord>), tol: f64) -> f64 {
+    assert_eq!(a.0, b.0, "{what}: header");
+    assert_eq!(a.1.len(), b.1.len(), "{what}: rows");
+    let mut worst = 0.0f64;
+    for (ra, rb) in a.1.iter().zip(&b.1) {
+        for (k, (x, y)) in ra.iter().zip(rb.iter()).enumerate() {
+            match (x.parse::<f64>(), y.parse::<f64>()) {
+                (Ok(x), Ok(y)) => {
+                    let d = (x - y).abs();
+                    worst = worst.max(d);
+                    assert!(d <= tol, "{what}: column {}: {x} vs {y} (|diff| {d:e} > {tol:e})", a.0[k]);
+                }
+                _ => assert_eq!(x, y, "{what}: column {}", a.0[k]),
+            }
+        }
+    }
+    worst
+}
+
+/// The same numbers as JSON, VTU (one step), PVD, NPY and CSV, with a forces CSV for the formats
+/// without forces, score the same to 1e-12 on every metric of every step; `--all` scores every
+/// load case of the scene at once as one call per load case does; 0.9 x the reference scores
+/// 10.000 % field error.
+#[test]
+fn every_format_scores_as_the_json_of_the_same_numbers() {
+    let root = box_root("formats");
+    let out = root.join("deform");
+    let method = "halfspace/hertz";
+    let tol = 1e-12;
+    let mut worst = 0.0f64;
+    let all = root.join("all");
+    std::fs::create_dir_all(&all).unwrap();
+    for load in ["force_edge", "indent_edge"] {
+        let o = skelbench(&["deform", "box", "--load", load, "--method", method, "--out", out.to_str().unwrap()], &root);
+        assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+        let stem = format!("box-{load}-halfspace-hertz");
+        let json = out.join(format!("{stem}.json"));
+        let v: Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+        let (fields, forces) = fields_of(&v);
+        let dir = root.join(load);
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join("u.npy"), npy(&fields)).unwrap();
+        std::fs::write(dir.join("u.csv"), csv_text(&fields)).unwrap();
+        std::fs::write(dir.join("f.csv"), forces_text(&forces)).unwrap();
+        let score = |file: &Path, extra: &[&str]| {
+            let csv_out = root.join("out.csv");
+            let mut args = vec!["score", "box", "--load", load, file.to_str().unwrap(), "--csv", csv_out.to_str().unwrap()];
+            args.extend(extra);
+            let o = skelbench(&args, &root);
+            assert_eq!(o.status.code(), Some(0), "{}: {}", file.display(), text(&o.stderr));
+            score_rows(&csv_out)
+        };
+        let base = score(&json, &[]);
+        let f = dir.join("f.csv");
+        let with_forces = ["--forces", f.to_str().unwrap(), "--method", method];
+        let mut files = vec![out.join(format!("{stem}.pvd")), dir.join("u.npy"), dir.join("u.csv")];
+        if fields.len() == 1 {
+            files.push(out.join(format!("{stem}-step0.vtu")));
+        }
+        for file in &files {
+            let d = assert_same_rows(&format!("{load} {}", file.display()), &base, &score(file, &with_forces), tol);
+            println!("{load}: {} scores as the JSON (largest difference {d:e}, bound {tol:e})", file.file_name().unwrap().to_string_lossy());
+            worst = worst.max(d);
+        }
+        // Without forces the force and stiffness metrics are absent, the field's the same.
+        let (h, rows) = score(&dir.join("u.npy"), &["--method", method]);
+        let fe = h.iter().position(|c| c == "force_error").unwrap();
+        let rl = h.iter().position(|c| c == "rel_l2").unwrap();
+        assert!(rows.iter().all(|r| r[fe].is_empty()), "{load}: force_error without forces: {rows:?}");
+        assert_eq!(rows.iter().map(|r| r[rl].to_owned()).collect::<Vec<_>>(), base.1.iter().map(|r| r[rl].to_owned()).collect::<Vec<_>>());
+        // The --all folder: NPY answers with their forces beside.
+        std::fs::copy(dir.join("u.npy"), all.join(format!("{load}.npy"))).unwrap();
+        std::fs::copy(dir.join("f.csv"), all.join(format!("{load}.forces.csv"))).unwrap();
+        // 0.9 x the reference as JSON scores 10 % on the field at every step.
+        let reference: Value = serde_json::from_slice(&std::fs::read(root.join(format!("meshes/box/reference/{load}.json"))).unwrap()).unwrap();
+        let mut scaled = v.clone();
+        for (k, st) in reference["steps"].as_array().unwrap().iter().enumerate() {
+            let u: Vec<Value> = st["displacement"].as_array().unwrap().iter().map(|x| json!([0, 1, 2].map(|c| 0.9 * x[c].as_f64().unwrap()))).collect();
+            scaled["steps"][k]["displacement"] = json!(u);
+        }
+        let p = write(&root, "scaled.json", &scaled);
+        let (h, rows) = score(&p, &[]);
+        let rl = h.iter().position(|c| c == "rel_l2").unwrap();
+        for r in &rows {
+            let x: f64 = r[rl].parse().unwrap();
+            println!("{load}: 0.9 x reference: rel_l2 {:.3} % (expected 10.000 %)", 100.0 * x);
+            assert!((x - 0.1).abs() < 1e-12, "{load}: 0.9 x reference scores {x}");
+        }
+    }
+    // --all: every load case found in the folder, each as one call scores it.
+    let csv_out = root.join("all.csv");
+    let o = skelbench(&["score", "box", "--all", all.to_str().unwrap(), "--method", method, "--csv", csv_out.to_str().unwrap()], &root);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    let stdout = text(&o.stdout);
+    println!("{stdout}");
+    assert!(stdout.contains("force_center: no") && stdout.contains("not scored"), "{stdout}");
+    assert!(stdout.contains("mean over the scene"), "{stdout}");
+    let (h, rows) = score_rows(&csv_out);
+    let load_col = h.iter().position(|c| c == "load").unwrap();
+    let mut one_by_one = (h.clone(), Vec::new());
+    for load in ["force_edge", "indent_edge"] {
+        let c = root.join("one.csv");
+        let npy_file = all.join(format!("{load}.npy"));
+        let f = all.join(format!("{load}.forces.csv"));
+        let o = skelbench(&["score", "box", "--load", load, npy_file.to_str().unwrap(), "--forces", f.to_str().unwrap(), "--method", method, "--csv", c.to_str().unwrap()], &root);
+        assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+        one_by_one.1.extend(score_rows(&c).1);
+    }
+    let d = assert_same_rows("--all", &(h, rows.clone()), &one_by_one, tol);
+    println!("--all: {} rows of {:?} as one call per load case (largest difference {d:e})", rows.len(), rows.iter().map(|r| r[load_col].to_owned()).collect::<std::collections::BTreeSet<_>>());
+    println!("largest difference over the formats: {worst:e} (bound {tol:e})");
+    let _ = std::fs::remove_dir_all(&root);
+}
+
+/// A file of a format `score` does not read, a field of the wrong vertex count, a VTU whose
+/// points are not the render mesh's, a PVD with a missing step, a forces file of the wrong step
+/// count, and forces given with JSON are refused in one line naming the file, exit 2.
+#[test]
+fn files_of_the_new_formats_are_refused_in_one_line_naming_the_file() {
+    let root = box_root("badformats");
+    let out = root.join("deform");
+    let o = skelbench(&["deform", "box", "--load", "force_edge", "--method", "halfspace/hertz", "--out", out.to_str().unwrap()], &root);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    let json = out.join("box-force_edge-halfspace-hertz.json");
+    let vtu = out.join("box-force_edge-halfspace-hertz-step0.vtu");
+    let v: Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+    let (fields, forces) = fields_of(&v);
+    let n = fields[0].len();
+    let short: Vec<Vec<[f64; 3]>> = vec![fields[0][..n - 1].to_vec()];
+    std::fs::write(root.join("short.npy"), npy(&short)).unwrap();
+    std::fs::write(root.join("short.csv"), csv_text(&short)).unwrap();
+    std::fs::write(root.join("u.txt"), csv_text(&fields)).unwrap();
+    std::fs::write(root.join("two.csv"), forces_text(&[forces[0], forces[0]])).unwrap();
+    // A VTU whose points are moved by 1 mm: the field is not on the render mesh.
+    let grid = skelbench_report::vtu::read_vtu(&std::fs::read_to_string(&vtu).unwrap()).unwrap();
+    let mut moved = String::from("<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\">\n<UnstructuredGrid>\n");
+    moved.push_str(&format!("<Piece NumberOfPoints=\"{n}\" NumberOfCells=\"0\">\n<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n"));
+    for p in &grid.points {
+        moved.push_str(&format!("{:?} {:?} {:?}\n", p[0] + 1e-3, p[1], p[2]));
+    }
+    moved.push_str("</DataArray>\n</Points>\n<PointData>\n<DataArray type=\"Float64\" Name=\"displacement\" NumberOfComponents=\"3\" format=\"ascii\">\n");
+    for u in &fields[0] {
+        moved.push_str(&format!("{:?} {:?} {:?}\n", u[0], u[1], u[2]));
+    }
+    moved.push_str("</DataArray>\n</PointData>\n<Cells>\n<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\"></DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\"></DataArray>\n<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\"></DataArray>\n</Cells>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n");
+    std::fs::write(root.join("moved.vtu"), &moved).unwrap();
+    // The same file on the right points scores (the hand-written ASCII layout is read).
+    let right: String = {
+        let mut s = moved.clone();
+        for p in &grid.points {
+            s = s.replacen(&format!("{:?} {:?} {:?}\n", p[0] + 1e-3, p[1], p[2]), &format!("{:?} {:?} {:?}\n", p[0], p[1], p[2]), 1);
+        }
+        s
+    };
+    std::fs::write(root.join("ascii.vtu"), &right).unwrap();
+    let o = skelbench(&["score", "box", "--load", "force_edge", root.join("ascii.vtu").to_str().unwrap()], &root);
+    assert_eq!(o.status.code(), Some(0), "an ASCII VTU on the render mesh: {}", text(&o.stderr));
+    // A PVD listing a step that is not there.
+    std::fs::write(root.join("gap.pvd"), "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n<Collection>\n<DataSet timestep=\"0\" file=\"none.vtu\"/>\n</Collection>\n</VTKFile>\n").unwrap();
+    let f = root.join("two.csv");
+    let cases: Vec<(&str, String, Vec<&str>, &str)> = vec![
+        ("a .txt file", root.join("u.txt").display().to_string(), vec![], "extension"),
+        ("an NPY of too few vertices", root.join("short.npy").display().to_string(), vec![], "vertices"),
+        ("a CSV of too few vertices", root.join("short.csv").display().to_string(), vec![], "rows"),
+        ("a VTU off the render mesh", root.join("moved.vtu").display().to_string(), vec![], "render mesh"),
+        ("a PVD of a missing VTU", root.join("gap.pvd").display().to_string(), vec![], "none.vtu"),
+        ("forces of the wrong step count", vtu.display().to_string(), vec!["--forces", f.to_str().unwrap()], "two.csv"),
+        ("forces with JSON", json.display().to_string(), vec!["--forces", f.to_str().unwrap()], "JSON"),
+    ];
+    let mut failures = Vec::new();
+    for (what, file, extra, needle) in &cases {
+        let mut args = vec!["score", "box", "--load", "force_edge", file.as_str()];
+        args.extend(extra.iter().copied());
+        let o = skelbench(&args, &root);
+        let err = text(&o.stderr);
+        println!("{what}: exit {:?}: {}", o.status.code(), err.trim());
+        if o.status.code() != Some(2) || err.lines().count() != 1 || !err.contains(needle) || err.contains("panicked") {
+            failures.push(format!("{what}: exit {:?}, expected 2 and one line with {needle:?}: {err}", o.status.code()));
+        }
+    }
+    assert!(failures.is_empty(), "{} of {} refusals wrong:\n{}", failures.len(), cases.len(), failures.join("\n"));
+    let _ = std::fs::remove_dir_all(&root);
+}
