@@ -107,6 +107,7 @@ _TYPES: dict[str, dict[str, str]] = {
             "held_out_force_error",
         ),
         "meets_hand": BOOL, "meets_eye": BOOL, "meets_both": BOOL, "uninformative": LIST, "first_failure": STR,
+        "outside": BOOL,
     },
     "no_model": {
         "scene": STR, "load": STR, "step": INT, "depth_m": FLOAT, **_floats(*_FIELD, "force_error", "stiffness_error"),
@@ -238,10 +239,12 @@ LAYOUTS: dict[str, dict[str, dict[str, str]]] = {CURRENT: SCHEMAS, SINGLE_VERDIC
 # Columns written only when the run had something to put in them: calibration.csv's fitted
 # values are those of the families that trained in the run (none without one).
 # cost.csv's rounds, intervals and counted work came later in version 2 (`added_later` of
-# columns.json, as the Rust reader): an older file reads them as empty.
+# columns.json, as the Rust reader): an older file reads them as empty; so does summary.csv's
+# `outside` (whether the row is an outside entry, `skelbench merge`).
 OPTIONAL: dict[str, frozenset[str]] = {
     "calibration": frozenset(PARAMETER_TYPES),
     "cost": frozenset(COLUMNS["run"]["tables"]["cost"]["added_later"]),
+    "summary": frozenset({"outside"}),
 }
 
 
