@@ -77,10 +77,12 @@ enum Command {
     #[command(after_help = EXIT_CODES)]
     Deform(deform::DeformArgs),
     /// Score displacements (and forces) computed by any tool: read a skelbench-displacements
-    /// file (version 2; reports/README.md, "Scoring your own displacements"), check it against
-    /// the scene, its render mesh and the load case, and print every metric the run computes
-    /// for a field, through the same code as the run (per step: field, anchor, force and
-    /// stiffness errors, failures; the means over the steps).
+    /// file (version 2), a VTU or PVD, an NPY or a CSV file (m; forces from --forces, CSV
+    /// step,fx,fy,fz in N), or with --all DIR every load case of the scene at once
+    /// (reports/README.md, "Scoring your own displacements"), check it against the scene, its
+    /// render mesh and the load case, and print every metric the run computes for a field,
+    /// through the same code as the run (per step: field, anchor, force and stiffness errors,
+    /// failures; the means over the steps).
     #[command(after_help = EXIT_CODES)]
     Score(score::ScoreArgs),
     /// Add outside entries (methods run by another tool: a folder with entry.toml, its answers
