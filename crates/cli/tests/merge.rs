@@ -260,6 +260,14 @@ fn outside_entries_are_scored_marked_and_judged_in_a_new_report() {
             _ => {}
         }
     }
+    // The charts' CSV files name an entry with its mark, as the tables do.
+    let charted: Vec<String> = tree(&out.join("charts"), Unreadable::Panic)
+        .into_iter()
+        .filter(|(p, b)| p.extension().is_some_and(|e| e == "csv") && String::from_utf8_lossy(b).contains("exact/reference (outside)"))
+        .map(|(p, _)| p.display().to_string())
+        .collect();
+    println!("chart CSV files naming exact/reference (outside): {charted:?}");
+    assert!(!charted.is_empty(), "no chart CSV file marks the outside entry");
     let csv_names = rows(&out.join("summary.csv")).iter().filter(|r| r["method"] == HOSTILE).count();
     assert_eq!(csv_names, 1, "summary.csv parses back to the exact name");
     println!("files holding the name (escaped), by extension: {holding:?}");

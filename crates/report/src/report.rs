@@ -187,6 +187,45 @@ pub fn shown_in(s: &SceneResult, label: &str) -> String {
     s.methods.iter().find(|m| m.label == label).map_or_else(|| label.to_owned(), shown)
 }
 
+/// `result` with every outside entry's label carrying [`OUTSIDE_MARK`] (in its scenes'
+/// configurations, verdicts and the run's list of labels), for the charts; `None` when it has
+/// no outside entry.
+pub fn marked(result: &SuiteResult) -> Option<SuiteResult> {
+    let outside: Vec<&str> = result.scenes.iter().flat_map(|s| s.methods.iter()).filter(|m| m.outside.is_some()).map(|m| m.label.as_str()).collect();
+    if outside.is_empty() {
+        return None;
+    }
+    let mark = |l: &mut String| {
+        if outside.contains(&l.as_str()) {
+            l.push_str(OUTSIDE_MARK);
+        }
+    };
+    let mut r = result.clone();
+    r.methods.iter_mut().for_each(mark);
+    for s in &mut r.scenes {
+        for m in &mut s.methods {
+            mark(&mut m.label);
+        }
+        for v in &mut s.verdicts {
+            for a in [&mut v.chosen, &mut v.runner_up].into_iter().flatten() {
+                mark(&mut a.label);
+            }
+            v.meeting.iter_mut().for_each(mark);
+            v.at_target.iter_mut().for_each(mark);
+            for n in v.nearest.iter_mut().filter_map(|(_, n)| n.as_mut()) {
+                mark(&mut n.label);
+                n.tied_with.iter_mut().for_each(mark);
+            }
+        }
+        if let Some(map) = &mut s.map {
+            for (l, _) in &mut map.methods {
+                mark(l);
+            }
+        }
+    }
+    Some(r)
+}
+
 /// The configurations `labels` of `s` as the tables show them, comma-separated.
 fn shown_list(s: &SceneResult, labels: &[String]) -> String {
     labels.iter().map(|l| shown_in(s, l)).collect::<Vec<_>>().join(", ")
@@ -665,7 +704,9 @@ pub fn write(dir: &Path, result: &SuiteResult, info: &RunInfo, problems: &[Strin
     let groups = method_table_groups(result);
     crate::csv_files::write_method_tables(dir, &groups)?;
     calibration_csv(result).write(dir)?;
-    let charts = if charts_on { crate::report_charts::write(&dir.join("charts"), result)? } else { Vec::new() };
+    // The charts (and their CSV files) name an outside entry with its mark, as the tables do.
+    let charted = marked(result);
+    let charts = if charts_on { crate::report_charts::write(&dir.join("charts"), charted.as_ref().unwrap_or(result))? } else { Vec::new() };
     let contents = Contents::of(result, info, problems, &groups, charts);
     contents.write_latex(&dir.join("tables"))?;
     crate::markdown::write(dir, &contents)?;
