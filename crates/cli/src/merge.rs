@@ -72,7 +72,10 @@ fn read_report(dir: &Path) -> Result<ReportFile<'static>> {
 pub fn merge(args: MergeArgs) -> Result<Outcome> {
     let file = read_report(&args.report)?;
     let problems: Vec<String> = file.problems.into_owned();
-    let info = file.run.into_owned();
+    let mut info = file.run.into_owned();
+    // The measurements are the run's; the command that made this report follows it.
+    let merge_command: Vec<String> = std::iter::once("skelbench".to_string()).chain(std::env::args().skip(1)).collect();
+    info.command = format!("{} (then {})", info.command, merge_command.join(" "));
     let mut result = file.result.into_owned();
 
     crate::out::check_folder("--out", &args.out)?;
@@ -177,7 +180,9 @@ pub fn merge(args: MergeArgs) -> Result<Outcome> {
                     .map_err(|err| anyhow::anyhow!("{}: answers[{i}] (scene {}, load {}): {err}", efile.display(), a.scene, a.load))?;
                 let has_forces = d.has_forces;
                 scored.push((scorer.score_load(load, reference, &e.name, Role::None, d.answers), has_forces));
-                files.push(path.display().to_string());
+                // As entry.toml names it (relative to the entry's folder): no path of this
+                // machine enters the report.
+                files.push(a.file.clone());
             }
             let cost = e.cost.as_ref().map(outside::declared);
             let mut mr = method_result(&e.name, scored, &cases, &scorer, cost);

@@ -128,7 +128,10 @@ fn read_pvd_steps(file: &Path, mesh: &RenderMesh) -> Result<outside::StepFields,
         }
     }
     let dir = file.parent().unwrap_or(Path::new("."));
-    sets.iter().map(|(_, f)| read_vtu_step(&dir.join(f), mesh)).collect()
+    sets.iter()
+        .enumerate()
+        .map(|(k, (_, f))| read_vtu_step(&dir.join(f), mesh).map_err(|e| bad(&e.file, format!("{} (step {k} of {})", e.message, file.display()))))
+        .collect()
 }
 
 /// Reads `file` in the format of its extension as the answers to `load` of `scene` on `mesh`:
