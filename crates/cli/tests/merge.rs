@@ -338,3 +338,37 @@ fn bad_entries_are_refused_in_one_line_naming_the_entry_file_and_the_field() {
     assert!(failures.is_empty(), "{} of {} refusals wrong:\n{}", failures.len(), cases.len(), failures.join("\n"));
     let _ = std::fs::remove_dir_all(&root);
 }
+
+/// Merged into the committed report, an entry on `box` leaves every other scene's verdicts as
+/// the run wrote them, cell for cell (the verdicts are recomputed by the suite's code from
+/// `results.json`), and on `box` counts as one more judged configuration meeting the targets.
+#[test]
+fn merging_into_the_committed_report_keeps_the_other_verdicts() {
+    let root = repo();
+    let report = root.join("reports/default-suite");
+    let tmp = std::env::temp_dir().join(format!("skelbench-merge-{}-committed", std::process::id()));
+    let _ = std::fs::remove_dir_all(&tmp);
+    let dir = tmp.join("entry");
+    let slow = "[cost]\nprecompute_s = 1.0\nupdate_median_s = 1e-4\nupdate_p99_s = 2e-4\nupdate_p999_s = 3e-4\nmemory_bytes = 100000000\nsource = \"declared for the test\"\n";
+    entry(&root, &dir, "mine/reference", "the reference, declared large", "npy", 1.0, Some(slow));
+    let out = tmp.join("merged");
+    let o = skelbench(&["merge", report.to_str().unwrap(), dir.to_str().unwrap(), "--out", out.to_str().unwrap(), "--no-charts"], &root);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    let (old, new) = (rows(&report.join("verdict.csv")), rows(&out.join("verdict.csv")));
+    assert_eq!(old.len(), new.len());
+    let mut same = 0;
+    for (a, b) in old.iter().zip(&new) {
+        if a["scene"] != "box" {
+            assert_eq!(a, b, "{} {}: the verdict moved", a["scene"], a["use"]);
+            same += 1;
+        } else {
+            // 100 MB of declared memory: judged and meeting, but not the cheapest.
+            assert_eq!(b["judged"].parse::<usize>().unwrap(), a["judged"].parse::<usize>().unwrap() + 1, "{b:?}");
+            assert_eq!(b["meeting"].parse::<usize>().unwrap(), a["meeting"].parse::<usize>().unwrap() + 1, "{b:?}");
+            assert_eq!(a["cheapest"], b["cheapest"]);
+        }
+    }
+    println!("{same} verdict rows of the other scenes unchanged, cell for cell");
+    assert!(same > 0);
+    let _ = std::fs::remove_dir_all(&tmp);
+}
