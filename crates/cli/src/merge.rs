@@ -219,7 +219,9 @@ pub fn merge(args: MergeArgs) -> Result<Outcome> {
         };
         println!("merged {:?} (outside) from {}{why}", e.name, e.dir.join(ENTRY_FILE).display());
     }
-    for s in &result.scenes {
+    // With the (outside) mark, as the report's tables.
+    let marked = report::marked(&result);
+    for s in &marked.as_ref().unwrap_or(&result).scenes {
         for line in crate::run::verdict_lines(&s.scene, &s.verdicts) {
             println!("{line}");
         }
