@@ -622,4 +622,93 @@ mod tests {
         let second = xml.find("file=\"a-step1.vtu\"").unwrap();
         assert!(first < second && xml.contains("timestep=\"1e0\"") && xml.contains("type=\"Collection\""), "{xml}");
     }
+
+    /// A hand-written VTU of two points: `header` extra attributes of `VTKFile`, `points` and
+    /// `displacement` the `DataArray` elements of the points and the point data, `appended` an
+    /// `AppendedData` element or nothing.
+    fn hand_vtu(header: &str, points: &str, displacement: &str, appended: &str) -> String {
+        format!(
+            "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\"{header}>\n<UnstructuredGrid>\n<Piece NumberOfPoints=\"2\" NumberOfCells=\"0\">\n<Points>{points}</Points>\n<PointData>{displacement}</PointData>\n</Piece>\n</UnstructuredGrid>\n{appended}</VTKFile>\n"
+        )
+    }
+
+    fn le(values: &[f64]) -> Vec<u8> {
+        values.iter().flat_map(|x| x.to_le_bytes()).collect()
+    }
+
+    const P: [f64; 6] = [0.0, 0.0, 0.0, 0.01, 0.02, 0.03];
+    const U: [f64; 6] = [1e-4, -2e-4, 1.0 / 3.0 * 1e-3, 0.0, 5e-5, -7.25e-6];
+
+    #[test]
+    fn the_reader_reads_what_the_writer_writes_and_ascii_and_appended_base64() {
+        // The writer's binary arrays (UInt64 headers, header and data together).
+        let p = [Point3::new(P[0], P[1], P[2]), Point3::new(P[3], P[4], P[5])];
+        let u = [Vector3::new(U[0], U[1], U[2]), Vector3::new(U[3], U[4], U[5])];
+        let grid = Grid { points: &p, point_vectors: vec![("displacement", &u)], ..Grid::default() };
+        let back = read_vtu(&String::from_utf8(write_vtu(&grid)).unwrap()).unwrap();
+        assert_eq!(back.points, vec![[P[0], P[1], P[2]], [P[3], P[4], P[5]]]);
+        assert_eq!(back.point_array("displacement").map(|a| (a.components, a.values.clone())), Some((3, U.to_vec())));
+        // ASCII (meshio's binary=False).
+        let ascii = |v: &[f64]| v.iter().map(|x| format!("{x:?}")).collect::<Vec<_>>().join(" ");
+        let text = hand_vtu(
+            "",
+            &format!("<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">{}</DataArray>", ascii(&P)),
+            &format!("<DataArray type=\"Float64\" Name=\"displacement\" NumberOfComponents=\"3\" format=\"ascii\">\n{}\n</DataArray>", ascii(&U)),
+            "",
+        );
+        assert_eq!(read_vtu(&text).unwrap().point_array("displacement").unwrap().values, U.to_vec());
+        // Appended base64 with VTK's default UInt32 header: the points' block with header and
+        // data encoded together, the displacement's with each encoded apart.
+        let together = |v: &[f64]| {
+            let mut b = (48u32).to_le_bytes().to_vec();
+            b.extend(le(v));
+            BASE64.encode(b)
+        };
+        let apart = |v: &[f64]| format!("{}{}", BASE64.encode(48u32.to_le_bytes()), BASE64.encode(le(v)));
+        let first = together(&P);
+        let appended = format!("<AppendedData encoding=\"base64\">\n_{first}{}\n</AppendedData>\n", apart(&U));
+        let text = hand_vtu(
+            "",
+            "<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"appended\" offset=\"0\"/>",
+            &format!("<DataArray type=\"Float64\" Name=\"displacement\" NumberOfComponents=\"3\" format=\"appended\" offset=\"{}\"/>", first.len()),
+            &appended,
+        );
+        let g = read_vtu(&text).unwrap();
+        assert_eq!((g.points[1], g.point_array("displacement").unwrap().values.clone()), ([P[3], P[4], P[5]], U.to_vec()));
+        // Float32 values are read as their f64 values.
+        let f32s: Vec<u8> = U.iter().flat_map(|x| (*x as f32).to_le_bytes()).collect();
+        let mut block = (24u32).to_le_bytes().to_vec();
+        block.extend(f32s);
+        let text = hand_vtu(
+            "",
+            &format!("<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">{}</DataArray>", ascii(&P)),
+            &format!("<DataArray type=\"Float32\" Name=\"displacement\" NumberOfComponents=\"3\" format=\"binary\">{}</DataArray>", BASE64.encode(block)),
+            "",
+        );
+        assert_eq!(read_vtu(&text).unwrap().point_array("displacement").unwrap().values, U.iter().map(|x| f64::from(*x as f32)).collect::<Vec<_>>());
+    }
+
+    #[test]
+    fn the_reader_refuses_what_it_cannot_read_in_one_message() {
+        let ascii = |v: &[f64]| v.iter().map(|x| format!("{x:?}")).collect::<Vec<_>>().join(" ");
+        let pts = format!("<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">{}</DataArray>", ascii(&P));
+        let disp = |body: &str| format!("<DataArray type=\"Float64\" Name=\"displacement\" NumberOfComponents=\"3\" format=\"ascii\">{body}</DataArray>");
+        let cases: Vec<(&str, String, &str)> = vec![
+            ("compressed", hand_vtu(" compressor=\"vtkZLibDataCompressor\"", &pts, &disp(&ascii(&U)), ""), "compressor"),
+            ("big-endian", hand_vtu("", &pts, &disp(&ascii(&U)), "").replace("LittleEndian", "BigEndian"), "LittleEndian"),
+            ("a value too few", hand_vtu("", &pts, &disp(&ascii(&U[..5])), ""), "5 values"),
+            ("a word", hand_vtu("", &pts, &disp("1 2 3 4 5 x"), ""), "\"x\" is not a number"),
+            ("raw appended data", hand_vtu("", &pts, "<DataArray type=\"Float64\" Name=\"displacement\" NumberOfComponents=\"3\" format=\"appended\" offset=\"0\"/>", "<AppendedData encoding=\"raw\">_abc</AppendedData>"), "only base64"),
+            ("not XML", "<VTKFile".to_string(), "not XML"),
+            ("a polydata", hand_vtu("", &pts, &disp(&ascii(&U)), "").replace("type=\"UnstructuredGrid\"", "type=\"PolyData\""), "UnstructuredGrid"),
+        ];
+        for (what, text, needle) in cases {
+            let e = read_vtu(&text).map(|_| ()).unwrap_err().to_string();
+            assert!(e.contains(needle) && !e.contains('\n'), "{what}: {e}");
+        }
+        let e = read_pvd("<VTKFile type=\"UnstructuredGrid\"/>").unwrap_err().to_string();
+        assert!(e.contains("Collection"), "{e}");
+        let sets = read_pvd(&String::from_utf8(write_pvd(&[(0.0, "a0.vtu"), (1.0, "a1.vtu")])).unwrap()).unwrap();
+        assert_eq!(sets, vec![(0.0, "a0.vtu".to_string()), (1.0, "a1.vtu".to_string())]);
+    }
 }
