@@ -394,4 +394,67 @@ mod tests {
         let e = parse_npy(&npy("<f8", "(5, 3)", &f8)).unwrap_err();
         assert!(e.contains("96 bytes"), "{e}");
     }
+
+    fn scratch(tag: &str, files: &[(&str, &str)]) -> PathBuf {
+        let d = std::env::temp_dir().join(format!("skelbench-outside-{}-{tag}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        for (name, text) in files {
+            std::fs::write(d.join(name), text).unwrap();
+        }
+        d
+    }
+
+    #[test]
+    fn csv_and_forces_files_are_read_in_any_row_order_and_refused_naming_the_line() {
+        let d = scratch(
+            "csv",
+            &[
+                ("u.csv", "step,vertex,ux,uy,uz\n0,1,4,5,6\n0,0,1,2,3\n1,0,7,8,9\n1,1,1e-3,-2.5e-4,0\n"),
+                ("twice.csv", "step,vertex,ux,uy,uz\n0,0,1,2,3\n0,0,1,2,3\n"),
+                ("header.csv", "step,v,ux,uy,uz\n0,0,1,2,3\n"),
+                ("nan.csv", "step,vertex,ux,uy,uz\n0,0,1,NaN,3\n"),
+                ("f.csv", "step,fx,fy,fz\n0,0,0,-1.5\n1,0,0,-3\n"),
+                ("f_order.csv", "step,fx,fy,fz\n1,0,0,-1.5\n0,0,0,-3\n"),
+            ],
+        );
+        let u = read_csv(&d.join("u.csv"), 2).unwrap();
+        assert_eq!(u, vec![vec![[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]], vec![[7.0, 8.0, 9.0], [1e-3, -2.5e-4, 0.0]]]);
+        let e = read_csv(&d.join("u.csv"), 3).unwrap_err().to_string();
+        assert!(e.contains("4 rows") && e.contains("u.csv"), "{e}");
+        let e = read_csv(&d.join("twice.csv"), 2).unwrap_err().to_string();
+        assert!(e.contains("vertex 0: given twice"), "{e}");
+        let e = read_csv(&d.join("header.csv"), 1).unwrap_err().to_string();
+        assert!(e.contains("expected step,vertex,ux,uy,uz"), "{e}");
+        let e = read_csv(&d.join("nan.csv"), 1).unwrap_err().to_string();
+        assert!(e.contains("line 2") && e.contains("uy"), "{e}");
+        assert_eq!(read_forces(&d.join("f.csv")).unwrap(), vec![[0.0, 0.0, -1.5], [0.0, 0.0, -3.0]]);
+        let e = read_forces(&d.join("f_order.csv")).unwrap_err().to_string();
+        assert!(e.contains("in order"), "{e}");
+        let _ = std::fs::remove_dir_all(&d);
+    }
+
+    #[test]
+    fn an_entry_toml_is_read_and_its_bad_fields_refused_naming_them() {
+        let ok = "name = \"mine/v1\"\ndescription = \"x\"\n[cost]\nprecompute_s = 1\nupdate_median_s = 1e-4\nupdate_p99_s = 2e-4\nupdate_p999_s = 3e-4\nmemory_bytes = 10\n[[answers]]\nscene = \"box\"\nload = \"indent_center\"\nfile = \"a.npy\"\n";
+        let d = scratch("entry", &[("entry.toml", ok)]);
+        let e = OutsideEntry::read(&d).unwrap();
+        assert_eq!((e.family_config(), e.answers.len(), e.cost.as_ref().map(|c| c.update_p999_s)), (("mine".into(), "v1".into()), 1, Some(3e-4)));
+        let (build, timing) = declared(e.cost.as_ref().unwrap());
+        assert_eq!((build.seconds, build.memory_bytes, timing.latency.map(|l| l.p999), timing.failed), (1.0, 10, Some(3e-4), 0));
+        for (bad, needle) in [
+            (ok.replace("update_p99_s = 2e-4", "update_p99_s = 5e-4"), "update_median_s <= update_p99_s <= update_p999_s"),
+            (ok.replace("precompute_s = 1", "precompute_s = -1"), "cost.precompute_s"),
+            (ok.replace("name = \"mine/v1\"", "name = \"\""), "name"),
+            (ok.replace("description = \"x\"", "description = \"a\\nb\""), "description"),
+            (ok.split("[[answers]]").next().unwrap().to_owned(), "no [[answers]]"),
+            (format!("{ok}[[answers]]\nscene = \"box\"\nload = \"indent_center\"\nfile = \"b.npy\"\n"), "answered twice"),
+            (format!("colour = 1\n{ok}"), "colour"),
+        ] {
+            std::fs::write(d.join("entry.toml"), &bad).unwrap();
+            let e = OutsideEntry::read(&d).unwrap_err().to_string();
+            assert!(e.contains(needle) && e.contains("entry.toml") && !e.contains('\n'), "{needle}: {e}");
+        }
+        let _ = std::fs::remove_dir_all(&d);
+    }
 }
