@@ -239,6 +239,336 @@ pub fn surface_names(surfaces: &[String]) -> (String, FieldValue) {
     ("surface_names".into(), FieldValue::Text(surfaces.join("\n")))
 }
 
+/// Why a `.vtu` or `.pvd` file could not be read: one line, without the file's name (the caller
+/// names it).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct VtuError(pub String);
+
+fn vtu_error(message: impl Into<String>) -> VtuError {
+    VtuError(message.into())
+}
+
+/// One data array read back from a `.vtu` file: its values as `f64`, tuple after tuple.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReadArray {
+    /// The array's `Name`.
+    pub name: String,
+    /// Components per tuple (`NumberOfComponents`, 1 when absent).
+    pub components: usize,
+    /// The values.
+    pub values: Vec<f64>,
+}
+
+/// What [`read_vtu`] gives of a `.vtu` file: the points (m) and the point-data arrays of its
+/// one piece.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct ReadGrid {
+    /// The points, as written (m).
+    pub points: Vec<[f64; 3]>,
+    /// The point-data arrays, in file order.
+    pub point_data: Vec<ReadArray>,
+}
+
+impl ReadGrid {
+    /// The point-data array `name`, if any.
+    pub fn point_array(&self, name: &str) -> Option<&ReadArray> {
+        self.point_data.iter().find(|a| a.name == name)
+    }
+}
+
+/// A `DataArray` being read: its attributes and its text.
+struct PendingArray {
+    name: String,
+    ty: String,
+    components: usize,
+    format: String,
+    offset: Option<usize>,
+    text: Vec<u8>,
+    /// `Points` or `PointData` (other arrays are skipped).
+    section: &'static str,
+}
+
+/// The size in bytes of one value of VTK type `ty` and its decoder, for the types read back.
+fn value_type(ty: &str) -> Option<(usize, fn(&[u8]) -> f64)> {
+    Some(match ty {
+        "Float64" => (8, |b| f64::from_le_bytes(b.try_into().expect("8 bytes"))),
+        "Float32" => (4, |b| f64::from(f32::from_le_bytes(b.try_into().expect("4 bytes")))),
+        "Int64" => (8, |b| i64::from_le_bytes(b.try_into().expect("8 bytes")) as f64),
+        "Int32" => (4, |b| f64::from(i32::from_le_bytes(b.try_into().expect("4 bytes")))),
+        "UInt64" => (8, |b| u64::from_le_bytes(b.try_into().expect("8 bytes")) as f64),
+        "UInt32" => (4, |b| f64::from(u32::from_le_bytes(b.try_into().expect("4 bytes")))),
+        "UInt8" => (1, |b| f64::from(b[0])),
+        "Int8" => (1, |b| f64::from(b[0] as i8)),
+        _ => return None,
+    })
+}
+
+/// The values of one base64 block: a header of one unsigned count of bytes (`header` bytes
+/// wide), then that many bytes. The header and the data may be encoded together (as
+/// [`write_vtu`] writes them) or as two padded base64 strings one after the other.
+fn decode_block(text: &[u8], header: usize, ty: &str, name: &str) -> Result<Vec<f64>, VtuError> {
+    let clean: Vec<u8> = text.iter().copied().filter(|b| !b.is_ascii_whitespace()).collect();
+    let bytes = match BASE64.decode(&clean) {
+        Ok(b) => b,
+        Err(_) => {
+            // Header and data as two base64 strings.
+            let head_len = header.div_ceil(3) * 4;
+            if clean.len() < head_len {
+                return Err(vtu_error(format!("DataArray {name}: not valid base64")));
+            }
+            let mut head = BASE64.decode(&clean[..head_len]).map_err(|e| vtu_error(format!("DataArray {name}: not valid base64: {e}")))?;
+            let body = BASE64.decode(&clean[head_len..]).map_err(|e| vtu_error(format!("DataArray {name}: not valid base64: {e}")))?;
+            head.extend_from_slice(&body);
+            head
+        }
+    };
+    if bytes.len() < header {
+        return Err(vtu_error(format!("DataArray {name}: {} bytes, shorter than its {header}-byte header", bytes.len())));
+    }
+    let count = if header == 8 { u64::from_le_bytes(bytes[..8].try_into().expect("8 bytes")) } else { u64::from(u32::from_le_bytes(bytes[..4].try_into().expect("4 bytes"))) };
+    let data = &bytes[header..];
+    if count > data.len() as u64 {
+        return Err(vtu_error(format!("DataArray {name}: its header counts {count} bytes, but {} follow", data.len())));
+    }
+    decode_values(&data[..count as usize], ty, name)
+}
+
+/// The little-endian values of type `ty` in `data`.
+fn decode_values(data: &[u8], ty: &str, name: &str) -> Result<Vec<f64>, VtuError> {
+    let (size, decode) = value_type(ty).ok_or_else(|| vtu_error(format!("DataArray {name}: type {ty:?} is not read (Float64, Float32 or an integer type)")))?;
+    if data.len() % size != 0 {
+        return Err(vtu_error(format!("DataArray {name}: {} bytes, not a whole number of {ty} values", data.len())));
+    }
+    Ok(data.chunks_exact(size).map(decode).collect())
+}
+
+/// The numbers of an ASCII `DataArray`.
+fn ascii_values(text: &[u8], name: &str) -> Result<Vec<f64>, VtuError> {
+    let text = std::str::from_utf8(text).map_err(|_| vtu_error(format!("DataArray {name}: not UTF-8 text")))?;
+    text.split_ascii_whitespace()
+        .map(|w| w.parse::<f64>().map_err(|_| vtu_error(format!("DataArray {name}: {w:?} is not a number"))))
+        .collect()
+}
+
+/// Reads the points and point-data arrays of the `.vtu` text `text`: a VTK XML
+/// `UnstructuredGrid` of one piece, little-endian, uncompressed, its arrays `format="binary"`
+/// (as [`write_vtu`] writes them, `header_type` `UInt64` or VTK's default `UInt32`),
+/// `format="ascii"` (as meshio writes them with `binary=False`) or `format="appended"` with
+/// `AppendedData encoding="base64"`. Every point-data array must hold one tuple per point.
+pub fn read_vtu(text: &str) -> Result<ReadGrid, VtuError> {
+    use quick_xml::events::BytesStart;
+    use quick_xml::Reader;
+    fn attr(e: &BytesStart, key: &str) -> Result<Option<String>, VtuError> {
+        match e.try_get_attribute(key) {
+            Ok(Some(a)) => a.unescape_value().map(|v| Some(v.into_owned())).map_err(|err| vtu_error(format!("attribute {key}: {err}"))),
+            Ok(None) => Ok(None),
+            Err(err) => Err(vtu_error(format!("attribute {key}: {err}"))),
+        }
+    }
+    let mut reader = Reader::from_str(text);
+    let mut header = 4usize;
+    let mut seen_file = false;
+    let mut pieces = 0usize;
+    let mut n_points: Option<usize> = None;
+    let mut section: Option<&'static str> = None;
+    let mut pending: Option<PendingArray> = None;
+    let mut arrays: Vec<PendingArray> = Vec::new();
+    let mut appended: Option<(String, Vec<u8>)> = None;
+    let mut in_appended = false;
+    loop {
+        let event = reader.read_event().map_err(|e| vtu_error(format!("not XML at byte {}: {e}", reader.buffer_position())))?;
+        let empty = matches!(event, Event::Empty(_));
+        match event {
+            Event::Start(e) | Event::Empty(e) => {
+                let name = String::from_utf8_lossy(e.name().as_ref()).into_owned();
+                match name.as_str() {
+                    "VTKFile" => {
+                        seen_file = true;
+                        if let Some(t) = attr(&e, "type")? {
+                            if t != "UnstructuredGrid" {
+                                return Err(vtu_error(format!("VTKFile type = {t:?}: expected \"UnstructuredGrid\"")));
+                            }
+                        }
+                        if let Some(b) = attr(&e, "byte_order")? {
+                            if b != "LittleEndian" {
+                                return Err(vtu_error(format!("byte_order = {b:?}: only LittleEndian is read")));
+                            }
+                        }
+                        if let Some(c) = attr(&e, "compressor")? {
+                            return Err(vtu_error(format!("compressor = {c:?}: compressed arrays are not read (write the file uncompressed)")));
+                        }
+                        header = match attr(&e, "header_type")?.as_deref() {
+                            None | Some("UInt32") => 4,
+                            Some("UInt64") => 8,
+                            Some(h) => return Err(vtu_error(format!("header_type = {h:?}: expected UInt32 or UInt64"))),
+                        };
+                    }
+                    "Piece" => {
+                        pieces += 1;
+                        if pieces > 1 {
+                            return Err(vtu_error("more than one Piece: one grid per file is read"));
+                        }
+                        let n = attr(&e, "NumberOfPoints")?.ok_or_else(|| vtu_error("Piece: no NumberOfPoints"))?;
+                        n_points = Some(n.trim().parse().map_err(|_| vtu_error(format!("Piece NumberOfPoints = {n:?}: not a count")))?);
+                    }
+                    "Points" => section = Some("Points"),
+                    "PointData" => section = Some("PointData"),
+                    "CellData" | "FieldData" | "Cells" => section = None,
+                    "DataArray" => {
+                        let Some(sec) = section else { continue };
+                        let array_name = attr(&e, "Name")?.unwrap_or_else(|| sec.to_owned());
+                        let components = match attr(&e, "NumberOfComponents")? {
+                            None => 1,
+                            Some(c) => c.trim().parse::<usize>().ok().filter(|&c| c >= 1).ok_or_else(|| vtu_error(format!("DataArray {array_name}: NumberOfComponents = {c:?}: not a positive count")))?,
+                        };
+                        let array = PendingArray {
+                            ty: attr(&e, "type")?.ok_or_else(|| vtu_error(format!("DataArray {array_name}: no type")))?,
+                            format: attr(&e, "format")?.unwrap_or_else(|| "ascii".into()),
+                            offset: attr(&e, "offset")?.map(|o| o.trim().parse().map_err(|_| vtu_error(format!("DataArray {array_name}: offset = {o:?}: not a count")))).transpose()?,
+                            name: array_name,
+                            components,
+                            text: Vec::new(),
+                            section: sec,
+                        };
+                        if empty {
+                            arrays.push(array);
+                        } else {
+                            pending = Some(array);
+                        }
+                    }
+                    "AppendedData" => {
+                        let encoding = attr(&e, "encoding")?.unwrap_or_else(|| "raw".into());
+                        appended = Some((encoding, Vec::new()));
+                        in_appended = true;
+                    }
+                    _ => {}
+                }
+            }
+            Event::Text(t) => {
+                if let Some(p) = pending.as_mut() {
+                    p.text.extend_from_slice(&t);
+                } else if in_appended {
+                    if let Some((_, data)) = appended.as_mut() {
+                        data.extend_from_slice(&t);
+                    }
+                }
+            }
+            Event::CData(t) => {
+                if let Some(p) = pending.as_mut() {
+                    p.text.extend_from_slice(&t);
+                }
+            }
+            Event::End(e) => match e.name().as_ref() {
+                b"DataArray" => {
+                    if let Some(p) = pending.take() {
+                        arrays.push(p);
+                    }
+                }
+                b"Points" | b"PointData" => section = None,
+                b"AppendedData" => in_appended = false,
+                _ => {}
+            },
+            Event::Eof => break,
+            _ => {}
+        }
+    }
+    if !seen_file {
+        return Err(vtu_error("no VTKFile element: not a VTK XML file"));
+    }
+    let n = n_points.ok_or_else(|| vtu_error("no Piece: not an unstructured grid with points"))?;
+    let mut grid = ReadGrid::default();
+    for a in arrays {
+        let values = match a.format.as_str() {
+            "ascii" => ascii_values(&a.text, &a.name)?,
+            "binary" => decode_block(&a.text, header, &a.ty, &a.name)?,
+            "appended" => {
+                let Some((encoding, data)) = &appended else { return Err(vtu_error(format!("DataArray {}: format appended, but the file has no AppendedData", a.name))) };
+                if encoding != "base64" {
+                    return Err(vtu_error(format!("AppendedData encoding = {encoding:?}: only base64 is read (raw bytes are not valid XML text)")));
+                }
+                let data: Vec<u8> = data.iter().copied().filter(|b| !b.is_ascii_whitespace()).collect();
+                let Some(start) = data.iter().position(|&b| b == b'_') else { return Err(vtu_error("AppendedData: no leading '_'")) };
+                let offset = a.offset.ok_or_else(|| vtu_error(format!("DataArray {}: format appended without an offset", a.name)))?;
+                let from = start + 1 + offset;
+                if from > data.len() {
+                    return Err(vtu_error(format!("DataArray {}: offset {offset} past the end of AppendedData", a.name)));
+                }
+                // The block's length is known once its header is decoded.
+                let head_len = header.div_ceil(3) * 4;
+                let head = BASE64.decode(&data[from..(from + head_len).min(data.len())]).map_err(|e| vtu_error(format!("DataArray {}: not valid base64: {e}", a.name)))?;
+                if head.len() < header {
+                    return Err(vtu_error(format!("DataArray {}: truncated header", a.name)));
+                }
+                let count = if header == 8 { u64::from_le_bytes(head[..8].try_into().expect("8 bytes")) } else { u64::from(u32::from_le_bytes(head[..4].try_into().expect("4 bytes"))) };
+                // Header and data encoded together, or apart.
+                let together = ((header as u64 + count).div_ceil(3) * 4) as usize;
+                let block = if from + together <= data.len() { BASE64.decode(&data[from..from + together]).ok() } else { None };
+                match block {
+                    Some(b) if b.len() as u64 >= header as u64 + count => decode_values(&b[header..header + count as usize], &a.ty, &a.name)?,
+                    _ => {
+                        let apart = (count.div_ceil(3) * 4) as usize;
+                        let body = data.get(from + head_len..from + head_len + apart).ok_or_else(|| vtu_error(format!("DataArray {}: truncated data", a.name)))?;
+                        let b = BASE64.decode(body).map_err(|e| vtu_error(format!("DataArray {}: not valid base64: {e}", a.name)))?;
+                        decode_values(b.get(..count as usize).ok_or_else(|| vtu_error(format!("DataArray {}: truncated data", a.name)))?, &a.ty, &a.name)?
+                    }
+                }
+            }
+            f => return Err(vtu_error(format!("DataArray {}: format = {f:?}: expected ascii, binary or appended", a.name))),
+        };
+        if values.len() != n * a.components {
+            return Err(vtu_error(format!("DataArray {}: {} values, but {n} points of {} components need {}", a.name, values.len(), a.components, n * a.components)));
+        }
+        if a.section == "Points" {
+            if a.components != 3 {
+                return Err(vtu_error(format!("Points: {} components, expected 3", a.components)));
+            }
+            grid.points = values.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
+        } else {
+            grid.point_data.push(ReadArray { name: a.name, components: a.components, values });
+        }
+    }
+    if grid.points.len() != n {
+        return Err(vtu_error(format!("Points: missing, but the Piece has {n} points")));
+    }
+    Ok(grid)
+}
+
+/// The datasets of the `.pvd` text `text`: `(timestep, file)` of every `DataSet` of its
+/// `Collection`, in file order.
+pub fn read_pvd(text: &str) -> Result<Vec<(f64, String)>, VtuError> {
+    let mut reader = quick_xml::Reader::from_str(text);
+    let mut out = Vec::new();
+    let mut seen = false;
+    loop {
+        match reader.read_event().map_err(|e| vtu_error(format!("not XML at byte {}: {e}", reader.buffer_position())))? {
+            Event::Start(e) | Event::Empty(e) => match e.name().as_ref() {
+                b"VTKFile" => {
+                    seen = true;
+                    let ty = e.try_get_attribute("type").ok().flatten().and_then(|a| a.unescape_value().ok().map(|v| v.into_owned()));
+                    if ty.as_deref() != Some("Collection") {
+                        return Err(vtu_error(format!("VTKFile type = {:?}: expected \"Collection\"", ty.unwrap_or_default())));
+                    }
+                }
+                b"DataSet" => {
+                    let get = |k: &str| e.try_get_attribute(k).ok().flatten().and_then(|a| a.unescape_value().ok().map(|v| v.into_owned()));
+                    let file = get("file").ok_or_else(|| vtu_error("DataSet without a file attribute"))?;
+                    let t = get("timestep").unwrap_or_else(|| "0".into());
+                    let t: f64 = t.trim().parse().map_err(|_| vtu_error(format!("DataSet {file}: timestep = {t:?}: not a number")))?;
+                    out.push((t, file));
+                }
+                _ => {}
+            },
+            Event::Eof => break,
+            _ => {}
+        }
+    }
+    if !seen {
+        return Err(vtu_error("no VTKFile element: not a ParaView collection"));
+    }
+    Ok(out)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -291,5 +621,94 @@ mod tests {
         let first = xml.find("file=\"a-step0.vtu\"").unwrap();
         let second = xml.find("file=\"a-step1.vtu\"").unwrap();
         assert!(first < second && xml.contains("timestep=\"1e0\"") && xml.contains("type=\"Collection\""), "{xml}");
+    }
+
+    /// A hand-written VTU of two points: `header` extra attributes of `VTKFile`, `points` and
+    /// `displacement` the `DataArray` elements of the points and the point data, `appended` an
+    /// `AppendedData` element or nothing.
+    fn hand_vtu(header: &str, points: &str, displacement: &str, appended: &str) -> String {
+        format!(
+            "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\"{header}>\n<UnstructuredGrid>\n<Piece NumberOfPoints=\"2\" NumberOfCells=\"0\">\n<Points>{points}</Points>\n<PointData>{displacement}</PointData>\n</Piece>\n</UnstructuredGrid>\n{appended}</VTKFile>\n"
+        )
+    }
+
+    fn le(values: &[f64]) -> Vec<u8> {
+        values.iter().flat_map(|x| x.to_le_bytes()).collect()
+    }
+
+    const P: [f64; 6] = [0.0, 0.0, 0.0, 0.01, 0.02, 0.03];
+    const U: [f64; 6] = [1e-4, -2e-4, 1.0 / 3.0 * 1e-3, 0.0, 5e-5, -7.25e-6];
+
+    #[test]
+    fn the_reader_reads_what_the_writer_writes_and_ascii_and_appended_base64() {
+        // The writer's binary arrays (UInt64 headers, header and data together).
+        let p = [Point3::new(P[0], P[1], P[2]), Point3::new(P[3], P[4], P[5])];
+        let u = [Vector3::new(U[0], U[1], U[2]), Vector3::new(U[3], U[4], U[5])];
+        let grid = Grid { points: &p, point_vectors: vec![("displacement", &u)], ..Grid::default() };
+        let back = read_vtu(&String::from_utf8(write_vtu(&grid)).unwrap()).unwrap();
+        assert_eq!(back.points, vec![[P[0], P[1], P[2]], [P[3], P[4], P[5]]]);
+        assert_eq!(back.point_array("displacement").map(|a| (a.components, a.values.clone())), Some((3, U.to_vec())));
+        // ASCII (meshio's binary=False).
+        let ascii = |v: &[f64]| v.iter().map(|x| format!("{x:?}")).collect::<Vec<_>>().join(" ");
+        let text = hand_vtu(
+            "",
+            &format!("<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">{}</DataArray>", ascii(&P)),
+            &format!("<DataArray type=\"Float64\" Name=\"displacement\" NumberOfComponents=\"3\" format=\"ascii\">\n{}\n</DataArray>", ascii(&U)),
+            "",
+        );
+        assert_eq!(read_vtu(&text).unwrap().point_array("displacement").unwrap().values, U.to_vec());
+        // Appended base64 with VTK's default UInt32 header: the points' block with header and
+        // data encoded together, the displacement's with each encoded apart.
+        let together = |v: &[f64]| {
+            let mut b = (48u32).to_le_bytes().to_vec();
+            b.extend(le(v));
+            BASE64.encode(b)
+        };
+        let apart = |v: &[f64]| format!("{}{}", BASE64.encode(48u32.to_le_bytes()), BASE64.encode(le(v)));
+        let first = together(&P);
+        let appended = format!("<AppendedData encoding=\"base64\">\n_{first}{}\n</AppendedData>\n", apart(&U));
+        let text = hand_vtu(
+            "",
+            "<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"appended\" offset=\"0\"/>",
+            &format!("<DataArray type=\"Float64\" Name=\"displacement\" NumberOfComponents=\"3\" format=\"appended\" offset=\"{}\"/>", first.len()),
+            &appended,
+        );
+        let g = read_vtu(&text).unwrap();
+        assert_eq!((g.points[1], g.point_array("displacement").unwrap().values.clone()), ([P[3], P[4], P[5]], U.to_vec()));
+        // Float32 values are read as their f64 values.
+        let f32s: Vec<u8> = U.iter().flat_map(|x| (*x as f32).to_le_bytes()).collect();
+        let mut block = (24u32).to_le_bytes().to_vec();
+        block.extend(f32s);
+        let text = hand_vtu(
+            "",
+            &format!("<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">{}</DataArray>", ascii(&P)),
+            &format!("<DataArray type=\"Float32\" Name=\"displacement\" NumberOfComponents=\"3\" format=\"binary\">{}</DataArray>", BASE64.encode(block)),
+            "",
+        );
+        assert_eq!(read_vtu(&text).unwrap().point_array("displacement").unwrap().values, U.iter().map(|x| f64::from(*x as f32)).collect::<Vec<_>>());
+    }
+
+    #[test]
+    fn the_reader_refuses_what_it_cannot_read_in_one_message() {
+        let ascii = |v: &[f64]| v.iter().map(|x| format!("{x:?}")).collect::<Vec<_>>().join(" ");
+        let pts = format!("<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">{}</DataArray>", ascii(&P));
+        let disp = |body: &str| format!("<DataArray type=\"Float64\" Name=\"displacement\" NumberOfComponents=\"3\" format=\"ascii\">{body}</DataArray>");
+        let cases: Vec<(&str, String, &str)> = vec![
+            ("compressed", hand_vtu(" compressor=\"vtkZLibDataCompressor\"", &pts, &disp(&ascii(&U)), ""), "compressor"),
+            ("big-endian", hand_vtu("", &pts, &disp(&ascii(&U)), "").replace("LittleEndian", "BigEndian"), "LittleEndian"),
+            ("a value too few", hand_vtu("", &pts, &disp(&ascii(&U[..5])), ""), "5 values"),
+            ("a word", hand_vtu("", &pts, &disp("1 2 3 4 5 x"), ""), "\"x\" is not a number"),
+            ("raw appended data", hand_vtu("", &pts, "<DataArray type=\"Float64\" Name=\"displacement\" NumberOfComponents=\"3\" format=\"appended\" offset=\"0\"/>", "<AppendedData encoding=\"raw\">_abc</AppendedData>"), "only base64"),
+            ("not XML", "<VTKFile".to_string(), "not XML"),
+            ("a polydata", hand_vtu("", &pts, &disp(&ascii(&U)), "").replace("type=\"UnstructuredGrid\"", "type=\"PolyData\""), "UnstructuredGrid"),
+        ];
+        for (what, text, needle) in cases {
+            let e = read_vtu(&text).map(|_| ()).unwrap_err().to_string();
+            assert!(e.contains(needle) && !e.contains('\n'), "{what}: {e}");
+        }
+        let e = read_pvd("<VTKFile type=\"UnstructuredGrid\"/>").unwrap_err().to_string();
+        assert!(e.contains("Collection"), "{e}");
+        let sets = read_pvd(&String::from_utf8(write_pvd(&[(0.0, "a0.vtu"), (1.0, "a1.vtu")])).unwrap()).unwrap();
+        assert_eq!(sets, vec![(0.0, "a0.vtu".to_string()), (1.0, "a1.vtu".to_string())]);
     }
 }
