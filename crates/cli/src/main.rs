@@ -18,6 +18,7 @@ mod run;
 mod score;
 mod sweep;
 mod table;
+mod tables;
 mod trend;
 
 
@@ -112,6 +113,12 @@ enum Command {
     /// charts); a report of another format version is skipped, naming it.
     #[command(after_help = EXIT_CODES)]
     Trend(trend::TrendArgs),
+    /// Write the LaTeX tables of an existing report folder again from its results.json,
+    /// without measuring: booktabs fragments that fit a 10 pt article's text width (345 pt),
+    /// or landscape variants (550 pt) with --landscape; --table and --columns choose which
+    /// tables and columns (an unknown name is bad input, listing the known ones).
+    #[command(after_help = EXIT_CODES)]
+    Tables(tables::TablesArgs),
 }
 
 fn main() -> ExitCode {
@@ -133,6 +140,7 @@ fn main() -> ExitCode {
         Command::Compare(args) => compare::compare(args),
         Command::Trend(args) => trend::trend(args),
         Command::Sweep(args) => sweep::sweep(args),
+        Command::Tables(args) => tables::tables(args),
     };
     match result {
         Ok(outcome) => outcome.exit_code(),

@@ -101,10 +101,9 @@ impl Contents {
         self.charts.iter().filter(|(s, _)| s.ends_with("_pooled")).collect()
     }
 
-    /// Writes every table, the verdict first, as `dir/NAME.tex` ([`crate::tex::write_tables`]).
+    /// Writes every table, the verdict first, as `dir/NAME.tex` and `dir/landscape/NAME.tex`
+    /// ([`crate::tex::write_contents`]).
     pub fn write_latex(&self, dir: &std::path::Path) -> crate::error::Result<()> {
-        let tex: Vec<(String, String, &Table)> =
-            std::iter::once(&self.verdict).chain(&self.tables).map(|s| (s.name.clone(), format!("skelbench: {}", s.title), &s.table)).collect();
-        crate::tex::write_tables(dir, &tex)
+        crate::tex::write_contents(self, dir)
     }
 }

@@ -83,7 +83,8 @@ impl Unit {
 }
 
 /// `x` with three significant digits, without an exponent from 0.001 to 99,999 (`0.0943`,
-/// `12.3`, `34171`), in scientific notation outside it (`1.23e5`, `4.50e-5`); `0` for zero.
+/// `12.3`, `34200`), in scientific notation outside it (`1.23e5`, `4.50e-5`); `0` for zero.
+/// The digits past the third of a large number are zeros (34171 reads `34200`).
 pub fn number(x: f64) -> String {
     if x == 0.0 {
         return "0".into();
@@ -91,19 +92,21 @@ pub fn number(x: f64) -> String {
     if !x.is_finite() {
         return "n/a".into();
     }
-    let a = x.abs();
+    // Rounded to three significant digits first, so that 99,960 reads 1.00e5, not 100000.
+    let exponent = x.abs().log10().floor() as i32;
+    let scale = 10f64.powi(exponent - 2);
+    let mut rounded = (x / scale).round() * scale;
+    let mut exponent = exponent;
+    if rounded.abs() >= 10f64.powi(exponent + 1) {
+        exponent += 1;
+        rounded = (x / 10f64.powi(exponent - 2)).round() * 10f64.powi(exponent - 2);
+    }
+    let a = rounded.abs();
     if !(1e-3..1e5).contains(&a) {
         return format!("{x:.2e}");
     }
-    let exponent = a.log10().floor() as i32;
     let decimals = (2 - exponent).max(0) as usize;
-    let s = format!("{x:.decimals$}");
-    // Rounding can carry into one more digit (9.996 -> "10.00"): keep three significant digits.
-    let carried = s.parse::<f64>().is_ok_and(|r| r.abs() >= 10f64.powi(exponent + 1));
-    if carried && decimals > 0 {
-        return format!("{x:.prec$}", prec = decimals - 1);
-    }
-    s
+    format!("{rounded:.decimals$}")
 }
 
 #[cfg(test)]
@@ -132,7 +135,7 @@ mod tests {
 
     #[test]
     fn numbers_have_three_significant_digits() {
-        for (x, s) in [(0.0, "0"), (1.0, "1.00"), (12.345, "12.3"), (999.4, "999"), (9.996, "10.0"), (0.0943, "0.0943"), (-0.5, "-0.500"), (34171.0, "34171"), (1.5e5, "1.50e5"), (4.5e-5, "4.50e-5"), (0.99996, "1.00")] {
+        for (x, s) in [(0.0, "0"), (1.0, "1.00"), (12.345, "12.3"), (999.4, "999"), (9.996, "10.0"), (0.0943, "0.0943"), (-0.5, "-0.500"), (34171.0, "34200"), (70380.0, "70400"), (99960.0, "1.00e5"), (1234.5, "1230"), (-2.0, "-2.00"), (0.0009996, "0.00100"), (1.5e5, "1.50e5"), (4.5e-5, "4.50e-5"), (0.99996, "1.00")] {
             assert_eq!(number(x), s, "{x}");
         }
     }
