@@ -39,9 +39,9 @@ pub const PORTRAIT_PT: f64 = 345.0;
 pub const LANDSCAPE_PT: f64 = 550.0;
 /// The space between two columns, each side (pt; LaTeX's default is 6 pt).
 const TABCOLSEP_PT: f64 = 4.0;
-/// The share of the width the estimate may fill: the estimate of a glyph's width is within a
-/// few percent of the font's own.
-const FILL: f64 = 0.95;
+/// The share of the width the estimate may fill: the estimate takes the fonts' own widths
+/// ([`Font::width`]) but not the few characters taken from other fonts exactly.
+const FILL: f64 = 0.98;
 /// The narrowest a wrapped text column is made (pt).
 const MIN_WRAP_PT: f64 = 60.0;
 
@@ -119,24 +119,6 @@ fn plain(s: &str) -> String {
     out
 }
 
-/// The width of `s` in Computer Modern Roman at 10 pt (pt), estimated from the widths of its
-/// glyphs (those of `cmr10`, rounded).
-fn text_width(s: &str) -> f64 {
-    s.chars()
-        .map(|c| match c {
-            'i' | 'j' | 'l' | '.' | ',' | ':' | ';' | '\'' | '!' | '|' => 2.8,
-            'f' | 't' | 'r' | 's' | '(' | ')' | '[' | ']' | '-' | ' ' => 3.6,
-            'c' | 'e' | 'z' => 4.4,
-            'a' | 'g' | 'o' | '0'..='9' | '*' | '/' | '?' | '"' | '^' | '~' | '†' => 5.0,
-            'm' | '%' | 'M' | 'W' => 8.4,
-            'w' | '≤' | '≥' | '<' | '>' | '=' | '+' | '&' | '#' | '×' => 7.5,
-            'A'..='Z' => 7.2,
-            '_' => 5.5,
-            _ => 5.4,
-        })
-        .sum()
-}
-
 /// A cell of a numeric column, read back from its text.
 #[derive(Debug, Clone, PartialEq)]
 enum Cell {
@@ -206,19 +188,43 @@ impl Notation {
     }
 
     /// `text` (a number as [`crate::units::number`] or the tables write it, worth `value`) in
-    /// this notation, as LaTeX.
-    fn latex(self, text: &str, value: f64) -> String {
-        let s = match self {
+    /// this notation.
+    fn display(self, text: &str, value: f64) -> String {
+        match self {
             Notation::Scientific if value == 0.0 => "0".to_owned(),
             Notation::Scientific => format!("{value:.2e}"),
             Notation::Fixed if text.contains('e') => thousands(&fixed_digits(value)),
             Notation::Fixed => thousands(text),
-        };
-        match s.strip_prefix('-') {
-            Some(rest) => format!("\\ensuremath{{-}}{rest}"),
-            None => s,
         }
     }
+}
+
+/// A number as LaTeX: its sign a minus, not a hyphen.
+fn minus(n: &str) -> String {
+    match n.strip_prefix('-') {
+        Some(rest) => format!("\\ensuremath{{-}}{rest}"),
+        None => n.to_owned(),
+    }
+}
+
+/// `s` with every number of more than three significant digits in it (a word such as
+/// `10.70786159568766`, or one in parentheses or before a comma) written with three
+/// ([`crate::units::number`]): the numbers in a failure's cause.
+fn round_numbers(s: &str) -> String {
+    s.split(' ')
+        .map(|word| {
+            let start = word.find(|c: char| c != '(').unwrap_or(word.len());
+            let end = word.rfind(|c: char| !",;:)".contains(c)).map_or(start, |i| i + 1).max(start);
+            let core = &word[start..end];
+            let digits = core.split(['e', 'E']).next().unwrap_or_default().chars().filter(char::is_ascii_digit).collect::<String>();
+            let significant = digits.trim_start_matches('0').len();
+            match number_text(core) {
+                Some(x) if significant > 3 && (core.contains('.') || core.contains('e')) => format!("{}{}{}", &word[..start], crate::units::number(x), &word[end..]),
+                _ => word.to_owned(),
+            }
+        })
+        .collect::<Vec<_>>()
+        .join(" ")
 }
 
 /// `x` without an exponent with three significant digits (`150000`, `0.00450`).
@@ -402,14 +408,12 @@ fn indices(t: &Table, keys: &[&str]) -> std::result::Result<Vec<usize>, String> 
 /// A column as it is set.
 #[derive(Debug, Clone)]
 struct Column {
-    /// The index in the table.
-    index: usize,
     /// Right-aligned numbers.
     numeric: bool,
     /// The cells as LaTeX.
     cells: Vec<String>,
-    /// Their estimated widths at 10 pt (pt).
-    widths: Vec<f64>,
+    /// The cells as set, in plain text (for their widths).
+    plain: Vec<String>,
     /// The head's text.
     head: String,
 }
@@ -437,7 +441,7 @@ struct Marks {
 fn column(t: &Table, j: usize, marks: &mut Marks) -> Column {
     let (numeric, cells) = read_column(t, j);
     let head = t.header[j].clone();
-    let mut out = Column { index: j, numeric, cells: Vec::new(), widths: Vec::new(), head };
+    let mut out = Column { numeric, cells: Vec::new(), plain: Vec::new(), head };
     let values = cells.iter().filter_map(|c| match c {
         Cell::Number { value, .. } => Some(*value),
         Cell::Within { bound } => Some(bound.value),
@@ -449,13 +453,14 @@ fn column(t: &Table, j: usize, marks: &mut Marks) -> Column {
             Cell::Number { prefix, text, value, suffix } if numeric => {
                 marks.no_model |= !suffix.is_empty();
                 marks.fail |= !prefix.is_empty();
-                let n = notation.latex(text, *value);
-                let s = format!("{}{n}{}", escape(prefix), if suffix.is_empty() { String::new() } else { format!("\\,{}", escape(suffix.trim())) });
-                (s, format!("{prefix}{text}{suffix}"))
+                let n = notation.display(text, *value);
+                let s = format!("{}{}{}", escape(prefix), minus(&n), if suffix.is_empty() { String::new() } else { format!("\\,{}", escape(suffix.trim())) });
+                (s, format!("{prefix}{}{suffix}", n.replace('-', "−")))
             }
             Cell::Within { bound } if numeric => {
                 marks.within = true;
-                (format!("\\ensuremath{{\\leq}}{}\\ensuremath{{^\\dagger}}", notation.latex(&bound.text, bound.value)), format!("≤{}†", bound.text))
+                let n = notation.display(&bound.text, bound.value);
+                (format!("\\ensuremath{{\\leq}}{}\\ensuremath{{^\\dagger}}", minus(&n)), format!("≤{}†", n.replace('-', "−")))
             }
             Cell::Neutral(s) => {
                 marks.dash |= s == "-";
@@ -467,10 +472,11 @@ fn column(t: &Table, j: usize, marks: &mut Marks) -> Column {
                 marks.chosen |= raw.split(" / ").any(|p| p == "chosen") && out.head.starts_with("meets");
                 marks.within |= raw.contains(WITHIN);
                 marks.no_model |= raw.ends_with(&format!(" {NO_MODEL_MARK}"));
-                (escape(raw), raw.to_owned())
+                let text = if numeric { raw.to_owned() } else { round_numbers(raw) };
+                (escape(&text), text)
             }
         };
-        out.widths.push(text_width(&plain_text));
+        out.plain.push(plain_text);
         out.cells.push(tex);
     }
     out
@@ -478,7 +484,7 @@ fn column(t: &Table, j: usize, marks: &mut Marks) -> Column {
 
 /// The head of a column split over lines: the name's words wrapped at `width` pt, the unit
 /// (a trailing `(...)`) on its own line.
-fn head_lines(head: &str, width: f64) -> Vec<String> {
+fn head_lines(head: &str, width: f64, font: Font) -> Vec<String> {
     let (name, unit) = match head.rfind(" (") {
         Some(i) if head.ends_with(')') && i > 0 => (&head[..i], Some(&head[i + 1..])),
         _ => (head, None),
@@ -486,7 +492,7 @@ fn head_lines(head: &str, width: f64) -> Vec<String> {
     let mut lines: Vec<String> = Vec::new();
     for w in name.split(' ') {
         match lines.last_mut() {
-            Some(l) if text_width(&format!("{l} {w}")) <= width => {
+            Some(l) if font.width(&format!("{l} {w}")) <= width => {
                 l.push(' ');
                 l.push_str(w);
             }
@@ -495,7 +501,7 @@ fn head_lines(head: &str, width: f64) -> Vec<String> {
     }
     if let Some(u) = unit {
         match lines.last_mut() {
-            Some(l) if text_width(&format!("{l} {u}")) <= width => {
+            Some(l) if font.width(&format!("{l} {u}")) <= width => {
                 l.push(' ');
                 l.push_str(u);
             }
@@ -505,15 +511,66 @@ fn head_lines(head: &str, width: f64) -> Vec<String> {
     lines
 }
 
-/// A font size of the tables and its width relative to 10 pt.
+/// A font size of the tables: its command and the advance widths of its glyphs.
 #[derive(Debug, Clone, Copy)]
 struct Font {
     command: &'static str,
-    scale: f64,
+    /// The size (pt): the em of the estimates below.
+    size: f64,
+    /// The widths (pt) of the characters from ` ` (32) to `~` (126) as set from OT1 Computer
+    /// Modern Roman at this size (the interword space for ` `).
+    ascii: &'static [f64; 95],
 }
 
-const SMALL: Font = Font { command: "\\small", scale: 0.93 };
-const FOOTNOTE: Font = Font { command: "\\footnotesize", scale: 0.84 };
+/// `cmr9` at 9 pt (`\small` in a 10 pt article): the `CHARWD` of each character in its TFM
+/// file (`tftopl cmr9.tfm`) times the design size, the `SPACE` for ` `.
+const CMR9: [f64; 95] = [
+    3.083, 2.569, 4.625, 7.708, 4.625, 7.708, 7.194, 2.569, 3.597, 3.597, 4.625, 7.194, 2.569, 3.083, 2.569, 4.625, 4.625, 4.625, 4.625, 4.625, 4.625, 4.625, 4.625, 4.625, 4.625, 4.625, 2.569, 2.569,
+    2.569, 7.194, 4.368, 4.368, 7.194, 6.936, 6.551, 6.681, 7.065, 6.294, 6.037, 7.258, 6.936, 3.339, 4.753, 7.193, 5.781, 8.478, 6.936, 7.194, 6.294, 7.194, 6.808, 5.139, 6.681, 6.936, 6.936, 9.505,
+    6.936, 6.936, 5.653, 2.569, 4.625, 2.569, 4.625, 2.569, 2.569, 4.625, 5.139, 4.111, 5.139, 4.115, 2.826, 4.625, 5.139, 2.569, 2.826, 4.882, 2.569, 7.708, 5.139, 4.625, 5.139, 4.882, 3.618, 3.649,
+    3.597, 5.139, 4.882, 6.681, 4.882, 4.882, 4.111, 4.625, 9.25, 4.625, 4.625,
+];
+/// `cmr8` at 8 pt (`\footnotesize`), as [`CMR9`].
+const CMR8: [f64; 95] = [
+    2.833, 2.361, 4.25, 7.083, 4.25, 7.083, 6.611, 2.361, 3.306, 3.306, 4.25, 6.611, 2.361, 2.833, 2.361, 4.25, 4.25, 4.25, 4.25, 4.25, 4.25, 4.25, 4.25, 4.25, 4.25, 4.25, 2.361, 2.361, 2.361,
+    6.611, 4.014, 4.014, 6.611, 6.367, 6.017, 6.139, 6.489, 5.781, 5.545, 6.668, 6.367, 3.061, 4.364, 6.603, 5.308, 7.783, 6.367, 6.611, 5.781, 6.611, 6.253, 4.722, 6.139, 6.367, 6.367, 8.728, 6.367,
+    6.367, 5.195, 2.361, 4.25, 2.361, 4.25, 2.361, 2.361, 4.25, 4.722, 3.778, 4.722, 3.778, 2.597, 4.25, 4.722, 2.361, 2.597, 4.486, 2.361, 7.083, 4.722, 4.25, 4.722, 4.486, 3.313, 3.353, 3.306,
+    4.722, 4.486, 6.139, 4.486, 4.486, 3.778, 4.25, 8.5, 4.25, 4.25,
+];
+
+const SMALL: Font = Font { command: "\\small", size: 9.0, ascii: &CMR9 };
+const FOOTNOTE: Font = Font { command: "\\footnotesize", size: 8.0, ascii: &CMR8 };
+
+impl Font {
+    /// The width of the plain text `s` as [`escape`] sets it in this font (pt): the TFM widths
+    /// of the letters, digits and punctuation; the characters that [`escape`] takes from
+    /// other fonts (`<`, `|`, `"`, µ, ≤, ...) at their widths in those fonts, rounded up. Kerns
+    /// and ligatures, which only narrow a word, are left out, so the estimate is not short.
+    fn width(&self, s: &str) -> f64 {
+        s.chars()
+            .map(|c| {
+                let em = match c {
+                    '"' => 0.525,
+                    '<' | '>' | '≤' | '≥' | '±' | '×' | '→' | '−' => 0.778,
+                    '\\' | '_' | '{' | '}' | '^' | '~' | 'ν' | '–' => 0.5,
+                    '|' | '·' => 0.278,
+                    'µ' | 'μ' => 0.6,
+                    '†' | '²' | '³' | '°' => 0.45,
+                    'Σ' => 0.722,
+                    '—' => 1.0,
+                    c if (' '..='~').contains(&c) => return self.ascii[c as usize - 32],
+                    _ => 1.0,
+                };
+                em * self.size
+            })
+            .sum()
+    }
+
+    /// The widest word of `s` (pt).
+    fn widest_word(&self, s: &str) -> f64 {
+        s.split(' ').map(|w| self.width(w)).fold(0.0, f64::max)
+    }
+}
 
 /// How each column is set: `None` natural, `Some(w)` wrapped at `w` pt.
 #[derive(Debug, Clone)]
@@ -525,64 +582,65 @@ struct Layout {
     width: f64,
 }
 
-/// The widest word of `s` (pt at 10 pt).
-fn widest_word(s: &str) -> f64 {
-    s.split(' ').map(text_width).fold(0.0, f64::max)
+/// The widest thing of a head that cannot be broken (pt): a word of its name, or its unit.
+fn head_atom(head: &str, font: Font) -> f64 {
+    let (name, unit) = match head.rfind(" (") {
+        Some(i) if head.ends_with(')') && i > 0 => (&head[..i], &head[i + 1..]),
+        _ => (head, ""),
+    };
+    font.widest_word(name).max(font.width(unit))
 }
 
-fn layout(t: &Table, cols: &[Column], budget: f64) -> Layout {
+/// How `cols` are set in `budget` pt: at `\small` with each head on one line if that fits,
+/// else with the heads stacked, else with the widest text columns wrapped (no narrower than
+/// their widest word), else the same at `\footnotesize`; the narrowest of these if none fits.
+fn layout(cols: &[Column], budget: f64) -> Layout {
     let sep = 2.0 * TABCOLSEP_PT;
     let available = budget * FILL;
-    // First each head on one line, at `\small`: a table that fits so is not stacked.
-    let cell_w: Vec<f64> = cols.iter().map(|c| c.widths.iter().copied().fold(0.0, f64::max)).collect();
-    let flat: Vec<f64> = cols.iter().zip(&cell_w).map(|(c, w)| text_width(&c.head).max(*w) * SMALL.scale).collect();
-    let flat_width = flat.iter().sum::<f64>() + sep * flat.len() as f64;
-    if flat_width <= available {
-        return Layout { font: SMALL, wraps: vec![None; cols.len()], heads: cols.iter().map(|c| vec![c.head.clone()]).collect(), width: flat_width };
-    }
+    let total = |w: &[f64]| w.iter().sum::<f64>() + sep * w.len() as f64;
     let mut best: Option<Layout> = None;
     for font in [SMALL, FOOTNOTE] {
-        // The natural width of each column: its widest cell, its head wrapped to it (no head
-        // line narrower than 40 pt is asked for).
-        let natural: Vec<f64> = cols
-            .iter()
-            .zip(&cell_w)
-            .map(|(c, w)| {
-                let lines = head_lines(&c.head, w.max(40.0));
-                lines.iter().map(|l| text_width(l)).fold(*w, f64::max)
-            })
-            .collect();
-        let mut widths: Vec<f64> = natural.iter().map(|w| w * font.scale).collect();
+        let cell_w: Vec<f64> = cols.iter().map(|c| c.plain.iter().map(|p| font.width(p)).fold(0.0, f64::max)).collect();
+        // Each head on one line.
+        let flat: Vec<f64> = cols.iter().zip(&cell_w).map(|(c, w)| font.width(&c.head).max(*w)).collect();
+        if total(&flat) <= available {
+            return Layout { font, wraps: vec![None; cols.len()], heads: cols.iter().map(|c| vec![c.head.clone()]).collect(), width: total(&flat) };
+        }
+        // The heads stacked: each column as wide as its widest cell, its head wrapped to that
+        // (no head line narrower than 40 pt is asked for).
+        let line_width = |lines: &[String]| lines.iter().map(|l| font.width(l)).fold(0.0, f64::max);
+        let mut widths: Vec<f64> = cols.iter().zip(&cell_w).map(|(c, w)| line_width(&head_lines(&c.head, w.max(40.0), font)).max(*w)).collect();
         let mut wraps = vec![None; cols.len()];
-        let total = |w: &[f64]| w.iter().sum::<f64>() + sep * w.len() as f64;
-        // Wrap the widest text columns whose cells have spaces until the table fits.
+        // Then the widest text column wrapped, one after the other, until the table fits.
+        let narrowest_of = |j: usize| {
+            let c = &cols[j];
+            let word = c.plain.iter().map(|p| font.widest_word(p)).fold(head_atom(&c.head, font), f64::max);
+            word.max(MIN_WRAP_PT) + 1.0
+        };
         let mut guard = 0;
         while total(&widths) > available && guard < 4 * cols.len() {
             guard += 1;
-            let narrowest_of = |j: usize| {
-                let c = &cols[j];
-                let longest = t.rows.iter().filter_map(|r| r.get(c.index)).map(|s| widest_word(s)).fold(widest_word(&c.head), f64::max);
-                (longest * font.scale).max(MIN_WRAP_PT)
-            };
-            let candidate = (0..cols.len()).filter(|&j| !cols[j].numeric && widths[j] > narrowest_of(j) + 1.0).max_by(|&a, &b| widths[a].total_cmp(&widths[b]));
+            let candidate = (0..cols.len()).filter(|&j| !cols[j].numeric && widths[j] > narrowest_of(j) + 0.5).max_by(|&a, &b| widths[a].total_cmp(&widths[b]));
             let Some(j) = candidate else { break };
             let excess = total(&widths) - available;
             let w = (widths[j] - excess).max(narrowest_of(j));
             widths[j] = w;
             wraps[j] = Some(w);
         }
-        let heads = cols
-            .iter()
-            .zip(&widths)
-            .zip(&wraps)
-            .map(|((c, w), wrap)| if wrap.is_some() { head_lines(&c.head, w / font.scale) } else { head_lines(&c.head, (w / font.scale).max(40.0)) })
-            .collect();
+        let heads: Vec<Vec<String>> = cols.iter().zip(&widths).map(|(c, w)| head_lines(&c.head, *w, font)).collect();
+        // A head line wider than its column (a word of the head wider than every cell) widens it.
+        for ((w, lines), wrap) in widths.iter_mut().zip(&heads).zip(&wraps) {
+            if wrap.is_none() {
+                *w = w.max(line_width(lines));
+            }
+        }
         let l = Layout { font, wraps, heads, width: total(&widths) };
-        let fits = l.width <= available;
-        if fits {
+        if l.width <= available {
             return l;
         }
-        best = Some(l);
+        if best.as_ref().is_none_or(|b| l.width < b.width) {
+            best = Some(l);
+        }
     }
     best.expect("two fonts tried")
 }
@@ -606,9 +664,17 @@ pub struct Rendered {
 /// the shown cells and heads hold.
 pub fn table_of(t: &Table, shown: &[usize], caption: &str, note: &str, label: &str, variant: Variant) -> Rendered {
     let shown: Vec<usize> = if shown.is_empty() { (0..t.header.len()).collect() } else { shown.to_vec() };
+    // The leading scene (and load) columns become a row above each group of rows.
+    let keys = column_keys(t);
+    let mut group_n = shown.iter().take_while(|&&j| GROUPED.contains(&keys[j].as_str())).count().min(shown.len().saturating_sub(1));
+    let group_of = |i: usize, n: usize| shown[..n].iter().map(|&j| t.rows[i].get(j).map_or("", String::as_str)).collect::<Vec<_>>().join(", ");
+    let groups = (0..t.rows.len()).filter(|&i| i == 0 || group_of(i, group_n) != group_of(i - 1, group_n)).count();
+    if groups == t.rows.len() {
+        group_n = 0;
+    }
     let mut marks = Marks::default();
-    let cols: Vec<Column> = shown.iter().map(|&j| column(t, j, &mut marks)).collect();
-    let l = layout(t, &cols, variant.width_pt());
+    let cols: Vec<Column> = shown[group_n..].iter().map(|&j| column(t, j, &mut marks)).collect();
+    let l = layout(&cols, variant.width_pt());
     let spec: String = cols.iter().map(|c| if c.numeric { 'r' } else { 'l' }).collect();
     let align = |c: &Column| if c.numeric { "r" } else { "l" };
     let head = cols
@@ -620,9 +686,17 @@ pub fn table_of(t: &Table, shown: &[usize], caption: &str, note: &str, label: &s
         })
         .collect::<Vec<_>>()
         .join(" & ");
-    let caption = escape(&full_caption(caption, note, &marks, &cols));
-    let long = t.rows.len() > FOLD_ROWS;
+    let grouped_by: Vec<&str> = shown[..group_n].iter().map(|&j| t.header[j].as_str()).collect();
+    let plain_caption = full_caption(caption, note, &marks, &cols, &grouped_by);
+    let caption = escape(&plain_caption);
     let landscape = variant == Variant::Landscape;
+    // A table taller than most of a page (its height estimated from its lines) breaks across
+    // pages as a longtable, as one of more than FOLD_ROWS rows always does.
+    let page_height = match variant {
+        Variant::Portrait => LANDSCAPE_PT,
+        Variant::Landscape => PORTRAIT_PT,
+    };
+    let long = t.rows.len() > FOLD_ROWS || height(&l, &cols, t.rows.len(), if group_n > 0 { groups } else { 0 }, &plain_caption, variant) > 0.85 * page_height;
     let mut needs = vec!["booktabs"];
     if long {
         needs.push("longtable");
@@ -644,6 +718,12 @@ pub fn table_of(t: &Table, shown: &[usize], caption: &str, note: &str, label: &s
         let _ = write!(s, "\\begin{{table}}[htbp]\n\\centering{size}\n\\caption{{{caption}}}\\label{{tab:{label}}}\n\\begin{{tabular}}{{{spec}}}\n\\toprule\n{head} \\\\\n\\midrule\n");
     }
     for i in 0..t.rows.len() {
+        if group_n > 0 && (i == 0 || group_of(i, group_n) != group_of(i - 1, group_n)) {
+            if i > 0 {
+                s += "\\addlinespace\n";
+            }
+            let _ = writeln!(s, "\\multicolumn{{{}}}{{l}}{{\\textit{{{}}}}} \\\\", cols.len(), escape(&group_of(i, group_n)));
+        }
         let cells: Vec<String> = cols
             .iter()
             .zip(&l.wraps)
@@ -662,14 +742,42 @@ pub fn table_of(t: &Table, shown: &[usize], caption: &str, note: &str, label: &s
     if landscape {
         s += "\\end{landscape}\n";
     }
-    Rendered { name: label.to_owned(), variant, latex: s, width_pt: l.width }
+    let group_width = (0..t.rows.len()).map(|i| l.font.width(&group_of(i, group_n))).fold(0.0, f64::max) + 2.0 * TABCOLSEP_PT;
+    Rendered { name: label.to_owned(), variant, latex: s, width_pt: l.width.max(group_width) }
 }
 
+/// The columns shown as a row above each group of rows where they lead the shown columns
+/// (by their names, [`column_key`]).
+const GROUPED: [&str; 2] = ["scene", "load"];
+
+/// The estimated height of a table laid out as `l` (pt): its caption, heads, rows (a wrapped
+/// cell as many lines as its text over its width, plus one) and group rows.
+fn height(l: &Layout, cols: &[Column], rows: usize, groups: usize, caption: &str, variant: Variant) -> f64 {
+    let line = 1.25 * l.font.size;
+    let caption_lines = (l.font.width(caption) / (0.9 * variant.width_pt().min(LONGTABLE_CAPTION_PT))).ceil() + 1.0;
+    let head_lines = l.heads.iter().map(Vec::len).max().unwrap_or(1) as f64;
+    let body: f64 = (0..rows)
+        .map(|i| {
+            cols.iter()
+                .zip(&l.wraps)
+                .filter_map(|(c, w)| w.map(|w| (l.font.width(&c.plain[i]) / w).ceil() + 1.0))
+                .fold(1.0, f64::max)
+        })
+        .sum();
+    (caption_lines + head_lines + body + 1.5 * groups as f64) * line + 12.0
+}
+
+/// The width of a longtable's caption (pt): `\LTcapwidth`, 4 in.
+const LONGTABLE_CAPTION_PT: f64 = 289.0;
+
 /// The caption: what the table shows, which columns, its marks and abbreviations.
-fn full_caption(what: &str, note: &str, marks: &Marks, cols: &[Column]) -> String {
+fn full_caption(what: &str, note: &str, marks: &Marks, cols: &[Column], grouped_by: &[&str]) -> String {
     let mut parts = vec![what.trim().to_owned()];
     if !note.is_empty() {
         parts.push(note.to_owned());
+    }
+    if !grouped_by.is_empty() {
+        parts.push(format!("The rows are grouped by {} (the rows in italics).", grouped_by.join(" and ")));
     }
     let mut explained: Vec<String> = Vec::new();
     if marks.no_model {
@@ -786,36 +894,34 @@ fn shown(name: &str, t: &Table, variant: Variant, chosen: Option<&[String]>) -> 
     let unknown = |column: String| ChoiceError::UnknownColumn { table: name.to_owned(), column, known: column_keys(t) };
     let idx = match chosen {
         Some(keys) => indices(t, &keys.iter().map(String::as_str).collect::<Vec<_>>()).map_err(unknown)?,
-        None => match defaults(name, variant) {
-            Some(keys) => {
+        None => {
+            let candidates: Vec<usize> = match defaults(name, variant) {
                 // A column the table lacks in this run (an older report) is left out.
-                let known = column_keys(t);
-                keys.iter().filter_map(|k| known.iter().position(|n| n == k)).collect()
-            }
-            None => leading_that_fit(t, variant),
-        },
+                Some(keys) => {
+                    let known = column_keys(t);
+                    keys.iter().filter_map(|k| known.iter().position(|n| n == k)).collect()
+                }
+                None => (0..n).collect(),
+            };
+            leading_that_fit(t, &candidates, variant)
+        }
     };
     let note = if idx.len() == n {
         String::new()
     } else {
-        let which = if chosen.is_some() { "chosen" } else { "a paper needs" };
-        format!("Shown: the {} of its {n} columns {which}; every column is in the report's CSV files.", idx.len())
+        format!("Shown: {} of the table's {n} columns; all are in the report's CSV files.", idx.len())
     };
     Ok((idx, note))
 }
 
-/// The leading columns of `t` that fit `variant`'s width (at least two).
-fn leading_that_fit(t: &Table, variant: Variant) -> Vec<usize> {
-    let n = t.header.len();
-    let mut k = n;
-    while k > 2 {
-        let idx: Vec<usize> = (0..k).collect();
-        if table_of(t, &idx, "", "", "fit", variant).width_pt <= variant.width_pt() * FILL {
-            break;
-        }
+/// The leading columns of `candidates` (indices of `t`) that fit `variant`'s width: as many as
+/// fit, at least two.
+fn leading_that_fit(t: &Table, candidates: &[usize], variant: Variant) -> Vec<usize> {
+    let mut k = candidates.len();
+    while k > 2 && table_of(t, &candidates[..k], "", "", "fit", variant).width_pt > variant.width_pt() * FILL {
         k -= 1;
     }
-    (0..k.min(n)).collect()
+    candidates[..k].to_vec()
 }
 
 /// The tables of `contents` chosen by `choice`, in `variant`.
