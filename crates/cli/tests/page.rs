@@ -1,10 +1,8 @@
 //! The structure of the report page of a real run (one scene, three methods): a contents list
 //! whose every anchor resolves, the figures before the tables, units in the column heads only,
 //! the 1 kHz verdict as its own yes/no column, every relative link resolving to a file, no
-//! backtick and no path of the machine; and the LaTeX tables compiling with pdflatex where it
-//! is installed.
+//! backtick and no path of the machine (the LaTeX tables are compiled by the test latex.rs).
 
-use std::path::Path;
 use std::process::Command;
 
 mod common;
@@ -68,7 +66,7 @@ fn unit_suffix(cell: &str) -> Option<String> {
 }
 
 #[test]
-fn the_report_page_is_navigable_and_its_tables_compile() {
+fn the_report_page_is_navigable() {
     let root = repo();
     let parent = std::env::temp_dir().join(format!("skelbench-page-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&parent);
@@ -167,17 +165,6 @@ fn the_report_page_is_navigable_and_its_tables_compile() {
     let md = std::fs::read_to_string(out.join("summary.md")).unwrap();
     assert!(!md.contains(&root.display().to_string()) && !md.contains(&parent.display().to_string()), "summary.md holds a path");
 
-    // The LaTeX tables: booktabs, and they compile where pdflatex is installed.
-    let names = ["verdict", "headline", "budget", "no_model", "calibration", "latency", "failures", "steps"];
-    for n in names {
-        let tex = std::fs::read_to_string(out.join("tables").join(format!("{n}.tex"))).unwrap_or_else(|e| panic!("tables/{n}.tex: {e}"));
-        assert!(tex.contains("\\toprule") && tex.contains("\\midrule") && tex.contains("\\bottomrule"), "{n}.tex: booktabs rules");
-        assert!(!tex.contains("µ") && !tex.contains('`'), "{n}.tex: unescaped text");
-    }
-    let headline_tex = std::fs::read_to_string(out.join("tables/headline.tex")).unwrap();
-    assert!(headline_tex.contains("rel. L2, mean (\\%)"), "the headline's units in its heads");
-    compile(&out.join("tables"), &parent.join("latex"), &names);
-
     // The report's own files, charts' PDFs and CSVs among them, are its own: a second run into
     // the same folder replaces them without --force and leaves no other folder behind.
     for ext in ["png", "pdf", "csv"] {
@@ -190,31 +177,6 @@ fn the_report_page_is_navigable_and_its_tables_compile() {
         .unwrap();
     assert_eq!(again.status.code(), Some(0), "a second run into the same folder: {}", String::from_utf8_lossy(&again.stderr));
     let left: Vec<String> = std::fs::read_dir(&parent).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
-    assert!(left.iter().all(|n| ["suite", "sweeps", "latex"].contains(&n.as_str())), "left beside the report: {left:?}");
+    assert!(left.iter().all(|n| ["suite", "sweeps"].contains(&n.as_str())), "left beside the report: {left:?}");
     let _ = std::fs::remove_dir_all(&parent);
-}
-
-/// Compiles a document that inputs every table of `dir` with pdflatex, if it is installed.
-/// Compiles the tables `names` of `tables` in the folder `dir` (a copy: pdflatex's own files
-/// stay out of the report folder).
-fn compile(tables: &Path, dir: &Path, names: &[&str]) {
-    if Command::new("pdflatex").arg("--version").output().is_err() {
-        println!("pdflatex not installed: the LaTeX tables were not compiled (apt-get install texlive-latex-recommended)");
-        return;
-    }
-    std::fs::create_dir_all(dir).unwrap();
-    for n in names {
-        std::fs::copy(tables.join(format!("{n}.tex")), dir.join(format!("{n}.tex"))).unwrap();
-    }
-    let mut doc = String::from("\\documentclass{article}\n\\usepackage{booktabs}\n\\usepackage{longtable}\n\\begin{document}\n");
-    for n in names {
-        doc += &format!("\\input{{{n}.tex}}\n\\clearpage\n");
-    }
-    doc += "\\end{document}\n";
-    std::fs::write(dir.join("all.tex"), doc).unwrap();
-    let o = Command::new("pdflatex").args(["-interaction=nonstopmode", "-halt-on-error", "all.tex"]).current_dir(dir).output().unwrap();
-    let log = String::from_utf8_lossy(&o.stdout);
-    assert!(o.status.success(), "pdflatex failed:\n{}", &log[log.len().saturating_sub(3000)..]);
-    assert!(dir.join("all.pdf").is_file());
-    println!("pdflatex compiled the {} tables", names.len());
 }

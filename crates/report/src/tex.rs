@@ -77,7 +77,8 @@ fn plain(s: &str) -> String {
             '*' => out += "{*}",
             // No `--` or `---` ligature between two hyphens of a name.
             '-' if previous == '-' => out += "{}-",
-            '_' => out += "\\_",
+            // A glyph, not `\\_`'s rule: the PDF's text then reads `_` (a name copied from it works).
+            '_' => out += "{\\ttfamily\\char95}",
             '%' => out += "\\%",
             '&' => out += "\\&",
             '#' => out += "\\#",
@@ -360,6 +361,7 @@ pub fn defaults(name: &str, variant: Variant) -> Option<&'static [&'static str]>
         ],
         "latency" if portrait => &["scene", "method", "median", "p99", "p99_9", "max", "1_khz_at_p99_9"],
         "latency" => &["scene", "method", "timed_updates", "failed_updates", "median", "p99", "p99_9", "p99_9_95_interval", "max", "rate", "1_khz_at_p99_9", "counted_flops_per_update"],
+        "failures" if portrait => &["scene", "method", "load", "step", "cause"],
         "failures" => &["scene", "method", "stage", "load", "step", "cause"],
         "steps" if portrait => &["scene", "load", "depth", "method", "rel_l2", "dent_rel_l2", "force_error", "stiffness_error"],
         "steps" => &["scene", "load", "depth", "method", "role", "rel_l2", "dent_rel_l2", "far_field", "anchor", "force", "reference_force", "force_error", "stiffness_error"],
@@ -550,9 +552,9 @@ impl Font {
         s.chars()
             .map(|c| {
                 let em = match c {
-                    '"' => 0.525,
+                    '"' | '_' => 0.525,
                     '<' | '>' | '≤' | '≥' | '±' | '×' | '→' | '−' => 0.778,
-                    '\\' | '_' | '{' | '}' | '^' | '~' | 'ν' | '–' => 0.5,
+                    '\\' | '{' | '}' | '^' | '~' | 'ν' | '–' => 0.5,
                     '|' | '·' => 0.278,
                     'µ' | 'μ' => 0.6,
                     '†' | '²' | '³' | '°' => 0.45,
@@ -978,9 +980,9 @@ mod tests {
 
     #[test]
     fn special_characters_are_escaped() {
-        assert_eq!(escape("a_b 10% & #1 $x {y} ~ ^ \\"), "a\\_b 10\\% \\& \\#1 \\$x \\{y\\} \\textasciitilde{} \\textasciicircum{} \\textbackslash{}");
+        assert_eq!(escape("a_b 10% & #1 $x {y} ~ ^ \\"), "a{\\ttfamily\\char95}b 10\\% \\& \\#1 \\$x \\{y\\} \\textasciitilde{} \\textasciicircum{} \\textbackslash{}");
         assert_eq!(escape("p99.9 update (µs)"), "p99.9 update (\\ensuremath{\\mu}s)");
-        assert_eq!(escape("run `a_b`"), "run \\texttt{a\\_b}");
+        assert_eq!(escape("run `a_b`"), "run \\texttt{a{\\ttfamily\\char95}b}");
     }
 
     #[test]
@@ -988,7 +990,7 @@ mod tests {
         let name = "<script>&\"x\"_%,[1]*--y";
         assert_eq!(
             escape(name),
-            "\\textless{}script\\textgreater{}\\&{\\ttfamily\\char34}x{\\ttfamily\\char34}\\_\\%,{[}1{]}{*}-{}-y"
+            "\\textless{}script\\textgreater{}\\&{\\ttfamily\\char34}x{\\ttfamily\\char34}{\\ttfamily\\char95}\\%,{[}1{]}{*}-{}-y"
         );
         // In a table, as a row's first cell and in a caption: nothing of it left unescaped.
         let t = Table { header: vec!["method".into(), "rel. L2 (%)".into()], rows: vec![vec![name.into(), "12.3".into()]] };
