@@ -71,6 +71,14 @@ pub fn tables(args: TablesArgs) -> Result<Outcome> {
     let files = tex::write_rendered(&out, &rendered)?;
     for (f, r) in files.iter().zip(&rendered) {
         println!("wrote {} ({:.0} pt wide, estimated)", f.display(), r.width_pt);
+        if r.width_pt > variant.width_pt() {
+            eprintln!(
+                "warning: {} is about {:.0} pt wide, wider than the {:.0} pt of the page: choose fewer columns with --columns, or write the landscape variant with --landscape",
+                f.display(),
+                r.width_pt,
+                variant.width_pt()
+            );
+        }
     }
     Ok(Outcome::Ok)
 }

@@ -310,9 +310,10 @@ pub fn column_keys(t: &Table) -> Vec<String> {
     keys
 }
 
-/// The columns a paper needs of the table `name`, per variant (column names, [`column_key`]);
-/// `None` for a table without a chosen set (a method table), whose leading columns are shown
-/// as many as fit.
+/// The columns a paper needs of the table `name`, per variant (column names, [`column_key`]),
+/// of which the leading ones that fit the page are shown; `None` for a table without a chosen
+/// set (a method table other than the error budget), whose leading columns are shown, as many
+/// as fit.
 pub fn defaults(name: &str, variant: Variant) -> Option<&'static [&'static str]> {
     let portrait = variant == Variant::Portrait;
     Some(match name {
@@ -361,6 +362,22 @@ pub fn defaults(name: &str, variant: Variant) -> Option<&'static [&'static str]>
         ],
         "latency" if portrait => &["scene", "method", "median", "p99", "p99_9", "max", "1_khz_at_p99_9"],
         "latency" => &["scene", "method", "timed_updates", "failed_updates", "median", "p99", "p99_9", "p99_9_95_interval", "max", "rate", "1_khz_at_p99_9", "counted_flops_per_update"],
+        "budget" if portrait => &["scene", "reading", "load", "depth", "model_rel_l2", "with_the_reference_force_rel_l2", "interpolation_floor_rel_l2", "skeleton_anchors"],
+        "budget" => &[
+            "scene",
+            "reading",
+            "load",
+            "depth",
+            "model_rel_l2",
+            "model_dent",
+            "with_the_reference_force_rel_l2",
+            "with_the_reference_force_dent",
+            "interpolation_floor_rel_l2",
+            "interpolation_floor_dent",
+            "skeleton_anchors",
+            "skeleton_reference_force",
+            "contact_point",
+        ],
         "failures" if portrait => &["scene", "method", "load", "step", "cause"],
         "failures" => &["scene", "method", "stage", "load", "step", "cause"],
         "steps" if portrait => &["scene", "load", "depth", "method", "rel_l2", "dent_rel_l2", "force_error", "stiffness_error"],
