@@ -1,14 +1,17 @@
 //! Tables as LaTeX, for a paper: booktabs rules (`\toprule`, `\midrule`, `\bottomrule`), the
 //! units in the column heads as on the HTML page, numeric columns right-aligned, and a table of
-//! more than [`crate::html::FOLD_ROWS`] rows as a `longtable` (it breaks across pages).
+//! more than [`crate::html::FOLD_ROWS`] rows, or taller than most of a page, as a `longtable`
+//! (it breaks across pages).
 //!
 //! Every table fits the text width of a standard `article` at 10 pt (345 pt, [`PORTRAIT_PT`]):
-//! it shows the columns a paper needs ([`defaults`]; every column stays in the CSV files), it
-//! is set `\small`, its heads are stacked over lines where one line each would not fit, it is
-//! set `\footnotesize` where `\small` would not fit, and a text column too wide for the page
-//! wraps. A landscape variant with more columns
-//! ([`Variant::Landscape`], 550 pt, [`LANDSCAPE_PT`]) is written beside it, in
-//! `tables/landscape/NAME.tex`, inside a `landscape` environment (`pdflscape`).
+//! it shows the columns a paper needs ([`defaults`], the leading ones that fit; every column
+//! stays in the CSV files), it is set `\small`, its heads are stacked over lines where one line
+//! each would not fit, a text column too wide for the page wraps, and it is set `\footnotesize`
+//! where `\small` would not fit; leading scene and load columns become a row in italics above
+//! their group of rows. The widths are estimated from the fonts' TFM metrics ([`Font::width`]).
+//! A landscape variant with more columns ([`Variant::Landscape`], 550 pt, [`LANDSCAPE_PT`]) is
+//! written beside it, in `tables/landscape/NAME.tex`, inside a `landscape` environment
+//! (`pdflscape`).
 //!
 //! A column's numbers are written in one notation with the three significant digits of
 //! [`crate::units::number`]: fixed (`527,000`, `70,400`, thousands separated by commas) where
@@ -20,7 +23,7 @@
 //! `\usepackage{longtable}`, and for a landscape one `\usepackage{pdflscape}` (its first line
 //! says which). Text is escaped: `\ { } [ ] _ % & # $ ~ ^ < > | "`, and the non-ASCII
 //! characters of the tables (µ, ≥, ±, ×, ...) as LaTeX commands, so the file compiles with
-//! pdflatex as well as with XeLaTeX or LuaLaTeX.
+//! pdflatex as well as with LuaLaTeX.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
