@@ -896,7 +896,8 @@ mod tests {
         assert!(md.contains("force: fam/fast (worst 30.0; tied with other/near)"), "the nearest cell");
         let verdict_row = md.lines().find(|l| l.starts_with("| a | eye |")).unwrap();
         assert!(verdict_row.contains("| fam/fast |") && verdict_row.contains("| fam/slow |") && verdict_row.contains("| other/near |"), "{verdict_row}");
-        assert!(std::fs::read_to_string(dir.join("tables/verdict.tex")).unwrap().contains("within the reference"));
+        let steps_tex = std::fs::read_to_string(dir.join("tables/steps.tex")).unwrap();
+        assert!(steps_tex.contains("within the reference's resolution"), "{steps_tex}");
 
         // The data profiles come first among the results, on the page and in the summary.
         let html = std::fs::read_to_string(dir.join("index.html")).unwrap();
