@@ -209,3 +209,26 @@ fn an_outside_name_compiles_as_it_reads() {
     }
     let _ = std::fs::remove_dir_all(&parent);
 }
+
+#[test]
+fn a_table_wider_than_the_page_is_seen() {
+    // Twelve columns of unbreakable names, all shown: no layout fits them in 345 pt.
+    let t = Table { header: (0..12).map(|i| format!("c{i}")).collect(), rows: vec![(0..12).map(|_| "frame-cal/corrected".to_owned()).collect()] };
+    let r = tex::table_of(&t, &[], "Too wide.", "", "wide", Variant::Portrait);
+    println!("estimated {:.0} pt (page: {} pt)", r.width_pt, tex::PORTRAIT_PT);
+    assert!(r.width_pt > tex::PORTRAIT_PT, "the estimate {:.0} pt should exceed the page", r.width_pt);
+    if !pdflatex_installed() {
+        return;
+    }
+    let parent = std::env::temp_dir().join(format!("skelbench-latex-wide-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&parent);
+    std::fs::create_dir_all(&parent).unwrap();
+    std::fs::write(parent.join("wide.tex"), &r.latex).unwrap();
+    let c = compile(&parent.join("wide.tex"), &parent.join("latex"));
+    let worst = c.overfull_pt.iter().copied().fold(0.0, f64::max);
+    println!("pdflatex: {} overfull boxes, the worst {worst:.1} pt too wide", c.overfull_pt.len());
+    // The estimate is within a few points of what pdflatex sets.
+    assert!(worst > 0.0, "pdflatex saw no overfull box in a table estimated {:.0} pt wide", r.width_pt);
+    assert!((worst + tex::PORTRAIT_PT - r.width_pt).abs() < 0.03 * r.width_pt, "set {:.1} pt, estimated {:.1} pt (bound: 3 %)", worst + tex::PORTRAIT_PT, r.width_pt);
+    let _ = std::fs::remove_dir_all(&parent);
+}
