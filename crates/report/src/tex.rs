@@ -845,9 +845,29 @@ fn capitalize(s: &str) -> String {
 }
 
 /// `t` as a booktabs table of all its columns, captioned `caption` and labelled `tab:LABEL`
-/// ([`table_of`], portrait).
+/// ([`table_of`], portrait); a table wider than the page whose transpose ([`transpose`]) is
+/// narrower is written transposed, the caption saying so (a sweep's table of a column per
+/// method and a row per value of the swept parameter).
 pub fn table(t: &Table, caption: &str, label: &str) -> String {
-    table_of(t, &[], caption, "", label, Variant::Portrait).latex
+    let r = table_of(t, &[], caption, "", label, Variant::Portrait);
+    if r.width_pt <= PORTRAIT_PT * FILL || t.rows.is_empty() {
+        return r.latex;
+    }
+    let flipped = transpose(t);
+    let note = format!("Transposed: a column per {}, a row per quantity.", t.header[0]);
+    let f = table_of(&flipped, &[], caption, &note, label, Variant::Portrait);
+    if f.width_pt < r.width_pt { f.latex } else { r.latex }
+}
+
+/// `t` with its rows as columns: the first column's cells become the heads (under the first
+/// head), each other head the first cell of a row.
+pub fn transpose(t: &Table) -> Table {
+    let mut header = vec![t.header[0].clone()];
+    header.extend(t.rows.iter().map(|r| r.first().cloned().unwrap_or_default()));
+    let rows = (1..t.header.len())
+        .map(|j| std::iter::once(t.header[j].clone()).chain(t.rows.iter().map(|r| r.get(j).cloned().unwrap_or_default())).collect())
+        .collect();
+    Table { header, rows }
 }
 
 /// Writes `dir/NAME.tex` for each `(name, caption, table)` (the folder created if needed).
@@ -1045,6 +1065,20 @@ mod tests {
         assert_eq!(col(&["within ref. res. (≤ 1.40 %)", "6000"]), ["\\ensuremath{\\leq}1.40\\ensuremath{^\\dagger}", "6000"]);
         assert_eq!(thousands("1234567.5"), "1,234,567.5");
         assert_eq!(thousands("-99999"), "-99,999");
+    }
+
+    #[test]
+    fn a_wide_table_of_few_rows_is_transposed() {
+        // A sweep's table: a row per depth, a column per method.
+        let mut header = vec!["depth (mm)".to_owned()];
+        header.extend((0..24).map(|i| format!("subtract/p2-h{i}mm-g2.5mm (%)")));
+        let rows: Vec<Vec<String>> = [1, 2, 4].iter().map(|d| std::iter::once(d.to_string()).chain((0..24).map(|i| format!("{}.5", i + d))).collect()).collect();
+        let t = Table { header, rows };
+        assert!(table_of(&t, &[], "x", "", "x", Variant::Portrait).width_pt > 3.0 * PORTRAIT_PT);
+        let s = table(&t, "A sweep.", "sweep");
+        assert!(s.contains("\\begin{tabular}{lrrr}") && s.contains("Transposed: a column per depth (mm)"), "{s}");
+        assert!(s.contains("subtract/p2-h3mm-g2.5mm (\\%) & 4.5 & 5.5 & 7.5 \\\\"), "{s}");
+        assert_eq!(transpose(&transpose(&t)).rows, t.rows);
     }
 
     #[test]
