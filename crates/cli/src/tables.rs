@@ -7,6 +7,7 @@ use std::path::PathBuf;
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use skelbench_report::contents::Contents;
+use skelbench_report::error::ReportError;
 use skelbench_report::report::{method_table_groups, ReportFile, REPORT_FORMAT, REPORT_VERSION};
 use skelbench_report::tex::{self, Choice, Variant};
 
@@ -68,7 +69,11 @@ pub fn tables(args: TablesArgs) -> Result<Outcome> {
     let variant = if args.landscape { Variant::Landscape } else { Variant::Portrait };
     let rendered = tex::render(&contents, &choice, variant)?;
     let out = args.out.clone().unwrap_or_else(|| args.report.join("tables"));
-    let files = tex::write_rendered(&out, &rendered)?;
+    // A file that cannot be written is an I/O error (exit 4), not bad input.
+    let files = tex::write_rendered(&out, &rendered).map_err(|e| match e {
+        ReportError::Write(w) => anyhow::Error::new(w),
+        other => anyhow::Error::new(other),
+    })?;
     for (f, r) in files.iter().zip(&rendered) {
         println!("wrote {} ({:.0} pt wide, estimated)", f.display(), r.width_pt);
         if r.width_pt > variant.width_pt() {

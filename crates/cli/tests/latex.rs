@@ -142,8 +142,14 @@ fn the_tables_of_a_small_run_fit_the_page() {
     assert_eq!(std::fs::read_dir(&chosen).unwrap().count(), 1, "only the table asked for");
     let o = Command::new(env!("CARGO_BIN_EXE_skelbench")).args(["tables", out.to_str().unwrap(), "--out", chosen.to_str().unwrap(), "--columns", "headline=method,nonsense"]).output().unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
-    assert_ne!(o.status.code(), Some(0));
+    assert_eq!(o.status.code(), Some(2), "bad input: {err}");
     assert!(err.contains("nonsense") && err.contains("rel_l2_mean"), "{err}");
+    // A folder that cannot be written (under a file): an I/O error, naming the path.
+    let under_a_file = out.join("results.json").join("tables");
+    let o = Command::new(env!("CARGO_BIN_EXE_skelbench")).args(["tables", out.to_str().unwrap(), "--out", under_a_file.to_str().unwrap()]).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(4), "an I/O error: {err}");
+    assert!(err.contains("results.json"), "{err}");
     let _ = std::fs::remove_dir_all(&parent);
 }
 
