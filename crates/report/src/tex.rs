@@ -213,7 +213,8 @@ fn minus(n: &str) -> String {
 
 /// `s` with every number of more than three significant digits in it (a word such as
 /// `10.70786159568766`, or one in parentheses or before a comma) written with three
-/// ([`crate::units::number`]): the numbers in a failure's cause.
+/// ([`crate::units::number`]): the numbers in a failure's cause (a column headed `cause` or
+/// `causes`).
 fn round_numbers(s: &str) -> String {
     s.split(' ')
         .map(|word| {
@@ -494,7 +495,8 @@ fn column(t: &Table, j: usize, marks: &mut Marks) -> Column {
                 marks.chosen |= raw.split(" / ").any(|p| p == "chosen") && out.head.starts_with("meets");
                 marks.within |= raw.contains(WITHIN);
                 marks.no_model |= raw.ends_with(&format!(" {NO_MODEL_MARK}"));
-                let text = if numeric { raw.to_owned() } else { round_numbers(raw) };
+                // Only a cause's numbers are rounded: a name (an outside entry's) is data.
+                let text = if !numeric && out.head.starts_with("cause") { round_numbers(raw) } else { raw.to_owned() };
                 (escape(&text), text)
             }
         };
@@ -1079,6 +1081,16 @@ mod tests {
         assert!(s.contains("\\begin{tabular}{lrrr}") && s.contains("Transposed: a column per depth (mm)"), "{s}");
         assert!(s.contains("subtract/p2-h3mm-g2.5mm (\\%) & 4.5 & 5.5 & 7.5 \\\\"), "{s}");
         assert_eq!(transpose(&transpose(&t)).rows, t.rows);
+    }
+
+    #[test]
+    fn a_causes_numbers_are_rounded_and_names_kept() {
+        assert_eq!(round_numbers("relative L2 field error 10.70786159568766 above the declared threshold 1"), "relative L2 field error 10.7 above the declared threshold 1");
+        assert_eq!(round_numbers("error (20726.91400004219), 0.5 and 1.5e-7; 2.0001:"), "error (20700), 0.5 and 1.5e-7; 2.00:");
+        let t = Table { header: vec!["method".into(), "cause".into()], rows: vec![vec!["3.14159".into(), "error 3.14159".into()]] };
+        let mut m = Marks::default();
+        assert_eq!(column(&t, 0, &mut m).cells, ["3.14159"]);
+        assert_eq!(column(&t, 1, &mut m).cells, ["error 3.14"]);
     }
 
     #[test]
