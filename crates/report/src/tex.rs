@@ -197,7 +197,9 @@ impl Notation {
         match self {
             Notation::Scientific if value == 0.0 => "0".to_owned(),
             Notation::Scientific => format!("{value:.2e}"),
-            Notation::Fixed if text.contains('e') => thousands(&fixed_digits(value)),
+            // A decimal written with more digits (a force as `-2.0000`) gets three significant
+            // ones as well; an integer (a count) stays as it is.
+            Notation::Fixed if text.contains(['e', '.']) => thousands(&fixed_digits(value)),
             Notation::Fixed => thousands(text),
         }
     }
@@ -234,6 +236,9 @@ fn round_numbers(s: &str) -> String {
 
 /// `x` without an exponent with three significant digits (`150000`, `0.00450`).
 fn fixed_digits(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return "0".to_owned();
+    }
     let exponent = x.abs().log10().floor() as i32;
     let decimals = (2 - exponent).max(0) as usize;
     format!("{x:.decimals$}")
@@ -1064,6 +1069,8 @@ mod tests {
         // 2.14e6 beside 1071: scientific in every cell.
         assert_eq!(col(&["2.14e6", "1071", "0.500"]), ["2.14e6", "1.07e3", "5.00e-1"]);
         assert_eq!(col(&["-4.50e-5", "0"]), ["\\ensuremath{-}4.50e-5", "0"]);
+        // More digits than three in a decimal: three; an integer count as it is.
+        assert_eq!(col(&["-2.0000", "0.0310", "83448", "100000", "0.000"]), ["\\ensuremath{-}2.00", "0.0310", "83,448", "100,000", "0"]);
         assert_eq!(col(&["within ref. res. (≤ 1.40 %)", "6000"]), ["\\ensuremath{\\leq}1.40\\ensuremath{^\\dagger}", "6000"]);
         assert_eq!(thousands("1234567.5"), "1,234,567.5");
         assert_eq!(thousands("-99999"), "-99,999");
@@ -1079,7 +1086,7 @@ mod tests {
         assert!(table_of(&t, &[], "x", "", "x", Variant::Portrait).width_pt > 3.0 * PORTRAIT_PT);
         let s = table(&t, "A sweep.", "sweep");
         assert!(s.contains("\\begin{tabular}{lrrr}") && s.contains("Transposed: a column per depth (mm)"), "{s}");
-        assert!(s.contains("subtract/p2-h3mm-g2.5mm (\\%) & 4.5 & 5.5 & 7.5 \\\\"), "{s}");
+        assert!(s.contains("subtract/p2-h3mm-g2.5mm (\\%) & 4.50 & 5.50 & 7.50 \\\\"), "{s}");
         assert_eq!(transpose(&transpose(&t)).rows, t.rows);
     }
 
@@ -1087,10 +1094,10 @@ mod tests {
     fn a_causes_numbers_are_rounded_and_names_kept() {
         assert_eq!(round_numbers("relative L2 field error 10.70786159568766 above the declared threshold 1"), "relative L2 field error 10.7 above the declared threshold 1");
         assert_eq!(round_numbers("error (20726.91400004219), 0.5 and 1.5e-7; 2.0001:"), "error (20700), 0.5 and 1.5e-7; 2.00:");
-        let t = Table { header: vec!["method".into(), "cause".into()], rows: vec![vec!["3.14159".into(), "error 3.14159".into()]] };
+        let t = Table { header: vec!["method".into(), "cause".into()], rows: vec![vec!["3.14159".into(), "error 3.14159".into()], vec!["frame/corrected".into(), "-".into()]] };
         let mut m = Marks::default();
-        assert_eq!(column(&t, 0, &mut m).cells, ["3.14159"]);
-        assert_eq!(column(&t, 1, &mut m).cells, ["error 3.14"]);
+        assert_eq!(column(&t, 0, &mut m).cells, ["3.14159", "frame/corrected"]);
+        assert_eq!(column(&t, 1, &mut m).cells, ["error 3.14", "-"]);
     }
 
     #[test]
