@@ -11,6 +11,7 @@ mod deform;
 mod export;
 mod out;
 mod outcome;
+mod plot;
 mod progress;
 mod reference;
 mod root;
@@ -112,6 +113,12 @@ enum Command {
     /// charts); a report of another format version is skipped, naming it.
     #[command(after_help = EXIT_CODES)]
     Trend(trend::TrendArgs),
+    /// Draw a report's figures for a paper again from its charts' CSV files, without measuring
+    /// anything: at a print size (--preset column | text | slide), for chosen methods, families
+    /// and scenes, in the compiled-in style or a chart_style.toml (REPORT/figures/STEM.pdf,
+    /// .svg, .csv of the drawn data; .png with --png).
+    #[command(after_help = EXIT_CODES)]
+    Plot(plot::PlotArgs),
 }
 
 fn main() -> ExitCode {
@@ -133,6 +140,7 @@ fn main() -> ExitCode {
         Command::Compare(args) => compare::compare(args),
         Command::Trend(args) => trend::trend(args),
         Command::Sweep(args) => sweep::sweep(args),
+        Command::Plot(args) => plot::plot(args),
     };
     match result {
         Ok(outcome) => outcome.exit_code(),

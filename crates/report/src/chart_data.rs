@@ -26,6 +26,22 @@ impl ChartData {
         self.rows.push(row);
     }
 
+    /// Reads a chart's CSV as [`ChartData::to_csv`] writes it; the error says what is wrong
+    /// (the caller names the file).
+    pub fn read(path: &std::path::Path) -> Result<ChartData, String> {
+        let mut r = csv::Reader::from_path(path).map_err(|e| format!("cannot read: {e}"))?;
+        let columns: Vec<String> = r.headers().map_err(|e| format!("no header line: {e}"))?.iter().map(str::to_string).collect();
+        let mut d = ChartData { columns, rows: Vec::new() };
+        for (i, rec) in r.records().enumerate() {
+            let rec = rec.map_err(|e| format!("row {}: {e}", i + 1))?;
+            if rec.len() != d.columns.len() {
+                return Err(format!("row {}: {} fields for {} columns", i + 1, rec.len(), d.columns.len()));
+            }
+            d.rows.push(rec.iter().map(str::to_string).collect());
+        }
+        Ok(d)
+    }
+
     /// The table as CSV (header line, then the rows; fields quoted where needed).
     pub fn to_csv(&self) -> Vec<u8> {
         let mut w = csv::Writer::from_writer(Vec::new());

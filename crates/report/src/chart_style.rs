@@ -226,6 +226,11 @@ impl Table {
         self.families.iter().flat_map(|(f, fam)| fam.configs.keys().map(move |c| format!("{f}/{c}"))).collect()
     }
 
+    /// The guide line `name` if the table has it.
+    pub fn line_if_any(&self, name: &str) -> Option<Line> {
+        self.lines.get(name).cloned()
+    }
+
     /// The guide line `name` (`reference`, `no_model`, `budget_1khz`, `target`), black and
     /// solid if the table lacks it.
     pub fn line(&self, name: &str) -> Line {

@@ -24,13 +24,13 @@ use crate::chart_style::{self, Marker};
 
 type Res = Result<(), Box<dyn std::error::Error>>;
 
-const FONT: &str = "sans-serif";
+pub const FONT: &str = "sans-serif";
 
 /// The largest SVG [`render`] writes (bytes): an SVG over it (an error map's thousands of
 /// triangles) is not written, and its PNG, PDF and CSV stand for it.
 pub const MAX_SVG_BYTES: usize = 1_500_000;
 
-fn register_font() {
+pub(crate) fn register_font() {
     static ONCE: Once = Once::new();
     ONCE.call_once(|| {
         let _ = plotters::style::register_font(FONT, FontStyle::Normal, dejavu::sans::regular());
@@ -655,7 +655,7 @@ impl ErrorMap {
 }
 
 /// The view direction (from the front -y, left -x and above +z) and the view plane's axes.
-fn view_axes() -> (Vector3<f64>, Vector3<f64>, Vector3<f64>) {
+pub(crate) fn view_axes() -> (Vector3<f64>, Vector3<f64>, Vector3<f64>) {
     let view = Vector3::new(-0.35, -0.80, 0.48).normalize();
     let forward = -view;
     let right = forward.cross(&Vector3::z()).normalize();
