@@ -216,6 +216,7 @@ pub fn foreign_files(dir: &Path) -> Vec<String> {
         let is_file = t.is_some_and(|t| t.is_file());
         match name.as_str() {
             "charts" if is_dir => walk(&e.path(), "charts", &[".svg", ".png", ".pdf", ".csv"], &mut out),
+            "figures" if is_dir => walk(&e.path(), "figures", &[".svg", ".png", ".pdf", ".csv"], &mut out),
             "vertices" if is_dir => walk(&e.path(), "vertices", &[".json", ".vtu"], &mut out),
             "tables" if is_dir => walk(&e.path(), "tables", &[".tex"], &mut out),
             n if is_file && (OWN_FILES.contains(&n) || CARRIED.contains(&n) || tables.iter().any(|t| t == n)) => {}

@@ -259,6 +259,17 @@ impl LogAxis {
             lo = mid - 0.5 * min_span;
             hi = mid + 0.5 * min_span;
         }
+        // An end within 0.1 decade of a 1-2-5 value is moved out to it, so that the axis is
+        // labelled at both ends where it nearly is.
+        let nice = [1.0f64, 2.0, 5.0, 10.0].map(f64::log10);
+        let below = nice.iter().map(|n| lo.floor() + n).filter(|v| *v <= lo + 1e-12).fold(f64::NEG_INFINITY, f64::max);
+        let above = nice.iter().map(|n| hi.floor() + n).filter(|v| *v >= hi - 1e-12).fold(f64::INFINITY, f64::min);
+        if lo - below < 0.1 {
+            lo = below;
+        }
+        if above - hi < 0.1 {
+            hi = above;
+        }
         LogAxis { lo, hi, unit }
     }
 
@@ -278,11 +289,17 @@ impl LogAxis {
         })
     }
 
-    /// The ticks `(log10 value, label)`: 1-2-5 within a span of up to 1.5 decades, every
-    /// decade up to 6, every other one beyond.
+    /// The ticks `(log10 value, label)`: 1-2-5 within a span of up to 2.5 decades, 1-3 up to
+    /// 4, every decade up to 6, every other one beyond.
     pub fn ticks(&self) -> Vec<(f64, String)> {
         let span = self.hi - self.lo;
-        let mults: &[f64] = if span <= 1.5 { &[1.0, 2.0, 5.0] } else { &[1.0] };
+        let mults: &[f64] = if span <= 2.5 {
+            &[1.0, 2.0, 5.0]
+        } else if span <= 4.0 {
+            &[1.0, 3.0]
+        } else {
+            &[1.0]
+        };
         let step = if span > 6.0 { 2 } else { 1 };
         let mut out = Vec::new();
         let (k0, k1) = (self.lo.floor() as i32 - 1, self.hi.ceil() as i32 + 1);
@@ -371,6 +388,11 @@ impl Labels {
         self.boxes.push([at.0 - r, at.1 - r, at.0 + r, at.1 + r]);
     }
 
+    /// Reserves a box `[x0, y0, x1, y1]` (a guide line's name).
+    pub fn occupy_box(&mut self, b: [f64; 4]) {
+        self.boxes.push(b);
+    }
+
     /// The anchor point and side of a free place for `text` beside `at` (half-size `r` marker)
     /// inside `frame`, reserved; `None` if there is none.
     pub fn place(&mut self, at: (f64, f64), r: f64, text: &str, size: f64, frame: &Frame) -> Option<((f64, f64), Anchor)> {
@@ -384,6 +406,10 @@ impl Labels {
             ((at.0, at.1 + gap), Anchor::Top, [at.0 - 0.5 * w, at.1 + gap, at.0 + 0.5 * w, at.1 + gap + h]),
             ((at.0 + gap, at.1 - h), Anchor::Left, [at.0 + gap, at.1 - 1.5 * h, at.0 + gap + w, at.1 - 0.5 * h]),
             ((at.0 + gap, at.1 + h), Anchor::Left, [at.0 + gap, at.1 + 0.5 * h, at.0 + gap + w, at.1 + 1.5 * h]),
+            ((at.0 - gap, at.1 - h), Anchor::Right, [at.0 - gap - w, at.1 - 1.5 * h, at.0 - gap, at.1 - 0.5 * h]),
+            ((at.0 - gap, at.1 + h), Anchor::Right, [at.0 - gap - w, at.1 + 0.5 * h, at.0 - gap, at.1 + 1.5 * h]),
+            ((at.0, at.1 - gap - h), Anchor::Bottom, [at.0 - 0.5 * w, at.1 - gap - 2.0 * h, at.0 + 0.5 * w, at.1 - gap - h]),
+            ((at.0, at.1 + gap + h), Anchor::Top, [at.0 - 0.5 * w, at.1 + gap + h, at.0 + 0.5 * w, at.1 + gap + 2.0 * h]),
         ];
         for (p, anchor, b) in tries {
             let inside = b[0] >= frame.x0 + 1.0 && b[2] <= frame.x1 - 1.0 && b[1] >= frame.y0 + 1.0 && b[3] <= frame.y1 - 1.0;
@@ -436,9 +462,9 @@ mod tests {
     fn labels_do_not_overlap() {
         let f = Frame { x0: 0.0, y0: 0.0, x1: 200.0, y1: 200.0 };
         let mut l = Labels::default();
-        let placed: Vec<_> = (0..8).map_while(|_| l.place((50.0, 50.0), 2.0, "frame/corrected", 8.0, &f)).collect();
+        let placed: Vec<_> = (0..12).map_while(|_| l.place((50.0, 50.0), 2.0, "frame/corrected", 8.0, &f)).collect();
         println!("{} labels placed around one point: {placed:?}", placed.len());
-        assert!(placed.len() >= 3 && placed.len() < 8, "{} placed", placed.len());
+        assert!(placed.len() >= 3 && placed.len() < 12, "{} placed", placed.len());
         for (i, a) in l.boxes.iter().enumerate() {
             for b in &l.boxes[i + 1..] {
                 assert!(a[2] <= b[0] || a[0] >= b[2] || a[3] <= b[1] || a[1] >= b[3], "{a:?} overlaps {b:?}");

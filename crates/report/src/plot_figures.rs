@@ -150,7 +150,8 @@ fn frame(look: &Look, x: f64, y: f64, w: f64, h: f64) -> Frame {
 
 /// Marks a value beyond an axis at the frame's edge: a triangle pointing out, the value beside.
 #[allow(clippy::too_many_arguments)]
-fn edge_mark<DB: DrawingBackend>(c: &Canvas<'_, DB>, fr: &Frame, labels: &mut Labels, at: (f64, f64), dir: (f64, f64), text: &str, color: RGBColor, look: &Look) -> Res
+/// Returns whether the text (if any) found a place.
+fn edge_mark<DB: DrawingBackend>(c: &Canvas<'_, DB>, fr: &Frame, labels: &mut Labels, at: (f64, f64), dir: (f64, f64), text: Option<&str>, color: RGBColor, look: &Look) -> Result<bool, Box<dyn std::error::Error>>
 where
     DB::ErrorType: 'static,
 {
@@ -159,8 +160,36 @@ where
     let at = (at.0 - dir.0 * r, at.1 - dir.1 * r);
     c.arrow(at, dir, r, color)?;
     labels.occupy(at, r);
+    let Some(text) = text else { return Ok(true) };
     if let Some((p, a)) = labels.place(at, r, text, look.preset.small(), fr) {
         c.text(p, text, look.preset.small(), if color == LIGHT { RGBColor(0x77, 0x77, 0x77) } else { color }, a)?;
+        return Ok(true);
+    }
+    Ok(false)
+}
+
+/// The height of the key of `labels` under a plot (the singled-out configurations whose name
+/// found no place beside their point).
+fn key_height(look: &Look, labels: &[String]) -> f64 {
+    if labels.is_empty() {
+        return 0.0;
+    }
+    let (cols, _) = legend_rows(look, labels);
+    labels.len().div_ceil(cols) as f64 * 1.35 * look.preset.small() + 4.0
+}
+
+/// The key of `labels` under a plot: marker and name, as many columns as fit.
+fn draw_key<DB: DrawingBackend>(c: &Canvas<'_, DB>, look: &Look, labels: &[String], y: f64) -> Res
+where
+    DB::ErrorType: 'static,
+{
+    let size = look.preset.small();
+    let (cols, w) = legend_rows(look, labels);
+    for (i, l) in labels.iter().enumerate() {
+        let (x, yy) = (6.0 + (i % cols) as f64 * w, y + 2.0 + (i / cols) as f64 * 1.35 * size + 0.6 * size);
+        let (colour, marker) = look.style(l, true);
+        c.marker((x + 0.5 * size, yy), marker, 0.3 * size, colour)?;
+        c.text((x + 1.4 * size, yy), &look.name(l), size, colour, Anchor::Left)?;
     }
     Ok(())
 }
@@ -269,12 +298,18 @@ impl ParetoFigure {
     }
 }
 
-impl PaperFigure for ParetoFigure {
-    fn height(&self, look: &Look) -> f64 {
-        look.preset.height + legend_height(look, &self.labels())
+impl ParetoFigure {
+    /// The singled-out points whose name found no free place beside them (listed in a key
+    /// under the plot), from a drawing on a scratch canvas.
+    fn unplaced(&self, look: &Look) -> Vec<String> {
+        let mut svg = String::new();
+        let (w, h) = ((look.preset.width * UNITS_PER_PT) as u32, (look.preset.height * UNITS_PER_PT) as u32);
+        let root = SVGBackend::with_string(&mut svg, (w, h)).into_drawing_area();
+        self.paint(&Canvas { root: &root, s: UNITS_PER_PT }, look).unwrap_or_default()
     }
 
-    fn draw<DB: DrawingBackend>(&self, c: &Canvas<'_, DB>, look: &Look) -> Res
+    /// Draws the plot; returns the singled-out labels left without a name beside them.
+    fn paint<DB: DrawingBackend>(&self, c: &Canvas<'_, DB>, look: &Look) -> Result<Vec<String>, Box<dyn std::error::Error>>
     where
         DB::ErrorType: 'static,
     {
@@ -287,21 +322,29 @@ impl PaperFigure for ParetoFigure {
         let mut labels = Labels::default();
         if let Some(b) = self.budget.and_then(|b| xa.place(b)).and_then(Result::ok) {
             c.guide(&[px(b, ya.lo), px(b, ya.hi)], &look.line("budget_1khz"), 0.9)?;
-            let at = (px(b, ya.hi).0 + 1.5, fr.y0 + 0.8 * p.small());
-            c.text(at, "1 kHz", p.small(), look.line("budget_1khz").color, Anchor::Left)?;
+            let x = px(b, ya.hi).0;
+            let w = crate::plot_draw::text_width("1 kHz", p.small());
+            let (at, anchor) = if x + 1.5 + w > fr.x1 - 1.0 { ((x - 1.5, fr.y0 + 0.8 * p.small()), Anchor::Right) } else { ((x + 1.5, fr.y0 + 0.8 * p.small()), Anchor::Left) };
+            c.text(at, "1 kHz", p.small(), look.line("budget_1khz").color, anchor)?;
+            let x0 = if anchor == Anchor::Right { at.0 - w } else { at.0 };
+            labels.occupy_box([x0, fr.y0, x0 + w, fr.y0 + 1.6 * p.small()]);
         }
         for (v, name, text) in [(self.target, "target", "target"), (self.no_model, "no_model", "no model")] {
             if let Some(t) = v.and_then(|v| ya.place(v)).and_then(Result::ok) {
                 c.guide(&[px(xa.lo, t), px(xa.hi, t)], &look.line(name), 0.9)?;
-                let at = (fr.x1 - 1.5, px(xa.hi, t).1 - 0.7 * p.small());
-                c.text(at, &format!("{text} {} %", plain(10f64.powf(t))), p.small(), look.line(name).color, Anchor::Right)?;
-                labels.occupy((at.0 - 3.0 * p.small(), at.1), 3.0 * p.small());
+                // The line's name above it at its left end.
+                let label = format!("{text} {} %", plain(10f64.powf(t)));
+                let at = (fr.x0 + 1.5, px(xa.hi, t).1 - 0.7 * p.small());
+                c.text(at, &label, p.small(), look.line(name).color, Anchor::Left)?;
+                let w = crate::plot_draw::text_width(&label, p.small());
+                labels.occupy_box([at.0, at.1 - 0.6 * p.small(), at.0 + w, at.1 + 0.6 * p.small()]);
             }
         }
         let emph = self.emph(look);
         let mut order: Vec<&ParetoPt> = self.points.iter().collect();
-        // Light ones first, so the singled-out ones are drawn over them.
-        order.sort_by_key(|q| emph.contains(&q.label) || look.all);
+        // Light ones first, so the singled-out ones are drawn over them, the subject last.
+        order.sort_by_key(|q| (emph.contains(&q.label) || look.all, q.label == SUBJECT));
+        let mut unplaced = Vec::new();
         for q in &order {
             let e = emph.contains(&q.label);
             let (colour, marker) = look.style(&q.label, e);
@@ -327,22 +370,49 @@ impl PaperFigure for ParetoFigure {
                         (Err(d), _) => (d as f64, 0.0),
                         _ => (0.0, 0.0),
                     };
-                    let text = if yp.is_err() { format!("{} %", plain(q.error)) } else { value(q.cost, self.unit) };
-                    edge_mark(c, &fr, &mut labels, px(x, y), dir, &text, colour, look)?;
+                    let v = if yp.is_err() { format!("{} %", plain(q.error)) } else { value(q.cost, self.unit) };
+                    // A light point's value is left to the CSV; a singled-out one is named.
+                    let text = e.then(|| format!("{}: {v}", look.name(&q.label)));
+                    if !edge_mark(c, &fr, &mut labels, px(x, y), dir, text.as_deref(), colour, look)? {
+                        unplaced.push(q.label.clone());
+                    }
                 }
             }
         }
-        // Names beside the singled-out points, after every marker is placed.
-        for q in self.points.iter().filter(|q| emph.contains(&q.label)) {
+        // Names beside the singled-out points, after every marker is placed: the subject
+        // first, then from the lowest error up.
+        let mut named: Vec<&ParetoPt> = self.points.iter().filter(|q| emph.contains(&q.label)).collect();
+        named.sort_by(|a, b| (b.label == SUBJECT).cmp(&(a.label == SUBJECT)).then(a.error.total_cmp(&b.error)));
+        for q in named {
             if let (Some(Ok(x)), Some(Ok(y))) = (xa.place(q.cost), ya.place(q.error)) {
                 let (colour, _) = look.style(&q.label, true);
                 let name = look.name(&q.label);
-                if let Some((at, a)) = labels.place(px(x, y), 2.4, &name, p.text, &fr) {
-                    c.text(at, &name, p.text, colour, a)?;
+                match labels.place(px(x, y), 2.4, &name, p.text, &fr) {
+                    Some((at, a)) => c.text(at, &name, p.text, colour, a)?,
+                    None => unplaced.push(q.label.clone()),
                 }
             }
         }
-        draw_legend(c, look, &self.labels(), p.height)
+        Ok(unplaced)
+    }
+}
+
+impl PaperFigure for ParetoFigure {
+    fn height(&self, look: &Look) -> f64 {
+        let key = if look.all { 0.0 } else { key_height(look, &self.unplaced(look)) };
+        look.preset.height + legend_height(look, &self.labels()) + key
+    }
+
+    fn draw<DB: DrawingBackend>(&self, c: &Canvas<'_, DB>, look: &Look) -> Res
+    where
+        DB::ErrorType: 'static,
+    {
+        let unplaced = self.paint(c, look)?;
+        if look.all {
+            draw_legend(c, look, &self.labels(), look.preset.height)
+        } else {
+            draw_key(c, look, &unplaced, look.preset.height)
+        }
     }
 
     fn data(&self, look: &Look) -> ChartData {
@@ -519,14 +589,22 @@ impl PaperFigure for ForceFigure {
                 let (colour, marker) = look.style(m, e);
                 let logs: Vec<(f64, f64)> = pts.iter().filter(|q| q.0 > 0.0 && q.1 > 0.0).map(|q| (q.0.log10(), q.1.log10())).collect();
                 let mut last_in = None;
+                let mut along = Vec::new();
                 for s in logs.windows(2) {
                     if let Some((a, b)) = clip(s[0], s[1], (xa.lo, xa.hi), (ya.lo, ya.hi)) {
                         c.line(&[px(a.0, a.1), px(b.0, b.1)], colour, if e { 1.0 } else { 0.5 }, &[])?;
                         last_in = Some(b);
+                        for k in 1..4 {
+                            let t = k as f64 / 4.0;
+                            along.push(px(a.0 + t * (b.0 - a.0), a.1 + t * (b.1 - a.1)));
+                        }
                     }
                 }
                 match last_in {
-                    Some(b) if e => ends.push((m.clone(), px(b.0, b.1), colour, marker)),
+                    Some(b) if e => {
+                        along.reverse();
+                        ends.push((m.clone(), px(b.0, b.1), colour, marker, along))
+                    }
                     Some(_) => {}
                     None => {
                         // The whole sweep beyond the axis: marked at the edge at the deepest
@@ -535,8 +613,8 @@ impl PaperFigure for ForceFigure {
                         if let Some(q) = inside.last() {
                             let dir = if q.1 > 0.0 && q.1.log10() > ya.hi { -1.0 } else { 1.0 };
                             let y = if dir < 0.0 { ya.hi } else { ya.lo };
-                            let text = if e { format!("{}: {} N", look.name(m), plain(q.1)) } else { format!("{} N", plain(q.1)) };
-                            edge_mark(c, &fr, &mut labels, px(q.0.log10(), y), (0.0, dir), &text, colour, look)?;
+                            let text = e.then(|| format!("{}: {} N", look.name(m), plain(q.1)));
+                            edge_mark(c, &fr, &mut labels, px(q.0.log10(), y), (0.0, dir), text.as_deref(), colour, look)?;
                         }
                     }
                 }
@@ -554,11 +632,15 @@ impl PaperFigure for ForceFigure {
                     }
                 }
             }
-            for (m, at, colour, marker) in ends {
-                c.marker(at, marker, 2.0, colour)?;
-                labels.occupy(at, 2.0);
+            for (_, at, colour, marker, _) in &ends {
+                c.marker(*at, *marker, 2.0, *colour)?;
+                labels.occupy(*at, 2.0);
+            }
+            // Each name at its line's end, else at the first free place along the line from
+            // the end back.
+            for (m, at, colour, _, along) in ends {
                 let name = look.name(&m);
-                if let Some((t, a)) = labels.place(at, 2.0, &name, p.text, &fr) {
+                if let Some((t, a)) = std::iter::once(at).chain(along).find_map(|q| labels.place(q, 2.0, &name, p.text, &fr)) {
                     c.text(t, &name, p.text, colour, a)?;
                 }
             }
@@ -741,7 +823,7 @@ impl PaperFigure for BudgetFigure {
     fn height(&self, look: &Look) -> f64 {
         let p = look.preset;
         let rows = self.parts.len().div_ceil(if p.width < 400.0 { 2 } else { 3 }) as f64;
-        p.height + rows * 1.35 * p.small() + 4.0
+        p.height - 1.6 * p.text + rows * 1.35 * p.small() + 4.0
     }
 
     fn draw<DB: DrawingBackend>(&self, c: &Canvas<'_, DB>, look: &Look) -> Res
@@ -788,7 +870,7 @@ impl PaperFigure for BudgetFigure {
         let per_row = if p.width < 400.0 { 2 } else { 3 };
         let kw = (p.width - 8.0) / per_row as f64;
         for (j, part) in self.parts.iter().enumerate() {
-            let (x, y) = (6.0 + (j % per_row) as f64 * kw, p.height + 2.0 + (j / per_row) as f64 * 1.35 * p.small());
+            let (x, y) = (6.0 + (j % per_row) as f64 * kw, p.height - 1.6 * p.text + (j / per_row) as f64 * 1.35 * p.small());
             let (fill, hatch) = budget_fill(look.table, j);
             let (a, b) = ((x, y), (x + 1.6 * p.small(), y + p.small()));
             c.rect(a, b, fill, true, 0.0)?;
@@ -954,12 +1036,16 @@ impl PaperFigure for MapFigure {
             let scale = (0.92 * pw / (a1 - a0)).min((ph - 1.6 * p.text) / (b1 - b0));
             let (mx, my) = (ox + 0.5 * (pw - scale * (a1 - a0)), oy + 1.6 * p.text);
             for &(_, t, shade) in &faces {
-                let Some(v) = vals[t] else { continue };
-                let base = if k == 0 {
-                    let g = 235.0 - 175.0 * (v / ref_top).clamp(0.0, 1.0);
-                    RGBColor(g as u8, g as u8, g as u8)
+                let base = if let Some(v) = vals[t] {
+                    if k == 0 {
+                        let g = 235.0 - 175.0 * (v / ref_top).clamp(0.0, 1.0);
+                        RGBColor(g as u8, g as u8, g as u8)
+                    } else {
+                        crate::charts::viridis((v / top).min(1.0))
+                    }
                 } else {
-                    crate::charts::viridis((v / top).min(1.0))
+                    // Hidden in that panel's deformed view (the chart's CSV has no value).
+                    RGBColor(0xD0, 0xD0, 0xD0)
                 };
                 let colour = RGBColor((base.0 as f64 * shade) as u8, (base.1 as f64 * shade) as u8, (base.2 as f64 * shade) as u8);
                 let pts: Vec<(f64, f64)> = self.triangles[t].iter().map(|&i| {
@@ -986,10 +1072,11 @@ impl PaperFigure for MapFigure {
             let v = top * k as f64 / 4.0;
             let x = x0 + (x1 - x0) * k as f64 / 4.0;
             c.line(&[(x, y0 + bh), (x, y0 + bh + 2.0)], BLACK, 0.5, &[])?;
-            let t = if k == 4 { format!("≥ {}", plain(v)) } else { plain(v) };
+            let t = if k == 4 { format!("≥{}", plain(v)) } else { plain(v) };
             c.text((x, y0 + bh + 2.5), &t, p.small(), BLACK, Anchor::Top)?;
         }
-        c.text((x1 + 4.0, y0 + 0.5 * bh), "|u_M − u_R| (% of peak)", p.small(), BLACK, Anchor::Left)?;
+        c.text((x1 + 0.6 * p.text, y0 + 0.5 * bh), "|u_M − u_R|,", p.small(), BLACK, Anchor::Left)?;
+        c.text((x1 + 0.6 * p.text, y0 + 0.5 * bh + 1.2 * p.small()), "% of peak", p.small(), BLACK, Anchor::Left)?;
         Ok(())
     }
 

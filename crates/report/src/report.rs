@@ -644,6 +644,9 @@ pub fn write(dir: &Path, result: &SuiteResult, info: &RunInfo, problems: &[Strin
     crate::csv_files::write_method_tables(dir, &groups)?;
     calibration_csv(result).write(dir)?;
     let charts = if charts_on { crate::report_charts::write(&dir.join("charts"), result)? } else { Vec::new() };
+    if charts_on {
+        crate::plot::write_run_figures(dir, result)?;
+    }
     let contents = Contents::of(result, info, problems, &groups, charts);
     contents.write_latex(&dir.join("tables"))?;
     crate::markdown::write(dir, &contents)?;
