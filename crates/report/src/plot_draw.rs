@@ -197,6 +197,23 @@ pub enum Unit {
     Seconds,
     /// A plain number (the axis title names the unit): `0.2 0.5 1 10`.
     Plain,
+    /// A count, thousands and millions as `k` and `M`: `20k 50k 100k 1M`.
+    Count,
+}
+
+/// A count with `k`, `M`, `G` for thousands, millions, billions: `20k`, `1.5M`.
+pub fn count(v: f64) -> String {
+    let a = v.abs();
+    let (k, u) = if a >= 1e9 {
+        (1e-9, "G")
+    } else if a >= 1e6 {
+        (1e-6, "M")
+    } else if a >= 1e3 {
+        (1e-3, "k")
+    } else {
+        (1.0, "")
+    };
+    format!("{}{u}", plain(v * k))
 }
 
 /// A plain number to 3 significant digits without trailing zeros: `0.2`, `15`, `1000`.
@@ -234,6 +251,7 @@ pub fn value(v: f64, unit: Unit) -> String {
     match unit {
         Unit::Seconds => time(v),
         Unit::Plain => plain(v),
+        Unit::Count => count(v),
     }
 }
 
@@ -293,14 +311,27 @@ impl LogAxis {
     /// 4, every decade up to 6, every other one beyond.
     pub fn ticks(&self) -> Vec<(f64, String)> {
         let span = self.hi - self.lo;
-        let mults: &[f64] = if span <= 2.5 {
-            &[1.0, 2.0, 5.0]
+        let level = if span <= 2.5 {
+            0
         } else if span <= 4.0 {
-            &[1.0, 3.0]
+            1
+        } else if span <= 6.0 {
+            2
         } else {
-            &[1.0]
+            3
         };
-        let step = if span > 6.0 { 2 } else { 1 };
+        self.ticks_at(level)
+    }
+
+    /// The ticks at a density `level`: 0 at 1-2-5, 1 at 1-3, 2 at every decade, 3 (or more) at
+    /// every other decade.
+    pub fn ticks_at(&self, level: usize) -> Vec<(f64, String)> {
+        let mults: &[f64] = match level {
+            0 => &[1.0, 2.0, 5.0],
+            1 => &[1.0, 3.0],
+            _ => &[1.0],
+        };
+        let step = if level >= 3 { 2 } else { 1 };
         let mut out = Vec::new();
         let (k0, k1) = (self.lo.floor() as i32 - 1, self.hi.ceil() as i32 + 1);
         for k in k0..=k1 {
@@ -351,16 +382,46 @@ where
 {
     c.rect((f.x0, f.y0), (f.x1, f.y1), BLACK, false, 0.6)?;
     let tick = 3.0;
+    // The densest ticks whose labels keep apart: a gap of one character on x, a line on y.
+    let fitting = |a: &LogAxis, along_x: bool| -> Vec<(f64, String)> {
+        let first = a.ticks();
+        let start = (0..4).find(|&l| a.ticks_at(l).len() <= first.len()).unwrap_or(0);
+        for level in start..4 {
+            let t = a.ticks_at(level);
+            let clash = t.windows(2).any(|w| {
+                if along_x {
+                    let gap = f.x(w[1].0, a.lo, a.hi) - f.x(w[0].0, a.lo, a.hi);
+                    gap < 0.5 * (text_width(&w[0].1, size) + text_width(&w[1].1, size)) + 0.6 * size
+                } else {
+                    f.y(w[0].0, a.lo, a.hi) - f.y(w[1].0, a.lo, a.hi) < 1.3 * size
+                }
+            });
+            if !clash {
+                return t;
+            }
+        }
+        a.ticks_at(4)
+    };
     if let Some(a) = x {
-        for (t, label) in a.ticks() {
+        for (t, label) in fitting(a, true) {
             let px = f.x(t, a.lo, a.hi);
             c.line(&[(px, f.y1), (px, f.y1 - tick)], BLACK, 0.6, &[])?;
+            // A label that would run off the canvas's right edge is left out.
+            if px + 0.5 * text_width(&label, size) > f.x1 + 0.5 * size {
+                continue;
+            }
             c.text((px, f.y1 + 2.0), &label, size, BLACK, Anchor::Top)?;
         }
     }
+    // The x axis's first label, if at the left corner, keeps it: a y label there is left out.
+    let corner = x.is_some_and(|a| fitting(a, true).first().is_some_and(|t| f.x(t.0, a.lo, a.hi) - f.x0 < 1.5 * size));
     if let Some(a) = y {
-        for (t, label) in a.ticks() {
+        for (t, label) in fitting(a, false) {
             let py = f.y(t, a.lo, a.hi);
+            if corner && f.y1 - py < 0.8 * size {
+                c.line(&[(f.x0, py), (f.x0 + tick, py)], BLACK, 0.6, &[])?;
+                continue;
+            }
             c.line(&[(f.x0, py), (f.x0 + tick, py)], BLACK, 0.6, &[])?;
             c.text((f.x0 - 2.0, py), &label, size, BLACK, Anchor::Right)?;
         }
@@ -391,6 +452,12 @@ impl Labels {
     /// Reserves a box `[x0, y0, x1, y1]` (a guide line's name).
     pub fn occupy_box(&mut self, b: [f64; 4]) {
         self.boxes.push(b);
+    }
+
+    /// Whether the box `b` lies inside `frame` and overlaps nothing reserved.
+    pub fn fits(&self, b: [f64; 4], frame: &Frame) -> bool {
+        let inside = b[0] >= frame.x0 + 1.0 && b[2] <= frame.x1 - 1.0 && b[1] >= frame.y0 + 1.0 && b[3] <= frame.y1 - 1.0;
+        inside && self.boxes.iter().all(|o| b[2] <= o[0] || b[0] >= o[2] || b[3] <= o[1] || b[1] >= o[3])
     }
 
     /// The anchor point and side of a free place for `text` beside `at` (half-size `r` marker)
@@ -441,11 +508,17 @@ mod tests {
         let t: Vec<String> = a.ticks().into_iter().map(|t| t.1).collect();
         assert_eq!(t, ["0.2", "0.5", "1"]);
         let a = LogAxis { lo: -6.0, hi: -3.0, unit: Unit::Seconds };
-        let t: Vec<String> = a.ticks().into_iter().map(|t| t.1).collect();
+        let t: Vec<String> = a.ticks_at(2).into_iter().map(|t| t.1).collect();
         assert_eq!(t, ["1 µs", "10 µs", "100 µs", "1 ms"]);
+        // Three decades: 1-3 by default.
+        let t: Vec<String> = a.ticks().into_iter().map(|t| t.1).collect();
+        assert_eq!(t, ["1 µs", "3 µs", "10 µs", "30 µs", "100 µs", "300 µs", "1 ms"]);
         assert_eq!(plain(1000.0), "1000");
         assert_eq!(plain(0.02), "0.02");
         assert_eq!(time(1.5e-3), "1.5 ms");
+        assert_eq!(count(2e4), "20k");
+        assert_eq!(count(1e6), "1M");
+        assert_eq!(count(150.0), "150");
     }
 
     #[test]

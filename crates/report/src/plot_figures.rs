@@ -259,7 +259,7 @@ impl ParetoFigure {
         let (series, method, err) = (col(d, "series")?, col(d, "method")?, col(d, "error_percent")?);
         let (x, unit, x_title) = match col(d, "update_s") {
             Ok(x) => (x, Unit::Seconds, "p99.9 update time"),
-            Err(_) => (col(d, "update_cost")?, Unit::Plain, "counted flops per update"),
+            Err(_) => (col(d, "update_cost")?, Unit::Count, "counted flops per update"),
         };
         let (front, lo, hi) = (col(d, "on_pareto_front")?, col(d, "interval_lo")?, col(d, "interval_hi")?);
         let mut fig = ParetoFigure { title: title.into(), x_title: x_title.into(), y_title: y_title.into(), unit, points: Vec::new(), target: None, no_model: None, budget: None };
@@ -329,15 +329,11 @@ impl ParetoFigure {
             let x0 = if anchor == Anchor::Right { at.0 - w } else { at.0 };
             labels.occupy_box([x0, fr.y0, x0 + w, fr.y0 + 1.6 * p.small()]);
         }
+        let mut guides = Vec::new();
         for (v, name, text) in [(self.target, "target", "target"), (self.no_model, "no_model", "no model")] {
             if let Some(t) = v.and_then(|v| ya.place(v)).and_then(Result::ok) {
                 c.guide(&[px(xa.lo, t), px(xa.hi, t)], &look.line(name), 0.9)?;
-                // The line's name above it at its left end.
-                let label = format!("{text} {} %", plain(10f64.powf(t)));
-                let at = (fr.x0 + 1.5, px(xa.hi, t).1 - 0.7 * p.small());
-                c.text(at, &label, p.small(), look.line(name).color, Anchor::Left)?;
-                let w = crate::plot_draw::text_width(&label, p.small());
-                labels.occupy_box([at.0, at.1 - 0.6 * p.small(), at.0 + w, at.1 + 0.6 * p.small()]);
+                guides.push((format!("{text} {} %", plain(10f64.powf(t))), px(xa.hi, t).1, look.line(name).color));
             }
         }
         let emph = self.emph(look);
@@ -392,6 +388,16 @@ impl ParetoFigure {
                     None => unplaced.push(q.label.clone()),
                 }
             }
+        }
+        // The guide lines' names, after every marker and name: above the line at its left
+        // end, else at its right end, else below.
+        for (label, y, colour) in guides {
+            let (w, h) = (crate::plot_draw::text_width(&label, p.small()), 1.1 * p.small());
+            let tries = [(fr.x0 + 1.5, y - 0.7 * p.small()), (fr.x1 - 1.5 - w, y - 0.7 * p.small()), (fr.x0 + 1.5, y + 0.7 * p.small()), (fr.x1 - 1.5 - w, y + 0.7 * p.small())];
+            let fits = |&(x, yy): &(f64, f64)| labels.fits([x, yy - 0.5 * h, x + w, yy + 0.5 * h], &fr);
+            let at = tries.iter().copied().find(fits).unwrap_or(tries[0]);
+            c.text(at, &label, p.small(), colour, Anchor::Left)?;
+            labels.occupy_box([at.0, at.1 - 0.5 * h, at.0 + w, at.1 + 0.5 * h]);
         }
         Ok(unplaced)
     }
@@ -540,7 +546,10 @@ impl ForceFigure {
         let emph = look.singled_out(&self.scores());
         let x = LogAxis::around(l.reference.iter().map(|p| p.0), 0.08, 0.5, Unit::Plain);
         let (d0, d1) = (10f64.powf(x.lo), 10f64.powf(x.hi));
-        let shown = l.methods.iter().filter(|m| look.all || emph.contains(&m.0)).flat_map(|m| m.1.iter().filter(|p| p.0 >= d0 && p.0 <= d1).map(|p| p.1));
+        // The informative range: the methods drawn within a factor 3 of the reference's
+        // forces; a line beyond is cut at the edge, one wholly beyond marked there.
+        let (r0, r1) = l.reference.iter().map(|p| p.1).filter(|f| *f > 0.0).fold((f64::INFINITY, 0.0f64), |(a, b), f| (a.min(f), b.max(f)));
+        let shown = l.methods.iter().filter(|m| look.all || emph.contains(&m.0)).flat_map(|m| m.1.iter().filter(|p| p.0 >= d0 && p.0 <= d1).map(|p| p.1)).filter(|f| *f >= r0 / 3.0 && *f <= 3.0 * r1);
         let y = LogAxis::around(l.reference.iter().map(|p| p.1).chain(shown), 0.12, 0.5, Unit::Plain);
         (x, y)
     }
@@ -694,9 +703,34 @@ impl ProfileFigure {
     }
 }
 
+impl ProfileFigure {
+    /// The curves that meet no case at any budget: listed in a key under the plot.
+    fn flat(&self) -> Vec<String> {
+        self.curves.iter().filter(|c| c.1.iter().all(|q| q.1 <= 0.0)).map(|c| c.0.clone()).collect()
+    }
+
+    /// The budget axis: from half a decade below the first rise of any curve to half a decade
+    /// above its last (and the use's budget), the flat ends left out.
+    fn axis(&self) -> LogAxis {
+        let mut rises = Vec::new();
+        for (_, pts) in &self.curves {
+            for w in pts.windows(2) {
+                if w[1].1 != w[0].1 {
+                    rises.push(w[1].0);
+                }
+            }
+        }
+        if rises.is_empty() {
+            rises.extend(self.curves.iter().flat_map(|c| c.1.iter().map(|q| q.0)));
+        }
+        LogAxis::around(rises.into_iter().chain(self.budget), 0.5, 1.5, Unit::Seconds)
+    }
+}
+
 impl PaperFigure for ProfileFigure {
     fn height(&self, look: &Look) -> f64 {
-        look.preset.height
+        let flat = self.flat();
+        look.preset.height + if flat.is_empty() { 0.0 } else { 1.35 * look.preset.small() + key_height(look, &flat) }
     }
 
     fn draw<DB: DrawingBackend>(&self, c: &Canvas<'_, DB>, look: &Look) -> Res
@@ -705,7 +739,7 @@ impl PaperFigure for ProfileFigure {
     {
         let p = look.preset;
         let fr = frame(look, 0.0, 0.0, p.width, p.height);
-        let xa = LogAxis::around(self.curves.iter().flat_map(|c| c.1.iter().map(|q| q.0)), 0.0, 1.0, Unit::Seconds);
+        let xa = self.axis();
         c.text((fr.x0, 0.9 * p.text), &self.title, title_size(look), BLACK, Anchor::Left)?;
         axes(c, &fr, Some(&xa), None, "update budget (p99.9)", "fraction of cases met", p.text)?;
         let px = |x: f64, y: f64| (fr.x(x, xa.lo, xa.hi), fr.y(y, 0.0, 1.05));
@@ -717,9 +751,15 @@ impl PaperFigure for ProfileFigure {
         if let Some(b) = self.budget.and_then(|b| xa.place(b)).and_then(Result::ok) {
             let line = look.line("budget");
             c.guide(&[px(b, 0.0), px(b, 1.05)], &line, 0.9)?;
-            c.text((px(b, 1.05).0 + 1.5, fr.y0 + 0.8 * p.small()), &format!("budget {}", crate::plot_draw::time(10f64.powf(b))), p.small(), line.color, Anchor::Left)?;
+            let text = format!("budget {}", crate::plot_draw::time(10f64.powf(b)));
+            let x = px(b, 1.05).0;
+            if x + 1.5 + crate::plot_draw::text_width(&text, p.small()) > fr.x1 - 1.0 {
+                c.text((x - 1.5, px(b, 0.5).1), &text, p.small(), line.color, Anchor::Right)?;
+            } else {
+                c.text((x + 1.5, px(b, 0.5).1), &text, p.small(), line.color, Anchor::Left)?;
+            }
         }
-        let mut labels = Labels::default();
+        let flat = self.flat();
         let mut ends = Vec::new();
         for (m, pts) in &self.curves {
             let (colour, marker) = look.style(m, true);
@@ -733,21 +773,29 @@ impl PaperFigure for ProfileFigure {
             }
             c.line(&path, colour, 1.0, &[])?;
             for q in pts.iter().skip(1).take(pts.len().saturating_sub(2)) {
-                c.marker(px(q.0.log10().clamp(xa.lo, xa.hi), q.1), marker, 1.6, colour)?;
+                if xa.place(q.0).is_some_and(|r| r.is_ok()) {
+                    c.marker(px(q.0.log10(), q.1), marker, 1.6, colour)?;
+                }
             }
-            if let Some(&last) = path.last() {
+            if let (Some(&last), false) = (path.last(), flat.contains(m)) {
                 ends.push((m, last, colour));
             }
         }
-        // Names at the curves' right ends, highest first, moved apart where they meet.
+        // Names above the right ends of the curves that meet a case, moved apart where they
+        // meet, inside the frame.
         ends.sort_by(|a, b| a.1 .1.total_cmp(&b.1 .1));
-        let mut y_prev = f64::NEG_INFINITY;
-        for (m, at, colour) in ends {
-            let y = at.1.max(y_prev + 1.1 * p.small());
+        let step = 1.15 * p.small();
+        let mut y_prev = f64::INFINITY;
+        for (m, at, colour) in ends.into_iter().rev() {
+            let y = (at.1 - 0.7 * p.small()).max(fr.y0 + 0.7 * p.small());
+            let y = if y > y_prev - step { y_prev - step } else { y };
+            let y = y.max(fr.y0 + 0.7 * p.small());
             y_prev = y;
-            let name = look.name(m);
-            labels.occupy(at, 1.0);
-            c.text((fr.x1 - 1.0, y - 0.6 * p.small()), &name, p.small(), colour, Anchor::Right)?;
+            c.text((fr.x1 - 1.5, y), &look.name(m), p.small(), colour, Anchor::Right)?;
+        }
+        if !flat.is_empty() {
+            c.text((6.0, p.height + 0.6 * p.small()), "meet no case at any budget:", p.small(), BLACK, Anchor::Left)?;
+            draw_key(c, look, &flat, p.height + 1.35 * p.small())?;
         }
         Ok(())
     }
@@ -914,6 +962,9 @@ pub struct MapFigure {
     triangles: Vec<[usize; 3]>,
     /// `(name, per-triangle value %, None where not drawn)`; the first is the reference.
     panels: Vec<(String, Vec<Option<f64>>)>,
+    /// The panels that set the colour bar: the methods better than predicting no motion on
+    /// the scene (mean relative L2 below 100 %), as the report's map.
+    informative: BTreeSet<String>,
 }
 
 impl MapFigure {
@@ -956,7 +1007,8 @@ impl MapFigure {
                 panels[k].1[t] = f(&r[c]);
             }
         }
-        Ok(MapFigure { title: title.into(), vertices, triangles, panels })
+        let informative = score.iter().filter(|(_, v)| **v < 1.0).map(|(k, _)| k.clone()).collect();
+        Ok(MapFigure { title: title.into(), vertices, triangles, panels, informative })
     }
 
     /// The panels' names, the reference first.
@@ -970,10 +1022,12 @@ impl MapFigure {
         (n.div_ceil(cols), cols)
     }
 
-    /// The colour bar's top (%): the 98th percentile of the methods' triangle values, rounded
-    /// up to 1, 2 or 5 times a power of ten, at most 100 %.
+    /// The colour bar's top (%): the 98th percentile of the triangle values of the methods
+    /// better than no model (of every method if none is), rounded up to 1, 2 or 5 times a
+    /// power of ten, at most 100 %; larger values take the top colour.
     fn top(&self) -> f64 {
-        let mut v: Vec<f64> = self.panels.iter().skip(1).flat_map(|p| p.1.iter().flatten().copied()).collect();
+        let any = self.panels.iter().skip(1).any(|p| self.informative.contains(&p.0));
+        let mut v: Vec<f64> = self.panels.iter().skip(1).filter(|p| !any || self.informative.contains(&p.0)).flat_map(|p| p.1.iter().flatten().copied()).collect();
         v.sort_by(f64::total_cmp);
         if v.is_empty() {
             return 100.0;
@@ -1002,7 +1056,7 @@ impl MapFigure {
 impl PaperFigure for MapFigure {
     fn height(&self, look: &Look) -> f64 {
         let (rows, _) = self.grid(look);
-        1.8 * look.preset.text + rows as f64 * self.panel_h(look) + 4.2 * look.preset.text
+        1.8 * look.preset.text + rows as f64 * self.panel_h(look) + 5.4 * look.preset.text
     }
 
     fn draw<DB: DrawingBackend>(&self, c: &Canvas<'_, DB>, look: &Look) -> Res
@@ -1060,7 +1114,7 @@ impl PaperFigure for MapFigure {
         // The colour bar of the methods' error.
         let (rows, _) = self.grid(look);
         let y0 = 1.8 * p.text + rows as f64 * ph + 0.6 * p.text;
-        let (x0, x1) = (0.12 * p.width, 0.62 * p.width);
+        let (x0, x1) = (0.1 * p.width, 0.9 * p.width);
         let bh = 0.9 * p.text;
         let steps = 100;
         for s in 0..steps {
@@ -1075,8 +1129,7 @@ impl PaperFigure for MapFigure {
             let t = if k == 4 { format!("≥{}", plain(v)) } else { plain(v) };
             c.text((x, y0 + bh + 2.5), &t, p.small(), BLACK, Anchor::Top)?;
         }
-        c.text((x1 + 0.6 * p.text, y0 + 0.5 * bh), "|u_M − u_R|,", p.small(), BLACK, Anchor::Left)?;
-        c.text((x1 + 0.6 * p.text, y0 + 0.5 * bh + 1.2 * p.small()), "% of peak", p.small(), BLACK, Anchor::Left)?;
+        c.text((0.5 * (x0 + x1), y0 + bh + 3.0 + 1.3 * p.small()), "|u_M − u_R| (% of the reference's peak |u_R|)", p.small(), BLACK, Anchor::Top)?;
         Ok(())
     }
 
