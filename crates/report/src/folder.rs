@@ -187,7 +187,7 @@ pub fn method_table_files(dir: &Path) -> Vec<String> {
 /// The files under `dir` (relative paths, sorted) that skelbench does not write into a report
 /// folder: anything but [`OWN_FILES`], the method tables' files its `results.json` names
 /// ([`method_table_files`]), `charts/*.svg|png|pdf|csv` (each figure, its vector PDF and the
-/// CSV of its data), `tables/*.tex` and `vertices/**/*.json|vtu`.
+/// CSV of its data), the same under `figures/` (the figures for a paper), `tables/*.tex` and `vertices/**/*.json|vtu`.
 pub fn foreign_files(dir: &Path) -> Vec<String> {
     fn walk(dir: &Path, rel: &str, ext: &[&str], out: &mut Vec<String>) {
         let Ok(entries) = std::fs::read_dir(dir) else {

@@ -9,6 +9,8 @@
 //! - [`sweep_page::write`]: the sweep report of `skelbench sweep`.
 //! - [`charts`], [`chart_axes`], [`chart_data`], [`chart_style`], [`sweep_charts`]: every chart in
 //!   one style (`chart_style.toml`), as PNG, vector PDF and the CSV of the plotted data.
+//! - [`plot`], [`plot_figures`], [`plot_draw`]: the figures for a paper (`skelbench plot REPORT`
+//!   and a run's `figures/`): a report's charts drawn again from their CSV files at a print size.
 //! - [`profile`]: the data profiles per use (after Moré and Wild 2009), their definition and
 //!   chart.
 //! - [`html`], [`tex`], [`units`]: the pages, tables as LaTeX, one unit per column.
