@@ -267,7 +267,7 @@ pub fn plot(result: &SuiteResult, report: &Path, charts: &Path, out: &Path, mesh
                     }
                 };
                 let load = result.settings.map_load.clone().or_else(|| s.loads.last().cloned()).unwrap_or_default();
-                let depth = s.no_model.iter().filter(|n| n.load == load).last().and_then(|n| n.depth);
+                let depth = s.no_model.iter().rfind(|n| n.load == load).and_then(|n| n.depth);
                 let title = match depth {
                     Some(d) => format!("{}: {load}, d = {} mm", s.scene, crate::plot_draw::plain(d * 1e3)),
                     None => format!("{}: {load}, last step", s.scene),

@@ -453,7 +453,7 @@ fn clip(a: (f64, f64), b: (f64, f64), x: (f64, f64), y: (f64, f64)) -> Option<((
             }
         }
     }
-    (t0 <= t1).then(|| ((a.0 + t0 * dx, a.1 + t0 * dy), (a.0 + t1 * dx, a.1 + t1 * dy)))
+    (t0 <= t1).then_some(((a.0 + t0 * dx, a.1 + t0 * dy), (a.0 + t1 * dx, a.1 + t1 * dy)))
 }
 
 /// One load of a [`ForceFigure`]: the reference's and each method's `(depth mm, |F| N)`.
@@ -1143,7 +1143,7 @@ impl PaperFigure for MapFigure {
                 continue;
             }
             let mut row = vec![t.to_string()];
-            row.extend(self.panels.iter().map(|p| p.1[t].map_or(String::new(), |v| crate::chart_data::sig4(v))));
+            row.extend(self.panels.iter().map(|p| p.1[t].map_or(String::new(), crate::chart_data::sig4)));
             d.push(row);
         }
         d
