@@ -1216,6 +1216,28 @@ mod tests {
     }
 
     #[test]
+    fn paper_guide_lines_use_no_series_colour() {
+        let t = crate::chart_style::table();
+        let l = look(t);
+        // Every colour a method can be drawn in: each listed configuration (the families of
+        // methods, not the reference studies' or the budget's parts), an unlisted one of each
+        // family (its hue), the fallback hues, the outside entries' purple.
+        let mut series: Vec<(String, RGBColor)> = t.labels().into_iter().filter(|s| !s.starts_with("reference/") && !s.starts_with("budget/")).map(|s| (s.clone(), t.style(&s).color)).collect();
+        for fam in ["frame", "frame-cal", "green", "halfspace", "mass-spring", "zero", "subtract", "anyfamily"] {
+            series.push((format!("{fam}/unlisted"), t.style(&format!("{fam}/unlisted")).color));
+        }
+        series.push(("outside".into(), OUTSIDE));
+        for name in ["target", "no_model", "budget_1khz", "budget"] {
+            let line = l.line(name);
+            assert!(t.line_if_any(&format!("paper_{name}")).is_some(), "the style table has paper_{name}");
+            for (label, c) in &series {
+                assert_ne!(line.color, *c, "paper_{name} has the colour of {label}");
+            }
+            println!("paper_{name}: {} differs from the {} series colours", crate::chart_style::hex(line.color), series.len());
+        }
+    }
+
+    #[test]
     fn clip_cuts_segments_to_the_box() {
         let c = clip((-1.0, 0.5), (2.0, 0.5), (0.0, 1.0), (0.0, 1.0)).unwrap();
         assert_eq!(c, ((0.0, 0.5), (1.0, 0.5)));
