@@ -142,6 +142,17 @@ fn title_size(look: &Look) -> f64 {
     look.preset.text + 0.5
 }
 
+/// Draws a figure's title from `x` (the plot frame's left), moved left as far as the canvas's
+/// edge where it would run off the right.
+fn title<DB: DrawingBackend>(c: &Canvas<'_, DB>, look: &Look, x: f64, y: f64, text: &str) -> Res
+where
+    DB::ErrorType: 'static,
+{
+    let w = crate::plot_draw::text_width(text, title_size(look));
+    let x = if x + w > look.preset.width - 2.0 { (look.preset.width - 2.0 - w).max(2.0) } else { x };
+    c.text((x, y), text, title_size(look), BLACK, Anchor::Left)
+}
+
 /// The plot frame of a figure `w` x `h` pt with a title line.
 fn frame(look: &Look, x: f64, y: f64, w: f64, h: f64) -> Frame {
     let t = look.preset.text;
@@ -316,7 +327,7 @@ impl ParetoFigure {
         let p = look.preset;
         let fr = frame(look, 0.0, 0.0, p.width, p.height);
         let (xa, ya) = self.axes(look);
-        c.text((fr.x0, 0.9 * p.text), &self.title, title_size(look), BLACK, Anchor::Left)?;
+        title(c, look, fr.x0, 0.9 * p.text, &self.title)?;
         axes(c, &fr, Some(&xa), Some(&ya), &self.x_title, &self.y_title, p.text)?;
         let px = |x: f64, y: f64| (fr.x(x, xa.lo, xa.hi), fr.y(y, ya.lo, ya.hi));
         let mut labels = Labels::default();
@@ -585,8 +596,8 @@ impl PaperFigure for ForceFigure {
             let (ox, oy) = if self.stacked(look) { (0.0, i as f64 * h) } else { (i as f64 * w, 0.0) };
             let fr = frame(look, ox, oy, w, h);
             let (xa, ya) = self.axes(l, look);
-            let title = if i == 0 { format!("{}: {}", self.title, l.load) } else { l.load.clone() };
-            c.text((fr.x0, oy + 0.9 * p.text), &title, title_size(look), BLACK, Anchor::Left)?;
+            let heading = if i == 0 { format!("{}: {}", self.title, l.load) } else { l.load.clone() };
+            title(c, look, fr.x0, oy + 0.9 * p.text, &heading)?;
             axes(c, &fr, Some(&xa), Some(&ya), "indentation depth (mm)", "|force| (N)", p.text)?;
             let px = |x: f64, y: f64| (fr.x(x, xa.lo, xa.hi), fr.y(y, ya.lo, ya.hi));
             let mut labels = Labels::default();
@@ -740,7 +751,7 @@ impl PaperFigure for ProfileFigure {
         let p = look.preset;
         let fr = frame(look, 0.0, 0.0, p.width, p.height);
         let xa = self.axis();
-        c.text((fr.x0, 0.9 * p.text), &self.title, title_size(look), BLACK, Anchor::Left)?;
+        title(c, look, fr.x0, 0.9 * p.text, &self.title)?;
         axes(c, &fr, Some(&xa), None, "update budget (p99.9)", "fraction of cases met", p.text)?;
         let px = |x: f64, y: f64| (fr.x(x, xa.lo, xa.hi), fr.y(y, 0.0, 1.05));
         for (k, label) in [(0.0, "0"), (0.5, "0.5"), (1.0, "1")] {
@@ -850,6 +861,20 @@ impl BudgetFigure {
         Ok(fig)
     }
 
+    /// Whether the groups' names take two staggered rows (one row has room for every other).
+    fn staggered(&self, look: &Look) -> bool {
+        let p = look.preset;
+        let fr = frame(look, 0.0, 0.0, p.width, p.height);
+        let gw = (fr.x1 - fr.x0) / self.groups.len().max(1) as f64;
+        let every = ((text_w(&self.groups, p.small()) / gw).ceil() as usize).max(1);
+        every == 2
+    }
+
+    /// The extra height a second row of group names takes.
+    fn stagger_room(&self, look: &Look) -> f64 {
+        if self.staggered(look) { 1.15 * look.preset.small() } else { 0.0 }
+    }
+
     fn axis(&self) -> LogAxis {
         LogAxis::around(self.groups.iter().flat_map(|g| g.1.iter().flatten().copied()).chain(self.no_model), 0.15, 1.0, Unit::Plain)
     }
@@ -871,7 +896,7 @@ impl PaperFigure for BudgetFigure {
     fn height(&self, look: &Look) -> f64 {
         let p = look.preset;
         let rows = self.parts.len().div_ceil(if p.width < 400.0 { 2 } else { 3 }) as f64;
-        p.height - 1.6 * p.text + rows * 1.35 * p.small() + 4.0
+        p.height - 1.6 * p.text + self.stagger_room(look) + rows * 1.35 * p.small() + 4.0
     }
 
     fn draw<DB: DrawingBackend>(&self, c: &Canvas<'_, DB>, look: &Look) -> Res
@@ -881,7 +906,7 @@ impl PaperFigure for BudgetFigure {
         let p = look.preset;
         let fr = frame(look, 0.0, 0.0, p.width, p.height);
         let ya = self.axis();
-        c.text((fr.x0, 0.9 * p.text), &self.title, title_size(look), BLACK, Anchor::Left)?;
+        title(c, look, fr.x0, 0.9 * p.text, &self.title)?;
         axes(c, &fr, None, Some(&ya), "", "error (%)", p.text)?;
         let n = self.groups.len().max(1) as f64;
         let gw = (fr.x1 - fr.x0) / n;
@@ -891,6 +916,7 @@ impl PaperFigure for BudgetFigure {
             c.guide(&[(fr.x0, y_of(z)), (fr.x1, y_of(z))], &look.line("no_model"), 0.9)?;
         }
         let ticks_every = ((text_w(&self.groups, p.small()) / gw).ceil() as usize).max(1);
+        let stagger = self.staggered(look);
         for (g, (name, vals)) in self.groups.iter().enumerate() {
             let gx = fr.x0 + g as f64 * gw + 0.1 * gw;
             for (j, v) in vals.iter().enumerate() {
@@ -910,15 +936,17 @@ impl PaperFigure for BudgetFigure {
                     c.arrow(((x0 + x1) * 0.5, fr.y0 + 2.0), (0.0, -1.0), 2.0, BLACK)?;
                 }
             }
-            if g % ticks_every == 0 {
-                c.text((fr.x0 + (g as f64 + 0.5) * gw, fr.y1 + 2.0), name, p.small(), BLACK, Anchor::Top)?;
+            // Every group named: on two staggered rows where one row has no room.
+            if stagger || g % ticks_every == 0 {
+                let row = if stagger { (g % 2) as f64 } else { 0.0 };
+                c.text((fr.x0 + (g as f64 + 0.5) * gw, fr.y1 + 2.0 + row * 1.15 * p.small()), name, p.small(), BLACK, Anchor::Top)?;
             }
         }
         // The key of the parts, under the plot.
         let per_row = if p.width < 400.0 { 2 } else { 3 };
         let kw = (p.width - 8.0) / per_row as f64;
         for (j, part) in self.parts.iter().enumerate() {
-            let (x, y) = (6.0 + (j % per_row) as f64 * kw, p.height - 1.6 * p.text + (j / per_row) as f64 * 1.35 * p.small());
+            let (x, y) = (6.0 + (j % per_row) as f64 * kw, p.height - 1.6 * p.text + self.stagger_room(look) + (j / per_row) as f64 * 1.35 * p.small());
             let (fill, hatch) = budget_fill(look.table, j);
             let (a, b) = ((x, y), (x + 1.6 * p.small(), y + p.small()));
             c.rect(a, b, fill, true, 0.0)?;
