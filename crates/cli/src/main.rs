@@ -12,6 +12,7 @@ mod merge;
 mod export;
 mod out;
 mod outcome;
+mod plot;
 mod progress;
 mod reference;
 mod root;
@@ -130,6 +131,12 @@ enum Command {
     /// tables and columns (an unknown name is bad input, listing the known ones).
     #[command(after_help = EXIT_CODES)]
     Tables(tables::TablesArgs),
+    /// Draw a report's figures for a paper again from its charts' CSV files, without measuring
+    /// anything: at a print size (--preset column | text | slide), for chosen methods, families
+    /// and scenes, in the compiled-in style or a chart_style.toml (REPORT/figures/STEM.pdf,
+    /// .svg, .csv of the drawn data; .png with --png).
+    #[command(after_help = EXIT_CODES)]
+    Plot(plot::PlotArgs),
 }
 
 fn main() -> ExitCode {
@@ -153,6 +160,7 @@ fn main() -> ExitCode {
         Command::Trend(args) => trend::trend(args),
         Command::Sweep(args) => sweep::sweep(args),
         Command::Tables(args) => tables::tables(args),
+        Command::Plot(args) => plot::plot(args),
     };
     match result {
         Ok(outcome) => outcome.exit_code(),

@@ -187,7 +187,7 @@ pub fn method_table_files(dir: &Path) -> Vec<String> {
 /// The files under `dir` (relative paths, sorted) that skelbench does not write into a report
 /// folder: anything but [`OWN_FILES`], the method tables' files its `results.json` names
 /// ([`method_table_files`]), `charts/*.svg|png|pdf|csv` (each figure, its vector PDF and the
-/// CSV of its data), `tables/*.tex` and `vertices/**/*.json|vtu`.
+/// CSV of its data), the same under `figures/` (the figures for a paper), `tables/*.tex` and `vertices/**/*.json|vtu`.
 pub fn foreign_files(dir: &Path) -> Vec<String> {
     fn walk(dir: &Path, rel: &str, ext: &[&str], out: &mut Vec<String>) {
         let Ok(entries) = std::fs::read_dir(dir) else {
@@ -216,6 +216,7 @@ pub fn foreign_files(dir: &Path) -> Vec<String> {
         let is_file = t.is_some_and(|t| t.is_file());
         match name.as_str() {
             "charts" if is_dir => walk(&e.path(), "charts", &[".svg", ".png", ".pdf", ".csv"], &mut out),
+            "figures" if is_dir => walk(&e.path(), "figures", &[".svg", ".png", ".pdf", ".csv"], &mut out),
             "vertices" if is_dir => walk(&e.path(), "vertices", &[".json", ".vtu"], &mut out),
             "tables" if is_dir => walk(&e.path(), "tables", &[".tex"], &mut out),
             n if is_file && (OWN_FILES.contains(&n) || CARRIED.contains(&n) || tables.iter().any(|t| t == n)) => {}

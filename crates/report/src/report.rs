@@ -707,6 +707,9 @@ pub fn write(dir: &Path, result: &SuiteResult, info: &RunInfo, problems: &[Strin
     // The charts (and their CSV files) name an outside entry with its mark, as the tables do.
     let charted = marked(result);
     let charts = if charts_on { crate::report_charts::write(&dir.join("charts"), charted.as_ref().unwrap_or(result))? } else { Vec::new() };
+    if charts_on {
+        crate::plot::write_run_figures(dir, result)?;
+    }
     let contents = Contents::of(result, info, problems, &groups, charts);
     contents.write_latex(&dir.join("tables"))?;
     crate::markdown::write(dir, &contents)?;
