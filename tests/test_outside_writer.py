@@ -18,7 +18,9 @@ from __future__ import annotations
 
 import csv
 import json
+import os
 import subprocess
+import sys
 import time
 import tomllib
 import warnings
@@ -27,12 +29,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import skelbench_report
-from skelbench_report import transfer as transfer_module
-from skelbench_report.displacements import render_mesh, scene_load, write_displacements, write_entry, write_forces
-from skelbench_report.transfer import TransferError, TransferWarning, boundary_faces, locate, transfer_field
-
 REPO = Path(__file__).resolve().parents[1]
+# The package of this repository, not another copy installed elsewhere.
+sys.path.insert(0, str(REPO / "python" / "skelbench_report"))
+import skelbench_report  # noqa: E402
+from skelbench_report import transfer as transfer_module  # noqa: E402
+from skelbench_report.displacements import render_mesh, scene_load, write_displacements, write_entry, write_forces  # noqa: E402
+from skelbench_report.transfer import TransferError, TransferWarning, boundary_faces, locate, transfer_field  # noqa: E402
+
+assert Path(skelbench_report.__file__).resolve().is_relative_to(REPO), f"skelbench_report imported from {skelbench_report.__file__}, not from {REPO}"
 SCENE = "box"
 LOADS = ["force_center", "indent_center", "force_edge", "indent_edge"]
 # Relative bound of a linear field reproduced by barycentric weights: rounding only.
@@ -72,6 +77,13 @@ def linear(x: np.ndarray) -> np.ndarray:
 def box_distance(x: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
     """Distance (m) from each point to the solid box [lo, hi]: 0 inside."""
     return np.linalg.norm(np.maximum(0.0, np.maximum(lo - x, x - hi)), axis=1)
+
+
+def box_surface_distance(x: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """Distance (m) from each point to the surface of the box [lo, hi]: outside, to the solid;
+    inside, to the nearest face."""
+    inside = ((x >= lo) & (x <= hi)).all(axis=1)
+    return np.where(inside, np.minimum(x - lo, hi - x).min(axis=1), box_distance(x, lo, hi))
 
 
 def kuhn_box(size, n, jitter: float = 0.0, seed: int = 7) -> tuple[np.ndarray, np.ndarray]:
@@ -186,7 +198,7 @@ def test_entry_toml_round_trips_every_string_and_number_through_tomllib(tmp_path
     (tmp_path / "box_indent_center.npy").write_bytes(b"")
     (tmp_path / "sub").mkdir()
     (tmp_path / "sub" / "f.csv").write_text("step,fx,fy,fz\n")
-    description = HOSTILE + ' \\ back\\slash, tab\there, "quotes", ünïcode µm, del\x7f'
+    description = HOSTILE + ' \\ back\\slash, "quotes", \'single\', ünïcode µm, no\u00a0break, [brackets] = # hash'
     cost = {"precompute_s": 12, "update_median_s": 0.002, "update_p99_s": 0.003, "update_p999_s": 4e-3,
             "memory_bytes": 1_000_000, "source": 'Intel i7-1185G7, 1 thread, "1000" updates \\ ok'}
     answers = [{"scene": "box", "load": "indent_center", "file": "box_indent_center.npy", "forces": str(tmp_path / "sub" / "f.csv")}]
@@ -206,7 +218,10 @@ def test_entry_toml_round_trips_every_string_and_number_through_tomllib(tmp_path
 @pytest.mark.parametrize(
     "change, message",
     [
-        ({"name": "two\nlines"}, "name: holds the non-printable character U+000A"),
+        ({"name": "two\nlines"}, "name: holds the control character or line break U+000A"),
+        ({"name": "tab\there"}, "name: holds the control character or line break U+0009"),
+        ({"description": "del\x7f"}, "description: holds the control character or line break U+007F"),
+        ({"description": "a\u2028b"}, "description: holds the control character or line break U+2028"),
         ({"description": ""}, "description = '': must be non-empty text"),
         ({"answers": []}, "answers: expected a non-empty list"),
         ({"answers": [{"scene": "box", "load": "indent_center", "file": "missing.json"}]}, "answers[0].file = 'missing.json': no such file"),
@@ -301,9 +316,15 @@ def test_the_distance_report_is_the_distance_to_a_shifted_mesh():
     vertices, _, _ = render_mesh(SCENE, REPO)
     offset = np.array([0.3e-3, -0.2e-3, 0.5e-3])
     lo, hi = offset, offset + np.array([0.10, 0.06, 0.06])
-    want = box_distance(vertices, lo, hi)
-    for what, cells in (("tetrahedra", tets), ("boundary faces", boundary_faces(tets))):
-        where = locate(points + offset, cells, vertices, tolerance=0.4e-3)
+    # To the tetrahedra: the distance to the solid (0 inside); to the boundary faces alone (a
+    # surface mesh): the distance to the box's surface, from inside too.
+    for what, cells, want in (
+        ("tetrahedra", tets, box_distance(vertices, lo, hi)),
+        ("boundary faces", boundary_faces(tets), box_surface_distance(vertices, lo, hi)),
+    ):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", TransferWarning)  # checked below
+            where = locate(points + offset, cells, vertices, tolerance=0.4e-3)
         r = where.report
         dev = np.abs(r.distance - want).max()
         print(f"h7mm {what} shifted by {offset * 1e3} mm: {r}; largest deviation from the exact distance {dev:.1e} m (bound 1e-12 m)")
@@ -379,5 +400,5 @@ def test_the_package_exports_the_writers_and_reading_needs_no_numpy():
     for name in ("write_displacements", "write_entry", "write_forces", "transfer_field", "locate", "TransferReport"):
         assert name in skelbench_report.__all__ and callable(getattr(skelbench_report, name))
     code = "import sys, skelbench_report; assert 'numpy' not in sys.modules, 'reading imports numpy'"
-    done = subprocess.run([__import__("sys").executable, "-c", code], capture_output=True, text=True)
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env={**os.environ, "PYTHONPATH": str(REPO / "python" / "skelbench_report")})
     assert done.returncode == 0, done.stderr

@@ -19,6 +19,7 @@ import json
 import math
 import os
 import tomllib
+import unicodedata
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -266,7 +267,8 @@ def write_entry(
     Raises
     ------
     ValueError
-        naming the field: a name or description that is empty or not one printable line, an
+        naming the field: a name or description that is empty or holds a control character
+        (tab, line feed, DEL, ...) or a line separator, an
         answer with an unknown or missing key, a file that is absent from `dir` or lies outside
         it, a load case answered twice, a cost with an unknown or missing key, a number that is
         not finite or is negative, quantiles out of order.
@@ -365,12 +367,17 @@ def _num(x: float) -> str:
     return repr(float(x))
 
 
+_NOT_IN_A_LINE = ("Cc", "Zl", "Zp")
+"""Unicode categories refused in a one-line string: control characters (tab, line feed, DEL,
+...; `skelbench merge` refuses them too) and the line and paragraph separators."""
+
+
 def _line(s: Any, what: str) -> None:
     if not isinstance(s, str) or not s.strip():
         raise ValueError(f"{what} = {s!r}: must be non-empty text")
-    bad = next((ch for ch in s if not ch.isprintable()), None)
+    bad = next((ch for ch in s if unicodedata.category(ch) in _NOT_IN_A_LINE), None)
     if bad is not None:
-        raise ValueError(f"{what}: holds the non-printable character U+{ord(bad):04X}; it must be one printable line")
+        raise ValueError(f"{what}: holds the control character or line break U+{ord(bad):04X}; it must be one line of printable text")
 
 
 def _relative(dir: Path, file: Any, what: str) -> str:
