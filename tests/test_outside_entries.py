@@ -49,6 +49,9 @@ SCENE = "box"
 LOADS = ["force_center", "indent_center", "force_edge", "indent_edge"]
 METHODS = ["zero", "halfspace/hertz"]
 USES = ("hand", "eye", "both")
+# p99.9 budgets (s) of the run: 100 ms, wide enough for a debug build's timing of
+# `halfspace/hertz` (about 12 ms), narrower than the grid entry's declared 0.5 s.
+BUDGETS = {"hand": 0.1, "eye": 0.1, "both": 0.1}
 GRID = "mine/kuhn-grid"
 VTU = "vtu/reference"
 MARK = "(outside)"
@@ -125,7 +128,7 @@ def write_grid_entry(folder: Path) -> dict:
     """Entry `mine/kuhn-grid`; returns per load its (S, V, 3) field at the render vertices."""
     vertices, triangles, _ = render_mesh(SCENE, REPO)
     lo, hi = vertices.min(axis=0), vertices.max(axis=0)
-    points, tets = kuhn_box(hi - lo, (10, 6, 6), jitter=0.3)
+    points, tets = kuhn_box(hi - lo, (20, 12, 12), jitter=0.3)
     points += lo
     folder.mkdir()
     fields, answers, distances = {}, [], []
@@ -143,13 +146,13 @@ def write_grid_entry(folder: Path) -> dict:
         answers.append({"scene": SCENE, "load": load, "file": name})
     print(f"{GRID}: {len(tets)} tetrahedra, {len(points)} nodes; render vertices to the grid: max {max(distances):.1e} m (bound 1e-12 m)")
     assert max(distances) <= 1e-12
-    write_entry(folder, GRID, "P1 field on a jittered Kuhn grid of the box (6.25-10 mm cells), carried to the render vertices", answers, GRID_COST)
+    write_entry(folder, GRID, "P1 field on a jittered Kuhn grid of the box (5 mm cubes, six tetrahedra each), carried to the render vertices", answers, GRID_COST)
     return fields
 
 
 def write_vtu_entry(folder: Path) -> None:
     """Entry `vtu/reference`: the reference field as VTU (PVD per indentation), forces as CSV."""
-    meshio = pytest.importorskip("meshio")
+    import meshio  # a pinned requirement (fem_reference/requirements.txt)
     vertices, triangles, _ = render_mesh(SCENE, REPO)
     folder.mkdir()
     answers = []
@@ -175,11 +178,26 @@ def write_vtu_entry(folder: Path) -> None:
     write_entry(folder, VTU, "the reference field written as VTU by meshio, the reference forces as CSV", answers, VTU_COST)
 
 
+def run(skelbench: Path, out: Path) -> Path:
+    """`skelbench run` of METHODS on SCENE (as tests/conftest.py's `run_report`) with the budgets
+    BUDGETS, so that `halfspace/hertz`, timed in a debug build, is the hand's verdict before the
+    merge."""
+    cmd = [str(skelbench), "run", "--scene", SCENE]
+    for m in METHODS:
+        cmd += ["--method", m]
+    for use, seconds in BUDGETS.items():
+        cmd += ["--budget", f"{use}={seconds}"]
+    cmd += ["--updates", "1000", "--warmup", "0", "--no-charts", "--vertices", "--quiet", "--out", str(out)]
+    done = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True, timeout=3600)
+    assert done.returncode == 0, f"{' '.join(cmd)} exited {done.returncode}:\n{done.stdout}\n{done.stderr}"
+    return out
+
+
 @pytest.fixture(scope="module")
-def merged(skelbench, run_report, tmp_path_factory):
+def merged(skelbench, tmp_path_factory):
     """(report, its digest before the merge, merged report, the grid entry's fields)."""
     base = tmp_path_factory.mktemp("outside")
-    report = run_report(base / "report", SCENE, METHODS)
+    report = run(skelbench, base / "report")
     before = tree_digest(report)
     fields = write_grid_entry(base / "grid")
     write_vtu_entry(base / "vtu")
@@ -270,6 +288,9 @@ def test_the_verdict_is_recomputed_with_the_entries(merged):
     old = {r["use"]: r for r in read_rows(report / "verdict.csv") if r["scene"] == SCENE}
     new = {r["use"]: r for r in read_rows(out / "verdict.csv") if r["scene"] == SCENE}
     assert set(old) == set(new) == set(USES)
+    # The run's budgets are the merged report's; the hand's verdict before is a built one.
+    assert {u: float(new[u]["budget_s"]) for u in USES} == BUDGETS
+    assert old["hand"]["cheapest"] == "halfspace/hertz", f"the hand's verdict before the merge is {old['hand']['cheapest']!r}"
     for use in USES:
         o, n = old[use], new[use]
         print(f"{SCENE}/{use}: before {o['cheapest'] or '-'} (judged {o['judged']}, meeting {o['meeting']}), "
@@ -297,24 +318,35 @@ def test_the_entries_are_in_every_table_marked_as_outside(merged):
     assert f"{VTU} {MARK}" in texts["tables/verdict.tex"], "the verdict table does not name the new verdict as an outside entry"
     summary = read_rows(out / "summary.csv")
     assert {label(r["method"]) for r in summary if r["scene"] == SCENE} == {"zero/field", "halfspace/hertz", GRID, VTU}
-    # The package reads the merged report as a report of its format.
+    assert {r["method"]: r["outside"] for r in summary if r["scene"] == SCENE} == {"zero/field": "false", "halfspace/hertz": "false", GRID: "true", VTU: "true"}
+    # The package reads the merged report as a report of its format, `outside` typed.
     r = skelbench_report.read(out)
-    assert {label(row["method"]) for row in r.summary} >= {GRID, VTU}
+    assert {row["method"]: row["outside"] for row in r.summary} == {"zero/field": False, "halfspace/hertz": False, GRID: True, VTU: True}
 
 
 def test_the_entries_are_in_the_charts_data(merged):
-    _, _, out, _ = merged
+    """Every chart of the merged report that draws the built configurations draws the entries,
+    at their declared p99.9, but those of counted work (`*_flops_*`: an entry counts no
+    floating-point operations). The run is made with --no-charts, so it has no depth sweeps
+    and no error map: the merged report has no `force_SCENE` or `map_SCENE` chart."""
+    _, _, out, fields = merged
     charts = out / "charts"
     assert charts.is_dir(), "the merged report has no charts"
-    pareto = read_rows(charts / f"pareto_field_{SCENE}.csv")
-    drawn = {label(r["method"]) for r in pareto if r["method"]}
-    print(f"pareto_field_{SCENE}.csv methods: {sorted(drawn)}")
-    assert {GRID, VTU} <= drawn
-    forces = read_rows(charts / f"force_{SCENE}.csv")
-    series = {label(r["series"]) for r in forces}
-    print(f"force_{SCENE}.csv series: {sorted(series)}")
-    assert {GRID, VTU} <= series
+    vertices, triangles, _ = render_mesh(SCENE, REPO)
+    a = vertex_areas(vertices, triangles)
+    grid_mean = float(np.mean([field_errors(fields[load][k], u[k], a)[0] for load in LOADS for u in [reference(load)[0]] for k in range(len(u))]))
+    pareto = {label(r["method"]): r for r in read_rows(charts / f"pareto_field_{SCENE}.csv") if r["series"] == "method"}
+    print(f"pareto_field_{SCENE}.csv: " + "; ".join(f"{m} at {r['update_s']} s, {r['error_percent']} %" for m, r in sorted(pareto.items())))
+    assert {GRID, VTU} <= set(pareto)
+    assert float(pareto[GRID]["update_s"]) == pytest.approx(GRID_COST["update_p999_s"], rel=1e-12)
+    assert float(pareto[VTU]["update_s"]) == pytest.approx(VTU_COST["update_p999_s"], rel=1e-12)
+    assert abs(float(pareto[GRID]["error_percent"]) - 100 * grid_mean) <= FORMULA_BOUND * 100 * grid_mean, f"{GRID}: mean rel_l2 computed here {grid_mean:.6%}"
+    assert float(pareto[VTU]["error_percent"]) <= 100 * EXACT_BOUND
+    checked = []
     for csv_file in sorted(charts.glob("*.csv")):
         text = csv_file.read_text(encoding="utf-8")
-        if "halfspace/hertz" in text:
+        if "halfspace/hertz" in text and "_flops_" not in csv_file.name:
             assert GRID in text and VTU in text, f"{csv_file.name} draws the built configurations but not the entries"
+            checked.append(csv_file.name)
+    print(f"the entries are drawn in {', '.join(checked)}")
+    assert {f"pareto_field_{SCENE}.csv", f"pareto_force_{SCENE}.csv", "pareto_field_pooled.csv", "profile_hand.csv", "profile_eye.csv", "profile_both.csv"} <= set(checked)

@@ -266,7 +266,7 @@ def volume_mesh(name: str) -> tuple[np.ndarray, np.ndarray]:
 
 
 def test_a_linear_field_on_the_exported_volume_mesh_is_reproduced_at_every_render_vertex(skelbench, tmp_path):
-    meshio = pytest.importorskip("meshio")
+    import meshio  # a pinned requirement (fem_reference/requirements.txt)
     out = tmp_path / "h5mm.vtu"
     done = subprocess.run([str(skelbench), "export", SCENE, "--volume", "h5mm", str(out)], cwd=REPO, capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr

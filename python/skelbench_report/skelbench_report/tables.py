@@ -107,6 +107,9 @@ _TYPES: dict[str, dict[str, str]] = {
             "held_out_force_error",
         ),
         "meets_hand": BOOL, "meets_eye": BOOL, "meets_both": BOOL, "uninformative": LIST, "first_failure": STR,
+        # Whether the row is an outside entry (`skelbench merge`): its answers scored by skelbench,
+        # its cost declared by its authors.
+        "outside": BOOL,
     },
     "no_model": {
         "scene": STR, "load": STR, "step": INT, "depth_m": FLOAT, **_floats(*_FIELD, "force_error", "stiffness_error"),
@@ -221,7 +224,7 @@ def _single_verdict() -> dict[str, dict[str, str]]:
     for c, t in SCHEMAS["summary"].items():
         if c == "meets_hand":
             summary["meets_targets"] = BOOL
-        elif c not in ("meets_eye", "meets_both"):
+        elif c not in ("meets_eye", "meets_both", "outside"):
             summary[c] = t
     verdict = {
         "scene": STR, **_floats("field_target", "force_target", "stiffness_target"), "cheapest": STR,
@@ -237,11 +240,13 @@ LAYOUTS: dict[str, dict[str, dict[str, str]]] = {CURRENT: SCHEMAS, SINGLE_VERDIC
 
 # Columns written only when the run had something to put in them: calibration.csv's fitted
 # values are those of the families that trained in the run (none without one).
-# cost.csv's rounds, intervals and counted work came later in version 2 (`added_later` of
-# columns.json, as the Rust reader): an older file reads them as empty.
+# cost.csv's rounds, intervals and counted work, and summary.csv's `outside`, came later in
+# version 2 (`added_later` of columns.json, as the Rust reader): an older file reads them as
+# empty.
 OPTIONAL: dict[str, frozenset[str]] = {
     "calibration": frozenset(PARAMETER_TYPES),
     "cost": frozenset(COLUMNS["run"]["tables"]["cost"]["added_later"]),
+    "summary": frozenset({"outside"}),
 }
 
 
