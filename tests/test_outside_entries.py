@@ -350,3 +350,20 @@ def test_the_entries_are_in_the_charts_data(merged):
             checked.append(csv_file.name)
     print(f"the entries are drawn in {', '.join(checked)}")
     assert {f"pareto_field_{SCENE}.csv", f"pareto_force_{SCENE}.csv", "pareto_field_pooled.csv", "profile_hand.csv", "profile_eye.csv", "profile_both.csv"} <= set(checked)
+
+
+def test_an_entry_with_a_field_of_the_wrong_vertex_count_is_refused_naming_its_file(skelbench, merged, tmp_path):
+    report, before, _, _ = merged
+    u, _ = reference("force_center")
+    np.save(tmp_path / "force_center.npy", np.ascontiguousarray(u[0][:-1]))  # one vertex short
+    write_entry(tmp_path, "npy/short", "one render vertex missing", [{"scene": SCENE, "load": "force_center", "file": "force_center.npy"}])
+    out = tmp_path / "merged"
+    cmd = [str(skelbench), "merge", str(report), str(tmp_path), "--out", str(out)]
+    done = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True, timeout=600)
+    message = done.stderr.strip()
+    print(f"exit {done.returncode}: {message}")
+    assert done.returncode == 2, f"exit {done.returncode}, expected 2 (bad input):\n{done.stdout}\n{done.stderr}"
+    assert "force_center.npy" in message and "1964" in message and "1965" in message
+    assert len(message.splitlines()) == 1, "the refusal is one line"
+    assert not (out / "COMPLETE").exists()
+    assert tree_digest(report) == before
