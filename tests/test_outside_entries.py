@@ -21,7 +21,9 @@ every load case of `box`:
 Both appear in the merged report's tables (summary.csv, metrics.csv, cost.csv, verdict.csv,
 summary.md, index.html, tables/*.tex), marked as outside entries, and in its charts' CSV files;
 the built configurations' rows keep their numbers; the report merged into is left as it was,
-byte for byte.
+byte for byte. An entry whose field is one vertex short is refused in one line naming its
+file; a name holding `<script>`, `&`, `%`, `_`, `"` and a comma, written by `write_entry`,
+comes back out of summary.csv exactly and is escaped in the page and the LaTeX tables.
 """
 
 from __future__ import annotations
@@ -366,4 +368,33 @@ def test_an_entry_with_a_field_of_the_wrong_vertex_count_is_refused_naming_its_f
     assert "force_center.npy" in message and "1964" in message and "1965" in message
     assert len(message.splitlines()) == 1, "the refusal is one line"
     assert not (out / "COMPLETE").exists()
+    assert tree_digest(report) == before
+
+
+HOSTILE = 'x<script>&%_"/a,b'
+
+
+def test_a_hostile_name_written_by_write_entry_is_data_in_the_merged_report(skelbench, merged, tmp_path):
+    """The name goes through entry.toml as written (tomllib and the Rust reader agree on it) and
+    comes back out of summary.csv exactly; the page and the LaTeX tables escape it."""
+    report, before, _, _ = merged
+    u, _ = reference("force_center")
+    np.save(tmp_path / "force_center.npy", np.ascontiguousarray(u[0]))
+    entry_dir = tmp_path / "entry"
+    entry_dir.mkdir()
+    (entry_dir / "force_center.npy").write_bytes((tmp_path / "force_center.npy").read_bytes())
+    write_entry(entry_dir, HOSTILE, f"described as {HOSTILE}", [{"scene": SCENE, "load": "force_center", "file": "force_center.npy"}])
+    out = tmp_path / "merged"
+    cmd = [str(skelbench), "merge", str(report), str(entry_dir), "--out", str(out), "--no-charts"]
+    done = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, f"{' '.join(cmd)} exited {done.returncode}:\n{done.stdout}\n{done.stderr}"
+    names = [r["method"] for r in read_rows(out / "summary.csv")]
+    print(f"summary.csv methods: {names}")
+    assert HOSTILE in names
+    html = (out / "index.html").read_text(encoding="utf-8")
+    assert "<script>&" not in html and "x&lt;script&gt;&amp;%_" in html
+    for tex in sorted((out / "tables").glob("*.tex")):
+        text = tex.read_text(encoding="utf-8")
+        assert "<script>&%_" not in text, f"{tex.name}: the name is not escaped"
+    assert r"\&\%\_" in (out / "tables" / "headline.tex").read_text(encoding="utf-8"), "headline.tex: &, % and _ of the name are not escaped"
     assert tree_digest(report) == before
