@@ -209,7 +209,15 @@ pub fn plot(result: &SuiteResult, report: &Path, charts: &Path, out: &Path, mesh
     let chosen = (!opts.methods.is_empty() || !opts.families.is_empty()).then(|| {
         known.iter().filter(|m| opts.methods.contains(m) || opts.families.iter().any(|f| f == family(m))).cloned().collect::<BTreeSet<String>>()
     });
-    let outside: BTreeSet<String> = result.scenes.iter().flat_map(|s| &s.methods).filter(|m| m.outside.is_some()).map(|m| m.label.clone()).collect();
+    // An outside entry by its label and by the label its charts' CSV files give it (with
+    // `report::OUTSIDE_MARK`).
+    let outside: BTreeSet<String> = result
+        .scenes
+        .iter()
+        .flat_map(|s| &s.methods)
+        .filter(|m| m.outside.is_some())
+        .flat_map(|m| [m.label.clone(), format!("{}{}", m.label, crate::report::OUTSIDE_MARK)])
+        .collect();
     let look = Look { table, outside, chosen, all: opts.all, preset: opts.preset };
 
     let mut stems: Vec<String> = std::fs::read_dir(charts)

@@ -37,7 +37,10 @@ pub struct Look<'a> {
 
 impl Look<'_> {
     fn keeps(&self, label: &str) -> bool {
-        self.chosen.as_ref().is_none_or(|c| c.contains(label))
+        // A chart CSV names an outside entry with its mark (`report::OUTSIDE_MARK`); it is
+        // chosen by its bare label.
+        let bare = label.strip_suffix(crate::report::OUTSIDE_MARK).unwrap_or(label);
+        self.chosen.as_ref().is_none_or(|c| c.contains(label) || c.contains(bare))
     }
 
     /// The guide line `name` (`target`, `no_model`, `budget_1khz`, `budget`) of the figures
@@ -50,8 +53,8 @@ impl Look<'_> {
 
     /// The label drawn for `label`: `NAME (outside)` for an outside entry.
     pub fn name(&self, label: &str) -> String {
-        if self.outside.contains(label) {
-            format!("{label} (outside)")
+        if self.outside.contains(label) && !label.ends_with(crate::report::OUTSIDE_MARK) {
+            format!("{label}{}", crate::report::OUTSIDE_MARK)
         } else {
             label.to_string()
         }
