@@ -39,4 +39,5 @@ pub mod tex;
 #[cfg(test)]
 mod testing;
 pub mod units;
+pub mod verdict_words;
 pub mod vtu;
