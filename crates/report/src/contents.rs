@@ -1,6 +1,7 @@
 //! What the page, the Markdown summary and the LaTeX tables of a run's report show, in the
 //! page's order ([`Contents::of`]): the run's lines, the charts (data profiles, pooled, the
-//! method tables' charts, per scene), the verdict table and the other tables with their notes.
+//! method tables' charts, per scene), the verdict in words and its table (without the columns
+//! that are `-` in every row) and the other tables with their notes.
 
 use skelbench_suite::suite::SuiteResult;
 
@@ -37,11 +38,15 @@ pub struct ChartGroup {
 /// The contents of a run's report pages.
 #[derive(Debug, Clone)]
 pub struct Contents {
+    /// The verdict in words, one sentence per use ([`crate::verdict_words::sentences`]): plain
+    /// text, escaped by each page.
+    pub words: Vec<String>,
     /// The run's lines (command, time, revision, machine, trajectory, targets, scenes).
     pub intro: Vec<String>,
     /// Every chart written, with its caption.
     pub charts: Vec<Chart>,
-    /// The verdict table.
+    /// The verdict table, without the columns that are `-` in every row
+    /// ([`Table::without_empty_columns`]).
     pub verdict: Section,
     /// The other tables, in order.
     pub tables: Vec<Section>,
@@ -58,7 +63,7 @@ fn section(name: &str, title: &str, note: &str, table: Table) -> Section {
 impl Contents {
     /// The contents of the report of `result`, with the charts written.
     pub fn of(result: &SuiteResult, info: &RunInfo, problems: &[String], groups: &[MethodTableGroup], charts: Vec<Chart>) -> Contents {
-        let verdict = section("verdict", "Verdict per scene and use: no more model than a use needs", CHOICE_NOTE, report::verdict_table(result));
+        let verdict = section("verdict", "Verdict per scene and use: no more model than a use needs", CHOICE_NOTE, report::verdict_table(result).without_empty_columns());
         let mut tables = vec![section("headline", "Headline", HEADLINE_NOTE, report::headline(result))];
         tables.extend(groups.iter().map(|g| section(&g.0.id, &g.0.title, &g.0.note, report::method_page_table(g))));
         tables.extend([
@@ -83,7 +88,7 @@ impl Contents {
             .iter()
             .map(|s| (s.scene.clone(), ["pareto_field", "pareto_force", "force", "map"].iter().map(|p| format!("{p}_{}", s.scene)).filter(|c| has(c)).collect()))
             .collect();
-        Contents { intro: report::intro_lines(result, info, problems), charts, verdict, tables, method_charts, per_scene }
+        Contents { words: crate::verdict_words::sentences(result), intro: report::intro_lines(result, info, problems), charts, verdict, tables, method_charts, per_scene }
     }
 
     /// The caption of the chart `stem`, if it was written.

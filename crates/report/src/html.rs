@@ -8,6 +8,12 @@
 //!   right-aligned; a table of more than [`FOLD_ROWS`] rows sits inside `<details>`.
 //! - A figure links the files of its chart that exist when the page is written (SVG, PNG, PDF,
 //!   CSV), and only those.
+//! - A page may open on a lead ([`Page::lead`]), written before its contents list: the first
+//!   screen of a run's report holds the verdict in words and the headline figure.
+//! - Every table sorts by a column when its head is clicked ([`SORT_SCRIPT`], a few lines of
+//!   inline script: numbers numerically, `within ref. res. (≤ X %)` as X, `-` last; again to
+//!   reverse), and its head stays in view while it scrolls (`position: sticky`). Without
+//!   script the tables are the same, unsorted.
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -27,6 +33,11 @@ nav.contents ul { margin: 0.2em 0; padding-left: 1.3em; }
 table { border-collapse: collapse; font-size: 13px; margin: 0.5em 0 1.5em; }
 th, td { border: 1px solid #ccc; padding: 3px 7px; text-align: left; vertical-align: top; }
 th { background: #f0f0f0; }
+thead th { position: sticky; top: 0; z-index: 1; box-shadow: inset 0 -1px #bbb; }
+table.sortable th { cursor: pointer; user-select: none; }
+table.sortable th::after { content: " \2195"; color: #aaa; font-weight: normal; }
+table.sortable th[aria-sort="ascending"]::after { content: " \25B2"; color: #235; }
+table.sortable th[aria-sort="descending"]::after { content: " \25BC"; color: #235; }
 th.num, td.num { text-align: right; font-variant-numeric: tabular-nums; }
 tr:nth-child(even) td { background: #fafafa; }
 details > summary { cursor: pointer; color: #235; margin: 0.3em 0; }
@@ -37,6 +48,61 @@ figcaption .files { display: block; margin-top: 0.2em; }
 figcaption .files a { margin-right: 0.6em; }
 code { background: #f4f4f4; padding: 0 2px; }
 ul.run { font-size: 14px; }
+section.lead h2 { margin-top: 0.6em; }
+section.lead ul.verdict { font-size: 15px; margin: 0.3em 0 0.5em; padding-left: 1.3em; }
+section.lead ul.verdict li { margin-bottom: 0.25em; }
+section.lead figure { margin: 0.4em 0; }
+section.lead figure img { height: min(420px, 52vh); width: auto; max-width: 100%; }
+"#;
+
+/// The pages' one script: every table with a head and a body sorts by a column when the head
+/// is clicked (or, focused, takes Enter or Space), ascending first, then descending, the head
+/// marked by `aria-sort` (its arrow from the style sheet). A column whose every cell is a
+/// number, a `within ref. res. (≤ X %)` bound (read as X) or empty sorts numerically, else as
+/// text; `-`, `n/a` and empty cells come last either way, and equal cells keep their order. A
+/// number may carry a leading `FAIL` or a trailing `*` or `%`. No backtick (no page holds
+/// one).
+pub const SORT_SCRIPT: &str = r#"(function () {
+  function key(text) {
+    var t = text.trim();
+    var w = /^within ref\. res\. \(\u2264 ([-+0-9.e]+) ?%\)$/.exec(t);
+    if (w) return parseFloat(w[1]);
+    t = t.replace(/^FAIL\s*/, '').replace(/\s*[*%]$/, '');
+    if (t === '' || t === '-' || t === 'n/a') return null;
+    return /^[-+]?(\d+\.?\d*|\.\d+)(e[-+]?\d+)?$/i.test(t) ? parseFloat(t) : NaN;
+  }
+  Array.prototype.forEach.call(document.querySelectorAll('table'), function (table) {
+    var body = table.tBodies[0];
+    if (!body || !table.tHead || !table.tHead.rows.length) return;
+    var heads = table.tHead.rows[0].cells;
+    table.classList.add('sortable');
+    Array.prototype.forEach.call(heads, function (th, j) {
+      th.tabIndex = 0;
+      th.setAttribute('aria-sort', 'none');
+      function sort() {
+        var asc = th.getAttribute('aria-sort') !== 'ascending';
+        Array.prototype.forEach.call(heads, function (h) { h.setAttribute('aria-sort', 'none'); });
+        th.setAttribute('aria-sort', asc ? 'ascending' : 'descending');
+        var rows = Array.prototype.map.call(body.rows, function (r, i) {
+          var t = r.cells[j] ? r.cells[j].textContent.trim() : '';
+          return { r: r, i: i, t: t, k: key(t) };
+        });
+        var numeric = rows.every(function (x) { return x.k === null || !isNaN(x.k); });
+        rows.sort(function (a, b) {
+          var ma = a.k === null, mb = b.k === null;
+          if (ma || mb) return ma === mb ? a.i - b.i : (ma ? 1 : -1);
+          var d = numeric ? a.k - b.k : a.t.localeCompare(b.t, undefined, { numeric: true });
+          return (asc ? d : -d) || a.i - b.i;
+        });
+        rows.forEach(function (x) { body.appendChild(x.r); });
+      }
+      th.addEventListener('click', sort);
+      th.addEventListener('keydown', function (e) {
+        if (e.key === 'Enter' || e.key === ' ') { e.preventDefault(); sort(); }
+      });
+    });
+  });
+})();
 "#;
 
 /// The head of a page titled `title`, up to and with `<body>`.
@@ -44,9 +110,9 @@ pub fn head(title: &str) -> String {
     format!("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n<title>{}</title>\n<style>\n{STYLE}</style>\n</head>\n<body>\n", escape(title))
 }
 
-/// `s` with `& < > "` escaped.
+/// `s` with `& < > " '` escaped (safe in text and in a quoted attribute).
 pub fn escape(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
+    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;").replace('\'', "&#39;")
 }
 
 /// `s` escaped, with each span between a pair of backticks as `<code>`; an unpaired backtick
@@ -147,13 +213,14 @@ pub struct Page {
     title: String,
     links: Vec<(String, String)>,
     headings: Vec<Heading>,
+    lead: String,
     body: String,
 }
 
 impl Page {
     /// An empty page titled `title` (also its `<h1>`).
     pub fn new(title: &str) -> Page {
-        Page { title: title.to_owned(), links: Vec::new(), headings: Vec::new(), body: String::new() }
+        Page { title: title.to_owned(), links: Vec::new(), headings: Vec::new(), lead: String::new(), body: String::new() }
     }
 
     /// Links, in the page's top bar, to each `(text, href)` whose target exists: `href` is
@@ -219,24 +286,41 @@ impl Page {
     /// image (the PNG if `png_first`, else the SVG, whichever exists), the caption, and a link
     /// to each of its files that exists. Nothing if neither image exists.
     pub fn figure(&mut self, dir: &Path, folder: &str, stem: &str, caption: &str, png_first: bool) {
+        self.figure_as(&format!("fig-{}", slug(stem)), dir, folder, stem, caption, png_first);
+    }
+
+    /// [`Page::figure`] with the element id `id` (a chart shown twice has two ids). Returns
+    /// whether it was written (an image exists).
+    pub fn figure_as(&mut self, id: &str, dir: &Path, folder: &str, stem: &str, caption: &str, png_first: bool) -> bool {
         let rel = |ext: &str| if folder.is_empty() { format!("{stem}.{ext}") } else { format!("{folder}/{stem}.{ext}") };
         let exists = |ext: &str| dir.join(rel(ext)).is_file();
         let order = if png_first { ["png", "svg"] } else { ["svg", "png"] };
-        let Some(img) = order.iter().find(|e| exists(e)) else { return };
+        let Some(img) = order.iter().find(|e| exists(e)) else { return false };
         let files: Vec<String> =
             CHART_FILES.iter().filter(|(ext, _)| exists(ext)).map(|(ext, name)| format!("<a href=\"{}\">{name}</a>", escape(&rel(ext)))).collect();
         let _ = writeln!(
             self.body,
-            "<figure id=\"fig-{}\"><img src=\"{}\" alt=\"{}\" loading=\"lazy\"><figcaption>{}<span class=\"files\">Files: {}</span></figcaption></figure>",
-            slug(stem),
+            "<figure id=\"{}\"><img src=\"{}\" alt=\"{}\" loading=\"lazy\"><figcaption>{}<span class=\"files\">Files: {}</span></figcaption></figure>",
+            escape(id),
             escape(&rel(img)),
             escape(stem),
             text(caption),
             files.join(" ")
         );
+        true
     }
 
-    /// The whole page: head, title, links to the other pages, the contents list, the body.
+    /// Writes what `f` adds to the page into its lead, before the contents list (its headings
+    /// are listed in the contents all the same), inside `<section class="lead" id="ID">`.
+    pub fn lead(&mut self, id: &str, f: impl FnOnce(&mut Page)) {
+        let body = std::mem::take(&mut self.body);
+        f(self);
+        let added = std::mem::replace(&mut self.body, body);
+        let _ = write!(self.lead, "<section class=\"lead\" id=\"{}\">\n{added}</section>\n", escape(id));
+    }
+
+    /// The whole page: head, title, links to the other pages, the lead, the contents list, the
+    /// body, the script that sorts the tables ([`SORT_SCRIPT`]).
     pub fn finish(self) -> String {
         let mut s = head(&self.title);
         let _ = writeln!(s, "<h1>{}</h1>", text(&self.title));
@@ -247,6 +331,7 @@ impl Page {
             }
             s += "</nav>\n";
         }
+        s += &self.lead;
         s += "<nav class=\"contents\" id=\"contents\"><strong>Contents</strong>\n<ul>\n";
         let mut open_sub = false;
         for (i, h) in self.headings.iter().enumerate() {
@@ -270,6 +355,7 @@ impl Page {
         }
         s += "</ul>\n</nav>\n";
         s += &self.body;
+        let _ = write!(s, "<script>\n{SORT_SCRIPT}</script>\n");
         s += "</body>\n</html>\n";
         s
     }
