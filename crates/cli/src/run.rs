@@ -184,60 +184,6 @@ pub fn parse_budgets(values: &[String]) -> Result<suite::Budgets> {
     Ok(b)
 }
 
-/// The lines of the verdicts on a scene, one per use, as `run` prints them.
-pub fn verdict_lines(scene: &str, verdicts: &[suite::Verdict]) -> Vec<String> {
-    verdicts.iter().map(|v| verdict_line(scene, v)).collect()
-}
-
-fn pct(x: f64) -> String {
-    let digits = if x.abs() >= 0.1 { 1 } else if x.abs() >= 0.01 { 2 } else { 3 };
-    format!("{:.*}%", digits, 100.0 * x)
-}
-
-fn time(s: f64) -> String {
-    if s >= 1e-3 { format!("{:.3} ms", 1e3 * s) } else { format!("{:.1} us", 1e6 * s) }
-}
-
-/// One line of the verdict of one use on a scene: the chosen configuration with its binding
-/// margin and the runner-up, or "none" with the nearest per metric.
-pub fn verdict_line(scene: &str, v: &suite::Verdict) -> String {
-    use skelbench_suite::verdict::Metric;
-    let targets: Vec<String> = v.use_.metrics().iter().map(|&m| format!("{} {}", m.name(), pct(v.targets.of(m)))).collect();
-    let head = format!("{scene} [{}: {}, p99.9 <= {}]", v.use_.name(), targets.join(", "), time(v.budget));
-    let margin = |a: &skelbench_suite::verdict::Assessment| match a.binding() {
-        Some((m, g)) => format!("{} margin {} points", m.name(), format!("{:.2}", 100.0 * g)),
-        None => "no margin".into(),
-    };
-    let at_target = if v.at_target.is_empty() {
-        String::new()
-    } else {
-        format!("; at the target within the reference's resolution: {}", v.at_target.join(", "))
-    };
-    match &v.chosen {
-        Some(c) => {
-            let runner = match &v.runner_up {
-                Some(r) => format!("; runner-up {} ({}, p99.9 {})", r.label, margin(r), r.p999.map_or("-".into(), time)),
-                None => "; no runner-up".into(),
-            };
-            format!("{head}: {} ({}, p99.9 {}){runner}{at_target}", c.label, margin(c), c.p999.map_or("-".into(), time))
-        }
-        None => {
-            let near: Vec<String> = v
-                .nearest
-                .iter()
-                .map(|(m, n): &(Metric, _)| match n {
-                    Some(n) => {
-                        let tied = if n.tied_with.is_empty() { String::new() } else { format!(", tied with {} within the resolution", n.tied_with.len()) };
-                        format!("{} {} (worst {}{tied})", m.name(), n.label, pct(n.worst))
-                    }
-                    None => format!("{} none better than no model", m.name()),
-                })
-                .collect();
-            format!("{head}: none; nearest: {}{at_target}", near.join(", "))
-        }
-    }
-}
-
 pub fn run(args: RunArgs) -> Result<Outcome> {
     if !(1000..=1_000_000).contains(&args.updates) {
         bail!("--updates {}: the latency trajectory takes 1000 to 1000000 updates", args.updates);
@@ -349,17 +295,10 @@ pub fn run(args: RunArgs) -> Result<Outcome> {
     };
     let previous = staging.commit(&info.started)?;
     println!();
-    print!("{}", headline_text(&result));
+    print!("{}", closing_text(&result, &out));
     if let Some(w) = result.load.as_ref().and_then(|l| l.warning()) {
         eprintln!("warning: {w}");
     }
-    for s in &result.scenes {
-        for line in verdict_lines(&s.scene, &s.verdicts) {
-            println!("{line}");
-        }
-    }
-    let failures = result.failures().len();
-    println!("{failures} failures recorded; report: {}", out.join("index.html").display());
     if let Previous::Kept(p) = &previous {
         println!("the previous content of {} (files skelbench did not write among them) is kept in {}", out.display(), p.display());
     }
@@ -476,10 +415,182 @@ pub fn check_inputs(paths: &[PathBuf]) -> Checked {
     Checked { inputs, problems, commands, worst, misfiled }
 }
 
-fn headline_text(result: &skelbench_suite::SuiteResult) -> String {
-    let t = report::headline(result);
-    let header: Vec<&str> = t.header.iter().map(String::as_str).collect();
-    table::render(&header, &t.rows, &[2, 3, 4, 5, 6, 7, 8, 10, 11])
+/// The longest line of the short headline table that `run` prints, in columns.
+pub const TERMINAL_WIDTH: usize = 99;
+
+/// `text` broken at spaces into lines of at most [`TERMINAL_WIDTH`] columns (a word longer
+/// than that stays whole, a unit stays with its number), the lines after the first indented
+/// by two spaces.
+pub fn wrap(text: &str) -> String {
+    let mut out = String::new();
+    let mut line = String::new();
+    // A unit stays on the line of its number (`0.680 %`, `1 ms)`).
+    let mut words: Vec<String> = Vec::new();
+    for w in text.split(' ').filter(|w| !w.is_empty()) {
+        let bare = w.trim_end_matches([')', ',', ';', ':', '.']);
+        match words.last_mut() {
+            Some(last) if ["%", "ms", "µs", "ns", "s", "mm", "N"].contains(&bare) && last.ends_with(|c: char| c.is_ascii_digit()) => {
+                last.push(' ');
+                last.push_str(w);
+            }
+            _ => words.push(w.to_owned()),
+        }
+    }
+    for word in &words {
+        if !line.trim().is_empty() && line.chars().count() + 1 + word.chars().count() > TERMINAL_WIDTH {
+            out += line.trim_end();
+            out.push('\n');
+            line = "  ".into();
+        } else if !line.trim().is_empty() {
+            line.push(' ');
+        }
+        line += word;
+    }
+    out += line.trim_end();
+    out.push('\n');
+    out
+}
+
+/// A family's best configuration, as the terminal's headline table shows it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Best {
+    /// The family.
+    pub family: String,
+    /// `family/config`.
+    pub label: String,
+    /// The hand's cases it meets (data profile, [`skelbench_report::profile`]).
+    pub hand: usize,
+    /// The eye's cases it meets.
+    pub eye: usize,
+    /// Its mean relative L2 field error, averaged over the scenes that have one (fraction).
+    pub rel_l2: Option<f64>,
+    /// Its mean force error over indentations, averaged over the scenes that have one.
+    pub force: Option<f64>,
+    /// Its largest p99.9 update over the scenes (s).
+    pub p999: Option<f64>,
+}
+
+/// The mean of the values present, `None` without any.
+fn mean_of(values: impl Iterator<Item = Option<f64>>) -> Option<f64> {
+    let v: Vec<f64> = values.flatten().filter(|x| x.is_finite()).collect();
+    (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
+}
+
+/// Per method family (in the run's order), its best configuration: the one that meets the most
+/// cases of the hand's and the eye's data profiles together (each a load step of a scene met
+/// within the use's targets at any cost, [`skelbench_report::profile::curve`]); a tie goes to
+/// the smaller mean field error over the scenes, then to the first in the run's order.
+pub fn best_per_family(result: &skelbench_suite::SuiteResult) -> Vec<Best> {
+    use skelbench_report::profile::{cases, curve};
+    use skelbench_suite::verdict::Use;
+    let (hand_cases, eye_cases) = (cases(result, Use::Hand), cases(result, Use::Eye));
+    let mut labels: Vec<&str> = result.methods.iter().map(String::as_str).collect();
+    for m in result.scenes.iter().flat_map(|s| s.methods.iter()) {
+        if !labels.contains(&m.label.as_str()) {
+            labels.push(&m.label);
+        }
+    }
+    let mut best: Vec<Best> = Vec::new();
+    for label in labels {
+        let runs: Vec<&skelbench_suite::suite::MethodResult> = result.scenes.iter().flat_map(|s| s.methods.iter()).filter(|m| m.label == label).collect();
+        let Some(first) = runs.first() else { continue };
+        let family = first.family.clone();
+        let b = Best {
+            hand: curve(result, label, &family, Use::Hand, &hand_cases).met(),
+            eye: curve(result, label, &family, Use::Eye, &eye_cases).met(),
+            rel_l2: mean_of(runs.iter().map(|m| m.summary.rel_l2_mean)),
+            force: mean_of(runs.iter().map(|m| m.summary.force_error_mean)),
+            p999: runs.iter().filter_map(|m| m.summary.p999_update).fold(None, |a: Option<f64>, t| Some(a.map_or(t, |a| a.max(t)))),
+            family,
+            label: label.to_owned(),
+        };
+        let better = |b: &Best, than: &Best| {
+            let (x, y) = (b.hand + b.eye, than.hand + than.eye);
+            x > y || (x == y && b.rel_l2.unwrap_or(f64::INFINITY) < than.rel_l2.unwrap_or(f64::INFINITY))
+        };
+        match best.iter_mut().find(|x| x.family == b.family) {
+            None => best.push(b),
+            Some(x) => {
+                if better(&b, x) {
+                    *x = b;
+                }
+            }
+        }
+    }
+    best
+}
+
+/// `s` cut to at most `n` characters, the cut marked with `…`.
+fn clip(s: &str, n: usize) -> String {
+    if s.chars().count() <= n { s.to_owned() } else { s.chars().take(n - 1).chain(['…']).collect() }
+}
+
+/// The short headline table `run` prints: one row per family, its best configuration
+/// ([`best_per_family`]), at most [`TERMINAL_WIDTH`] columns wide (names cut to 24
+/// characters), with a line saying what the columns are and where the full table is.
+pub fn short_headline(result: &skelbench_suite::SuiteResult) -> String {
+    use skelbench_report::units::{number, Quantity, Unit};
+    let best = best_per_family(result);
+    let (hand_n, eye_n) = {
+        use skelbench_suite::verdict::Use;
+        (skelbench_report::profile::cases(result, Use::Hand).len(), skelbench_report::profile::cases(result, Use::Eye).len())
+    };
+    let p999 = Unit::of(Quantity::Seconds, best.iter().filter_map(|b| b.p999));
+    let pct = |x: Option<f64>| x.filter(|x| x.is_finite()).map_or("-".into(), |x| number(100.0 * x));
+    let rows: Vec<Vec<String>> = best
+        .iter()
+        .map(|b| {
+            vec![
+                clip(&b.family, 16),
+                clip(&b.label, 24),
+                format!("{}/{hand_n}", b.hand),
+                format!("{}/{eye_n}", b.eye),
+                pct(b.rel_l2),
+                pct(b.force),
+                p999.cell(b.p999),
+            ]
+        })
+        .collect();
+    let p999_head = p999.head("worst p99.9");
+    let header = ["family", "best configuration", "hand met", "eye met", "rel. L2 (%)", "force (%)", p999_head.as_str()];
+    let mut s = table::render(&header, &rows, &[2, 3, 4, 5, 6]);
+    s += &wrap(
+        "Per family, the configuration that meets the most cases (load steps) of the hand's and the eye's targets at any cost (a tie: the smaller rel. L2); rel. L2 and force errors are means over the scenes, p99.9 the worst scene's. Every configuration on every scene: the report's Headline table.",
+    );
+    s
+}
+
+/// What `run` prints once the report is in place: the verdict in words
+/// ([`skelbench_report::verdict_words`]), the short headline table ([`short_headline`]), the
+/// failures counted apart (methods failing accuracy thresholds, expected, and the other
+/// failures, the tool's errors, only if any, with where they are listed), and where the
+/// report is.
+pub fn closing_text(result: &skelbench_suite::SuiteResult, out: &Path) -> String {
+    let mut s = String::new();
+    for w in skelbench_report::verdict_words::sentences(result) {
+        s += &wrap(&w);
+    }
+    s.push('\n');
+    s += &short_headline(result);
+    s.push('\n');
+    let failures = result.failures();
+    let accuracy = failures.iter().filter(|f| f.stage == suite::Stage::Accuracy).count();
+    let plural = |n: usize, one: &str, many: &str| if n == 1 { one.to_owned() } else { many.to_owned() };
+    s += &format!("{accuracy} method accuracy {} (expected: methods above the thresholds)\n", plural(accuracy, "failure", "failures"));
+    let errors: Vec<&&suite::Failure> = failures.iter().filter(|f| f.stage != suite::Stage::Accuracy).collect();
+    if !errors.is_empty() {
+        let mut stages: Vec<(&str, usize)> = Vec::new();
+        for f in &errors {
+            match stages.iter_mut().find(|(n, _)| *n == f.stage.name()) {
+                Some((_, k)) => *k += 1,
+                None => stages.push((f.stage.name(), 1)),
+            }
+        }
+        let by: Vec<String> = stages.iter().map(|(n, k)| format!("{n} {k}")).collect();
+        s += &format!("{} tool {} ({}): listed in {}\n", errors.len(), plural(errors.len(), "error", "errors"), by.join(", "), out.join("failures.csv").display());
+    }
+    s += &format!("report: {}\n", out.join("index.html").display());
+    s
 }
 
 fn row(scene: &str, load: &str, reference: Option<&Reference>, status: &str) -> Vec<String> {
@@ -500,5 +611,28 @@ fn row(scene: &str, load: &str, reference: Option<&Reference>, status: &str) -> 
             ]
         }
         None => vec![scene.to_owned(), load.to_owned(), dash(), dash(), dash(), dash(), dash(), status.to_owned()],
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn long_sentences_wrap_and_units_stay_with_their_numbers() {
+        let text = "hand (force within 7 %, stiffness within 20 %, p99.9 within 1 ms): none on box (closest: force halfspace/hertz, worst 0.680 %, 6.32 points below the target; stiffness halfspace/hertz, worst 1.05 %, 18.9 points below).";
+        let w = wrap(text);
+        println!("{w}");
+        let lines: Vec<&str> = w.lines().collect();
+        assert!(lines.len() >= 3, "{w}");
+        for l in &lines {
+            assert!(l.chars().count() <= TERMINAL_WIDTH, "{} columns: {l}", l.chars().count());
+            let first = l.trim_start().split(' ').next().unwrap();
+            assert!(!["%", "%,", "%)", "ms", "ms):"].contains(&first), "a unit opens a line: {l}");
+        }
+        assert!(lines[1..].iter().all(|l| l.starts_with("  ") && !l.starts_with("   ")), "{w}");
+        // Nothing lost or added but the breaks and the indent.
+        assert_eq!(w.split_whitespace().collect::<Vec<_>>(), text.split_whitespace().collect::<Vec<_>>());
+        assert_eq!(wrap("short"), "short\n");
     }
 }

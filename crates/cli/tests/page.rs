@@ -1,8 +1,8 @@
-//! The structure of the report page of a real run (one scene, three methods): a contents list
-//! whose every anchor resolves, the figures before the tables, units in the column heads only,
-//! the 1 kHz verdict as its own yes/no column, every relative link resolving to a file, no
-//! backtick and no path of the machine; and the LaTeX tables compiling with pdflatex where it
-//! is installed.
+//! The structure of the report page of a real run (one scene, three methods): the verdict in
+//! words and the headline figure before a contents list whose every anchor resolves, the
+//! figures before the tables, units in the column heads only, the 1 kHz verdict as its own
+//! yes/no column, every relative link resolving to a file, no backtick and no path of the
+//! machine; and the LaTeX tables compiling with pdflatex where it is installed.
 
 use std::path::Path;
 use std::process::Command;
@@ -96,8 +96,17 @@ fn the_report_page_is_navigable_and_its_tables_compile() {
     for a in attributes(&html, "href").into_iter().filter_map(|h| h.strip_prefix('#')) {
         assert!(ids.contains(&a), "#{a} does not resolve");
     }
-    let first_figure = html.find("<figure").expect("figures");
-    assert!(contents_at < first_figure && contents_at < html.find("<table").unwrap(), "the contents list comes first");
+    // The lead opens the page: the verdict in words, then the headline figure (the data
+    // profile of both uses), before the contents list; then the contents list before every
+    // other figure and every table.
+    let lead_at = html.find("<section class=\"lead\"").expect("a lead");
+    let words_at = html.find("<ul class=\"verdict\" id=\"verdict-words\">").expect("the verdict in words");
+    let headline_fig = html.find("<figure id=\"fig-headline\"><img src=\"charts/profile_both.png\"").expect("the headline figure");
+    assert!(lead_at < words_at && words_at < headline_fig && headline_fig < contents_at, "the lead: {lead_at} {words_at} {headline_fig}, contents at {contents_at}");
+    let words = &html[words_at..html[words_at..].find("</ul>").unwrap() + words_at];
+    assert_eq!(words.matches("<li>").count(), 3, "a sentence per use: {words}");
+    let first_figure = contents_at + html[contents_at..].find("<figure").expect("figures");
+    assert!(contents_at < html.find("<table").unwrap(), "the contents list comes before the tables");
 
     // The figures first (the pooled Pareto charts before any table), the tables after.
     assert!(first_figure < html.find("<table").unwrap(), "a table before the first figure");

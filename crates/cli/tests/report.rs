@@ -335,14 +335,41 @@ fn zero_field_is_never_chosen_whatever_the_targets() {
         .unwrap();
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
-    let lines: Vec<&str> = stdout.lines().filter(|l| l.starts_with("box [")).collect();
-    println!("{}", lines.join("\n"));
-    assert_eq!(lines.len(), 3, "one verdict line per use: {stdout}");
-    for (line, u) in lines.iter().zip(["hand", "eye", "both"]) {
-        assert!(line.starts_with(&format!("box [{u}: ")), "{line}");
-        assert!(!line.contains("zero/field"), "{line}");
+    // The terminal: one sentence per use (a sentence may wrap onto indented lines), the short
+    // table of each family's best configuration within 99 columns, the failures counted
+    // apart from tool errors (none here), and where the report is.
+    let mut sentences: Vec<String> = Vec::new();
+    for l in stdout.lines() {
+        if ["hand (", "eye (", "both ("].iter().any(|u| l.starts_with(u)) {
+            sentences.push(l.to_owned());
+        } else if let (Some(s), true) = (sentences.last_mut(), l.starts_with("  ")) {
+            if !s.ends_with('.') {
+                s.push(' ');
+                s.push_str(l.trim());
+            }
+        }
     }
-    assert!(lines[0].contains("]: frame-cal/stiffness ("), "the calibrated skeleton meets such lax force and stiffness targets: {}", lines[0]);
+    println!("{}", sentences.join("\n"));
+    assert_eq!(sentences.len(), 3, "one verdict sentence per use: {stdout}");
+    for (s, u) in sentences.iter().zip(["hand", "eye", "both"]) {
+        assert!(s.starts_with(&format!("{u} (")) && s.ends_with('.'), "{s}");
+        assert!(!s.contains("zero/field"), "{s}");
+    }
+    assert!(
+        sentences[0].starts_with("hand (force within 200 %, stiffness within 200 %, p99.9 within 1 s): frame-cal/stiffness on the one scene."),
+        "the calibrated skeleton meets such lax force and stiffness targets: {}",
+        sentences[0]
+    );
+    let table: Vec<&str> = stdout.lines().skip_while(|l| !l.starts_with("family ")).take_while(|l| !l.is_empty()).collect();
+    let widest = table.iter().map(|l| l.chars().count()).max().unwrap_or(0);
+    println!("{}\nwidest line of the short table: {widest} columns (bound 99)", table.join("\n"));
+    assert!(table.len() >= 4 && widest <= 99, "{widest} columns: {stdout}");
+    for family in ["zero ", "frame-cal "] {
+        assert_eq!(table.iter().filter(|l| l.starts_with(family)).count(), 1, "one row of {family}: {stdout}");
+    }
+    assert!(stdout.lines().any(|l| l.ends_with(" (expected: methods above the thresholds)") && l.contains(" method accuracy failure")), "{stdout}");
+    assert!(!stdout.contains("tool error"), "no tool error in this run: {stdout}");
+    assert!(stdout.lines().any(|l| l == format!("report: {}", out.join("index.html").display())), "{stdout}");
     let verdict = records(&out.join("verdict.csv"));
     assert_eq!((verdict[0]["use"].as_str(), verdict[0]["cheapest"].as_str()), ("hand", "frame-cal/stiffness"));
     assert!(verdict.iter().all(|r| r["cheapest"] != "zero/field" && r["runner_up"] != "zero/field" && !r["at_target"].split(';').any(|c| c == "zero/field")));

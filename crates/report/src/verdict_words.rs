@@ -5,15 +5,16 @@
 //! A sentence names the use with its targets and budget, then which configuration is the
 //! cheapest that meets them on how many scenes (most scenes first), and, on each scene where
 //! none does, per metric the configuration nearest to its target with its worst error and how
-//! far that lies from the target, in percentage points:
+//! far that lies from the target, in percentage points, and which configurations meet the
+//! targets there but not the budget (the three fastest, with their p99.9):
 //!
 //! `hand (force within 7 %, stiffness within 20 %, p99.9 within 1 ms): A on 6 of 7 scenes
 //! (...); none on thin_roof (closest: force B, worst 9.10 %, 2.10 points above the target; ...).`
 //!
 //! The words are plain text (no markup): each page escapes them as it writes them.
 
-use skelbench_suite::suite::SuiteResult;
-use skelbench_suite::verdict::{Metric, Nearest, Use, Verdict};
+use skelbench_suite::suite::{SceneResult, SuiteResult};
+use skelbench_suite::verdict::{assess, Budgets, Metric, Nearest, Standing, Use, Verdict};
 
 use crate::units::number;
 
@@ -83,6 +84,26 @@ fn closest(v: &Verdict) -> String {
     format!("closest: {}", parts.join("; "))
 }
 
+/// The configurations of `scene` that meet every target of `v`'s use but not its budget, the
+/// three fastest by p99.9 with it (`; meeting the targets over the budget: B (p99.9 8.29 ms)`),
+/// empty if none does.
+fn over_budget(scene: &SceneResult, v: &Verdict, budgets: &Budgets) -> String {
+    let mut over: Vec<(&str, f64)> = scene
+        .methods
+        .iter()
+        .map(|m| (m, assess(m, v.use_, &v.targets, budgets, &scene.resolution)))
+        .filter(|(_, a)| a.judged && !a.within_budget && a.metrics.iter().all(|x| x.standing == Standing::Met))
+        .filter_map(|(m, a)| a.p999.map(|t| (m.label.as_str(), t)))
+        .collect();
+    if over.is_empty() {
+        return String::new();
+    }
+    over.sort_by(|a, b| a.1.total_cmp(&b.1));
+    let shown: Vec<String> = over.iter().take(3).map(|(l, t)| format!("{l} (p99.9 {})", time_short(*t))).collect();
+    let more = if over.len() > 3 { format!(" and {} more", over.len() - 3) } else { String::new() };
+    format!("; meeting the targets over the budget: {}{more}", shown.join(", "))
+}
+
 /// `k of n scenes`, `all n scenes`, `the one scene`.
 fn of_scenes(k: usize, n: usize) -> String {
     match (k, n) {
@@ -94,8 +115,7 @@ fn of_scenes(k: usize, n: usize) -> String {
 
 /// The sentence of `use_` over the scenes of `result` that have its verdict, `None` if none has.
 pub fn sentence(result: &SuiteResult, use_: Use) -> Option<String> {
-    let verdicts: Vec<(&str, &Verdict)> =
-        result.scenes.iter().filter_map(|s| s.verdicts.iter().find(|v| v.use_ == use_).map(|v| (s.scene.as_str(), v))).collect();
+    let verdicts: Vec<(&SceneResult, &Verdict)> = result.scenes.iter().filter_map(|s| s.verdicts.iter().find(|v| v.use_ == use_).map(|v| (s, v))).collect();
     let &(_, first) = verdicts.first()?;
     let n = verdicts.len();
     // The chosen configurations with their scenes, in order of first appearance; then by the
@@ -104,8 +124,8 @@ pub fn sentence(result: &SuiteResult, use_: Use) -> Option<String> {
     for (scene, v) in &verdicts {
         if let Some(c) = &v.chosen {
             match chosen.iter_mut().find(|(l, _)| *l == c.label) {
-                Some((_, scenes)) => scenes.push(scene),
-                None => chosen.push((&c.label, vec![scene])),
+                Some((_, scenes)) => scenes.push(&scene.scene),
+                None => chosen.push((&c.label, vec![&scene.scene])),
             }
         }
     }
@@ -117,14 +137,14 @@ pub fn sentence(result: &SuiteResult, use_: Use) -> Option<String> {
             format!("{label} on {}{which}", of_scenes(scenes.len(), n))
         })
         .collect();
-    let none: Vec<&(&str, &Verdict)> = verdicts.iter().filter(|(_, v)| v.chosen.is_none()).collect();
+    let none: Vec<&(&SceneResult, &Verdict)> = verdicts.iter().filter(|(_, v)| v.chosen.is_none()).collect();
     if none.len() == n && n > 1 {
         parts.push(format!("none on any of the {n} scenes"));
     }
     for (scene, v) in none {
         let at = if v.at_target.is_empty() { String::new() } else { format!("; at the target within the reference's resolution: {}", v.at_target.join(", ")) };
-        let lead = if n == 1 || verdicts.iter().any(|(_, v)| v.chosen.is_some()) { format!("none on {scene}") } else { (*scene).to_owned() };
-        parts.push(format!("{lead} ({}{at})", closest(v)));
+        let lead = if n == 1 || verdicts.iter().any(|(_, v)| v.chosen.is_some()) { format!("none on {}", scene.scene) } else { scene.scene.clone() };
+        parts.push(format!("{lead} ({}{at}{})", closest(v), over_budget(scene, v, &result.settings.budgets)));
     }
     Some(format!("{}: {}.", use_head(first), parts.join("; ")))
 }
@@ -206,6 +226,9 @@ mod tests {
         assert!(hand.starts_with("hand (force within 7 %, stiffness within 20 %, p99.9 within 1 ms): fam/good on 2 of 3 scenes (a, c); none on b (closest: "), "{hand}");
         // The slow one is the nearest on both metrics (its errors are smaller), but over budget.
         assert!(hand.contains("force fam/slow, worst 1.00 %, 6 points below the target"), "{hand}");
+        // Why none is chosen on b: the one that meets the targets is over the 1 ms budget.
+        assert!(hand.contains("; meeting the targets over the budget: fam/slow (p99.9 5 ms))."), "{hand}");
+        assert!(!hand.contains("fam/poor (p99.9"), "{hand}");
         // The eye's budget (16.7 ms) admits the slow one on b.
         let eye = sentence(&r, Use::Eye).unwrap();
         assert!(eye.contains("fam/good on 2 of 3 scenes (a, c); fam/slow on 1 of 3 scenes (b)."), "{eye}");
