@@ -330,3 +330,333 @@ def test_screenshot_is_written(browser, synthetic, tmp_path):
     assert page_problems(browser, server, site / "clean.html", tmp_path / "shots") == []
     shot = tmp_path / "shots" / "site_clean.png"
     assert shot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+# The report page's first screen, sorting and sticky heads, in a 1280 x 800 viewport: on a page
+# this revision writes (a short run of three configurations on one scene, charts and all), on
+# the committed report's page (`SKELBENCH_REPORT_PAGE=PATH` checks another report's page in its
+# place, such as one rewritten by `cargo run -p skelbench-report --example rerender`), and on a
+# synthetic page carrying the generated page's own style sheet and script around a table of
+# known cells.
+VIEWPORT = {"width": 1280, "height": 800}
+DEFAULT_PAGE = Path(os.environ.get("SKELBENCH_REPORT_PAGE") or REPO / "reports" / "default-suite" / "index.html").resolve()
+
+
+@pytest.fixture(scope="module")
+def generated_page(skelbench, tmp_path_factory) -> Path:
+    """`index.html` of `skelbench run` of `zero`, `frame/corrected` and `halfspace/hertz` on `box`
+    (1,000 timed updates, charts written), in a temporary folder."""
+    import subprocess
+
+    out = tmp_path_factory.mktemp("generated") / "report"
+    cmd = [str(skelbench), "run", "--scene", "box", "--method", "zero", "--method", "frame/corrected", "--method", "halfspace/hertz"]
+    cmd += ["--updates", "1000", "--warmup", "0", "--no-vertices", "--quiet", "--out", str(out)]
+    done = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True, timeout=1800)
+    assert done.returncode == 0, f"{' '.join(cmd)} exited {done.returncode}:\n{done.stdout}\n{done.stderr}"
+    return out / "index.html"
+
+
+def _open(context, page_file: Path):
+    """`page_file` served and loaded in a new 1280 x 800 tab: `(tab, server)`, both to close."""
+    server = Server(serving_root(page_file))
+    tab = context.new_page()
+    tab.set_viewport_size(VIEWPORT)
+    tab.goto(server.url(page_file), wait_until="load", timeout=LOAD_TIMEOUT_MS)
+    return tab, server
+
+
+# Runs in the page: the boxes (viewport coordinates, px) of the verdict's sentences, of the
+# headline figure's image (once it has loaded) and of the contents list.
+_FIRST_SCREEN = """
+async () => {
+  const img = document.querySelector('#fig-headline img');
+  if (img && !img.complete) await new Promise(done => { img.addEventListener('load', done); img.addEventListener('error', done); });
+  const box = e => { const r = e.getBoundingClientRect(); return {top: r.top, bottom: r.bottom, left: r.left, right: r.right}; };
+  const nav = document.querySelector('nav.contents');
+  return {
+    height: window.innerHeight, width: window.innerWidth,
+    sentences: Array.from(document.querySelectorAll('#verdict-words li')).map(li => ({text: li.textContent, box: box(li)})),
+    image: img ? {box: box(img), natural: img.naturalWidth, src: img.getAttribute('src')} : null,
+    contents: nav ? box(nav) : null,
+  };
+}
+"""
+
+
+def first_screen_problems(seen: dict) -> list[str]:
+    """What keeps the verdict's sentences or the headline figure's image out of the first
+    screen (`seen` as `_FIRST_SCREEN` returns it); empty if both are wholly inside it."""
+    h, w = seen["height"], seen["width"]
+    inside = lambda b: b["top"] >= 0 and b["bottom"] <= h and b["left"] >= 0 and b["right"] <= w  # noqa: E731
+    problems = []
+    if not seen["sentences"]:
+        problems.append("no verdict sentence (#verdict-words li)")
+    for s in seen["sentences"]:
+        if not inside(s["box"]):
+            problems.append(f"sentence outside the {w}x{h} screen: {s['box']} {s['text'][:60]!r}")
+    img = seen["image"]
+    if img is None:
+        problems.append("no headline figure (#fig-headline img)")
+    else:
+        if img["natural"] == 0:
+            problems.append(f"headline image {img['src']!r} did not load")
+        if not inside(img["box"]) or img["box"]["bottom"] - img["box"]["top"] < 200:
+            problems.append(f"headline image not wholly inside the screen at 200 px tall or more: {img['box']}")
+        if seen["contents"] is not None and seen["contents"]["top"] < img["box"]["bottom"]:
+            problems.append("the contents list starts above the headline figure's end")
+    return problems
+
+
+@pytest.mark.parametrize("which", ["generated", "committed"])
+def test_first_screen_shows_the_verdict_and_the_headline_figure(browser, generated_page, which):
+    page_file = generated_page if which == "generated" else DEFAULT_PAGE
+    tab, server = _open(browser, page_file)
+    try:
+        seen = tab.evaluate(_FIRST_SCREEN)
+    finally:
+        tab.close()
+        server.close()
+    print(f"\n{which}: {len(seen['sentences'])} sentences, last ends at {max((s['box']['bottom'] for s in seen['sentences']), default=None)} px;"
+          f" headline image {seen['image'] and seen['image']['box']} in a {seen['width']}x{seen['height']} screen")
+    problems = first_screen_problems(seen)
+    assert not problems, f"{_page_id(page_file)}: " + "; ".join(problems)
+    assert len(seen["sentences"]) == 3, [s["text"][:40] for s in seen["sentences"]]
+    for s, u in zip(seen["sentences"], ["hand (", "eye (", "both ("]):
+        assert s["text"].startswith(u), s["text"][:60]
+
+
+def test_first_screen_check_fails_when_the_figure_is_below(browser, tmp_path):
+    """The first-screen check itself: a sentence and an image pushed below 800 px fail it."""
+    site = tmp_path / "site"
+    site.mkdir()
+    (site / "chart.svg").write_text(_SVG)
+    body = ('<h1>t</h1><div style="height:700px"></div><ul id="verdict-words"><li>hand (x): y.</li></ul>'
+            '<figure id="fig-headline"><img src="chart.svg" style="height:300px"></figure><nav class="contents">c</nav>')
+    (site / "low.html").write_text(_page(body))
+    tab, server = _open(browser, site / "low.html")
+    try:
+        problems = first_screen_problems(tab.evaluate(_FIRST_SCREEN))
+    finally:
+        tab.close()
+        server.close()
+    print(f"\n{problems}")
+    assert any(p.startswith("headline image not wholly inside") for p in problems), problems
+
+
+def sort_key(cell: str):
+    """A cell's key as the page's sorting promises it (README: "The page"): a number, possibly
+    after `FAIL` and before `*` or `%`; `within ref. res. (≤ X %)` as X; `None` for `-`,
+    `n/a` and empty cells (last either way); otherwise the text itself."""
+    import re
+
+    t = cell.strip()
+    m = re.fullmatch(r"within ref\. res\. \(≤ ([-+0-9.e]+) ?%\)", t)
+    if m:
+        return float(m.group(1))
+    t = re.sub(r"^FAIL\s*", "", t)
+    t = re.sub(r"\s*[*%]$", "", t)
+    if t in ("", "-", "n/a"):
+        return None
+    try:
+        return float(t)
+    except ValueError:
+        return t
+
+
+# Runs in the page: clicks the head of column `j` of the `k`-th table and returns its rows'
+# cells, as text, in their new order.
+_CLICK_AND_READ = """
+([k, j]) => {
+  const table = document.querySelectorAll('table')[k];
+  const d = table.closest('details'); if (d) d.open = true;
+  table.tHead.rows[0].cells[j].click();
+  return Array.from(table.tBodies[0].rows).map(r => Array.from(r.cells).map(c => c.textContent.trim()));
+}
+"""
+
+
+# Runs in the page: the index among the page's tables of the first one after the heading
+# `#headline` (the table may sit in a `<details>`), -1 if none.
+_HEADLINE_TABLE = """
+() => {
+  let e = document.getElementById('headline');
+  while (e && (e = e.nextElementSibling)) {
+    const t = e.tagName === 'TABLE' ? e : e.querySelector('table');
+    if (t) return Array.from(document.querySelectorAll('table')).indexOf(t);
+  }
+  return -1;
+}
+"""
+
+
+def check_sorted(rows: list[list[str]], j: int, descending: bool) -> list[str]:
+    """What is out of order in column `j` of `rows`: the keys present ascending (or descending),
+    the missing ones (`None`) after all of them."""
+    keys = [sort_key(r[j]) for r in rows]
+    present = [k for k in keys if k is not None]
+    problems = []
+    if keys[: len(present)] != present:
+        problems.append(f"a missing cell ('-') before a value: {[r[j] for r in rows]}")
+    if present != sorted(present, reverse=descending):
+        problems.append(f"not {'descending' if descending else 'ascending'}: {[r[j] for r in rows][:40]}")
+    return problems
+
+
+def _sort_both_ways(tab, k: int, j: int) -> tuple[list, list, list]:
+    before = tab.evaluate("k => Array.from(document.querySelectorAll('table')[k].tBodies[0].rows).map(r => Array.from(r.cells).map(c => c.textContent.trim()))", k)
+    up = tab.evaluate(_CLICK_AND_READ, [k, j])
+    down = tab.evaluate(_CLICK_AND_READ, [k, j])
+    return before, up, down
+
+
+@pytest.mark.parametrize("which", ["generated", "committed"])
+def test_a_numeric_column_sorts_ascending_then_descending(browser, generated_page, which):
+    page_file = generated_page if which == "generated" else DEFAULT_PAGE
+    tab, server = _open(browser, page_file)
+    try:
+        k = tab.evaluate(_HEADLINE_TABLE)
+        assert k >= 0, "no Headline table (the first table after h3#headline)"
+        head = tab.evaluate("k => Array.from(document.querySelectorAll('table')[k].tHead.rows[0].cells).map(c => c.textContent.trim())", k)
+        j = head.index("rel. L2, mean (%)")
+        before, up, down = _sort_both_ways(tab, k, j)
+        sort_state = tab.evaluate("([k, j]) => document.querySelectorAll('table')[k].tHead.rows[0].cells[j].getAttribute('aria-sort')", [k, j])
+    finally:
+        tab.close()
+        server.close()
+    print(f"\n{which}: {len(up)} rows by {head[j]!r}; ascending {[r[j] for r in up][:6]}...; descending {[r[j] for r in down][:6]}...")
+    assert len(up) >= 3
+    assert not check_sorted(up, j, descending=False), check_sorted(up, j, descending=False)
+    assert not check_sorted(down, j, descending=True), check_sorted(down, j, descending=True)
+    # Whole rows move: the same rows, each with its own cells.
+    assert sorted(map(tuple, up)) == sorted(map(tuple, before)) == sorted(map(tuple, down))
+    assert sort_state == "descending"
+
+
+# A long synthetic table: its cells in the page's order, and the order that sorting promises
+# (by `sort_key`, `-` last, equal keys in the page's order), written out by hand.
+_CELLS = ["10", "9.5", "-", "FAIL 120", "1e-3", "within ref. res. (≤ 2.5 %)", "100 *", "-3", "n/a", "25%"]
+_ASCENDING = ["-3", "1e-3", "within ref. res. (≤ 2.5 %)", "9.5", "10", "25%", "100 *", "FAIL 120", "-", "n/a"]
+_DESCENDING = ["FAIL 120", "100 *", "25%", "10", "9.5", "within ref. res. (≤ 2.5 %)", "1e-3", "-3", "-", "n/a"]
+_LONG_ROWS = 120
+
+
+def _style_and_script(page_file: Path) -> tuple[str, str]:
+    import re
+
+    text = page_file.read_text(encoding="utf-8")
+    style = re.search(r"<style>\n(.*?)</style>", text, re.S)
+    script = re.search(r"<script>\n(.*?)</script>", text, re.S)
+    assert style and script, f"{page_file}: no <style> or no <script>"
+    return style.group(1), script.group(1)
+
+
+def _synthetic_table_page(style: str, script: str, sticky: bool = True) -> str:
+    rows = "".join(f"<tr><td>m{i:03d}</td><td class=\"num\">{_CELLS[i % len(_CELLS)] if i < len(_CELLS) else i}</td></tr>\n" for i in range(_LONG_ROWS))
+    if not sticky:
+        style = style.replace("position: sticky", "position: static")
+    body = (f"<h1>t</h1><nav id=\"contents\">c</nav><table>\n<thead><tr><th>name</th><th class=\"num\">x (%)</th></tr></thead>\n"
+            f"<tbody>\n{rows}</tbody>\n</table>\n<div style=\"height:2000px\"></div>\n<script>\n{script}</script>\n")
+    return _page(body, f"<style>\n{style}</style>")
+
+
+@pytest.fixture(scope="module")
+def synthetic_tables(generated_page, tmp_path_factory):
+    """The synthetic long-table page with the generated page's style and script, and the same
+    without `position: sticky` (which the sticky check must fail)."""
+    style, script = _style_and_script(generated_page)
+    site = tmp_path_factory.mktemp("tables")
+    (site / "long.html").write_text(_synthetic_table_page(style, script))
+    (site / "not_sticky.html").write_text(_synthetic_table_page(style, script, sticky=False))
+    return site
+
+
+def test_synthetic_column_sorts_as_promised(browser, synthetic_tables):
+    tab, server = _open(browser, synthetic_tables / "long.html")
+    try:
+        before, up, down = _sort_both_ways(tab, 0, 1)
+        by_name = tab.evaluate("() => { const t = document.querySelector('table'); t.tHead.rows[0].cells[0].click(); return Array.from(t.tBodies[0].rows).map(r => r.cells[0].textContent); }")
+    finally:
+        tab.close()
+        server.close()
+    # The first rows carry the mixed cells (m000 ...), the others their own index (10 ... 119).
+    mixed = lambda rows: [r[1] for r in rows if int(r[0][1:]) < len(_CELLS)]  # noqa: E731
+    print(f"\nascending: {[r[1] for r in up][:14]} ...; descending: {[r[1] for r in down][:14]} ...")
+    assert mixed(up) == _ASCENDING, mixed(up)
+    assert mixed(down) == _DESCENDING, mixed(down)
+    assert check_sorted(up, 1, descending=False) == [] and check_sorted(down, 1, descending=True) == []
+    assert [r[1] for r in up][-2:] == ["-", "n/a"] and [r[1] for r in down][:2] == ["FAIL 120", "119"]
+    # Equal keys keep the page's order: row 0's 10 before row 10's, both ways.
+    assert [r[0] for r in up if sort_key(r[1]) == 10] == ["m000", "m010"] == [r[0] for r in down if sort_key(r[1]) == 10]
+    # A text column sorts as text, numbers inside names numerically (m002 before m010).
+    assert by_name == sorted(by_name), by_name[:5]
+
+
+# Runs in the page: opens the `k`-th table's `<details>`, scrolls to half-way down it (but at
+# least two head rows before its end) and returns the boxes of the table and of its head row's
+# cells (what is seen: a sticky cell moves, its row's own box does not), from the top of the
+# highest cell to the bottom of the lowest.
+_SCROLL_INTO_TABLE = """
+async (k) => {
+  const table = document.querySelectorAll('table')[k];
+  const d = table.closest('details'); if (d) d.open = true;
+  const head = table.tHead.rows[0];
+  const top = table.getBoundingClientRect().top + window.scrollY;
+  const h = table.offsetHeight, hh = head.offsetHeight;
+  window.scrollTo(0, top + Math.min(h / 2, h - 2 * hh));
+  await new Promise(done => requestAnimationFrame(() => requestAnimationFrame(done)));
+  const b = e => { const r = e.getBoundingClientRect(); return {top: r.top, bottom: r.bottom}; };
+  const cells = Array.from(head.cells).map(b);
+  const seen = {top: Math.min(...cells.map(c => c.top)), bottom: Math.max(...cells.map(c => c.bottom))};
+  return {table: b(table), head: seen, height: window.innerHeight, rows: table.tBodies[0].rows.length};
+}
+"""
+
+
+def sticky_problems(seen: dict) -> list[str]:
+    """What shows that the head row left the screen once the table was scrolled into."""
+    problems = []
+    if seen["table"]["top"] >= 0:
+        problems.append(f"the table's start is still on screen ({seen['table']}): not scrolled into it")
+    if not (0 <= seen["head"]["top"] and seen["head"]["bottom"] <= seen["height"]):
+        problems.append(f"head row outside the screen: {seen['head']} (table {seen['table']}, screen height {seen['height']})")
+    return problems
+
+
+def _longest_table(tab) -> int:
+    return tab.evaluate("() => { const ts = Array.from(document.querySelectorAll('table')); let k = 0; ts.forEach((t, i) => { if (t.tBodies[0].rows.length > ts[k].tBodies[0].rows.length) k = i; }); return k; }")
+
+
+@pytest.mark.parametrize("which", ["synthetic", "generated", "committed"])
+def test_a_long_tables_head_stays_in_view(browser, generated_page, synthetic_tables, which):
+    page_file = {"synthetic": synthetic_tables / "long.html", "generated": generated_page, "committed": DEFAULT_PAGE}[which]
+    tab, server = _open(browser, page_file)
+    try:
+        k = _longest_table(tab)
+        seen = tab.evaluate(_SCROLL_INTO_TABLE, k)
+    finally:
+        tab.close()
+        server.close()
+    print(f"\n{which}: table {k} of {seen['rows']} rows, scrolled to its box {seen['table']}; head row at {seen['head']}")
+    problems = sticky_problems(seen)
+    assert not problems, problems
+
+
+def test_sticky_check_fails_without_sticky_heads(browser, synthetic_tables):
+    tab, server = _open(browser, synthetic_tables / "not_sticky.html")
+    try:
+        seen = tab.evaluate(_SCROLL_INTO_TABLE, 0)
+    finally:
+        tab.close()
+        server.close()
+    print(f"\nwithout sticky heads: head row at {seen['head']}")
+    assert any(p.startswith("head row outside") for p in sticky_problems(seen))
+
+
+def test_generated_page_renders_cleanly(browser, generated_page):
+    server = Server(serving_root(generated_page))
+    try:
+        problems = page_problems(browser, server, generated_page)
+    finally:
+        server.close()
+    print(f"\ngenerated page: {len(problems)} problems")
+    assert not problems, "; ".join(problems[:SHOWN_PROBLEMS])
