@@ -445,6 +445,30 @@ mod tests {
         assert_eq!(html.matches("<ul>").count(), html.matches("</ul>").count());
     }
 
+    /// A name from data, as a cell, a heading and an element id, is text: no tag, no attribute
+    /// closed early.
+    #[test]
+    fn a_hostile_name_is_escaped_in_text_and_attributes() {
+        let name = "x<script>&%_\"/a,b";
+        assert_eq!(escape(name), "x&lt;script&gt;&amp;%_&quot;/a,b");
+        assert_eq!(escape("it's"), "it&#39;s");
+        let t = Table { header: vec!["method".into()], rows: vec![vec![name.into()]] };
+        assert!(table(&t).contains("<td>x&lt;script&gt;&amp;%_&quot;/a,b</td>"), "{}", table(&t));
+        let dir = std::env::temp_dir().join(format!("skelbench-html-unit-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join("c.svg"), "<svg xmlns=\"http://www.w3.org/2000/svg\"/>").unwrap();
+        let mut p = Page::new(name);
+        p.lead("lead", |p| {
+            p.section(2, name);
+            assert!(p.figure_as(name, &dir, "", "c", name, false));
+        });
+        let html = p.finish();
+        assert!(!html.contains("<script>&") && html.matches("<script>").count() == 1, "{html}");
+        assert!(html.contains("<figure id=\"x&lt;script&gt;&amp;%_&quot;/a,b\">"), "{html}");
+        assert!(html.contains("<title>x&lt;script&gt;&amp;%_&quot;/a,b</title>"));
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
     #[test]
     fn local_paths_are_shortened() {
         assert_eq!(shown_command("skelbench run --root /home/me/skelbench --out=/tmp/r1 --scene box"), "skelbench run --root …/skelbench --out=…/r1 --scene box");

@@ -129,6 +129,14 @@ mod tests {
         assert!(words.contains("fam/good on the one scene."), "{words}");
         // The lead's heading is in the contents list like any other.
         assert!(html[contents..run].contains("href=\"#result\""), "{}", &html[contents..run]);
+        // summary.md opens with the same sentences, before the run's lines.
+        let md = std::fs::read_to_string(dir.join("summary.md")).unwrap();
+        let lines: Vec<&str> = md.lines().collect();
+        assert_eq!(lines[0], "# skelbench report");
+        for (l, u) in lines[2..5].iter().zip(["- hand (", "- eye (", "- both ("]) {
+            assert!(l.starts_with(u), "{l}");
+        }
+        assert!(md.find("- hand (").unwrap() < md.find("## Run").unwrap());
         let _ = std::fs::remove_dir_all(&dir);
     }
 
