@@ -66,7 +66,10 @@ enum Command {
     /// reference error (% of the peak), status), then, for every scene, load case and method
     /// configuration, measure the errors against the reference, the precompute cost and the
     /// per-update latency over a scripted probe trajectory, and write the report folder
-    /// (results.json, CSV tables, summary.md, charts/, index.html, run.json).
+    /// (results.json, CSV tables, summary.md, charts/, index.html, run.json). It ends by printing
+    /// the verdict in words (a sentence per use), a short table of each family's best
+    /// configuration, the method accuracy failures (expected) apart from any tool errors, and
+    /// the report's path.
     #[command(after_help = EXIT_CODES)]
     Run(run::RunArgs),
     /// Write the per-vertex displacements of one method on one load case as JSON (format

@@ -415,7 +415,8 @@ pub fn check_inputs(paths: &[PathBuf]) -> Checked {
     Checked { inputs, problems, commands, worst, misfiled }
 }
 
-/// The longest line of the short headline table that `run` prints, in columns.
+/// The widest line `run` prints at its end (the short headline table, the wrapped sentences),
+/// in columns.
 pub const TERMINAL_WIDTH: usize = 99;
 
 /// `text` broken at spaces into lines of at most [`TERMINAL_WIDTH`] columns (a word longer
@@ -526,8 +527,9 @@ fn clip(s: &str, n: usize) -> String {
 }
 
 /// The short headline table `run` prints: one row per family, its best configuration
-/// ([`best_per_family`]), at most [`TERMINAL_WIDTH`] columns wide (names cut to 24
-/// characters), with a line saying what the columns are and where the full table is.
+/// ([`best_per_family`]), at most [`TERMINAL_WIDTH`] columns wide (a name is cut to 32
+/// characters, the other cells are at most as wide as their heads), with a line saying what
+/// the columns are and where the full table is.
 pub fn short_headline(result: &skelbench_suite::SuiteResult) -> String {
     use skelbench_report::units::{number, Quantity, Unit};
     let best = best_per_family(result);
@@ -541,8 +543,7 @@ pub fn short_headline(result: &skelbench_suite::SuiteResult) -> String {
         .iter()
         .map(|b| {
             vec![
-                clip(&b.family, 16),
-                clip(&b.label, 24),
+                clip(&b.label, 32),
                 format!("{}/{hand_n}", b.hand),
                 format!("{}/{eye_n}", b.eye),
                 pct(b.rel_l2),
@@ -552,10 +553,10 @@ pub fn short_headline(result: &skelbench_suite::SuiteResult) -> String {
         })
         .collect();
     let p999_head = p999.head("worst p99.9");
-    let header = ["family", "best configuration", "hand met", "eye met", "rel. L2 (%)", "force (%)", p999_head.as_str()];
-    let mut s = table::render(&header, &rows, &[2, 3, 4, 5, 6]);
+    let header = ["best of its family", "hand met", "eye met", "rel. L2 (%)", "force (%)", p999_head.as_str()];
+    let mut s = table::render(&header, &rows, &[1, 2, 3, 4, 5]);
     s += &wrap(
-        "Per family, the configuration that meets the most cases (load steps) of the hand's and the eye's targets at any cost (a tie: the smaller rel. L2); rel. L2 and force errors are means over the scenes, p99.9 the worst scene's. Every configuration on every scene: the report's Headline table.",
+        "Per method family, the configuration that meets the most cases (load steps) of the hand's and the eye's targets at any cost (a tie: the smaller rel. L2); rel. L2 and force errors are means over the scenes, p99.9 the worst scene's. Every configuration on every scene: the report's Headline table.",
     );
     s
 }

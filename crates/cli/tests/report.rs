@@ -360,13 +360,14 @@ fn zero_field_is_never_chosen_whatever_the_targets() {
         "the calibrated skeleton meets such lax force and stiffness targets: {}",
         sentences[0]
     );
-    let table: Vec<&str> = stdout.lines().skip_while(|l| !l.starts_with("family ")).take_while(|l| !l.is_empty()).collect();
+    let table: Vec<&str> = stdout.lines().skip_while(|l| !l.starts_with("best of its family ")).take_while(|l| !l.is_empty()).collect();
     let widest = table.iter().map(|l| l.chars().count()).max().unwrap_or(0);
     println!("{}\nwidest line of the short table: {widest} columns (bound 99)", table.join("\n"));
     assert!(table.len() >= 4 && widest <= 99, "{widest} columns: {stdout}");
-    for family in ["zero ", "frame-cal "] {
+    for family in ["zero/", "frame-cal/"] {
         assert_eq!(table.iter().filter(|l| l.starts_with(family)).count(), 1, "one row of {family}: {stdout}");
     }
+    assert!(table.iter().any(|l| l.starts_with("frame-cal/stiffness ") && l.contains(" 6/6 ")), "the hand's six indentation steps met: {stdout}");
     assert!(stdout.lines().any(|l| l.ends_with(" (expected: methods above the thresholds)") && l.contains(" method accuracy failure")), "{stdout}");
     assert!(!stdout.contains("tool error"), "no tool error in this run: {stdout}");
     assert!(stdout.lines().any(|l| l == format!("report: {}", out.join("index.html").display())), "{stdout}");
