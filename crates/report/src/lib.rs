@@ -44,4 +44,5 @@ pub mod tex;
 #[cfg(test)]
 mod testing;
 pub mod units;
+pub mod verdict_words;
 pub mod vtu;
