@@ -221,10 +221,8 @@ pub fn merge(args: MergeArgs) -> Result<Outcome> {
     }
     // With the (outside) mark, as the report's tables.
     let marked = report::marked(&result);
-    for s in &marked.as_ref().unwrap_or(&result).scenes {
-        for line in crate::run::verdict_lines(&s.scene, &s.verdicts) {
-            println!("{line}");
-        }
+    for w in skelbench_report::verdict_words::sentences(marked.as_ref().unwrap_or(&result)) {
+        print!("{}", crate::run::wrap(&w));
     }
     println!("report: {}", args.out.join("index.html").display());
     if let Previous::Kept(p) = &previous {
