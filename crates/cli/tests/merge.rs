@@ -214,6 +214,7 @@ fn outside_entries_are_scored_marked_and_judged_in_a_new_report() {
     assert!(md.contains("exact/reference (outside)"), "summary.md has no (outside) mark");
     assert!(md.contains("no declared cost"), "summary.md does not say the entry without a cost is not judged");
     let mut leaks = Vec::new();
+    let mut tex_named = 0usize;
     let mut holding: std::collections::BTreeMap<String, usize> = std::collections::BTreeMap::new();
     for (path, bytes) in tree(&out, Unreadable::Panic) {
         let body = String::from_utf8_lossy(&bytes);
@@ -229,7 +230,13 @@ fn outside_entries_are_scored_marked_and_judged_in_a_new_report() {
                 }
             }
             "tex" => {
-                if body.contains("script") && (body.contains("&%_") || !body.contains(r"\&") || !body.contains(r"\%") || !body.contains(r"\_")) {
+                // The name is the only `x<script` (raw) or `x\textless{}script` (escaped): a
+                // caption's "description" or "scripted" is not it. Escaped, its `& % _` read
+                // `\& \%` and `\_` or `{\ttfamily\char95}` (both set an underscore).
+                let raw = body.contains("x<script") || body.contains("&%_");
+                let escaped = [r"\&\%\_", r"\&\%{\ttfamily\char95}"].iter().any(|e| body.contains(&format!(r"x\textless{{}}script\textgreater{{}}{e}")));
+                tex_named += usize::from(escaped);
+                if raw || (body.contains(r"x\textless{}script") && !escaped) {
                     leaks.push(format!("{p}: & % _ of the name not escaped"));
                 }
             }
@@ -274,6 +281,8 @@ fn outside_entries_are_scored_marked_and_judged_in_a_new_report() {
     for ext in ["html", "tex", "md", "csv", "json"] {
         assert!(holding.get(ext).is_some_and(|&n| n > 0), "no .{ext} file holds the name: the escaping check would test nothing");
     }
+    println!(".tex files holding the escaped name: {tex_named}");
+    assert!(tex_named > 0, "no .tex file holds the escaped name: the LaTeX check would test nothing");
     assert!(leaks.is_empty(), "{} leaks:\n{}", leaks.len(), leaks.join("\n"));
     let _ = std::fs::remove_dir_all(&root);
 }
