@@ -354,7 +354,7 @@ pub fn write(dir: &Path, results: &[SweepResult], tops: &[(String, TopFace)], in
             page.section(3, &format!("{}: {title}", r.manifest.title));
             page.table(t);
             page.raw(&format!("<p>LaTeX: <a href=\"tables/{file}.tex\">tables/{file}.tex</a></p>\n"));
-            tex.push((file, format!("skelbench sweep {}: {title}", r.manifest.title), t.clone()));
+            tex.push((file, format!("Sweep {}: {title}", r.manifest.title), t.clone()));
         }
     }
     let tex_refs: Vec<(String, String, &Table)> = tex.iter().map(|(f, c, t)| (f.clone(), c.clone(), t)).collect();
