@@ -396,5 +396,8 @@ def test_a_hostile_name_written_by_write_entry_is_data_in_the_merged_report(skel
     for tex in sorted((out / "tables").glob("*.tex")):
         text = tex.read_text(encoding="utf-8")
         assert "<script>&%_" not in text, f"{tex.name}: the name is not escaped"
-    assert r"\&\%\_" in (out / "tables" / "headline.tex").read_text(encoding="utf-8"), "headline.tex: &, % and _ of the name are not escaped"
+    # `_` is set as `\_` or as the typewriter glyph `{\ttfamily\char95}` (skelbench_report::tex).
+    headline = (out / "tables" / "headline.tex").read_text(encoding="utf-8")
+    escaped = [r"x\textless{}script\textgreater{}\&\%" + u for u in (r"\_", r"{\ttfamily\char95}")]
+    assert any(e in headline for e in escaped), "headline.tex: <, >, &, % and _ of the name are not escaped"
     assert tree_digest(report) == before
