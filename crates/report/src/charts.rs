@@ -107,20 +107,23 @@ pub fn render<F: Figure>(figure: &F, dir: &Path, stem: &str) -> Res {
         figure.draw(&root, ps)?;
         root.present()?;
     }
-    let mut bytes = Vec::new();
-    {
-        let mut enc = png::Encoder::new(&mut bytes, pw, ph);
-        enc.set_color(png::ColorType::Rgb);
-        enc.set_depth(png::BitDepth::Eight);
-        // Balanced: the same size as High here (14.7 MB of PNG in the default report either
-        // way) in a third of the time (2.6 s against 7.5 s).
-        enc.set_compression(png::Compression::Balanced);
-        let mut writer = enc.write_header()?;
-        writer.write_image_data(&buf)?;
-        writer.finish()?;
-    }
-    skelbench_scene::files::write_atomic(&dir.join(format!("{stem}.png")), &bytes)?;
+    skelbench_scene::files::write_atomic(&dir.join(format!("{stem}.png")), &png_bytes(&buf, pw, ph)?)?;
     Ok(())
+}
+
+/// The PNG file of an RGB buffer of `w` x `h` pixels (8 bits per channel).
+pub(crate) fn png_bytes(rgb: &[u8], w: u32, h: u32) -> Result<Vec<u8>, png::EncodingError> {
+    let mut bytes = Vec::new();
+    let mut enc = png::Encoder::new(&mut bytes, w, h);
+    enc.set_color(png::ColorType::Rgb);
+    enc.set_depth(png::BitDepth::Eight);
+    // Balanced: the same size as High here (14.7 MB of PNG in the default report either
+    // way) in a third of the time (2.6 s against 7.5 s).
+    enc.set_compression(png::Compression::Balanced);
+    let mut writer = enc.write_header()?;
+    writer.write_image_data(rgb)?;
+    writer.finish()?;
+    Ok(bytes)
 }
 
 /// The charts' text style at `size` points times the scale `s`.

@@ -217,12 +217,10 @@ fn legend_rows(look: &Look, labels: &[String]) -> (usize, f64) {
     (cols, w)
 }
 
+/// The height of the legend under the plot: a key of every drawn configuration, under
+/// [`Look::all`] only.
 fn legend_height(look: &Look, labels: &[String]) -> f64 {
-    if !look.all || labels.is_empty() {
-        return 0.0;
-    }
-    let (cols, _) = legend_rows(look, labels);
-    labels.len().div_ceil(cols) as f64 * 1.35 * look.preset.small() + 4.0
+    if look.all { key_height(look, labels) } else { 0.0 }
 }
 
 fn draw_legend<DB: DrawingBackend>(c: &Canvas<'_, DB>, look: &Look, labels: &[String], y: f64) -> Res
@@ -1211,17 +1209,7 @@ pub fn render<F: PaperFigure>(fig: &F, look: &Look, dir: &Path, stem: &str, png:
             fig.draw(&Canvas { root: &root, s: UNITS_PER_PT }, look)?;
             root.present()?;
         }
-        let mut bytes = Vec::new();
-        {
-            let mut enc = png::Encoder::new(&mut bytes, w, h);
-            enc.set_color(png::ColorType::Rgb);
-            enc.set_depth(png::BitDepth::Eight);
-            enc.set_compression(png::Compression::Balanced);
-            let mut writer = enc.write_header()?;
-            writer.write_image_data(&buf)?;
-            writer.finish()?;
-        }
-        skelbench_scene::files::write_atomic(&dir.join(format!("{stem}.png")), &bytes)?;
+        skelbench_scene::files::write_atomic(&dir.join(format!("{stem}.png")), &crate::charts::png_bytes(&buf, w, h)?)?;
     }
     Ok(())
 }
